@@ -1,0 +1,5 @@
+//! Artificial boundaries, one file per kind, and the static-to-dynamic switch.
+//! `fixed` folds into zero inverse masses and `free` is no stage at all.
+
+pub mod static_switch;
+pub mod viscous;

@@ -1,0 +1,35 @@
+//! The static-to-dynamic switch (paper §2.1): the static stage holds the
+//! boundary disks; their reactions `F_eq` are then applied as constant
+//! forces so the initial stress field stays in equilibrium once released.
+
+use crate::model::World;
+use crate::plan::{Context, Stage, StepError};
+
+pub struct StaticReactions {
+    pub disks: Vec<u32>,
+    pub force: Vec<[f64; 2]>,
+}
+
+impl StaticReactions {
+    /// Reactions that hold `disks` in the current force field: `-F`.
+    pub fn record(w: &World, disks: Vec<u32>) -> Self {
+        let force = disks.iter().map(|&k| [-w.disks.fx[k as usize], -w.disks.fy[k as usize]]).collect();
+        StaticReactions { disks, force }
+    }
+}
+
+impl Stage for StaticReactions {
+    fn name(&self) -> String {
+        "static reactions".into()
+    }
+    fn detail(&self) -> String {
+        format!("constant F_eq from the static stage on {} boundary disks", self.disks.len())
+    }
+    fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
+        for (f, &k) in self.force.iter().zip(&self.disks) {
+            w.disks.fx[k as usize] += f[0];
+            w.disks.fy[k as usize] += f[1];
+        }
+        Ok(())
+    }
+}

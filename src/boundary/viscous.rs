@@ -1,0 +1,105 @@
+//! Viscous boundary in disk-force form (paper eqs. 3-6):
+//! `Fn = -beta_p rho cp D v_n`, `Fs = -beta_s rho cs D v_s` on each boundary
+//! disk of diameter `D`; an input boundary adds `2 beta rho c D v_in(t)`.
+//! The dashpot is integrated semi-implicitly, so any beta is stable.
+
+use crate::model::World;
+use crate::physics::integrator::dashpot;
+use crate::plan::{Context, Stage, StepError};
+use crate::scene::{Boundary, Side, Wave};
+
+/// Per-disk dashpot coefficients (N s/m) along x and y.
+#[derive(Clone)]
+pub struct ViscousBoundary {
+    pub side: Side,
+    pub disks: Vec<u32>,
+    pub cx: Vec<f64>,
+    pub cy: Vec<f64>,
+    pub beta_p: f64,
+    pub beta_s: f64,
+}
+
+impl ViscousBoundary {
+    pub fn new(spec: &Boundary, disks: Vec<u32>, w: &World) -> Self {
+        let normal_x = spec.side.normal_axis() == 0;
+        let (mut cx, mut cy) = (Vec::new(), Vec::new());
+        for &k in &disks {
+            let diameter = 2.0 * w.disks.r[k as usize];
+            let cn = spec.beta_p * spec.rho * spec.cp * diameter;
+            let cs = spec.beta_s * spec.rho * spec.cs * diameter;
+            if normal_x {
+                cx.push(cn);
+                cy.push(cs);
+            } else {
+                cx.push(cs);
+                cy.push(cn);
+            }
+        }
+        ViscousBoundary { side: spec.side, disks, cx, cy, beta_p: spec.beta_p, beta_s: spec.beta_s }
+    }
+}
+
+/// After the velocity update: replaces the explicit velocity of each
+/// boundary disk by the semi-implicit dashpot solution.
+pub struct ViscousDashpots(pub ViscousBoundary);
+
+impl Stage for ViscousDashpots {
+    fn name(&self) -> String {
+        format!("viscous boundary {}", self.0.side.name())
+    }
+    fn detail(&self) -> String {
+        format!("semi-implicit dashpots on {} disks, beta_p = {}, beta_s = {}", self.0.disks.len(), self.0.beta_p, self.0.beta_s)
+    }
+    fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
+        let dt = w.dt;
+        let d = &mut w.disks;
+        let b = &self.0;
+        for (n, &k) in b.disks.iter().enumerate() {
+            let k = k as usize;
+            d.vx[k] = dashpot(d.vx[k], d.fx[k], d.inv_mx[k], b.cx[n], dt);
+            d.vy[k] = dashpot(d.vy[k], d.fy[k], d.inv_my[k], b.cy[n], dt);
+        }
+        Ok(())
+    }
+}
+
+/// Before the velocity update: the incident wave's equivalent force
+/// `2 c v_in(t)` (wave-field splitting, eq. 6), pointing into the model.
+pub struct ViscousInput {
+    pub boundary: ViscousBoundary,
+    pub normal: Option<Wave>,
+    pub shear: Option<Wave>,
+}
+
+impl Stage for ViscousInput {
+    fn name(&self) -> String {
+        format!("input {}", self.boundary.side.name())
+    }
+    fn detail(&self) -> String {
+        let mut s = format!("incident wave 2 c v_in(t) on {} disks:", self.boundary.disks.len());
+        if let Some(w) = &self.normal {
+            s.push_str(&format!(" normal = {}", w.name));
+        }
+        if let Some(w) = &self.shear {
+            s.push_str(&format!(" shear = {}", w.name));
+        }
+        s
+    }
+    fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
+        let b = &self.boundary;
+        let t = w.t;
+        let vn = self.normal.as_ref().map(|wv| wv.value(t)).unwrap_or(0.0);
+        let vs = self.shear.as_ref().map(|wv| wv.value(t)).unwrap_or(0.0);
+        // Incident velocity along the inward normal and the side's tangent.
+        let inward = b.side.normal().map(|c| -c);
+        let tangent = [-inward[1], inward[0]];
+        let d = &mut w.disks;
+        for (n, &k) in b.disks.iter().enumerate() {
+            let k = k as usize;
+            let v = [vn * inward[0] + vs * tangent[0], vn * inward[1] + vs * tangent[1]];
+            d.fx[k] += 2.0 * b.cx[n] * v[0];
+            d.fy[k] += 2.0 * b.cy[n] * v[1];
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,224 @@
+//! Scene to solver model: packs (lattice, pbrick tiling, Pattern C rows),
+//! holes, bonds, groups.
+
+pub mod brick;
+pub mod groups;
+pub mod lattice;
+pub mod pairs;
+pub mod rng;
+
+use crate::lang::diag::Diag;
+use crate::model::World;
+use crate::physics::contact_law::{bond_params, linear_params};
+use crate::scene::{Density, Pack, Pattern, Scene, Side};
+
+/// What the build reports about one pack.
+#[derive(Clone, Debug)]
+pub struct PackReport {
+    pub name: String,
+    pub pattern: Pattern,
+    pub disks: usize,
+    pub bonds: usize,
+    pub brick: Option<[f64; 2]>,
+    pub brick_disks: usize,
+    pub porosity: f64,
+    pub coordination: f64,
+    pub disk_density: f64,
+}
+
+pub struct Built {
+    pub world: World,
+    /// Disk indices of each scene group, in scene order.
+    pub groups: Vec<Vec<u32>>,
+    pub bonded_pairs: Vec<(u32, u32)>,
+    pub packs: Vec<PackReport>,
+}
+
+struct PackDisks {
+    x: Vec<f64>,
+    y: Vec<f64>,
+    r: Vec<f64>,
+    /// Disks of a Pattern C boundary row.
+    row: Vec<bool>,
+    porosity: f64,
+    brick: Option<[f64; 2]>,
+    brick_disks: usize,
+}
+
+fn in_hole(pack: &Pack, x: f64, y: f64) -> bool {
+    pack.holes.iter().any(|h| (x - h.x).powi(2) + (y - h.y).powi(2) < h.radius * h.radius)
+}
+
+fn layout(pack: &Pack) -> PackDisks {
+    let [x0, y0, x1, y1] = pack.region;
+    let mut out = PackDisks { x: Vec::new(), y: Vec::new(), r: Vec::new(), row: Vec::new(), porosity: 0.0, brick: None, brick_disks: 0 };
+    if pack.pattern == Pattern::A {
+        for [x, y] in lattice::square_lattice(pack.region, pack.radius) {
+            if !in_hole(pack, x, y) {
+                out.x.push(x);
+                out.y.push(y);
+                out.r.push(pack.radius);
+                out.row.push(false);
+            }
+        }
+        out.porosity = 1.0 - std::f64::consts::FRAC_PI_4;
+        return out;
+    }
+    let b = brick::periodic_brick(pack.brick[0], pack.brick[1], pack.r_min, pack.lambda, pack.seed);
+    out.porosity = b.porosity();
+    out.brick = Some([b.width, b.height]);
+    out.brick_disks = b.r.len();
+    let rr = pack.row_radius;
+    let has_row = |s: Side| pack.pattern == Pattern::C && pack.rows.contains(&s);
+    // Interior disks must clear the rows entirely.
+    let keep = |x: f64, y: f64, r: f64| -> bool {
+        x >= x0
+            && x < x1
+            && y >= y0
+            && y < y1
+            && (!has_row(Side::Left) || x - r >= x0 + 2.0 * rr)
+            && (!has_row(Side::Right) || x + r <= x1 - 2.0 * rr)
+            && (!has_row(Side::Bottom) || y - r >= y0 + 2.0 * rr)
+            && (!has_row(Side::Top) || y + r <= y1 - 2.0 * rr)
+    };
+    let nx = ((x1 - x0) / b.width).ceil() as usize;
+    let ny = ((y1 - y0) / b.height).ceil() as usize;
+    for tj in 0..ny {
+        for ti in 0..nx {
+            for k in 0..b.r.len() {
+                let x = x0 + b.x[k] + ti as f64 * b.width;
+                let y = y0 + b.y[k] + tj as f64 * b.height;
+                if keep(x, y, b.r[k]) && !in_hole(pack, x, y) {
+                    out.x.push(x);
+                    out.y.push(y);
+                    out.r.push(b.r[k]);
+                    out.row.push(false);
+                }
+            }
+        }
+    }
+    if pack.pattern == Pattern::C {
+        // Bottom and top rows span the whole width; left and right rows fill
+        // between them.
+        let mut push_row = |from: [f64; 2], to: [f64; 2]| {
+            let len = ((to[0] - from[0]).powi(2) + (to[1] - from[1]).powi(2)).sqrt();
+            let n = ((len / (2.0 * rr)) + 1e-9).floor() as usize;
+            if n == 0 {
+                return;
+            }
+            let step = len / n as f64;
+            for k in 0..n {
+                let a = (0.5 + k as f64) * step / len;
+                let (x, y) = (from[0] + a * (to[0] - from[0]), from[1] + a * (to[1] - from[1]));
+                if !in_hole(pack, x, y) {
+                    out.x.push(x);
+                    out.y.push(y);
+                    out.r.push(rr);
+                    out.row.push(true);
+                }
+            }
+        };
+        let (yb, yt) = (
+            if has_row(Side::Bottom) { y0 + 2.0 * rr } else { y0 },
+            if has_row(Side::Top) { y1 - 2.0 * rr } else { y1 },
+        );
+        if has_row(Side::Bottom) {
+            push_row([x0, y0 + rr], [x1, y0 + rr]);
+        }
+        if has_row(Side::Top) {
+            push_row([x0, y1 - rr], [x1, y1 - rr]);
+        }
+        if has_row(Side::Left) {
+            push_row([x0 + rr, yb], [x0 + rr, yt]);
+        }
+        if has_row(Side::Right) {
+            push_row([x1 - rr, yb], [x1 - rr, yt]);
+        }
+    }
+    out
+}
+
+pub fn build(scene: &Scene) -> Result<Built, Diag> {
+    let mut world = World::default();
+    let mut reports = Vec::new();
+    let mut pack_of = Vec::new();
+    let mut is_row = Vec::new();
+    for (p, pack) in scene.packs.iter().enumerate() {
+        let l = layout(pack);
+        if l.x.is_empty() {
+            return Err(Diag::at(pack.span, format!("pack `{}` holds no disk (is the box smaller than a disk, or inside a hole?)", pack.name)));
+        }
+        let mat = &scene.materials[pack.material];
+        let disk_density = match mat.density {
+            Density::Bulk(rho) => rho / (1.0 - l.porosity),
+            Density::Disk(rho) => rho,
+        };
+        for k in 0..l.x.len() {
+            let m = disk_density * std::f64::consts::PI * l.r[k] * l.r[k] * crate::physics::contact_law::THICKNESS;
+            world.disks.push(l.x[k], l.y[k], l.r[k], m, pack.material as u16);
+            pack_of.push(p);
+            is_row.push(l.row[k]);
+        }
+        reports.push(PackReport {
+            name: pack.name.clone(),
+            pattern: pack.pattern,
+            disks: l.x.len(),
+            bonds: 0,
+            brick: l.brick,
+            brick_disks: l.brick_disks,
+            porosity: l.porosity,
+            coordination: 0.0,
+            disk_density,
+        });
+    }
+    // Bonds between near neighbours of the same bonded pack. Pattern C rows
+    // meet the random interior irregularly, so pairs touching a row disk are
+    // bonded across a wider gap (bond forces are incremental: a gap at
+    // creation carries no force).
+    let d = &world.disks;
+    let gap = |i: usize, j: usize| -> f64 {
+        let (pi, pj) = (pack_of[i], pack_of[j]);
+        if pi != pj || !scene.packs[pi].bonds {
+            return -1.0;
+        }
+        let pk = &scene.packs[pi];
+        if is_row[i] || is_row[j] {
+            pk.bond_gap.max(0.5 * pk.r_min)
+        } else {
+            pk.bond_gap
+        }
+    };
+    let max_gap = scene.packs.iter().map(|p| p.bond_gap.max(0.5 * p.r_min)).fold(0.0, f64::max);
+    let bonded_pairs = if scene.packs.iter().any(|p| p.bonds) { pairs::pairs_within(&d.x, &d.y, &d.r, max_gap, gap) } else { Vec::new() };
+    for &(i, j) in &bonded_pairs {
+        let (i, j) = (i as usize, j as usize);
+        let (mi, mj) = (&scene.materials[d.material[i] as usize], &scene.materials[d.material[j] as usize]);
+        let (kn, ks, mu) = linear_params(d.r[i], d.r[j], mi, mj);
+        world.contacts.push(i as u32, j as u32, kn, ks, mu, 0.0);
+        let spec = mi.bond.as_ref().expect("bonded pack has a bond spec");
+        let [kna, ksa, kni, area, inertia, radius] = bond_params(d.r[i], d.r[j], spec);
+        let b = &mut world.bonds;
+        b.kn_area.push(kna);
+        b.ks_area.push(ksa);
+        b.kn_inertia.push(kni);
+        b.area.push(area);
+        b.inertia.push(inertia);
+        b.radius.push(radius);
+        b.tensile.push(spec.tensile_strength);
+        b.shear_strength.push(spec.shear_strength);
+        b.state.push([0.0; 3]);
+        b.broken.push(false);
+        reports[pack_of[i]].bonds += 1;
+    }
+    for (p, r) in reports.iter_mut().enumerate() {
+        let n = pack_of.iter().filter(|&&q| q == p).count();
+        r.coordination = 2.0 * r.bonds as f64 / n as f64;
+    }
+    world.contacts.rebuild_adjacency(world.disks.len());
+
+    let mut groups = Vec::new();
+    for g in &scene.groups {
+        groups.push(groups::select(&world.disks, &g.selector));
+    }
+    Ok(Built { world, groups, bonded_pairs, packs: reports })
+}

@@ -1,0 +1,127 @@
+//! The HDF5 result file, behind one small interface so the backend
+//! (`hdf5-pure`, pure Rust) can be swapped.
+//!
+//! Layout: `/histories/t` and one 1-D dataset per monitor quantity
+//! (chunked, unlimited, appended as the run goes); `/particles/{x,y,r,vx,vy,id}`
+//! at the end; root attributes with the scene text, params, dt, steps and
+//! the demwave version. The file is written under a `.partial` name and
+//! renamed only when complete.
+
+use std::path::{Path, PathBuf};
+
+use hdf5_pure::{AttrValue, File, FileBuilder, MaxExtent};
+
+pub struct ResultFile {
+    partial: PathBuf,
+    target: PathBuf,
+    file: File,
+    columns: Vec<String>,
+}
+
+pub struct FinalParticles<'a> {
+    pub x: &'a [f64],
+    pub y: &'a [f64],
+    pub r: &'a [f64],
+    pub vx: &'a [f64],
+    pub vy: &'a [f64],
+}
+
+fn err(e: hdf5_pure::Error) -> String {
+    format!("HDF5: {e}")
+}
+
+const CHUNK: u64 = 1024;
+
+impl ResultFile {
+    /// `columns` are the history names after `t`.
+    pub fn create(target: &Path, columns: &[String], attrs: &[(String, String)]) -> Result<Self, String> {
+        let partial = target.with_extension("h5.partial");
+        let mut b = FileBuilder::new();
+        {
+            let mut g = b.create_group("histories");
+            for name in std::iter::once("t").chain(columns.iter().map(|s| s.as_str())) {
+                g.create_dataset(name).with_f64_data(&[]).with_shape(&[0]).with_maxshape(&[MaxExtent::Unlimited]).with_chunks(&[CHUNK]);
+            }
+            b.add_group(g.finish());
+        }
+        for (k, v) in attrs {
+            b.set_attr(k, AttrValue::String(v.clone()));
+        }
+        b.write(&partial).map_err(err)?;
+        let file = File::open_rw(&partial).map_err(err)?;
+        Ok(ResultFile { partial, target: target.to_path_buf(), file, columns: columns.to_vec() })
+    }
+
+    /// Appends rows: `t` and one slice per column, equal lengths.
+    pub fn append(&mut self, t: &[f64], cols: &[&[f64]]) -> Result<(), String> {
+        if t.is_empty() {
+            return Ok(());
+        }
+        self.file.dataset("histories/t").map_err(err)?.append(t).map_err(err)?;
+        for (name, c) in self.columns.iter().zip(cols) {
+            self.file.dataset(&format!("histories/{name}")).map_err(err)?.append(c).map_err(err)?;
+        }
+        Ok(())
+    }
+
+    pub fn finish(self, p: &FinalParticles, attrs: &[(String, String)]) -> Result<PathBuf, String> {
+        let ids: Vec<i64> = (0..p.x.len() as i64).collect();
+        self.file
+            .root()
+            .create_group_with("particles", |_| {})
+            .map_err(err)?;
+        for (name, data) in [("x", p.x), ("y", p.y), ("r", p.r), ("vx", p.vx), ("vy", p.vy)] {
+            self.file.root().create_dataset(&format!("particles/{name}"), |b| {
+                b.with_f64_data(data);
+            }).map_err(err)?;
+        }
+        self.file.root().create_dataset("particles/id", |b| {
+            b.with_i64_data(&ids);
+        }).map_err(err)?;
+        for (k, v) in attrs {
+            self.file.root().set_attr(k, AttrValue::String(v.clone())).map_err(err)?;
+        }
+        self.file.close().map_err(err)?;
+        std::fs::rename(&self.partial, &self.target).map_err(|e| format!("cannot rename {}: {e}", self.partial.display()))?;
+        Ok(self.target)
+    }
+}
+
+/// Reads one dataset back (tests, and `demwave` tools that post-process).
+pub fn read_f64(path: &Path, dataset: &str) -> Result<Vec<f64>, String> {
+    let f = File::open(path).map_err(err)?;
+    f.dataset(dataset).map_err(err)?.read_f64().map_err(err)
+}
+
+pub fn read_attr(path: &Path, name: &str) -> Result<Option<String>, String> {
+    let f = File::open(path).map_err(err)?;
+    let attrs = f.root().attrs().map_err(err)?;
+    Ok(attrs.get(name).map(|v| match v {
+        AttrValue::String(s) | AttrValue::AsciiString(s) => s.clone(),
+        other => format!("{other:?}"),
+    }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[test]
+    fn histories_append_and_particles_read_back() {
+        let dir = std::env::temp_dir().join(format!("demwave-h5-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let target = dir.join("result.h5");
+        let cols = vec!["P1.vx".to_string()];
+        let mut f = ResultFile::create(&target, &cols, &[("scene".into(), "text".into())]).unwrap();
+        f.append(&[0.0, 1.0], &[&[5.0, 6.0]]).unwrap();
+        f.append(&[2.0], &[&[7.0]]).unwrap();
+        assert!(!target.exists());
+        let p = FinalParticles { x: &[1.0], y: &[2.0], r: &[0.5], vx: &[0.0], vy: &[0.0] };
+        f.finish(&p, &[("steps".into(), "3".into())]).unwrap();
+        assert_eq!(read_f64(&target, "histories/P1.vx").unwrap(), vec![5.0, 6.0, 7.0]);
+        assert_eq!(read_f64(&target, "histories/t").unwrap(), vec![0.0, 1.0, 2.0]);
+        assert_eq!(read_f64(&target, "particles/r").unwrap(), vec![0.5]);
+        assert_eq!(read_attr(&target, "scene").unwrap().as_deref(), Some("text"));
+        assert_eq!(read_attr(&target, "steps").unwrap().as_deref(), Some("3"));
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}

@@ -1,0 +1,5 @@
+//! Output: histories (CSV and HDF5), final particles, summary.
+
+pub mod h5;
+pub mod record;
+pub mod summary;

@@ -1,0 +1,215 @@
+//! Monitor histories: kept in memory for the run's result and streamed to
+//! `histories.csv` and `result.h5` as the run goes.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use super::h5::ResultFile;
+use crate::model::World;
+use crate::plan::StepError;
+use crate::scene::Quantity;
+
+#[derive(Clone, Debug)]
+pub enum Target {
+    Disk(usize),
+    Group(Vec<u32>),
+    Global,
+}
+
+#[derive(Clone, Debug)]
+pub struct MonitorPlan {
+    pub name: String,
+    pub target: Target,
+    pub every: u64,
+    pub quantities: Vec<Quantity>,
+}
+
+/// Where and how histories go to disk.
+pub struct Sinks {
+    pub csv: BufWriter<File>,
+    pub csv_partial: PathBuf,
+    pub csv_target: PathBuf,
+    pub h5: ResultFile,
+}
+
+pub struct Recorder {
+    pub names: Vec<String>,
+    pub t: Vec<f64>,
+    pub cols: Vec<Vec<f64>>,
+    monitors: Vec<MonitorPlan>,
+    /// (monitor, quantity) of each column.
+    layout: Vec<(usize, Quantity)>,
+    sinks: Option<Sinks>,
+    flushed: usize,
+    last_flush: Instant,
+}
+
+const FLUSH_ROWS: usize = 4096;
+const FLUSH_EVERY: Duration = Duration::from_secs(5);
+
+fn io_err(e: impl std::fmt::Display) -> StepError {
+    StepError(format!("cannot write output: {e}"))
+}
+
+impl Recorder {
+    pub fn new(monitors: Vec<MonitorPlan>, expected_rows: usize) -> Self {
+        let mut names = Vec::new();
+        let mut layout = Vec::new();
+        for (m, mon) in monitors.iter().enumerate() {
+            for &q in &mon.quantities {
+                names.push(format!("{}.{}", mon.name, q.name()));
+                layout.push((m, q));
+            }
+        }
+        let cap = expected_rows.min(50_000_000 / names.len().max(1));
+        Recorder {
+            cols: names.iter().map(|_| Vec::with_capacity(cap)).collect(),
+            names,
+            t: Vec::with_capacity(cap),
+            monitors,
+            layout,
+            sinks: None,
+            flushed: 0,
+            last_flush: Instant::now(),
+        }
+    }
+
+    pub fn monitors(&self) -> &[MonitorPlan] {
+        &self.monitors
+    }
+
+    /// Opens `histories.csv.partial` and `result.h5.partial` in `dir`.
+    pub fn open_files(&mut self, dir: &Path, attrs: &[(String, String)]) -> Result<(), String> {
+        let csv_target = dir.join("histories.csv");
+        let csv_partial = dir.join("histories.csv.partial");
+        let mut csv = BufWriter::new(File::create(&csv_partial).map_err(|e| format!("cannot create {}: {e}", csv_partial.display()))?);
+        let header = std::iter::once("t".to_string()).chain(self.names.iter().cloned()).collect::<Vec<_>>().join(",");
+        writeln!(csv, "{header}").map_err(|e| e.to_string())?;
+        let h5 = ResultFile::create(&dir.join("result.h5"), &self.names, attrs)?;
+        self.sinks = Some(Sinks { csv, csv_partial, csv_target, h5 });
+        Ok(())
+    }
+
+    pub fn due(&self, step: u64) -> bool {
+        self.monitors.iter().any(|m| step % m.every == 0)
+    }
+
+    /// Records the state after the step that is ending (`w.step + 1`).
+    pub fn record(&mut self, w: &World) -> Result<(), StepError> {
+        let step = w.step + 1;
+        if !self.due(step) {
+            return Ok(());
+        }
+        self.push_row(w, step, w.t + w.dt)
+    }
+
+    /// Records the initial state at t = 0.
+    pub fn record_initial(&mut self, w: &World) -> Result<(), StepError> {
+        self.push_row(w, 0, w.t)
+    }
+
+    fn push_row(&mut self, w: &World, step: u64, t: f64) -> Result<(), StepError> {
+        self.t.push(t);
+        let mut energy_cache: Option<(f64, f64)> = None;
+        for (c, &(m, q)) in self.layout.iter().enumerate() {
+            let mon = &self.monitors[m];
+            let v = if step % mon.every != 0 { f64::NAN } else { value(w, &mon.target, q, &mut energy_cache) };
+            self.cols[c].push(v);
+        }
+        if self.t.len() - self.flushed >= FLUSH_ROWS || self.last_flush.elapsed() > FLUSH_EVERY {
+            self.flush()?;
+        }
+        Ok(())
+    }
+
+    /// Writes every row not yet on disk (CSV flushed, HDF5 appended).
+    pub fn flush(&mut self) -> Result<(), StepError> {
+        self.last_flush = Instant::now();
+        let Some(s) = &mut self.sinks else {
+            self.flushed = self.t.len();
+            return Ok(());
+        };
+        let (a, b) = (self.flushed, self.t.len());
+        let mut line = String::new();
+        for row in a..b {
+            line.clear();
+            line.push_str(&format!("{:.9e}", self.t[row]));
+            for c in &self.cols {
+                line.push(',');
+                if c[row].is_finite() {
+                    line.push_str(&format!("{:.9e}", c[row]));
+                }
+            }
+            writeln!(s.csv, "{line}").map_err(io_err)?;
+        }
+        s.csv.flush().map_err(io_err)?;
+        let cols: Vec<&[f64]> = self.cols.iter().map(|c| &c[a..b]).collect();
+        s.h5.append(&self.t[a..b], &cols).map_err(io_err)?;
+        self.flushed = b;
+        Ok(())
+    }
+
+    /// Finishes the files: final particles into HDF5, then both renamed.
+    pub fn finish(&mut self, w: &World, attrs: &[(String, String)]) -> Result<(), StepError> {
+        self.flush()?;
+        if let Some(s) = self.sinks.take() {
+            let Sinks { csv, csv_partial, csv_target, h5 } = s;
+            drop(csv);
+            let d = &w.disks;
+            let p = super::h5::FinalParticles { x: &d.x, y: &d.y, r: &d.r, vx: &d.vx, vy: &d.vy };
+            h5.finish(&p, attrs).map_err(io_err)?;
+            std::fs::rename(&csv_partial, &csv_target).map_err(io_err)?;
+        }
+        Ok(())
+    }
+
+    pub fn column(&self, name: &str) -> Option<&[f64]> {
+        self.names.iter().position(|n| n == name).map(|k| self.cols[k].as_slice())
+    }
+
+    /// Peak absolute value of a column and its time.
+    pub fn peak(&self, col: usize) -> (f64, f64) {
+        let mut best = (0.0, 0.0);
+        for (k, v) in self.cols[col].iter().enumerate() {
+            if v.is_finite() && v.abs() > best.0 {
+                best = (v.abs(), self.t[k]);
+            }
+        }
+        best
+    }
+}
+
+fn value(w: &World, target: &Target, q: Quantity, energy: &mut Option<(f64, f64)>) -> f64 {
+    let d = &w.disks;
+    let one = |k: usize| match q {
+        Quantity::Vx => d.vx[k],
+        Quantity::Vy => d.vy[k],
+        Quantity::Ux => d.x[k] - d.x0[k],
+        Quantity::Uy => d.y[k] - d.y0[k],
+        Quantity::Fx => d.fx[k],
+        Quantity::Fy => d.fy[k],
+        Quantity::Spin => d.spin[k],
+        _ => f64::NAN,
+    };
+    match target {
+        Target::Disk(k) => one(*k),
+        Target::Group(members) => {
+            let s: f64 = members.iter().map(|&k| one(k as usize)).sum();
+            if matches!(q, Quantity::Fx | Quantity::Fy) {
+                s
+            } else {
+                s / members.len() as f64
+            }
+        }
+        Target::Global => {
+            let (ke, se) = *energy.get_or_insert_with(|| (w.disks.kinetic_energy(), w.strain_energy()));
+            match q {
+                Quantity::Kinetic => ke,
+                Quantity::Strain => se,
+                _ => ke + se,
+            }
+        }
+    }
+}

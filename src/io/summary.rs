@@ -1,0 +1,61 @@
+//! `summary.json`: counts, time step, wall time per stage, throughput, and
+//! each monitor quantity's peak.
+
+use std::path::Path;
+
+use serde_json::{json, Map, Value};
+
+use super::record::Recorder;
+use crate::plan::compile::Compiled;
+use crate::scene::Scene;
+
+pub fn summary(scene: &Scene, c: &Compiled, rec: &Recorder, wall: f64, total_wall: f64, static_steps: u64, static_ratio: f64) -> Value {
+    let n = c.world.disks.len();
+    let mut peaks = Map::new();
+    for (k, name) in rec.names.iter().enumerate() {
+        let (p, t) = rec.peak(k);
+        peaks.insert(name.clone(), json!({ "peak_abs": p, "time_of_peak": t }));
+    }
+    let stages: Vec<Value> = c.plan.stage_seconds().into_iter().map(|(s, t)| json!({ "stage": s, "seconds": t })).collect();
+    let packs: Vec<Value> = c
+        .packs
+        .iter()
+        .map(|p| {
+            json!({
+                "name": p.name, "pattern": format!("{:?}", p.pattern), "disks": p.disks, "bonds": p.bonds,
+                "brick": p.brick, "brick_disks": p.brick_disks, "porosity": p.porosity,
+                "bond_coordination": p.coordination, "disk_density": p.disk_density,
+            })
+        })
+        .collect();
+    let params: Map<String, Value> = scene.params.iter().map(|(k, v)| (k.clone(), json!(v.to_string()))).collect();
+    json!({
+        "scene": scene.path,
+        "demwave_version": env!("CARGO_PKG_VERSION"),
+        "params": params,
+        "particles": n,
+        "contacts": c.world.contacts.len(),
+        "bonds": c.world.bonds.len(),
+        "bonds_broken": c.world.bonds.broken_count(),
+        "dt": c.dt,
+        "dt_limit": c.dt_limit,
+        "steps": c.steps,
+        "static_steps": static_steps,
+        "static_unbalanced_ratio": if static_ratio.is_finite() { json!(static_ratio) } else { json!(null) },
+        "threads": rayon::current_num_threads(),
+        "wall_seconds": wall,
+        "wall_seconds_total": total_wall,
+        "particle_steps_per_second": (n as f64 * c.steps as f64) / wall.max(1e-12),
+        "stage_seconds": stages,
+        "packs": packs,
+        "peaks": peaks,
+    })
+}
+
+/// Writes via a temporary name and a rename, so a crash never leaves a
+/// half-written file under the final name.
+pub fn write_atomic(path: &Path, text: &str) -> Result<(), String> {
+    let tmp = path.with_extension("partial");
+    std::fs::write(&tmp, text).map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
+    std::fs::rename(&tmp, path).map_err(|e| format!("cannot rename {}: {e}", tmp.display()))
+}

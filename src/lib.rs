@@ -1,0 +1,21 @@
+//! demwave: 2D particle (DEM) simulation of seismic waves with dynamic
+//! artificial boundaries. See README.md and docs/.
+
+pub mod boundary;
+pub mod build;
+pub mod io;
+pub mod lang;
+pub mod model;
+pub mod physics;
+pub mod plan;
+pub mod scene;
+pub mod waves;
+
+pub use plan::run::{run, RunError, RunOptions};
+
+/// Loads a scene with `--set` style overrides (`"NAME=VALUE"`), for tests
+/// and embedding. Errors are rendered `file:line:col: message`.
+pub fn load_scene(path: &std::path::Path, sets: &[&str]) -> Result<scene::Scene, String> {
+    let overrides: Vec<(String, String)> = sets.iter().map(|s| lang::parse_override(s)).collect::<Result<_, _>>()?;
+    lang::load(path, &overrides).map_err(|(d, text)| d.render(&path.to_string_lossy(), &text))
+}

@@ -1,0 +1,136 @@
+//! The flat contact list and, index-aligned with its first entries, the
+//! parallel bonds.
+//!
+//! Contacts `0..bonds.len()` are the bonded pairs, in bond order, so bond
+//! state can be updated in the same parallel pass as its contact without
+//! indirection; the rest are unbonded neighbour pairs found by the grid.
+
+/// Per-contact data. `i < j` always.
+#[derive(Clone, Debug, Default)]
+pub struct Contacts {
+    pub i: Vec<u32>,
+    pub j: Vec<u32>,
+    pub kn: Vec<f64>,
+    pub ks: Vec<f64>,
+    pub friction: Vec<f64>,
+    /// Linear shear force, incremental, in the contact's tangent direction.
+    pub shear: Vec<f64>,
+    /// Force on `j` (x, y) and torques on `i` and `j` from this contact,
+    /// written each step then gathered per disk.
+    pub out: Vec<[f64; 4]>,
+    /// Per-disk adjacency in fixed order: `adj[adj_start[d]..adj_start[d+1]]`
+    /// are contact indices, with the top bit set where the disk is `j`.
+    pub adj_start: Vec<u32>,
+    pub adj: Vec<u32>,
+}
+
+pub const J_BIT: u32 = 1 << 31;
+
+/// Parallel bonds (Potyondy & Cundall): bond `b` is contact `b`.
+#[derive(Clone, Debug, Default)]
+pub struct Bonds {
+    /// kbn * Ab, kbs * Ab, kbn * Ib.
+    pub kn_area: Vec<f64>,
+    pub ks_area: Vec<f64>,
+    pub kn_inertia: Vec<f64>,
+    pub area: Vec<f64>,
+    pub inertia: Vec<f64>,
+    pub radius: Vec<f64>,
+    pub tensile: Vec<f64>,
+    pub shear_strength: Vec<f64>,
+    /// Normal force, shear force, moment on `j` (incremental).
+    pub state: Vec<[f64; 3]>,
+    pub broken: Vec<bool>,
+}
+
+impl Bonds {
+    pub fn len(&self) -> usize {
+        self.kn_area.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.kn_area.is_empty()
+    }
+    pub fn broken_count(&self) -> usize {
+        self.broken.iter().filter(|b| **b).count()
+    }
+    pub fn strain_energy(&self) -> f64 {
+        (0..self.len())
+            .filter(|&b| !self.broken[b])
+            .map(|b| {
+                let [n, s, m] = self.state[b];
+                0.5 * (n * n / self.kn_area[b] + s * s / self.ks_area[b] + m * m / self.kn_inertia[b])
+            })
+            .sum()
+    }
+}
+
+impl Contacts {
+    pub fn len(&self) -> usize {
+        self.i.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.i.is_empty()
+    }
+
+    pub fn clear_from(&mut self, start: usize) {
+        self.i.truncate(start);
+        self.j.truncate(start);
+        self.kn.truncate(start);
+        self.ks.truncate(start);
+        self.friction.truncate(start);
+        self.shear.truncate(start);
+        self.out.truncate(start);
+    }
+
+    pub fn push(&mut self, i: u32, j: u32, kn: f64, ks: f64, friction: f64, shear: f64) {
+        self.i.push(i);
+        self.j.push(j);
+        self.kn.push(kn);
+        self.ks.push(ks);
+        self.friction.push(friction);
+        self.shear.push(shear);
+        self.out.push([0.0; 4]);
+    }
+
+    /// Rebuilds the per-disk adjacency (counting sort: fixed order).
+    pub fn rebuild_adjacency(&mut self, n_disks: usize) {
+        self.adj_start.clear();
+        self.adj_start.resize(n_disks + 1, 0);
+        for k in 0..self.len() {
+            self.adj_start[self.i[k] as usize + 1] += 1;
+            self.adj_start[self.j[k] as usize + 1] += 1;
+        }
+        for d in 0..n_disks {
+            self.adj_start[d + 1] += self.adj_start[d];
+        }
+        self.adj.clear();
+        self.adj.resize(2 * self.len(), 0);
+        let mut fill: Vec<u32> = self.adj_start[..n_disks].to_vec();
+        for k in 0..self.len() {
+            let (i, j) = (self.i[k] as usize, self.j[k] as usize);
+            self.adj[fill[i] as usize] = k as u32;
+            fill[i] += 1;
+            self.adj[fill[j] as usize] = k as u32 | J_BIT;
+            fill[j] += 1;
+        }
+    }
+
+    /// Strain energy stored in the linear springs (normal from the overlap).
+    pub fn strain_energy(&self, x: &[f64], y: &[f64], r: &[f64]) -> f64 {
+        (0..self.len())
+            .map(|k| {
+                let (i, j) = (self.i[k] as usize, self.j[k] as usize);
+                let d = ((x[j] - x[i]).powi(2) + (y[j] - y[i]).powi(2)).sqrt();
+                let overlap = r[i] + r[j] - d;
+                let mut e = 0.0;
+                if overlap > 0.0 {
+                    e += 0.5 * self.kn[k] * overlap * overlap;
+                }
+                if self.ks[k] > 0.0 {
+                    e += 0.5 * self.shear[k] * self.shear[k] / self.ks[k];
+                }
+                e
+            })
+            .sum()
+    }
+}

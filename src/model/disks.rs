@@ -1,0 +1,81 @@
+//! Disks as structure-of-arrays `f64`.
+
+/// Every per-disk quantity, one array each. Velocities are at half steps
+/// (central difference); positions and forces at whole steps.
+#[derive(Clone, Debug, Default)]
+pub struct Disks {
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+    pub vx: Vec<f64>,
+    pub vy: Vec<f64>,
+    pub spin: Vec<f64>,
+    pub fx: Vec<f64>,
+    pub fy: Vec<f64>,
+    pub torque: Vec<f64>,
+    pub r: Vec<f64>,
+    pub mass: Vec<f64>,
+    pub inertia: Vec<f64>,
+    /// Inverse mass per axis and inverse inertia; zero where a degree of
+    /// freedom is fixed, so a fix costs nothing per step.
+    pub inv_mx: Vec<f64>,
+    pub inv_my: Vec<f64>,
+    pub inv_i: Vec<f64>,
+    pub x0: Vec<f64>,
+    pub y0: Vec<f64>,
+    pub material: Vec<u16>,
+}
+
+impl Disks {
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    pub fn push(&mut self, x: f64, y: f64, r: f64, mass: f64, material: u16) {
+        let inertia = 0.5 * mass * r * r;
+        self.x.push(x);
+        self.y.push(y);
+        self.vx.push(0.0);
+        self.vy.push(0.0);
+        self.spin.push(0.0);
+        self.fx.push(0.0);
+        self.fy.push(0.0);
+        self.torque.push(0.0);
+        self.r.push(r);
+        self.mass.push(mass);
+        self.inertia.push(inertia);
+        self.inv_mx.push(1.0 / mass);
+        self.inv_my.push(1.0 / mass);
+        self.inv_i.push(1.0 / inertia);
+        self.x0.push(x);
+        self.y0.push(y);
+        self.material.push(material);
+    }
+
+    pub fn r_max(&self) -> f64 {
+        self.r.iter().cloned().fold(0.0, f64::max)
+    }
+
+    /// Bounding box of centres: x0, y0, x1, y1.
+    pub fn extent(&self) -> [f64; 4] {
+        let mut e = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+        for i in 0..self.len() {
+            e[0] = e[0].min(self.x[i]);
+            e[1] = e[1].min(self.y[i]);
+            e[2] = e[2].max(self.x[i]);
+            e[3] = e[3].max(self.y[i]);
+        }
+        e
+    }
+
+    pub fn kinetic_energy(&self) -> f64 {
+        (0..self.len())
+            .map(|i| 0.5 * self.mass[i] * (self.vx[i] * self.vx[i] + self.vy[i] * self.vy[i]) + 0.5 * self.inertia[i] * self.spin[i] * self.spin[i])
+            .sum()
+    }
+
+    /// Bytes held per disk by these arrays.
+    pub const BYTES_PER_DISK: usize = 16 * 8 + 2;
+}

@@ -1,0 +1,9 @@
+//! Solver data: disks, contacts, bonds.
+
+pub mod contacts;
+pub mod disks;
+pub mod world;
+
+pub use contacts::{Bonds, Contacts};
+pub use disks::Disks;
+pub use world::World;

@@ -1,0 +1,114 @@
+//! Per-contact forces in parallel into the flat contact list, then a gather
+//! per disk in fixed adjacency order: bit-identical on any thread count.
+
+use rayon::prelude::*;
+
+use super::contact_law::{kinematics, linear_force, DiskView};
+use crate::model::contacts::J_BIT;
+use crate::model::World;
+
+const CHUNK: usize = 2048;
+
+/// Linear contact forces for the unbonded contacts `first..`.
+pub fn unbonded_forces(w: &mut World, first: usize) {
+    let dt = w.dt;
+    let d = &w.disks;
+    let view = DiskView { x: &d.x, y: &d.y, vx: &d.vx, vy: &d.vy, spin: &d.spin, r: &d.r };
+    let c = &mut w.contacts;
+    let (ci, cj, kn, ks, mu) = (&c.i[first..], &c.j[first..], &c.kn[first..], &c.ks[first..], &c.friction[first..]);
+    c.out[first..].par_chunks_mut(CHUNK).zip(c.shear[first..].par_chunks_mut(CHUNK)).enumerate().for_each(|(chunk, (out, shear))| {
+        let base = chunk * CHUNK;
+        for l in 0..out.len() {
+            let k = base + l;
+            let (i, j) = (ci[k] as usize, cj[k] as usize);
+            let (n, overlap, _vn, vt) = kinematics(&view, i, j);
+            let fnormal = linear_force(overlap, vt, dt, kn[k], ks[k], mu[k], &mut shear[l]);
+            let fs = shear[l];
+            out[l] = [fnormal * n[0] - fs * n[1], fnormal * n[1] + fs * n[0], -view.r[i] * fs, -view.r[j] * fs];
+        }
+    });
+}
+
+/// Linear plus parallel-bond forces for the bonded contacts `0..bonds.len()`.
+pub fn bonded_forces(w: &mut World) {
+    let dt = w.dt;
+    let nb = w.bonds.len();
+    let d = &w.disks;
+    let view = DiskView { x: &d.x, y: &d.y, vx: &d.vx, vy: &d.vy, spin: &d.spin, r: &d.r };
+    let c = &mut w.contacts;
+    let b = &mut w.bonds;
+    let (ci, cj, kn, ks, mu) = (&c.i[..nb], &c.j[..nb], &c.kn[..nb], &c.ks[..nb], &c.friction[..nb]);
+    let (kna, ksa, kni) = (&b.kn_area, &b.ks_area, &b.kn_inertia);
+    let (area, inertia, radius, tensile, shear_strength) = (&b.area, &b.inertia, &b.radius, &b.tensile, &b.shear_strength);
+    c.out[..nb]
+        .par_chunks_mut(CHUNK)
+        .zip(c.shear[..nb].par_chunks_mut(CHUNK))
+        .zip(b.state.par_chunks_mut(CHUNK))
+        .zip(b.broken.par_chunks_mut(CHUNK))
+        .enumerate()
+        .for_each(|(chunk, (((out, shear), state), broken))| {
+            let base = chunk * CHUNK;
+            for l in 0..out.len() {
+                let k = base + l;
+                let (i, j) = (ci[k] as usize, cj[k] as usize);
+                let (n, overlap, vn, vt) = kinematics(&view, i, j);
+                let mut fnormal = linear_force(overlap, vt, dt, kn[k], ks[k], mu[k], &mut shear[l]);
+                let mut fs = shear[l];
+                let mut moment = 0.0;
+                if !broken[l] {
+                    let s = &mut state[l];
+                    s[0] -= kna[k] * vn * dt;
+                    s[1] -= ksa[k] * vt * dt;
+                    s[2] -= kni[k] * (view.spin[j] - view.spin[i]) * dt;
+                    let sigma = -s[0] / area[k] + s[2].abs() * radius[k] / inertia[k];
+                    let tau = s[1].abs() / area[k];
+                    if sigma > tensile[k] || tau > shear_strength[k] {
+                        broken[l] = true;
+                        *s = [0.0; 3];
+                    } else {
+                        fnormal += s[0];
+                        fs += s[1];
+                        moment = s[2];
+                    }
+                }
+                out[l] = [
+                    fnormal * n[0] - fs * n[1],
+                    fnormal * n[1] + fs * n[0],
+                    -view.r[i] * fs - moment,
+                    -view.r[j] * fs + moment,
+                ];
+            }
+        });
+}
+
+/// Sums each disk's contact forces in adjacency order and overwrites the
+/// disk force and torque arrays.
+pub fn gather(w: &mut World) {
+    let c = &w.contacts;
+    let d = &mut w.disks;
+    let (start, adj, out) = (&c.adj_start, &c.adj, &c.out);
+    d.fx.par_chunks_mut(CHUNK).zip(d.fy.par_chunks_mut(CHUNK)).zip(d.torque.par_chunks_mut(CHUNK)).enumerate().for_each(
+        |(chunk, ((fx, fy), tq))| {
+            let base = chunk * CHUNK;
+            for l in 0..fx.len() {
+                let disk = base + l;
+                let (mut sx, mut sy, mut st) = (0.0, 0.0, 0.0);
+                for &e in &adj[start[disk] as usize..start[disk + 1] as usize] {
+                    let o = &out[(e & !J_BIT) as usize];
+                    if e & J_BIT != 0 {
+                        sx += o[0];
+                        sy += o[1];
+                        st += o[3];
+                    } else {
+                        sx -= o[0];
+                        sy -= o[1];
+                        st += o[2];
+                    }
+                }
+                fx[l] = sx;
+                fy[l] = sy;
+                tq[l] = st;
+            }
+        },
+    );
+}

@@ -1,0 +1,65 @@
+//! Central-difference integration (as PFC): `v(t+dt/2) = v(t-dt/2) + F dt/m`,
+//! `x(t+dt) = x(t) + v(t+dt/2) dt`.
+
+use rayon::prelude::*;
+
+use crate::model::World;
+
+const CHUNK: usize = 4096;
+
+pub fn update_velocities(w: &mut World) {
+    let dt = w.dt;
+    let d = &mut w.disks;
+    let (fx, fy, tq, imx, imy, ii) = (&d.fx, &d.fy, &d.torque, &d.inv_mx, &d.inv_my, &d.inv_i);
+    d.vx.par_chunks_mut(CHUNK).zip(d.vy.par_chunks_mut(CHUNK)).zip(d.spin.par_chunks_mut(CHUNK)).enumerate().for_each(
+        |(chunk, ((vx, vy), w))| {
+            let base = chunk * CHUNK;
+            for l in 0..vx.len() {
+                let k = base + l;
+                vx[l] += dt * fx[k] * imx[k];
+                vy[l] += dt * fy[k] * imy[k];
+                w[l] += dt * tq[k] * ii[k];
+            }
+        },
+    );
+}
+
+pub fn update_positions(w: &mut World) {
+    let dt = w.dt;
+    let d = &mut w.disks;
+    let (vx, vy) = (&d.vx, &d.vy);
+    d.x.par_chunks_mut(CHUNK).zip(d.y.par_chunks_mut(CHUNK)).enumerate().for_each(|(chunk, (x, y))| {
+        let base = chunk * CHUNK;
+        for l in 0..x.len() {
+            x[l] += dt * vx[base + l];
+            y[l] += dt * vy[base + l];
+        }
+    });
+}
+
+/// PFC local damping: each force component reduced by `alpha |F|` against
+/// the velocity's sign.
+pub fn local_damping(w: &mut World, alpha: f64) {
+    let d = &mut w.disks;
+    let damp = |f: &mut f64, v: f64| {
+        if v != 0.0 {
+            *f -= alpha * f.abs() * v.signum();
+        }
+    };
+    for k in 0..d.len() {
+        damp(&mut d.fx[k], d.vx[k]);
+        damp(&mut d.fy[k], d.vy[k]);
+        damp(&mut d.torque[k], d.spin[k]);
+    }
+}
+
+/// Semi-implicit dashpot `F = -c v` on one degree of freedom, applied after
+/// the explicit update produced `v_explicit = v_old + dt F_other / m`:
+/// `v_new = ((1 - a) v_old + dt F_other / m) / (1 + a)`, `a = c dt / (2 m)`,
+/// stable for every `c` (physics.md §3).
+#[inline(always)]
+pub fn dashpot(v_explicit: f64, f_other: f64, inv_m: f64, c: f64, dt: f64) -> f64 {
+    let v_old = v_explicit - dt * f_other * inv_m;
+    let a = 0.5 * c * dt * inv_m;
+    (v_explicit - a * v_old) / (1.0 + a)
+}

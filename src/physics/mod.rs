@@ -1,0 +1,7 @@
+//! Contact laws, forces, time integration, time step, neighbour search.
+
+pub mod contact_law;
+pub mod forces;
+pub mod integrator;
+pub mod neighbours;
+pub mod timestep;

@@ -1,0 +1,40 @@
+//! Critical time step of the central-difference scheme.
+
+use crate::model::{Bonds, Contacts, Disks};
+
+/// Fraction of the estimated limit used when `dt = auto`.
+pub const DEFAULT_SAFETY: f64 = 0.8;
+
+/// `min over disks of sqrt(m / sum k)` (translational, normal plus shear
+/// springs of every contact and bond) and `sqrt(I / sum k_rot)` (rotational).
+/// Dashpots are integrated semi-implicitly and do not limit it.
+pub fn stability_limit(disks: &Disks, contacts: &Contacts, bonds: &Bonds) -> f64 {
+    let n = disks.len();
+    let mut k_t = vec![0.0; n];
+    let mut k_r = vec![0.0; n];
+    for c in 0..contacts.len() {
+        let (i, j) = (contacts.i[c] as usize, contacts.j[c] as usize);
+        let mut kt = contacts.kn[c] + contacts.ks[c];
+        let mut ks = contacts.ks[c];
+        let mut kr = 0.0;
+        if c < bonds.len() {
+            kt += bonds.kn_area[c] + bonds.ks_area[c];
+            ks += bonds.ks_area[c];
+            kr += bonds.kn_inertia[c];
+        }
+        k_t[i] += kt;
+        k_t[j] += kt;
+        k_r[i] += ks * disks.r[i] * disks.r[i] + kr;
+        k_r[j] += ks * disks.r[j] * disks.r[j] + kr;
+    }
+    let mut dt = f64::INFINITY;
+    for d in 0..n {
+        if k_t[d] > 0.0 {
+            dt = dt.min((disks.mass[d] / k_t[d]).sqrt());
+        }
+        if k_r[d] > 0.0 {
+            dt = dt.min((disks.inertia[d] / k_r[d]).sqrt());
+        }
+    }
+    dt
+}

@@ -1,0 +1,264 @@
+//! Checked scene to solver model and step plan.
+
+use super::drives::{AppliedForce, PrescribedVelocity};
+use super::engines::*;
+use super::Plan;
+use crate::boundary::viscous::{ViscousBoundary, ViscousDashpots, ViscousInput};
+use crate::build::{self, PackReport};
+use crate::io::record::{MonitorPlan, Target};
+use crate::lang::diag::Diag;
+use crate::model::World;
+use crate::physics::contact_law::linear_params;
+use crate::physics::neighbours::NeighbourGrid;
+use crate::physics::timestep::stability_limit;
+use crate::scene::*;
+
+pub struct Compiled {
+    pub world: World,
+    pub plan: Plan,
+    /// Where the static reactions stage goes once the static stage ran.
+    pub reaction_slot: usize,
+    pub statics: Option<StaticSetup>,
+    pub monitors: Vec<MonitorPlan>,
+    pub dt: f64,
+    pub dt_limit: f64,
+    pub steps: u64,
+    pub packs: Vec<PackReport>,
+    pub groups: Vec<Vec<u32>>,
+    pub v_limit: f64,
+}
+
+pub struct StaticSetup {
+    pub plan: Plan,
+    pub held: Vec<u32>,
+    pub spec: StaticStage,
+}
+
+fn bulk_density(m: &Material) -> f64 {
+    match m.density {
+        Density::Bulk(r) => r,
+        Density::Disk(r) => r * (1.0 - 0.16),
+    }
+}
+
+fn material_pairs(world: &World, scene: &Scene) -> MaterialPairs {
+    MaterialPairs { materials: scene.materials.clone(), material_of: world.disks.material.clone(), r: world.disks.r.clone() }
+}
+
+/// Neighbour search, contact forces, gather and gravity: the start of every plan.
+fn core_engines(plan: &mut Plan, world: &World, scene: &Scene, bonded_pairs: &[(u32, u32)], skin: f64) {
+    let grid = NeighbourGrid::new(skin, world.disks.len(), bonded_pairs);
+    plan.push(NeighbourUpdate { grid, first: world.bonds.len(), pairs: material_pairs(world, scene) });
+    if !world.bonds.is_empty() {
+        plan.push(BondedForces);
+    }
+    plan.push(UnbondedForces);
+    plan.push(Gather);
+    if let Some(g) = scene.gravity {
+        plan.push(Gravity(g));
+    }
+}
+
+pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
+    let built = build::build(scene)?;
+    let mut world = built.world;
+    let groups = built.groups;
+    let r_min = world.disks.r.iter().cloned().fold(f64::INFINITY, f64::min);
+    let skin = scene.run.skin.unwrap_or(0.4 * r_min);
+
+    let group_disks = |g: usize, span: crate::lang::diag::Span| -> Result<Vec<u32>, Diag> {
+        if groups[g].is_empty() {
+            return Err(Diag::at(span, format!("group `{}` holds no disk", scene.groups[g].name)));
+        }
+        Ok(groups[g].clone())
+    };
+    let side_group = |s: Side| scene.group_index(s.name()).unwrap();
+
+    let mut plan = Plan::new();
+    let mut tmp_plan = Plan::new();
+    // The contact list with the grid's first build, for the time step.
+    let mut probe = world.clone();
+    NeighbourGrid::new(skin, world.disks.len(), &built.bonded_pairs).rebuild(
+        &world.disks,
+        &mut probe.contacts,
+        world.bonds.len(),
+        &material_pairs(&world, scene),
+    );
+    core_engines(&mut plan, &world, scene, &built.bonded_pairs, skin);
+    let reaction_slot = plan.stages.len();
+
+    for fix in &scene.fixes {
+        let disks = group_disks(fix.group, fix.span)?;
+        for &k in &disks {
+            let k = k as usize;
+            for dof in &fix.dofs {
+                match dof {
+                    Dof::X => world.disks.inv_mx[k] = 0.0,
+                    Dof::Y => world.disks.inv_my[k] = 0.0,
+                    Dof::Rotation => world.disks.inv_i[k] = 0.0,
+                }
+            }
+        }
+        let names: Vec<&str> = fix.dofs.iter().map(|d| match d {
+            Dof::X => "x",
+            Dof::Y => "y",
+            Dof::Rotation => "rotation",
+        }).collect();
+        plan.folded.push(format!("fix {} {} on {} disks (zero inverse mass: no per-step cost)", scene.groups[fix.group].name, names.join(" "), disks.len()));
+    }
+
+    let mut after_velocity: Vec<Box<dyn super::Stage>> = Vec::new();
+    for d in &scene.drives {
+        let disks = group_disks(d.group, d.span)?;
+        let waves = [d.waves[0].map(|w| scene.waves[w].clone()), d.waves[1].map(|w| scene.waves[w].clone())];
+        let group = scene.groups[d.group].name.clone();
+        match d.kind {
+            DriveKind::Force => plan.push(AppliedForce { group, disks, waves, split: d.split }),
+            DriveKind::Velocity => after_velocity.push(Box::new(PrescribedVelocity { group, disks, waves })),
+        }
+    }
+
+    let mut dashpots: Vec<Box<dyn super::Stage>> = Vec::new();
+    let mut held = Vec::new();
+    for b in &scene.boundaries {
+        let g = side_group(b.side);
+        let disks = groups[g].clone();
+        if disks.is_empty() {
+            return Err(Diag::at(b.span, format!("the {} side has no disks", b.side.name())));
+        }
+        match b.kind {
+            BoundaryKind::Free => plan.folded.push(format!("boundary {}: free (no stage)", b.side.name())),
+            BoundaryKind::Fixed => {
+                for &k in &disks {
+                    let k = k as usize;
+                    world.disks.inv_mx[k] = 0.0;
+                    world.disks.inv_my[k] = 0.0;
+                    world.disks.inv_i[k] = 0.0;
+                }
+                plan.folded.push(format!("boundary {}: fixed, {} disks (zero inverse mass)", b.side.name(), disks.len()));
+            }
+            BoundaryKind::Viscous => {
+                held.extend_from_slice(&disks);
+                let vb = ViscousBoundary::new(b, disks, &world);
+                if b.input_n.is_some() || b.input_s.is_some() {
+                    plan.push(ViscousInput {
+                        boundary: vb.clone(),
+                        normal: b.input_n.map(|w| scene.waves[w].clone()),
+                        shear: b.input_s.map(|w| scene.waves[w].clone()),
+                    });
+                }
+                dashpots.push(Box::new(ViscousDashpots(vb)));
+            }
+        }
+    }
+    held.sort_unstable();
+    held.dedup();
+
+    if scene.run.damping > 0.0 {
+        plan.push(LocalDamping(scene.run.damping));
+    }
+    plan.push(VelocityUpdate);
+    for s in dashpots.into_iter().chain(after_velocity) {
+        plan.stages.push(s);
+        plan.timers.push(Default::default());
+    }
+    plan.push(PositionUpdate);
+
+    let mut monitors = Vec::new();
+    let ext = world.disks.extent();
+    let pad = world.disks.r_max();
+    for m in &scene.monitors {
+        let target = match &m.target {
+            MonitorTarget::Point(p) => {
+                if p[0] < ext[0] - 2.0 * pad || p[0] > ext[2] + 2.0 * pad || p[1] < ext[1] - 2.0 * pad || p[1] > ext[3] + 2.0 * pad {
+                    return Err(Diag::at(
+                        m.span,
+                        format!(
+                            "monitor `{}` at ({}, {}) is outside the model (disk centres span x {:.4}..{:.4}, y {:.4}..{:.4})",
+                            m.name, p[0], p[1], ext[0], ext[2], ext[1], ext[3]
+                        ),
+                    ));
+                }
+                Target::Disk(build::groups::nearest(&world.disks, *p).unwrap())
+            }
+            MonitorTarget::Group(g) => Target::Group(group_disks(*g, m.span)?),
+            MonitorTarget::Global => Target::Global,
+        };
+        monitors.push(MonitorPlan { name: m.name.clone(), target, every: m.every, quantities: m.record.clone() });
+    }
+
+    // Time step.
+    let mut dt_limit = stability_limit(&probe.disks, &probe.contacts, &probe.bonds);
+    if !dt_limit.is_finite() {
+        // No contact yet: bound it by a disk against its own kind.
+        dt_limit = (0..world.disks.len())
+            .map(|k| {
+                let m = &scene.materials[world.disks.material[k] as usize];
+                let (kn, ks, _) = linear_params(world.disks.r[k], world.disks.r[k], m, m);
+                (world.disks.mass[k] / (4.0 * (kn + ks))).sqrt()
+            })
+            .fold(f64::INFINITY, f64::min);
+    }
+    let dt = match scene.run.dt {
+        TimeStep::Auto { safety } => safety * dt_limit,
+        TimeStep::Fixed { dt, force } => {
+            if dt > dt_limit && !force {
+                return Err(Diag::at(
+                    scene.run.span,
+                    format!("dt = {dt:.4e} s is above the stability limit {dt_limit:.4e} s of this model"),
+                )
+                .with_help("use `dt = auto` (or a dt below the limit); `force_dt = true` runs it anyway and stops at the first sign of blow-up"));
+            }
+            dt
+        }
+    };
+    let steps = (scene.run.duration / dt).ceil() as u64;
+    world.dt = dt;
+
+    if !monitors.is_empty() {
+        plan.push(Record);
+    }
+    let v_limit = scene
+        .materials
+        .iter()
+        .map(|m| ((m.e_c + m.bond.as_ref().map(|b| b.e_b).unwrap_or(0.0)) / bulk_density(m)).sqrt())
+        .fold(0.0, f64::max);
+    plan.push(StabilityWatch { every: 64, v_limit });
+
+    let statics = match &scene.static_stage {
+        None => None,
+        Some(spec) => {
+            core_engines(&mut tmp_plan, &world, scene, &built.bonded_pairs, skin);
+            tmp_plan.push(LocalDamping(spec.damping));
+            tmp_plan.push(VelocityUpdate);
+            tmp_plan.push(Hold { disks: held.clone() });
+            tmp_plan.push(PositionUpdate);
+            tmp_plan.push(StabilityWatch { every: 64, v_limit });
+            Some(StaticSetup { plan: tmp_plan, held: held.clone(), spec: spec.clone() })
+        }
+    };
+
+    Ok(Compiled { world, plan, reaction_slot, statics, monitors, dt, dt_limit, steps, packs: built.packs, groups, v_limit })
+}
+
+/// Holds disks still during the static stage.
+pub struct Hold {
+    pub disks: Vec<u32>,
+}
+
+impl super::Stage for Hold {
+    fn name(&self) -> String {
+        "hold boundary disks".into()
+    }
+    fn detail(&self) -> String {
+        format!("{} disks of the dynamic boundaries held during the static stage", self.disks.len())
+    }
+    fn apply(&mut self, w: &mut World, _: &mut super::Context) -> Result<(), super::StepError> {
+        for &k in &self.disks {
+            w.disks.vx[k as usize] = 0.0;
+            w.disks.vy[k as usize] = 0.0;
+            w.disks.spin[k as usize] = 0.0;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,221 @@
+//! The core engines: neighbour update, contact forces, gather, gravity,
+//! damping, integration, stability watch.
+
+use super::{Context, Stage, StepError};
+use crate::model::World;
+use crate::physics::contact_law::linear_params;
+use crate::physics::neighbours::{NeighbourGrid, PairParams};
+use crate::physics::{forces, integrator};
+use crate::scene::Material;
+
+pub struct MaterialPairs {
+    pub materials: Vec<Material>,
+    pub material_of: Vec<u16>,
+    pub r: Vec<f64>,
+}
+
+impl PairParams for MaterialPairs {
+    fn params(&self, i: usize, j: usize) -> (f64, f64, f64) {
+        linear_params(self.r[i], self.r[j], &self.materials[self.material_of[i] as usize], &self.materials[self.material_of[j] as usize])
+    }
+}
+
+pub struct NeighbourUpdate {
+    pub grid: NeighbourGrid,
+    pub first: usize,
+    pub pairs: MaterialPairs,
+}
+
+impl Stage for NeighbourUpdate {
+    fn name(&self) -> String {
+        "neighbour grid".into()
+    }
+    fn detail(&self) -> String {
+        format!("cell grid, skin {:.4} m, rebuilt when a disk moves skin/2", self.grid.skin)
+    }
+    fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
+        if self.grid.needs_rebuild(&w.disks) {
+            self.grid.rebuild(&w.disks, &mut w.contacts, self.first, &self.pairs);
+        }
+        Ok(())
+    }
+}
+
+pub struct BondedForces;
+impl Stage for BondedForces {
+    fn name(&self) -> String {
+        "bonded contacts".into()
+    }
+    fn detail(&self) -> String {
+        "linear contact + parallel bond, per contact in parallel".into()
+    }
+    fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
+        forces::bonded_forces(w);
+        Ok(())
+    }
+}
+
+pub struct UnbondedForces;
+impl Stage for UnbondedForces {
+    fn name(&self) -> String {
+        "contacts".into()
+    }
+    fn detail(&self) -> String {
+        "linear contact with Coulomb friction, per contact in parallel".into()
+    }
+    fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
+        let first = w.bonds.len();
+        forces::unbonded_forces(w, first);
+        Ok(())
+    }
+}
+
+pub struct Gather;
+impl Stage for Gather {
+    fn name(&self) -> String {
+        "gather forces".into()
+    }
+    fn detail(&self) -> String {
+        "sum contact forces per disk in fixed order (deterministic)".into()
+    }
+    fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
+        forces::gather(w);
+        Ok(())
+    }
+}
+
+pub struct Gravity(pub [f64; 2]);
+impl Stage for Gravity {
+    fn name(&self) -> String {
+        "gravity".into()
+    }
+    fn detail(&self) -> String {
+        format!("g = ({}, {}) m/s2", self.0[0], self.0[1])
+    }
+    fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
+        let d = &mut w.disks;
+        for k in 0..d.len() {
+            d.fx[k] += d.mass[k] * self.0[0];
+            d.fy[k] += d.mass[k] * self.0[1];
+        }
+        Ok(())
+    }
+}
+
+pub struct LocalDamping(pub f64);
+impl Stage for LocalDamping {
+    fn name(&self) -> String {
+        "local damping".into()
+    }
+    fn detail(&self) -> String {
+        format!("alpha = {}", self.0)
+    }
+    fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
+        integrator::local_damping(w, self.0);
+        Ok(())
+    }
+}
+
+pub struct VelocityUpdate;
+impl Stage for VelocityUpdate {
+    fn name(&self) -> String {
+        "velocity update".into()
+    }
+    fn detail(&self) -> String {
+        "central difference, v(t+dt/2) = v(t-dt/2) + F dt / m".into()
+    }
+    fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
+        integrator::update_velocities(w);
+        Ok(())
+    }
+}
+
+pub struct PositionUpdate;
+impl Stage for PositionUpdate {
+    fn name(&self) -> String {
+        "position update".into()
+    }
+    fn detail(&self) -> String {
+        "x(t+dt) = x(t) + v(t+dt/2) dt".into()
+    }
+    fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
+        integrator::update_positions(w);
+        Ok(())
+    }
+}
+
+pub struct Record;
+impl Stage for Record {
+    fn name(&self) -> String {
+        "monitors".into()
+    }
+    fn detail(&self) -> String {
+        "record declared monitor quantities at their intervals".into()
+    }
+    fn apply(&mut self, w: &mut World, ctx: &mut Context) -> Result<(), StepError> {
+        match &mut ctx.recorder {
+            Some(r) => r.record(w),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Stops a run that is blowing up before it writes non-finite numbers.
+pub struct StabilityWatch {
+    pub every: u64,
+    /// Speed no disk reaches in a sane run: the fastest wave speed of the
+    /// model's materials (a strain of order one).
+    pub v_limit: f64,
+}
+
+impl Stage for StabilityWatch {
+    fn name(&self) -> String {
+        "stability watch".into()
+    }
+    fn detail(&self) -> String {
+        format!("every {} steps and before each record: finite, |v| < {:.4e} m/s", self.every, self.v_limit)
+    }
+    fn apply(&mut self, w: &mut World, ctx: &mut Context) -> Result<(), StepError> {
+        let due_record = ctx.recorder.as_ref().map(|r| r.due(w.step + 1)).unwrap_or(false);
+        if (w.step + 1) % self.every != 0 && !due_record {
+            return Ok(());
+        }
+        check_stability(w, self.v_limit)
+    }
+}
+
+pub fn check_stability(w: &World, v_limit: f64) -> Result<(), StepError> {
+    let d = &w.disks;
+    let mut worst = None;
+    let mut worst_v = 0.0;
+    for k in 0..d.len() {
+        let v2 = d.vx[k] * d.vx[k] + d.vy[k] * d.vy[k];
+        let bad = !v2.is_finite() || !d.x[k].is_finite() || !d.y[k].is_finite() || !d.spin[k].is_finite();
+        if bad {
+            worst = Some(k);
+            worst_v = f64::INFINITY;
+            break;
+        }
+        if v2 > worst_v {
+            worst_v = v2;
+            worst = Some(k);
+        }
+    }
+    let Some(k) = worst else { return Ok(()) };
+    if worst_v.sqrt() >= v_limit {
+        return Err(StepError(format!(
+            "the run went unstable at step {} (t = {:.6e} s): disk {} at ({:.4}, {:.4}) has velocity ({:.4e}, {:.4e}) m/s, above the limit {:.4e} m/s. \
+             The time step ({:.4e} s) is probably too large for the stiffest contact; use `dt = auto` or a smaller safety factor.",
+            w.step + 1,
+            w.t + w.dt,
+            k,
+            d.x[k],
+            d.y[k],
+            d.vx[k],
+            d.vy[k],
+            v_limit,
+            w.dt
+        )));
+    }
+    Ok(())
+}

@@ -1,0 +1,76 @@
+//! The step plan: an explicit, ordered list of stages (YADE's engines,
+//! LAMMPS's fixes). Each declared effect is one stage with its own timer;
+//! nothing the scene does not declare is in the list.
+
+pub mod compile;
+pub mod drives;
+pub mod engines;
+pub mod run;
+
+use std::time::{Duration, Instant};
+
+use crate::io::record::Recorder;
+use crate::model::World;
+
+/// A run that cannot go on (blow-up, output failure).
+#[derive(Debug, Clone)]
+pub struct StepError(pub String);
+
+/// What stages may use besides the world.
+pub struct Context {
+    pub recorder: Option<Recorder>,
+}
+
+pub trait Stage: Send {
+    fn name(&self) -> String;
+    /// One line for `demwave plan`: what it acts on and its settings.
+    fn detail(&self) -> String;
+    fn apply(&mut self, w: &mut World, ctx: &mut Context) -> Result<(), StepError>;
+}
+
+pub struct Plan {
+    pub stages: Vec<Box<dyn Stage>>,
+    pub timers: Vec<Duration>,
+    /// Set-up effects folded into data (fixes as zero inverse mass), listed
+    /// so the plan shows them though they cost nothing per step.
+    pub folded: Vec<String>,
+}
+
+impl Plan {
+    pub fn new() -> Self {
+        Plan { stages: Vec::new(), timers: Vec::new(), folded: Vec::new() }
+    }
+    pub fn push(&mut self, s: impl Stage + 'static) {
+        self.stages.push(Box::new(s));
+        self.timers.push(Duration::ZERO);
+    }
+    pub fn step(&mut self, w: &mut World, ctx: &mut Context) -> Result<(), StepError> {
+        for (s, t) in self.stages.iter_mut().zip(self.timers.iter_mut()) {
+            let start = Instant::now();
+            s.apply(w, ctx)?;
+            *t += start.elapsed();
+        }
+        w.t += w.dt;
+        w.step += 1;
+        Ok(())
+    }
+    pub fn describe(&self) -> String {
+        let mut out = String::new();
+        for (k, s) in self.stages.iter().enumerate() {
+            out.push_str(&format!("  {:>2}. {:<28} {}\n", k + 1, s.name(), s.detail()));
+        }
+        for f in &self.folded {
+            out.push_str(&format!("      (set-up) {f}\n"));
+        }
+        out
+    }
+    pub fn stage_seconds(&self) -> Vec<(String, f64)> {
+        self.stages.iter().zip(&self.timers).map(|(s, t)| (s.name(), t.as_secs_f64())).collect()
+    }
+}
+
+impl Default for Plan {
+    fn default() -> Self {
+        Self::new()
+    }
+}

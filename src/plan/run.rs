@@ -1,0 +1,195 @@
+//! Running a compiled scene: the static stage (if declared), the dynamic
+//! stage, outputs and the summary.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use super::compile::{compile, Compiled};
+use super::{Context, StepError};
+use crate::boundary::static_switch::StaticReactions;
+use crate::io::record::Recorder;
+use crate::io::summary;
+use crate::lang::diag::Diag;
+use crate::model::World;
+use crate::scene::Scene;
+
+#[derive(Clone, Debug, Default)]
+pub struct RunOptions {
+    /// Output folder; `None` keeps everything in memory.
+    pub out: Option<PathBuf>,
+    pub quiet: bool,
+}
+
+#[derive(Debug)]
+pub enum RunError {
+    /// Bad input found while building (exit 2).
+    Input(Diag),
+    /// The run blew up or could not write its output (exit 3).
+    Failed(String),
+}
+
+pub struct Outcome {
+    pub recorder: Recorder,
+    pub world: World,
+    pub summary: serde_json::Value,
+    pub out: Option<PathBuf>,
+}
+
+pub fn default_out_dir(scene: &Scene) -> PathBuf {
+    Path::new("out").join(scene.stem())
+}
+
+fn attrs(scene: &Scene, c: &Compiled, steps: u64) -> Vec<(String, String)> {
+    let params = scene.params.iter().map(|(k, v)| format!("{k} = {v}")).collect::<Vec<_>>().join("\n");
+    vec![
+        ("scene".into(), scene.text.clone()),
+        ("scene_path".into(), scene.path.clone()),
+        ("params".into(), params),
+        ("dt".into(), format!("{:e}", c.dt)),
+        ("steps".into(), steps.to_string()),
+        ("demwave_version".into(), env!("CARGO_PKG_VERSION").to_string()),
+    ]
+}
+
+/// Static stage: held boundary disks, damped cycling until the unbalanced
+/// force ratio falls below the tolerance; then reactions and a fresh start.
+fn run_static(c: &mut Compiled) -> Result<(u64, f64), StepError> {
+    let Some(st) = c.statics.as_mut() else { return Ok((0, 0.0)) };
+    let mut ctx = Context { recorder: None };
+    let w = &mut c.world;
+    let mut ratio = f64::INFINITY;
+    let mut steps = 0;
+    while steps < st.spec.max_steps {
+        st.plan.step(w, &mut ctx)?;
+        steps += 1;
+        if steps % 100 == 0 {
+            ratio = unbalanced_ratio(w, &st.held);
+            if ratio < st.spec.ratio {
+                break;
+            }
+        }
+    }
+    // One more force evaluation (without moving) for the reactions.
+    let n_force = st.plan.stages.iter().position(|s| s.name() == "local damping").unwrap_or(st.plan.stages.len());
+    for s in st.plan.stages.iter_mut().take(n_force) {
+        s.apply(w, &mut ctx)?;
+    }
+    let reactions = StaticReactions::record(w, st.held.clone());
+    let d = &mut w.disks;
+    for k in 0..d.len() {
+        d.vx[k] = 0.0;
+        d.vy[k] = 0.0;
+        d.spin[k] = 0.0;
+        d.x0[k] = d.x[k];
+        d.y0[k] = d.y[k];
+    }
+    w.t = 0.0;
+    w.step = 0;
+    if !reactions.disks.is_empty() {
+        c.plan.stages.insert(c.reaction_slot, Box::new(reactions));
+        c.plan.timers.insert(c.reaction_slot, Default::default());
+    }
+    Ok((steps, ratio))
+}
+
+/// Largest unbalanced force over the mean contact force, excluding held disks.
+fn unbalanced_ratio(w: &World, held: &[u32]) -> f64 {
+    let d = &w.disks;
+    let mut max_unbalanced: f64 = 0.0;
+    for k in 0..d.len() {
+        if held.binary_search(&(k as u32)).is_ok() {
+            continue;
+        }
+        let fx = if d.inv_mx[k] == 0.0 { 0.0 } else { d.fx[k] };
+        let fy = if d.inv_my[k] == 0.0 { 0.0 } else { d.fy[k] };
+        max_unbalanced = max_unbalanced.max((fx * fx + fy * fy).sqrt());
+    }
+    let c = &w.contacts;
+    let mean: f64 = c.out.iter().map(|o| (o[0] * o[0] + o[1] * o[1]).sqrt()).sum::<f64>() / c.len().max(1) as f64;
+    if mean == 0.0 {
+        if max_unbalanced == 0.0 {
+            0.0
+        } else {
+            f64::INFINITY
+        }
+    } else {
+        max_unbalanced / mean
+    }
+}
+
+pub fn run(scene: &Scene, opts: &RunOptions) -> Result<Outcome, RunError> {
+    let mut c = compile(scene).map_err(RunError::Input)?;
+    run_compiled(scene, &mut c, opts)
+}
+
+pub fn run_compiled(scene: &Scene, c: &mut Compiled, opts: &RunOptions) -> Result<Outcome, RunError> {
+    let failed = |e: StepError| RunError::Failed(e.0);
+    let start = Instant::now();
+    let (static_steps, static_ratio) = run_static(c).map_err(failed)?;
+    let steps = c.steps;
+    let every_min = c.monitors.iter().map(|m| m.every).min().unwrap_or(1);
+    let mut recorder = Recorder::new(c.monitors.clone(), (steps / every_min + 2) as usize);
+    if let Some(dir) = &opts.out {
+        std::fs::create_dir_all(dir).map_err(|e| RunError::Failed(format!("cannot create {}: {e}", dir.display())))?;
+        for stale in ["histories.csv", "result.h5", "summary.json"] {
+            let _ = std::fs::remove_file(dir.join(stale));
+        }
+        recorder.open_files(dir, &attrs(scene, c, steps)).map_err(RunError::Failed)?;
+    }
+    if !c.monitors.is_empty() {
+        recorder.record_initial(&c.world).map_err(failed)?;
+    }
+    let mut ctx = Context { recorder: Some(recorder) };
+    let show = !opts.quiet && std::io::stderr().is_terminal();
+    let mut progress = Progress::new(show, steps);
+    let dyn_start = Instant::now();
+    for s in 0..steps {
+        c.plan.step(&mut c.world, &mut ctx).map_err(failed)?;
+        progress.tick(s + 1, c.world.t);
+    }
+    progress.done();
+    let wall = dyn_start.elapsed().as_secs_f64();
+    let mut recorder = ctx.recorder.take().unwrap();
+    recorder.finish(&c.world, &attrs(scene, c, steps)).map_err(failed)?;
+    let summary = summary::summary(scene, c, &recorder, wall, start.elapsed().as_secs_f64(), static_steps, static_ratio);
+    if let Some(dir) = &opts.out {
+        summary::write_atomic(&dir.join("summary.json"), &serde_json::to_string_pretty(&summary).unwrap()).map_err(RunError::Failed)?;
+    }
+    Ok(Outcome { recorder, world: c.world.clone(), summary, out: opts.out.clone() })
+}
+
+struct Progress {
+    show: bool,
+    steps: u64,
+    start: Instant,
+    last: Instant,
+    drawn: bool,
+}
+
+impl Progress {
+    fn new(show: bool, steps: u64) -> Self {
+        Progress { show, steps, start: Instant::now(), last: Instant::now(), drawn: false }
+    }
+    fn tick(&mut self, step: u64, t: f64) {
+        if !self.show || step % 64 != 0 {
+            return;
+        }
+        // Only runs longer than a second get a bar.
+        if self.start.elapsed().as_secs_f64() < 1.0 || self.last.elapsed().as_millis() < 200 {
+            return;
+        }
+        self.last = Instant::now();
+        let frac = step as f64 / self.steps as f64;
+        let el = self.start.elapsed().as_secs_f64();
+        let eta = el / frac.max(1e-9) - el;
+        let n = (frac * 30.0) as usize;
+        eprint!("\r[{}{}] {:5.1}%  t = {:.4e} s  eta {:.0} s ", "#".repeat(n), " ".repeat(30 - n), 100.0 * frac, t, eta);
+        self.drawn = true;
+    }
+    fn done(&self) {
+        if self.drawn {
+            eprintln!();
+        }
+    }
+}

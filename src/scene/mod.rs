@@ -1,0 +1,313 @@
+//! The checked scene: every name resolved, every number in SI and in range.
+//! Spans are kept so that errors found while building still point at the file.
+
+use crate::lang::diag::Span;
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum ParamValue {
+    Number(f64),
+    Text(String),
+}
+
+impl std::fmt::Display for ParamValue {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ParamValue::Number(v) => write!(f, "{v}"),
+            ParamValue::Text(s) => f.write_str(s),
+        }
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct BondSpec {
+    pub e_b: f64,
+    pub kappa: f64,
+    pub radius_mult: f64,
+    pub tensile_strength: f64,
+    pub shear_strength: f64,
+}
+
+#[derive(Clone, Debug)]
+pub enum Density {
+    /// Mass per area of the packed region (the paper's rho).
+    Bulk(f64),
+    /// Density of the disk material.
+    Disk(f64),
+}
+
+#[derive(Clone, Debug)]
+pub struct Material {
+    pub name: String,
+    pub density: Density,
+    pub e_c: f64,
+    pub kappa: f64,
+    pub friction: f64,
+    pub bond: Option<BondSpec>,
+    pub span: Span,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Pattern {
+    A,
+    B,
+    C,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Side {
+    Left,
+    Right,
+    Bottom,
+    Top,
+}
+
+impl Side {
+    pub const ALL: [Side; 4] = [Side::Left, Side::Right, Side::Bottom, Side::Top];
+    pub fn name(self) -> &'static str {
+        match self {
+            Side::Left => "left",
+            Side::Right => "right",
+            Side::Bottom => "bottom",
+            Side::Top => "top",
+        }
+    }
+    pub fn parse(s: &str) -> Option<Side> {
+        Side::ALL.into_iter().find(|x| x.name() == s)
+    }
+    /// Outward normal.
+    pub fn normal(self) -> [f64; 2] {
+        match self {
+            Side::Left => [-1.0, 0.0],
+            Side::Right => [1.0, 0.0],
+            Side::Bottom => [0.0, -1.0],
+            Side::Top => [0.0, 1.0],
+        }
+    }
+    /// 0 when the normal is along x, 1 when along y.
+    pub fn normal_axis(self) -> usize {
+        match self {
+            Side::Left | Side::Right => 0,
+            Side::Bottom | Side::Top => 1,
+        }
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct Hole {
+    pub x: f64,
+    pub y: f64,
+    pub radius: f64,
+}
+
+#[derive(Clone, Debug)]
+pub struct Pack {
+    pub name: String,
+    pub material: usize,
+    pub pattern: Pattern,
+    /// x0, y0, x1, y1.
+    pub region: [f64; 4],
+    pub radius: f64,
+    pub r_min: f64,
+    pub lambda: f64,
+    pub seed: u64,
+    pub brick: [f64; 2],
+    pub rows: Vec<Side>,
+    pub row_radius: f64,
+    pub holes: Vec<Hole>,
+    pub bonds: bool,
+    pub bond_gap: f64,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug)]
+pub enum Selector {
+    All,
+    Side(Side),
+    Box([f64; 4]),
+    Nearest([f64; 2]),
+}
+
+#[derive(Clone, Debug)]
+pub struct Group {
+    pub name: String,
+    pub selector: Selector,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug)]
+pub enum WaveShape {
+    /// Eq. 12: 0.5 M (1 - cos(2 pi t / T)) for t <= T.
+    RaisedCosine { peak: f64, period: f64 },
+    /// Eq. 19: amplitude times the Lamb pulse f(t/T).
+    Lamb { amplitude: f64, period: f64 },
+    /// Linear interpolation in a (t, value) table; zero outside.
+    Table { t: Vec<f64>, v: Vec<f64> },
+    Constant(f64),
+}
+
+#[derive(Clone, Debug)]
+pub struct Wave {
+    pub name: String,
+    pub shape: WaveShape,
+    pub delay: f64,
+    pub span: Span,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Dof {
+    X,
+    Y,
+    Rotation,
+}
+
+#[derive(Clone, Debug)]
+pub struct Fix {
+    pub group: usize,
+    pub dofs: Vec<Dof>,
+    pub span: Span,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DriveKind {
+    Velocity,
+    Force,
+}
+
+#[derive(Clone, Debug)]
+pub struct Drive {
+    pub kind: DriveKind,
+    pub group: usize,
+    /// Wave per axis (x, y).
+    pub waves: [Option<usize>; 2],
+    /// Force only: split the wave's value over the group's disks.
+    pub split: bool,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum BoundaryKind {
+    Free,
+    Fixed,
+    Viscous,
+}
+
+#[derive(Clone, Debug)]
+pub struct Boundary {
+    pub side: Side,
+    pub kind: BoundaryKind,
+    pub beta_p: f64,
+    pub beta_s: f64,
+    pub cp: f64,
+    pub cs: f64,
+    pub rho: f64,
+    /// Incident velocity waves, normal and tangential (an input boundary).
+    pub input_n: Option<usize>,
+    pub input_s: Option<usize>,
+    pub span: Span,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Quantity {
+    Vx,
+    Vy,
+    Ux,
+    Uy,
+    Fx,
+    Fy,
+    Spin,
+    Kinetic,
+    Strain,
+    Energy,
+}
+
+impl Quantity {
+    pub const NAMES: &'static [&'static str] = &["vx", "vy", "ux", "uy", "fx", "fy", "spin", "kinetic", "strain", "energy"];
+    pub fn parse(s: &str) -> Option<Quantity> {
+        use Quantity::*;
+        Some(match s {
+            "vx" => Vx,
+            "vy" => Vy,
+            "ux" => Ux,
+            "uy" => Uy,
+            "fx" => Fx,
+            "fy" => Fy,
+            "spin" => Spin,
+            "kinetic" => Kinetic,
+            "strain" => Strain,
+            "energy" => Energy,
+            _ => return None,
+        })
+    }
+    pub fn name(self) -> &'static str {
+        Self::NAMES[self as usize]
+    }
+    pub fn is_energy(self) -> bool {
+        matches!(self, Quantity::Kinetic | Quantity::Strain | Quantity::Energy)
+    }
+}
+
+#[derive(Clone, Debug)]
+pub enum MonitorTarget {
+    Point([f64; 2]),
+    Group(usize),
+    Global,
+}
+
+#[derive(Clone, Debug)]
+pub struct Monitor {
+    pub name: String,
+    pub target: MonitorTarget,
+    pub record: Vec<Quantity>,
+    pub every: u64,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug)]
+pub struct StaticStage {
+    pub max_steps: u64,
+    pub damping: f64,
+    pub ratio: f64,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug)]
+pub enum TimeStep {
+    Auto { safety: f64 },
+    Fixed { dt: f64, force: bool },
+}
+
+#[derive(Clone, Debug)]
+pub struct Run {
+    pub duration: f64,
+    pub dt: TimeStep,
+    pub damping: f64,
+    pub skin: Option<f64>,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug)]
+pub struct Scene {
+    pub path: String,
+    pub text: String,
+    pub params: Vec<(String, ParamValue)>,
+    pub materials: Vec<Material>,
+    pub packs: Vec<Pack>,
+    pub groups: Vec<Group>,
+    pub waves: Vec<Wave>,
+    pub fixes: Vec<Fix>,
+    pub drives: Vec<Drive>,
+    pub boundaries: Vec<Boundary>,
+    pub monitors: Vec<Monitor>,
+    pub gravity: Option<[f64; 2]>,
+    pub static_stage: Option<StaticStage>,
+    pub run: Run,
+}
+
+impl Scene {
+    pub fn group_index(&self, name: &str) -> Option<usize> {
+        self.groups.iter().position(|g| g.name == name)
+    }
+    pub fn stem(&self) -> String {
+        std::path::Path::new(&self.path).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "scene".into())
+    }
+}
