@@ -10,7 +10,11 @@ use demwave::plan::run::{default_out_dir, run_compiled, RunError, RunOptions};
 use demwave::scene::Scene;
 
 #[derive(Parser)]
-#[command(name = "demwave", version, about = "2D DEM simulation of seismic waves with dynamic artificial boundaries")]
+#[command(
+    name = "demwave",
+    version,
+    about = "2D DEM simulation of seismic waves with dynamic artificial boundaries"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -61,24 +65,33 @@ enum Failure {
 fn load(args: &SceneArgs) -> Result<Scene, Failure> {
     let mut overrides = Vec::new();
     for s in &args.sets {
-        overrides.push(lang::parse_override(s).map_err(|m| Failure::Input(format!("error: {m}\n")))?);
+        overrides
+            .push(lang::parse_override(s).map_err(|m| Failure::Input(format!("error: {m}\n")))?);
     }
-    lang::load(&args.scene, &overrides).map_err(|(d, text)| Failure::Input(d.render(&args.scene.to_string_lossy(), &text)))
+    lang::load(&args.scene, &overrides)
+        .map_err(|(d, text)| Failure::Input(d.render(&args.scene.to_string_lossy(), &text)))
 }
 
 fn input_error(scene: &Scene, d: Diag) -> Failure {
     Failure::Input(d.render(&scene.path, &scene.text))
 }
 
-fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Send) -> Result<T, Failure> {
+fn with_threads<T: Send>(
+    threads: Option<usize>,
+    f: impl FnOnce() -> T + Send,
+) -> Result<T, Failure> {
     let mut b = rayon::ThreadPoolBuilder::new();
     if let Some(n) = threads {
         if n == 0 {
-            return Err(Failure::Input("error: --threads must be at least 1\n".into()));
+            return Err(Failure::Input(
+                "error: --threads must be at least 1\n".into(),
+            ));
         }
         b = b.num_threads(n);
     }
-    let pool = b.build().map_err(|e| Failure::Run(format!("cannot start threads: {e}")))?;
+    let pool = b
+        .build()
+        .map_err(|e| Failure::Run(format!("cannot start threads: {e}")))?;
     Ok(pool.install(f))
 }
 
@@ -112,7 +125,10 @@ fn main_inner(cli: Cli) -> Result<(), Failure> {
             );
             for p in &c.packs {
                 let brick = match p.brick {
-                    Some(b) => format!(", pbrick {:.3} x {:.3} m with {} disks", b[0], b[1], p.brick_disks),
+                    Some(b) => format!(
+                        ", pbrick {:.3} x {:.3} m with {} disks",
+                        b[0], b[1], p.brick_disks
+                    ),
                     None => String::new(),
                 };
                 println!(
@@ -121,7 +137,10 @@ fn main_inner(cli: Cli) -> Result<(), Failure> {
                 );
             }
             if let Some(st) = &c.statics {
-                println!("static stage (up to {} steps, damping {}, until unbalanced ratio < {:e}):", st.spec.max_steps, st.spec.damping, st.spec.ratio);
+                println!(
+                    "static stage (up to {} steps, damping {}, until unbalanced ratio < {:e}):",
+                    st.spec.max_steps, st.spec.damping, st.spec.ratio
+                );
                 print!("{}", st.plan.describe());
             }
             println!("dynamic stage, each step:");
@@ -131,7 +150,10 @@ fn main_inner(cli: Cli) -> Result<(), Failure> {
         Command::Run { scene, out, quiet } => {
             let s = load(&scene)?;
             let out = out.unwrap_or_else(|| default_out_dir(&s));
-            let opts = RunOptions { out: Some(out.clone()), quiet };
+            let opts = RunOptions {
+                out: Some(out.clone()),
+                quiet,
+            };
             let result = with_threads(scene.threads, || {
                 let mut c = compile(&s).map_err(RunError::Input)?;
                 run_compiled(&s, &mut c, &opts)

@@ -5,13 +5,38 @@ use super::diag::Span;
 #[derive(Clone, Debug)]
 pub enum Expr {
     /// A number in SI, with the written unit's dimension if a unit was given.
-    Number { value: f64, dim: Option<super::units::Dim>, span: Span },
-    Str { text: String, span: Span },
-    Word { name: String, span: Span },
-    Call { name: String, args: Vec<Expr>, span: Span },
-    Tuple { items: Vec<Expr>, span: Span },
-    Neg { inner: Box<Expr>, span: Span },
-    Binary { op: char, lhs: Box<Expr>, rhs: Box<Expr>, span: Span },
+    Number {
+        value: f64,
+        dim: Option<super::units::Dim>,
+        span: Span,
+    },
+    Str {
+        text: String,
+        span: Span,
+    },
+    Word {
+        name: String,
+        span: Span,
+    },
+    Call {
+        name: String,
+        args: Vec<Expr>,
+        span: Span,
+    },
+    Tuple {
+        items: Vec<Expr>,
+        span: Span,
+    },
+    Neg {
+        inner: Box<Expr>,
+        span: Span,
+    },
+    Binary {
+        op: char,
+        lhs: Box<Expr>,
+        rhs: Box<Expr>,
+        span: Span,
+    },
 }
 
 impl Expr {
@@ -52,9 +77,23 @@ pub struct Block {
 
 #[derive(Clone, Debug)]
 pub enum Statement {
-    Param { name: Ident, value: Expr },
-    Definition { kind: Ident, name: Ident, value: Expr },
-    Fix { group: Ident, dofs: Vec<Ident>, span: Span },
-    Gravity { values: Vec<Expr>, span: Span },
+    Param {
+        name: Ident,
+        value: Expr,
+    },
+    Definition {
+        kind: Ident,
+        name: Ident,
+        value: Expr,
+    },
+    Fix {
+        group: Ident,
+        dofs: Vec<Ident>,
+        span: Span,
+    },
+    Gravity {
+        values: Vec<Expr>,
+        span: Span,
+    },
     Block(Block),
 }

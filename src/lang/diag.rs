@@ -26,10 +26,18 @@ pub struct Diag {
 
 impl Diag {
     pub fn at(span: Span, message: impl Into<String>) -> Self {
-        Diag { span: Some(span), message: message.into(), help: None }
+        Diag {
+            span: Some(span),
+            message: message.into(),
+            help: None,
+        }
     }
     pub fn bare(message: impl Into<String>) -> Self {
-        Diag { span: None, message: message.into(), help: None }
+        Diag {
+            span: None,
+            message: message.into(),
+            help: None,
+        }
     }
     pub fn with_help(mut self, help: impl Into<String>) -> Self {
         self.help = Some(help.into());

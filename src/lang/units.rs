@@ -19,10 +19,10 @@ impl Dim {
     pub const FORCE: Dim = Dim([2, 2, -4]);
     pub const FREQUENCY: Dim = Dim([0, 0, -2]);
 
-    pub fn mul(self, o: Dim) -> Dim {
+    pub fn times(self, o: Dim) -> Dim {
         Dim([self.0[0] + o.0[0], self.0[1] + o.0[1], self.0[2] + o.0[2]])
     }
-    pub fn div(self, o: Dim) -> Dim {
+    pub fn over(self, o: Dim) -> Dim {
         Dim([self.0[0] - o.0[0], self.0[1] - o.0[1], self.0[2] - o.0[2]])
     }
     pub fn pow(self, n: i8) -> Dim {
@@ -67,7 +67,11 @@ impl fmt::Display for Dim {
             }
             if e % 2 == 0 {
                 let p = e / 2;
-                parts.push(if p == 1 { sym.to_string() } else { format!("{sym}^{p}") });
+                parts.push(if p == 1 {
+                    sym.to_string()
+                } else {
+                    format!("{sym}^{p}")
+                });
             } else {
                 parts.push(format!("{sym}^({e}/2)"));
             }
@@ -98,7 +102,7 @@ fn unit_name(name: &str) -> Option<(f64, Dim)> {
         "N" => (1.0, Dim::FORCE),
         "kN" => (1e3, Dim::FORCE),
         "MN" => (1e6, Dim::FORCE),
-        "J" => (1.0, Dim::FORCE.mul(Dim::LENGTH)),
+        "J" => (1.0, Dim::FORCE.times(Dim::LENGTH)),
         "Hz" => (1.0, Dim::FREQUENCY),
         "rad" => (1.0, Dim::NONE),
         _ => return None,
@@ -114,14 +118,22 @@ pub fn parse_unit(text: &str) -> Result<(f64, Dim), String> {
     loop {
         let end = rest.find(['/', '*']).unwrap_or(rest.len());
         let atom = &rest[..end];
-        let split = atom.find(|c: char| c == '^' || c == '-' || c.is_ascii_digit()).unwrap_or(atom.len());
+        let split = atom
+            .find(|c: char| c == '^' || c == '-' || c.is_ascii_digit())
+            .unwrap_or(atom.len());
         let (name, power) = atom.split_at(split);
         let power = power.trim_start_matches('^');
-        let p: i32 = if power.is_empty() { 1 } else { power.parse().map_err(|_| format!("bad unit power in `{text}`"))? };
+        let p: i32 = if power.is_empty() {
+            1
+        } else {
+            power
+                .parse()
+                .map_err(|_| format!("bad unit power in `{text}`"))?
+        };
         let (s, d) = unit_name(name).ok_or_else(|| format!("unknown unit `{name}`"))?;
         let p = if divide { -p } else { p };
         scale *= s.powi(p);
-        dim = dim.mul(d.pow(p as i8));
+        dim = dim.times(d.pow(p as i8));
         if end == rest.len() {
             break;
         }
@@ -142,6 +154,6 @@ mod tests {
         assert_eq!(parse_unit("m/s2").unwrap().1, Dim::ACCEL);
         assert_eq!(parse_unit("GPa").unwrap(), (1e9, Dim::PRESSURE));
         assert_eq!(parse_unit("kN").unwrap(), (1e3, Dim::FORCE));
-        assert_eq!(Dim::PRESSURE.div(Dim::DENSITY).sqrt(), Some(Dim::VELOCITY));
+        assert_eq!(Dim::PRESSURE.over(Dim::DENSITY).sqrt(), Some(Dim::VELOCITY));
     }
 }

@@ -60,7 +60,12 @@ impl Disks {
 
     /// Bounding box of centres: x0, y0, x1, y1.
     pub fn extent(&self) -> [f64; 4] {
-        let mut e = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+        let mut e = [
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+        ];
         for i in 0..self.len() {
             e[0] = e[0].min(self.x[i]);
             e[1] = e[1].min(self.y[i]);
@@ -72,7 +77,10 @@ impl Disks {
 
     pub fn kinetic_energy(&self) -> f64 {
         (0..self.len())
-            .map(|i| 0.5 * self.mass[i] * (self.vx[i] * self.vx[i] + self.vy[i] * self.vy[i]) + 0.5 * self.inertia[i] * self.spin[i] * self.spin[i])
+            .map(|i| {
+                0.5 * self.mass[i] * (self.vx[i] * self.vx[i] + self.vy[i] * self.vy[i])
+                    + 0.5 * self.inertia[i] * self.spin[i] * self.spin[i]
+            })
             .sum()
     }
 

@@ -42,13 +42,27 @@ fn bulk_density(m: &Material) -> f64 {
 }
 
 fn material_pairs(world: &World, scene: &Scene) -> MaterialPairs {
-    MaterialPairs { materials: scene.materials.clone(), material_of: world.disks.material.clone(), r: world.disks.r.clone() }
+    MaterialPairs {
+        materials: scene.materials.clone(),
+        material_of: world.disks.material.clone(),
+        r: world.disks.r.clone(),
+    }
 }
 
 /// Neighbour search, contact forces, gather and gravity: the start of every plan.
-fn core_engines(plan: &mut Plan, world: &World, scene: &Scene, bonded_pairs: &[(u32, u32)], skin: f64) {
+fn core_engines(
+    plan: &mut Plan,
+    world: &World,
+    scene: &Scene,
+    bonded_pairs: &[(u32, u32)],
+    skin: f64,
+) {
     let grid = NeighbourGrid::new(skin, world.disks.len(), bonded_pairs);
-    plan.push(NeighbourUpdate { grid, first: world.bonds.len(), pairs: material_pairs(world, scene) });
+    plan.push(NeighbourUpdate {
+        grid,
+        first: world.bonds.len(),
+        pairs: material_pairs(world, scene),
+    });
     if !world.bonds.is_empty() {
         plan.push(BondedForces);
     }
@@ -68,7 +82,10 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
 
     let group_disks = |g: usize, span: crate::lang::diag::Span| -> Result<Vec<u32>, Diag> {
         if groups[g].is_empty() {
-            return Err(Diag::at(span, format!("group `{}` holds no disk", scene.groups[g].name)));
+            return Err(Diag::at(
+                span,
+                format!("group `{}` holds no disk", scene.groups[g].name),
+            ));
         }
         Ok(groups[g].clone())
     };
@@ -99,22 +116,43 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
                 }
             }
         }
-        let names: Vec<&str> = fix.dofs.iter().map(|d| match d {
-            Dof::X => "x",
-            Dof::Y => "y",
-            Dof::Rotation => "rotation",
-        }).collect();
-        plan.folded.push(format!("fix {} {} on {} disks (zero inverse mass: no per-step cost)", scene.groups[fix.group].name, names.join(" "), disks.len()));
+        let names: Vec<&str> = fix
+            .dofs
+            .iter()
+            .map(|d| match d {
+                Dof::X => "x",
+                Dof::Y => "y",
+                Dof::Rotation => "rotation",
+            })
+            .collect();
+        plan.folded.push(format!(
+            "fix {} {} on {} disks (zero inverse mass: no per-step cost)",
+            scene.groups[fix.group].name,
+            names.join(" "),
+            disks.len()
+        ));
     }
 
     let mut after_velocity: Vec<Box<dyn super::Stage>> = Vec::new();
     for d in &scene.drives {
         let disks = group_disks(d.group, d.span)?;
-        let waves = [d.waves[0].map(|w| scene.waves[w].clone()), d.waves[1].map(|w| scene.waves[w].clone())];
+        let waves = [
+            d.waves[0].map(|w| scene.waves[w].clone()),
+            d.waves[1].map(|w| scene.waves[w].clone()),
+        ];
         let group = scene.groups[d.group].name.clone();
         match d.kind {
-            DriveKind::Force => plan.push(AppliedForce { group, disks, waves, split: d.split }),
-            DriveKind::Velocity => after_velocity.push(Box::new(PrescribedVelocity { group, disks, waves })),
+            DriveKind::Force => plan.push(AppliedForce {
+                group,
+                disks,
+                waves,
+                split: d.split,
+            }),
+            DriveKind::Velocity => after_velocity.push(Box::new(PrescribedVelocity {
+                group,
+                disks,
+                waves,
+            })),
         }
     }
 
@@ -124,10 +162,15 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
         let g = side_group(b.side);
         let disks = groups[g].clone();
         if disks.is_empty() {
-            return Err(Diag::at(b.span, format!("the {} side has no disks", b.side.name())));
+            return Err(Diag::at(
+                b.span,
+                format!("the {} side has no disks", b.side.name()),
+            ));
         }
         match b.kind {
-            BoundaryKind::Free => plan.folded.push(format!("boundary {}: free (no stage)", b.side.name())),
+            BoundaryKind::Free => plan
+                .folded
+                .push(format!("boundary {}: free (no stage)", b.side.name())),
             BoundaryKind::Fixed => {
                 for &k in &disks {
                     let k = k as usize;
@@ -135,7 +178,11 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
                     world.disks.inv_my[k] = 0.0;
                     world.disks.inv_i[k] = 0.0;
                 }
-                plan.folded.push(format!("boundary {}: fixed, {} disks (zero inverse mass)", b.side.name(), disks.len()));
+                plan.folded.push(format!(
+                    "boundary {}: fixed, {} disks (zero inverse mass)",
+                    b.side.name(),
+                    disks.len()
+                ));
             }
             BoundaryKind::Viscous => {
                 held.extend_from_slice(&disks);
@@ -170,7 +217,11 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
     for m in &scene.monitors {
         let target = match &m.target {
             MonitorTarget::Point(p) => {
-                if p[0] < ext[0] - 2.0 * pad || p[0] > ext[2] + 2.0 * pad || p[1] < ext[1] - 2.0 * pad || p[1] > ext[3] + 2.0 * pad {
+                if p[0] < ext[0] - 2.0 * pad
+                    || p[0] > ext[2] + 2.0 * pad
+                    || p[1] < ext[1] - 2.0 * pad
+                    || p[1] > ext[3] + 2.0 * pad
+                {
                     return Err(Diag::at(
                         m.span,
                         format!(
@@ -184,7 +235,12 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
             MonitorTarget::Group(g) => Target::Group(group_disks(*g, m.span)?),
             MonitorTarget::Global => Target::Global,
         };
-        monitors.push(MonitorPlan { name: m.name.clone(), target, every: m.every, quantities: m.record.clone() });
+        monitors.push(MonitorPlan {
+            name: m.name.clone(),
+            target,
+            every: m.every,
+            quantities: m.record.clone(),
+        });
     }
 
     // Time step.
@@ -231,14 +287,32 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
             core_engines(&mut tmp_plan, &world, scene, &built.bonded_pairs, skin);
             tmp_plan.push(LocalDamping(spec.damping));
             tmp_plan.push(VelocityUpdate);
-            tmp_plan.push(Hold { disks: held.clone() });
+            tmp_plan.push(Hold {
+                disks: held.clone(),
+            });
             tmp_plan.push(PositionUpdate);
             tmp_plan.push(StabilityWatch { every: 64, v_limit });
-            Some(StaticSetup { plan: tmp_plan, held: held.clone(), spec: spec.clone() })
+            Some(StaticSetup {
+                plan: tmp_plan,
+                held: held.clone(),
+                spec: spec.clone(),
+            })
         }
     };
 
-    Ok(Compiled { world, plan, reaction_slot, statics, monitors, dt, dt_limit, steps, packs: built.packs, groups, v_limit })
+    Ok(Compiled {
+        world,
+        plan,
+        reaction_slot,
+        statics,
+        monitors,
+        dt,
+        dt_limit,
+        steps,
+        packs: built.packs,
+        groups,
+        v_limit,
+    })
 }
 
 /// Holds disks still during the static stage.
@@ -251,7 +325,10 @@ impl super::Stage for Hold {
         "hold boundary disks".into()
     }
     fn detail(&self) -> String {
-        format!("{} disks of the dynamic boundaries held during the static stage", self.disks.len())
+        format!(
+            "{} disks of the dynamic boundaries held during the static stage",
+            self.disks.len()
+        )
     }
     fn apply(&mut self, w: &mut World, _: &mut super::Context) -> Result<(), super::StepError> {
         for &k in &self.disks {

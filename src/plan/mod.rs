@@ -38,7 +38,11 @@ pub struct Plan {
 
 impl Plan {
     pub fn new() -> Self {
-        Plan { stages: Vec::new(), timers: Vec::new(), folded: Vec::new() }
+        Plan {
+            stages: Vec::new(),
+            timers: Vec::new(),
+            folded: Vec::new(),
+        }
     }
     pub fn push(&mut self, s: impl Stage + 'static) {
         self.stages.push(Box::new(s));
@@ -57,7 +61,12 @@ impl Plan {
     pub fn describe(&self) -> String {
         let mut out = String::new();
         for (k, s) in self.stages.iter().enumerate() {
-            out.push_str(&format!("  {:>2}. {:<28} {}\n", k + 1, s.name(), s.detail()));
+            out.push_str(&format!(
+                "  {:>2}. {:<28} {}\n",
+                k + 1,
+                s.name(),
+                s.detail()
+            ));
         }
         for f in &self.folded {
             out.push_str(&format!("      (set-up) {f}\n"));
@@ -65,7 +74,11 @@ impl Plan {
         out
     }
     pub fn stage_seconds(&self) -> Vec<(String, f64)> {
-        self.stages.iter().zip(&self.timers).map(|(s, t)| (s.name(), t.as_secs_f64())).collect()
+        self.stages
+            .iter()
+            .zip(&self.timers)
+            .map(|(s, t)| (s.name(), t.as_secs_f64()))
+            .collect()
     }
 }
 

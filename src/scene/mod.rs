@@ -137,11 +137,20 @@ pub struct Group {
 #[derive(Clone, Debug)]
 pub enum WaveShape {
     /// Eq. 12: 0.5 M (1 - cos(2 pi t / T)) for t <= T.
-    RaisedCosine { peak: f64, period: f64 },
+    RaisedCosine {
+        peak: f64,
+        period: f64,
+    },
     /// Eq. 19: amplitude times the Lamb pulse f(t/T).
-    Lamb { amplitude: f64, period: f64 },
+    Lamb {
+        amplitude: f64,
+        period: f64,
+    },
     /// Linear interpolation in a (t, value) table; zero outside.
-    Table { t: Vec<f64>, v: Vec<f64> },
+    Table {
+        t: Vec<f64>,
+        v: Vec<f64>,
+    },
     Constant(f64),
 }
 
@@ -221,7 +230,9 @@ pub enum Quantity {
 }
 
 impl Quantity {
-    pub const NAMES: &'static [&'static str] = &["vx", "vy", "ux", "uy", "fx", "fy", "spin", "kinetic", "strain", "energy"];
+    pub const NAMES: &'static [&'static str] = &[
+        "vx", "vy", "ux", "uy", "fx", "fy", "spin", "kinetic", "strain", "energy",
+    ];
     pub fn parse(s: &str) -> Option<Quantity> {
         use Quantity::*;
         Some(match s {
@@ -242,7 +253,10 @@ impl Quantity {
         Self::NAMES[self as usize]
     }
     pub fn is_energy(self) -> bool {
-        matches!(self, Quantity::Kinetic | Quantity::Strain | Quantity::Energy)
+        matches!(
+            self,
+            Quantity::Kinetic | Quantity::Strain | Quantity::Energy
+        )
     }
 }
 
@@ -308,6 +322,9 @@ impl Scene {
         self.groups.iter().position(|g| g.name == name)
     }
     pub fn stem(&self) -> String {
-        std::path::Path::new(&self.path).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "scene".into())
+        std::path::Path::new(&self.path)
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "scene".into())
     }
 }

@@ -1,0 +1,86 @@
+//! Shared helpers for the integration tests.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+
+use demwave::io::record::Recorder;
+use demwave::plan::run::Outcome;
+use demwave::{RunError, RunOptions};
+
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+pub fn bar() -> PathBuf {
+    root().join("scripts/paper/bar_lf_rv.dem")
+}
+
+/// The scaled-down paper bar of the foundation issue.
+pub const SMALL_BAR: &[&str] = &["length=200", "height=5", "T=0.1", "duration=0.45"];
+
+pub fn run_scene(path: &Path, sets: &[&str]) -> Outcome {
+    let scene = demwave::load_scene(path, sets).unwrap_or_else(|e| panic!("{e}"));
+    match demwave::run(
+        &scene,
+        &RunOptions {
+            out: None,
+            quiet: true,
+        },
+    ) {
+        Ok(o) => o,
+        Err(RunError::Input(d)) => panic!("input error: {}", d.render(&scene.path, &scene.text)),
+        Err(RunError::Failed(m)) => panic!("run failed: {m}"),
+    }
+}
+
+pub fn run_with(path: &Path, base: &[&str], extra: &[&str]) -> Outcome {
+    let sets: Vec<&str> = base.iter().chain(extra).copied().collect();
+    run_scene(path, &sets)
+}
+
+pub fn col<'a>(r: &'a Recorder, name: &str) -> &'a [f64] {
+    r.column(name)
+        .unwrap_or_else(|| panic!("no column {name}; have {:?}", r.names))
+}
+
+/// Peak of |v| within [t0, t1], and its time refined by a parabola through
+/// the three samples around the discrete peak.
+pub fn peak_in(r: &Recorder, name: &str, t0: f64, t1: f64) -> (f64, f64) {
+    let v = col(r, name);
+    let mut best = None;
+    for k in 0..v.len() {
+        if r.t[k] >= t0
+            && r.t[k] <= t1
+            && v[k].is_finite()
+            && best.map(|b: usize| v[k].abs() > v[b].abs()).unwrap_or(true)
+        {
+            best = Some(k);
+        }
+    }
+    let k = best.expect("samples in window");
+    if k == 0 || k + 1 >= v.len() {
+        return (v[k].abs(), r.t[k]);
+    }
+    let (a, b, c) = (v[k - 1].abs(), v[k].abs(), v[k + 1].abs());
+    let denom = a - 2.0 * b + c;
+    let shift = if denom != 0.0 {
+        0.5 * (a - c) / denom
+    } else {
+        0.0
+    };
+    let h = r.t[k + 1] - r.t[k];
+    (b - 0.25 * (a - c) * shift, r.t[k] + shift * h)
+}
+
+pub fn tmp_dir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("demwave-test-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+pub fn write_scene(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}

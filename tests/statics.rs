@@ -1,0 +1,57 @@
+//! The static-to-dynamic switch: gravity equilibrium, then release with the
+//! recorded reactions applied on a viscous boundary.
+
+mod common;
+use common::*;
+
+const COLUMN: &str = r#"
+material soil {
+  density = 2000 kg/m3
+  E_c = 1e8 Pa
+  bond { E_b = 1e8 Pa }
+}
+pack column { pattern = A  box = (0, 0, 2 m, 20 m)  radius = 0.25 m }
+gravity = (0, -9.81 m/s2)
+fix all x
+fix all rotation
+static { steps = 40000  damping = 0.8  ratio = 1e-6 }
+boundary bottom { kind = viscous }
+monitor base { at = (0.25, 0.25)  record = vy, uy, fy }
+monitor top { at = (0.25, 19.75)  record = vy, uy }
+run { duration = 0.5 s }
+"#;
+
+#[test]
+fn static_reactions_keep_the_column_in_equilibrium_after_release() {
+    let dir = tmp_dir("statics");
+    let path = write_scene(&dir, "column.dem", COLUMN);
+    let o = run_scene(&path, &[]);
+    let r = &o.recorder;
+    // Static settlement under its own weight is left behind; the dynamic
+    // stage starts from rest and must stay there.
+    let vmax = col(r, "top.vy")
+        .iter()
+        .chain(col(r, "base.vy"))
+        .map(|v| v.abs())
+        .fold(0.0, f64::max);
+    let umax = col(r, "top.uy").iter().map(|v| v.abs()).fold(0.0, f64::max);
+    // The column's weight: rho g H per metre of width, over 2 m of width.
+    let weight = 2000.0 * 9.81 * 20.0 * 2.0;
+    // Free fall for 0.5 s would reach 4.9 m/s; compare against that scale.
+    eprintln!("after release: max |vy| {vmax:.3e} m/s, max |uy| at top {umax:.3e} m, weight {weight:.3e} N");
+    assert!(vmax < 1e-3, "column moved after release: {vmax} m/s");
+    assert!(umax < 1e-4, "column settled after release: {umax} m");
+
+    // Without the static stage the same column falls onto its dashpots.
+    let no_static = COLUMN.replace("static { steps = 40000  damping = 0.8  ratio = 1e-6 }", "");
+    let path2 = write_scene(&dir, "column_nostatic.dem", &no_static);
+    let o2 = run_scene(&path2, &[]);
+    let v2 = col(&o2.recorder, "top.vy")
+        .iter()
+        .map(|v| v.abs())
+        .fold(0.0, f64::max);
+    assert!(
+        v2 > 100.0 * vmax.max(1e-6),
+        "no-static column did not move: {v2}"
+    );
+}
