@@ -257,6 +257,8 @@ pub fn build(scene: &Scene) -> Result<Built, Diag> {
         b.tensile.push(spec.tensile_strength);
         b.shear_strength.push(spec.shear_strength);
         b.state.push([0.0; 3]);
+        let dist = ((d.x[j] - d.x[i]).powi(2) + (d.y[j] - d.y[i]).powi(2)).sqrt();
+        b.ref_overlap.push(d.r[i] + d.r[j] - dist);
         b.broken.push(false);
         reports[pack_of[i]].bonds += 1;
     }

@@ -2,6 +2,7 @@
 //! our diagnostics.
 
 use pest::iterators::Pair;
+use pest::error::ErrorVariant;
 use pest::Parser;
 
 use super::ast::*;
@@ -30,6 +31,9 @@ pub fn parse_scene(text: &str) -> Result<Vec<Statement>, Diag> {
             continue;
         }
         out.push(statement(p)?);
+    }
+    if out.is_empty() {
+        return Err(Diag::bare("the scene file holds only comments").with_help("a scene needs at least a material, a pack and a run block"));
     }
     Ok(out)
 }
@@ -268,7 +272,9 @@ fn rule_word(r: &Rule) -> Option<&'static str> {
         Rule::assignment | Rule::kw_gravity => "`gravity`",
         Rule::kw_param => "`param`",
         Rule::EOI => "end of file",
-        Rule::name | Rule::nested_block | Rule::field => "a name",
+        Rule::scene => "a statement",
+        Rule::name => "a name",
+        Rule::nested_block | Rule::field => "a field",
         Rule::expression | Rule::term | Rule::factor | Rule::unary => "a value",
         Rule::quantity | Rule::number => "a number",
         Rule::unit | Rule::unit_atom | Rule::unit_name => "a unit",
@@ -280,59 +286,90 @@ fn rule_word(r: &Rule) -> Option<&'static str> {
     })
 }
 
+/// Where the parse really stopped and the tokens that would have fitted
+/// there. pest's rule-level error points at the start of the rule that
+/// failed (`param x 5` fails at `param`), so on an error the scene is parsed
+/// again with pest's token tracking on.
+fn furthest(text: &str) -> Option<(usize, Vec<String>)> {
+    pest::set_error_detail(true);
+    let result = DemParser::parse(Rule::scene, text);
+    pest::set_error_detail(false);
+    let attempts = result.err()?.parse_attempts()?;
+    Some((attempts.max_position, attempts.expected_tokens().iter().map(|t| t.to_string()).collect()))
+}
+
+fn found_at(text: &str, pos: usize) -> String {
+    if pos >= text.len() {
+        return "end of file".to_string();
+    }
+    let shown: String = text[pos..].chars().take_while(|c| !c.is_whitespace()).take(20).collect();
+    if shown.is_empty() {
+        "end of line".to_string()
+    } else {
+        format!("`{shown}`")
+    }
+}
+
 fn pest_error(text: &str, e: pest::error::Error<Rule>) -> Diag {
     let pos = match e.location {
         pest::error::InputLocation::Pos(p) => p,
         pest::error::InputLocation::Span((s, _)) => s,
     };
-    let word: String = text[pos..]
-        .chars()
-        .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
-        .collect();
+    let word: String = text[pos..].chars().take_while(|c| c.is_ascii_alphanumeric() || *c == '_').collect();
     let sp = Span::new(pos, pos + word.len().max(1));
+    let before = &text[..pos];
+    let line_before = before.rsplit('\n').next().unwrap_or("");
+    let at_line_start = line_before.trim().is_empty();
+    let after_word = text[pos + word.len()..].trim_start_matches([' ', '\t']);
+    let is_keyword = TOP_KEYWORDS.contains(&word.as_str());
+    let ErrorVariant::ParsingError { positives, .. } = &e.variant else {
+        return Diag::at(sp, e.variant.message().to_string());
+    };
+    let has = |r: Rule| positives.contains(&r);
     // A statement that starts with an unknown word is almost always a misspelt keyword.
-    let at_statement_start = text[..pos].trim_end().is_empty()
-        || text[..pos].trim_end().ends_with('}')
-        || text[..pos]
-            .lines()
-            .last()
-            .map(|l| l.trim().is_empty())
-            .unwrap_or(true);
-    if let pest::error::ErrorVariant::ParsingError { positives, .. } = &e.variant {
-        if !word.is_empty()
-            && at_statement_start
-            && positives.iter().any(|r| {
-                matches!(
-                    r,
-                    Rule::param | Rule::block | Rule::kw_param | Rule::EOI | Rule::block_kind
-                )
-            })
-        {
-            return Diag::at(sp, format!("unknown keyword `{word}`"))
-                .suggest(&word, TOP_KEYWORDS.iter().copied())
-                .or_help(format!(
-                    "a statement starts with one of: {}",
-                    TOP_KEYWORDS.join(", ")
-                ));
-        }
-        let mut words: Vec<&str> = positives.iter().filter_map(rule_word).collect();
-        words.dedup();
-        let found = if pos >= text.len() {
-            "end of file".to_string()
-        } else {
-            let shown: String = text[pos..]
-                .chars()
-                .take_while(|c| !c.is_whitespace())
-                .take(20)
-                .collect();
-            format!("`{shown}`")
-        };
-        let expected = if words.is_empty() {
-            "something else".to_string()
-        } else {
-            words.join(" or ")
-        };
-        return Diag::at(sp, format!("expected {expected}, found {found}"));
+    let statement_level = [Rule::scene, Rule::param, Rule::block, Rule::kw_param, Rule::EOI, Rule::block_kind].into_iter().any(has);
+    if !word.is_empty() && !is_keyword && statement_level && (at_line_start || before.trim_end().ends_with('}')) {
+        return Diag::at(sp, format!("unknown keyword `{word}`"))
+            .suggest(&word, TOP_KEYWORDS.iter().copied())
+            .or_help(format!("a statement starts with one of: {}", TOP_KEYWORDS.join(", ")));
     }
-    Diag::at(sp, e.variant.message().to_string())
+    // A word right after a number on its line, not starting a field: a unit we do not know.
+    let after_number = line_before.trim_end_matches([' ', '\t']).ends_with(|c: char| c.is_ascii_digit() || c == '.');
+    if has(Rule::unit) && word.starts_with(|c: char| c.is_ascii_alphabetic()) && after_number && !after_word.starts_with(['=', '{']) {
+        return Diag::at(sp, format!("unknown unit `{word}`"))
+            .suggest(&word, units::UNIT_NAMES.iter().copied())
+            .or_help(format!("units: {}", units::UNIT_NAMES.join(", ")));
+    }
+    let in_block = has(Rule::field) || has(Rule::nested_block);
+    // A new statement where a block's next field should be: the block is not closed.
+    if in_block && is_keyword && at_line_start {
+        return Diag::at(sp, format!("expected `}}` to close the block before `{word}`"))
+            .with_help(format!("`{word}` starts a new statement, so the block above it is missing its closing `}}`"));
+    }
+    if text[pos..].starts_with('"') && !text[pos + 1..].lines().next().unwrap_or("").contains('"') {
+        return Diag::at(sp, "this string has no closing `\"` on its line");
+    }
+    let mut words: Vec<String> = Vec::new();
+    let (at, tokens) = furthest(text).filter(|(at, _)| *at >= pos).unwrap_or((pos, Vec::new()));
+    for t in ["=", "{", "}", ")", ","] {
+        if tokens.iter().any(|x| x == t) {
+            words.push(format!("`{t}`"));
+        }
+    }
+    if at == pos {
+        words.extend(positives.iter().filter_map(rule_word).map(String::from));
+    } else {
+        // pest's rules stopped earlier; describe the tokens at the furthest point.
+        if tokens.iter().any(|x| ["+", "*", "^"].contains(&x.as_str())) {
+            words.push("an operator".into());
+        }
+        if tokens.iter().any(|x| x == "a..z") {
+            words.push("a name".into());
+        }
+    }
+    let mut seen = Vec::new();
+    words.retain(|w| if seen.contains(w) { false } else { seen.push(w.clone()); true });
+    let expected = if words.is_empty() { "something else".to_string() } else { words.join(" or ") };
+    let at_word: String = text[at..].chars().take_while(|c| c.is_ascii_alphanumeric() || *c == '_').collect();
+    Diag::at(Span::new(at, at + at_word.len().max(1)), format!("expected {expected}, found {}", found_at(text, at)))
 }

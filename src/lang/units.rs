@@ -84,6 +84,9 @@ impl fmt::Display for Dim {
     }
 }
 
+/// The unit names the grammar reads (`unit_name` in grammar/dem.pest).
+pub const UNIT_NAMES: &[&str] = &["m", "km", "cm", "mm", "s", "ms", "kg", "g", "Pa", "kPa", "MPa", "GPa", "N", "kN", "MN", "J", "Hz", "rad"];
+
 /// Scale to SI and dimension of one unit name.
 fn unit_name(name: &str) -> Option<(f64, Dim)> {
     Some(match name {

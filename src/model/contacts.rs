@@ -38,6 +38,11 @@ pub struct Bonds {
     pub radius: Vec<f64>,
     pub tensile: Vec<f64>,
     pub shear_strength: Vec<f64>,
+    /// Overlap `r_i + r_j - d` when the bond formed: while the bond is
+    /// intact the contact's linear spring acts on the change from it, in
+    /// compression and tension alike (as a PFC contact bond), so bonded
+    /// rock is linear-elastic for waves of either sign.
+    pub ref_overlap: Vec<f64>,
     /// Normal force, shear force, moment on `j` (incremental).
     pub state: Vec<[f64; 3]>,
     pub broken: Vec<bool>,
@@ -117,15 +122,19 @@ impl Contacts {
         }
     }
 
-    /// Strain energy stored in the linear springs (normal from the overlap).
-    pub fn strain_energy(&self, x: &[f64], y: &[f64], r: &[f64]) -> f64 {
+    /// Strain energy stored in the linear springs (normal from the overlap,
+    /// relative to the bonding overlap for intact bonds).
+    pub fn strain_energy(&self, x: &[f64], y: &[f64], r: &[f64], bonds: &Bonds) -> f64 {
         (0..self.len())
             .map(|k| {
                 let (i, j) = (self.i[k] as usize, self.j[k] as usize);
                 let d = ((x[j] - x[i]).powi(2) + (y[j] - y[i]).powi(2)).sqrt();
                 let overlap = r[i] + r[j] - d;
                 let mut e = 0.0;
-                if overlap > 0.0 {
+                if k < bonds.len() && !bonds.broken[k] {
+                    let s = overlap - bonds.ref_overlap[k];
+                    e += 0.5 * self.kn[k] * s * s;
+                } else if overlap > 0.0 {
                     e += 0.5 * self.kn[k] * overlap * overlap;
                 }
                 if self.ks[k] > 0.0 {

@@ -81,6 +81,7 @@ pub fn bonded_forces(w: &mut World) {
         &b.tensile,
         &b.shear_strength,
     );
+    let ref_overlap = &b.ref_overlap;
     c.out[..nb]
         .par_chunks_mut(CHUNK)
         .zip(c.shear[..nb].par_chunks_mut(CHUNK))
@@ -93,24 +94,30 @@ pub fn bonded_forces(w: &mut World) {
                 let k = base + l;
                 let (i, j) = (ci[k] as usize, cj[k] as usize);
                 let (n, overlap, vn, vt) = kinematics(&view, i, j);
-                let mut fnormal = linear_force(overlap, vt, dt, kn[k], ks[k], mu[k], &mut shear[l]);
-                let mut fs = shear[l];
-                let mut moment = 0.0;
+                let (mut fnormal, mut fs, mut moment) = (0.0, 0.0, 0.0);
                 if !broken[l] {
-                    let s = &mut state[l];
-                    s[0] -= kna[k] * vn * dt;
-                    s[1] -= ksa[k] * vt * dt;
-                    s[2] -= kni[k] * (view.spin[j] - view.spin[i]) * dt;
-                    let sigma = -s[0] / area[k] + s[2].abs() * radius[k] / inertia[k];
-                    let tau = s[1].abs() / area[k];
+                    // Intact: the linear spring is two-sided about the
+                    // bonding state and the bond holds it against sliding.
+                    shear[l] -= ks[k] * vt * dt;
+                    let st = &mut state[l];
+                    st[0] -= kna[k] * vn * dt;
+                    st[1] -= ksa[k] * vt * dt;
+                    st[2] -= kni[k] * (view.spin[j] - view.spin[i]) * dt;
+                    let sigma = -st[0] / area[k] + st[2].abs() * radius[k] / inertia[k];
+                    let tau = st[1].abs() / area[k];
                     if sigma > tensile[k] || tau > shear_strength[k] {
                         broken[l] = true;
-                        *s = [0.0; 3];
+                        *st = [0.0; 3];
+                        shear[l] = 0.0;
                     } else {
-                        fnormal += s[0];
-                        fs += s[1];
-                        moment = s[2];
+                        fnormal = kn[k] * (overlap - ref_overlap[k]) + st[0];
+                        fs = shear[l] + st[1];
+                        moment = st[2];
                     }
+                }
+                if broken[l] {
+                    fnormal = linear_force(overlap, vt, dt, kn[k], ks[k], mu[k], &mut shear[l]);
+                    fs = shear[l];
                 }
                 out[l] = [
                     fnormal * n[0] - fs * n[1],
