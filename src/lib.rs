@@ -9,6 +9,7 @@ pub mod model;
 pub mod physics;
 pub mod plan;
 pub mod scene;
+pub mod script;
 pub mod waves;
 
 pub use plan::run::{run, RunError, RunOptions};
@@ -16,9 +17,6 @@ pub use plan::run::{run, RunError, RunOptions};
 /// Loads a scene with `--set` style overrides (`"NAME=VALUE"`), for tests
 /// and embedding. Errors are rendered `file:line:col: message`.
 pub fn load_scene(path: &std::path::Path, sets: &[&str]) -> Result<scene::Scene, String> {
-    let overrides: Vec<(String, String)> = sets
-        .iter()
-        .map(|s| lang::parse_override(s))
-        .collect::<Result<_, _>>()?;
+    let overrides: Vec<(String, String)> = sets.iter().map(|s| lang::parse_override(s)).collect::<Result<_, _>>()?;
     lang::load(path, &overrides).map_err(|(d, text)| d.render(&path.to_string_lossy(), &text))
 }

@@ -10,11 +10,7 @@ use demwave::plan::run::{default_out_dir, run_compiled, RunError, RunOptions};
 use demwave::scene::Scene;
 
 #[derive(Parser)]
-#[command(
-    name = "demwave",
-    version,
-    about = "2D DEM simulation of seismic waves with dynamic artificial boundaries"
-)]
+#[command(name = "demwave", version, about = "2D DEM simulation of seismic waves with dynamic artificial boundaries")]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -55,6 +51,58 @@ enum Command {
         #[command(flatten)]
         scene: SceneArgs,
     },
+    /// Run a Rhai script (scenes and runs as values, the stdlib).
+    Script {
+        /// The script file (.rhai).
+        file: PathBuf,
+        /// Values for the script, NAME=VALUE, in the map `ARGS`.
+        #[arg(last = true)]
+        args: Vec<String>,
+        /// Wall-clock limit on script time (native runs excluded), seconds.
+        #[arg(long, default_value_t = demwave::script::DEFAULT_TIMEOUT_SECONDS)]
+        timeout: f64,
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+    /// Interactive Rhai against a loaded scene.
+    Repl {
+        /// Scene to load as `sim`.
+        scene: Option<PathBuf>,
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        sets: Vec<String>,
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+    /// Find a viscous boundary's beta by ratio iteration (physics.md §4).
+    Calibrate(CalibrateArgs),
+}
+
+#[derive(Args)]
+struct CalibrateArgs {
+    #[command(flatten)]
+    scene: SceneArgs,
+    /// The boundary's side.
+    #[arg(long)]
+    side: String,
+    /// The boundary disk's history, e.g. P5.vx.
+    #[arg(long)]
+    monitor: String,
+    #[arg(long, default_value_t = 0.001)]
+    eps: f64,
+    /// ratio (the paper's) or secant (one-shot estimate, then secant).
+    #[arg(long, default_value = "ratio")]
+    method: String,
+    /// Starting beta.
+    #[arg(long, default_value_t = 1.0)]
+    beta0: f64,
+    #[arg(long, default_value_t = 30)]
+    max_iter: i64,
+    /// Input peak M_in (default: from the scene's input waves).
+    #[arg(long)]
+    m_in: Option<f64>,
+    /// Output folder for calibration.csv and calibration.png.
+    #[arg(long)]
+    out: Option<PathBuf>,
 }
 
 enum Failure {
@@ -63,43 +111,48 @@ enum Failure {
 }
 
 fn load(args: &SceneArgs) -> Result<Scene, Failure> {
-    let mut overrides = Vec::new();
-    for s in &args.sets {
-        overrides
-            .push(lang::parse_override(s).map_err(|m| Failure::Input(format!("error: {m}\n")))?);
-    }
-    lang::load(&args.scene, &overrides)
-        .map_err(|(d, text)| Failure::Input(d.render(&args.scene.to_string_lossy(), &text)))
+    let overrides = parse_sets(&args.sets)?;
+    lang::load(&args.scene, &overrides).map_err(|(d, text)| Failure::Input(d.render(&args.scene.to_string_lossy(), &text)))
 }
 
 fn input_error(scene: &Scene, d: Diag) -> Failure {
     Failure::Input(d.render(&scene.path, &scene.text))
 }
 
-fn with_threads<T: Send>(
-    threads: Option<usize>,
-    f: impl FnOnce() -> T + Send,
-) -> Result<T, Failure> {
+fn set_threads(threads: Option<usize>) -> Result<(), Failure> {
     let mut b = rayon::ThreadPoolBuilder::new();
     if let Some(n) = threads {
         if n == 0 {
-            return Err(Failure::Input(
-                "error: --threads must be at least 1\n".into(),
-            ));
+            return Err(Failure::Input("error: --threads must be at least 1\n".into()));
         }
         b = b.num_threads(n);
     }
-    let pool = b
-        .build()
-        .map_err(|e| Failure::Run(format!("cannot start threads: {e}")))?;
-    Ok(pool.install(f))
+    b.build_global().map_err(|e| Failure::Run(format!("cannot start threads: {e}")))
+}
+
+fn parse_sets(sets: &[String]) -> Result<Vec<(String, String)>, Failure> {
+    sets.iter().map(|s| lang::parse_override(s).map_err(|m| Failure::Input(format!("error: {m}\n")))).collect()
 }
 
 fn main_inner(cli: Cli) -> Result<(), Failure> {
     match cli.command {
+        Command::Script { file, args, timeout, threads } => {
+            set_threads(threads)?;
+            script(&file, &args, timeout)
+        }
+        Command::Repl { scene, sets, threads } => {
+            set_threads(threads)?;
+            let sets = parse_sets(&sets)?;
+            match demwave::script::repl::repl(scene.as_deref(), &sets).map_err(|m| Failure::Input(format!("{m}\n")))? {
+                0 => Ok(()),
+                n => Err(Failure::Input(format!("{n} command(s) failed\n"))),
+            }
+        }
+        Command::Calibrate(a) => calibrate(a),
         Command::Check { scene } => {
+            set_threads(scene.threads)?;
             let s = load(&scene)?;
-            let c = with_threads(scene.threads, || compile(&s))?.map_err(|d| input_error(&s, d))?;
+            let c = compile(&s).map_err(|d| input_error(&s, d))?;
             println!(
                 "{}: ok ({} disks, {} bonds, dt = {:.4e} s, {} steps)",
                 s.path,
@@ -111,8 +164,9 @@ fn main_inner(cli: Cli) -> Result<(), Failure> {
             Ok(())
         }
         Command::Plan { scene } => {
+            set_threads(scene.threads)?;
             let s = load(&scene)?;
-            let c = with_threads(scene.threads, || compile(&s))?.map_err(|d| input_error(&s, d))?;
+            let c = compile(&s).map_err(|d| input_error(&s, d))?;
             println!("scene {}", s.path);
             println!(
                 "  {} disks, {} bonds, dt = {:.4e} s (limit {:.4e} s), {} steps to t = {} s",
@@ -125,10 +179,7 @@ fn main_inner(cli: Cli) -> Result<(), Failure> {
             );
             for p in &c.packs {
                 let brick = match p.brick {
-                    Some(b) => format!(
-                        ", pbrick {:.3} x {:.3} m with {} disks",
-                        b[0], b[1], p.brick_disks
-                    ),
+                    Some(b) => format!(", pbrick {:.3} x {:.3} m with {} disks", b[0], b[1], p.brick_disks),
                     None => String::new(),
                 };
                 println!(
@@ -148,16 +199,11 @@ fn main_inner(cli: Cli) -> Result<(), Failure> {
             Ok(())
         }
         Command::Run { scene, out, quiet } => {
+            set_threads(scene.threads)?;
             let s = load(&scene)?;
             let out = out.unwrap_or_else(|| default_out_dir(&s));
-            let opts = RunOptions {
-                out: Some(out.clone()),
-                quiet,
-            };
-            let result = with_threads(scene.threads, || {
-                let mut c = compile(&s).map_err(RunError::Input)?;
-                run_compiled(&s, &mut c, &opts)
-            })?;
+            let opts = RunOptions { out: Some(out.clone()), quiet };
+            let result = compile(&s).map_err(RunError::Input).and_then(|mut c| run_compiled(&s, &mut c, &opts));
             match result {
                 Ok(o) => {
                     let sm = &o.summary;
@@ -175,8 +221,78 @@ fn main_inner(cli: Cli) -> Result<(), Failure> {
                 }
                 Err(RunError::Input(d)) => Err(input_error(&s, d)),
                 Err(RunError::Failed(m)) => Err(Failure::Run(m)),
+                Err(RunError::Script(m)) => Err(Failure::Input(format!("{m}\n"))),
             }
         }
+    }
+}
+
+fn script(file: &std::path::Path, args: &[String], timeout: f64) -> Result<(), Failure> {
+    use demwave::script::{engine, errors, sandbox};
+    let shown = file.display().to_string();
+    let text = std::fs::read_to_string(file).map_err(|e| Failure::Input(format!("{shown}: cannot read the script: {e}\n")))?;
+    let guard = sandbox::Guard::new(timeout);
+    let base = file.parent().map(|p| p.to_path_buf()).unwrap_or_default();
+    let e = engine::new_engine(&engine::EngineOptions { base, out_root: PathBuf::from("out"), guard: guard.clone() });
+    let mut ast = e.compile(&text).map_err(|err| Failure::Input(format!("{}\n", errors::render_parse_error(&shown, &err))))?;
+    ast.set_source(shown.as_str());
+    let mut map = rhai::Map::new();
+    for (k, v) in parse_sets(args)? {
+        let val = v
+            .parse::<i64>()
+            .map(rhai::Dynamic::from_int)
+            .or_else(|_| v.parse::<f64>().map(rhai::Dynamic::from_float))
+            .unwrap_or_else(|_| v.into());
+        map.insert(k.into(), val);
+    }
+    let mut scope = rhai::Scope::new();
+    scope.push("ARGS", map);
+    guard.reset();
+    e.run_ast_with_scope(&mut scope, &ast).map_err(|err| Failure::Input(format!("{}\n", errors::render_eval_error(&shown, &err))))
+}
+
+fn calibrate(a: CalibrateArgs) -> Result<(), Failure> {
+    let CalibrateArgs { scene, side, monitor, eps, method, beta0, max_iter, m_in, out } = a;
+    use demwave::script::calibrate::{self, Method, Request};
+    set_threads(scene.threads)?;
+    let side = demwave::scene::Side::parse(&side)
+        .ok_or_else(|| Failure::Input(format!("error: --side must be left, right, bottom or top, got `{side}`\n")))?;
+    let method = match method.as_str() {
+        "ratio" => Method::Ratio,
+        "secant" => Method::Secant,
+        m => return Err(Failure::Input(format!("error: --method must be ratio or secant, got `{m}`\n"))),
+    };
+    if eps.is_nan() || eps <= 0.0 || beta0.is_nan() || beta0 <= 0.0 {
+        return Err(Failure::Input("error: --eps and --beta0 must be positive\n".into()));
+    }
+    let stem = scene.scene.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let out = out.unwrap_or_else(|| PathBuf::from("out").join(format!("{stem}_calibration")));
+    let req = Request {
+        scene: scene.scene.clone(),
+        sets: parse_sets(&scene.sets)?,
+        side,
+        monitor,
+        eps,
+        method,
+        beta0,
+        max_iter,
+        m_in,
+        out: out.clone(),
+    };
+    let c = calibrate::calibrate(&req).map_err(|m| Failure::Input(format!("{m}\n")))?;
+    print!("{}", calibrate::table(&c));
+    calibrate::write_outputs(&c, &out).map_err(Failure::Run)?;
+    let last = c.rows.last().map(|r| r.beta).unwrap_or(beta0);
+    if c.converged {
+        println!(
+            "converged after {} runs: beta = {last} (reuse with --set {}={last}); table and plot in {}",
+            c.rows.len(),
+            c.param,
+            out.display()
+        );
+        Ok(())
+    } else {
+        Err(Failure::Run(format!("no convergence to eps = {eps} in {} runs; last beta = {last}", c.rows.len())))
     }
 }
 

@@ -54,16 +54,12 @@ impl Wave {
     /// Time integral from 0 to `t` (the incident displacement of a velocity wave).
     pub fn integral(&self, t: f64) -> f64 {
         match &self.shape {
-            WaveShape::RaisedCosine { peak, period } => {
-                raised_cosine_integral(t - self.delay, *peak, *period)
-            }
+            WaveShape::RaisedCosine { peak, period } => raised_cosine_integral(t - self.delay, *peak, *period),
             _ => {
                 // Trapezoid on a fine grid: used only where an exact form is missing.
                 let n = 2000;
                 let h = t / n as f64;
-                (0..n)
-                    .map(|i| 0.5 * h * (self.value(i as f64 * h) + self.value((i + 1) as f64 * h)))
-                    .sum()
+                (0..n).map(|i| 0.5 * h * (self.value(i as f64 * h) + self.value((i + 1) as f64 * h))).sum()
             }
         }
     }
@@ -82,10 +78,7 @@ mod tests {
         assert!((raised_cosine_integral(1.0, 0.5, 0.5) - 0.125).abs() < 1e-15);
         let w = Wave {
             name: "t".into(),
-            shape: WaveShape::Table {
-                t: vec![0.0, 1.0],
-                v: vec![0.0, 2.0],
-            },
+            shape: WaveShape::Table { t: vec![0.0, 1.0], v: vec![0.0, 2.0] },
             delay: 0.0,
             span: Default::default(),
         };

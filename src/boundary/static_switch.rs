@@ -13,10 +13,7 @@ pub struct StaticReactions {
 impl StaticReactions {
     /// Reactions that hold `disks` in the current force field: `-F`.
     pub fn record(w: &World, disks: Vec<u32>) -> Self {
-        let force = disks
-            .iter()
-            .map(|&k| [-w.disks.fx[k as usize], -w.disks.fy[k as usize]])
-            .collect();
+        let force = disks.iter().map(|&k| [-w.disks.fx[k as usize], -w.disks.fy[k as usize]]).collect();
         StaticReactions { disks, force }
     }
 }
@@ -26,10 +23,7 @@ impl Stage for StaticReactions {
         "static reactions".into()
     }
     fn detail(&self) -> String {
-        format!(
-            "constant F_eq from the static stage on {} boundary disks",
-            self.disks.len()
-        )
+        format!("constant F_eq from the static stage on {} boundary disks", self.disks.len())
     }
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
         for (f, &k) in self.force.iter().zip(&self.disks) {

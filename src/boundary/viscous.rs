@@ -35,14 +35,7 @@ impl ViscousBoundary {
                 cy.push(cn);
             }
         }
-        ViscousBoundary {
-            side: spec.side,
-            disks,
-            cx,
-            cy,
-            beta_p: spec.beta_p,
-            beta_s: spec.beta_s,
-        }
+        ViscousBoundary { side: spec.side, disks, cx, cy, beta_p: spec.beta_p, beta_s: spec.beta_s }
     }
 }
 
@@ -55,12 +48,7 @@ impl Stage for ViscousDashpots {
         format!("viscous boundary {}", self.0.side.name())
     }
     fn detail(&self) -> String {
-        format!(
-            "semi-implicit dashpots on {} disks, beta_p = {}, beta_s = {}",
-            self.0.disks.len(),
-            self.0.beta_p,
-            self.0.beta_s
-        )
+        format!("semi-implicit dashpots on {} disks, beta_p = {}, beta_s = {}", self.0.disks.len(), self.0.beta_p, self.0.beta_s)
     }
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
         let dt = w.dt;
@@ -88,10 +76,7 @@ impl Stage for ViscousInput {
         format!("input {}", self.boundary.side.name())
     }
     fn detail(&self) -> String {
-        let mut s = format!(
-            "incident wave 2 c v_in(t) on {} disks:",
-            self.boundary.disks.len()
-        );
+        let mut s = format!("incident wave 2 c v_in(t) on {} disks:", self.boundary.disks.len());
         if let Some(w) = &self.normal {
             s.push_str(&format!(" normal = {}", w.name));
         }
@@ -111,10 +96,7 @@ impl Stage for ViscousInput {
         let d = &mut w.disks;
         for (n, &k) in b.disks.iter().enumerate() {
             let k = k as usize;
-            let v = [
-                vn * inward[0] + vs * tangent[0],
-                vn * inward[1] + vs * tangent[1],
-            ];
+            let v = [vn * inward[0] + vs * tangent[0], vn * inward[1] + vs * tangent[1]];
             d.fx[k] += 2.0 * b.cx[n] * v[0];
             d.fy[k] += 2.0 * b.cy[n] * v[1];
         }

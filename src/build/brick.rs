@@ -20,12 +20,7 @@ pub struct Brick {
 
 impl Brick {
     pub fn porosity(&self) -> f64 {
-        1.0 - self
-            .r
-            .iter()
-            .map(|r| std::f64::consts::PI * r * r)
-            .sum::<f64>()
-            / (self.width * self.height)
+        1.0 - self.r.iter().map(|r| std::f64::consts::PI * r * r).sum::<f64>() / (self.width * self.height)
     }
 
     /// Mean number of neighbours closer than `gap`, counted across the
@@ -58,24 +53,15 @@ const TARGET_PACKING: f64 = 0.83;
 pub fn periodic_brick(width: f64, height: f64, r_min: f64, lambda: f64, seed: u64) -> Brick {
     let mut rng = SplitMix64::new(seed);
     let mean_r2 = r_min * r_min * (1.0 + lambda + lambda * lambda) / 3.0;
-    let n = ((TARGET_PACKING * width * height / (std::f64::consts::PI * mean_r2)).round() as usize)
-        .max(4);
-    let r: Vec<f64> = (0..n)
-        .map(|_| r_min * (1.0 + (lambda - 1.0) * rng.uniform()))
-        .collect();
+    let n = ((TARGET_PACKING * width * height / (std::f64::consts::PI * mean_r2)).round() as usize).max(4);
+    let r: Vec<f64> = (0..n).map(|_| r_min * (1.0 + (lambda - 1.0) * rng.uniform())).collect();
     let mut x: Vec<f64> = Vec::with_capacity(n);
     let mut y: Vec<f64> = Vec::with_capacity(n);
     for _ in 0..n {
         x.push(width * rng.uniform());
         y.push(height * rng.uniform());
     }
-    let mut relax = Relaxer {
-        width,
-        height,
-        pairs: Vec::new(),
-        xr: Vec::new(),
-        yr: Vec::new(),
-    };
+    let mut relax = Relaxer { width, height, pairs: Vec::new(), xr: Vec::new(), yr: Vec::new() };
     let mut scale = 0.6;
     relax.run(&mut x, &mut y, &r, scale, 4000, 1e-3);
     let mut growth = 0.02;
@@ -111,13 +97,7 @@ pub fn periodic_brick(width: f64, height: f64, r_min: f64, lambda: f64, seed: u6
         x[i] = x[i].rem_euclid(w);
         y[i] = y[i].rem_euclid(h);
     }
-    Brick {
-        width: w,
-        height: h,
-        x,
-        y,
-        r,
-    }
+    Brick { width: w, height: h, x, y, r }
 }
 
 /// Periodic overlap relaxation (Gauss-Seidel projection) with a pair list
@@ -154,23 +134,12 @@ impl Relaxer {
     }
 
     fn moved(&self, x: &[f64], y: &[f64], limit: f64) -> bool {
-        x.iter()
-            .zip(y)
-            .zip(self.xr.iter().zip(&self.yr))
-            .any(|((a, b), (c, d))| (a - c).powi(2) + (b - d).powi(2) > limit * limit)
+        x.iter().zip(y).zip(self.xr.iter().zip(&self.yr)).any(|((a, b), (c, d))| (a - c).powi(2) + (b - d).powi(2) > limit * limit)
     }
 
     /// Pushes overlapping pairs apart until the worst overlap is below
     /// `tol * r_min`; false if that needs more than `sweeps` sweeps (jammed).
-    fn run(
-        &mut self,
-        x: &mut [f64],
-        y: &mut [f64],
-        r: &[f64],
-        scale: f64,
-        sweeps: usize,
-        tol: f64,
-    ) -> bool {
+    fn run(&mut self, x: &mut [f64], y: &mut [f64], r: &[f64], scale: f64, sweeps: usize, tol: f64) -> bool {
         let r_min = r.iter().cloned().fold(f64::INFINITY, f64::min) * scale;
         let margin = 0.5 * r_min;
         self.refresh(x, y, r, scale, margin);
@@ -228,11 +197,7 @@ mod tests {
             }
         }
         assert!(worst <= 1e-12, "overlap {worst}");
-        assert!(
-            b.coordination(0.01) > 3.0,
-            "coordination {}",
-            b.coordination(0.01)
-        );
+        assert!(b.coordination(0.01) > 3.0, "coordination {}", b.coordination(0.01));
         let again = periodic_brick(5.0, 5.0, 0.2, 1.5, 7);
         assert_eq!(b.x, again.x);
         assert_ne!(b.x, periodic_brick(5.0, 5.0, 0.2, 1.5, 8).x);

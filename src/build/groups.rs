@@ -15,9 +15,7 @@ pub fn select(disks: &Disks, selector: &Selector) -> Vec<u32> {
     match selector {
         Selector::All => (0..disks.len() as u32).collect(),
         Selector::Box(b) => (0..disks.len())
-            .filter(|&k| {
-                disks.x[k] >= b[0] && disks.x[k] <= b[2] && disks.y[k] >= b[1] && disks.y[k] <= b[3]
-            })
+            .filter(|&k| disks.x[k] >= b[0] && disks.x[k] <= b[2] && disks.y[k] >= b[1] && disks.y[k] <= b[3])
             .map(|k| k as u32)
             .collect(),
         Selector::Nearest(p) => nearest(disks, *p).into_iter().map(|k| k as u32).collect(),

@@ -46,22 +46,12 @@ struct PackDisks {
 }
 
 fn in_hole(pack: &Pack, x: f64, y: f64) -> bool {
-    pack.holes
-        .iter()
-        .any(|h| (x - h.x).powi(2) + (y - h.y).powi(2) < h.radius * h.radius)
+    pack.holes.iter().any(|h| (x - h.x).powi(2) + (y - h.y).powi(2) < h.radius * h.radius)
 }
 
 fn layout(pack: &Pack) -> PackDisks {
     let [x0, y0, x1, y1] = pack.region;
-    let mut out = PackDisks {
-        x: Vec::new(),
-        y: Vec::new(),
-        r: Vec::new(),
-        row: Vec::new(),
-        porosity: 0.0,
-        brick: None,
-        brick_disks: 0,
-    };
+    let mut out = PackDisks { x: Vec::new(), y: Vec::new(), r: Vec::new(), row: Vec::new(), porosity: 0.0, brick: None, brick_disks: 0 };
     if pack.pattern == Pattern::A {
         for [x, y] in lattice::square_lattice(pack.region, pack.radius) {
             if !in_hole(pack, x, y) {
@@ -74,13 +64,7 @@ fn layout(pack: &Pack) -> PackDisks {
         out.porosity = 1.0 - std::f64::consts::FRAC_PI_4;
         return out;
     }
-    let b = brick::periodic_brick(
-        pack.brick[0],
-        pack.brick[1],
-        pack.r_min,
-        pack.lambda,
-        pack.seed,
-    );
+    let b = brick::periodic_brick(pack.brick[0], pack.brick[1], pack.r_min, pack.lambda, pack.seed);
     out.porosity = b.porosity();
     out.brick = Some([b.width, b.height]);
     out.brick_disks = b.r.len();
@@ -125,10 +109,7 @@ fn layout(pack: &Pack) -> PackDisks {
             let step = len / n as f64;
             for k in 0..n {
                 let a = (0.5 + k as f64) * step / len;
-                let (x, y) = (
-                    from[0] + a * (to[0] - from[0]),
-                    from[1] + a * (to[1] - from[1]),
-                );
+                let (x, y) = (from[0] + a * (to[0] - from[0]), from[1] + a * (to[1] - from[1]));
                 if !in_hole(pack, x, y) {
                     out.x.push(x);
                     out.y.push(y);
@@ -137,18 +118,7 @@ fn layout(pack: &Pack) -> PackDisks {
                 }
             }
         };
-        let (yb, yt) = (
-            if has_row(Side::Bottom) {
-                y0 + 2.0 * rr
-            } else {
-                y0
-            },
-            if has_row(Side::Top) {
-                y1 - 2.0 * rr
-            } else {
-                y1
-            },
-        );
+        let (yb, yt) = (if has_row(Side::Bottom) { y0 + 2.0 * rr } else { y0 }, if has_row(Side::Top) { y1 - 2.0 * rr } else { y1 });
         if has_row(Side::Bottom) {
             push_row([x0, y0 + rr], [x1, y0 + rr]);
         }
@@ -175,10 +145,7 @@ pub fn build(scene: &Scene) -> Result<Built, Diag> {
         if l.x.is_empty() {
             return Err(Diag::at(
                 pack.span,
-                format!(
-                    "pack `{}` holds no disk (is the box smaller than a disk, or inside a hole?)",
-                    pack.name
-                ),
+                format!("pack `{}` holds no disk (is the box smaller than a disk, or inside a hole?)", pack.name),
             ));
         }
         let mat = &scene.materials[pack.material];
@@ -187,14 +154,8 @@ pub fn build(scene: &Scene) -> Result<Built, Diag> {
             Density::Disk(rho) => rho,
         };
         for k in 0..l.x.len() {
-            let m = disk_density
-                * std::f64::consts::PI
-                * l.r[k]
-                * l.r[k]
-                * crate::physics::contact_law::THICKNESS;
-            world
-                .disks
-                .push(l.x[k], l.y[k], l.r[k], m, pack.material as u16);
+            let m = disk_density * std::f64::consts::PI * l.r[k] * l.r[k] * crate::physics::contact_law::THICKNESS;
+            world.disks.push(l.x[k], l.y[k], l.r[k], m, pack.material as u16);
             pack_of.push(p);
             is_row.push(l.row[k]);
         }
@@ -227,22 +188,11 @@ pub fn build(scene: &Scene) -> Result<Built, Diag> {
             pk.bond_gap
         }
     };
-    let max_gap = scene
-        .packs
-        .iter()
-        .map(|p| p.bond_gap.max(0.5 * p.r_min))
-        .fold(0.0, f64::max);
-    let bonded_pairs = if scene.packs.iter().any(|p| p.bonds) {
-        pairs::pairs_within(&d.x, &d.y, &d.r, max_gap, gap)
-    } else {
-        Vec::new()
-    };
+    let max_gap = scene.packs.iter().map(|p| p.bond_gap.max(0.5 * p.r_min)).fold(0.0, f64::max);
+    let bonded_pairs = if scene.packs.iter().any(|p| p.bonds) { pairs::pairs_within(&d.x, &d.y, &d.r, max_gap, gap) } else { Vec::new() };
     for &(i, j) in &bonded_pairs {
         let (i, j) = (i as usize, j as usize);
-        let (mi, mj) = (
-            &scene.materials[d.material[i] as usize],
-            &scene.materials[d.material[j] as usize],
-        );
+        let (mi, mj) = (&scene.materials[d.material[i] as usize], &scene.materials[d.material[j] as usize]);
         let (kn, ks, mu) = linear_params(d.r[i], d.r[j], mi, mj);
         world.contacts.push(i as u32, j as u32, kn, ks, mu, 0.0);
         let spec = mi.bond.as_ref().expect("bonded pack has a bond spec");
@@ -272,10 +222,5 @@ pub fn build(scene: &Scene) -> Result<Built, Diag> {
     for g in &scene.groups {
         groups.push(groups::select(&world.disks, &g.selector));
     }
-    Ok(Built {
-        world,
-        groups,
-        bonded_pairs,
-        packs: reports,
-    })
+    Ok(Built { world, groups, bonded_pairs, packs: reports })
 }

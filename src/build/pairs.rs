@@ -2,13 +2,7 @@
 
 /// Pairs `(i, j)`, `i < j`, sorted, with `dist - r_i - r_j < gap(i, j)`.
 /// `max_gap` bounds every `gap(i, j)`.
-pub fn pairs_within(
-    x: &[f64],
-    y: &[f64],
-    r: &[f64],
-    max_gap: f64,
-    gap: impl Fn(usize, usize) -> f64,
-) -> Vec<(u32, u32)> {
+pub fn pairs_within(x: &[f64], y: &[f64], r: &[f64], max_gap: f64, gap: impl Fn(usize, usize) -> f64) -> Vec<(u32, u32)> {
     let n = x.len();
     if n == 0 {
         return Vec::new();
@@ -21,10 +15,7 @@ pub fn pairs_within(
     let y1 = y.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
     let nx = ((x1 - x0) / cell) as usize + 1;
     let ny = ((y1 - y0) / cell) as usize + 1;
-    let key = |k: usize| {
-        (((x[k] - x0) / cell) as usize).min(nx - 1)
-            + nx * (((y[k] - y0) / cell) as usize).min(ny - 1)
-    };
+    let key = |k: usize| (((x[k] - x0) / cell) as usize).min(nx - 1) + nx * (((y[k] - y0) / cell) as usize).min(ny - 1);
     let mut start = vec![0usize; nx * ny + 1];
     for k in 0..n {
         start[key(k) + 1] += 1;
@@ -42,10 +33,7 @@ pub fn pairs_within(
     let mut out = Vec::new();
     let mut row = Vec::new();
     for i in 0..n {
-        let (cx, cy) = (
-            (((x[i] - x0) / cell) as usize).min(nx - 1),
-            (((y[i] - y0) / cell) as usize).min(ny - 1),
-        );
+        let (cx, cy) = ((((x[i] - x0) / cell) as usize).min(nx - 1), (((y[i] - y0) / cell) as usize).min(ny - 1));
         row.clear();
         for gy in cy.saturating_sub(1)..=(cy + 1).min(ny - 1) {
             for gx in cx.saturating_sub(1)..=(cx + 1).min(nx - 1) {

@@ -34,21 +34,13 @@ const CHUNK: u64 = 1024;
 
 impl ResultFile {
     /// `columns` are the history names after `t`.
-    pub fn create(
-        target: &Path,
-        columns: &[String],
-        attrs: &[(String, String)],
-    ) -> Result<Self, String> {
+    pub fn create(target: &Path, columns: &[String], attrs: &[(String, String)]) -> Result<Self, String> {
         let partial = target.with_extension("h5.partial");
         let mut b = FileBuilder::new();
         {
             let mut g = b.create_group("histories");
             for name in std::iter::once("t").chain(columns.iter().map(|s| s.as_str())) {
-                g.create_dataset(name)
-                    .with_f64_data(&[])
-                    .with_shape(&[0])
-                    .with_maxshape(&[MaxExtent::Unlimited])
-                    .with_chunks(&[CHUNK]);
+                g.create_dataset(name).with_f64_data(&[]).with_shape(&[0]).with_maxshape(&[MaxExtent::Unlimited]).with_chunks(&[CHUNK]);
             }
             b.add_group(g.finish());
         }
@@ -57,12 +49,7 @@ impl ResultFile {
         }
         b.write(&partial).map_err(err)?;
         let file = File::open_rw(&partial).map_err(err)?;
-        Ok(ResultFile {
-            partial,
-            target: target.to_path_buf(),
-            file,
-            columns: columns.to_vec(),
-        })
+        Ok(ResultFile { partial, target: target.to_path_buf(), file, columns: columns.to_vec() })
     }
 
     /// Appends rows: `t` and one slice per column, equal lengths.
@@ -70,34 +57,17 @@ impl ResultFile {
         if t.is_empty() {
             return Ok(());
         }
-        self.file
-            .dataset("histories/t")
-            .map_err(err)?
-            .append(t)
-            .map_err(err)?;
+        self.file.dataset("histories/t").map_err(err)?.append(t).map_err(err)?;
         for (name, c) in self.columns.iter().zip(cols) {
-            self.file
-                .dataset(&format!("histories/{name}"))
-                .map_err(err)?
-                .append(c)
-                .map_err(err)?;
+            self.file.dataset(&format!("histories/{name}")).map_err(err)?.append(c).map_err(err)?;
         }
         Ok(())
     }
 
     pub fn finish(self, p: &FinalParticles, attrs: &[(String, String)]) -> Result<PathBuf, String> {
         let ids: Vec<i64> = (0..p.x.len() as i64).collect();
-        self.file
-            .root()
-            .create_group_with("particles", |_| {})
-            .map_err(err)?;
-        for (name, data) in [
-            ("x", p.x),
-            ("y", p.y),
-            ("r", p.r),
-            ("vx", p.vx),
-            ("vy", p.vy),
-        ] {
+        self.file.root().create_group_with("particles", |_| {}).map_err(err)?;
+        for (name, data) in [("x", p.x), ("y", p.y), ("r", p.r), ("vx", p.vx), ("vy", p.vy)] {
             self.file
                 .root()
                 .create_dataset(&format!("particles/{name}"), |b| {
@@ -112,14 +82,10 @@ impl ResultFile {
             })
             .map_err(err)?;
         for (k, v) in attrs {
-            self.file
-                .root()
-                .set_attr(k, AttrValue::String(v.clone()))
-                .map_err(err)?;
+            self.file.root().set_attr(k, AttrValue::String(v.clone())).map_err(err)?;
         }
         self.file.close().map_err(err)?;
-        std::fs::rename(&self.partial, &self.target)
-            .map_err(|e| format!("cannot rename {}: {e}", self.partial.display()))?;
+        std::fs::rename(&self.partial, &self.target).map_err(|e| format!("cannot rename {}: {e}", self.partial.display()))?;
         Ok(self.target)
     }
 }
@@ -152,27 +118,12 @@ mod tests {
         f.append(&[0.0, 1.0], &[&[5.0, 6.0]]).unwrap();
         f.append(&[2.0], &[&[7.0]]).unwrap();
         assert!(!target.exists());
-        let p = FinalParticles {
-            x: &[1.0],
-            y: &[2.0],
-            r: &[0.5],
-            vx: &[0.0],
-            vy: &[0.0],
-        };
+        let p = FinalParticles { x: &[1.0], y: &[2.0], r: &[0.5], vx: &[0.0], vy: &[0.0] };
         f.finish(&p, &[("steps".into(), "3".into())]).unwrap();
-        assert_eq!(
-            read_f64(&target, "histories/P1.vx").unwrap(),
-            vec![5.0, 6.0, 7.0]
-        );
-        assert_eq!(
-            read_f64(&target, "histories/t").unwrap(),
-            vec![0.0, 1.0, 2.0]
-        );
+        assert_eq!(read_f64(&target, "histories/P1.vx").unwrap(), vec![5.0, 6.0, 7.0]);
+        assert_eq!(read_f64(&target, "histories/t").unwrap(), vec![0.0, 1.0, 2.0]);
         assert_eq!(read_f64(&target, "particles/r").unwrap(), vec![0.5]);
-        assert_eq!(
-            read_attr(&target, "scene").unwrap().as_deref(),
-            Some("text")
-        );
+        assert_eq!(read_attr(&target, "scene").unwrap().as_deref(), Some("text"));
         assert_eq!(read_attr(&target, "steps").unwrap().as_deref(), Some("3"));
         std::fs::remove_dir_all(&dir).ok();
     }

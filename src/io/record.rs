@@ -50,7 +50,7 @@ const FLUSH_ROWS: usize = 4096;
 const FLUSH_EVERY: Duration = Duration::from_secs(5);
 
 fn io_err(e: impl std::fmt::Display) -> StepError {
-    StepError(format!("cannot write output: {e}"))
+    StepError::new(format!("cannot write output: {e}"))
 }
 
 impl Recorder {
@@ -84,22 +84,11 @@ impl Recorder {
     pub fn open_files(&mut self, dir: &Path, attrs: &[(String, String)]) -> Result<(), String> {
         let csv_target = dir.join("histories.csv");
         let csv_partial = dir.join("histories.csv.partial");
-        let mut csv = BufWriter::new(
-            File::create(&csv_partial)
-                .map_err(|e| format!("cannot create {}: {e}", csv_partial.display()))?,
-        );
-        let header = std::iter::once("t".to_string())
-            .chain(self.names.iter().cloned())
-            .collect::<Vec<_>>()
-            .join(",");
+        let mut csv = BufWriter::new(File::create(&csv_partial).map_err(|e| format!("cannot create {}: {e}", csv_partial.display()))?);
+        let header = std::iter::once("t".to_string()).chain(self.names.iter().cloned()).collect::<Vec<_>>().join(",");
         writeln!(csv, "{header}").map_err(|e| e.to_string())?;
         let h5 = ResultFile::create(&dir.join("result.h5"), &self.names, attrs)?;
-        self.sinks = Some(Sinks {
-            csv,
-            csv_partial,
-            csv_target,
-            h5,
-        });
+        self.sinks = Some(Sinks { csv, csv_partial, csv_target, h5 });
         Ok(())
     }
 
@@ -126,11 +115,7 @@ impl Recorder {
         let mut energy_cache: Option<(f64, f64)> = None;
         for (c, &(m, q)) in self.layout.iter().enumerate() {
             let mon = &self.monitors[m];
-            let v = if !step.is_multiple_of(mon.every) {
-                f64::NAN
-            } else {
-                value(w, &mon.target, q, &mut energy_cache)
-            };
+            let v = if !step.is_multiple_of(mon.every) { f64::NAN } else { value(w, &mon.target, q, &mut energy_cache) };
             self.cols[c].push(v);
         }
         if self.t.len() - self.flushed >= FLUSH_ROWS || self.last_flush.elapsed() > FLUSH_EVERY {
@@ -170,21 +155,10 @@ impl Recorder {
     pub fn finish(&mut self, w: &World, attrs: &[(String, String)]) -> Result<(), StepError> {
         self.flush()?;
         if let Some(s) = self.sinks.take() {
-            let Sinks {
-                csv,
-                csv_partial,
-                csv_target,
-                h5,
-            } = s;
+            let Sinks { csv, csv_partial, csv_target, h5 } = s;
             drop(csv);
             let d = &w.disks;
-            let p = super::h5::FinalParticles {
-                x: &d.x,
-                y: &d.y,
-                r: &d.r,
-                vx: &d.vx,
-                vy: &d.vy,
-            };
+            let p = super::h5::FinalParticles { x: &d.x, y: &d.y, r: &d.r, vx: &d.vx, vy: &d.vy };
             h5.finish(&p, attrs).map_err(io_err)?;
             std::fs::rename(&csv_partial, &csv_target).map_err(io_err)?;
         }
@@ -192,10 +166,7 @@ impl Recorder {
     }
 
     pub fn column(&self, name: &str) -> Option<&[f64]> {
-        self.names
-            .iter()
-            .position(|n| n == name)
-            .map(|k| self.cols[k].as_slice())
+        self.names.iter().position(|n| n == name).map(|k| self.cols[k].as_slice())
     }
 
     /// Peak absolute value of a column and its time.
@@ -233,8 +204,7 @@ fn value(w: &World, target: &Target, q: Quantity, energy: &mut Option<(f64, f64)
             }
         }
         Target::Global => {
-            let (ke, se) =
-                *energy.get_or_insert_with(|| (w.disks.kinetic_energy(), w.strain_energy()));
+            let (ke, se) = *energy.get_or_insert_with(|| (w.disks.kinetic_energy(), w.strain_energy()));
             match q {
                 Quantity::Kinetic => ke,
                 Quantity::Strain => se,

@@ -9,27 +9,14 @@ use super::record::Recorder;
 use crate::plan::compile::Compiled;
 use crate::scene::Scene;
 
-pub fn summary(
-    scene: &Scene,
-    c: &Compiled,
-    rec: &Recorder,
-    wall: f64,
-    total_wall: f64,
-    static_steps: u64,
-    static_ratio: f64,
-) -> Value {
+pub fn summary(scene: &Scene, c: &Compiled, rec: &Recorder, wall: f64, total_wall: f64, static_steps: u64, static_ratio: f64) -> Value {
     let n = c.world.disks.len();
     let mut peaks = Map::new();
     for (k, name) in rec.names.iter().enumerate() {
         let (p, t) = rec.peak(k);
         peaks.insert(name.clone(), json!({ "peak_abs": p, "time_of_peak": t }));
     }
-    let stages: Vec<Value> = c
-        .plan
-        .stage_seconds()
-        .into_iter()
-        .map(|(s, t)| json!({ "stage": s, "seconds": t }))
-        .collect();
+    let stages: Vec<Value> = c.plan.stage_seconds().into_iter().map(|(s, t)| json!({ "stage": s, "seconds": t })).collect();
     let packs: Vec<Value> = c
         .packs
         .iter()
@@ -41,11 +28,7 @@ pub fn summary(
             })
         })
         .collect();
-    let params: Map<String, Value> = scene
-        .params
-        .iter()
-        .map(|(k, v)| (k.clone(), json!(v.to_string())))
-        .collect();
+    let params: Map<String, Value> = scene.params.iter().map(|(k, v)| (k.clone(), json!(v.to_string()))).collect();
     json!({
         "scene": scene.path,
         "demwave_version": env!("CARGO_PKG_VERSION"),

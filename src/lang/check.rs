@@ -16,35 +16,21 @@ pub type Overrides = [(String, String)];
 
 pub fn parse_override(text: &str) -> Result<(String, String), String> {
     match text.split_once('=') {
-        Some((k, v)) if !k.trim().is_empty() && !v.trim().is_empty() => {
-            Ok((k.trim().to_string(), v.trim().to_string()))
-        }
+        Some((k, v)) if !k.trim().is_empty() && !v.trim().is_empty() => Ok((k.trim().to_string(), v.trim().to_string())),
         _ => Err(format!("--set expects NAME=VALUE, got `{text}`")),
     }
 }
 
 /// Reads and checks a scene file.
 pub fn load(path: &Path, overrides: &Overrides) -> Result<Scene, (Diag, String)> {
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        (
-            Diag::bare(format!("cannot read the scene file: {e}")),
-            String::new(),
-        )
-    })?;
+    let text = std::fs::read_to_string(path).map_err(|e| (Diag::bare(format!("cannot read the scene file: {e}")), String::new()))?;
     check(&path.to_string_lossy(), &text, overrides).map_err(|d| (d, text))
 }
 
 pub fn check(path: &str, text: &str, overrides: &Overrides) -> Result<Scene, Diag> {
     let statements = parse_scene(text)?;
-    let dir = Path::new(path)
-        .parent()
-        .map(|p| p.to_path_buf())
-        .unwrap_or_default();
-    let mut c = Checker {
-        env: Env::default(),
-        dir,
-        scene_path: path.to_string(),
-    };
+    let dir = Path::new(path).parent().map(|p| p.to_path_buf()).unwrap_or_default();
+    let mut c = Checker { env: Env::default(), dir, scene_path: path.to_string() };
     let params = c.params(&statements, overrides)?;
     c.rest(&statements, params, text)
 }
@@ -60,31 +46,10 @@ fn duplicate(kind: &str, name: &str, span: Span) -> Diag {
 }
 
 const BLOCK_FIELDS_MATERIAL: &[&str] = &["density", "disk_density", "E_c", "kappa", "friction"];
-const BLOCK_FIELDS_BOND: &[&str] = &[
-    "E_b",
-    "kappa",
-    "radius_mult",
-    "tensile_strength",
-    "shear_strength",
-];
-const BLOCK_FIELDS_PACK: &[&str] = &[
-    "material",
-    "pattern",
-    "box",
-    "radius",
-    "r_min",
-    "lambda",
-    "seed",
-    "brick",
-    "rows",
-    "row_radius",
-    "holes",
-    "bonds",
-    "bond_gap",
-];
-const BLOCK_FIELDS_BOUNDARY: &[&str] = &[
-    "kind", "beta_p", "beta_s", "cp", "cs", "rho", "input", "input_s",
-];
+const BLOCK_FIELDS_BOND: &[&str] = &["E_b", "kappa", "radius_mult", "tensile_strength", "shear_strength"];
+const BLOCK_FIELDS_PACK: &[&str] =
+    &["material", "pattern", "box", "radius", "r_min", "lambda", "seed", "brick", "rows", "row_radius", "holes", "bonds", "bond_gap"];
+const BLOCK_FIELDS_BOUNDARY: &[&str] = &["kind", "beta_p", "beta_s", "cp", "cs", "rho", "input", "input_s"];
 const BLOCK_FIELDS_MONITOR: &[&str] = &["at", "group", "record", "every"];
 const BLOCK_FIELDS_RUN: &[&str] = &["duration", "dt", "safety", "damping", "skin", "force_dt"];
 const BLOCK_FIELDS_STATIC: &[&str] = &["steps", "damping", "ratio"];
@@ -92,11 +57,7 @@ const BOUNDARY_KINDS: &[&str] = &["free", "fixed", "viscous", "viscous_spring", 
 const SIDES: &[&str] = &["left", "right", "bottom", "top"];
 
 impl Checker {
-    fn params(
-        &mut self,
-        statements: &[Statement],
-        overrides: &Overrides,
-    ) -> Result<Vec<(String, ParamValue)>, Diag> {
+    fn params(&mut self, statements: &[Statement], overrides: &Overrides) -> Result<Vec<(String, ParamValue)>, Diag> {
         let declared: Vec<&str> = statements
             .iter()
             .filter_map(|s| match s {
@@ -106,11 +67,9 @@ impl Checker {
             .collect();
         for (k, _) in overrides {
             if !declared.contains(&k.as_str()) {
-                return Err(
-                    Diag::bare(format!("--set {k}: the scene has no param `{k}`"))
-                        .suggest(k, declared.iter().copied())
-                        .or_help(format!("params of this scene: {}", declared.join(", "))),
-                );
+                return Err(Diag::bare(format!("--set {k}: the scene has no param `{k}`"))
+                    .suggest(k, declared.iter().copied())
+                    .or_help(format!("params of this scene: {}", declared.join(", "))));
             }
         }
         let mut out = Vec::new();
@@ -131,12 +90,7 @@ impl Checker {
             let pv = match &v.kind {
                 ValueKind::Num(q) => ParamValue::Number(q.v),
                 ValueKind::Str(s) => ParamValue::Text(s.clone()),
-                _ => {
-                    return Err(Diag::at(
-                        v.span,
-                        format!("param `{}` must be a number or a word", name.name),
-                    ))
-                }
+                _ => return Err(Diag::at(v.span, format!("param `{}` must be a number or a word", name.name))),
             };
             out.push((name.name.clone(), pv));
             self.env.insert(&name.name, v);
@@ -153,11 +107,7 @@ impl Checker {
             (ValueKind::Num(d), ValueKind::Num(q)) => {
                 if let (DimState::Known(dd), DimState::Known(qd)) = (d.dim, q.dim) {
                     if dd != qd {
-                        return Err(err(format!(
-                            "unit mismatch: the param is a {}, the value a {}",
-                            dd.name(),
-                            qd.name()
-                        )));
+                        return Err(err(format!("unit mismatch: the param is a {}, the value a {}", dd.name(), qd.name())));
                     }
                 }
                 if q.dim == DimState::Scalar {
@@ -173,12 +123,7 @@ impl Checker {
         Ok(v)
     }
 
-    fn rest(
-        &mut self,
-        statements: &[Statement],
-        params: Vec<(String, ParamValue)>,
-        text: &str,
-    ) -> Result<Scene, Diag> {
+    fn rest(&mut self, statements: &[Statement], params: Vec<(String, ParamValue)>, text: &str) -> Result<Scene, Diag> {
         let mut blocks: HashMap<&str, Vec<&Block>> = HashMap::new();
         for s in statements {
             if let Statement::Block(b) = s {
@@ -191,11 +136,7 @@ impl Checker {
         for b in get("material") {
             let m = self.material(b)?;
             if materials.iter().any(|x: &Material| x.name == m.name) {
-                return Err(duplicate(
-                    "material",
-                    &m.name,
-                    b.name.as_ref().unwrap().span,
-                ));
+                return Err(duplicate("material", &m.name, b.name.as_ref().unwrap().span));
             }
             materials.push(m);
         }
@@ -205,17 +146,9 @@ impl Checker {
         }
 
         let mut waves: Vec<Wave> = Vec::new();
-        let mut groups: Vec<Group> = vec![Group {
-            name: "all".into(),
-            selector: Selector::All,
-            span: Span::default(),
-        }];
+        let mut groups: Vec<Group> = vec![Group { name: "all".into(), selector: Selector::All, span: Span::default() }];
         for side in Side::ALL {
-            groups.push(Group {
-                name: side.name().into(),
-                selector: Selector::Side(side),
-                span: Span::default(),
-            });
+            groups.push(Group { name: side.name().into(), selector: Selector::Side(side), span: Span::default() });
         }
         for s in statements {
             if let Statement::Definition { kind, name, value } = s {
@@ -224,54 +157,40 @@ impl Checker {
                     if waves.iter().any(|w| w.name == name.name) {
                         return Err(duplicate("wave", &name.name, name.span));
                     }
-                    waves.push(Wave {
-                        name: name.name.clone(),
-                        shape: self.wave(&v)?,
-                        delay: 0.0,
-                        span: name.span,
-                    });
+                    waves.push(Wave { name: name.name.clone(), shape: self.wave(&v)?, delay: 0.0, span: name.span });
                 } else {
                     if groups.iter().any(|g| g.name == name.name) {
                         return Err(duplicate("group", &name.name, name.span));
                     }
-                    groups.push(Group {
-                        name: name.name.clone(),
-                        selector: self.selector(&v)?,
-                        span: name.span,
-                    });
+                    groups.push(Group { name: name.name.clone(), selector: self.selector(&v)?, span: name.span });
                 }
             }
         }
         let find_group = |name: &str, span: Span| -> Result<usize, Diag> {
-            groups.iter().position(|g| g.name == name).ok_or_else(|| {
-                Diag::at(span, format!("unknown group `{name}`"))
-                    .suggest(name, groups.iter().map(|g| g.name.as_str()))
-            })
+            groups
+                .iter()
+                .position(|g| g.name == name)
+                .ok_or_else(|| Diag::at(span, format!("unknown group `{name}`")).suggest(name, groups.iter().map(|g| g.name.as_str())))
         };
         let find_wave = |v: &Value| -> Result<usize, Diag> {
             let (name, span) = reference(v, "wave")?;
-            waves.iter().position(|w| w.name == name).ok_or_else(|| {
-                Diag::at(span, format!("unknown wave `{name}`"))
-                    .suggest(&name, waves.iter().map(|w| w.name.as_str()))
-            })
+            waves
+                .iter()
+                .position(|w| w.name == name)
+                .ok_or_else(|| Diag::at(span, format!("unknown wave `{name}`")).suggest(&name, waves.iter().map(|w| w.name.as_str())))
         };
 
         let mut packs = Vec::new();
         for b in get("pack") {
             let p = self.pack(b, &materials)?;
             if packs.iter().any(|x: &Pack| x.name == p.name) {
-                return Err(duplicate(
-                    "pack",
-                    &p.name,
-                    b.name.as_ref().map(|n| n.span).unwrap_or(b.span),
-                ));
+                return Err(duplicate("pack", &p.name, b.name.as_ref().map(|n| n.span).unwrap_or(b.span)));
             }
             packs.push(p);
         }
         if packs.is_empty() {
-            return Err(Diag::bare("the scene declares no pack").with_help(
-                "add e.g. `pack ground { pattern = A  box = (0, 0, 100, 10)  radius = 0.25 }`",
-            ));
+            return Err(Diag::bare("the scene declares no pack")
+                .with_help("add e.g. `pack ground { pattern = A  box = (0, 0, 100, 10)  radius = 0.25 }`"));
         }
 
         let mut fixes = Vec::new();
@@ -288,25 +207,15 @@ impl Checker {
                             _ => Dof::Rotation,
                         })
                         .collect();
-                    fixes.push(Fix {
-                        group: g,
-                        dofs,
-                        span: *span,
-                    });
+                    fixes.push(Fix { group: g, dofs, span: *span });
                 }
                 Statement::Gravity { values, span } => {
                     if gravity.is_some() {
                         return Err(Diag::at(*span, "gravity is given twice"));
                     }
-                    let vals: Vec<Value> = values
-                        .iter()
-                        .map(|e| eval(e, &self.env))
-                        .collect::<Result<_, _>>()?;
+                    let vals: Vec<Value> = values.iter().map(|e| eval(e, &self.env)).collect::<Result<_, _>>()?;
                     if vals.len() != 1 {
-                        return Err(Diag::at(
-                            *span,
-                            "gravity takes one vector, e.g. gravity = (0, -9.81 m/s2)",
-                        ));
+                        return Err(Diag::at(*span, "gravity takes one vector, e.g. gravity = (0, -9.81 m/s2)"));
                     }
                     let g = numbers(&vals[0], 2, Dim::ACCEL, "gravity")?;
                     gravity = Some([g[0], g[1]]);
@@ -319,10 +228,7 @@ impl Checker {
         for kind in ["drive", "load"] {
             for b in get(kind) {
                 let Some(gname) = &b.name else {
-                    return Err(Diag::at(
-                        b.kind.span,
-                        format!("`{kind}` needs a group name, e.g. `{kind} left {{ x = pulse }}`"),
-                    ));
+                    return Err(Diag::at(b.kind.span, format!("`{kind}` needs a group name, e.g. `{kind} left {{ x = pulse }}`")));
                 };
                 let group = find_group(&gname.name, gname.span)?;
                 let mut f = Fields::new(b, &self.env, format!("{kind} `{}`", gname.name))?;
@@ -333,33 +239,12 @@ impl Checker {
                     }
                 }
                 if waves_xy.iter().all(|w| w.is_none()) {
-                    return Err(Diag::at(
-                        b.span,
-                        format!("`{kind}` needs `x = WAVE` or `y = WAVE`"),
-                    ));
+                    return Err(Diag::at(b.span, format!("`{kind}` needs `x = WAVE` or `y = WAVE`")));
                 }
-                let split = if kind == "load" {
-                    f.boolean("split", false)?
-                } else {
-                    false
-                };
-                f.finish(if kind == "load" {
-                    &["x", "y", "split"]
-                } else {
-                    &["x", "y"]
-                })?;
-                let kind = if kind == "drive" {
-                    DriveKind::Velocity
-                } else {
-                    DriveKind::Force
-                };
-                drives.push(Drive {
-                    kind,
-                    group,
-                    waves: waves_xy,
-                    split,
-                    span: b.span,
-                });
+                let split = if kind == "load" { f.boolean("split", false)? } else { false };
+                f.finish(if kind == "load" { &["x", "y", "split"] } else { &["x", "y"] })?;
+                let kind = if kind == "drive" { DriveKind::Velocity } else { DriveKind::Force };
+                drives.push(Drive { kind, group, waves: waves_xy, split, span: b.span });
             }
         }
 
@@ -367,10 +252,7 @@ impl Checker {
         for b in get("boundary") {
             let bd = self.boundary(b, &materials[packs[0].material], &find_wave)?;
             if boundaries.iter().any(|x| x.side == bd.side) {
-                return Err(Diag::at(
-                    b.span,
-                    format!("the {} side has two boundary blocks", bd.side.name()),
-                ));
+                return Err(Diag::at(b.span, format!("the {} side has two boundary blocks", bd.side.name())));
             }
             boundaries.push(bd);
         }
@@ -395,30 +277,24 @@ impl Checker {
                 if damping >= 1.0 {
                     return Err(Diag::at(b.span, "static damping must be below 1"));
                 }
-                Some(StaticStage {
-                    max_steps,
-                    damping,
-                    ratio,
-                    span: b.span,
-                })
+                Some(StaticStage { max_steps, damping, ratio, span: b.span })
             }
             [_, b, ..] => return Err(Diag::at(b.span, "only one static block is allowed")),
         };
 
         let run = match get("run").as_slice() {
-            [] => {
-                return Err(Diag::bare("the scene has no run block")
-                    .with_help("add e.g. `run { duration = 1 s }`"))
-            }
+            [] => return Err(Diag::bare("the scene has no run block").with_help("add e.g. `run { duration = 1 s }`")),
             [b] => self.run(b)?,
             [_, b, ..] => return Err(Diag::at(b.span, "only one run block is allowed")),
         };
 
-        if let Some(b) = get("callback").first() {
-            return Err(Diag::at(
-                b.kind.span,
-                "callbacks need the scripting engine, which this build does not have yet",
-            ));
+        let mut callbacks: Vec<Callback> = Vec::new();
+        for b in get("callback") {
+            let cb = self.callback(b)?;
+            if callbacks.iter().any(|c| c.name == cb.name) {
+                return Err(duplicate("callback", &cb.name, b.name.as_ref().unwrap().span));
+            }
+            callbacks.push(cb);
         }
 
         Ok(Scene {
@@ -435,29 +311,23 @@ impl Checker {
             monitors,
             gravity,
             static_stage,
+            callbacks,
             run,
         })
     }
 
     fn block_name(&self, b: &Block, kind: &str) -> Result<String, Diag> {
-        b.name.as_ref().map(|n| n.name.clone()).ok_or_else(|| {
-            Diag::at(
-                b.kind.span,
-                format!("a {kind} block needs a name, e.g. `{kind} NAME {{ ... }}`"),
-            )
-        })
+        b.name
+            .as_ref()
+            .map(|n| n.name.clone())
+            .ok_or_else(|| Diag::at(b.kind.span, format!("a {kind} block needs a name, e.g. `{kind} NAME {{ ... }}`")))
     }
 
     fn material(&self, b: &Block) -> Result<Material, Diag> {
         let name = self.block_name(b, "material")?;
         let mut f = Fields::new(b, &self.env, format!("material `{name}`"))?;
         let density = match (f.has("density"), f.has("disk_density")) {
-            (true, true) => {
-                return Err(Diag::at(
-                    b.span,
-                    "give either `density` (bulk) or `disk_density`, not both",
-                ))
-            }
+            (true, true) => return Err(Diag::at(b.span, "give either `density` (bulk) or `disk_density`, not both")),
             (_, true) => Density::Disk(f.positive("disk_density", Dim::DENSITY, None, false)?),
             _ => Density::Bulk(f.positive("density", Dim::DENSITY, None, false)?),
         };
@@ -468,65 +338,35 @@ impl Checker {
         let mut bond = None;
         for nb in &b.nested {
             if nb.kind.name != "bond" {
-                return Err(Diag::at(
-                    nb.kind.span,
-                    format!("unknown block `{}` in a material", nb.kind.name),
-                )
-                .suggest(&nb.kind.name, ["bond"]));
+                return Err(
+                    Diag::at(nb.kind.span, format!("unknown block `{}` in a material", nb.kind.name)).suggest(&nb.kind.name, ["bond"])
+                );
             }
             let mut g = Fields::new(nb, &self.env, "the bond block")?;
             bond = Some(BondSpec {
                 e_b: g.positive("E_b", Dim::PRESSURE, None, false)?,
                 kappa: g.positive("kappa", Dim::NONE, Some(1.0), false)?,
                 radius_mult: g.positive("radius_mult", Dim::NONE, Some(1.0), false)?,
-                tensile_strength: g.positive(
-                    "tensile_strength",
-                    Dim::PRESSURE,
-                    Some(f64::INFINITY),
-                    false,
-                )?,
-                shear_strength: g.positive(
-                    "shear_strength",
-                    Dim::PRESSURE,
-                    Some(f64::INFINITY),
-                    false,
-                )?,
+                tensile_strength: g.positive("tensile_strength", Dim::PRESSURE, Some(f64::INFINITY), false)?,
+                shear_strength: g.positive("shear_strength", Dim::PRESSURE, Some(f64::INFINITY), false)?,
             });
             g.finish(BLOCK_FIELDS_BOND)?;
         }
-        Ok(Material {
-            name,
-            density,
-            e_c,
-            kappa,
-            friction,
-            bond,
-            span: b.span,
-        })
+        Ok(Material { name, density, e_c, kappa, friction, bond, span: b.span })
     }
 
     fn pack(&self, b: &Block, materials: &[Material]) -> Result<Pack, Diag> {
-        let name = b
-            .name
-            .as_ref()
-            .map(|n| n.name.clone())
-            .unwrap_or_else(|| "pack".into());
+        let name = b.name.as_ref().map(|n| n.name.clone()).unwrap_or_else(|| "pack".into());
         let mut f = Fields::new(b, &self.env, format!("pack `{name}`"))?;
         let material = match f.value("material")? {
             Some(v) => {
                 let (m, span) = reference(&v, "material")?;
                 materials.iter().position(|x| x.name == m).ok_or_else(|| {
-                    Diag::at(span, format!("unknown material `{m}`"))
-                        .suggest(&m, materials.iter().map(|x| x.name.as_str()))
+                    Diag::at(span, format!("unknown material `{m}`")).suggest(&m, materials.iter().map(|x| x.name.as_str()))
                 })?
             }
             None if materials.len() == 1 => 0,
-            None => {
-                return Err(Diag::at(
-                    b.span,
-                    "this pack needs `material = NAME` (the scene has several)",
-                ))
-            }
+            None => return Err(Diag::at(b.span, "this pack needs `material = NAME` (the scene has several)")),
         };
         let pattern = match f.value("pattern")? {
             None => Pattern::A,
@@ -539,10 +379,7 @@ impl Checker {
         let bv = f.required("box")?;
         let bx = numbers(&bv, 4, Dim::LENGTH, "box (x0, y0, x1, y1)")?;
         if bx[2] <= bx[0] || bx[3] <= bx[1] {
-            return Err(Diag::at(
-                bv.span,
-                "box must be (x0, y0, x1, y1) with x1 > x0 and y1 > y0",
-            ));
+            return Err(Diag::at(bv.span, "box must be (x0, y0, x1, y1) with x1 > x0 and y1 > y0"));
         }
         let region = [bx[0], bx[1], bx[2], bx[3]];
         let (radius, r_min, lambda, seed);
@@ -561,10 +398,7 @@ impl Checker {
             r_min = f.positive("r_min", Dim::LENGTH, None, false)?;
             let (l, lspan) = f.req_num("lambda", Dim::NONE)?;
             if l < 1.0 {
-                return Err(Diag::at(
-                    lspan,
-                    format!("`lambda` (r_max / r_min) must be at least 1, got {l}"),
-                ));
+                return Err(Diag::at(lspan, format!("`lambda` (r_max / r_min) must be at least 1, got {l}")));
             }
             lambda = l;
             let (s, sspan) = f.req_num("seed", Dim::NONE)?;
@@ -572,12 +406,7 @@ impl Checker {
                 return Err(Diag::at(sspan, "`seed` must be a whole number >= 0"));
             }
             seed = s as u64;
-            radius = f.positive(
-                "radius",
-                Dim::LENGTH,
-                Some(r_min * (1.0 + lambda) / 2.0),
-                false,
-            )?;
+            radius = f.positive("radius", Dim::LENGTH, Some(r_min * (1.0 + lambda) / 2.0), false)?;
         }
         let mean_r = r_min * (1.0 + lambda) / 2.0;
         let brick = match f.value("brick")? {
@@ -587,23 +416,14 @@ impl Checker {
                     return Err(Diag::at(v.span, "brick sides must be positive"));
                 }
                 if n[0] < 6.0 * r_min * lambda || n[1] < 6.0 * r_min * lambda {
-                    return Err(Diag::at(
-                        v.span,
-                        "a brick must be at least 3 largest-disk diameters on each side",
-                    ));
+                    return Err(Diag::at(v.span, "a brick must be at least 3 largest-disk diameters on each side"));
                 }
                 [n[0], n[1]]
             }
-            None => [
-                (region[2] - region[0]).min(24.0 * mean_r),
-                (region[3] - region[1]).min(24.0 * mean_r),
-            ],
+            None => [(region[2] - region[0]).min(24.0 * mean_r), (region[3] - region[1]).min(24.0 * mean_r)],
         };
         let rows = match f.list("rows")? {
-            Some(vs) => vs
-                .iter()
-                .map(|v| keyword(v, SIDES, "side").map(|s| Side::parse(&s).unwrap()))
-                .collect::<Result<_, _>>()?,
+            Some(vs) => vs.iter().map(|v| keyword(v, SIDES, "side").map(|s| Side::parse(&s).unwrap())).collect::<Result<_, _>>()?,
             None if pattern == Pattern::C => Side::ALL.to_vec(),
             None => Vec::new(),
         };
@@ -628,25 +448,13 @@ impl Checker {
         let has_bond = materials[material].bond.is_some();
         let bonds = f.boolean("bonds", has_bond)?;
         if bonds && !has_bond {
-            return Err(Diag::at(
-                b.span,
-                format!(
-                    "bonds = true, but material `{}` has no bond block",
-                    materials[material].name
-                ),
-            ));
+            return Err(Diag::at(b.span, format!("bonds = true, but material `{}` has no bond block", materials[material].name)));
         }
         let bond_gap = f.positive("bond_gap", Dim::LENGTH, Some(0.05 * r_min), true)?;
         f.finish(BLOCK_FIELDS_PACK)?;
         let size = (region[2] - region[0]).min(region[3] - region[1]);
         if 2.0 * r_min * lambda > size {
-            return Err(Diag::at(
-                b.span,
-                format!(
-                    "the largest disk (diameter {}) does not fit in the box",
-                    2.0 * r_min * lambda
-                ),
-            ));
+            return Err(Diag::at(b.span, format!("the largest disk (diameter {}) does not fit in the box", 2.0 * r_min * lambda)));
         }
         Ok(Pack {
             name,
@@ -671,42 +479,20 @@ impl Checker {
         match &v.kind {
             ValueKind::Word(w) if w == "all" => Ok(Selector::All),
             ValueKind::Call(n, args) => match (n.as_str(), args.len()) {
-                ("side", 1) => Ok(Selector::Side(
-                    Side::parse(&keyword(&args[0], SIDES, "side")?).unwrap(),
-                )),
+                ("side", 1) => Ok(Selector::Side(Side::parse(&keyword(&args[0], SIDES, "side")?).unwrap())),
                 ("box", 4) => {
-                    let b: Vec<f64> = args
-                        .iter()
-                        .map(|a| number(a, Dim::LENGTH, "box"))
-                        .collect::<Result<_, _>>()?;
+                    let b: Vec<f64> = args.iter().map(|a| number(a, Dim::LENGTH, "box")).collect::<Result<_, _>>()?;
                     if b[2] < b[0] || b[3] < b[1] {
-                        return Err(Diag::at(
-                            v.span,
-                            "box must be (x0, y0, x1, y1) with x1 >= x0 and y1 >= y0",
-                        ));
+                        return Err(Diag::at(v.span, "box must be (x0, y0, x1, y1) with x1 >= x0 and y1 >= y0"));
                     }
                     Ok(Selector::Box([b[0], b[1], b[2], b[3]]))
                 }
-                ("nearest", 2) => Ok(Selector::Nearest([
-                    number(&args[0], Dim::LENGTH, "x")?,
-                    number(&args[1], Dim::LENGTH, "y")?,
-                ])),
-                _ => Err(Diag::at(
-                    v.span,
-                    format!(
-                        "unknown group selector `{n}` with {} argument(s)",
-                        args.len()
-                    ),
-                )
-                .suggest(n, ["side", "box", "nearest"])
-                .or_help(
-                    "a group is all, side(left), box(x0, y0, x1, y1) or nearest(x, y)".into(),
-                )),
+                ("nearest", 2) => Ok(Selector::Nearest([number(&args[0], Dim::LENGTH, "x")?, number(&args[1], Dim::LENGTH, "y")?])),
+                _ => Err(Diag::at(v.span, format!("unknown group selector `{n}` with {} argument(s)", args.len()))
+                    .suggest(n, ["side", "box", "nearest"])
+                    .or_help("a group is all, side(left), box(x0, y0, x1, y1) or nearest(x, y)".into())),
             },
-            _ => Err(Diag::at(
-                v.span,
-                "expected a group selector: all, side(left), box(x0, y0, x1, y1) or nearest(x, y)",
-            )),
+            _ => Err(Diag::at(v.span, "expected a group selector: all, side(left), box(x0, y0, x1, y1) or nearest(x, y)")),
         }
     }
 
@@ -747,21 +533,12 @@ impl Checker {
         }
     }
 
-    fn boundary(
-        &self,
-        b: &Block,
-        mat: &Material,
-        find_wave: &dyn Fn(&Value) -> Result<usize, Diag>,
-    ) -> Result<Boundary, Diag> {
+    fn boundary(&self, b: &Block, mat: &Material, find_wave: &dyn Fn(&Value) -> Result<usize, Diag>) -> Result<Boundary, Diag> {
         let Some(side_name) = &b.name else {
-            return Err(Diag::at(
-                b.kind.span,
-                "a boundary block names its side, e.g. `boundary right { kind = viscous }`",
-            ));
+            return Err(Diag::at(b.kind.span, "a boundary block names its side, e.g. `boundary right { kind = viscous }`"));
         };
         let side = Side::parse(&side_name.name).ok_or_else(|| {
-            Diag::at(side_name.span, format!("unknown side `{}`", side_name.name))
-                .suggest(&side_name.name, SIDES.iter().copied())
+            Diag::at(side_name.span, format!("unknown side `{}`", side_name.name)).suggest(&side_name.name, SIDES.iter().copied())
         })?;
         let mut f = Fields::new(b, &self.env, format!("boundary `{}`", side.name()))?;
         let kv = f.required("kind")?;
@@ -769,74 +546,34 @@ impl Checker {
             "free" => BoundaryKind::Free,
             "fixed" => BoundaryKind::Fixed,
             "viscous" => BoundaryKind::Viscous,
-            k => {
-                return Err(Diag::at(
-                    kv.span,
-                    format!("boundary kind `{k}` is planned but not implemented in this version"),
-                ))
-            }
+            k => return Err(Diag::at(kv.span, format!("boundary kind `{k}` is planned but not implemented in this version"))),
         };
         let rho_default = match mat.density {
             Density::Bulk(r) => r,
             Density::Disk(r) => r * std::f64::consts::FRAC_PI_4,
         };
-        let (eb, kb) = mat
-            .bond
-            .as_ref()
-            .map(|b| (b.e_b, b.kappa))
-            .unwrap_or((0.0, 1.0));
+        let (eb, kb) = mat.bond.as_ref().map(|b| (b.e_b, b.kappa)).unwrap_or((0.0, 1.0));
         let rho = f.positive("rho", Dim::DENSITY, Some(rho_default), false)?;
-        let cp = f.positive(
-            "cp",
-            Dim::VELOCITY,
-            Some(((mat.e_c + eb) / rho).sqrt()),
-            false,
-        )?;
-        let cs = f.positive(
-            "cs",
-            Dim::VELOCITY,
-            Some(((mat.e_c / mat.kappa + eb / kb) / rho).sqrt()),
-            false,
-        )?;
+        let cp = f.positive("cp", Dim::VELOCITY, Some(((mat.e_c + eb) / rho).sqrt()), false)?;
+        let cs = f.positive("cs", Dim::VELOCITY, Some(((mat.e_c / mat.kappa + eb / kb) / rho).sqrt()), false)?;
+        // The param behind beta_p, if it is one: `demwave calibrate` sets it.
+        let beta_p_param = f.peek_word("beta_p").filter(|w| self.env.values.contains_key(w));
         let beta_p = f.positive("beta_p", Dim::NONE, Some(1.0), true)?;
         let beta_s = f.positive("beta_s", Dim::NONE, Some(1.0), true)?;
         let input_n = f.value("input")?.map(|v| find_wave(&v)).transpose()?;
         let input_s = f.value("input_s")?.map(|v| find_wave(&v)).transpose()?;
         f.finish(BLOCK_FIELDS_BOUNDARY)?;
         if kind != BoundaryKind::Viscous && (input_n.is_some() || input_s.is_some()) {
-            return Err(Diag::at(
-                b.span,
-                "only a viscous boundary takes an incident wave (`input`)",
-            ));
+            return Err(Diag::at(b.span, "only a viscous boundary takes an incident wave (`input`)"));
         }
-        Ok(Boundary {
-            side,
-            kind,
-            beta_p,
-            beta_s,
-            cp,
-            cs,
-            rho,
-            input_n,
-            input_s,
-            span: b.span,
-        })
+        Ok(Boundary { side, kind, beta_p, beta_s, cp, cs, rho, input_n, input_s, beta_p_param, span: b.span })
     }
 
-    fn monitor(
-        &self,
-        b: &Block,
-        find_group: &dyn Fn(&str, Span) -> Result<usize, Diag>,
-    ) -> Result<Monitor, Diag> {
+    fn monitor(&self, b: &Block, find_group: &dyn Fn(&str, Span) -> Result<usize, Diag>) -> Result<Monitor, Diag> {
         let name = self.block_name(b, "monitor")?;
         let mut f = Fields::new(b, &self.env, format!("monitor `{name}`"))?;
         let target = match (f.value("at")?, f.value("group")?) {
-            (Some(_), Some(g)) => {
-                return Err(Diag::at(
-                    g.span,
-                    "a monitor takes `at` or `group`, not both",
-                ))
-            }
+            (Some(_), Some(g)) => return Err(Diag::at(g.span, "a monitor takes `at` or `group`, not both")),
             (Some(at), None) => {
                 let p = numbers(&at, 2, Dim::LENGTH, "at (x, y)")?;
                 MonitorTarget::Point([p[0], p[1]])
@@ -847,32 +584,21 @@ impl Checker {
             }
             (None, None) => MonitorTarget::Global,
         };
-        let rec = f.list("record")?.ok_or_else(|| {
-            Diag::at(
-                b.span,
-                format!("monitor `{name}` is missing the required field `record`"),
-            )
-        })?;
+        let rec = f.list("record")?.ok_or_else(|| Diag::at(b.span, format!("monitor `{name}` is missing the required field `record`")))?;
         let mut record = Vec::new();
         for v in &rec {
             let q = Quantity::parse(&keyword(v, Quantity::NAMES, "monitor quantity")?).unwrap();
             let global = matches!(target, MonitorTarget::Global);
             if q.is_energy() != global {
                 let m = if global {
-                    format!(
-                        "`{}` needs a disk: give `at = (x, y)` or `group = NAME`",
-                        q.name()
-                    )
+                    format!("`{}` needs a disk: give `at = (x, y)` or `group = NAME`", q.name())
                 } else {
                     format!("`{}` is a whole-model quantity; record it in a monitor without `at` or `group`", q.name())
                 };
                 return Err(Diag::at(v.span, m));
             }
             if record.contains(&q) {
-                return Err(Diag::at(
-                    v.span,
-                    format!("`{}` is recorded twice", q.name()),
-                ));
+                return Err(Diag::at(v.span, format!("`{}` is recorded twice", q.name())));
             }
             record.push(q);
         }
@@ -881,32 +607,53 @@ impl Checker {
             return Err(Diag::at(b.span, "`every` is a whole number of steps"));
         }
         f.finish(BLOCK_FIELDS_MONITOR)?;
-        Ok(Monitor {
-            name,
-            target,
-            record,
-            every: every as u64,
-            span: b.span,
-        })
+        Ok(Monitor { name, target, record, every: every as u64, span: b.span })
+    }
+
+    fn callback(&self, b: &Block) -> Result<Callback, Diag> {
+        let name = self.block_name(b, "callback")?;
+        let mut f = Fields::new(b, &self.env, format!("callback `{name}`"))?;
+        let sv = f.required("script")?;
+        let file = match &sv.kind {
+            ValueKind::Str(s) => s.clone(),
+            _ => return Err(Diag::at(sv.span, "`script` is a file name in quotes, e.g. script = \"boundary.rhai\"")),
+        };
+        let script = self.dir.join(&file);
+        if !script.is_file() {
+            return Err(Diag::at(sv.span, format!("script file `{file}` not found (looked for {})", script.display())));
+        }
+        let fv = f.required("function")?;
+        let (function, _) = reference(&fv, "function")?;
+        let at = match f.value("at")? {
+            None => CallbackAt::Step,
+            Some(v) => match keyword(&v, &["step", "start", "static_end", "end"], "callback time")?.as_str() {
+                "step" => CallbackAt::Step,
+                "start" => CallbackAt::Start,
+                "static_end" => CallbackAt::StaticEnd,
+                _ => CallbackAt::End,
+            },
+        };
+        let every = f.positive("every", Dim::NONE, Some(1.0), false)?;
+        if every.fract() != 0.0 {
+            return Err(Diag::at(b.span, "`every` is a whole number of steps"));
+        }
+        let timeout = f.positive("timeout", Dim::TIME, Some(crate::script::DEFAULT_TIMEOUT_SECONDS), false)?;
+        f.finish(&["script", "function", "at", "every", "timeout"])?;
+        Ok(Callback { name, script, function, at, every: every as u64, timeout, span: b.span })
     }
 
     fn run(&self, b: &Block) -> Result<Run, Diag> {
         let mut f = Fields::new(b, &self.env, "the run block")?;
         let duration = f.positive("duration", Dim::TIME, None, false)?;
-        let safety = f.positive(
-            "safety",
-            Dim::NONE,
-            Some(crate::physics::timestep::DEFAULT_SAFETY),
-            false,
-        )?;
+        let safety = f.positive("safety", Dim::NONE, Some(crate::physics::timestep::DEFAULT_SAFETY), false)?;
         let force = f.boolean("force_dt", false)?;
         let dt = match f.value("dt")? {
             None => TimeStep::Auto { safety },
             Some(v) => match &v.kind {
                 ValueKind::Word(w) if w == "auto" => TimeStep::Auto { safety },
-                ValueKind::Call(n, args) if n == "auto" && args.len() == 1 => TimeStep::Auto {
-                    safety: number(&args[0], Dim::NONE, "safety factor")?,
-                },
+                ValueKind::Call(n, args) if n == "auto" && args.len() == 1 => {
+                    TimeStep::Auto { safety: number(&args[0], Dim::NONE, "safety factor")? }
+                }
                 ValueKind::Num(Q { .. }) => {
                     let dt = number(&v, Dim::TIME, "`dt`")?;
                     if dt <= 0.0 {
@@ -914,20 +661,12 @@ impl Checker {
                     }
                     TimeStep::Fixed { dt, force }
                 }
-                _ => {
-                    return Err(Diag::at(
-                        v.span,
-                        "`dt` is `auto`, `auto(safety)` or a time step in seconds",
-                    ))
-                }
+                _ => return Err(Diag::at(v.span, "`dt` is `auto`, `auto(safety)` or a time step in seconds")),
             },
         };
         if let TimeStep::Auto { safety } = dt {
             if !(safety > 0.0 && safety < 1.0) {
-                return Err(Diag::at(
-                    b.span,
-                    format!("the safety factor must be between 0 and 1, got {safety}"),
-                ));
+                return Err(Diag::at(b.span, format!("the safety factor must be between 0 and 1, got {safety}")));
             }
         }
         let damping = f.positive("damping", Dim::NONE, Some(0.0), true)?;
@@ -936,20 +675,13 @@ impl Checker {
         }
         let skin = f.num("skin", Dim::LENGTH)?.map(|x| x.0);
         f.finish(BLOCK_FIELDS_RUN)?;
-        Ok(Run {
-            duration,
-            dt,
-            damping,
-            skin,
-            span: b.span,
-        })
+        Ok(Run { duration, dt, damping, skin, span: b.span })
     }
 }
 
 /// A two-column CSV (t, value), optional header line, t increasing.
 fn read_table(path: &Path) -> Result<(Vec<f64>, Vec<f64>), String> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
     let mut t = Vec::new();
     let mut v = Vec::new();
     for (i, line) in text.lines().enumerate() {
@@ -962,13 +694,7 @@ fn read_table(path: &Path) -> Result<(Vec<f64>, Vec<f64>), String> {
         match parsed {
             None if t.is_empty() && i == 0 => continue, // header
             None => return Err(format!("line {}: `{line}` is not two numbers", i + 1)),
-            Some(p) if p.len() != 2 => {
-                return Err(format!(
-                    "line {}: expected 2 columns (t, value), found {}",
-                    i + 1,
-                    p.len()
-                ))
-            }
+            Some(p) if p.len() != 2 => return Err(format!("line {}: expected 2 columns (t, value), found {}", i + 1, p.len())),
             Some(p) => {
                 if !p[0].is_finite() || !p[1].is_finite() {
                     return Err(format!("line {}: NaN or infinity", i + 1));

@@ -22,22 +22,19 @@ pub struct Diag {
     pub span: Option<Span>,
     pub message: String,
     pub help: Option<String>,
+    /// The message already names its own file and place (a script error).
+    pub external: bool,
 }
 
 impl Diag {
     pub fn at(span: Span, message: impl Into<String>) -> Self {
-        Diag {
-            span: Some(span),
-            message: message.into(),
-            help: None,
-        }
+        Diag { span: Some(span), message: message.into(), help: None, external: false }
     }
     pub fn bare(message: impl Into<String>) -> Self {
-        Diag {
-            span: None,
-            message: message.into(),
-            help: None,
-        }
+        Diag { span: None, message: message.into(), help: None, external: false }
+    }
+    pub fn external(message: String) -> Self {
+        Diag { span: None, message, help: None, external: true }
     }
     pub fn with_help(mut self, help: impl Into<String>) -> Self {
         self.help = Some(help.into());
@@ -60,12 +57,9 @@ impl Diag {
                 let width = (span.end.saturating_sub(span.start)).max(1);
                 let avail = line_text.chars().count().saturating_sub(col - 1).max(1);
                 out.push_str(&format!("  {line:>4} | {line_text}\n"));
-                out.push_str(&format!(
-                    "       | {}{}\n",
-                    " ".repeat(col - 1),
-                    "^".repeat(width.min(avail))
-                ));
+                out.push_str(&format!("       | {}{}\n", " ".repeat(col - 1), "^".repeat(width.min(avail))));
             }
+            None if self.external => out.push_str(&format!("{}\n", self.message)),
             None => out.push_str(&format!("{file}: {}\n", self.message)),
         }
         if let Some(help) = &self.help {

@@ -12,14 +12,7 @@ pub fn number(v: &Value, dim: Dim, what: &str) -> Result<f64, Diag> {
         ValueKind::Num(q) => {
             if let DimState::Known(d) = q.dim {
                 if d != dim {
-                    return Err(Diag::at(
-                        v.span,
-                        format!(
-                            "unit mismatch: {what} is a {}, but this is a {}",
-                            dim.name(),
-                            d.name()
-                        ),
-                    ));
+                    return Err(Diag::at(v.span, format!("unit mismatch: {what} is a {}, but this is a {}", dim.name(), d.name())));
                 }
             }
             if !q.v.is_finite() {
@@ -27,10 +20,7 @@ pub fn number(v: &Value, dim: Dim, what: &str) -> Result<f64, Diag> {
             }
             Ok(q.v)
         }
-        ValueKind::Word(w) => Err(Diag::at(
-            v.span,
-            format!("unknown param `{w}` (expected a number for {what})"),
-        )),
+        ValueKind::Word(w) => Err(Diag::at(v.span, format!("unknown param `{w}` (expected a number for {what})"))),
         _ => Err(Diag::at(v.span, format!("expected a number for {what}"))),
     }
 }
@@ -45,24 +35,13 @@ pub fn keyword(v: &Value, allowed: &[&str], what: &str) -> Result<String, Diag> 
     }
     let got = match &v.kind {
         ValueKind::Word(w) | ValueKind::Str(w) => w.clone(),
-        _ => {
-            return Err(Diag::at(
-                v.span,
-                format!("expected one of {} for {what}", allowed.join(", ")),
-            ))
-        }
+        _ => return Err(Diag::at(v.span, format!("expected one of {} for {what}", allowed.join(", ")))),
     };
     if allowed.contains(&got.as_str()) {
         Ok(got)
     } else {
-        Err(Diag::at(
-            v.span,
-            format!(
-                "`{got}` is not a valid {what}; expected one of {}",
-                allowed.join(", ")
-            ),
-        )
-        .suggest(&got, allowed.iter().copied()))
+        Err(Diag::at(v.span, format!("`{got}` is not a valid {what}; expected one of {}", allowed.join(", ")))
+            .suggest(&got, allowed.iter().copied()))
     }
 }
 
@@ -80,21 +59,12 @@ pub fn reference(v: &Value, what: &str) -> Result<(String, Span), Diag> {
 pub fn tuple<'a>(v: &'a Value, n: usize, what: &str) -> Result<&'a [Value], Diag> {
     match &v.kind {
         ValueKind::Tuple(items) if items.len() == n => Ok(items),
-        _ => Err(Diag::at(
-            v.span,
-            format!(
-                "expected {what} as a tuple of {n} values, e.g. ({})",
-                vec!["..."; n].join(", ")
-            ),
-        )),
+        _ => Err(Diag::at(v.span, format!("expected {what} as a tuple of {n} values, e.g. ({})", vec!["..."; n].join(", ")))),
     }
 }
 
 pub fn numbers(v: &Value, n: usize, dim: Dim, what: &str) -> Result<Vec<f64>, Diag> {
-    tuple(v, n, what)?
-        .iter()
-        .map(|x| number(x, dim, what))
-        .collect()
+    tuple(v, n, what)?.iter().map(|x| number(x, dim, what)).collect()
 }
 
 /// The fields of one block, consumed by name.
@@ -110,19 +80,11 @@ impl<'a> Fields<'a> {
         let mut seen: Vec<&str> = Vec::new();
         for f in &block.fields {
             if seen.contains(&f.key.name.as_str()) {
-                return Err(Diag::at(
-                    f.key.span,
-                    format!("`{}` is given twice in this block", f.key.name),
-                ));
+                return Err(Diag::at(f.key.span, format!("`{}` is given twice in this block", f.key.name)));
             }
             seen.push(&f.key.name);
         }
-        Ok(Fields {
-            block_desc: desc.into(),
-            fields: block.fields.iter().map(|f| (f, false)).collect(),
-            env,
-            span: block.span,
-        })
+        Ok(Fields { block_desc: desc.into(), fields: block.fields.iter().map(|f| (f, false)).collect(), env, span: block.span })
     }
 
     fn take(&mut self, key: &str) -> Option<&'a Field> {
@@ -135,6 +97,14 @@ impl<'a> Fields<'a> {
         None
     }
 
+    /// The bare word a field is written as, without consuming it.
+    pub fn peek_word(&self, key: &str) -> Option<String> {
+        self.fields.iter().find(|(f, _)| f.key.name == key).and_then(|(f, _)| match f.values.as_slice() {
+            [super::ast::Expr::Word { name, .. }] => Some(name.clone()),
+            _ => None,
+        })
+    }
+
     pub fn has(&self, key: &str) -> bool {
         self.fields.iter().any(|(f, _)| f.key.name == key)
     }
@@ -144,12 +114,7 @@ impl<'a> Fields<'a> {
         let env = self.env;
         match self.take(key) {
             None => Ok(None),
-            Some(f) => Ok(Some(
-                f.values
-                    .iter()
-                    .map(|e| eval(e, env))
-                    .collect::<Result<_, _>>()?,
-            )),
+            Some(f) => Ok(Some(f.values.iter().map(|e| eval(e, env)).collect::<Result<_, _>>()?)),
         }
     }
 
@@ -159,10 +124,7 @@ impl<'a> Fields<'a> {
             None => Ok(None),
             Some(f) => {
                 if f.values.len() != 1 {
-                    return Err(Diag::at(
-                        f.span,
-                        format!("`{key}` takes one value, got {}", f.values.len()),
-                    ));
+                    return Err(Diag::at(f.span, format!("`{key}` takes one value, got {}", f.values.len())));
                 }
                 Ok(Some(eval(&f.values[0], env)?))
             }
@@ -172,12 +134,7 @@ impl<'a> Fields<'a> {
     pub fn required(&mut self, key: &str) -> Result<Value, Diag> {
         let span = self.span;
         let desc = self.block_desc.clone();
-        self.value(key)?.ok_or_else(|| {
-            Diag::at(
-                span,
-                format!("{desc} is missing the required field `{key}`"),
-            )
-        })
+        self.value(key)?.ok_or_else(|| Diag::at(span, format!("{desc} is missing the required field `{key}`")))
     }
 
     pub fn num(&mut self, key: &str, dim: Dim) -> Result<Option<(f64, Span)>, Diag> {
@@ -197,24 +154,14 @@ impl<'a> Fields<'a> {
     }
 
     /// A number that must be positive (or non-negative when `zero_ok`).
-    pub fn positive(
-        &mut self,
-        key: &str,
-        dim: Dim,
-        default: Option<f64>,
-        zero_ok: bool,
-    ) -> Result<f64, Diag> {
+    pub fn positive(&mut self, key: &str, dim: Dim, default: Option<f64>, zero_ok: bool) -> Result<f64, Diag> {
         let (v, span) = match (self.num(key, dim)?, default) {
             (Some(x), _) => x,
             (None, Some(d)) => return Ok(d),
             (None, None) => self.req_num(key, dim)?,
         };
         if v < 0.0 || (!zero_ok && v == 0.0) {
-            let need = if zero_ok {
-                "zero or positive"
-            } else {
-                "positive"
-            };
+            let need = if zero_ok { "zero or positive" } else { "positive" };
             return Err(Diag::at(span, format!("`{key}` must be {need}, got {v}")));
         }
         Ok(v)
@@ -223,10 +170,7 @@ impl<'a> Fields<'a> {
     pub fn boolean(&mut self, key: &str, default: bool) -> Result<bool, Diag> {
         match self.value(key)? {
             None => Ok(default),
-            Some(v) => Ok(
-                keyword(&v, &["true", "false", "yes", "no"], &format!("`{key}`"))?
-                    .starts_with(['t', 'y']),
-            ),
+            Some(v) => Ok(keyword(&v, &["true", "false", "yes", "no"], &format!("`{key}`"))?.starts_with(['t', 'y'])),
         }
     }
 
@@ -234,16 +178,9 @@ impl<'a> Fields<'a> {
     pub fn finish(self, known: &[&str]) -> Result<(), Diag> {
         for (f, used) in &self.fields {
             if !used {
-                return Err(Diag::at(
-                    f.key.span,
-                    format!("unknown field `{}` in {}", f.key.name, self.block_desc),
-                )
-                .suggest(&f.key.name, known.iter().copied())
-                .or_help(format!(
-                    "fields of {}: {}",
-                    self.block_desc,
-                    known.join(", ")
-                )));
+                return Err(Diag::at(f.key.span, format!("unknown field `{}` in {}", f.key.name, self.block_desc))
+                    .suggest(&f.key.name, known.iter().copied())
+                    .or_help(format!("fields of {}: {}", self.block_desc, known.join(", "))));
             }
         }
         Ok(())

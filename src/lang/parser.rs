@@ -1,8 +1,8 @@
 //! pest grammar (`grammar/dem.pest`) to AST, with pest's errors turned into
 //! our diagnostics.
 
-use pest::iterators::Pair;
 use pest::error::ErrorVariant;
+use pest::iterators::Pair;
 use pest::Parser;
 
 use super::ast::*;
@@ -13,15 +13,12 @@ use super::units;
 #[grammar = "grammar/dem.pest"]
 struct DemParser;
 
-pub const TOP_KEYWORDS: &[&str] = &[
-    "param", "material", "pack", "group", "wave", "fix", "boundary", "monitor", "run", "static",
-    "drive", "load", "gravity", "callback",
-];
+pub const TOP_KEYWORDS: &[&str] =
+    &["param", "material", "pack", "group", "wave", "fix", "boundary", "monitor", "run", "static", "drive", "load", "gravity", "callback"];
 
 pub fn parse_scene(text: &str) -> Result<Vec<Statement>, Diag> {
     if text.trim().is_empty() {
-        return Err(Diag::bare("the scene file is empty")
-            .with_help("a scene needs at least a material, a pack and a run block"));
+        return Err(Diag::bare("the scene file is empty").with_help("a scene needs at least a material, a pack and a run block"));
     }
     let mut pairs = DemParser::parse(Rule::scene, text).map_err(|e| pest_error(text, e))?;
     let scene = pairs.next().expect("scene rule");
@@ -40,8 +37,7 @@ pub fn parse_scene(text: &str) -> Result<Vec<Statement>, Diag> {
 
 /// Parses a lone expression, as given to `--set NAME=EXPR`.
 pub fn parse_expression(text: &str) -> Result<Expr, String> {
-    let mut pairs = DemParser::parse(Rule::expression, text)
-        .map_err(|e| format!("cannot read `{text}`: {}", e.variant.message()))?;
+    let mut pairs = DemParser::parse(Rule::expression, text).map_err(|e| format!("cannot read `{text}`: {}", e.variant.message()))?;
     let p = pairs.next().expect("expression");
     if p.as_span().end() != text.trim_end().len() {
         return Err(format!("cannot read `{text}` as a value"));
@@ -54,10 +50,7 @@ fn span(p: &Pair<Rule>) -> Span {
 }
 
 fn ident(p: Pair<Rule>) -> Ident {
-    Ident {
-        name: p.as_str().to_string(),
-        span: span(&p),
-    }
+    Ident { name: p.as_str().to_string(), span: span(&p) }
 }
 
 fn statement(p: Pair<Rule>) -> Result<Statement, Diag> {
@@ -68,35 +61,21 @@ fn statement(p: Pair<Rule>) -> Result<Statement, Diag> {
         Rule::param => {
             it.next();
             let name = ident(it.next().unwrap());
-            Statement::Param {
-                name,
-                value: expression(it.next().unwrap())?,
-            }
+            Statement::Param { name, value: expression(it.next().unwrap())? }
         }
         Rule::definition => {
             let kind = ident(it.next().unwrap());
             let name = ident(it.next().unwrap());
-            Statement::Definition {
-                kind,
-                name,
-                value: expression(it.next().unwrap())?,
-            }
+            Statement::Definition { kind, name, value: expression(it.next().unwrap())? }
         }
         Rule::fix => {
             it.next();
             let group = ident(it.next().unwrap());
-            Statement::Fix {
-                group,
-                dofs: it.map(ident).collect(),
-                span: sp,
-            }
+            Statement::Fix { group, dofs: it.map(ident).collect(), span: sp }
         }
         Rule::assignment => {
             it.next();
-            Statement::Gravity {
-                values: value_list(it.next().unwrap())?,
-                span: sp,
-            }
+            Statement::Gravity { values: value_list(it.next().unwrap())?, span: sp }
         }
         Rule::block => Statement::Block(block(sp, it)?),
         r => unreachable!("statement rule {r:?}"),
@@ -105,13 +84,7 @@ fn statement(p: Pair<Rule>) -> Result<Statement, Diag> {
 
 fn block(sp: Span, mut it: pest::iterators::Pairs<Rule>) -> Result<Block, Diag> {
     let kind = ident(it.next().unwrap());
-    let mut b = Block {
-        kind,
-        name: None,
-        fields: Vec::new(),
-        nested: Vec::new(),
-        span: sp,
-    };
+    let mut b = Block { kind, name: None, fields: Vec::new(), nested: Vec::new(), span: sp };
     for p in it {
         match p.as_rule() {
             Rule::name => b.name = Some(ident(p)),
@@ -124,13 +97,7 @@ fn block(sp: Span, mut it: pest::iterators::Pairs<Rule>) -> Result<Block, Diag> 
                 for f in inner {
                     fields.push(field(f)?);
                 }
-                b.nested.push(Block {
-                    kind,
-                    name: None,
-                    fields,
-                    nested: Vec::new(),
-                    span: nsp,
-                });
+                b.nested.push(Block { kind, name: None, fields, nested: Vec::new(), span: nsp });
             }
             r => unreachable!("block rule {r:?}"),
         }
@@ -142,11 +109,7 @@ fn field(p: Pair<Rule>) -> Result<Field, Diag> {
     let sp = span(&p);
     let mut it = p.into_inner();
     let key = ident(it.next().unwrap());
-    Ok(Field {
-        key,
-        values: value_list(it.next().unwrap())?,
-        span: sp,
-    })
+    Ok(Field { key, values: value_list(it.next().unwrap())?, span: sp })
 }
 
 fn value_list(p: Pair<Rule>) -> Result<Vec<Expr>, Diag> {
@@ -163,12 +126,7 @@ fn expression(p: Pair<Rule>) -> Result<Expr, Diag> {
                 let rhs = expression(it.next().unwrap())?;
                 let op = op.as_str().chars().next().unwrap();
                 let s = Span::new(lhs.span().start, rhs.span().end);
-                lhs = Expr::Binary {
-                    op,
-                    lhs: Box::new(lhs),
-                    rhs: Box::new(rhs),
-                    span: s,
-                };
+                lhs = Expr::Binary { op, lhs: Box::new(lhs), rhs: Box::new(rhs), span: s };
             }
             Ok(lhs)
         }
@@ -179,12 +137,7 @@ fn expression(p: Pair<Rule>) -> Result<Expr, Diag> {
                 None => Ok(base),
                 Some(_) => {
                     let exp = expression(it.next().unwrap())?;
-                    Ok(Expr::Binary {
-                        op: '^',
-                        lhs: Box::new(base),
-                        rhs: Box::new(exp),
-                        span: sp,
-                    })
+                    Ok(Expr::Binary { op: '^', lhs: Box::new(base), rhs: Box::new(exp), span: sp })
                 }
             }
         }
@@ -200,54 +153,29 @@ fn expression(p: Pair<Rule>) -> Result<Expr, Diag> {
             }
             let mut e = atom.unwrap();
             for _ in 0..negs {
-                e = Expr::Neg {
-                    inner: Box::new(e),
-                    span: sp,
-                };
+                e = Expr::Neg { inner: Box::new(e), span: sp };
             }
             Ok(e)
         }
         Rule::quantity => {
             let mut it = p.into_inner();
             let num = it.next().unwrap();
-            let value: f64 = num
-                .as_str()
-                .parse()
-                .map_err(|_| Diag::at(sp, format!("`{}` is not a number", num.as_str())))?;
+            let value: f64 = num.as_str().parse().map_err(|_| Diag::at(sp, format!("`{}` is not a number", num.as_str())))?;
             match it.next() {
-                None => Ok(Expr::Number {
-                    value,
-                    dim: None,
-                    span: sp,
-                }),
+                None => Ok(Expr::Number { value, dim: None, span: sp }),
                 Some(u) => {
-                    let (scale, dim) =
-                        units::parse_unit(u.as_str()).map_err(|m| Diag::at(span(&u), m))?;
-                    Ok(Expr::Number {
-                        value: value * scale,
-                        dim: Some(dim),
-                        span: sp,
-                    })
+                    let (scale, dim) = units::parse_unit(u.as_str()).map_err(|m| Diag::at(span(&u), m))?;
+                    Ok(Expr::Number { value: value * scale, dim: Some(dim), span: sp })
                 }
             }
         }
-        Rule::string => Ok(Expr::Str {
-            text: p.into_inner().next().unwrap().as_str().to_string(),
-            span: sp,
-        }),
-        Rule::word => Ok(Expr::Word {
-            name: p.as_str().to_string(),
-            span: sp,
-        }),
+        Rule::string => Ok(Expr::Str { text: p.into_inner().next().unwrap().as_str().to_string(), span: sp }),
+        Rule::word => Ok(Expr::Word { name: p.as_str().to_string(), span: sp }),
         Rule::call => {
             let mut it = p.into_inner();
             let name = it.next().unwrap().as_str().to_string();
             let args = it.map(expression).collect::<Result<_, _>>()?;
-            Ok(Expr::Call {
-                name,
-                args,
-                span: sp,
-            })
+            Ok(Expr::Call { name, args, span: sp })
         }
         Rule::tuple => {
             let items: Vec<Expr> = p.into_inner().map(expression).collect::<Result<_, _>>()?;
@@ -264,9 +192,7 @@ fn expression(p: Pair<Rule>) -> Result<Expr, Diag> {
 fn rule_word(r: &Rule) -> Option<&'static str> {
     Some(match r {
         Rule::param => "`param`",
-        Rule::block | Rule::block_kind => {
-            "a block (material, pack, boundary, monitor, run, static, drive, load)"
-        }
+        Rule::block | Rule::block_kind => "a block (material, pack, boundary, monitor, run, static, drive, load)",
         Rule::definition | Rule::definition_kind => "`group` or `wave`",
         Rule::fix | Rule::kw_fix => "`fix`",
         Rule::assignment | Rule::kw_gravity => "`gravity`",
@@ -368,7 +294,14 @@ fn pest_error(text: &str, e: pest::error::Error<Rule>) -> Diag {
         }
     }
     let mut seen = Vec::new();
-    words.retain(|w| if seen.contains(w) { false } else { seen.push(w.clone()); true });
+    words.retain(|w| {
+        if seen.contains(w) {
+            false
+        } else {
+            seen.push(w.clone());
+            true
+        }
+    });
     let expected = if words.is_empty() { "something else".to_string() } else { words.join(" or ") };
     let at_word: String = text[at..].chars().take_while(|c| c.is_ascii_alphanumeric() || *c == '_').collect();
     Diag::at(Span::new(at, at + at_word.len().max(1)), format!("expected {expected}, found {}", found_at(text, at)))

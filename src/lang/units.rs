@@ -67,11 +67,7 @@ impl fmt::Display for Dim {
             }
             if e % 2 == 0 {
                 let p = e / 2;
-                parts.push(if p == 1 {
-                    sym.to_string()
-                } else {
-                    format!("{sym}^{p}")
-                });
+                parts.push(if p == 1 { sym.to_string() } else { format!("{sym}^{p}") });
             } else {
                 parts.push(format!("{sym}^({e}/2)"));
             }
@@ -85,7 +81,8 @@ impl fmt::Display for Dim {
 }
 
 /// The unit names the grammar reads (`unit_name` in grammar/dem.pest).
-pub const UNIT_NAMES: &[&str] = &["m", "km", "cm", "mm", "s", "ms", "kg", "g", "Pa", "kPa", "MPa", "GPa", "N", "kN", "MN", "J", "Hz", "rad"];
+pub const UNIT_NAMES: &[&str] =
+    &["m", "km", "cm", "mm", "s", "ms", "kg", "g", "Pa", "kPa", "MPa", "GPa", "N", "kN", "MN", "J", "Hz", "rad"];
 
 /// Scale to SI and dimension of one unit name.
 fn unit_name(name: &str) -> Option<(f64, Dim)> {
@@ -121,18 +118,10 @@ pub fn parse_unit(text: &str) -> Result<(f64, Dim), String> {
     loop {
         let end = rest.find(['/', '*']).unwrap_or(rest.len());
         let atom = &rest[..end];
-        let split = atom
-            .find(|c: char| c == '^' || c == '-' || c.is_ascii_digit())
-            .unwrap_or(atom.len());
+        let split = atom.find(|c: char| c == '^' || c == '-' || c.is_ascii_digit()).unwrap_or(atom.len());
         let (name, power) = atom.split_at(split);
         let power = power.trim_start_matches('^');
-        let p: i32 = if power.is_empty() {
-            1
-        } else {
-            power
-                .parse()
-                .map_err(|_| format!("bad unit power in `{text}`"))?
-        };
+        let p: i32 = if power.is_empty() { 1 } else { power.parse().map_err(|_| format!("bad unit power in `{text}`"))? };
         let (s, d) = unit_name(name).ok_or_else(|| format!("unknown unit `{name}`"))?;
         let p = if divide { -p } else { p };
         scale *= s.powi(p);

@@ -68,37 +68,21 @@ pub fn eval(e: &Expr, env: &Env) -> Result<Value, Diag> {
             if !value.is_finite() {
                 return Err(Diag::at(span, "number is not finite"));
             }
-            ValueKind::Num(Quantity {
-                v: *value,
-                dim: dim.map(DimState::Known).unwrap_or(DimState::Scalar),
-            })
+            ValueKind::Num(Quantity { v: *value, dim: dim.map(DimState::Known).unwrap_or(DimState::Scalar) })
         }
         Expr::Str { text, .. } => ValueKind::Str(text.clone()),
-        Expr::Word { name, .. } => {
-            match env.values.get(name) {
-                Some(v) => v.kind.clone(),
-                None if name == "pi" => ValueKind::Num(Quantity {
-                    v: std::f64::consts::PI,
-                    dim: DimState::Scalar,
-                }),
-                None if matches!(name.to_lowercase().as_str(), "inf" | "infinity" | "nan") => {
-                    return Err(Diag::at(span, format!("`{name}`: NaN and infinity are not allowed; write a large finite number")));
-                }
-                None => ValueKind::Word(name.clone()),
+        Expr::Word { name, .. } => match env.values.get(name) {
+            Some(v) => v.kind.clone(),
+            None if name == "pi" => ValueKind::Num(Quantity { v: std::f64::consts::PI, dim: DimState::Scalar }),
+            None if matches!(name.to_lowercase().as_str(), "inf" | "infinity" | "nan") => {
+                return Err(Diag::at(span, format!("`{name}`: NaN and infinity are not allowed; write a large finite number")));
             }
-        }
-        Expr::Tuple { items, .. } => ValueKind::Tuple(
-            items
-                .iter()
-                .map(|i| eval(i, env))
-                .collect::<Result<_, _>>()?,
-        ),
+            None => ValueKind::Word(name.clone()),
+        },
+        Expr::Tuple { items, .. } => ValueKind::Tuple(items.iter().map(|i| eval(i, env)).collect::<Result<_, _>>()?),
         Expr::Neg { inner, .. } => {
             let q = eval_num(inner, env)?;
-            ValueKind::Num(Quantity {
-                v: -q.v,
-                dim: q.dim,
-            })
+            ValueKind::Num(Quantity { v: -q.v, dim: q.dim })
         }
         Expr::Binary { op, lhs, rhs, .. } => {
             let a = eval_num(lhs, env)?;
@@ -107,27 +91,16 @@ pub fn eval(e: &Expr, env: &Env) -> Result<Value, Diag> {
         }
         Expr::Call { name, args, .. } => {
             if MATH.contains(&name.as_str()) {
-                let qs: Vec<Quantity> = args
-                    .iter()
-                    .map(|a| eval_num(a, env))
-                    .collect::<Result<_, _>>()?;
+                let qs: Vec<Quantity> = args.iter().map(|a| eval_num(a, env)).collect::<Result<_, _>>()?;
                 ValueKind::Num(math(name, &qs, span)?)
             } else {
-                ValueKind::Call(
-                    name.clone(),
-                    args.iter()
-                        .map(|a| eval(a, env))
-                        .collect::<Result<_, _>>()?,
-                )
+                ValueKind::Call(name.clone(), args.iter().map(|a| eval(a, env)).collect::<Result<_, _>>()?)
             }
         }
     };
     if let ValueKind::Num(q) = &kind {
         if !q.v.is_finite() && !matches!(e, Expr::Word { .. }) {
-            return Err(Diag::at(
-                span,
-                "this expression is not a finite number (NaN or infinity)",
-            ));
+            return Err(Diag::at(span, "this expression is not a finite number (NaN or infinity)"));
         }
     }
     let word = match e {
@@ -141,8 +114,7 @@ pub fn eval_num(e: &Expr, env: &Env) -> Result<Quantity, Diag> {
     let v = eval(e, env)?;
     match v.kind {
         ValueKind::Num(q) => Ok(q),
-        ValueKind::Word(w) => Err(Diag::at(v.span, format!("unknown param `{w}`"))
-            .suggest(&w, env.order.iter().map(|s| s.as_str()))),
+        ValueKind::Word(w) => Err(Diag::at(v.span, format!("unknown param `{w}`")).suggest(&w, env.order.iter().map(|s| s.as_str()))),
         _ => Err(Diag::at(v.span, "expected a number here")),
     }
 }
@@ -163,10 +135,7 @@ fn binary(op: char, a: Quantity, b: Quantity, span: Span) -> Result<Quantity, Di
     let dim = match op {
         '+' | '-' => match (a.dim, b.dim) {
             (Known(x), Known(y)) if x != y => {
-                return Err(Diag::at(
-                    span,
-                    format!("cannot add {} and {}", x.name(), y.name()),
-                ));
+                return Err(Diag::at(span, format!("cannot add {} and {}", x.name(), y.name())));
             }
             (Known(x), _) | (_, Known(x)) => Known(x),
             (Unknown, _) | (_, Unknown) => Unknown,
@@ -190,10 +159,7 @@ fn binary(op: char, a: Quantity, b: Quantity, span: Span) -> Result<Quantity, Di
                             None => Unknown,
                         }
                     } else {
-                        return Err(Diag::at(
-                            span,
-                            "a quantity with a unit can only be raised to a whole or half power",
-                        ));
+                        return Err(Diag::at(span, "a quantity with a unit can only be raised to a whole or half power"));
                     }
                 }
                 s => s,
@@ -219,18 +185,14 @@ fn binary(op: char, a: Quantity, b: Quantity, span: Span) -> Result<Quantity, Di
 fn math(name: &str, a: &[Quantity], span: Span) -> Result<Quantity, Diag> {
     let want = if matches!(name, "min" | "max") { 2 } else { 1 };
     if a.len() != want {
-        return Err(Diag::at(
-            span,
-            format!("`{name}` takes {want} argument(s), got {}", a.len()),
-        ));
+        return Err(Diag::at(span, format!("`{name}` takes {want} argument(s), got {}", a.len())));
     }
     let x = a[0];
     let dimless = |q: Quantity| -> Result<(), Diag> {
         match q.dim {
-            DimState::Known(d) if d != Dim::NONE => Err(Diag::at(
-                span,
-                format!("`{name}` needs a dimensionless argument, got {}", d.name()),
-            )),
+            DimState::Known(d) if d != Dim::NONE => {
+                Err(Diag::at(span, format!("`{name}` needs a dimensionless argument, got {}", d.name())))
+            }
             _ => Ok(()),
         }
     };
@@ -245,21 +207,11 @@ fn math(name: &str, a: &[Quantity], span: Span) -> Result<Quantity, Diag> {
             };
             Quantity { v: x.v.sqrt(), dim }
         }
-        "abs" => Quantity {
-            v: x.v.abs(),
-            dim: x.dim,
-        },
+        "abs" => Quantity { v: x.v.abs(), dim: x.dim },
         "min" | "max" => {
             let y = a[1];
             let dim = binary('+', x, y, span)?.dim;
-            Quantity {
-                v: if name == "min" {
-                    x.v.min(y.v)
-                } else {
-                    x.v.max(y.v)
-                },
-                dim,
-            }
+            Quantity { v: if name == "min" { x.v.min(y.v) } else { x.v.max(y.v) }, dim }
         }
         _ => {
             dimless(x)?;
@@ -274,10 +226,7 @@ fn math(name: &str, a: &[Quantity], span: Span) -> Result<Quantity, Diag> {
                     x.v.ln()
                 }
             };
-            Quantity {
-                v,
-                dim: DimState::Scalar,
-            }
+            Quantity { v, dim: DimState::Scalar }
         }
     })
 }

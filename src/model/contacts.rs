@@ -63,9 +63,7 @@ impl Bonds {
             .filter(|&b| !self.broken[b])
             .map(|b| {
                 let [n, s, m] = self.state[b];
-                0.5 * (n * n / self.kn_area[b]
-                    + s * s / self.ks_area[b]
-                    + m * m / self.kn_inertia[b])
+                0.5 * (n * n / self.kn_area[b] + s * s / self.ks_area[b] + m * m / self.kn_inertia[b])
             })
             .sum()
     }

@@ -60,12 +60,7 @@ impl Disks {
 
     /// Bounding box of centres: x0, y0, x1, y1.
     pub fn extent(&self) -> [f64; 4] {
-        let mut e = [
-            f64::INFINITY,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::NEG_INFINITY,
-        ];
+        let mut e = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
         for i in 0..self.len() {
             e[0] = e[0].min(self.x[i]);
             e[1] = e[1].min(self.y[i]);

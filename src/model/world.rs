@@ -14,8 +14,6 @@ pub struct World {
 
 impl World {
     pub fn strain_energy(&self) -> f64 {
-        self.contacts
-            .strain_energy(&self.disks.x, &self.disks.y, &self.disks.r, &self.bonds)
-            + self.bonds.strain_energy()
+        self.contacts.strain_energy(&self.disks.x, &self.disks.y, &self.disks.r, &self.bonds) + self.bonds.strain_energy()
     }
 }

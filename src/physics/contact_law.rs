@@ -62,15 +62,7 @@ pub fn kinematics(d: &DiskView, i: usize, j: usize) -> ([f64; 2], f64, f64, f64)
 /// Linear spring part: returns (normal force on j along n, positive =
 /// repulsive) and updates the incremental shear force, capped by friction.
 #[inline(always)]
-pub fn linear_force(
-    overlap: f64,
-    vt: f64,
-    dt: f64,
-    kn: f64,
-    ks: f64,
-    mu: f64,
-    shear: &mut f64,
-) -> f64 {
+pub fn linear_force(overlap: f64, vt: f64, dt: f64, kn: f64, ks: f64, mu: f64, shear: &mut f64) -> f64 {
     if overlap > 0.0 {
         let fnormal = kn * overlap;
         let mut fs = *shear - ks * vt * dt;

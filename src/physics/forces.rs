@@ -13,42 +13,20 @@ const CHUNK: usize = 2048;
 pub fn unbonded_forces(w: &mut World, first: usize) {
     let dt = w.dt;
     let d = &w.disks;
-    let view = DiskView {
-        x: &d.x,
-        y: &d.y,
-        vx: &d.vx,
-        vy: &d.vy,
-        spin: &d.spin,
-        r: &d.r,
-    };
+    let view = DiskView { x: &d.x, y: &d.y, vx: &d.vx, vy: &d.vy, spin: &d.spin, r: &d.r };
     let c = &mut w.contacts;
-    let (ci, cj, kn, ks, mu) = (
-        &c.i[first..],
-        &c.j[first..],
-        &c.kn[first..],
-        &c.ks[first..],
-        &c.friction[first..],
-    );
-    c.out[first..]
-        .par_chunks_mut(CHUNK)
-        .zip(c.shear[first..].par_chunks_mut(CHUNK))
-        .enumerate()
-        .for_each(|(chunk, (out, shear))| {
-            let base = chunk * CHUNK;
-            for l in 0..out.len() {
-                let k = base + l;
-                let (i, j) = (ci[k] as usize, cj[k] as usize);
-                let (n, overlap, _vn, vt) = kinematics(&view, i, j);
-                let fnormal = linear_force(overlap, vt, dt, kn[k], ks[k], mu[k], &mut shear[l]);
-                let fs = shear[l];
-                out[l] = [
-                    fnormal * n[0] - fs * n[1],
-                    fnormal * n[1] + fs * n[0],
-                    -view.r[i] * fs,
-                    -view.r[j] * fs,
-                ];
-            }
-        });
+    let (ci, cj, kn, ks, mu) = (&c.i[first..], &c.j[first..], &c.kn[first..], &c.ks[first..], &c.friction[first..]);
+    c.out[first..].par_chunks_mut(CHUNK).zip(c.shear[first..].par_chunks_mut(CHUNK)).enumerate().for_each(|(chunk, (out, shear))| {
+        let base = chunk * CHUNK;
+        for l in 0..out.len() {
+            let k = base + l;
+            let (i, j) = (ci[k] as usize, cj[k] as usize);
+            let (n, overlap, _vn, vt) = kinematics(&view, i, j);
+            let fnormal = linear_force(overlap, vt, dt, kn[k], ks[k], mu[k], &mut shear[l]);
+            let fs = shear[l];
+            out[l] = [fnormal * n[0] - fs * n[1], fnormal * n[1] + fs * n[0], -view.r[i] * fs, -view.r[j] * fs];
+        }
+    });
 }
 
 /// Linear plus parallel-bond forces for the bonded contacts `0..bonds.len()`.
@@ -56,31 +34,12 @@ pub fn bonded_forces(w: &mut World) {
     let dt = w.dt;
     let nb = w.bonds.len();
     let d = &w.disks;
-    let view = DiskView {
-        x: &d.x,
-        y: &d.y,
-        vx: &d.vx,
-        vy: &d.vy,
-        spin: &d.spin,
-        r: &d.r,
-    };
+    let view = DiskView { x: &d.x, y: &d.y, vx: &d.vx, vy: &d.vy, spin: &d.spin, r: &d.r };
     let c = &mut w.contacts;
     let b = &mut w.bonds;
-    let (ci, cj, kn, ks, mu) = (
-        &c.i[..nb],
-        &c.j[..nb],
-        &c.kn[..nb],
-        &c.ks[..nb],
-        &c.friction[..nb],
-    );
+    let (ci, cj, kn, ks, mu) = (&c.i[..nb], &c.j[..nb], &c.kn[..nb], &c.ks[..nb], &c.friction[..nb]);
     let (kna, ksa, kni) = (&b.kn_area, &b.ks_area, &b.kn_inertia);
-    let (area, inertia, radius, tensile, shear_strength) = (
-        &b.area,
-        &b.inertia,
-        &b.radius,
-        &b.tensile,
-        &b.shear_strength,
-    );
+    let (area, inertia, radius, tensile, shear_strength) = (&b.area, &b.inertia, &b.radius, &b.tensile, &b.shear_strength);
     let ref_overlap = &b.ref_overlap;
     c.out[..nb]
         .par_chunks_mut(CHUNK)
@@ -119,12 +78,7 @@ pub fn bonded_forces(w: &mut World) {
                     fnormal = linear_force(overlap, vt, dt, kn[k], ks[k], mu[k], &mut shear[l]);
                     fs = shear[l];
                 }
-                out[l] = [
-                    fnormal * n[0] - fs * n[1],
-                    fnormal * n[1] + fs * n[0],
-                    -view.r[i] * fs - moment,
-                    -view.r[j] * fs + moment,
-                ];
+                out[l] = [fnormal * n[0] - fs * n[1], fnormal * n[1] + fs * n[0], -view.r[i] * fs - moment, -view.r[j] * fs + moment];
             }
         });
 }
@@ -135,11 +89,8 @@ pub fn gather(w: &mut World) {
     let c = &w.contacts;
     let d = &mut w.disks;
     let (start, adj, out) = (&c.adj_start, &c.adj, &c.out);
-    d.fx.par_chunks_mut(CHUNK)
-        .zip(d.fy.par_chunks_mut(CHUNK))
-        .zip(d.torque.par_chunks_mut(CHUNK))
-        .enumerate()
-        .for_each(|(chunk, ((fx, fy), tq))| {
+    d.fx.par_chunks_mut(CHUNK).zip(d.fy.par_chunks_mut(CHUNK)).zip(d.torque.par_chunks_mut(CHUNK)).enumerate().for_each(
+        |(chunk, ((fx, fy), tq))| {
             let base = chunk * CHUNK;
             for l in 0..fx.len() {
                 let disk = base + l;
@@ -160,5 +111,6 @@ pub fn gather(w: &mut World) {
                 fy[l] = sy;
                 tq[l] = st;
             }
-        });
+        },
+    );
 }

@@ -11,11 +11,8 @@ pub fn update_velocities(w: &mut World) {
     let dt = w.dt;
     let d = &mut w.disks;
     let (fx, fy, tq, imx, imy, ii) = (&d.fx, &d.fy, &d.torque, &d.inv_mx, &d.inv_my, &d.inv_i);
-    d.vx.par_chunks_mut(CHUNK)
-        .zip(d.vy.par_chunks_mut(CHUNK))
-        .zip(d.spin.par_chunks_mut(CHUNK))
-        .enumerate()
-        .for_each(|(chunk, ((vx, vy), w))| {
+    d.vx.par_chunks_mut(CHUNK).zip(d.vy.par_chunks_mut(CHUNK)).zip(d.spin.par_chunks_mut(CHUNK)).enumerate().for_each(
+        |(chunk, ((vx, vy), w))| {
             let base = chunk * CHUNK;
             for l in 0..vx.len() {
                 let k = base + l;
@@ -23,23 +20,21 @@ pub fn update_velocities(w: &mut World) {
                 vy[l] += dt * fy[k] * imy[k];
                 w[l] += dt * tq[k] * ii[k];
             }
-        });
+        },
+    );
 }
 
 pub fn update_positions(w: &mut World) {
     let dt = w.dt;
     let d = &mut w.disks;
     let (vx, vy) = (&d.vx, &d.vy);
-    d.x.par_chunks_mut(CHUNK)
-        .zip(d.y.par_chunks_mut(CHUNK))
-        .enumerate()
-        .for_each(|(chunk, (x, y))| {
-            let base = chunk * CHUNK;
-            for l in 0..x.len() {
-                x[l] += dt * vx[base + l];
-                y[l] += dt * vy[base + l];
-            }
-        });
+    d.x.par_chunks_mut(CHUNK).zip(d.y.par_chunks_mut(CHUNK)).enumerate().for_each(|(chunk, (x, y))| {
+        let base = chunk * CHUNK;
+        for l in 0..x.len() {
+            x[l] += dt * vx[base + l];
+            y[l] += dt * vy[base + l];
+        }
+    });
 }
 
 /// PFC local damping: each force component reduced by `alpha |F|` against

@@ -66,15 +66,10 @@ impl NeighbourGrid {
             return true;
         }
         let lim = 0.25 * self.skin * self.skin;
-        disks
-            .x
-            .iter()
-            .zip(&disks.y)
-            .zip(self.x_ref.iter().zip(&self.y_ref))
-            .any(|((x, y), (xr, yr))| {
-                let (dx, dy) = (x - xr, y - yr);
-                dx * dx + dy * dy > lim
-            })
+        disks.x.iter().zip(&disks.y).zip(self.x_ref.iter().zip(&self.y_ref)).any(|((x, y), (xr, yr))| {
+            let (dx, dy) = (x - xr, y - yr);
+            dx * dx + dy * dy > lim
+        })
     }
 
     fn is_bonded(&self, i: usize, j: u32) -> bool {
@@ -84,13 +79,7 @@ impl NeighbourGrid {
 
     /// Rebuilds the unbonded contacts (`contacts[first..]`), carrying the
     /// shear state of pairs that persist, and the per-disk adjacency.
-    pub fn rebuild(
-        &mut self,
-        disks: &Disks,
-        contacts: &mut Contacts,
-        first: usize,
-        params: &dyn PairParams,
-    ) {
+    pub fn rebuild(&mut self, disks: &Disks, contacts: &mut Contacts, first: usize, params: &dyn PairParams) {
         self.rebuilds += 1;
         let n = disks.len();
         self.x_ref.clear();
@@ -150,9 +139,7 @@ impl NeighbourGrid {
             for gy in cy.saturating_sub(1)..=(cy + 1).min(ny - 1) {
                 for gx in cx.saturating_sub(1)..=(cx + 1).min(nx - 1) {
                     let c = gy * nx + gx;
-                    for &j in &self.cell_disks
-                        [self.cell_start[c] as usize..self.cell_start[c + 1] as usize]
-                    {
+                    for &j in &self.cell_disks[self.cell_start[c] as usize..self.cell_start[c + 1] as usize] {
                         if (j as usize) <= i {
                             continue;
                         }
@@ -171,11 +158,7 @@ impl NeighbourGrid {
                 while old < self.old_keys.len() && self.old_keys[old] < key {
                     old += 1;
                 }
-                let shear = if old < self.old_keys.len() && self.old_keys[old] == key {
-                    self.old_shear[old]
-                } else {
-                    0.0
-                };
+                let shear = if old < self.old_keys.len() && self.old_keys[old] == key { self.old_shear[old] } else { 0.0 };
                 let (kn, ks, mu) = params.params(i, j as usize);
                 contacts.push(i as u32, j, kn, ks, mu, shear);
             }

@@ -12,6 +12,10 @@ use crate::physics::contact_law::linear_params;
 use crate::physics::neighbours::NeighbourGrid;
 use crate::physics::timestep::stability_limit;
 use crate::scene::*;
+use crate::script::callback::{load_script, LoadedScript, ScriptCallback, ScriptDashpots, Sim, SimState};
+use std::cell::RefCell;
+use std::path::Path;
+use std::rc::Rc;
 
 pub struct Compiled {
     pub world: World,
@@ -42,27 +46,13 @@ fn bulk_density(m: &Material) -> f64 {
 }
 
 fn material_pairs(world: &World, scene: &Scene) -> MaterialPairs {
-    MaterialPairs {
-        materials: scene.materials.clone(),
-        material_of: world.disks.material.clone(),
-        r: world.disks.r.clone(),
-    }
+    MaterialPairs { materials: scene.materials.clone(), material_of: world.disks.material.clone(), r: world.disks.r.clone() }
 }
 
 /// Neighbour search, contact forces, gather and gravity: the start of every plan.
-fn core_engines(
-    plan: &mut Plan,
-    world: &World,
-    scene: &Scene,
-    bonded_pairs: &[(u32, u32)],
-    skin: f64,
-) {
+fn core_engines(plan: &mut Plan, world: &World, scene: &Scene, bonded_pairs: &[(u32, u32)], skin: f64) {
     let grid = NeighbourGrid::new(skin, world.disks.len(), bonded_pairs);
-    plan.push(NeighbourUpdate {
-        grid,
-        first: world.bonds.len(),
-        pairs: material_pairs(world, scene),
-    });
+    plan.push(NeighbourUpdate { grid, first: world.bonds.len(), pairs: material_pairs(world, scene) });
     if !world.bonds.is_empty() {
         plan.push(BondedForces);
     }
@@ -82,10 +72,7 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
 
     let group_disks = |g: usize, span: crate::lang::diag::Span| -> Result<Vec<u32>, Diag> {
         if groups[g].is_empty() {
-            return Err(Diag::at(
-                span,
-                format!("group `{}` holds no disk", scene.groups[g].name),
-            ));
+            return Err(Diag::at(span, format!("group `{}` holds no disk", scene.groups[g].name)));
         }
         Ok(groups[g].clone())
     };
@@ -136,23 +123,11 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
     let mut after_velocity: Vec<Box<dyn super::Stage>> = Vec::new();
     for d in &scene.drives {
         let disks = group_disks(d.group, d.span)?;
-        let waves = [
-            d.waves[0].map(|w| scene.waves[w].clone()),
-            d.waves[1].map(|w| scene.waves[w].clone()),
-        ];
+        let waves = [d.waves[0].map(|w| scene.waves[w].clone()), d.waves[1].map(|w| scene.waves[w].clone())];
         let group = scene.groups[d.group].name.clone();
         match d.kind {
-            DriveKind::Force => plan.push(AppliedForce {
-                group,
-                disks,
-                waves,
-                split: d.split,
-            }),
-            DriveKind::Velocity => after_velocity.push(Box::new(PrescribedVelocity {
-                group,
-                disks,
-                waves,
-            })),
+            DriveKind::Force => plan.push(AppliedForce { group, disks, waves, split: d.split }),
+            DriveKind::Velocity => after_velocity.push(Box::new(PrescribedVelocity { group, disks, waves })),
         }
     }
 
@@ -162,15 +137,10 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
         let g = side_group(b.side);
         let disks = groups[g].clone();
         if disks.is_empty() {
-            return Err(Diag::at(
-                b.span,
-                format!("the {} side has no disks", b.side.name()),
-            ));
+            return Err(Diag::at(b.span, format!("the {} side has no disks", b.side.name())));
         }
         match b.kind {
-            BoundaryKind::Free => plan
-                .folded
-                .push(format!("boundary {}: free (no stage)", b.side.name())),
+            BoundaryKind::Free => plan.folded.push(format!("boundary {}: free (no stage)", b.side.name())),
             BoundaryKind::Fixed => {
                 for &k in &disks {
                     let k = k as usize;
@@ -178,11 +148,7 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
                     world.disks.inv_my[k] = 0.0;
                     world.disks.inv_i[k] = 0.0;
                 }
-                plan.folded.push(format!(
-                    "boundary {}: fixed, {} disks (zero inverse mass)",
-                    b.side.name(),
-                    disks.len()
-                ));
+                plan.folded.push(format!("boundary {}: fixed, {} disks (zero inverse mass)", b.side.name(), disks.len()));
             }
             BoundaryKind::Viscous => {
                 held.extend_from_slice(&disks);
@@ -201,10 +167,14 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
     held.sort_unstable();
     held.dedup();
 
+    let script_dashpots = add_callbacks(&mut plan, scene, &groups)?;
     if scene.run.damping > 0.0 {
         plan.push(LocalDamping(scene.run.damping));
     }
     plan.push(VelocityUpdate);
+    if let Some(s) = script_dashpots {
+        plan.push(s);
+    }
     for s in dashpots.into_iter().chain(after_velocity) {
         plan.stages.push(s);
         plan.timers.push(Default::default());
@@ -217,11 +187,7 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
     for m in &scene.monitors {
         let target = match &m.target {
             MonitorTarget::Point(p) => {
-                if p[0] < ext[0] - 2.0 * pad
-                    || p[0] > ext[2] + 2.0 * pad
-                    || p[1] < ext[1] - 2.0 * pad
-                    || p[1] > ext[3] + 2.0 * pad
-                {
+                if p[0] < ext[0] - 2.0 * pad || p[0] > ext[2] + 2.0 * pad || p[1] < ext[1] - 2.0 * pad || p[1] > ext[3] + 2.0 * pad {
                     return Err(Diag::at(
                         m.span,
                         format!(
@@ -235,12 +201,7 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
             MonitorTarget::Group(g) => Target::Group(group_disks(*g, m.span)?),
             MonitorTarget::Global => Target::Global,
         };
-        monitors.push(MonitorPlan {
-            name: m.name.clone(),
-            target,
-            every: m.every,
-            quantities: m.record.clone(),
-        });
+        monitors.push(MonitorPlan { name: m.name.clone(), target, every: m.every, quantities: m.record.clone() });
     }
 
     // Time step.
@@ -263,7 +224,9 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
                     scene.run.span,
                     format!("dt = {dt:.4e} s is above the stability limit {dt_limit:.4e} s of this model"),
                 )
-                .with_help("use `dt = auto` (or a dt below the limit); `force_dt = true` runs it anyway and stops at the first sign of blow-up"));
+                .with_help(
+                    "use `dt = auto` (or a dt below the limit); `force_dt = true` runs it anyway and stops at the first sign of blow-up",
+                ));
             }
             dt
         }
@@ -287,32 +250,55 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
             core_engines(&mut tmp_plan, &world, scene, &built.bonded_pairs, skin);
             tmp_plan.push(LocalDamping(spec.damping));
             tmp_plan.push(VelocityUpdate);
-            tmp_plan.push(Hold {
-                disks: held.clone(),
-            });
+            tmp_plan.push(Hold { disks: held.clone() });
             tmp_plan.push(PositionUpdate);
             tmp_plan.push(StabilityWatch { every: 64, v_limit });
-            Some(StaticSetup {
-                plan: tmp_plan,
-                held: held.clone(),
-                spec: spec.clone(),
-            })
+            Some(StaticSetup { plan: tmp_plan, held: held.clone(), spec: spec.clone() })
         }
     };
 
-    Ok(Compiled {
-        world,
-        plan,
-        reaction_slot,
-        statics,
-        monitors,
-        dt,
-        dt_limit,
-        steps,
-        packs: built.packs,
-        groups,
-        v_limit,
-    })
+    Ok(Compiled { world, plan, reaction_slot, statics, monitors, dt, dt_limit, steps, packs: built.packs, groups, v_limit })
+}
+
+/// Callback stages (only when the scene declares callbacks: otherwise the
+/// plan has no script stage and pays nothing). Returns the script-dashpot
+/// stage to place after the velocity update.
+fn add_callbacks(plan: &mut Plan, scene: &Scene, groups: &[Vec<u32>]) -> Result<Option<ScriptDashpots>, Diag> {
+    if scene.callbacks.is_empty() {
+        return Ok(None);
+    }
+    let state = SimState {
+        world: World::default(),
+        recorder: None,
+        groups: scene.groups.iter().zip(groups).map(|(g, m)| (g.name.clone(), m.clone())).collect(),
+        waves: scene.waves.clone(),
+        dashpots: Default::default(),
+        store: Default::default(),
+    };
+    let sim = Sim(Rc::new(RefCell::new(state)));
+    let mut loaded: Vec<(std::path::PathBuf, Rc<LoadedScript>)> = Vec::new();
+    let mut static_end = Vec::new();
+    let mut start = Vec::new();
+    for cb in &scene.callbacks {
+        let script = match loaded.iter().find(|(p, _)| *p == cb.script) {
+            Some((_, s)) => s.clone(),
+            None => {
+                let s = load_script(&cb.script, Path::new("out"), cb.timeout).map_err(Diag::external)?;
+                loaded.push((cb.script.clone(), s.clone()));
+                s
+            }
+        };
+        let stage = ScriptCallback::new(cb.clone(), script, sim.clone()).map_err(|m| Diag::at(cb.span, m))?;
+        match cb.at {
+            CallbackAt::Step => plan.push(stage),
+            CallbackAt::Start => start.push(Box::new(stage) as Box<dyn super::Stage>),
+            CallbackAt::StaticEnd => static_end.push(Box::new(stage) as Box<dyn super::Stage>),
+            CallbackAt::End => plan.at_end.push(Box::new(stage)),
+        }
+    }
+    plan.at_start.extend(static_end);
+    plan.at_start.extend(start);
+    Ok(Some(ScriptDashpots(sim)))
 }
 
 /// Holds disks still during the static stage.
@@ -325,10 +311,7 @@ impl super::Stage for Hold {
         "hold boundary disks".into()
     }
     fn detail(&self) -> String {
-        format!(
-            "{} disks of the dynamic boundaries held during the static stage",
-            self.disks.len()
-        )
+        format!("{} disks of the dynamic boundaries held during the static stage", self.disks.len())
     }
     fn apply(&mut self, w: &mut World, _: &mut super::Context) -> Result<(), super::StepError> {
         for &k in &self.disks {

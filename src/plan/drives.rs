@@ -17,11 +17,7 @@ impl Stage for PrescribedVelocity {
         format!("drive {}", self.group)
     }
     fn detail(&self) -> String {
-        format!(
-            "prescribed velocity on {} disks: {}",
-            self.disks.len(),
-            axes(&self.waves)
-        )
+        format!("prescribed velocity on {} disks: {}", self.disks.len(), axes(&self.waves))
     }
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
         let t = w.t + 0.5 * w.dt;
@@ -55,23 +51,11 @@ impl Stage for AppliedForce {
         format!("load {}", self.group)
     }
     fn detail(&self) -> String {
-        let how = if self.split {
-            "total split over"
-        } else {
-            "on each of"
-        };
-        format!(
-            "force {how} {} disks: {}",
-            self.disks.len(),
-            axes(&self.waves)
-        )
+        let how = if self.split { "total split over" } else { "on each of" };
+        format!("force {how} {} disks: {}", self.disks.len(), axes(&self.waves))
     }
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
-        let share = if self.split {
-            1.0 / self.disks.len() as f64
-        } else {
-            1.0
-        };
+        let share = if self.split { 1.0 / self.disks.len() as f64 } else { 1.0 };
         let d = &mut w.disks;
         if let Some(wave) = &self.waves[0] {
             let f = wave.value(w.t) * share;

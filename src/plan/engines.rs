@@ -16,12 +16,7 @@ pub struct MaterialPairs {
 
 impl PairParams for MaterialPairs {
     fn params(&self, i: usize, j: usize) -> (f64, f64, f64) {
-        linear_params(
-            self.r[i],
-            self.r[j],
-            &self.materials[self.material_of[i] as usize],
-            &self.materials[self.material_of[j] as usize],
-        )
+        linear_params(self.r[i], self.r[j], &self.materials[self.material_of[i] as usize], &self.materials[self.material_of[j] as usize])
     }
 }
 
@@ -36,15 +31,11 @@ impl Stage for NeighbourUpdate {
         "neighbour grid".into()
     }
     fn detail(&self) -> String {
-        format!(
-            "cell grid, skin {:.4} m, rebuilt when a disk moves skin/2",
-            self.grid.skin
-        )
+        format!("cell grid, skin {:.4} m, rebuilt when a disk moves skin/2", self.grid.skin)
     }
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
         if self.grid.needs_rebuild(&w.disks) {
-            self.grid
-                .rebuild(&w.disks, &mut w.contacts, self.first, &self.pairs);
+            self.grid.rebuild(&w.disks, &mut w.contacts, self.first, &self.pairs);
         }
         Ok(())
     }
@@ -182,17 +173,10 @@ impl Stage for StabilityWatch {
         "stability watch".into()
     }
     fn detail(&self) -> String {
-        format!(
-            "every {} steps and before each record: finite, |v| < {:.4e} m/s",
-            self.every, self.v_limit
-        )
+        format!("every {} steps and before each record: finite, |v| < {:.4e} m/s", self.every, self.v_limit)
     }
     fn apply(&mut self, w: &mut World, ctx: &mut Context) -> Result<(), StepError> {
-        let due_record = ctx
-            .recorder
-            .as_ref()
-            .map(|r| r.due(w.step + 1))
-            .unwrap_or(false);
+        let due_record = ctx.recorder.as_ref().map(|r| r.due(w.step + 1)).unwrap_or(false);
         if !(w.step + 1).is_multiple_of(self.every) && !due_record {
             return Ok(());
         }
@@ -206,8 +190,7 @@ pub fn check_stability(w: &World, v_limit: f64) -> Result<(), StepError> {
     let mut worst_v = 0.0;
     for k in 0..d.len() {
         let v2 = d.vx[k] * d.vx[k] + d.vy[k] * d.vy[k];
-        let bad =
-            !v2.is_finite() || !d.x[k].is_finite() || !d.y[k].is_finite() || !d.spin[k].is_finite();
+        let bad = !v2.is_finite() || !d.x[k].is_finite() || !d.y[k].is_finite() || !d.spin[k].is_finite();
         if bad {
             worst = Some(k);
             worst_v = f64::INFINITY;
@@ -220,7 +203,7 @@ pub fn check_stability(w: &World, v_limit: f64) -> Result<(), StepError> {
     }
     let Some(k) = worst else { return Ok(()) };
     if worst_v.sqrt() >= v_limit {
-        return Err(StepError(format!(
+        return Err(StepError::new(format!(
             "the run went unstable at step {} (t = {:.6e} s): disk {} at ({:.4}, {:.4}) has velocity ({:.4e}, {:.4e}) m/s, above the limit {:.4e} m/s. \
              The time step ({:.4e} s) is probably too large for the stiffest contact; use `dt = auto` or a smaller safety factor.",
             w.step + 1,

@@ -12,16 +12,29 @@ use std::time::{Duration, Instant};
 use crate::io::record::Recorder;
 use crate::model::World;
 
-/// A run that cannot go on (blow-up, output failure).
+/// A run that cannot go on: a blow-up or an output failure, or (with
+/// `bad_input`) an error in the user's script.
 #[derive(Debug, Clone)]
-pub struct StepError(pub String);
+pub struct StepError {
+    pub message: String,
+    pub bad_input: bool,
+}
+
+impl StepError {
+    pub fn new(message: impl Into<String>) -> Self {
+        StepError { message: message.into(), bad_input: false }
+    }
+    pub fn input(message: impl Into<String>) -> Self {
+        StepError { message: message.into(), bad_input: true }
+    }
+}
 
 /// What stages may use besides the world.
 pub struct Context {
     pub recorder: Option<Recorder>,
 }
 
-pub trait Stage: Send {
+pub trait Stage {
     fn name(&self) -> String;
     /// One line for `demwave plan`: what it acts on and its settings.
     fn detail(&self) -> String;
@@ -29,6 +42,9 @@ pub trait Stage: Send {
 }
 
 pub struct Plan {
+    /// Run once before the first step and once after the last (callbacks).
+    pub at_start: Vec<Box<dyn Stage>>,
+    pub at_end: Vec<Box<dyn Stage>>,
     pub stages: Vec<Box<dyn Stage>>,
     pub timers: Vec<Duration>,
     /// Set-up effects folded into data (fixes as zero inverse mass), listed
@@ -38,11 +54,7 @@ pub struct Plan {
 
 impl Plan {
     pub fn new() -> Self {
-        Plan {
-            stages: Vec::new(),
-            timers: Vec::new(),
-            folded: Vec::new(),
-        }
+        Plan { at_start: Vec::new(), at_end: Vec::new(), stages: Vec::new(), timers: Vec::new(), folded: Vec::new() }
     }
     pub fn push(&mut self, s: impl Stage + 'static) {
         self.stages.push(Box::new(s));
@@ -60,13 +72,14 @@ impl Plan {
     }
     pub fn describe(&self) -> String {
         let mut out = String::new();
+        for s in &self.at_start {
+            out.push_str(&format!("  at start: {:<24} {}\n", s.name(), s.detail()));
+        }
         for (k, s) in self.stages.iter().enumerate() {
-            out.push_str(&format!(
-                "  {:>2}. {:<28} {}\n",
-                k + 1,
-                s.name(),
-                s.detail()
-            ));
+            out.push_str(&format!("  {:>2}. {:<28} {}\n", k + 1, s.name(), s.detail()));
+        }
+        for s in &self.at_end {
+            out.push_str(&format!("  at end:   {:<24} {}\n", s.name(), s.detail()));
         }
         for f in &self.folded {
             out.push_str(&format!("      (set-up) {f}\n"));
@@ -74,11 +87,7 @@ impl Plan {
         out
     }
     pub fn stage_seconds(&self) -> Vec<(String, f64)> {
-        self.stages
-            .iter()
-            .zip(&self.timers)
-            .map(|(s, t)| (s.name(), t.as_secs_f64()))
-            .collect()
+        self.stages.iter().zip(&self.timers).map(|(s, t)| (s.name(), t.as_secs_f64())).collect()
     }
 }
 

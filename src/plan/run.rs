@@ -27,6 +27,8 @@ pub enum RunError {
     Input(Diag),
     /// The run blew up or could not write its output (exit 3).
     Failed(String),
+    /// A script callback failed (exit 2); the message has the script's line.
+    Script(String),
 }
 
 pub struct Outcome {
@@ -41,22 +43,14 @@ pub fn default_out_dir(scene: &Scene) -> PathBuf {
 }
 
 fn attrs(scene: &Scene, c: &Compiled, steps: u64) -> Vec<(String, String)> {
-    let params = scene
-        .params
-        .iter()
-        .map(|(k, v)| format!("{k} = {v}"))
-        .collect::<Vec<_>>()
-        .join("\n");
+    let params = scene.params.iter().map(|(k, v)| format!("{k} = {v}")).collect::<Vec<_>>().join("\n");
     vec![
         ("scene".into(), scene.text.clone()),
         ("scene_path".into(), scene.path.clone()),
         ("params".into(), params),
         ("dt".into(), format!("{:e}", c.dt)),
         ("steps".into(), steps.to_string()),
-        (
-            "demwave_version".into(),
-            env!("CARGO_PKG_VERSION").to_string(),
-        ),
+        ("demwave_version".into(), env!("CARGO_PKG_VERSION").to_string()),
     ]
 }
 
@@ -81,12 +75,7 @@ fn run_static(c: &mut Compiled) -> Result<(u64, f64), StepError> {
         }
     }
     // One more force evaluation (without moving) for the reactions.
-    let n_force = st
-        .plan
-        .stages
-        .iter()
-        .position(|s| s.name() == "local damping")
-        .unwrap_or(st.plan.stages.len());
+    let n_force = st.plan.stages.iter().position(|s| s.name() == "local damping").unwrap_or(st.plan.stages.len());
     for s in st.plan.stages.iter_mut().take(n_force) {
         s.apply(w, &mut ctx)?;
     }
@@ -121,12 +110,7 @@ fn unbalanced_ratio(w: &World, held: &[u32]) -> f64 {
         max_unbalanced = max_unbalanced.max((fx * fx + fy * fy).sqrt());
     }
     let c = &w.contacts;
-    let mean: f64 = c
-        .out
-        .iter()
-        .map(|o| (o[0] * o[0] + o[1] * o[1]).sqrt())
-        .sum::<f64>()
-        / c.len().max(1) as f64;
+    let mean: f64 = c.out.iter().map(|o| (o[0] * o[0] + o[1] * o[1]).sqrt()).sum::<f64>() / c.len().max(1) as f64;
     if mean == 0.0 {
         if max_unbalanced == 0.0 {
             0.0
@@ -143,33 +127,38 @@ pub fn run(scene: &Scene, opts: &RunOptions) -> Result<Outcome, RunError> {
     run_compiled(scene, &mut c, opts)
 }
 
-pub fn run_compiled(
-    scene: &Scene,
-    c: &mut Compiled,
-    opts: &RunOptions,
-) -> Result<Outcome, RunError> {
-    let failed = |e: StepError| RunError::Failed(e.0);
-    let start = Instant::now();
-    let (static_steps, static_ratio) = run_static(c).map_err(failed)?;
-    let steps = c.steps;
+pub fn new_recorder(c: &Compiled) -> Recorder {
     let every_min = c.monitors.iter().map(|m| m.every).min().unwrap_or(1);
-    let mut recorder = Recorder::new(c.monitors.clone(), (steps / every_min + 2) as usize);
+    Recorder::new(c.monitors.clone(), (c.steps / every_min + 2) as usize)
+}
+
+/// The static stage (if declared), then the callbacks due at start.
+pub fn start(c: &mut Compiled) -> Result<(u64, f64), StepError> {
+    let r = run_static(c)?;
+    let mut ctx = Context { recorder: None };
+    for s in c.plan.at_start.iter_mut() {
+        s.apply(&mut c.world, &mut ctx)?;
+    }
+    Ok(r)
+}
+
+pub fn run_compiled(scene: &Scene, c: &mut Compiled, opts: &RunOptions) -> Result<Outcome, RunError> {
+    let failed = |e: StepError| if e.bad_input { RunError::Script(e.message) } else { RunError::Failed(e.message) };
+    let start_time = Instant::now();
+    let (static_steps, static_ratio) = start(c).map_err(failed)?;
+    let steps = c.steps;
+    let mut recorder = new_recorder(c);
     if let Some(dir) = &opts.out {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| RunError::Failed(format!("cannot create {}: {e}", dir.display())))?;
+        std::fs::create_dir_all(dir).map_err(|e| RunError::Failed(format!("cannot create {}: {e}", dir.display())))?;
         for stale in ["histories.csv", "result.h5", "summary.json"] {
             let _ = std::fs::remove_file(dir.join(stale));
         }
-        recorder
-            .open_files(dir, &attrs(scene, c, steps))
-            .map_err(RunError::Failed)?;
+        recorder.open_files(dir, &attrs(scene, c, steps)).map_err(RunError::Failed)?;
     }
     if !c.monitors.is_empty() {
         recorder.record_initial(&c.world).map_err(failed)?;
     }
-    let mut ctx = Context {
-        recorder: Some(recorder),
-    };
+    let mut ctx = Context { recorder: Some(recorder) };
     let show = !opts.quiet && std::io::stderr().is_terminal();
     let mut progress = Progress::new(show, steps);
     let dyn_start = Instant::now();
@@ -178,33 +167,17 @@ pub fn run_compiled(
         progress.tick(s + 1, c.world.t);
     }
     progress.done();
+    for s in c.plan.at_end.iter_mut() {
+        s.apply(&mut c.world, &mut ctx).map_err(failed)?;
+    }
     let wall = dyn_start.elapsed().as_secs_f64();
     let mut recorder = ctx.recorder.take().unwrap();
-    recorder
-        .finish(&c.world, &attrs(scene, c, steps))
-        .map_err(failed)?;
-    let summary = summary::summary(
-        scene,
-        c,
-        &recorder,
-        wall,
-        start.elapsed().as_secs_f64(),
-        static_steps,
-        static_ratio,
-    );
+    recorder.finish(&c.world, &attrs(scene, c, steps)).map_err(failed)?;
+    let summary = summary::summary(scene, c, &recorder, wall, start_time.elapsed().as_secs_f64(), static_steps, static_ratio);
     if let Some(dir) = &opts.out {
-        summary::write_atomic(
-            &dir.join("summary.json"),
-            &serde_json::to_string_pretty(&summary).unwrap(),
-        )
-        .map_err(RunError::Failed)?;
+        summary::write_atomic(&dir.join("summary.json"), &serde_json::to_string_pretty(&summary).unwrap()).map_err(RunError::Failed)?;
     }
-    Ok(Outcome {
-        recorder,
-        world: c.world.clone(),
-        summary,
-        out: opts.out.clone(),
-    })
+    Ok(Outcome { recorder, world: c.world.clone(), summary, out: opts.out.clone() })
 }
 
 struct Progress {
@@ -217,13 +190,7 @@ struct Progress {
 
 impl Progress {
     fn new(show: bool, steps: u64) -> Self {
-        Progress {
-            show,
-            steps,
-            start: Instant::now(),
-            last: Instant::now(),
-            drawn: false,
-        }
+        Progress { show, steps, start: Instant::now(), last: Instant::now(), drawn: false }
     }
     fn tick(&mut self, step: u64, t: f64) {
         if !self.show || !step.is_multiple_of(64) {
@@ -238,14 +205,7 @@ impl Progress {
         let el = self.start.elapsed().as_secs_f64();
         let eta = el / frac.max(1e-9) - el;
         let n = (frac * 30.0) as usize;
-        eprint!(
-            "\r[{}{}] {:5.1}%  t = {:.4e} s  eta {:.0} s ",
-            "#".repeat(n),
-            " ".repeat(30 - n),
-            100.0 * frac,
-            t,
-            eta
-        );
+        eprint!("\r[{}{}] {:5.1}%  t = {:.4e} s  eta {:.0} s ", "#".repeat(n), " ".repeat(30 - n), 100.0 * frac, t, eta);
         self.drawn = true;
     }
     fn done(&self) {

@@ -212,6 +212,8 @@ pub struct Boundary {
     /// Incident velocity waves, normal and tangential (an input boundary).
     pub input_n: Option<usize>,
     pub input_s: Option<usize>,
+    /// The param `beta_p` was written as, if any (for calibration).
+    pub beta_p_param: Option<String>,
     pub span: Span,
 }
 
@@ -230,9 +232,7 @@ pub enum Quantity {
 }
 
 impl Quantity {
-    pub const NAMES: &'static [&'static str] = &[
-        "vx", "vy", "ux", "uy", "fx", "fy", "spin", "kinetic", "strain", "energy",
-    ];
+    pub const NAMES: &'static [&'static str] = &["vx", "vy", "ux", "uy", "fx", "fy", "spin", "kinetic", "strain", "energy"];
     pub fn parse(s: &str) -> Option<Quantity> {
         use Quantity::*;
         Some(match s {
@@ -253,10 +253,7 @@ impl Quantity {
         Self::NAMES[self as usize]
     }
     pub fn is_energy(self) -> bool {
-        matches!(
-            self,
-            Quantity::Kinetic | Quantity::Strain | Quantity::Energy
-        )
+        matches!(self, Quantity::Kinetic | Quantity::Strain | Quantity::Energy)
     }
 }
 
@@ -299,6 +296,31 @@ pub struct Run {
     pub span: Span,
 }
 
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CallbackAt {
+    /// Every `every` steps, after the forces and before the velocity update.
+    Step,
+    /// Once before the first dynamic step.
+    Start,
+    /// Once when the static stage has ended (before `start`).
+    StaticEnd,
+    /// Once after the last step.
+    End,
+}
+
+#[derive(Clone, Debug)]
+pub struct Callback {
+    pub name: String,
+    /// Resolved against the scene's folder.
+    pub script: std::path::PathBuf,
+    pub function: String,
+    pub at: CallbackAt,
+    pub every: u64,
+    /// Wall-clock guard per call, seconds.
+    pub timeout: f64,
+    pub span: Span,
+}
+
 #[derive(Clone, Debug)]
 pub struct Scene {
     pub path: String,
@@ -314,6 +336,7 @@ pub struct Scene {
     pub monitors: Vec<Monitor>,
     pub gravity: Option<[f64; 2]>,
     pub static_stage: Option<StaticStage>,
+    pub callbacks: Vec<Callback>,
     pub run: Run,
 }
 
@@ -322,9 +345,6 @@ impl Scene {
         self.groups.iter().position(|g| g.name == name)
     }
     pub fn stem(&self) -> String {
-        std::path::Path::new(&self.path)
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "scene".into())
+        std::path::Path::new(&self.path).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "scene".into())
     }
 }

@@ -20,16 +20,11 @@ pub const SMALL_BAR: &[&str] = &["length=200", "height=5", "T=0.1", "duration=0.
 
 pub fn run_scene(path: &Path, sets: &[&str]) -> Outcome {
     let scene = demwave::load_scene(path, sets).unwrap_or_else(|e| panic!("{e}"));
-    match demwave::run(
-        &scene,
-        &RunOptions {
-            out: None,
-            quiet: true,
-        },
-    ) {
+    match demwave::run(&scene, &RunOptions { out: None, quiet: true }) {
         Ok(o) => o,
         Err(RunError::Input(d)) => panic!("input error: {}", d.render(&scene.path, &scene.text)),
         Err(RunError::Failed(m)) => panic!("run failed: {m}"),
+        Err(RunError::Script(m)) => panic!("script failed: {m}"),
     }
 }
 
@@ -39,8 +34,7 @@ pub fn run_with(path: &Path, base: &[&str], extra: &[&str]) -> Outcome {
 }
 
 pub fn col<'a>(r: &'a Recorder, name: &str) -> &'a [f64] {
-    r.column(name)
-        .unwrap_or_else(|| panic!("no column {name}; have {:?}", r.names))
+    r.column(name).unwrap_or_else(|| panic!("no column {name}; have {:?}", r.names))
 }
 
 /// Peak of |v| within [t0, t1], and its time refined by a parabola through
@@ -49,11 +43,7 @@ pub fn peak_in(r: &Recorder, name: &str, t0: f64, t1: f64) -> (f64, f64) {
     let v = col(r, name);
     let mut best = None;
     for k in 0..v.len() {
-        if r.t[k] >= t0
-            && r.t[k] <= t1
-            && v[k].is_finite()
-            && best.map(|b: usize| v[k].abs() > v[b].abs()).unwrap_or(true)
-        {
+        if r.t[k] >= t0 && r.t[k] <= t1 && v[k].is_finite() && best.map(|b: usize| v[k].abs() > v[b].abs()).unwrap_or(true) {
             best = Some(k);
         }
     }
@@ -63,11 +53,7 @@ pub fn peak_in(r: &Recorder, name: &str, t0: f64, t1: f64) -> (f64, f64) {
     }
     let (a, b, c) = (v[k - 1].abs(), v[k].abs(), v[k + 1].abs());
     let denom = a - 2.0 * b + c;
-    let shift = if denom != 0.0 {
-        0.5 * (a - c) / denom
-    } else {
-        0.0
-    };
+    let shift = if denom != 0.0 { 0.5 * (a - c) / denom } else { 0.0 };
     let h = r.t[k + 1] - r.t[k];
     (b - 0.25 * (a - c) * shift, r.t[k] + shift * h)
 }

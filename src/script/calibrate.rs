@@ -1,0 +1,175 @@
+//! `demwave calibrate`: a thin command over the stdlib's ratio iteration.
+
+use std::path::{Path, PathBuf};
+use std::rc::Rc;
+
+use rhai::{Dynamic, Map, Scope};
+
+use super::engine::{new_engine, EngineOptions};
+use super::errors::render_eval_error;
+use super::sandbox::Guard;
+use crate::scene::{BoundaryKind, Scene, Side};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    /// The paper's: beta <- beta * r.
+    Ratio,
+    /// One-shot estimate, then secant.
+    Secant,
+}
+
+pub struct Request {
+    pub scene: PathBuf,
+    pub sets: Vec<(String, String)>,
+    pub side: Side,
+    pub monitor: String,
+    pub eps: f64,
+    pub method: Method,
+    pub beta0: f64,
+    pub max_iter: i64,
+    pub m_in: Option<f64>,
+    pub out: PathBuf,
+}
+
+#[derive(Clone, Debug)]
+pub struct Row {
+    pub iteration: i64,
+    pub beta: f64,
+    pub m_out: f64,
+    pub m_in: f64,
+    pub ratio: f64,
+    pub seconds: f64,
+}
+
+pub struct Calibration {
+    pub rows: Vec<Row>,
+    pub param: String,
+    pub converged: bool,
+    pub input: bool,
+}
+
+/// Peak of |wave| over the run, sampled finely.
+fn wave_peak(scene: &Scene, w: usize) -> f64 {
+    let n = 20000;
+    (0..=n).map(|k| scene.waves[w].value(scene.run.duration * k as f64 / n as f64).abs()).fold(0.0, f64::max)
+}
+
+/// Errors are bad input (exit 2) unless a run failed.
+pub fn calibrate(req: &Request) -> Result<Calibration, String> {
+    let scene = crate::lang::load(&req.scene, &req.sets).map_err(|(d, text)| d.render(&req.scene.to_string_lossy(), &text))?;
+    let side = req.side.name();
+    let b = scene
+        .boundaries
+        .iter()
+        .find(|b| b.side == req.side)
+        .ok_or_else(|| format!("{}: the scene has no boundary on the {side} side", scene.path))?;
+    if b.kind != BoundaryKind::Viscous {
+        return Err(format!("{}: the {side} boundary is not viscous (set it to viscous to calibrate it)", scene.path));
+    }
+    let param = b.beta_p_param.clone().ok_or_else(|| {
+        format!("{}: the {side} boundary's beta_p is not written as a param (write `beta_p = NAME` with `param NAME = ...`)", scene.path)
+    })?;
+    let input = b.input_n.is_some();
+    let names: Vec<String> = scene.monitors.iter().flat_map(|m| m.record.iter().map(move |q| format!("{}.{}", m.name, q.name()))).collect();
+    if !names.contains(&req.monitor) {
+        let hint = crate::lang::diag::closest(&req.monitor, names.iter().map(|s| s.as_str()))
+            .map(|c| format!("; did you mean `{c}`?"))
+            .unwrap_or_default();
+        return Err(format!("{}: no monitor quantity `{}`{hint}", scene.path, req.monitor));
+    }
+    let m_in = match req.m_in {
+        Some(m) => m,
+        None => {
+            let waves: Vec<usize> = if input {
+                b.input_n.into_iter().collect()
+            } else {
+                scene
+                    .drives
+                    .iter()
+                    .filter(|d| d.kind == crate::scene::DriveKind::Velocity)
+                    .flat_map(|d| d.waves.iter().flatten().copied())
+                    .chain(scene.boundaries.iter().filter_map(|o| o.input_n))
+                    .collect()
+            };
+            let m = waves.iter().map(|&w| wave_peak(&scene, w)).fold(0.0, f64::max);
+            if m <= 0.0 {
+                return Err(format!("{}: cannot tell the input peak M_in from the scene; give --m-in", scene.path));
+            }
+            m
+        }
+    };
+    let guard = Guard::new(f64::INFINITY);
+    let base = req.scene.parent().map(Path::to_path_buf).unwrap_or_default();
+    let engine = new_engine(&EngineOptions { base, out_root: req.out.clone(), guard: Rc::clone(&guard) });
+    let mut params = Map::new();
+    for (k, v) in &req.sets {
+        if *k != param {
+            params.insert(k.as_str().into(), Dynamic::from(v.clone()));
+        }
+    }
+    let mut scope = Scope::new();
+    scope.push("path", super::sandbox::normalise(&req.scene).display().to_string());
+    scope.push("params", params);
+    scope.push("beta_param", param.clone());
+    scope.push("monitor", req.monitor.clone());
+    scope.push("m_in", m_in);
+    scope.push("beta0", req.beta0);
+    scope.push("eps", req.eps);
+    scope.push("max_iter", req.max_iter);
+    scope.push("input", input);
+    let f = if req.method == Method::Ratio { "ratio_iteration" } else { "secant_iteration" };
+    let script =
+        format!("import \"ratio_iteration\" as cal; cal::{f}(path, params, beta_param, monitor, m_in, beta0, eps, max_iter, input)");
+    let trace: rhai::Array = engine.eval_with_scope(&mut scope, &script).map_err(|e| render_eval_error("calibrate", &e))?;
+    let num = |m: &Map, k: &str| m.get(k).and_then(|v| v.as_float().ok().or_else(|| v.as_int().ok().map(|i| i as f64))).unwrap_or(f64::NAN);
+    let rows: Vec<Row> = trace
+        .iter()
+        .filter_map(|d| d.clone().try_cast::<Map>())
+        .map(|m| Row {
+            iteration: num(&m, "iteration") as i64,
+            beta: num(&m, "beta"),
+            m_out: num(&m, "m_out"),
+            m_in: num(&m, "m_in"),
+            ratio: num(&m, "ratio"),
+            seconds: num(&m, "seconds"),
+        })
+        .collect();
+    let converged = rows.last().map(|r| (r.ratio - 1.0).abs() < req.eps).unwrap_or(false);
+    Ok(Calibration { rows, param, converged, input })
+}
+
+pub fn table(c: &Calibration) -> String {
+    let mut s = format!("{:>9} {:>14} {:>12} {:>10} {:>12} {:>9}\n", "iteration", "beta", "m_out", "m_in", "ratio", "seconds");
+    for r in &c.rows {
+        s.push_str(&format!(
+            "{:>9} {:>14.8} {:>12.6} {:>10.6} {:>12.8} {:>9.3}\n",
+            r.iteration, r.beta, r.m_out, r.m_in, r.ratio, r.seconds
+        ));
+    }
+    s
+}
+
+/// `calibration.csv` and `calibration.png` (boundary peak against iteration,
+/// with the input peak as a line: the paper's Figs. 6 and 13).
+pub fn write_outputs(c: &Calibration, dir: &Path) -> Result<(), String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    let mut csv = String::from("iteration,beta,m_out,m_in,ratio,seconds\n");
+    for r in &c.rows {
+        csv.push_str(&format!("{},{},{},{},{},{}\n", r.iteration, r.beta, r.m_out, r.m_in, r.ratio, r.seconds));
+    }
+    crate::io::summary::write_atomic(&dir.join("calibration.csv"), &csv)?;
+    let peaks: Vec<(f64, f64)> = c.rows.iter().map(|r| (r.iteration as f64, r.m_out)).collect();
+    let m_in = c.rows.first().map(|r| r.m_in).unwrap_or(0.0);
+    let first = peaks.first().map(|p| p.0).unwrap_or(1.0);
+    let last = peaks.last().map(|p| p.0).unwrap_or(1.0).max(first + 1.0);
+    let target = [(first, m_in), (last, m_in)];
+    let tmp = dir.join("calibration.partial.png");
+    crate::io::plot::line_plot(
+        &tmp,
+        &[
+            crate::io::plot::Series { points: &peaks, color: plotters::style::RGBColor(200, 30, 30), markers: true },
+            crate::io::plot::Series { points: &target, color: plotters::style::RGBColor(60, 60, 60), markers: false },
+        ],
+    )?;
+    std::fs::rename(&tmp, dir.join("calibration.png")).map_err(|e| e.to_string())
+}

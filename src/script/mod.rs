@@ -1,0 +1,22 @@
+//! Rhai scripting: FISH-like callbacks on a running model, scripts that run
+//! scenes as values (calibration loops), the stdlib, and the REPL.
+//!
+//! The API works on whole groups: a per-disk loop in Rhai costs about
+//! 0.5 us per disk, a bulk group call a few us in all.
+
+pub mod api_run;
+pub mod api_world;
+pub mod calibrate;
+pub mod callback;
+pub mod engine;
+pub mod errors;
+pub mod repl;
+pub mod sandbox;
+
+/// Wall-clock guard on script time per call (callbacks) or per script,
+/// excluding time spent in native calls such as `run`.
+pub const DEFAULT_TIMEOUT_SECONDS: f64 = 5.0;
+/// Rhai operation limit per call.
+pub const DEFAULT_MAX_OPERATIONS: u64 = 500_000_000;
+/// Rhai call-depth limit.
+pub const MAX_CALL_LEVELS: usize = 64;

@@ -1,0 +1,289 @@
+//! `demwave repl [SCENE]`: Rhai against a live model. With a terminal it
+//! has a prompt, tab completion and history; piped, it reads commands line
+//! by line without prompts (so sessions can be tested).
+
+use std::cell::RefCell;
+use std::io::{BufRead, IsTerminal};
+use std::path::{Path, PathBuf};
+use std::rc::Rc;
+
+use rhai::{Dynamic, Engine, Map, Scope, AST};
+
+use super::api_world::{Fallible, WorldAccess, WorldView};
+use super::engine::{new_engine, EngineOptions};
+use super::errors::{render_eval_error, render_parse_error};
+use super::sandbox::Guard;
+use crate::plan::compile::{compile, Compiled};
+use crate::plan::Context;
+use crate::scene::Scene;
+
+pub struct SessionState {
+    pub path: PathBuf,
+    pub sets: Vec<(String, String)>,
+    pub scene: Scene,
+    pub compiled: Compiled,
+    pub ctx: Context,
+    pub groups: Vec<(String, Vec<u32>)>,
+}
+
+/// A loaded scene that can be stepped from a script.
+#[derive(Clone)]
+pub struct Session(pub Rc<RefCell<SessionState>>);
+
+impl WorldAccess for Session {
+    fn with<R>(&self, f: impl FnOnce(&mut WorldView) -> Fallible<R>) -> Fallible<R> {
+        let mut st = self.0.borrow_mut();
+        let st = &mut *st;
+        let mut v =
+            WorldView { world: &mut st.compiled.world, groups: &st.groups, waves: &st.scene.waves, recorder: st.ctx.recorder.as_ref() };
+        f(&mut v)
+    }
+}
+
+fn build(path: &Path, sets: &[(String, String)]) -> Fallible<SessionState> {
+    let scene = crate::lang::load(path, sets).map_err(|(d, text)| d.render(&path.to_string_lossy(), &text))?;
+    let mut compiled = compile(&scene).map_err(|d| d.render(&scene.path, &scene.text))?;
+    crate::plan::run::start(&mut compiled).map_err(|e| e.message)?;
+    let recorder = crate::plan::run::new_recorder(&compiled);
+    let mut ctx = Context { recorder: Some(recorder) };
+    if let Some(r) = ctx.recorder.as_mut() {
+        if !r.names.is_empty() {
+            r.record_initial(&compiled.world).map_err(|e| e.message)?;
+        }
+    }
+    let groups = scene.groups.iter().zip(&compiled.groups).map(|(g, m)| (g.name.clone(), m.clone())).collect();
+    Ok(SessionState { path: path.to_path_buf(), sets: sets.to_vec(), scene, compiled, ctx, groups })
+}
+
+pub fn load_session(path: &Path, sets: &[(String, String)]) -> Fallible<Session> {
+    Ok(Session(Rc::new(RefCell::new(build(path, sets)?))))
+}
+
+fn advance(s: &Session, n: u64) -> Fallible<()> {
+    let mut st = s.0.borrow_mut();
+    let st = &mut *st;
+    for _ in 0..n {
+        st.compiled.plan.step(&mut st.compiled.world, &mut st.ctx).map_err(|e| e.message)?;
+    }
+    Ok(())
+}
+
+pub fn register_session_api(engine: &mut Engine) {
+    engine.register_type_with_name::<Session>("Session");
+    super::api_world::register_world_api::<Session>(engine);
+    engine.register_fn("load", |path: &str| load_session(Path::new(path), &[]));
+    engine.register_fn("load", |path: &str, params: Map| {
+        let sets: Vec<(String, String)> = params.iter().map(|(k, v)| (k.to_string(), super::api_run::value_text(v))).collect();
+        load_session(Path::new(path), &sets)
+    });
+    engine.register_fn("advance", |s: &mut Session, n: i64| advance(s, n.max(0) as u64));
+    engine.register_fn("run_to", |s: &mut Session, t: f64| {
+        let (now, dt) = s.with(|v| Ok((v.world.t, v.world.dt)))?;
+        let n = ((t - now) / dt).ceil().max(0.0) as u64;
+        advance(s, n)
+    });
+    engine.register_fn("set", |s: &mut Session, name: &str, v: Dynamic| -> Fallible<()> {
+        let (path, mut sets) = {
+            let st = s.0.borrow();
+            (st.path.clone(), st.sets.clone())
+        };
+        sets.retain(|(k, _)| k != name);
+        sets.push((name.to_string(), super::api_run::value_text(&v)));
+        let fresh = build(&path, &sets)?;
+        *s.0.borrow_mut() = fresh;
+        Ok(())
+    });
+    engine.register_fn("reset", |s: &mut Session| -> Fallible<()> {
+        let (path, sets) = {
+            let st = s.0.borrow();
+            (st.path.clone(), st.sets.clone())
+        };
+        let fresh = build(&path, &sets)?;
+        *s.0.borrow_mut() = fresh;
+        Ok(())
+    });
+    engine.register_get("params", |s: &mut Session| -> Map {
+        s.0.borrow().scene.params.iter().map(|(k, v)| (k.as_str().into(), Dynamic::from(v.to_string()))).collect()
+    });
+    engine.register_fn("plan", |s: &mut Session| s.0.borrow().compiled.plan.describe());
+    engine.register_fn("save", |s: &mut Session, dir: &str| -> Fallible<String> {
+        let st = s.0.borrow();
+        let rec = st.ctx.recorder.as_ref().ok_or("no histories")?;
+        let dir = PathBuf::from(dir);
+        std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
+        let mut text = std::iter::once("t".to_string()).chain(rec.names.iter().cloned()).collect::<Vec<_>>().join(",");
+        text.push('\n');
+        for (k, t) in rec.t.iter().enumerate() {
+            text.push_str(&format!("{t:.9e}"));
+            for c in &rec.cols {
+                text.push_str(&format!(",{:.9e}", c[k]));
+            }
+            text.push('\n');
+        }
+        let p = dir.join("histories.csv");
+        crate::io::summary::write_atomic(&p, &text)?;
+        Ok(p.display().to_string())
+    });
+}
+
+const HELP: &str = "\
+demwave repl: Rhai against a loaded scene (the variable `sim`).
+  sim.advance(100)            step 100 times          sim.run_to(0.5)     run to t = 0.5 s
+  sim.t, sim.step, sim.dt     time, step, time step    sim.disks           number of disks
+  sim.mean_vx(\"right\")        group mean (vx vy ux uy fx fy spin x y r mass)
+  sim.vx(\"left\")              array per disk           sim.peak_abs_vx(g), sim.sum_fx(g)
+  sim.history(\"P5.vx\")        a monitor's history      sim.last(\"P5.vx\"), sim.times()
+  sim.set(\"beta_p\", 2.0)      set a param and rebuild  sim.reset(), sim.params, sim.plan()
+  sim.save(\"out/repl\")        write histories.csv      print(x), or just an expression
+  run(scene(\"f.dem\", #{beta_p: 1.2})).peak(\"P5.vx\")    a whole run as a value
+commands: :help  :load FILE [NAME=VALUE ...]  :params  :plan  :groups  :quit";
+
+struct Repl {
+    engine: Engine,
+    scope: Scope<'static>,
+    functions: AST,
+    errors: usize,
+}
+
+impl Repl {
+    fn load(&mut self, args: &str) -> Result<(), String> {
+        let mut parts = args.split_whitespace();
+        let file = parts.next().ok_or(":load needs a scene file")?;
+        let sets: Vec<(String, String)> = parts.map(crate::lang::parse_override).collect::<Result<_, _>>()?;
+        let s = load_session(Path::new(file), &sets).map_err(|e| render_eval_error(file, &e))?;
+        let n = s.with(|v| Ok(v.world.disks.len())).unwrap_or(0);
+        self.scope.set_value("sim", s);
+        println!("loaded {file}: {n} disks (as `sim`)");
+        Ok(())
+    }
+
+    fn session(&self) -> Result<Session, String> {
+        self.scope.get_value::<Session>("sim").ok_or_else(|| "no scene loaded: use :load FILE".to_string())
+    }
+
+    fn line(&mut self, line: &str) -> Result<bool, String> {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with("//") {
+            return Ok(true);
+        }
+        if let Some(cmd) = line.strip_prefix(':') {
+            let (name, rest) = cmd.split_once(' ').unwrap_or((cmd, ""));
+            match name {
+                "q" | "quit" | "exit" => return Ok(false),
+                "help" | "h" => println!("{HELP}"),
+                "load" => self.load(rest)?,
+                "params" => {
+                    let s = self.session()?;
+                    for (k, v) in &s.0.borrow().scene.params {
+                        println!("{k} = {v}");
+                    }
+                }
+                "plan" => print!("{}", self.session()?.0.borrow().compiled.plan.describe()),
+                "groups" => {
+                    let s = self.session()?;
+                    for (g, m) in &s.0.borrow().groups {
+                        println!("{g}: {} disks", m.len());
+                    }
+                }
+                other => return Err(format!("unknown command :{other} (try :help)")),
+            }
+            return Ok(true);
+        }
+        let ast = self.engine.compile_with_scope(&self.scope, line).map_err(|e| render_parse_error("repl", &e))?;
+        let all = self.functions.merge(&ast);
+        let v: Dynamic = self.engine.eval_ast_with_scope(&mut self.scope, &all).map_err(|e| render_eval_error("repl", &e))?;
+        self.functions = self.functions.merge(&ast.clone_functions_only());
+        if !v.is_unit() {
+            println!("{v}");
+        }
+        Ok(true)
+    }
+}
+
+/// Completion of API names, commands, and the loaded scene's params and groups.
+struct Completer {
+    words: Rc<RefCell<Vec<String>>>,
+}
+
+impl rustyline::completion::Completer for Completer {
+    type Candidate = String;
+    fn complete(&self, line: &str, pos: usize, _: &rustyline::Context<'_>) -> rustyline::Result<(usize, Vec<String>)> {
+        let start = line[..pos].rfind(|c: char| !(c.is_alphanumeric() || c == '_' || c == ':')).map(|i| i + 1).unwrap_or(0);
+        let word = &line[start..pos];
+        let hits = self.words.borrow().iter().filter(|w| w.starts_with(word)).cloned().collect();
+        Ok((start, hits))
+    }
+}
+impl rustyline::hint::Hinter for Completer {
+    type Hint = String;
+}
+impl rustyline::highlight::Highlighter for Completer {}
+impl rustyline::validate::Validator for Completer {}
+impl rustyline::Helper for Completer {}
+
+/// Returns the number of failed commands.
+pub fn repl(scene: Option<&Path>, sets: &[(String, String)]) -> Result<usize, String> {
+    let guard = Guard::new(f64::INFINITY);
+    let engine = new_engine(&EngineOptions { base: PathBuf::from("."), out_root: PathBuf::from("out"), guard });
+    let mut r = Repl { engine, scope: Scope::new(), functions: AST::empty(), errors: 0 };
+    if let Some(p) = scene {
+        let s = load_session(p, sets).map_err(|e| render_eval_error(&p.display().to_string(), &e))?;
+        r.scope.set_value("sim", s);
+    }
+    let words = Rc::new(RefCell::new(Vec::new()));
+    let refresh_words = |r: &Repl, words: &Rc<RefCell<Vec<String>>>| {
+        let mut w: Vec<String> = super::api_world::API_NAMES.iter().map(|s| s.to_string()).collect();
+        w.extend([":help", ":load", ":params", ":plan", ":groups", ":quit", "sim", "advance", "load"].iter().map(|s| s.to_string()));
+        if let Ok(s) = r.session() {
+            let st = s.0.borrow();
+            w.extend(st.scene.params.iter().map(|(k, _)| k.clone()));
+            w.extend(st.groups.iter().map(|(g, _)| g.clone()));
+        }
+        *words.borrow_mut() = w;
+    };
+    refresh_words(&r, &words);
+    let interactive = std::io::stdin().is_terminal();
+    if !interactive {
+        for line in std::io::stdin().lock().lines() {
+            let line = line.map_err(|e| e.to_string())?;
+            match r.line(&line) {
+                Ok(true) => {}
+                Ok(false) => break,
+                Err(e) => {
+                    r.errors += 1;
+                    eprintln!("{e}");
+                }
+            }
+        }
+        return Ok(r.errors);
+    }
+    let mut ed: rustyline::Editor<Completer, rustyline::history::DefaultHistory> = rustyline::Editor::new().map_err(|e| e.to_string())?;
+    ed.set_helper(Some(Completer { words: words.clone() }));
+    let history = std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".demwave_history"));
+    if let Some(h) = &history {
+        let _ = ed.load_history(h);
+    }
+    println!("demwave repl: :help for help, :quit to leave");
+    loop {
+        match ed.readline("demwave> ") {
+            Ok(line) => {
+                let _ = ed.add_history_entry(line.as_str());
+                match r.line(&line) {
+                    Ok(true) => {}
+                    Ok(false) => break,
+                    Err(e) => {
+                        r.errors += 1;
+                        eprintln!("{e}");
+                    }
+                }
+                refresh_words(&r, &words);
+            }
+            Err(rustyline::error::ReadlineError::Interrupted) => continue,
+            Err(_) => break,
+        }
+    }
+    if let Some(h) = &history {
+        let _ = ed.save_history(h);
+    }
+    Ok(0)
+}
