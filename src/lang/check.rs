@@ -623,7 +623,12 @@ impl Checker {
             return Err(Diag::at(sv.span, format!("script file `{file}` not found (looked for {})", script.display())));
         }
         let fv = f.required("function")?;
-        let (function, _) = reference(&fv, "function")?;
+        // A text param may name the function (so `--set` can switch laws).
+        let function = match &fv.kind {
+            ValueKind::Str(s) => s.clone(),
+            ValueKind::Word(w) => w.clone(),
+            _ => return Err(Diag::at(fv.span, "`function` is the name of a function in the script")),
+        };
         let at = match f.value("at")? {
             None => CallbackAt::Step,
             Some(v) => match keyword(&v, &["step", "start", "static_end", "end"], "callback time")?.as_str() {
