@@ -24,6 +24,11 @@ pub fn parse_override(text: &str) -> Result<(String, String), String> {
 /// Reads and checks a scene file.
 pub fn load(path: &Path, overrides: &Overrides) -> Result<Scene, (Diag, String)> {
     let text = std::fs::read_to_string(path).map_err(|e| (Diag::bare(format!("cannot read the scene file: {e}")), String::new()))?;
+    // A byte-order mark (some editors write one) is not part of the scene.
+    let text = match text.strip_prefix('\u{feff}') {
+        Some(rest) => rest.to_string(),
+        None => text,
+    };
     check(&path.to_string_lossy(), &text, overrides).map_err(|d| (d, text))
 }
 
@@ -477,7 +482,8 @@ impl Checker {
 
     fn selector(&self, v: &Value) -> Result<Selector, Diag> {
         match &v.kind {
-            ValueKind::Word(w) if w == "all" => Ok(Selector::All),
+            // Taken literally, like every keyword, even if a param is called `all`.
+            _ if v.word.as_deref() == Some("all") => Ok(Selector::All),
             ValueKind::Call(n, args) => match (n.as_str(), args.len()) {
                 ("side", 1) => Ok(Selector::Side(Side::parse(&keyword(&args[0], SIDES, "side")?).unwrap())),
                 ("box", 4) => {
@@ -584,7 +590,10 @@ impl Checker {
             }
             (None, None) => MonitorTarget::Global,
         };
-        let rec = f.list("record")?.ok_or_else(|| Diag::at(b.span, format!("monitor `{name}` is missing the required field `record`")))?;
+        let rec = match f.list("record")? {
+            Some(rec) => rec,
+            None => return Err(f.missing("record")),
+        };
         let mut record = Vec::new();
         for v in &rec {
             let q = Quantity::parse(&keyword(v, Quantity::NAMES, "monitor quantity")?).unwrap();
@@ -655,7 +664,7 @@ impl Checker {
         let dt = match f.value("dt")? {
             None => TimeStep::Auto { safety },
             Some(v) => match &v.kind {
-                ValueKind::Word(w) if w == "auto" => TimeStep::Auto { safety },
+                _ if v.word.as_deref() == Some("auto") => TimeStep::Auto { safety },
                 ValueKind::Call(n, args) if n == "auto" && args.len() == 1 => {
                     TimeStep::Auto { safety: number(&args[0], Dim::NONE, "safety factor")? }
                 }
@@ -678,7 +687,7 @@ impl Checker {
         if damping >= 1.0 {
             return Err(Diag::at(b.span, "local damping must be below 1"));
         }
-        let skin = f.num("skin", Dim::LENGTH)?.map(|x| x.0);
+        let skin = if f.has("skin") { Some(f.positive("skin", Dim::LENGTH, None, true)?) } else { None };
         f.finish(BLOCK_FIELDS_RUN)?;
         Ok(Run { duration, dt, damping, skin, span: b.span })
     }

@@ -2,7 +2,7 @@
 //! unused fields reported.
 
 use super::ast::{Block, Field};
-use super::diag::{Diag, Span};
+use super::diag::{closest, Diag, Span};
 use super::units::Dim;
 use super::value::{eval, DimState, Env, Value, ValueKind};
 
@@ -132,9 +132,23 @@ impl<'a> Fields<'a> {
     }
 
     pub fn required(&mut self, key: &str) -> Result<Value, Diag> {
-        let span = self.span;
-        let desc = self.block_desc.clone();
-        self.value(key)?.ok_or_else(|| Diag::at(span, format!("{desc} is missing the required field `{key}`")))
+        match self.value(key)? {
+            Some(v) => Ok(v),
+            None => Err(self.missing(key)),
+        }
+    }
+
+    /// The error for a required field that is not there: a field nobody
+    /// asked for whose name is close to `key` is reported as the misspelling
+    /// it most likely is.
+    pub fn missing(&self, key: &str) -> Diag {
+        for (f, used) in &self.fields {
+            if !used && closest(&f.key.name, [key]).is_some() {
+                return Diag::at(f.key.span, format!("unknown field `{}` in {}", f.key.name, self.block_desc))
+                    .with_help(format!("did you mean `{key}`?"));
+            }
+        }
+        Diag::at(self.span, format!("{} is missing the required field `{key}`", self.block_desc))
     }
 
     pub fn num(&mut self, key: &str, dim: Dim) -> Result<Option<(f64, Span)>, Diag> {

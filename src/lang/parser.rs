@@ -246,7 +246,6 @@ fn pest_error(text: &str, e: pest::error::Error<Rule>) -> Diag {
     let before = &text[..pos];
     let line_before = before.rsplit('\n').next().unwrap_or("");
     let at_line_start = line_before.trim().is_empty();
-    let after_word = text[pos + word.len()..].trim_start_matches([' ', '\t']);
     let is_keyword = TOP_KEYWORDS.contains(&word.as_str());
     let ErrorVariant::ParsingError { positives, .. } = &e.variant else {
         return Diag::at(sp, e.variant.message().to_string());
@@ -261,9 +260,14 @@ fn pest_error(text: &str, e: pest::error::Error<Rule>) -> Diag {
     }
     // A word right after a number on its line, not starting a field: a unit we do not know.
     let after_number = line_before.trim_end_matches([' ', '\t']).ends_with(|c: char| c.is_ascii_digit() || c == '.');
-    if has(Rule::unit) && word.starts_with(|c: char| c.is_ascii_alphabetic()) && after_number && !after_word.starts_with(['=', '{']) {
-        return Diag::at(sp, format!("unknown unit `{word}`"))
-            .suggest(&word, units::UNIT_NAMES.iter().copied())
+    let unit: String = text[pos..].chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect();
+    if has(Rule::unit)
+        && unit.starts_with(char::is_alphabetic)
+        && after_number
+        && !text[pos + unit.len()..].trim_start_matches([' ', '\t']).starts_with(['=', '{'])
+    {
+        return Diag::at(Span::new(pos, pos + unit.len()), format!("unknown unit `{unit}`"))
+            .suggest(&unit, units::UNIT_NAMES.iter().copied())
             .or_help(format!("units: {}", units::UNIT_NAMES.join(", ")));
     }
     let in_block = has(Rule::field) || has(Rule::nested_block);

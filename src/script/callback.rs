@@ -156,7 +156,7 @@ impl ScriptCallback {
                 "{} (in callback `{}` at step {}, t = {:.6e} s)",
                 render_eval_error(&self.script.path, &e),
                 self.spec.name,
-                w.step + 1,
+                w.step,
                 w.t
             ))
         })
@@ -177,7 +177,8 @@ impl Stage for ScriptCallback {
         format!("{}({}) in {}, {when}", self.spec.function, "sim", self.script.path)
     }
     fn apply(&mut self, w: &mut World, ctx: &mut Context) -> Result<(), StepError> {
-        if self.spec.at == CallbackAt::Step && !(w.step + 1).is_multiple_of(self.spec.every) {
+        // `sim.step` is the number of completed steps: calls at 0, N, 2N, ...
+        if self.spec.at == CallbackAt::Step && !w.step.is_multiple_of(self.spec.every) {
             return Ok(());
         }
         self.call(w, ctx)

@@ -81,7 +81,11 @@ impl rhai::ModuleResolver for SandboxResolver {
             let rel = if path.ends_with(".rhai") { path.to_string() } else { format!("{path}.rhai") };
             let full = self.sandbox.resolve(&rel);
             if !full.starts_with(&self.sandbox.base) {
-                return Err(Box::new(EvalAltResult::ErrorModuleNotFound(format!("{path} (outside the script's folder)"), pos)));
+                return Err(Box::new(EvalAltResult::ErrorRuntime(
+                    format!("cannot import `{path}`: it is outside the script's folder (only the stdlib and files beside the script)")
+                        .into(),
+                    pos,
+                )));
             }
             let text = std::fs::read_to_string(&full).map_err(|_| Box::new(EvalAltResult::ErrorModuleNotFound(path.to_string(), pos)))?;
             (text, full.display().to_string())
