@@ -46,8 +46,10 @@ pub struct Recorder {
     last_flush: Instant,
 }
 
-const FLUSH_ROWS: usize = 4096;
-const FLUSH_EVERY: Duration = Duration::from_secs(5);
+/// Rows are written to disk in batches (each HDF5 append is crash-atomic
+/// and synced): at most this many rows or this long after the last batch.
+const FLUSH_ROWS: usize = 16384;
+const FLUSH_EVERY: Duration = Duration::from_secs(30);
 
 fn io_err(e: impl std::fmt::Display) -> StepError {
     StepError::new(format!("cannot write output: {e}"))
@@ -115,7 +117,22 @@ impl Recorder {
         let mut energy_cache: Option<(f64, f64)> = None;
         for (c, &(m, q)) in self.layout.iter().enumerate() {
             let mon = &self.monitors[m];
-            let v = if !step.is_multiple_of(mon.every) { f64::NAN } else { value(w, &mon.target, q, &mut energy_cache) };
+            // NaN marks "not recorded in this row"; a recorded value must be finite.
+            let v = if !step.is_multiple_of(mon.every) {
+                f64::NAN
+            } else {
+                let v = value(w, &mon.target, q, &mut energy_cache);
+                if !v.is_finite() {
+                    self.t.pop();
+                    for col in self.cols.iter_mut().take(c) {
+                        col.pop();
+                    }
+                    return Err(crate::plan::engines::check_stability(w, f64::INFINITY)
+                        .err()
+                        .unwrap_or_else(|| StepError::new(format!("monitor {} is not finite at step {step}", self.names[c]))));
+                }
+                v
+            };
             self.cols[c].push(v);
         }
         if self.t.len() - self.flushed >= FLUSH_ROWS || self.last_flush.elapsed() > FLUSH_EVERY {

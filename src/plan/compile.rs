@@ -234,15 +234,15 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
     let steps = (scene.run.duration / dt).ceil() as u64;
     world.dt = dt;
 
-    if !monitors.is_empty() {
-        plan.push(Record);
-    }
     let v_limit = scene
         .materials
         .iter()
         .map(|m| ((m.e_c + m.bond.as_ref().map(|b| b.e_b).unwrap_or(0.0)) / bulk_density(m)).sqrt())
         .fold(0.0, f64::max);
     plan.push(StabilityWatch { every: 64, v_limit });
+    if !monitors.is_empty() {
+        plan.push(Record);
+    }
 
     let statics = match &scene.static_stage {
         None => None,

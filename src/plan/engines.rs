@@ -173,11 +173,10 @@ impl Stage for StabilityWatch {
         "stability watch".into()
     }
     fn detail(&self) -> String {
-        format!("every {} steps and before each record: finite, |v| < {:.4e} m/s", self.every, self.v_limit)
+        format!("every {} steps: finite, |v| < {:.4e} m/s (records are checked as written)", self.every, self.v_limit)
     }
-    fn apply(&mut self, w: &mut World, ctx: &mut Context) -> Result<(), StepError> {
-        let due_record = ctx.recorder.as_ref().map(|r| r.due(w.step + 1)).unwrap_or(false);
-        if !(w.step + 1).is_multiple_of(self.every) && !due_record {
+    fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
+        if !(w.step + 1).is_multiple_of(self.every) {
             return Ok(());
         }
         check_stability(w, self.v_limit)
