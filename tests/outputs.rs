@@ -10,13 +10,7 @@ fn run_writes_csv_hdf5_and_summary_that_agree() {
     let dir = tmp_dir("outputs");
     let out = dir.join("barA");
     let status = std::process::Command::new(env!("CARGO_BIN_EXE_demwave"))
-        .args([
-            "run",
-            bar().to_str().unwrap(),
-            "--quiet",
-            "--out",
-            out.to_str().unwrap(),
-        ])
+        .args(["run", bar().to_str().unwrap(), "--quiet", "--out", out.to_str().unwrap()])
         .args(SMALL_BAR.iter().flat_map(|s| ["--set", s]))
         .status()
         .unwrap();
@@ -24,11 +18,8 @@ fn run_writes_csv_hdf5_and_summary_that_agree() {
     for f in ["histories.csv", "result.h5", "summary.json"] {
         assert!(out.join(f).exists(), "{f} missing");
     }
-    let leftovers: Vec<_> = std::fs::read_dir(&out)
-        .unwrap()
-        .filter_map(|e| e.ok())
-        .filter(|e| e.file_name().to_string_lossy().contains("partial"))
-        .collect();
+    let leftovers: Vec<_> =
+        std::fs::read_dir(&out).unwrap().filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().contains("partial")).collect();
     assert!(leftovers.is_empty(), "partial files left: {leftovers:?}");
 
     let csv = std::fs::read_to_string(out.join("histories.csv")).unwrap();
@@ -36,9 +27,7 @@ fn run_writes_csv_hdf5_and_summary_that_agree() {
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     assert_eq!(header[0], "t");
     assert!(header.contains(&"P5.vx") && header.contains(&"P1.ux"));
-    let rows: Vec<Vec<f64>> = lines
-        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
-        .collect();
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
     let k = header.iter().position(|h| *h == "P5.vx").unwrap();
     let csv_p5: Vec<f64> = rows.iter().map(|r| r[k]).collect();
 
@@ -56,21 +45,19 @@ fn run_writes_csv_hdf5_and_summary_that_agree() {
     let params = h5::read_attr(&h5_path, "params").unwrap().unwrap();
     assert!(params.contains("length = 200"), "{params}");
 
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["particles"], 4000);
     let peak = summary["peaks"]["P5.vx"]["peak_abs"].as_f64().unwrap();
     assert!((peak - 0.5).abs() < 0.005, "summary peak {peak}");
     assert!(summary["particle_steps_per_second"].as_f64().unwrap() > 0.0);
-    assert!(summary["stage_seconds"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .any(|s| s["stage"] == "viscous boundary right"));
+    assert!(summary["stage_seconds"].as_array().unwrap().iter().any(|s| s["stage"] == "viscous boundary right"));
 
     // If h5py is importable, it must read the file too.
     let py = std::process::Command::new("python3")
-        .args(["-c", &format!("import h5py; f = h5py.File('{}'); print(len(f['histories/P5.vx']), f['particles/x'].shape[0])", h5_path.display())])
+        .args([
+            "-c",
+            &format!("import h5py; f = h5py.File('{}'); print(len(f['histories/P5.vx']), f['particles/x'].shape[0])", h5_path.display()),
+        ])
         .output();
     if let Ok(py) = py {
         if py.status.success() {

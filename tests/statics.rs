@@ -29,11 +29,7 @@ fn static_reactions_keep_the_column_in_equilibrium_after_release() {
     let r = &o.recorder;
     // Static settlement under its own weight is left behind; the dynamic
     // stage starts from rest and must stay there.
-    let vmax = col(r, "top.vy")
-        .iter()
-        .chain(col(r, "base.vy"))
-        .map(|v| v.abs())
-        .fold(0.0, f64::max);
+    let vmax = col(r, "top.vy").iter().chain(col(r, "base.vy")).map(|v| v.abs()).fold(0.0, f64::max);
     let umax = col(r, "top.uy").iter().map(|v| v.abs()).fold(0.0, f64::max);
     // The column's weight: rho g H per metre of width, over 2 m of width.
     let weight = 2000.0 * 9.81 * 20.0 * 2.0;
@@ -46,12 +42,6 @@ fn static_reactions_keep_the_column_in_equilibrium_after_release() {
     let no_static = COLUMN.replace("static { steps = 40000  damping = 0.8  ratio = 1e-6 }", "");
     let path2 = write_scene(&dir, "column_nostatic.dem", &no_static);
     let o2 = run_scene(&path2, &[]);
-    let v2 = col(&o2.recorder, "top.vy")
-        .iter()
-        .map(|v| v.abs())
-        .fold(0.0, f64::max);
-    assert!(
-        v2 > 100.0 * vmax.max(1e-6),
-        "no-static column did not move: {v2}"
-    );
+    let v2 = col(&o2.recorder, "top.vy").iter().map(|v| v.abs()).fold(0.0, f64::max);
+    assert!(v2 > 100.0 * vmax.max(1e-6), "no-static column did not move: {v2}");
 }
