@@ -24,6 +24,16 @@ pub struct MonitorPlan {
     pub target: Target,
     pub every: u64,
     pub quantities: Vec<Quantity>,
+    pub per_disk_peaks: bool,
+}
+
+/// Running peak |value| of each disk of a group monitor.
+#[derive(Clone, Debug)]
+pub struct DiskPeaks {
+    /// `monitor.quantity`
+    pub name: String,
+    pub disks: Vec<u32>,
+    pub peak: Vec<f64>,
 }
 
 /// Where and how histories go to disk.
@@ -42,6 +52,9 @@ pub struct Recorder {
     /// (monitor, quantity) of each column.
     layout: Vec<(usize, Quantity)>,
     sinks: Option<Sinks>,
+    pub disk_peaks: Vec<DiskPeaks>,
+    /// (monitor, quantity) of each disk-peak table.
+    peak_layout: Vec<(usize, Quantity)>,
     flushed: usize,
     last_flush: Instant,
 }
@@ -66,6 +79,20 @@ impl Recorder {
             }
         }
         let cap = expected_rows.min(50_000_000 / names.len().max(1));
+        let mut disk_peaks = Vec::new();
+        let mut peak_layout = Vec::new();
+        for (m, mon) in monitors.iter().enumerate() {
+            if let (true, Target::Group(members)) = (mon.per_disk_peaks, &mon.target) {
+                for &q in &mon.quantities {
+                    disk_peaks.push(DiskPeaks {
+                        name: format!("{}.{}", mon.name, q.name()),
+                        disks: members.clone(),
+                        peak: vec![0.0; members.len()],
+                    });
+                    peak_layout.push((m, q));
+                }
+            }
+        }
         Recorder {
             cols: names.iter().map(|_| Vec::with_capacity(cap)).collect(),
             names,
@@ -73,6 +100,8 @@ impl Recorder {
             monitors,
             layout,
             sinks: None,
+            disk_peaks,
+            peak_layout,
             flushed: 0,
             last_flush: Instant::now(),
         }
@@ -134,6 +163,16 @@ impl Recorder {
                 v
             };
             self.cols[c].push(v);
+        }
+        for (p, &(m, q)) in self.disk_peaks.iter_mut().zip(&self.peak_layout) {
+            if step.is_multiple_of(self.monitors[m].every) {
+                for (k, &d) in p.disks.iter().enumerate() {
+                    let v = value(w, &Target::Disk(d as usize), q, &mut energy_cache).abs();
+                    if v > p.peak[k] {
+                        p.peak[k] = v;
+                    }
+                }
+            }
         }
         if self.t.len() - self.flushed >= FLUSH_ROWS || self.last_flush.elapsed() > FLUSH_EVERY {
             self.flush()?;

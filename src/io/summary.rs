@@ -16,6 +16,12 @@ pub fn summary(scene: &Scene, c: &Compiled, rec: &Recorder, wall: f64, total_wal
         let (p, t) = rec.peak(k);
         peaks.insert(name.clone(), json!({ "peak_abs": p, "time_of_peak": t }));
     }
+    let mut disk_peaks = Map::new();
+    let d = &c.world.disks;
+    for p in &rec.disk_peaks {
+        let pick = |a: &[f64]| p.disks.iter().map(|&k| a[k as usize]).collect::<Vec<f64>>();
+        disk_peaks.insert(p.name.clone(), json!({ "x": pick(&d.x0), "y": pick(&d.y0), "r": pick(&d.r), "peak_abs": p.peak }));
+    }
     let stages: Vec<Value> = c.plan.stage_seconds().into_iter().map(|(s, t)| json!({ "stage": s, "seconds": t })).collect();
     let packs: Vec<Value> = c
         .packs
@@ -49,6 +55,7 @@ pub fn summary(scene: &Scene, c: &Compiled, rec: &Recorder, wall: f64, total_wal
         "stage_seconds": stages,
         "packs": packs,
         "peaks": peaks,
+        "disk_peaks": disk_peaks,
     })
 }
 

@@ -55,7 +55,7 @@ const BLOCK_FIELDS_BOND: &[&str] = &["E_b", "kappa", "radius_mult", "tensile_str
 const BLOCK_FIELDS_PACK: &[&str] =
     &["material", "pattern", "box", "radius", "r_min", "lambda", "seed", "brick", "rows", "row_radius", "holes", "bonds", "bond_gap"];
 const BLOCK_FIELDS_BOUNDARY: &[&str] = &["kind", "beta_p", "beta_s", "cp", "cs", "rho", "input", "input_s"];
-const BLOCK_FIELDS_MONITOR: &[&str] = &["at", "group", "record", "every"];
+const BLOCK_FIELDS_MONITOR: &[&str] = &["at", "group", "record", "every", "per_disk_peaks"];
 const BLOCK_FIELDS_RUN: &[&str] = &["duration", "dt", "safety", "damping", "skin", "force_dt"];
 const BLOCK_FIELDS_STATIC: &[&str] = &["steps", "damping", "ratio"];
 const BOUNDARY_KINDS: &[&str] = &["free", "fixed", "viscous", "viscous_spring", "free_field"];
@@ -615,8 +615,12 @@ impl Checker {
         if every.fract() != 0.0 {
             return Err(Diag::at(b.span, "`every` is a whole number of steps"));
         }
+        let per_disk_peaks = f.boolean("per_disk_peaks", false)?;
+        if per_disk_peaks && !matches!(target, MonitorTarget::Group(_)) {
+            return Err(Diag::at(b.span, "`per_disk_peaks` needs a group monitor (`group = NAME`)"));
+        }
         f.finish(BLOCK_FIELDS_MONITOR)?;
-        Ok(Monitor { name, target, record, every: every as u64, span: b.span })
+        Ok(Monitor { name, target, record, every: every as u64, per_disk_peaks, span: b.span })
     }
 
     fn callback(&self, b: &Block) -> Result<Callback, Diag> {

@@ -201,7 +201,13 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
             MonitorTarget::Group(g) => Target::Group(group_disks(*g, m.span)?),
             MonitorTarget::Global => Target::Global,
         };
-        monitors.push(MonitorPlan { name: m.name.clone(), target, every: m.every, quantities: m.record.clone() });
+        monitors.push(MonitorPlan {
+            name: m.name.clone(),
+            target,
+            every: m.every,
+            quantities: m.record.clone(),
+            per_disk_peaks: m.per_disk_peaks,
+        });
     }
 
     // Time step.

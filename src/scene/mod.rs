@@ -270,6 +270,8 @@ pub struct Monitor {
     pub target: MonitorTarget,
     pub record: Vec<Quantity>,
     pub every: u64,
+    /// Also keep each group disk's peak |value| (e.g. along a boundary).
+    pub per_disk_peaks: bool,
     pub span: Span,
 }
 

@@ -115,6 +115,12 @@ pub fn register_run_api(engine: &mut Engine, sandbox: Sandbox, guard: Rc<Guard>)
     });
     engine.register_get("t", |r: &mut RunHandle| to_array(r.0.recorder.t.iter().copied()));
     engine.register_get("names", |r: &mut RunHandle| -> Array { r.0.recorder.names.iter().map(|n| Dynamic::from(n.clone())).collect() });
+    engine.register_fn("disk_peaks", |r: &mut RunHandle, name: &str| -> Fallible<Dynamic> {
+        match r.0.summary["disk_peaks"].get(name) {
+            Some(v) => Ok(json_to_dynamic(v)),
+            None => Err(format!("no per-disk peaks `{name}` (a group monitor with per_disk_peaks = true)").into()),
+        }
+    });
     engine.register_get("summary", |r: &mut RunHandle| json_to_dynamic(&r.0.summary));
     engine.register_get("wall_seconds", |r: &mut RunHandle| r.0.summary["wall_seconds"].as_f64().unwrap_or(0.0));
     engine.register_get("steps", |r: &mut RunHandle| r.0.summary["steps"].as_i64().unwrap_or(0));
