@@ -1,6 +1,7 @@
 //! demwave: 2D particle (DEM) simulation of seismic waves with dynamic
 //! artificial boundaries. See README.md and docs/.
 
+pub mod bench;
 pub mod boundary;
 pub mod build;
 pub mod io;
@@ -10,6 +11,7 @@ pub mod physics;
 pub mod plan;
 pub mod scene;
 pub mod script;
+pub mod study;
 pub mod waves;
 
 pub use plan::run::{run, RunError, RunOptions};

@@ -75,6 +75,32 @@ enum Command {
     },
     /// Find a viscous boundary's beta by ratio iteration (physics.md §4).
     Calibrate(CalibrateArgs),
+    /// What accuracy costs in time: `demwave study accuracy [--quick]`.
+    Study {
+        /// The study to run: accuracy.
+        what: String,
+        /// A coarse grid that finishes in a few minutes.
+        #[arg(long)]
+        quick: bool,
+        /// Output folder (default out/study).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// The markdown report (default docs/accuracy.md).
+        #[arg(long)]
+        doc: Option<PathBuf>,
+    },
+    /// Throughput and memory benchmarks on 1 and 2 threads.
+    Bench {
+        /// Sizes up to 160k disks and fewer steps (a few minutes).
+        #[arg(long)]
+        quick: bool,
+        /// Only cases whose name contains this text.
+        #[arg(long)]
+        only: Option<String>,
+        /// Where to write bench.json (default out/bench).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
 }
 
 #[derive(Args)]
@@ -149,6 +175,8 @@ fn main_inner(cli: Cli) -> Result<(), Failure> {
             }
         }
         Command::Calibrate(a) => calibrate(a),
+        Command::Bench { quick, only, out } => bench(quick, only, out),
+        Command::Study { what, quick, out, doc } => study(&what, quick, out, doc),
         Command::Check { scene } => {
             set_threads(scene.threads)?;
             let s = load(&scene)?;
@@ -294,6 +322,103 @@ fn calibrate(a: CalibrateArgs) -> Result<(), Failure> {
     } else {
         Err(Failure::Run(format!("no convergence to eps = {eps} in {} runs; last beta = {last}", c.rows.len())))
     }
+}
+
+fn study(what: &str, quick: bool, out: Option<PathBuf>, doc: Option<PathBuf>) -> Result<(), Failure> {
+    use demwave::study::{self, Bound, Options};
+    if what != "accuracy" {
+        return Err(Failure::Input(format!("error: unknown study `{what}` (available: accuracy)\n")));
+    }
+    let out = out.unwrap_or_else(|| PathBuf::from("out/study"));
+    let doc = doc.unwrap_or_else(|| PathBuf::from("docs/accuracy.md"));
+    let start = std::time::Instant::now();
+    let points = study::sweep(&Options { quick }, &mut |p| {
+        eprintln!(
+            "{:<5} {} lambda={} n={:<5} safety={} {:<24} beta={:.4} reflection={:.3e} arrival={:.2e} peak={:.2e} wall={:.2}s",
+            p.case,
+            p.pattern,
+            p.lambda,
+            p.disks_per_wavelength,
+            p.safety,
+            p.boundary.name(),
+            p.beta,
+            p.reflection_ratio,
+            p.arrival_error,
+            p.peak_error,
+            p.wall_seconds
+        )
+    })
+    .map_err(Failure::Run)?;
+    let mut bb = Vec::new();
+    for b in [Bound::Viscous, Bound::Calibrated, Bound::ConsistentMass] {
+        bb.push((b, study::broadband(b).map_err(Failure::Run)?));
+    }
+    let command = if quick { "demwave study accuracy --quick" } else { "demwave study accuracy" };
+    study::write_all(&points, &bb, &out, &doc, command).map_err(Failure::Run)?;
+    println!(
+        "{} points in {:.0} s; {} and {} written",
+        points.len(),
+        start.elapsed().as_secs_f64(),
+        out.join("study.csv").display(),
+        doc.display()
+    );
+    Ok(())
+}
+
+fn bench(quick: bool, only: Option<String>, out: Option<PathBuf>) -> Result<(), Failure> {
+    use demwave::bench;
+    let out = out.unwrap_or_else(|| PathBuf::from("out/bench"));
+    let mut rows = Vec::new();
+    if only.as_deref() == Some("callback") {
+        let root = std::env::current_dir().map_err(|e| Failure::Run(e.to_string()))?;
+        for (label, v) in bench::callback_overhead(&root, 3).map_err(Failure::Run)? {
+            println!("{label:<40} {v:.4e}");
+        }
+        return Ok(());
+    }
+    println!(
+        "{:<26} {:>3} {:>8} {:>8} {:>6} {:>9} {:>12} {:>9} {:>8}  top stages",
+        "case", "thr", "disks", "contacts", "steps", "seconds", "p-steps/s", "B/disk", "rebuilds"
+    );
+    for case in bench::cases(quick) {
+        if only.as_ref().map(|o| !case.name.contains(o.as_str())).unwrap_or(false) {
+            continue;
+        }
+        for threads in [1, 2] {
+            let m = bench::measure(&case, threads).map_err(Failure::Run)?;
+            let mut top = m.stage_share.clone();
+            top.sort_by(|a, b| b.1.total_cmp(&a.1));
+            let top: Vec<String> = top.iter().take(3).map(|(s, f)| format!("{s} {:.0}%", 100.0 * f)).collect();
+            println!(
+                "{:<26} {:>3} {:>8} {:>8} {:>6} {:>9.3} {:>12.4e} {:>9.0} {:>8}  {}",
+                m.name,
+                m.threads,
+                m.disks,
+                m.contacts,
+                m.steps,
+                m.seconds,
+                m.particle_steps_per_second,
+                m.model_bytes_per_disk,
+                m.rebuilds,
+                top.join(", ")
+            );
+            rows.push(serde_json::json!({
+                "case": m.name, "threads": m.threads, "disks": m.disks, "contacts": m.contacts, "bonds": m.bonds,
+                "steps": m.steps, "seconds": m.seconds, "particle_steps_per_second": m.particle_steps_per_second,
+                "neighbour_rebuilds": m.rebuilds, "model_bytes_per_disk": m.model_bytes_per_disk,
+                "stage_share": m.stage_share.iter().map(|(s, f)| serde_json::json!({"stage": s, "share": f})).collect::<Vec<_>>(),
+            }));
+        }
+    }
+    let rss = bench::peak_rss();
+    if let Some(r) = rss {
+        println!("peak RSS of the whole bench process: {:.1} MB", r as f64 / 1e6);
+    }
+    std::fs::create_dir_all(&out).map_err(|e| Failure::Run(e.to_string()))?;
+    let doc = serde_json::json!({ "rows": rows, "peak_rss_bytes": rss });
+    demwave::io::summary::write_atomic(&out.join("bench.json"), &serde_json::to_string_pretty(&doc).unwrap()).map_err(Failure::Run)?;
+    println!("written {}", out.join("bench.json").display());
+    Ok(())
 }
 
 fn main() -> ExitCode {

@@ -30,6 +30,12 @@ pub fn raised_cosine_integral(t: f64, peak: f64, period: f64) -> f64 {
     0.5 * peak * (t - (w * t).sin() / w)
 }
 
+/// Ricker wavelet `A (1 - 2 a) exp(-a)`, `a = (pi f0 (t - 1.2/f0))^2`.
+pub fn ricker(t: f64, peak: f64, f0: f64) -> f64 {
+    let a = (std::f64::consts::PI * f0 * (t - 1.2 / f0)).powi(2);
+    peak * (1.0 - 2.0 * a) * (-a).exp()
+}
+
 fn table(t: f64, ts: &[f64], vs: &[f64]) -> f64 {
     if t < ts[0] || t > ts[ts.len() - 1] {
         return 0.0;
@@ -48,6 +54,7 @@ impl Wave {
             WaveShape::Lamb { amplitude, period } => amplitude * lamb_pulse(t, *period),
             WaveShape::Table { t: ts, v } => table(t, ts, v),
             WaveShape::Constant(c) => *c,
+            WaveShape::Ricker { peak, frequency } => ricker(t, *peak, *frequency),
         }
     }
 

@@ -150,3 +150,28 @@ fn a_good_callback_runs_and_can_keep_state() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stderr(&o).contains("calls 6"), "{}", stderr(&o));
 }
+
+#[test]
+fn session_load_and_save_stay_in_the_sandbox() {
+    let dir = scene_with("session", "fn step(sim) {}\n");
+    // Allowed: a scene beside the script, histories below out/.
+    write_scene(
+        &dir,
+        "ok.rhai",
+        "let s = load(\"scene.dem\");\ns.advance(5);\nif s.step != 5 { throw \"step\"; }\nlet p = s.save(\"sess\");\nif !p.ends_with(\"histories.csv\") { throw p; }\n",
+    );
+    let o = demwave(&["script", "ok.rhai"], &dir);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(dir.join("out/sess/histories.csv").is_file());
+    write_scene(&dir, "w.rhai", "let s = load(\"scene.dem\");\ns.save(\"../../escape\");\n");
+    assert_bad(&demwave(&["script", "w.rhai"], &dir), &["w.rhai:2:", "outside the output folder"]);
+    write_scene(&dir, "r.rhai", "let s = load(\"../outside.dem\");\n");
+    assert_bad(&demwave(&["script", "r.rhai"], &dir), &["r.rhai:1:", "outside the folders a script may read"]);
+}
+
+#[test]
+fn callbacks_read_params_and_group_indices() {
+    let script = "fn step(sim) {\n    if sim.param(\"every\") != 3.0 || sim.param(\"fn_name\") != \"step\" { throw \"params\"; }\n    let i = sim.indices(\"right\");\n    if i.len() != sim.count(\"right\") || sim.disk(i[0]).x != sim.x(\"right\")[0] { throw \"indices\"; }\n    sim.param(\"evrey\");\n}\n";
+    let dir = scene_with("param", script);
+    assert_bad(&run_in(&dir, &["every=3"]), &["cb.rhai:5:", "unknown param `evrey`", "did you mean `every`"]);
+}

@@ -5,13 +5,17 @@
 // exactly as the built-in `viscous` boundary does. (A law written with
 // `sim.add_force_x` each step is explicit: stable only while c dt / m < 2.)
 
+// The coefficients come from the scene's params (`sim.param`), so
+// `--set beta_p=...` works and the stdlib's ratio iteration can calibrate
+// this boundary as it does the built-in one.
 fn setup(sim) {
-    let beta_p = 1.0;
-    let beta_s = 1.0;
-    let rho = 2500.0;
-    let cp = 1000.0;
-    // The built-in default: sqrt((E_c / kappa + E_b / kappa_b) / rho).
-    let cs = 1000.0;
+    let beta_p = sim.param("beta_p");
+    let beta_s = sim.param("beta_s");
+    let rho = sim.param("rho");
+    let cp = sim.param("cp");
+    // The built-in default cs = sqrt((E_c / kappa + E_b / kappa_b) / rho)
+    // is cp here (kappa = 1).
+    let cs = cp;
     // c = beta rho c D for every disk of the right side.
     let cn = sim.r("right").map(|r| beta_p * rho * cp * 2.0 * r);
     let ct = sim.r("right").map(|r| beta_s * rho * cs * 2.0 * r);
@@ -22,11 +26,12 @@ fn setup(sim) {
 
 // The same law, explicit, every step: force = -c v. Fine for small c dt / m.
 fn explicit_step(sim) {
+    let c = sim.param("beta_p") * sim.param("rho") * sim.param("cp") * 2.0;
     let v = sim.vx("right");
     let r = sim.r("right");
     let f = [];
     for i in 0..v.len() {
-        f.push(-1.0 * 2500.0 * 1000.0 * 2.0 * r[i] * v[i]);
+        f.push(-c * r[i] * v[i]);
     }
     sim.add_force_x("right", f);
 }

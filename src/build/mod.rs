@@ -53,7 +53,7 @@ fn layout(pack: &Pack) -> PackDisks {
     let [x0, y0, x1, y1] = pack.region;
     let mut out = PackDisks { x: Vec::new(), y: Vec::new(), r: Vec::new(), row: Vec::new(), porosity: 0.0, brick: None, brick_disks: 0 };
     if pack.pattern == Pattern::A {
-        for [x, y] in lattice::square_lattice(pack.region, pack.radius) {
+        for [x, y] in lattice::square_lattice(pack.region, pack.radius, pack.spacing) {
             if !in_hole(pack, x, y) {
                 out.x.push(x);
                 out.y.push(y);
@@ -210,6 +210,7 @@ pub fn build(scene: &Scene) -> Result<Built, Diag> {
         let dist = ((d.x[j] - d.x[i]).powi(2) + (d.y[j] - d.y[i]).powi(2)).sqrt();
         b.ref_overlap.push(d.r[i] + d.r[j] - dist);
         b.broken.push(false);
+        b.can_break |= spec.tensile_strength.is_finite() || spec.shear_strength.is_finite();
         reports[pack_of[i]].bonds += 1;
     }
     for (p, r) in reports.iter_mut().enumerate() {

@@ -156,9 +156,14 @@ impl Recorder {
                     for col in self.cols.iter_mut().take(c) {
                         col.pop();
                     }
-                    return Err(crate::plan::engines::check_stability(w, f64::INFINITY)
-                        .err()
-                        .unwrap_or_else(|| StepError::new(format!("monitor {} is not finite at step {step}", self.names[c]))));
+                    // Name the step, the time and a disk as the watch does: the
+                    // first non-finite disk, else the fastest one.
+                    use crate::plan::engines::{fastest_disk, unstable};
+                    let why = format!("and monitor {} is not finite", self.names[c]);
+                    return Err(match fastest_disk(w) {
+                        Some((k, _)) => unstable(w, k, &why),
+                        None => StepError::new(format!("the run went unstable at step {step}: monitor {} is not finite", self.names[c])),
+                    });
                 }
                 v
             };

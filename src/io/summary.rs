@@ -53,6 +53,7 @@ pub fn summary(scene: &Scene, c: &Compiled, rec: &Recorder, wall: f64, total_wal
         "wall_seconds_total": total_wall,
         "particle_steps_per_second": (n as f64 * c.steps as f64) / wall.max(1e-12),
         "stage_seconds": stages,
+        "neighbour_rebuilds": c.plan.counter("rebuilds"),
         "packs": packs,
         "peaks": peaks,
         "disk_peaks": disk_peaks,

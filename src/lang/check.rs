@@ -52,9 +52,23 @@ fn duplicate(kind: &str, name: &str, span: Span) -> Diag {
 
 const BLOCK_FIELDS_MATERIAL: &[&str] = &["density", "disk_density", "E_c", "kappa", "friction"];
 const BLOCK_FIELDS_BOND: &[&str] = &["E_b", "kappa", "radius_mult", "tensile_strength", "shear_strength"];
-const BLOCK_FIELDS_PACK: &[&str] =
-    &["material", "pattern", "box", "radius", "r_min", "lambda", "seed", "brick", "rows", "row_radius", "holes", "bonds", "bond_gap"];
-const BLOCK_FIELDS_BOUNDARY: &[&str] = &["kind", "beta_p", "beta_s", "cp", "cs", "rho", "input", "input_s"];
+const BLOCK_FIELDS_PACK: &[&str] = &[
+    "material",
+    "pattern",
+    "box",
+    "radius",
+    "spacing",
+    "r_min",
+    "lambda",
+    "seed",
+    "brick",
+    "rows",
+    "row_radius",
+    "holes",
+    "bonds",
+    "bond_gap",
+];
+const BLOCK_FIELDS_BOUNDARY: &[&str] = &["kind", "beta_p", "beta_s", "cp", "cs", "rho", "input", "input_s", "consistent_mass"];
 const BLOCK_FIELDS_MONITOR: &[&str] = &["at", "group", "record", "every", "per_disk_peaks"];
 const BLOCK_FIELDS_RUN: &[&str] = &["duration", "dt", "safety", "damping", "skin", "force_dt"];
 const BLOCK_FIELDS_STATIC: &[&str] = &["steps", "damping", "ratio"];
@@ -388,8 +402,13 @@ impl Checker {
         }
         let region = [bx[0], bx[1], bx[2], bx[3]];
         let (radius, r_min, lambda, seed);
+        let mut spacing = 0.0;
         if pattern == Pattern::A {
             radius = f.positive("radius", Dim::LENGTH, None, false)?;
+            spacing = f.positive("spacing", Dim::LENGTH, Some(2.0 * radius), false)?;
+            if spacing < radius {
+                return Err(Diag::at(b.span, format!("`spacing` ({spacing}) must be at least the radius ({radius})")));
+            }
             r_min = radius;
             lambda = 1.0;
             seed = 0;
@@ -467,6 +486,7 @@ impl Checker {
             pattern,
             region,
             radius,
+            spacing,
             r_min,
             lambda,
             seed,
@@ -523,6 +543,13 @@ impl Checker {
             ("raised_cosine", 2) => Ok(WaveShape::RaisedCosine { peak: amp(&args[0])?, period: period(&args[1])? }),
             ("lamb", 2) => Ok(WaveShape::Lamb { amplitude: amp(&args[0])?, period: period(&args[1])? }),
             ("constant", 1) => Ok(WaveShape::Constant(amp(&args[0])?)),
+            ("ricker", 2) => {
+                let f0 = number(&args[1], Dim::FREQUENCY, "the peak frequency")?;
+                if f0 <= 0.0 {
+                    return Err(Diag::at(args[1].span, "the peak frequency must be positive"));
+                }
+                Ok(WaveShape::Ricker { peak: amp(&args[0])?, frequency: f0 })
+            }
             ("table", 1) | ("table", 2) => {
                 let (file, span) = match &args[0].kind {
                     ValueKind::Str(s) => (s.clone(), args[0].span),
@@ -534,8 +561,10 @@ impl Checker {
                 Ok(WaveShape::Table { t, v: vals })
             }
             _ => Err(Diag::at(v.span, format!("unknown waveform `{n}` with {} argument(s)", args.len()))
-                .suggest(n, ["raised_cosine", "lamb", "table", "constant"])
-                .or_help("waveforms: raised_cosine(M, T), lamb(P0, T), table(\"file.csv\"[, scale]), constant(v)".into())),
+                .suggest(n, ["raised_cosine", "lamb", "table", "constant", "ricker"])
+                .or_help(
+                    "waveforms: raised_cosine(M, T), lamb(P0, T), ricker(peak, f0), table(\"file.csv\"[, scale]), constant(v)".into(),
+                )),
         }
     }
 
@@ -568,11 +597,15 @@ impl Checker {
         let beta_s = f.positive("beta_s", Dim::NONE, Some(1.0), true)?;
         let input_n = f.value("input")?.map(|v| find_wave(&v)).transpose()?;
         let input_s = f.value("input_s")?.map(|v| find_wave(&v)).transpose()?;
+        let consistent_mass = f.boolean("consistent_mass", false)?;
         f.finish(BLOCK_FIELDS_BOUNDARY)?;
+        if consistent_mass && kind != BoundaryKind::Viscous {
+            return Err(Diag::at(b.span, "`consistent_mass` applies to a viscous boundary"));
+        }
         if kind != BoundaryKind::Viscous && (input_n.is_some() || input_s.is_some()) {
             return Err(Diag::at(b.span, "only a viscous boundary takes an incident wave (`input`)"));
         }
-        Ok(Boundary { side, kind, beta_p, beta_s, cp, cs, rho, input_n, input_s, beta_p_param, span: b.span })
+        Ok(Boundary { side, kind, beta_p, beta_s, cp, cs, rho, input_n, input_s, beta_p_param, consistent_mass, span: b.span })
     }
 
     fn monitor(&self, b: &Block, find_group: &dyn Fn(&str, Span) -> Result<usize, Diag>) -> Result<Monitor, Diag> {

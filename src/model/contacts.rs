@@ -43,9 +43,12 @@ pub struct Bonds {
     /// compression and tension alike (as a PFC contact bond), so bonded
     /// rock is linear-elastic for waves of either sign.
     pub ref_overlap: Vec<f64>,
-    /// Normal force, shear force, moment on `j` (incremental).
+    /// Normal force (from the change of overlap since bonding), shear
+    /// force and moment (incremental) on `j`.
     pub state: Vec<[f64; 3]>,
     pub broken: Vec<bool>,
+    /// Some bond has a finite strength (else the strength test is skipped).
+    pub can_break: bool,
 }
 
 impl Bonds {

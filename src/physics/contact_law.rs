@@ -47,16 +47,27 @@ pub struct DiskView<'a> {
 /// normal and tangential relative velocity at the contact point.
 #[inline(always)]
 pub fn kinematics(d: &DiskView, i: usize, j: usize) -> ([f64; 2], f64, f64, f64) {
+    let (n, overlap) = geometry(d, i, j);
+    let (vn, vt) = relative_velocity(d, i, j, n);
+    (n, overlap, vn, vt)
+}
+
+/// Unit normal from i to j and the overlap `r_i + r_j - d`.
+#[inline(always)]
+pub fn geometry(d: &DiskView, i: usize, j: usize) -> ([f64; 2], f64) {
     let dx = d.x[j] - d.x[i];
     let dy = d.y[j] - d.y[i];
     let dist = (dx * dx + dy * dy).sqrt();
     let inv = if dist > 0.0 { 1.0 / dist } else { 0.0 };
-    let (nx, ny) = (dx * inv, dy * inv);
+    ([dx * inv, dy * inv], d.r[i] + d.r[j] - dist)
+}
+
+/// Normal and tangential relative velocity at the contact point.
+#[inline(always)]
+pub fn relative_velocity(d: &DiskView, i: usize, j: usize, n: [f64; 2]) -> (f64, f64) {
     let dvx = d.vx[j] - d.vx[i];
     let dvy = d.vy[j] - d.vy[i];
-    let vn = dvx * nx + dvy * ny;
-    let vt = -dvx * ny + dvy * nx - d.spin[i] * d.r[i] - d.spin[j] * d.r[j];
-    ([nx, ny], d.r[i] + d.r[j] - dist, vn, vt)
+    (dvx * n[0] + dvy * n[1], -dvx * n[1] + dvy * n[0] - d.spin[i] * d.r[i] - d.spin[j] * d.r[j])
 }
 
 /// Linear spring part: returns (normal force on j along n, positive =

@@ -3,7 +3,7 @@
 
 use rayon::prelude::*;
 
-use super::contact_law::{kinematics, linear_force, DiskView};
+use super::contact_law::{geometry, kinematics, linear_force, relative_velocity, DiskView};
 use crate::model::contacts::J_BIT;
 use crate::model::World;
 
@@ -21,7 +21,14 @@ pub fn unbonded_forces(w: &mut World, first: usize) {
         for l in 0..out.len() {
             let k = base + l;
             let (i, j) = (ci[k] as usize, cj[k] as usize);
-            let (n, overlap, _vn, vt) = kinematics(&view, i, j);
+            let (n, overlap) = geometry(&view, i, j);
+            if overlap <= 0.0 {
+                // A neighbour within the skin but not touching.
+                shear[l] = 0.0;
+                out[l] = [0.0; 4];
+                continue;
+            }
+            let (_vn, vt) = relative_velocity(&view, i, j, n);
             let fnormal = linear_force(overlap, vt, dt, kn[k], ks[k], mu[k], &mut shear[l]);
             let fs = shear[l];
             out[l] = [fnormal * n[0] - fs * n[1], fnormal * n[1] + fs * n[0], -view.r[i] * fs, -view.r[j] * fs];
@@ -41,6 +48,7 @@ pub fn bonded_forces(w: &mut World) {
     let (kna, ksa, kni) = (&b.kn_area, &b.ks_area, &b.kn_inertia);
     let (area, inertia, radius, tensile, shear_strength) = (&b.area, &b.inertia, &b.radius, &b.tensile, &b.shear_strength);
     let ref_overlap = &b.ref_overlap;
+    let can_break = b.can_break;
     c.out[..nb]
         .par_chunks_mut(CHUNK)
         .zip(c.shear[..nb].par_chunks_mut(CHUNK))
@@ -52,19 +60,26 @@ pub fn bonded_forces(w: &mut World) {
             for l in 0..out.len() {
                 let k = base + l;
                 let (i, j) = (ci[k] as usize, cj[k] as usize);
-                let (n, overlap, vn, vt) = kinematics(&view, i, j);
+                let (n, overlap, _vn, vt) = kinematics(&view, i, j);
                 let (mut fnormal, mut fs, mut moment) = (0.0, 0.0, 0.0);
                 if !broken[l] {
                     // Intact: the linear spring is two-sided about the
                     // bonding state and the bond holds it against sliding.
                     shear[l] -= ks[k] * vt * dt;
                     let st = &mut state[l];
-                    st[0] -= kna[k] * vn * dt;
+                    // The bond's normal force from the change of overlap, not
+                    // summed from `vn dt`: that sum over-counts the stretch
+                    // by (sideways relative step)^2 / 2d every step, as the
+                    // normal turns, a self-stress growing with time.
+                    st[0] = kna[k] * (overlap - ref_overlap[k]);
                     st[1] -= ksa[k] * vt * dt;
                     st[2] -= kni[k] * (view.spin[j] - view.spin[i]) * dt;
-                    let sigma = -st[0] / area[k] + st[2].abs() * radius[k] / inertia[k];
-                    let tau = st[1].abs() / area[k];
-                    if sigma > tensile[k] || tau > shear_strength[k] {
+                    let breaks = can_break && {
+                        let sigma = -st[0] / area[k] + st[2].abs() * radius[k] / inertia[k];
+                        let tau = st[1].abs() / area[k];
+                        sigma > tensile[k] || tau > shear_strength[k]
+                    };
+                    if breaks {
                         broken[l] = true;
                         *st = [0.0; 3];
                         shear[l] = 0.0;

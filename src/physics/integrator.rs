@@ -24,6 +24,29 @@ pub fn update_velocities(w: &mut World) {
     );
 }
 
+/// Velocity and position update in one pass, when no stage acts between them.
+pub fn update_velocities_and_positions(w: &mut World) {
+    let dt = w.dt;
+    let d = &mut w.disks;
+    let (fx, fy, tq, imx, imy, ii) = (&d.fx, &d.fy, &d.torque, &d.inv_mx, &d.inv_my, &d.inv_i);
+    d.vx.par_chunks_mut(CHUNK)
+        .zip(d.vy.par_chunks_mut(CHUNK))
+        .zip(d.spin.par_chunks_mut(CHUNK))
+        .zip(d.x.par_chunks_mut(CHUNK).zip(d.y.par_chunks_mut(CHUNK)))
+        .enumerate()
+        .for_each(|(chunk, (((vx, vy), w), (x, y)))| {
+            let base = chunk * CHUNK;
+            for l in 0..vx.len() {
+                let k = base + l;
+                vx[l] += dt * fx[k] * imx[k];
+                vy[l] += dt * fy[k] * imy[k];
+                w[l] += dt * tq[k] * ii[k];
+                x[l] += dt * vx[l];
+                y[l] += dt * vy[l];
+            }
+        });
+}
+
 pub fn update_positions(w: &mut World) {
     let dt = w.dt;
     let d = &mut w.disks;

@@ -29,8 +29,15 @@ pub fn stability_limit(disks: &Disks, contacts: &Contacts, bonds: &Bonds) -> f64
     }
     let mut dt = f64::INFINITY;
     for d in 0..n {
+        // A consistent-mass boundary disk moves with less than its mass.
+        let mut m = disks.mass[d];
+        for inv in [disks.inv_mx[d], disks.inv_my[d]] {
+            if inv > 0.0 {
+                m = m.min(1.0 / inv);
+            }
+        }
         if k_t[d] > 0.0 {
-            dt = dt.min((disks.mass[d] / k_t[d]).sqrt());
+            dt = dt.min((m / k_t[d]).sqrt());
         }
         if k_r[d] > 0.0 {
             dt = dt.min((disks.inertia[d] / k_r[d]).sqrt());

@@ -152,6 +152,17 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
             }
             BoundaryKind::Viscous => {
                 held.extend_from_slice(&disks);
+                if b.consistent_mass {
+                    for &k in &disks {
+                        let k = k as usize;
+                        if b.side.normal_axis() == 0 {
+                            world.disks.inv_mx[k] *= 2.0;
+                        } else {
+                            world.disks.inv_my[k] *= 2.0;
+                        }
+                    }
+                    plan.folded.push(format!("boundary {}: consistent mass (normal mass of {} disks halved)", b.side.name(), disks.len()));
+                }
                 let vb = ViscousBoundary::new(b, disks, &world);
                 if b.input_n.is_some() || b.input_s.is_some() {
                     plan.push(ViscousInput {
@@ -171,15 +182,18 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
     if scene.run.damping > 0.0 {
         plan.push(LocalDamping(scene.run.damping));
     }
-    plan.push(VelocityUpdate);
-    if let Some(s) = script_dashpots {
-        plan.push(s);
+    let between: Vec<Box<dyn super::Stage>> =
+        script_dashpots.map(|s| Box::new(s) as Box<dyn super::Stage>).into_iter().chain(dashpots).chain(after_velocity).collect();
+    if between.is_empty() {
+        plan.push(Integrate);
+    } else {
+        plan.push(VelocityUpdate);
+        for s in between {
+            plan.stages.push(s);
+            plan.timers.push(Default::default());
+        }
+        plan.push(PositionUpdate);
     }
-    for s in dashpots.into_iter().chain(after_velocity) {
-        plan.stages.push(s);
-        plan.timers.push(Default::default());
-    }
-    plan.push(PositionUpdate);
 
     let mut monitors = Vec::new();
     let ext = world.disks.extent();
@@ -211,7 +225,7 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
     }
 
     // Time step.
-    let mut dt_limit = stability_limit(&probe.disks, &probe.contacts, &probe.bonds);
+    let mut dt_limit = stability_limit(&world.disks, &probe.contacts, &probe.bonds);
     if !dt_limit.is_finite() {
         // No contact yet: bound it by a disk against its own kind.
         dt_limit = (0..world.disks.len())
@@ -245,7 +259,7 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
         .iter()
         .map(|m| ((m.e_c + m.bond.as_ref().map(|b| b.e_b).unwrap_or(0.0)) / bulk_density(m)).sqrt())
         .fold(0.0, f64::max);
-    plan.push(StabilityWatch { every: 64, v_limit });
+    plan.push(StabilityWatch { every: 64, last: steps, v_limit });
     if !monitors.is_empty() {
         plan.push(Record);
     }
@@ -258,7 +272,7 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
             tmp_plan.push(VelocityUpdate);
             tmp_plan.push(Hold { disks: held.clone() });
             tmp_plan.push(PositionUpdate);
-            tmp_plan.push(StabilityWatch { every: 64, v_limit });
+            tmp_plan.push(StabilityWatch { every: 64, last: spec.max_steps, v_limit });
             Some(StaticSetup { plan: tmp_plan, held: held.clone(), spec: spec.clone() })
         }
     };
@@ -278,6 +292,7 @@ fn add_callbacks(plan: &mut Plan, scene: &Scene, groups: &[Vec<u32>]) -> Result<
         recorder: None,
         groups: scene.groups.iter().zip(groups).map(|(g, m)| (g.name.clone(), m.clone())).collect(),
         waves: scene.waves.clone(),
+        params: scene.params.clone(),
         dashpots: Default::default(),
         store: Default::default(),
     };

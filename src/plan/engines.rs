@@ -33,6 +33,9 @@ impl Stage for NeighbourUpdate {
     fn detail(&self) -> String {
         format!("cell grid, skin {:.4} m, rebuilt when a disk moves skin/2", self.grid.skin)
     }
+    fn counter(&self, name: &str) -> Option<u64> {
+        (name == "rebuilds").then_some(self.grid.rebuilds)
+    }
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
         if self.grid.needs_rebuild(&w.disks) {
             self.grid.rebuild(&w.disks, &mut w.contacts, self.first, &self.pairs);
@@ -130,6 +133,21 @@ impl Stage for VelocityUpdate {
     }
 }
 
+/// The velocity and position updates fused (no stage between them).
+pub struct Integrate;
+impl Stage for Integrate {
+    fn name(&self) -> String {
+        "integrate".into()
+    }
+    fn detail(&self) -> String {
+        "central difference, velocity and position in one pass".into()
+    }
+    fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
+        integrator::update_velocities_and_positions(w);
+        Ok(())
+    }
+}
+
 pub struct PositionUpdate;
 impl Stage for PositionUpdate {
     fn name(&self) -> String {
@@ -163,6 +181,9 @@ impl Stage for Record {
 /// Stops a run that is blowing up before it writes non-finite numbers.
 pub struct StabilityWatch {
     pub every: u64,
+    /// The stage's last step, checked too: a run shorter than `every` steps
+    /// (or one blowing up in its last steps) must not finish unchecked.
+    pub last: u64,
     /// Speed no disk reaches in a sane run: the fastest wave speed of the
     /// model's materials (a strain of order one).
     pub v_limit: f64,
@@ -176,7 +197,7 @@ impl Stage for StabilityWatch {
         format!("every {} steps: finite, |v| < {:.4e} m/s (records are checked as written)", self.every, self.v_limit)
     }
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
-        if !(w.step + 1).is_multiple_of(self.every) {
+        if !(w.step + 1).is_multiple_of(self.every) && w.step + 1 != self.last {
             return Ok(());
         }
         check_stability(w, self.v_limit)
@@ -184,6 +205,15 @@ impl Stage for StabilityWatch {
 }
 
 pub fn check_stability(w: &World, v_limit: f64) -> Result<(), StepError> {
+    match fastest_disk(w) {
+        Some((k, v)) if v >= v_limit => Err(unstable(w, k, &format!("above the limit {v_limit:.4e} m/s"))),
+        _ => Ok(()),
+    }
+}
+
+/// The first disk with a non-finite state (speed infinite), else the
+/// fastest one and its speed.
+pub fn fastest_disk(w: &World) -> Option<(usize, f64)> {
     let d = &w.disks;
     let mut worst = None;
     let mut worst_v = 0.0;
@@ -191,30 +221,32 @@ pub fn check_stability(w: &World, v_limit: f64) -> Result<(), StepError> {
         let v2 = d.vx[k] * d.vx[k] + d.vy[k] * d.vy[k];
         let bad = !v2.is_finite() || !d.x[k].is_finite() || !d.y[k].is_finite() || !d.spin[k].is_finite();
         if bad {
-            worst = Some(k);
-            worst_v = f64::INFINITY;
-            break;
+            return Some((k, f64::INFINITY));
         }
-        if v2 > worst_v {
+        if v2 > worst_v || worst.is_none() {
             worst_v = v2;
             worst = Some(k);
         }
     }
-    let Some(k) = worst else { return Ok(()) };
-    if worst_v.sqrt() >= v_limit {
-        return Err(StepError::new(format!(
-            "the run went unstable at step {} (t = {:.6e} s): disk {} at ({:.4}, {:.4}) has velocity ({:.4e}, {:.4e}) m/s, above the limit {:.4e} m/s. \
-             The time step ({:.4e} s) is probably too large for the stiffest contact; use `dt = auto` or a smaller safety factor.",
-            w.step + 1,
-            w.t + w.dt,
-            k,
-            d.x[k],
-            d.y[k],
-            d.vx[k],
-            d.vy[k],
-            v_limit,
-            w.dt
-        )));
-    }
-    Ok(())
+    worst.map(|k| (k, worst_v.sqrt()))
+}
+
+/// The blow-up error: the step, the time and disk `k`, with `why` after
+/// its velocity.
+pub fn unstable(w: &World, k: usize, why: &str) -> StepError {
+    let d = &w.disks;
+    // Blown-up coordinates have dozens of digits: exponent form past 1e6.
+    let num = |x: f64| if x.abs() < 1e6 { format!("{x:.4}") } else { format!("{x:.4e}") };
+    StepError::new(format!(
+        "the run went unstable at step {} (t = {:.6e} s): disk {} at ({}, {}) has velocity ({:.4e}, {:.4e}) m/s, {why}. \
+         The time step ({:.4e} s) is probably too large for the stiffest contact; use `dt = auto` or a smaller safety factor.",
+        w.step + 1,
+        w.t + w.dt,
+        k,
+        num(d.x[k]),
+        num(d.y[k]),
+        d.vx[k],
+        d.vy[k],
+        w.dt
+    ))
 }

@@ -39,6 +39,10 @@ pub trait Stage {
     /// One line for `demwave plan`: what it acts on and its settings.
     fn detail(&self) -> String;
     fn apply(&mut self, w: &mut World, ctx: &mut Context) -> Result<(), StepError>;
+    /// Named counters for reports (e.g. neighbour-grid rebuilds).
+    fn counter(&self, _name: &str) -> Option<u64> {
+        None
+    }
 }
 
 pub struct Plan {
@@ -85,6 +89,10 @@ impl Plan {
             out.push_str(&format!("      (set-up) {f}\n"));
         }
         out
+    }
+    /// Sum of a named counter over the stages.
+    pub fn counter(&self, name: &str) -> u64 {
+        self.stages.iter().filter_map(|s| s.counter(name)).sum()
     }
     pub fn stage_seconds(&self) -> Vec<(String, f64)> {
         self.stages.iter().zip(&self.timers).map(|(s, t)| (s.name(), t.as_secs_f64())).collect()

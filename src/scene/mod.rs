@@ -107,6 +107,8 @@ pub struct Pack {
     /// x0, y0, x1, y1.
     pub region: [f64; 4],
     pub radius: f64,
+    /// Pattern A centre spacing (default 2 radius: touching).
+    pub spacing: f64,
     pub r_min: f64,
     pub lambda: f64,
     pub seed: u64,
@@ -152,6 +154,12 @@ pub enum WaveShape {
         v: Vec<f64>,
     },
     Constant(f64),
+    /// Ricker wavelet of peak frequency `frequency`, centred at 1.2 / f0
+    /// (so it starts from rest): a broadband input.
+    Ricker {
+        peak: f64,
+        frequency: f64,
+    },
 }
 
 #[derive(Clone, Debug)]
@@ -212,6 +220,10 @@ pub struct Boundary {
     /// Incident velocity waves, normal and tangential (an input boundary).
     pub input_n: Option<usize>,
     pub input_s: Option<usize>,
+    /// The boundary disks' translational mass normal to the boundary counts
+    /// half (a half cell of the continuum): cuts the reflection of the
+    /// lumped boundary disk at finite frequency.
+    pub consistent_mass: bool,
     /// The param `beta_p` was written as, if any (for calibration).
     pub beta_p_param: Option<String>,
     pub span: Span,

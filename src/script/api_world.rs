@@ -7,7 +7,7 @@ use rhai::{Array, Dynamic, Engine, EvalAltResult, Map};
 use crate::io::record::Recorder;
 use crate::lang::diag::closest;
 use crate::model::World;
-use crate::scene::Wave;
+use crate::scene::{ParamValue, Wave};
 
 pub type Fallible<T> = Result<T, Box<EvalAltResult>>;
 
@@ -16,6 +16,8 @@ pub struct WorldView<'a> {
     pub world: &'a mut World,
     pub groups: &'a [(String, Vec<u32>)],
     pub waves: &'a [Wave],
+    /// The scene's params after `--set` overrides.
+    pub params: &'a [(String, ParamValue)],
     pub recorder: Option<&'a Recorder>,
 }
 
@@ -114,6 +116,7 @@ pub const API_NAMES: &[&str] = &[
     "disks",
     "count",
     "groups",
+    "indices",
     "x",
     "y",
     "r",
@@ -146,6 +149,7 @@ pub const API_NAMES: &[&str] = &[
     "set_disk_velocity",
     "add_disk_force",
     "wave",
+    "param",
     "history",
     "times",
     "last",
@@ -184,6 +188,10 @@ pub fn register_world_api<T: WorldAccess>(engine: &mut Engine) {
     engine.register_get("disks", |s: &mut T| s.with(|v| Ok(v.world.disks.len() as i64)));
     engine.register_fn("groups", |s: &mut T| s.with(|v| Ok(v.groups.iter().map(|(n, _)| Dynamic::from(n.clone())).collect::<Array>())));
     engine.register_fn("count", |s: &mut T, g: &str| s.with(|v| Ok(members(v, g)?.len() as i64)));
+    // Disk indices of a group, in the order of the group arrays (for `disk(i)`).
+    engine.register_fn("indices", |s: &mut T, g: &str| {
+        s.with(|v| Ok(members(v, g)?.iter().map(|&k| Dynamic::from_int(k as i64)).collect::<Array>()))
+    });
     for &(name, f) in FIELDS {
         engine.register_fn(name, move |s: &mut T, g: &str| {
             s.with(|v| {
@@ -244,6 +252,17 @@ pub fn register_world_api<T: WorldAccess>(engine: &mut Engine) {
         s.with(|v| match v.waves.iter().find(|w| w.name == name) {
             Some(w) => Ok(w.value(t)),
             None => Err(format!("unknown wave `{name}`").into()),
+        })
+    });
+    engine.register_fn("param", |s: &mut T, name: &str| {
+        s.with(|v| match v.params.iter().find(|(n, _)| n == name) {
+            Some((_, ParamValue::Number(x))) => Ok(Dynamic::from_float(*x)),
+            Some((_, ParamValue::Text(t))) => Ok(Dynamic::from(t.clone())),
+            None => {
+                let hint =
+                    closest(name, v.params.iter().map(|(n, _)| n.as_str())).map(|c| format!("; did you mean `{c}`?")).unwrap_or_default();
+                Err(format!("unknown param `{name}`{hint}").into())
+            }
         })
     });
     engine.register_fn("history", |s: &mut T, name: &str| s.with(|v| Ok(to_array(column(v.recorder, name)?.iter().copied()))));

@@ -16,7 +16,7 @@ use crate::io::record::Recorder;
 use crate::model::World;
 use crate::physics::integrator::dashpot;
 use crate::plan::{Context, Stage, StepError};
-use crate::scene::{Callback, CallbackAt, Wave};
+use crate::scene::{Callback, CallbackAt, ParamValue, Wave};
 
 /// Per-disk dashpot coefficients set by scripts (N s/m along x and y).
 #[derive(Default)]
@@ -31,6 +31,7 @@ pub struct SimState {
     pub recorder: Option<Recorder>,
     pub groups: Vec<(String, Vec<u32>)>,
     pub waves: Vec<Wave>,
+    pub params: Vec<(String, ParamValue)>,
     pub dashpots: ScriptDashpotTable,
     pub store: Map,
 }
@@ -43,7 +44,8 @@ impl WorldAccess for Sim {
     fn with<R>(&self, f: impl FnOnce(&mut WorldView) -> Fallible<R>) -> Fallible<R> {
         let mut st = self.0.borrow_mut();
         let st = &mut *st;
-        let mut v = WorldView { world: &mut st.world, groups: &st.groups, waves: &st.waves, recorder: st.recorder.as_ref() };
+        let mut v =
+            WorldView { world: &mut st.world, groups: &st.groups, waves: &st.waves, params: &st.params, recorder: st.recorder.as_ref() };
         f(&mut v)
     }
 }
@@ -54,7 +56,7 @@ pub fn register_sim_api(engine: &mut Engine) {
     engine.register_fn("set_dashpot", |s: &mut Sim, g: &str, cx: Dynamic, cy: Dynamic| -> Fallible<()> {
         let mut st = s.0.borrow_mut();
         let st = &mut *st;
-        let v = WorldView { world: &mut st.world, groups: &st.groups, waves: &st.waves, recorder: None };
+        let v = WorldView { world: &mut st.world, groups: &st.groups, waves: &st.waves, params: &st.params, recorder: None };
         let m = members(&v, g)?.to_vec();
         let cx = per_disk(&cx, m.len(), "set_dashpot cx")?;
         let cy = per_disk(&cy, m.len(), "set_dashpot cy")?;
@@ -130,10 +132,12 @@ impl ScriptCallback {
     }
 
     pub fn call(&mut self, w: &mut World, ctx: &mut Context) -> Result<(), StepError> {
-        // Lend the world (and the recorder) to the script for this call.
+        // Lend the disks (and the recorder) to the script for this call:
+        // the API touches only those, and swapping them is a few pointers.
         {
             let mut st = self.sim.0.borrow_mut();
-            std::mem::swap(&mut st.world, w);
+            std::mem::swap(&mut st.world.disks, &mut w.disks);
+            (st.world.t, st.world.dt, st.world.step) = (w.t, w.dt, w.step);
             st.recorder = ctx.recorder.take();
         }
         self.script.guard.limit.set(self.spec.timeout);
@@ -148,7 +152,7 @@ impl ScriptCallback {
         );
         {
             let mut st = self.sim.0.borrow_mut();
-            std::mem::swap(&mut st.world, w);
+            std::mem::swap(&mut st.world.disks, &mut w.disks);
             ctx.recorder = st.recorder.take();
         }
         result.map(|_| ()).map_err(|e| {

@@ -31,7 +31,7 @@ pub fn new_engine(o: &EngineOptions) -> Engine {
     let sandbox = Sandbox::new(&o.base, &o.out_root);
     e.set_module_resolver(SandboxResolver { sandbox: sandbox.clone() });
     super::callback::register_sim_api(&mut e);
+    super::repl::register_session_api(&mut e, sandbox.clone(), o.guard.clone());
     super::api_run::register_run_api(&mut e, sandbox, o.guard.clone());
-    super::repl::register_session_api(&mut e);
     e
 }

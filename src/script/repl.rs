@@ -12,7 +12,7 @@ use rhai::{Dynamic, Engine, Map, Scope, AST};
 use super::api_world::{Fallible, WorldAccess, WorldView};
 use super::engine::{new_engine, EngineOptions};
 use super::errors::{render_eval_error, render_parse_error};
-use super::sandbox::Guard;
+use super::sandbox::{Guard, Sandbox};
 use crate::plan::compile::{compile, Compiled};
 use crate::plan::Context;
 use crate::scene::Scene;
@@ -34,8 +34,13 @@ impl WorldAccess for Session {
     fn with<R>(&self, f: impl FnOnce(&mut WorldView) -> Fallible<R>) -> Fallible<R> {
         let mut st = self.0.borrow_mut();
         let st = &mut *st;
-        let mut v =
-            WorldView { world: &mut st.compiled.world, groups: &st.groups, waves: &st.scene.waves, recorder: st.ctx.recorder.as_ref() };
+        let mut v = WorldView {
+            world: &mut st.compiled.world,
+            groups: &st.groups,
+            waves: &st.scene.waves,
+            params: &st.scene.params,
+            recorder: st.ctx.recorder.as_ref(),
+        };
         f(&mut v)
     }
 }
@@ -68,37 +73,59 @@ fn advance(s: &Session, n: u64) -> Fallible<()> {
     Ok(())
 }
 
-pub fn register_session_api(engine: &mut Engine) {
+/// Runs native work (building, stepping) outside the script's wall-clock
+/// budget, as `run` does.
+fn native<R>(guard: &Guard, f: impl FnOnce() -> R) -> R {
+    let start = std::time::Instant::now();
+    let r = f();
+    guard.add_native(start.elapsed());
+    r
+}
+
+/// The session API. Scene paths go through the sandbox like `scene(path)`
+/// (relative to the script's folder), and `save` writes below the output
+/// root like `save_csv`.
+pub fn register_session_api(engine: &mut Engine, sandbox: Sandbox, guard: Rc<Guard>) {
     engine.register_type_with_name::<Session>("Session");
     super::api_world::register_world_api::<Session>(engine);
-    engine.register_fn("load", |path: &str| load_session(Path::new(path), &[]));
-    engine.register_fn("load", |path: &str, params: Map| {
-        let sets: Vec<(String, String)> = params.iter().map(|(k, v)| (k.to_string(), super::api_run::value_text(v))).collect();
-        load_session(Path::new(path), &sets)
+    let (sb, g) = (sandbox.clone(), guard.clone());
+    engine.register_fn("load", move |path: &str| {
+        let p = sb.readable(path)?;
+        native(&g, || load_session(&p, &[]))
     });
-    engine.register_fn("advance", |s: &mut Session, n: i64| advance(s, n.max(0) as u64));
-    engine.register_fn("run_to", |s: &mut Session, t: f64| {
+    let (sb, g) = (sandbox.clone(), guard.clone());
+    engine.register_fn("load", move |path: &str, params: Map| {
+        let sets: Vec<(String, String)> = params.iter().map(|(k, v)| (k.to_string(), super::api_run::value_text(v))).collect();
+        let p = sb.readable(path)?;
+        native(&g, || load_session(&p, &sets))
+    });
+    let g = guard.clone();
+    engine.register_fn("advance", move |s: &mut Session, n: i64| native(&g, || advance(s, n.max(0) as u64)));
+    let g = guard.clone();
+    engine.register_fn("run_to", move |s: &mut Session, t: f64| {
         let (now, dt) = s.with(|v| Ok((v.world.t, v.world.dt)))?;
         let n = ((t - now) / dt).ceil().max(0.0) as u64;
-        advance(s, n)
+        native(&g, || advance(s, n))
     });
-    engine.register_fn("set", |s: &mut Session, name: &str, v: Dynamic| -> Fallible<()> {
+    let g = guard.clone();
+    engine.register_fn("set", move |s: &mut Session, name: &str, v: Dynamic| -> Fallible<()> {
         let (path, mut sets) = {
             let st = s.0.borrow();
             (st.path.clone(), st.sets.clone())
         };
         sets.retain(|(k, _)| k != name);
         sets.push((name.to_string(), super::api_run::value_text(&v)));
-        let fresh = build(&path, &sets)?;
+        let fresh = native(&g, || build(&path, &sets))?;
         *s.0.borrow_mut() = fresh;
         Ok(())
     });
-    engine.register_fn("reset", |s: &mut Session| -> Fallible<()> {
+    let g = guard;
+    engine.register_fn("reset", move |s: &mut Session| -> Fallible<()> {
         let (path, sets) = {
             let st = s.0.borrow();
             (st.path.clone(), st.sets.clone())
         };
-        let fresh = build(&path, &sets)?;
+        let fresh = native(&g, || build(&path, &sets))?;
         *s.0.borrow_mut() = fresh;
         Ok(())
     });
@@ -106,10 +133,11 @@ pub fn register_session_api(engine: &mut Engine) {
         s.0.borrow().scene.params.iter().map(|(k, v)| (k.as_str().into(), Dynamic::from(v.to_string()))).collect()
     });
     engine.register_fn("plan", |s: &mut Session| s.0.borrow().compiled.plan.describe());
-    engine.register_fn("save", |s: &mut Session, dir: &str| -> Fallible<String> {
+    let sb = sandbox;
+    engine.register_fn("save", move |s: &mut Session, dir: &str| -> Fallible<String> {
+        let dir = sb.writable(dir)?;
         let st = s.0.borrow();
         let rec = st.ctx.recorder.as_ref().ok_or("no histories")?;
-        let dir = PathBuf::from(dir);
         std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
         let mut text = std::iter::once("t".to_string()).chain(rec.names.iter().cloned()).collect::<Vec<_>>().join(",");
         text.push('\n');
@@ -133,8 +161,9 @@ demwave repl: Rhai against a loaded scene (the variable `sim`).
   sim.mean_vx(\"right\")        group mean (vx vy ux uy fx fy spin x y r mass)
   sim.vx(\"left\")              array per disk           sim.peak_abs_vx(g), sim.sum_fx(g)
   sim.history(\"P5.vx\")        a monitor's history      sim.last(\"P5.vx\"), sim.times()
-  sim.set(\"beta_p\", 2.0)      set a param and rebuild  sim.reset(), sim.params, sim.plan()
-  sim.save(\"out/repl\")        write histories.csv      print(x), or just an expression
+  sim.set(\"beta_p\", 2.0)      set a param and rebuild  sim.reset(), sim.plan()
+  sim.param(\"beta_p\")         a param's value          sim.params (all, as text)
+  sim.save(\"repl\")            out/repl/histories.csv   print(x), or just an expression
   run(scene(\"f.dem\", #{beta_p: 1.2})).peak(\"P5.vx\")    a whole run as a value
 commands: :help  :load FILE [NAME=VALUE ...]  :params  :plan  :groups  :quit";
 

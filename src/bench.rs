@@ -1,0 +1,186 @@
+//! `demwave bench`: throughput (particle-steps per second) and memory for
+//! standard cases, on 1 and 2 threads. Timings live here, never in tests.
+
+use std::time::Instant;
+
+use crate::lang;
+use crate::plan::compile::compile;
+use crate::plan::Context;
+
+pub struct Case {
+    pub name: String,
+    pub disks_target: usize,
+    pub text: String,
+    pub steps: u64,
+}
+
+/// A bonded Pattern A lattice of about `n` disks (the paper's material).
+pub fn bonded_lattice(n: usize, steps: u64) -> Case {
+    let side = (n as f64).sqrt().round() * 0.5;
+    let text = format!(
+        "material rock {{ density = 2500 kg/m3  E_c = 1.25e9 Pa  bond {{ E_b = 1.25e9 Pa }} }}\n\
+         pack block {{ pattern = A  box = (0, 0, {side}, {side})  radius = 0.25 }}\n\
+         wave kick = raised_cosine(0.5, 0.05)\n\
+         drive left {{ x = kick }}\n\
+         run {{ duration = 1 s }}\n"
+    );
+    Case { name: format!("bonded lattice {}k", n / 1000), disks_target: n, text, steps }
+}
+
+/// An unbonded Pattern B pack (lambda 1.5, friction 0.5) of about `n` disks.
+pub fn random_pack(n: usize, steps: u64) -> Case {
+    let mean_r2 = 0.2f64 * 0.2 * (1.0 + 1.5 + 2.25) / 3.0;
+    let side = (n as f64 * std::f64::consts::PI * mean_r2 / 0.83).sqrt();
+    let text = format!(
+        "material sand {{ density = 2000 kg/m3  E_c = 1e8 Pa  friction = 0.5 }}\n\
+         pack bed {{ pattern = B  box = (0, 0, {side:.3}, {side:.3})  r_min = 0.2  lambda = 1.5  seed = 1  brick = (6, 6) }}\n\
+         wave kick = raised_cosine(0.5, 0.05)\n\
+         drive left {{ x = kick }}\n\
+         run {{ duration = 1 s }}\n"
+    );
+    Case { name: format!("random pack {}k", n / 1000), disks_target: n, text, steps }
+}
+
+/// The comparison case for established codes: 400 x 400 equal disks,
+/// r = 0.25 m at spacing 0.4995 m (every neighbour pair in contact), mass
+/// 625 kg, Hookean kn = ks = 2.5e9 N/m, friction 0.5, no damping,
+/// dt = 1e-4 s, 1000 steps. (Non-periodic here: the edge rows have fewer
+/// contacts, 0.5 % of the disks.)
+pub fn reference(steps: u64) -> Case {
+    let text = "material ref { disk_density = 625 / (pi * 0.25^2)  E_c = 2.5e9 Pa  friction = 0.5 }\n\
+         pack grid { pattern = A  box = (0, 0, 199.9, 199.9)  radius = 0.25  spacing = 0.4995 }\n\
+         run { duration = 0.1 s  dt = 1e-4 s  force_dt = true }\n"
+        .to_string();
+    Case { name: "reference lattice 160k".into(), disks_target: 160_000, text, steps }
+}
+
+pub struct Measured {
+    pub name: String,
+    pub threads: usize,
+    pub disks: usize,
+    pub contacts: usize,
+    pub bonds: usize,
+    pub steps: u64,
+    pub seconds: f64,
+    pub particle_steps_per_second: f64,
+    pub rebuilds: u64,
+    pub stage_share: Vec<(String, f64)>,
+    pub model_bytes_per_disk: f64,
+}
+
+fn model_bytes(c: &crate::plan::compile::Compiled) -> usize {
+    let w = &c.world;
+    let n = w.disks.len();
+    let contacts = w.contacts.len() * (2 * 4 + 4 * 8 + 32) + w.contacts.adj.len() * 4 + (n + 1) * 4;
+    let bonds = w.bonds.len() * (9 * 8 + 24 + 1);
+    n * crate::model::Disks::BYTES_PER_DISK + contacts + bonds
+}
+
+pub fn measure(case: &Case, threads: usize) -> Result<Measured, String> {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| e.to_string())?;
+    let text = case.text.clone();
+    let steps = case.steps;
+    let name = case.name.clone();
+    pool.install(move || {
+        let scene = lang::check("bench.dem", &text, &[]).map_err(|d| d.render("bench.dem", &text))?;
+        let mut c = compile(&scene).map_err(|d| d.render("bench.dem", &text))?;
+        let mut ctx = Context { recorder: None };
+        // One step to build the neighbour grid before timing.
+        c.plan.step(&mut c.world, &mut ctx).map_err(|e| e.message)?;
+        for t in c.plan.timers.iter_mut() {
+            *t = Default::default();
+        }
+        let start = Instant::now();
+        for _ in 0..steps {
+            c.plan.step(&mut c.world, &mut ctx).map_err(|e| e.message)?;
+        }
+        let seconds = start.elapsed().as_secs_f64();
+        let total: f64 = c.plan.timers.iter().map(|t| t.as_secs_f64()).sum::<f64>().max(1e-12);
+        let stage_share = c.plan.stage_seconds().into_iter().map(|(s, t)| (s, t / total)).collect();
+        let n = c.world.disks.len();
+        Ok(Measured {
+            name,
+            threads,
+            disks: n,
+            contacts: c.world.contacts.len(),
+            bonds: c.world.bonds.len(),
+            steps,
+            seconds,
+            particle_steps_per_second: n as f64 * steps as f64 / seconds,
+            rebuilds: c.plan.counter("rebuilds"),
+            stage_share,
+            model_bytes_per_disk: model_bytes(&c) as f64 / n as f64,
+        })
+    })
+}
+
+/// Peak resident memory of this process, bytes (Linux).
+pub fn peak_rss() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+pub fn cases(quick: bool) -> Vec<Case> {
+    let sizes: &[usize] = if quick { &[10_000, 40_000, 160_000] } else { &[10_000, 40_000, 160_000, 640_000] };
+    let budget = if quick { 2e7 } else { 1e8 };
+    let steps = |n: usize| ((budget / n as f64) as u64).max(20);
+    let mut out = vec![reference(if quick { 200 } else { 1000 })];
+    for &n in sizes {
+        out.push(bonded_lattice(n, steps(n)));
+    }
+    for &n in sizes {
+        out.push(random_pack(n, steps(n)));
+    }
+    out
+}
+
+/// Seconds per step of a scene file with overrides over `steps` steps
+/// (after one warm-up step), and the per-step seconds of each stage.
+pub fn stage_costs(path: &std::path::Path, sets: &[&str], steps: u64) -> Result<(f64, Vec<(String, f64)>), String> {
+    let scene = crate::load_scene(path, sets)?;
+    let mut c = compile(&scene).map_err(|d| d.render(&scene.path, &scene.text))?;
+    crate::plan::run::start(&mut c).map_err(|e| e.message)?;
+    let mut ctx = Context { recorder: None };
+    c.plan.step(&mut c.world, &mut ctx).map_err(|e| e.message)?;
+    for t in c.plan.timers.iter_mut() {
+        *t = Default::default();
+    }
+    let start = Instant::now();
+    for _ in 0..steps {
+        c.plan.step(&mut c.world, &mut ctx).map_err(|e| e.message)?;
+    }
+    let per = |x: f64| x / steps as f64;
+    Ok((per(start.elapsed().as_secs_f64()), c.plan.stage_seconds().into_iter().map(|(n, t)| (n, per(t))).collect()))
+}
+
+/// What callbacks cost, from the stage timers (robust on a busy machine):
+/// an empty per-step callback, and the Rhai viscous boundary's dashpot
+/// stage against the built-in one, on the scaled bar. Best of `repeats`.
+pub fn callback_overhead(root: &std::path::Path, repeats: usize) -> Result<Vec<(String, f64)>, String> {
+    let bar = root.join("scripts/paper/bar_lf_rv.dem");
+    let rhai = root.join("scripts/examples/viscous_in_rhai.dem");
+    let small = ["length=200", "height=5", "T=0.1", "duration=0.45"];
+    let with = |extra: &[&'static str]| -> Vec<&str> { small.iter().copied().chain(extra.iter().copied()).collect() };
+    let stage = |p: &std::path::Path, sets: Vec<&str>, name: &str| -> Result<(f64, f64), String> {
+        let mut best = (f64::INFINITY, f64::INFINITY);
+        for _ in 0..repeats {
+            let (step, stages) = stage_costs(p, &sets, 3000)?;
+            let s = stages.iter().filter(|(n, _)| n.starts_with(name)).map(|(_, t)| *t).sum::<f64>();
+            best = (best.0.min(step), best.1.min(s));
+        }
+        Ok(best)
+    };
+    let (step_empty, empty) = stage(&rhai, with(&["law=nothing", "at=step"]), "callback")?;
+    let (step_builtin, builtin) = stage(&bar, with(&["right=viscous"]), "viscous boundary")?;
+    let (_, scripted) = stage(&rhai, with(&[]), "script dashpots")?;
+    Ok(vec![
+        ("step time, scaled bar (us)".into(), 1e6 * step_builtin),
+        ("empty per-step callback (us per step)".into(), 1e6 * empty),
+        ("  (share of the step)".into(), empty / step_empty),
+        ("built-in viscous boundary stage (us per step)".into(), 1e6 * builtin),
+        ("Rhai viscous boundary stage (us per step)".into(), 1e6 * scripted),
+        ("Rhai boundary extra wall time (%)".into(), 100.0 * (scripted - builtin) / step_builtin),
+    ])
+}

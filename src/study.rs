@@ -1,0 +1,511 @@
+//! `demwave study accuracy`: what accuracy costs in time. Sweeps resolution
+//! (disks per wavelength), time-step safety, boundary and pattern on the
+//! LF-RV bar and a vertically incident plane wave; measures reflection
+//! (against a model long enough that nothing returns in the window),
+//! arrival-time and peak errors, wall time and particle-steps.
+
+use std::fmt::Write as _;
+use std::path::Path;
+use std::time::Instant;
+
+use crate::lang;
+use crate::plan::run::{run, RunOptions};
+
+const CP: f64 = 1000.0;
+const M: f64 = 0.5;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Bound {
+    Fixed,
+    Viscous,
+    Calibrated,
+    ConsistentMass,
+}
+
+impl Bound {
+    pub fn name(self) -> &'static str {
+        match self {
+            Bound::Fixed => "fixed",
+            Bound::Viscous => "viscous beta=1",
+            Bound::Calibrated => "viscous calibrated",
+            Bound::ConsistentMass => "consistent-mass viscous",
+        }
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct Point {
+    pub case: &'static str,
+    pub pattern: &'static str,
+    pub lambda: f64,
+    pub disks_per_wavelength: f64,
+    pub safety: f64,
+    pub boundary: Bound,
+    pub beta: f64,
+    pub reflection_ratio: f64,
+    pub arrival_error: f64,
+    pub peak_error: f64,
+    pub wall_seconds: f64,
+    pub particle_steps: f64,
+}
+
+/// What one model of the sweep is.
+#[derive(Clone)]
+struct Model<'a> {
+    case: &'a str,
+    pattern: &'a str,
+    lambda: f64,
+    t_pulse: f64,
+    safety: f64,
+    boundary: Bound,
+    beta: f64,
+    /// A wave expression replacing the raised-cosine pulse (broadband).
+    wave: &'a str,
+}
+
+/// A bar (`bar`, driven at the left, boundary on the right) or a column
+/// (`plane`, the wave entering at the base through a viscous input
+/// boundary, free top): monitors A and B at `probes` along the axis.
+fn scene_text(m: &Model, len: f64, duration: f64, probes: [f64; 2]) -> String {
+    let r_min = if m.pattern == "A" { 0.25 } else { 0.5 / (1.0 + m.lambda) };
+    let (kind, cm) = match m.boundary {
+        Bound::Fixed => ("fixed", "false"),
+        Bound::ConsistentMass => ("viscous", "true"),
+        _ => ("viscous", "false"),
+    };
+    let wave = if m.wave.is_empty() { format!("raised_cosine({M}, {})", m.t_pulse) } else { m.wave.to_string() };
+    let (pattern, lambda, safety, beta) = (m.pattern, m.lambda, m.safety, m.beta);
+    let common = format!(
+        "material rock {{ density = 2500 kg/m3  E_c = 1.25e9 Pa  bond {{ E_b = 1.25e9 Pa }} }}\n\
+         wave pulse = {wave}\n\
+         run {{ duration = {duration}  safety = {safety} }}\n"
+    );
+    let pack = |bx: String| {
+        format!(
+            "pack p {{ pattern = {pattern}  box = {bx}  radius = 0.25  r_min = {r_min}  lambda = {lambda}  seed = 1  brick = (4, 4) }}\n"
+        )
+    };
+    if m.case == "bar" {
+        format!(
+            "{common}{}fix all y\ndrive left {{ x = pulse }}\n\
+             boundary right {{ kind = {kind}  beta_p = {beta}  rho = 2500  cp = {CP}  consistent_mass = {cm} }}\n\
+             monitor A {{ at = ({}, 1)  record = vx }}\nmonitor B {{ at = ({}, 1)  record = vx }}\nmonitor C {{ at = ({len}, 1)  record = vx }}\n",
+            pack(format!("(0, 0, {len}, 2)")),
+            probes[0],
+            probes[1]
+        )
+    } else {
+        // The base both brings the wave in and absorbs what comes down.
+        let base = if kind == "fixed" {
+            "boundary bottom { kind = fixed }\ndrive bottom { y = pulse }".to_string()
+        } else {
+            format!("boundary bottom {{ kind = viscous  input = pulse  beta_p = {beta}  rho = 2500  cp = {CP}  consistent_mass = {cm} }}")
+        };
+        let base = if kind == "fixed" { base.replace("boundary bottom { kind = fixed }\n", "") } else { base };
+        format!(
+            "{common}{}fix all x\n{base}\n\
+             monitor A {{ at = (1, {})  record = vy }}\nmonitor B {{ at = (1, {})  record = vy }}\nmonitor C {{ at = (1, 0)  record = vy }}\n",
+            pack(format!("(0, 0, 2, {len})")),
+            probes[0],
+            probes[1]
+        )
+    }
+}
+
+struct Run {
+    t: Vec<f64>,
+    a: Vec<f64>,
+    b: Vec<f64>,
+    /// Peak at the boundary disk.
+    c_peak: f64,
+    wall: f64,
+    psteps: f64,
+    xa: f64,
+    xb: f64,
+}
+
+fn run_text(text: &str, axis_x: bool) -> Result<Run, String> {
+    let scene = lang::check("study.dem", text, &[]).map_err(|d| d.render("study.dem", text))?;
+    let start = Instant::now();
+    let o = run(&scene, &RunOptions { out: None, quiet: true }).map_err(|e| format!("{e:?}"))?;
+    let wall = start.elapsed().as_secs_f64();
+    let r = &o.recorder;
+    let pos = |name: &str| -> f64 {
+        match r.monitors().iter().find(|x| x.name == name).map(|m| &m.target) {
+            Some(crate::io::record::Target::Disk(k)) => {
+                if axis_x {
+                    o.world.disks.x0[*k]
+                } else {
+                    o.world.disks.y0[*k]
+                }
+            }
+            _ => 0.0,
+        }
+    };
+    Ok(Run {
+        t: r.t.clone(),
+        a: r.cols[0].clone(),
+        b: r.cols[1].clone(),
+        c_peak: r.cols[2].iter().filter(|v| v.is_finite()).map(|v| v.abs()).fold(0.0, f64::max),
+        wall,
+        psteps: o.summary["particles"].as_f64().unwrap_or(0.0) * o.summary["steps"].as_f64().unwrap_or(0.0),
+        xa: pos("A"),
+        xb: pos("B"),
+    })
+}
+
+/// Peak |v| and its time, refined by a parabola through three samples.
+fn peak_time(t: &[f64], v: &[f64]) -> (f64, f64) {
+    let mut k = 0;
+    for i in 0..v.len() {
+        if v[i].abs() > v[k].abs() {
+            k = i;
+        }
+    }
+    if k == 0 || k + 1 >= v.len() {
+        return (v[k].abs(), t[k]);
+    }
+    let (a, b, c) = (v[k - 1].abs(), v[k].abs(), v[k + 1].abs());
+    let den = a - 2.0 * b + c;
+    let s = if den != 0.0 { 0.5 * (a - c) / den } else { 0.0 };
+    (b - 0.25 * (a - c) * s, t[k] + s * (t[k + 1] - t[k]))
+}
+
+/// The bounded model, its reference twice as long (same probes), and the
+/// figures. Returns the point and the two B histories (for spectra).
+/// Linear interpolation of a history at time `t` (the two models' time
+/// steps can differ slightly).
+fn at_time(t: &[f64], v: &[f64], x: f64) -> f64 {
+    let k = t.partition_point(|&s| s <= x).clamp(1, t.len() - 1);
+    let a = ((x - t[k - 1]) / (t[k] - t[k - 1])).clamp(0.0, 1.0);
+    v[k - 1] * (1.0 - a) + v[k] * a
+}
+
+fn point(m: &Model, n_lambda: f64) -> Result<(Point, Vec<f64>, Vec<f64>, f64), String> {
+    let wavelength = n_lambda * 0.5;
+    let len = (4.0 * wavelength).max(40.0);
+    let duration = if m.case == "bar" { 3.0 * len / CP } else { 3.6 * len / CP };
+    let probes = [0.25 * len, 0.75 * len];
+    let axis_x = m.case == "bar";
+    let bounded = run_text(&scene_text(m, len, duration, probes), axis_x)?;
+    let dt = bounded.t.get(1).copied().unwrap_or(0.0) - bounded.t.first().copied().unwrap_or(0.0);
+    let (reflected, incident, pb, speed) = if m.case == "bar" {
+        // Against a bar twice as long: nothing returns within the window.
+        let reference = run_text(&scene_text(m, 2.0 * len, duration, probes), axis_x)?;
+        let tmax = reference.t.last().copied().unwrap_or(0.0);
+        let reflected: Vec<f64> = bounded
+            .t
+            .iter()
+            .zip(&bounded.b)
+            .filter(|(t, _)| **t <= tmax)
+            .map(|(t, v)| v - at_time(&reference.t, &reference.b, *t))
+            .collect();
+        let incident: Vec<f64> = bounded.t.iter().take(reflected.len()).map(|t| at_time(&reference.t, &reference.b, *t)).collect();
+        let (pb, tb) = peak_time(&reference.t, &reference.b);
+        let (_, ta) = peak_time(&reference.t, &reference.a);
+        (reflected, incident, pb, (reference.xb - reference.xa) / (tb - ta))
+    } else {
+        // The column: up at B, down from the free top, down to the base;
+        // whatever comes back up from the base through B is reflection.
+        let (pb, tb) = peak_time(&bounded.t, &bounded.b);
+        let (_, ta) = peak_time(&bounded.t, &bounded.a);
+        let c = (bounded.xb - bounded.xa) / (tb - ta);
+        let t_back = tb + 2.0 * (len - bounded.xb) / c + 2.0 * bounded.xb / c;
+        let half = 0.75 * m.t_pulse.max(wavelength / c);
+        let reflected: Vec<f64> =
+            bounded.t.iter().zip(&bounded.b).map(|(t, v)| if (*t - t_back).abs() <= half { *v } else { 0.0 }).collect();
+        let incident: Vec<f64> = bounded.t.iter().zip(&bounded.b).map(|(t, v)| if (*t - tb).abs() <= half { *v } else { 0.0 }).collect();
+        (reflected, incident, pb, c)
+    };
+    let n = reflected.len();
+    let diff = reflected.iter().map(|v| v.abs()).fold(0.0, f64::max);
+    let p = Point {
+        case: if m.case == "bar" { "bar" } else { "plane" },
+        pattern: match m.pattern {
+            "A" => "A",
+            "B" => "B",
+            _ => "C",
+        },
+        lambda: m.lambda,
+        disks_per_wavelength: n_lambda,
+        safety: m.safety,
+        boundary: m.boundary,
+        beta: m.beta,
+        reflection_ratio: diff / pb.max(1e-30),
+        arrival_error: (speed - CP).abs() / CP,
+        peak_error: (pb - M).abs() / M,
+        wall_seconds: bounded.wall,
+        particle_steps: bounded.psteps,
+    };
+    Ok((p, incident[..n].to_vec(), reflected, dt))
+}
+
+/// Secant calibration of beta on the boundary disk's peak (absorbing:
+/// r = M_out / M; input: r = M / M_out), from beta = 1.
+fn calibrate(m: &Model, n_lambda: f64) -> Result<f64, String> {
+    let wavelength = n_lambda * 0.5;
+    let len = (4.0 * wavelength).max(40.0);
+    let duration = 3.0 * len / CP;
+    let probes = [0.25 * len, 0.75 * len];
+    let ratio = |beta: f64| -> Result<f64, String> {
+        let mm = Model { beta, boundary: Bound::Viscous, ..m.clone() };
+        let r = run_text(&scene_text(&mm, len, duration, probes), m.case == "bar")?;
+        Ok(if m.case == "bar" { r.c_peak / M } else { M / r.c_peak.max(1e-30) })
+    };
+    let (mut b0, mut g0) = (1.0, ratio(1.0)? - 1.0);
+    if g0.abs() < 1e-3 {
+        return Ok(b0);
+    }
+    let r = g0 + 1.0;
+    let mut b1 = if m.case == "bar" {
+        if r < 2.0 {
+            r / (2.0 - r)
+        } else {
+            r
+        }
+    } else if 2.0 * r - 1.0 > 0.0 {
+        2.0 * r - 1.0
+    } else {
+        r
+    };
+    for _ in 0..4 {
+        let g1 = ratio(b1)? - 1.0;
+        if g1.abs() < 1e-3 || g1 == g0 {
+            return Ok(b1);
+        }
+        let mut next = b1 - g1 * (b1 - b0) / (g1 - g0);
+        if next <= 0.25 * b1 || next >= 4.0 * b1 {
+            next = b1 * (g1 + 1.0);
+        }
+        (b0, g0, b1) = (b1, g1, next);
+    }
+    Ok(b1)
+}
+
+pub struct Options {
+    pub quick: bool,
+}
+
+fn bound_list() -> [Bound; 4] {
+    [Bound::Fixed, Bound::Viscous, Bound::Calibrated, Bound::ConsistentMass]
+}
+
+/// Runs the sweep. `progress` receives one line per point.
+pub fn sweep(o: &Options, progress: &mut dyn FnMut(&Point)) -> Result<Vec<Point>, String> {
+    let resolutions: &[f64] = if o.quick { &[10.0, 25.0, 50.0, 100.0, 200.0] } else { &[10.0, 20.0, 50.0, 100.0, 200.0, 400.0] };
+    let safeties: &[f64] = if o.quick { &[0.3, 0.8] } else { &[0.1, 0.3, 0.5, 0.7, 0.9] };
+    let patterns: &[(&str, f64)] = if o.quick { &[("A", 1.0), ("B", 1.5)] } else { &[("A", 1.0), ("B", 1.5), ("B", 2.0), ("C", 1.5)] };
+    let cases: &[&str] = &["bar", "plane"];
+    let mut out = Vec::new();
+    for &case in cases {
+        for &(pattern, lambda) in patterns {
+            for &n in resolutions {
+                for &safety in safeties {
+                    // The time-step sweep is done at one resolution, the
+                    // resolution sweep at the default safety.
+                    if safety != 0.8 && n != 50.0 && !(o.quick && safety == 0.3 && n == 50.0) {
+                        continue;
+                    }
+                    for b in bound_list() {
+                        let base = Model { case, pattern, lambda, t_pulse: n * 0.5 / CP, safety, boundary: b, beta: 1.0, wave: "" };
+                        let beta = if b == Bound::Calibrated { calibrate(&base, n)? } else { 1.0 };
+                        let m = Model { beta, ..base };
+                        let (p, _, _, _) = point(&m, n)?;
+                        progress(&p);
+                        out.push(p);
+                    }
+                }
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Reflection against frequency for a broadband (Ricker, f0 = 4 Hz, about
+/// 0-10 Hz) input: |DFT(reflected)| / |DFT(incident)| at each frequency.
+pub fn broadband(bound: Bound) -> Result<Vec<(f64, f64)>, String> {
+    let base =
+        Model { case: "bar", pattern: "A", lambda: 1.0, t_pulse: 0.25, safety: 0.8, boundary: bound, beta: 1.0, wave: "ricker(0.5, 4 Hz)" };
+    let beta = if bound == Bound::Calibrated { calibrate(&base, 500.0)? } else { 1.0 };
+    let m = Model { beta, ..base };
+    // n_lambda = 500 sets the bar length: 4 * 250 m = 1000 m.
+    let (_, incident, reflected, dt) = point(&m, 500.0)?;
+    let dft = |v: &[f64], f: f64| -> f64 {
+        let (mut re, mut im) = (0.0, 0.0);
+        for (k, x) in v.iter().enumerate() {
+            let a = 2.0 * std::f64::consts::PI * f * k as f64 * dt;
+            re += x * a.cos();
+            im -= x * a.sin();
+        }
+        (re * re + im * im).sqrt()
+    };
+    Ok((1..=20).map(|i| 0.5 * i as f64).map(|f| (f, dft(&reflected, f) / dft(&incident, f).max(1e-30))).collect())
+}
+
+pub fn csv(points: &[Point]) -> String {
+    let mut s = String::from("case,pattern,lambda,disks_per_wavelength,safety,boundary,beta,reflection_ratio,arrival_error,peak_error,wall_seconds,particle_steps\n");
+    for p in points {
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{},{},{},{},{},{},{}",
+            p.case,
+            p.pattern,
+            p.lambda,
+            p.disks_per_wavelength,
+            p.safety,
+            p.boundary.name(),
+            p.beta,
+            p.reflection_ratio,
+            p.arrival_error,
+            p.peak_error,
+            p.wall_seconds,
+            p.particle_steps
+        );
+    }
+    s
+}
+
+/// Points not beaten in both reflection and wall time by another point.
+pub fn pareto(points: &[Point]) -> Vec<usize> {
+    let mut front: Vec<usize> = (0..points.len())
+        .filter(|&i| {
+            !points.iter().enumerate().any(|(j, q)| {
+                j != i
+                    && q.wall_seconds <= points[i].wall_seconds
+                    && q.reflection_ratio <= points[i].reflection_ratio
+                    && (q.wall_seconds < points[i].wall_seconds || q.reflection_ratio < points[i].reflection_ratio)
+            })
+        })
+        .collect();
+    front.sort_by(|&a, &b| points[a].wall_seconds.total_cmp(&points[b].wall_seconds));
+    front
+}
+
+/// The smallest resolution at which a boundary keeps the reflection below
+/// `limit` (bar, default safety), per pattern.
+pub fn recommended(points: &[Point], b: Bound, pattern: &str, limit: f64) -> Option<f64> {
+    let mut ns: Vec<&Point> =
+        points.iter().filter(|p| p.case == "bar" && p.boundary == b && p.pattern == pattern && p.safety == 0.8).collect();
+    ns.sort_by(|a, b| a.disks_per_wavelength.total_cmp(&b.disks_per_wavelength));
+    // The smallest n from which every finer resolution also meets the limit.
+    let mut best = None;
+    for p in ns.iter().rev() {
+        if p.reflection_ratio < limit {
+            best = Some(p.disks_per_wavelength);
+        } else {
+            break;
+        }
+    }
+    best
+}
+
+pub fn markdown(points: &[Point], broadband: &[(Bound, Vec<(f64, f64)>)], command: &str) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "# Accuracy against cost\n\nGenerated by `{command}`; do not edit by hand.\n");
+    let _ = writeln!(
+        s,
+        "Reflection ratio = peak of |v_bounded - v_long| at 3/4 of the model over the incident peak, where `v_long` comes from a model twice as long (nothing returns within the window), so dispersion at low resolution is not counted as reflection. `bar`: the LF-RV bar, driven at the left, boundary at the right. `plane`: a column, vertically incident P wave entering through the base (a viscous input boundary, or a rigid driven base for `fixed`), free top; the base must absorb the surface reflection.\n"
+    );
+    let _ = writeln!(s, "## Recommended resolution (bar, safety 0.8): smallest disks per wavelength with reflection below 1 %\n");
+    let _ = writeln!(s, "| boundary | Pattern A | Pattern B |\n|---|---|---|");
+    for b in bound_list() {
+        let f = |p: &str| recommended(points, b, p, 0.01).map(|n| format!("{n}")).unwrap_or_else(|| "not reached".into());
+        let _ = writeln!(s, "| {} | {} | {} |", b.name(), f("A"), f("B"));
+    }
+    let _ = writeln!(s, "\n## All points\n");
+    let _ = writeln!(s, "| case | pattern | lambda | disks/wavelength | safety | boundary | beta | reflection | arrival err | peak err | wall s | particle-steps |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|");
+    for p in points {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} | {:.4} | {:.3e} | {:.2e} | {:.2e} | {:.3} | {:.3e} |",
+            p.case,
+            p.pattern,
+            p.lambda,
+            p.disks_per_wavelength,
+            p.safety,
+            p.boundary.name(),
+            p.beta,
+            p.reflection_ratio,
+            p.arrival_error,
+            p.peak_error,
+            p.wall_seconds,
+            p.particle_steps
+        );
+    }
+    let front = pareto(points);
+    let _ = writeln!(s, "\n## Pareto front (reflection against wall time)\n\n| wall s | reflection | point |\n|---|---|---|");
+    for &i in &front {
+        let p = &points[i];
+        let _ = writeln!(
+            s,
+            "| {:.3} | {:.3e} | {} {} n={} safety={} {} |",
+            p.wall_seconds,
+            p.reflection_ratio,
+            p.case,
+            p.pattern,
+            p.disks_per_wavelength,
+            p.safety,
+            p.boundary.name()
+        );
+    }
+    let _ = writeln!(s, "\n## Broadband input (Ricker, f0 = 4 Hz): reflection against frequency\n");
+    let mut header = String::from("| f (Hz) |");
+    let mut rule = String::from("|---|");
+    for (b, _) in broadband {
+        header.push_str(&format!(" {} |", b.name()));
+        rule.push_str("---|");
+    }
+    let _ = writeln!(s, "{header}\n{rule}");
+    if let Some((_, first)) = broadband.first() {
+        for (k, (f, _)) in first.iter().enumerate() {
+            let mut row = format!("| {f} |");
+            for (_, v) in broadband {
+                row.push_str(&format!(" {:.3e} |", v[k].1));
+            }
+            let _ = writeln!(s, "{row}");
+        }
+    }
+    s
+}
+
+/// Writes study.csv, broadband.csv, the plots and the markdown report.
+pub fn write_all(points: &[Point], broadband: &[(Bound, Vec<(f64, f64)>)], dir: &Path, doc: &Path, command: &str) -> Result<(), String> {
+    use crate::io::plot::{line_plot, Series};
+    use plotters::style::RGBColor;
+    std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
+    crate::io::summary::write_atomic(&dir.join("study.csv"), &csv(points))?;
+    let mut bb = String::from("boundary,frequency_hz,reflection\n");
+    for (b, v) in broadband {
+        for (f, r) in v {
+            let _ = writeln!(bb, "{},{f},{r}", b.name());
+        }
+    }
+    crate::io::summary::write_atomic(&dir.join("broadband.csv"), &bb)?;
+    let colors = [RGBColor(30, 30, 30), RGBColor(200, 30, 30), RGBColor(30, 120, 200), RGBColor(30, 160, 60)];
+    // Reflection (log10) against disks per wavelength (log10), bar, Pattern A.
+    let per_bound: Vec<Vec<(f64, f64)>> = bound_list()
+        .iter()
+        .map(|&b| {
+            points
+                .iter()
+                .filter(|p| p.case == "bar" && p.pattern == "A" && p.boundary == b && p.safety == 0.8)
+                .map(|p| (p.disks_per_wavelength.log10(), p.reflection_ratio.max(1e-6).log10()))
+                .collect()
+        })
+        .collect();
+    let series: Vec<Series> = per_bound.iter().zip(colors).map(|(p, c)| Series { points: p, color: c, markers: true }).collect();
+    line_plot(&dir.join("reflection_vs_resolution.png"), &series)?;
+    // Error against wall time, Pareto front as a line.
+    let all: Vec<(f64, f64)> = points.iter().map(|p| (p.wall_seconds.max(1e-4).log10(), p.reflection_ratio.max(1e-6).log10())).collect();
+    let front: Vec<(f64, f64)> = pareto(points).iter().map(|&i| all[i]).collect();
+    let cloud: Vec<Series> =
+        all.iter().map(|p| Series { points: std::slice::from_ref(p), color: RGBColor(120, 120, 120), markers: true }).collect();
+    let mut s2 = cloud;
+    s2.push(Series { points: &front, color: RGBColor(200, 30, 30), markers: true });
+    line_plot(&dir.join("error_vs_cost.png"), &s2)?;
+    if let Some(parent) = doc.parent() {
+        std::fs::create_dir_all(parent).map_err(|e| e.to_string())?;
+    }
+    crate::io::summary::write_atomic(doc, &markdown(points, broadband, command))
+}
