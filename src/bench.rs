@@ -66,13 +66,18 @@ pub struct Measured {
     pub rebuilds: u64,
     pub stage_share: Vec<(String, f64)>,
     pub model_bytes_per_disk: f64,
+    /// Resident memory the case added, per disk: at its peak (build
+    /// included) and held at the end of the run (Linux; NaN elsewhere).
+    pub peak_rss_per_disk: f64,
+    pub held_rss_per_disk: f64,
 }
 
 fn model_bytes(c: &crate::plan::compile::Compiled) -> usize {
     let w = &c.world;
     let n = w.disks.len();
     let contacts = w.contacts.len() * (2 * 4 + 4 * 8 + 32) + w.contacts.adj.len() * 4 + (n + 1) * 4;
-    let bonds = w.bonds.len() * (9 * 8 + 24 + 1);
+    let strengths = if w.bonds.strength.is_some() { 5 * 8 } else { 0 };
+    let bonds = w.bonds.len() * (4 * 8 + 16 + 1 + strengths);
     n * crate::model::Disks::BYTES_PER_DISK + contacts + bonds
 }
 
@@ -82,6 +87,9 @@ pub fn measure(case: &Case, threads: usize) -> Result<Measured, String> {
     let steps = case.steps;
     let name = case.name.clone();
     pool.install(move || {
+        let base = rss_field("VmRSS:");
+        // Reset the peak (Linux >= 4.0) so VmHWM is this case's own peak.
+        let _ = std::fs::write("/proc/self/clear_refs", "5");
         let scene = lang::check("bench.dem", &text, &[]).map_err(|d| d.render("bench.dem", &text))?;
         let mut c = compile(&scene).map_err(|d| d.render("bench.dem", &text))?;
         let mut ctx = Context { recorder: None };
@@ -98,6 +106,11 @@ pub fn measure(case: &Case, threads: usize) -> Result<Measured, String> {
         let total: f64 = c.plan.timers.iter().map(|t| t.as_secs_f64()).sum::<f64>().max(1e-12);
         let stage_share = c.plan.stage_seconds().into_iter().map(|(s, t)| (s, t / total)).collect();
         let n = c.world.disks.len();
+        let per_disk = |v: Option<u64>| match (v, base) {
+            (Some(v), Some(b)) => v.saturating_sub(b) as f64 / n as f64,
+            _ => f64::NAN,
+        };
+        let (peak_rss_per_disk, held_rss_per_disk) = (per_disk(rss_field("VmHWM:")), per_disk(rss_field("VmRSS:")));
         Ok(Measured {
             name,
             threads,
@@ -110,14 +123,20 @@ pub fn measure(case: &Case, threads: usize) -> Result<Measured, String> {
             rebuilds: c.plan.counter("rebuilds"),
             stage_share,
             model_bytes_per_disk: model_bytes(&c) as f64 / n as f64,
+            peak_rss_per_disk,
+            held_rss_per_disk,
         })
     })
 }
 
 /// Peak resident memory of this process, bytes (Linux).
 pub fn peak_rss() -> Option<u64> {
+    rss_field("VmHWM:")
+}
+
+fn rss_field(key: &str) -> Option<u64> {
     let s = std::fs::read_to_string("/proc/self/status").ok()?;
-    let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let line = s.lines().find(|l| l.starts_with(key))?;
     let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kb * 1024)
 }

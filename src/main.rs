@@ -377,8 +377,8 @@ fn bench(quick: bool, only: Option<String>, out: Option<PathBuf>) -> Result<(), 
         return Ok(());
     }
     println!(
-        "{:<26} {:>3} {:>8} {:>8} {:>6} {:>9} {:>12} {:>9} {:>8}  top stages",
-        "case", "thr", "disks", "contacts", "steps", "seconds", "p-steps/s", "B/disk", "rebuilds"
+        "{:<24} {:>3} {:>7} {:>8} {:>6} {:>8} {:>11} {:>7} {:>7} {:>7} {:>4}  top stages",
+        "case", "thr", "disks", "contacts", "steps", "seconds", "p-steps/s", "model B", "peak B", "held B", "nbr"
     );
     for case in bench::cases(quick) {
         if only.as_ref().map(|o| !case.name.contains(o.as_str())).unwrap_or(false) {
@@ -390,7 +390,7 @@ fn bench(quick: bool, only: Option<String>, out: Option<PathBuf>) -> Result<(), 
             top.sort_by(|a, b| b.1.total_cmp(&a.1));
             let top: Vec<String> = top.iter().take(3).map(|(s, f)| format!("{s} {:.0}%", 100.0 * f)).collect();
             println!(
-                "{:<26} {:>3} {:>8} {:>8} {:>6} {:>9.3} {:>12.4e} {:>9.0} {:>8}  {}",
+                "{:<24} {:>3} {:>7} {:>8} {:>6} {:>8.3} {:>11.4e} {:>7.0} {:>7.0} {:>7.0} {:>4}  {}",
                 m.name,
                 m.threads,
                 m.disks,
@@ -399,6 +399,8 @@ fn bench(quick: bool, only: Option<String>, out: Option<PathBuf>) -> Result<(), 
                 m.seconds,
                 m.particle_steps_per_second,
                 m.model_bytes_per_disk,
+                m.peak_rss_per_disk,
+                m.held_rss_per_disk,
                 m.rebuilds,
                 top.join(", ")
             );
@@ -406,6 +408,7 @@ fn bench(quick: bool, only: Option<String>, out: Option<PathBuf>) -> Result<(), 
                 "case": m.name, "threads": m.threads, "disks": m.disks, "contacts": m.contacts, "bonds": m.bonds,
                 "steps": m.steps, "seconds": m.seconds, "particle_steps_per_second": m.particle_steps_per_second,
                 "neighbour_rebuilds": m.rebuilds, "model_bytes_per_disk": m.model_bytes_per_disk,
+                "peak_rss_bytes_per_disk": m.peak_rss_per_disk, "held_rss_bytes_per_disk": m.held_rss_per_disk,
                 "stage_share": m.stage_share.iter().map(|(s, f)| serde_json::json!({"stage": s, "share": f})).collect::<Vec<_>>(),
             }));
         }

@@ -8,6 +8,7 @@ pub mod pairs;
 pub mod rng;
 
 use crate::lang::diag::Diag;
+use crate::model::contacts::BondStrengths;
 use crate::model::World;
 use crate::physics::contact_law::{bond_params, linear_params};
 use crate::scene::{Density, Pack, Pattern, Scene, Side};
@@ -190,6 +191,8 @@ pub fn build(scene: &Scene) -> Result<Built, Diag> {
     };
     let max_gap = scene.packs.iter().map(|p| p.bond_gap.max(0.5 * p.r_min)).fold(0.0, f64::max);
     let bonded_pairs = if scene.packs.iter().any(|p| p.bonds) { pairs::pairs_within(&d.x, &d.y, &d.r, max_gap, gap) } else { Vec::new() };
+    let mut strengths = BondStrengths::default();
+    let mut can_break = false;
     for &(i, j) in &bonded_pairs {
         let (i, j) = (i as usize, j as usize);
         let (mi, mj) = (&scene.materials[d.material[i] as usize], &scene.materials[d.material[j] as usize]);
@@ -201,18 +204,19 @@ pub fn build(scene: &Scene) -> Result<Built, Diag> {
         b.kn_area.push(kna);
         b.ks_area.push(ksa);
         b.kn_inertia.push(kni);
-        b.area.push(area);
-        b.inertia.push(inertia);
-        b.radius.push(radius);
-        b.tensile.push(spec.tensile_strength);
-        b.shear_strength.push(spec.shear_strength);
-        b.state.push([0.0; 3]);
+        strengths.area.push(area);
+        strengths.inertia.push(inertia);
+        strengths.radius.push(radius);
+        strengths.tensile.push(spec.tensile_strength);
+        strengths.shear.push(spec.shear_strength);
+        b.state.push([0.0; 2]);
         let dist = ((d.x[j] - d.x[i]).powi(2) + (d.y[j] - d.y[i]).powi(2)).sqrt();
         b.ref_overlap.push(d.r[i] + d.r[j] - dist);
         b.broken.push(false);
-        b.can_break |= spec.tensile_strength.is_finite() || spec.shear_strength.is_finite();
+        can_break |= spec.tensile_strength.is_finite() || spec.shear_strength.is_finite();
         reports[pack_of[i]].bonds += 1;
     }
+    world.bonds.strength = can_break.then_some(strengths);
     for (p, r) in reports.iter_mut().enumerate() {
         let n = pack_of.iter().filter(|&&q| q == p).count();
         r.coordination = 2.0 * r.bonds as f64 / n as f64;

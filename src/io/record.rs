@@ -265,7 +265,7 @@ fn value(w: &World, target: &Target, q: Quantity, energy: &mut Option<(f64, f64)
             }
         }
         Target::Global => {
-            let (ke, se) = *energy.get_or_insert_with(|| (w.disks.kinetic_energy(), w.strain_energy()));
+            let (ke, se) = *energy.get_or_insert_with(|| (w.disks.kinetic_energy(), w.strain_energy_half_step()));
             match q {
                 Quantity::Kinetic => ke,
                 Quantity::Strain => se,

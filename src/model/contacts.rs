@@ -33,22 +33,40 @@ pub struct Bonds {
     pub kn_area: Vec<f64>,
     pub ks_area: Vec<f64>,
     pub kn_inertia: Vec<f64>,
+    /// Overlap `r_i + r_j - d` when the bond formed: while the bond is
+    /// intact the contact's linear spring and the bond's normal spring act
+    /// on the change from it, in compression and tension alike (as a PFC
+    /// contact bond), so bonded rock is linear-elastic for waves of either
+    /// sign. The bond's normal force is `kn_area * (overlap - ref_overlap)`,
+    /// computed, not stored.
+    pub ref_overlap: Vec<f64>,
+    /// Shear force and moment on `j` (incremental).
+    pub state: Vec<[f64; 2]>,
+    pub broken: Vec<bool>,
+    /// Only when some bond has a finite strength: otherwise no strength
+    /// arrays are held and the strength test is skipped.
+    pub strength: Option<BondStrengths>,
+}
+
+/// What the strength test needs, per bond.
+#[derive(Clone, Debug, Default)]
+pub struct BondStrengths {
     pub area: Vec<f64>,
     pub inertia: Vec<f64>,
     pub radius: Vec<f64>,
     pub tensile: Vec<f64>,
-    pub shear_strength: Vec<f64>,
-    /// Overlap `r_i + r_j - d` when the bond formed: while the bond is
-    /// intact the contact's linear spring acts on the change from it, in
-    /// compression and tension alike (as a PFC contact bond), so bonded
-    /// rock is linear-elastic for waves of either sign.
-    pub ref_overlap: Vec<f64>,
-    /// Normal force (from the change of overlap since bonding), shear
-    /// force and moment (incremental) on `j`.
-    pub state: Vec<[f64; 3]>,
-    pub broken: Vec<bool>,
-    /// Some bond has a finite strength (else the strength test is skipped).
-    pub can_break: bool,
+    pub shear: Vec<f64>,
+}
+
+impl BondStrengths {
+    /// Whether bond `b` fails with normal force `fn_` (positive =
+    /// compression), shear force `fs` and moment `m`.
+    #[inline(always)]
+    pub fn fails(&self, b: usize, fn_: f64, fs: f64, m: f64) -> bool {
+        let sigma = -fn_ / self.area[b] + m.abs() * self.radius[b] / self.inertia[b];
+        let tau = fs.abs() / self.area[b];
+        sigma > self.tensile[b] || tau > self.shear[b]
+    }
 }
 
 impl Bonds {
@@ -61,12 +79,14 @@ impl Bonds {
     pub fn broken_count(&self) -> usize {
         self.broken.iter().filter(|b| **b).count()
     }
+    /// Shear and bending energy of the intact bonds (the normal part is in
+    /// `Contacts::strain_energy`, which knows the overlaps).
     pub fn strain_energy(&self) -> f64 {
         (0..self.len())
             .filter(|&b| !self.broken[b])
             .map(|b| {
-                let [n, s, m] = self.state[b];
-                0.5 * (n * n / self.kn_area[b] + s * s / self.ks_area[b] + m * m / self.kn_inertia[b])
+                let [s, m] = self.state[b];
+                0.5 * (s * s / self.ks_area[b] + m * m / self.kn_inertia[b])
             })
             .sum()
     }
@@ -124,17 +144,20 @@ impl Contacts {
     }
 
     /// Strain energy stored in the linear springs (normal from the overlap,
-    /// relative to the bonding overlap for intact bonds).
-    pub fn strain_energy(&self, x: &[f64], y: &[f64], r: &[f64], bonds: &Bonds) -> f64 {
+    /// relative to the bonding overlap for intact bonds), with each centre
+    /// taken back by `back` times its velocity.
+    pub fn strain_energy(&self, d: &super::Disks, back: f64, bonds: &Bonds) -> f64 {
+        let at = |k: usize| (d.x[k] - back * d.vx[k], d.y[k] - back * d.vy[k]);
         (0..self.len())
             .map(|k| {
                 let (i, j) = (self.i[k] as usize, self.j[k] as usize);
-                let d = ((x[j] - x[i]).powi(2) + (y[j] - y[i]).powi(2)).sqrt();
-                let overlap = r[i] + r[j] - d;
+                let ((xi, yi), (xj, yj)) = (at(i), at(j));
+                let dist = ((xj - xi).powi(2) + (yj - yi).powi(2)).sqrt();
+                let overlap = d.r[i] + d.r[j] - dist;
                 let mut e = 0.0;
                 if k < bonds.len() && !bonds.broken[k] {
                     let s = overlap - bonds.ref_overlap[k];
-                    e += 0.5 * self.kn[k] * s * s;
+                    e += 0.5 * (self.kn[k] + bonds.kn_area[k]) * s * s;
                 } else if overlap > 0.0 {
                     e += 0.5 * self.kn[k] * overlap * overlap;
                 }

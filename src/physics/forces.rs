@@ -45,10 +45,8 @@ pub fn bonded_forces(w: &mut World) {
     let c = &mut w.contacts;
     let b = &mut w.bonds;
     let (ci, cj, kn, ks, mu) = (&c.i[..nb], &c.j[..nb], &c.kn[..nb], &c.ks[..nb], &c.friction[..nb]);
-    let (kna, ksa, kni) = (&b.kn_area, &b.ks_area, &b.kn_inertia);
-    let (area, inertia, radius, tensile, shear_strength) = (&b.area, &b.inertia, &b.radius, &b.tensile, &b.shear_strength);
-    let ref_overlap = &b.ref_overlap;
-    let can_break = b.can_break;
+    let (kna, ksa, kni, ref_overlap) = (&b.kn_area, &b.ks_area, &b.kn_inertia, &b.ref_overlap);
+    let strength = b.strength.as_ref();
     c.out[..nb]
         .par_chunks_mut(CHUNK)
         .zip(c.shear[..nb].par_chunks_mut(CHUNK))
@@ -65,28 +63,23 @@ pub fn bonded_forces(w: &mut World) {
                 if !broken[l] {
                     // Intact: the linear spring is two-sided about the
                     // bonding state and the bond holds it against sliding.
-                    shear[l] -= ks[k] * vt * dt;
-                    let st = &mut state[l];
-                    // The bond's normal force from the change of overlap, not
+                    // The normal force comes from the change of overlap, not
                     // summed from `vn dt`: that sum over-counts the stretch
                     // by (sideways relative step)^2 / 2d every step, as the
                     // normal turns, a self-stress growing with time.
-                    st[0] = kna[k] * (overlap - ref_overlap[k]);
-                    st[1] -= ksa[k] * vt * dt;
-                    st[2] -= kni[k] * (view.spin[j] - view.spin[i]) * dt;
-                    let breaks = can_break && {
-                        let sigma = -st[0] / area[k] + st[2].abs() * radius[k] / inertia[k];
-                        let tau = st[1].abs() / area[k];
-                        sigma > tensile[k] || tau > shear_strength[k]
-                    };
-                    if breaks {
+                    let stretch = overlap - ref_overlap[k];
+                    shear[l] -= ks[k] * vt * dt;
+                    let st = &mut state[l];
+                    st[0] -= ksa[k] * vt * dt;
+                    st[1] -= kni[k] * (view.spin[j] - view.spin[i]) * dt;
+                    if strength.is_some_and(|s| s.fails(k, kna[k] * stretch, st[0], st[1])) {
                         broken[l] = true;
-                        *st = [0.0; 3];
+                        *st = [0.0; 2];
                         shear[l] = 0.0;
                     } else {
-                        fnormal = kn[k] * (overlap - ref_overlap[k]) + st[0];
-                        fs = shear[l] + st[1];
-                        moment = st[2];
+                        fnormal = (kn[k] + kna[k]) * stretch;
+                        fs = shear[l] + st[0];
+                        moment = st[1];
                     }
                 }
                 if broken[l] {

@@ -81,10 +81,10 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
     let mut plan = Plan::new();
     let mut tmp_plan = Plan::new();
     // The contact list with the grid's first build, for the time step.
-    let mut probe = world.clone();
+    let mut probe_contacts = world.contacts.clone();
     NeighbourGrid::new(skin, world.disks.len(), &built.bonded_pairs).rebuild(
         &world.disks,
-        &mut probe.contacts,
+        &mut probe_contacts,
         world.bonds.len(),
         &material_pairs(&world, scene),
     );
@@ -225,7 +225,8 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
     }
 
     // Time step.
-    let mut dt_limit = stability_limit(&world.disks, &probe.contacts, &probe.bonds);
+    let mut dt_limit = stability_limit(&world.disks, &probe_contacts, &world.bonds);
+    drop(probe_contacts);
     if !dt_limit.is_finite() {
         // No contact yet: bound it by a disk against its own kind.
         dt_limit = (0..world.disks.len())
@@ -277,6 +278,7 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
         }
     };
 
+    world.shrink_to_fit();
     Ok(Compiled { world, plan, reaction_slot, statics, monitors, dt, dt_limit, steps, packs: built.packs, groups, v_limit })
 }
 
