@@ -92,17 +92,7 @@ pub fn measure(case: &Case, threads: usize) -> Result<Measured, String> {
         let _ = std::fs::write("/proc/self/clear_refs", "5");
         let scene = lang::check("bench.dem", &text, &[]).map_err(|d| d.render("bench.dem", &text))?;
         let mut c = compile(&scene).map_err(|d| d.render("bench.dem", &text))?;
-        let mut ctx = Context { recorder: None };
-        // One step to build the neighbour grid before timing.
-        c.plan.step(&mut c.world, &mut ctx).map_err(|e| e.message)?;
-        for t in c.plan.timers.iter_mut() {
-            *t = Default::default();
-        }
-        let start = Instant::now();
-        for _ in 0..steps {
-            c.plan.step(&mut c.world, &mut ctx).map_err(|e| e.message)?;
-        }
-        let seconds = start.elapsed().as_secs_f64();
+        let seconds = timed_steps(&mut c, steps)?;
         let total: f64 = c.plan.timers.iter().map(|t| t.as_secs_f64()).sum::<f64>().max(1e-12);
         let stage_share = c.plan.stage_seconds().into_iter().map(|(s, t)| (s, t / total)).collect();
         let n = c.world.disks.len();
@@ -127,6 +117,21 @@ pub fn measure(case: &Case, threads: usize) -> Result<Measured, String> {
             held_rss_per_disk,
         })
     })
+}
+
+/// Wall seconds of `steps` steps, after one untimed step (which builds the
+/// neighbour grid); the stage timers then hold only the timed steps.
+fn timed_steps(c: &mut crate::plan::compile::Compiled, steps: u64) -> Result<f64, String> {
+    let mut ctx = Context { recorder: None };
+    c.plan.step(&mut c.world, &mut ctx).map_err(|e| e.message)?;
+    for t in c.plan.timers.iter_mut() {
+        *t = Default::default();
+    }
+    let start = Instant::now();
+    for _ in 0..steps {
+        c.plan.step(&mut c.world, &mut ctx).map_err(|e| e.message)?;
+    }
+    Ok(start.elapsed().as_secs_f64())
 }
 
 /// Peak resident memory of this process, bytes (Linux).
@@ -161,17 +166,9 @@ pub fn stage_costs(path: &std::path::Path, sets: &[&str], steps: u64) -> Result<
     let scene = crate::load_scene(path, sets)?;
     let mut c = compile(&scene).map_err(|d| d.render(&scene.path, &scene.text))?;
     crate::plan::run::start(&mut c).map_err(|e| e.message)?;
-    let mut ctx = Context { recorder: None };
-    c.plan.step(&mut c.world, &mut ctx).map_err(|e| e.message)?;
-    for t in c.plan.timers.iter_mut() {
-        *t = Default::default();
-    }
-    let start = Instant::now();
-    for _ in 0..steps {
-        c.plan.step(&mut c.world, &mut ctx).map_err(|e| e.message)?;
-    }
+    let seconds = timed_steps(&mut c, steps)?;
     let per = |x: f64| x / steps as f64;
-    Ok((per(start.elapsed().as_secs_f64()), c.plan.stage_seconds().into_iter().map(|(n, t)| (n, per(t))).collect()))
+    Ok((per(seconds), c.plan.stage_seconds().into_iter().map(|(n, t)| (n, per(t))).collect()))
 }
 
 /// What callbacks cost, from the stage timers (robust on a busy machine):

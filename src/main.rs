@@ -332,23 +332,7 @@ fn study(what: &str, quick: bool, out: Option<PathBuf>, doc: Option<PathBuf>) ->
     let out = out.unwrap_or_else(|| PathBuf::from("out/study"));
     let doc = doc.unwrap_or_else(|| PathBuf::from("docs/accuracy.md"));
     let start = std::time::Instant::now();
-    let points = study::sweep(&Options { quick }, &mut |p| {
-        eprintln!(
-            "{:<5} {} lambda={} n={:<5} safety={} {:<24} beta={:.4} reflection={:.3e} arrival={:.2e} peak={:.2e} wall={:.2}s",
-            p.case,
-            p.pattern,
-            p.lambda,
-            p.disks_per_wavelength,
-            p.safety,
-            p.boundary.name(),
-            p.beta,
-            p.reflection_ratio,
-            p.arrival_error,
-            p.peak_error,
-            p.wall_seconds
-        )
-    })
-    .map_err(Failure::Run)?;
+    let points = study::sweep(&Options { quick }, &mut |p| eprintln!("{}", p.line())).map_err(Failure::Run)?;
     let mut bb = Vec::new();
     for b in [Bound::Viscous, Bound::Calibrated, Bound::ConsistentMass] {
         bb.push((b, study::broadband(b).map_err(Failure::Run)?));

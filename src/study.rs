@@ -207,8 +207,13 @@ fn point(m: &Model, n_lambda: f64) -> Result<(Point, Vec<f64>, Vec<f64>, f64), S
     } else {
         // The column: up at B, down from the free top, down to the base;
         // whatever comes back up from the base through B is reflection.
-        let (pb, tb) = peak_time(&bounded.t, &bounded.b);
-        let (_, ta) = peak_time(&bounded.t, &bounded.a);
+        // The up-going peaks only: the wave reflected by the free top passes
+        // B at about 1.25 len / c and A at 1.75 len / c, so cut at len / c
+        // (plus half a pulse), which holds for c within 20 % of cp.
+        let t_cut = len / CP + 0.5 * m.t_pulse.max(wavelength / CP);
+        let k = bounded.t.partition_point(|&s| s <= t_cut);
+        let (pb, tb) = peak_time(&bounded.t[..k], &bounded.b[..k]);
+        let (_, ta) = peak_time(&bounded.t[..k], &bounded.a[..k]);
         let c = (bounded.xb - bounded.xa) / (tb - ta);
         let t_back = tb + 2.0 * (len - bounded.xb) / c + 2.0 * bounded.xb / c;
         let half = 0.75 * m.t_pulse.max(wavelength / c);
@@ -342,25 +347,45 @@ pub fn broadband(bound: Bound) -> Result<Vec<(f64, f64)>, String> {
     Ok((1..=20).map(|i| 0.5 * i as f64).map(|f| (f, dft(&reflected, f) / dft(&incident, f).max(1e-30))).collect())
 }
 
+impl Point {
+    /// The figures in column order: full precision for the CSV, rounded
+    /// for the markdown table.
+    fn fields(&self, rounded: bool) -> [String; 12] {
+        let f = |v: f64, digits: usize, exp: bool| match (rounded, exp) {
+            (false, _) => format!("{v}"),
+            (true, true) => format!("{v:.digits$e}"),
+            (true, false) => format!("{v:.digits$}"),
+        };
+        [
+            self.case.to_string(),
+            self.pattern.to_string(),
+            format!("{}", self.lambda),
+            format!("{}", self.disks_per_wavelength),
+            format!("{}", self.safety),
+            self.boundary.name().to_string(),
+            f(self.beta, 4, false),
+            f(self.reflection_ratio, 3, true),
+            f(self.arrival_error, 2, true),
+            f(self.peak_error, 2, true),
+            f(self.wall_seconds, 3, false),
+            f(self.particle_steps, 3, true),
+        ]
+    }
+
+    /// One progress line.
+    pub fn line(&self) -> String {
+        let [case, pattern, lambda, n, safety, boundary, beta, refl, arrival, peak, wall, _] = self.fields(true);
+        format!("{case:<5} {pattern} lambda={lambda} n={n:<5} safety={safety} {boundary:<24} beta={beta} reflection={refl} arrival={arrival} peak={peak} wall={wall}s")
+    }
+}
+
+const COLUMNS: &str =
+    "case,pattern,lambda,disks_per_wavelength,safety,boundary,beta,reflection_ratio,arrival_error,peak_error,wall_seconds,particle_steps";
+
 pub fn csv(points: &[Point]) -> String {
-    let mut s = String::from("case,pattern,lambda,disks_per_wavelength,safety,boundary,beta,reflection_ratio,arrival_error,peak_error,wall_seconds,particle_steps\n");
+    let mut s = format!("{COLUMNS}\n");
     for p in points {
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{},{},{},{},{},{},{},{}",
-            p.case,
-            p.pattern,
-            p.lambda,
-            p.disks_per_wavelength,
-            p.safety,
-            p.boundary.name(),
-            p.beta,
-            p.reflection_ratio,
-            p.arrival_error,
-            p.peak_error,
-            p.wall_seconds,
-            p.particle_steps
-        );
+        let _ = writeln!(s, "{}", p.fields(false).join(","));
     }
     s
 }
@@ -383,9 +408,11 @@ pub fn pareto(points: &[Point]) -> Vec<usize> {
 
 /// The smallest resolution at which a boundary keeps the reflection below
 /// `limit` (bar, default safety), per pattern.
-pub fn recommended(points: &[Point], b: Bound, pattern: &str, limit: f64) -> Option<f64> {
-    let mut ns: Vec<&Point> =
-        points.iter().filter(|p| p.case == "bar" && p.boundary == b && p.pattern == pattern && p.safety == 0.8).collect();
+pub fn recommended(points: &[Point], b: Bound, pattern: &str, lambda: f64, limit: f64) -> Option<f64> {
+    let mut ns: Vec<&Point> = points
+        .iter()
+        .filter(|p| p.case == "bar" && p.boundary == b && p.pattern == pattern && p.lambda == lambda && p.safety == 0.8)
+        .collect();
     ns.sort_by(|a, b| a.disks_per_wavelength.total_cmp(&b.disks_per_wavelength));
     // The smallest n from which every finer resolution also meets the limit.
     let mut best = None;
@@ -399,39 +426,81 @@ pub fn recommended(points: &[Point], b: Bound, pattern: &str, limit: f64) -> Opt
     best
 }
 
+/// What the time-step safety factor changes at 50 disks per wavelength:
+/// reflection and wall time at each safety against those at 0.8.
+fn safety_section(s: &mut String, points: &[Point]) {
+    let at = |p: &Point, safety: f64| {
+        points.iter().find(|q| {
+            q.case == p.case
+                && q.pattern == p.pattern
+                && q.lambda == p.lambda
+                && q.boundary == p.boundary
+                && q.disks_per_wavelength == p.disks_per_wavelength
+                && q.safety == safety
+        })
+    };
+    let _ = writeln!(s, "\n## Time-step safety factor (50 disks per wavelength), against the default 0.8\n");
+    let _ = writeln!(s, "| case | pattern | lambda | boundary | safety | reflection | at 0.8 | particle-steps / those at 0.8 |\n|---|---|---|---|---|---|---|---|");
+    for p in points.iter().filter(|p| p.safety != 0.8 && p.disks_per_wavelength == 50.0) {
+        if let Some(q) = at(p, 0.8) {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} | {} | {:.3e} | {:.3e} | {:.2} |",
+                p.case,
+                p.pattern,
+                p.lambda,
+                p.boundary.name(),
+                p.safety,
+                p.reflection_ratio,
+                q.reflection_ratio,
+                p.particle_steps / q.particle_steps.max(1.0)
+            );
+        }
+    }
+    let _ = writeln!(
+        s,
+        "\nA smaller time step buys nothing measurable here: the error is set by the spatial resolution and the boundary, \
+         so the default stays at 0.8 of the stability limit (the stability suite runs 0.95 safely; above 0.9 there is no margin for \
+         stiffness the automatic estimate misses)."
+    );
+}
+
 pub fn markdown(points: &[Point], broadband: &[(Bound, Vec<(f64, f64)>)], command: &str) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "# Accuracy against cost\n\nGenerated by `{command}`; do not edit by hand.\n");
     let _ = writeln!(
         s,
-        "Reflection ratio = peak of |v_bounded - v_long| at 3/4 of the model over the incident peak, where `v_long` comes from a model twice as long (nothing returns within the window), so dispersion at low resolution is not counted as reflection. `bar`: the LF-RV bar, driven at the left, boundary at the right. `plane`: a column, vertically incident P wave entering through the base (a viscous input boundary, or a rigid driven base for `fixed`), free top; the base must absorb the surface reflection.\n"
+        "Reflection ratio = peak of the reflected part of the history at 3/4 of the model (`bar`) or at the upper probe (`plane`) over the incident peak. \
+         `bar`: the LF-RV bar, driven at the left, boundary at the right; the reflected part is `v_bounded - v_long`, where `v_long` comes from a bar twice as long \
+         (nothing returns within the window), so dispersion at low resolution is not counted as reflection. \
+         `plane`: a column, vertically incident P wave entering through the base (a viscous input boundary, or a rigid driven base for `fixed`), free top; \
+         the base must absorb the wave reflected by the surface, and the reflected part is what passes the probe upwards again within one pulse length of \
+         its expected return (a time window: a random pack's scattered coda in that window counts as reflection, so for Patterns B and C this is an upper bound). \
+         Arrival error is against cp = sqrt((E_c + E_b) / rho), exact for Pattern A only.\n"
     );
-    let _ = writeln!(s, "## Recommended resolution (bar, safety 0.8): smallest disks per wavelength with reflection below 1 %\n");
-    let _ = writeln!(s, "| boundary | Pattern A | Pattern B |\n|---|---|---|");
-    for b in bound_list() {
-        let f = |p: &str| recommended(points, b, p, 0.01).map(|n| format!("{n}")).unwrap_or_else(|| "not reached".into());
-        let _ = writeln!(s, "| {} | {} | {} |", b.name(), f("A"), f("B"));
+    let mut columns: Vec<(&str, f64)> = Vec::new();
+    for p in points.iter().filter(|p| p.case == "bar") {
+        if !columns.iter().any(|c| c.0 == p.pattern && c.1 == p.lambda) {
+            columns.push((p.pattern, p.lambda));
+        }
     }
+    let _ = writeln!(s, "## Recommended resolution (bar, safety 0.8): smallest disks per wavelength with reflection below 1 %\n");
+    let head: Vec<String> =
+        columns.iter().map(|(p, l)| if *p == "A" { "Pattern A".to_string() } else { format!("Pattern {p}, lambda {l}") }).collect();
+    let _ = writeln!(s, "| boundary | {} |\n|---|{}", head.join(" | "), "---|".repeat(columns.len()));
+    for b in bound_list() {
+        let cells: Vec<String> = columns
+            .iter()
+            .map(|(p, l)| recommended(points, b, p, *l, 0.01).map(|n| format!("{n}")).unwrap_or_else(|| "not reached".into()))
+            .collect();
+        let _ = writeln!(s, "| {} | {} |", b.name(), cells.join(" | "));
+    }
+    safety_section(&mut s, points);
     let _ = writeln!(s, "\n## All points\n");
     let _ = writeln!(s, "| case | pattern | lambda | disks/wavelength | safety | boundary | beta | reflection | arrival err | peak err | wall s | particle-steps |");
     let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|");
     for p in points {
-        let _ = writeln!(
-            s,
-            "| {} | {} | {} | {} | {} | {} | {:.4} | {:.3e} | {:.2e} | {:.2e} | {:.3} | {:.3e} |",
-            p.case,
-            p.pattern,
-            p.lambda,
-            p.disks_per_wavelength,
-            p.safety,
-            p.boundary.name(),
-            p.beta,
-            p.reflection_ratio,
-            p.arrival_error,
-            p.peak_error,
-            p.wall_seconds,
-            p.particle_steps
-        );
+        let _ = writeln!(s, "| {} |", p.fields(true).join(" | "));
     }
     let front = pareto(points);
     let _ = writeln!(s, "\n## Pareto front (reflection against wall time)\n\n| wall s | reflection | point |\n|---|---|---|");

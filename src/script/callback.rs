@@ -115,6 +115,9 @@ pub struct ScriptCallback {
     pub spec: Callback,
     pub script: Rc<LoadedScript>,
     pub sim: Sim,
+    /// `sim` as a shared script value, made once: passing it costs an Rc
+    /// clone per call instead of boxing a new value.
+    arg: Dynamic,
 }
 
 impl ScriptCallback {
@@ -128,7 +131,8 @@ impl ScriptCallback {
                 .unwrap_or_default();
             return Err(format!("script {} has no function `{}(sim)`{hint}", script.path, spec.function));
         }
-        Ok(ScriptCallback { spec, script, sim })
+        let arg = Dynamic::from(sim.clone()).into_shared();
+        Ok(ScriptCallback { spec, script, sim, arg })
     }
 
     pub fn call(&mut self, w: &mut World, ctx: &mut Context) -> Result<(), StepError> {
@@ -148,7 +152,7 @@ impl ScriptCallback {
             &mut scope,
             &self.script.ast,
             &self.spec.function,
-            (self.sim.clone(),),
+            (self.arg.clone(),),
         );
         {
             let mut st = self.sim.0.borrow_mut();

@@ -190,6 +190,16 @@ impl Repl {
         self.scope.get_value::<Session>("sim").ok_or_else(|| "no scene loaded: use :load FILE".to_string())
     }
 
+    /// One line; an error is printed and counted and the session goes on.
+    /// False when the session should end.
+    fn feed(&mut self, line: &str) -> bool {
+        self.line(line).unwrap_or_else(|e| {
+            self.errors += 1;
+            eprintln!("{e}");
+            true
+        })
+    }
+
     fn line(&mut self, line: &str) -> Result<bool, String> {
         let line = line.trim();
         if line.is_empty() || line.starts_with("//") {
@@ -275,13 +285,8 @@ pub fn repl(scene: Option<&Path>, sets: &[(String, String)]) -> Result<usize, St
     if !interactive {
         for line in std::io::stdin().lock().lines() {
             let line = line.map_err(|e| e.to_string())?;
-            match r.line(&line) {
-                Ok(true) => {}
-                Ok(false) => break,
-                Err(e) => {
-                    r.errors += 1;
-                    eprintln!("{e}");
-                }
+            if !r.feed(&line) {
+                break;
             }
         }
         return Ok(r.errors);
@@ -297,13 +302,8 @@ pub fn repl(scene: Option<&Path>, sets: &[(String, String)]) -> Result<usize, St
         match ed.readline("demwave> ") {
             Ok(line) => {
                 let _ = ed.add_history_entry(line.as_str());
-                match r.line(&line) {
-                    Ok(true) => {}
-                    Ok(false) => break,
-                    Err(e) => {
-                        r.errors += 1;
-                        eprintln!("{e}");
-                    }
+                if !r.feed(&line) {
+                    break;
                 }
                 refresh_words(&r, &words);
             }
