@@ -9,6 +9,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use crate::lang;
+use crate::physics::timestep::DEFAULT_SAFETY;
 use crate::plan::run::{run, RunOptions};
 
 const CP: f64 = 1000.0;
@@ -295,10 +296,19 @@ fn bound_list() -> [Bound; 4] {
     [Bound::Fixed, Bound::Viscous, Bound::Calibrated, Bound::ConsistentMass]
 }
 
+/// One point of the sweep: `case` "bar" or "plane", `n` disks per
+/// wavelength (the pulse duration is n r_A / cp), the boundary calibrated
+/// first where it is `Calibrated`.
+pub fn measure(case: &str, pattern: &str, lambda: f64, n: f64, safety: f64, b: Bound) -> Result<Point, String> {
+    let base = Model { case, pattern, lambda, t_pulse: n * 0.5 / CP, safety, boundary: b, beta: 1.0, wave: "" };
+    let beta = if b == Bound::Calibrated { calibrate(&base, n)? } else { 1.0 };
+    Ok(point(&Model { beta, ..base }, n)?.0)
+}
+
 /// Runs the sweep. `progress` receives one line per point.
 pub fn sweep(o: &Options, progress: &mut dyn FnMut(&Point)) -> Result<Vec<Point>, String> {
     let resolutions: &[f64] = if o.quick { &[10.0, 25.0, 50.0, 100.0, 200.0] } else { &[10.0, 20.0, 50.0, 100.0, 200.0, 400.0] };
-    let safeties: &[f64] = if o.quick { &[0.3, 0.8] } else { &[0.1, 0.3, 0.5, 0.7, 0.9] };
+    let safeties: &[f64] = if o.quick { &[0.3, DEFAULT_SAFETY] } else { &[0.1, 0.3, 0.5, 0.7, DEFAULT_SAFETY, 0.9] };
     let patterns: &[(&str, f64)] = if o.quick { &[("A", 1.0), ("B", 1.5)] } else { &[("A", 1.0), ("B", 1.5), ("B", 2.0), ("C", 1.5)] };
     let cases: &[&str] = &["bar", "plane"];
     let mut out = Vec::new();
@@ -308,14 +318,11 @@ pub fn sweep(o: &Options, progress: &mut dyn FnMut(&Point)) -> Result<Vec<Point>
                 for &safety in safeties {
                     // The time-step sweep is done at one resolution, the
                     // resolution sweep at the default safety.
-                    if safety != 0.8 && n != 50.0 && !(o.quick && safety == 0.3 && n == 50.0) {
+                    if safety != DEFAULT_SAFETY && n != 50.0 {
                         continue;
                     }
                     for b in bound_list() {
-                        let base = Model { case, pattern, lambda, t_pulse: n * 0.5 / CP, safety, boundary: b, beta: 1.0, wave: "" };
-                        let beta = if b == Bound::Calibrated { calibrate(&base, n)? } else { 1.0 };
-                        let m = Model { beta, ..base };
-                        let (p, _, _, _) = point(&m, n)?;
+                        let p = measure(case, pattern, lambda, n, safety, b)?;
                         progress(&p);
                         out.push(p);
                     }
@@ -329,8 +336,16 @@ pub fn sweep(o: &Options, progress: &mut dyn FnMut(&Point)) -> Result<Vec<Point>
 /// Reflection against frequency for a broadband (Ricker, f0 = 4 Hz, about
 /// 0-10 Hz) input: |DFT(reflected)| / |DFT(incident)| at each frequency.
 pub fn broadband(bound: Bound) -> Result<Vec<(f64, f64)>, String> {
-    let base =
-        Model { case: "bar", pattern: "A", lambda: 1.0, t_pulse: 0.25, safety: 0.8, boundary: bound, beta: 1.0, wave: "ricker(0.5, 4 Hz)" };
+    let base = Model {
+        case: "bar",
+        pattern: "A",
+        lambda: 1.0,
+        t_pulse: 0.25,
+        safety: DEFAULT_SAFETY,
+        boundary: bound,
+        beta: 1.0,
+        wave: "ricker(0.5, 4 Hz)",
+    };
     let beta = if bound == Bound::Calibrated { calibrate(&base, 500.0)? } else { 1.0 };
     let m = Model { beta, ..base };
     // n_lambda = 500 sets the bar length: 4 * 250 m = 1000 m.
@@ -411,7 +426,7 @@ pub fn pareto(points: &[Point]) -> Vec<usize> {
 pub fn recommended(points: &[Point], b: Bound, pattern: &str, lambda: f64, limit: f64) -> Option<f64> {
     let mut ns: Vec<&Point> = points
         .iter()
-        .filter(|p| p.case == "bar" && p.boundary == b && p.pattern == pattern && p.lambda == lambda && p.safety == 0.8)
+        .filter(|p| p.case == "bar" && p.boundary == b && p.pattern == pattern && p.lambda == lambda && p.safety == DEFAULT_SAFETY)
         .collect();
     ns.sort_by(|a, b| a.disks_per_wavelength.total_cmp(&b.disks_per_wavelength));
     // The smallest n from which every finer resolution also meets the limit.
@@ -441,8 +456,8 @@ fn safety_section(s: &mut String, points: &[Point]) {
     };
     let _ = writeln!(s, "\n## Time-step safety factor (50 disks per wavelength), against the default 0.8\n");
     let _ = writeln!(s, "| case | pattern | lambda | boundary | safety | reflection | at 0.8 | particle-steps / those at 0.8 |\n|---|---|---|---|---|---|---|---|");
-    for p in points.iter().filter(|p| p.safety != 0.8 && p.disks_per_wavelength == 50.0) {
-        if let Some(q) = at(p, 0.8) {
+    for p in points.iter().filter(|p| p.safety != DEFAULT_SAFETY && p.disks_per_wavelength == 50.0) {
+        if let Some(q) = at(p, DEFAULT_SAFETY) {
             let _ = writeln!(
                 s,
                 "| {} | {} | {} | {} | {} | {:.3e} | {:.3e} | {:.2} |",
@@ -558,7 +573,7 @@ pub fn write_all(points: &[Point], broadband: &[(Bound, Vec<(f64, f64)>)], dir: 
         .map(|&b| {
             points
                 .iter()
-                .filter(|p| p.case == "bar" && p.pattern == "A" && p.boundary == b && p.safety == 0.8)
+                .filter(|p| p.case == "bar" && p.pattern == "A" && p.boundary == b && p.safety == DEFAULT_SAFETY)
                 .map(|p| (p.disks_per_wavelength.log10(), p.reflection_ratio.max(1e-6).log10()))
                 .collect()
         })
