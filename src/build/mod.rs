@@ -217,6 +217,7 @@ pub fn build(scene: &Scene) -> Result<Built, Diag> {
         reports[pack_of[i]].bonds += 1;
     }
     world.bonds.strength = can_break.then_some(strengths);
+    world.bonds.detect_uniform(&world.contacts);
     for (p, r) in reports.iter_mut().enumerate() {
         let n = pack_of.iter().filter(|&&q| q == p).count();
         r.coordination = 2.0 * r.bonds as f64 / n as f64;

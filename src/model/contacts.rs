@@ -46,6 +46,10 @@ pub struct Bonds {
     /// Only when some bond has a finite strength: otherwise no strength
     /// arrays are held and the strength test is skipped.
     pub strength: Option<BondStrengths>,
+    /// Some when every bonded contact has the same kn, ks, friction,
+    /// kbn Ab, kbs Ab and kbn Ib (equal disks of one material): the force
+    /// kernel then reads these instead of the per-bond arrays.
+    pub uniform: Option<[f64; 6]>,
 }
 
 /// What the strength test needs, per bond.
@@ -75,6 +79,17 @@ impl Bonds {
     }
     pub fn is_empty(&self) -> bool {
         self.kn_area.is_empty()
+    }
+    /// Sets `uniform` when all bonds share one set of stiffnesses.
+    pub fn detect_uniform(&mut self, contacts: &Contacts) {
+        let at = |k: usize| [contacts.kn[k], contacts.ks[k], contacts.friction[k], self.kn_area[k], self.ks_area[k], self.kn_inertia[k]];
+        self.uniform = match self.len() {
+            0 => None,
+            n => {
+                let first = at(0);
+                (1..n).all(|k| at(k) == first).then_some(first)
+            }
+        };
     }
     pub fn broken_count(&self) -> usize {
         self.broken.iter().filter(|b| **b).count()

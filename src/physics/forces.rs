@@ -4,7 +4,7 @@
 use rayon::prelude::*;
 
 use super::contact_law::{geometry, kinematics, linear_force, relative_velocity, DiskView};
-use crate::model::contacts::J_BIT;
+use crate::model::contacts::{BondStrengths, J_BIT};
 use crate::model::World;
 
 const CHUNK: usize = 2048;
@@ -36,29 +36,81 @@ pub fn unbonded_forces(w: &mut World, first: usize) {
     });
 }
 
+/// Stiffnesses of bonded contact `k`: kn, ks, friction (linear contact),
+/// kbn Ab, kbs Ab, kbn Ib (parallel bond).
+trait BondStiffness: Sync {
+    fn at(&self, k: usize) -> [f64; 6];
+}
+
+/// One set for every bond (equal disks of one material, as Pattern A).
+impl BondStiffness for [f64; 6] {
+    #[inline(always)]
+    fn at(&self, _: usize) -> [f64; 6] {
+        *self
+    }
+}
+
+struct PerBond<'a>([&'a [f64]; 6]);
+
+impl BondStiffness for PerBond<'_> {
+    #[inline(always)]
+    fn at(&self, k: usize) -> [f64; 6] {
+        let a = &self.0;
+        [a[0][k], a[1][k], a[2][k], a[3][k], a[4][k], a[5][k]]
+    }
+}
+
+/// What the bonded kernel reads besides the disks and the stiffnesses.
+struct BondedInput<'a> {
+    dt: f64,
+    ci: &'a [u32],
+    cj: &'a [u32],
+    ref_overlap: &'a [f64],
+    strength: Option<&'a BondStrengths>,
+}
+
+/// What it writes.
+struct BondedOutput<'a> {
+    out: &'a mut [[f64; 4]],
+    shear: &'a mut [f64],
+    state: &'a mut [[f64; 2]],
+    broken: &'a mut [bool],
+}
+
 /// Linear plus parallel-bond forces for the bonded contacts `0..bonds.len()`.
 pub fn bonded_forces(w: &mut World) {
-    let dt = w.dt;
     let nb = w.bonds.len();
     let d = &w.disks;
     let view = DiskView { x: &d.x, y: &d.y, vx: &d.vx, vy: &d.vy, spin: &d.spin, r: &d.r };
-    let c = &mut w.contacts;
-    let b = &mut w.bonds;
-    let (ci, cj, kn, ks, mu) = (&c.i[..nb], &c.j[..nb], &c.kn[..nb], &c.ks[..nb], &c.friction[..nb]);
-    let (kna, ksa, kni, ref_overlap) = (&b.kn_area, &b.ks_area, &b.kn_inertia, &b.ref_overlap);
-    let strength = b.strength.as_ref();
-    c.out[..nb]
-        .par_chunks_mut(CHUNK)
-        .zip(c.shear[..nb].par_chunks_mut(CHUNK))
-        .zip(b.state.par_chunks_mut(CHUNK))
-        .zip(b.broken.par_chunks_mut(CHUNK))
+    let (c, b) = (&mut w.contacts, &mut w.bonds);
+    let input = BondedInput { dt: w.dt, ci: &c.i[..nb], cj: &c.j[..nb], ref_overlap: &b.ref_overlap, strength: b.strength.as_ref() };
+    let output = BondedOutput { out: &mut c.out[..nb], shear: &mut c.shear[..nb], state: &mut b.state, broken: &mut b.broken };
+    match b.uniform {
+        // Stiffnesses from registers instead of six per-bond arrays: this
+        // loop is memory-bound, and the results are the same bits.
+        Some(p) => bonded_kernel(&view, &input, &p, output),
+        None => {
+            let per = PerBond([&c.kn[..nb], &c.ks[..nb], &c.friction[..nb], &b.kn_area, &b.ks_area, &b.kn_inertia]);
+            bonded_kernel(&view, &input, &per, output)
+        }
+    }
+}
+
+fn bonded_kernel(view: &DiskView, input: &BondedInput, stiffness: &impl BondStiffness, output: BondedOutput) {
+    let BondedInput { dt, ci, cj, ref_overlap, strength } = *input;
+    let BondedOutput { out, shear, state, broken } = output;
+    out.par_chunks_mut(CHUNK)
+        .zip(shear.par_chunks_mut(CHUNK))
+        .zip(state.par_chunks_mut(CHUNK))
+        .zip(broken.par_chunks_mut(CHUNK))
         .enumerate()
         .for_each(|(chunk, (((out, shear), state), broken))| {
             let base = chunk * CHUNK;
             for l in 0..out.len() {
                 let k = base + l;
                 let (i, j) = (ci[k] as usize, cj[k] as usize);
-                let (n, overlap, _vn, vt) = kinematics(&view, i, j);
+                let [kn, ks, mu, kna, ksa, kni] = stiffness.at(k);
+                let (n, overlap, _vn, vt) = kinematics(view, i, j);
                 let (mut fnormal, mut fs, mut moment) = (0.0, 0.0, 0.0);
                 if !broken[l] {
                     // Intact: the linear spring is two-sided about the
@@ -68,22 +120,22 @@ pub fn bonded_forces(w: &mut World) {
                     // by (sideways relative step)^2 / 2d every step, as the
                     // normal turns, a self-stress growing with time.
                     let stretch = overlap - ref_overlap[k];
-                    shear[l] -= ks[k] * vt * dt;
+                    shear[l] -= ks * vt * dt;
                     let st = &mut state[l];
-                    st[0] -= ksa[k] * vt * dt;
-                    st[1] -= kni[k] * (view.spin[j] - view.spin[i]) * dt;
-                    if strength.is_some_and(|s| s.fails(k, kna[k] * stretch, st[0], st[1])) {
+                    st[0] -= ksa * vt * dt;
+                    st[1] -= kni * (view.spin[j] - view.spin[i]) * dt;
+                    if strength.is_some_and(|s| s.fails(k, kna * stretch, st[0], st[1])) {
                         broken[l] = true;
                         *st = [0.0; 2];
                         shear[l] = 0.0;
                     } else {
-                        fnormal = (kn[k] + kna[k]) * stretch;
+                        fnormal = (kn + kna) * stretch;
                         fs = shear[l] + st[0];
                         moment = st[1];
                     }
                 }
                 if broken[l] {
-                    fnormal = linear_force(overlap, vt, dt, kn[k], ks[k], mu[k], &mut shear[l]);
+                    fnormal = linear_force(overlap, vt, dt, kn, ks, mu, &mut shear[l]);
                     fs = shear[l];
                 }
                 out[l] = [fnormal * n[0] - fs * n[1], fnormal * n[1] + fs * n[0], -view.r[i] * fs - moment, -view.r[j] * fs + moment];
