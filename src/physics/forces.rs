@@ -157,15 +157,13 @@ pub fn gather(w: &mut World) {
                 let (mut sx, mut sy, mut st) = (0.0, 0.0, 0.0);
                 for &e in &adj[start[disk] as usize..start[disk + 1] as usize] {
                     let o = &out[(e & !J_BIT) as usize];
-                    if e & J_BIT != 0 {
-                        sx += o[0];
-                        sy += o[1];
-                        st += o[3];
-                    } else {
-                        sx -= o[0];
-                        sy -= o[1];
-                        st += o[2];
-                    }
+                    // Branch-free (the i/j pattern of a random pack defeats
+                    // prediction); `a + (-1) b` is `a - b` to the bit.
+                    let is_j = (e >> 31) as usize;
+                    let sign = if is_j == 1 { 1.0 } else { -1.0 };
+                    sx += sign * o[0];
+                    sy += sign * o[1];
+                    st += o[2 + is_j];
                 }
                 fx[l] = sx;
                 fy[l] = sy;
