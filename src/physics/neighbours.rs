@@ -2,6 +2,8 @@
 //! list holds every pair closer than `r_i + r_j + skin`, rebuilt only when a
 //! disk has moved more than half the skin since the last build.
 
+use rayon::prelude::*;
+
 use crate::model::{Contacts, Disks};
 
 pub struct NeighbourGrid {
@@ -66,9 +68,17 @@ impl NeighbourGrid {
             return true;
         }
         let lim = 0.25 * self.skin * self.skin;
-        disks.x.iter().zip(&disks.y).zip(self.x_ref.iter().zip(&self.y_ref)).any(|((x, y), (xr, yr))| {
-            let (dx, dy) = (x - xr, y - yr);
-            dx * dx + dy * dy > lim
+        // Every step, over every disk: in parallel chunks, each a plain
+        // loop without an early exit so that it vectorises.
+        const CHUNK: usize = 4096;
+        let (x, y) = (disks.x.par_chunks(CHUNK), disks.y.par_chunks(CHUNK));
+        x.zip(y).zip(self.x_ref.par_chunks(CHUNK).zip(self.y_ref.par_chunks(CHUNK))).any(|((x, y), (xr, yr))| {
+            let mut moved = 0.0f64;
+            for k in 0..x.len() {
+                let (dx, dy) = (x[k] - xr[k], y[k] - yr[k]);
+                moved = moved.max(dx * dx + dy * dy);
+            }
+            moved > lim
         })
     }
 
