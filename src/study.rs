@@ -81,9 +81,16 @@ fn scene_text(m: &Model, len: f64, duration: f64, probes: [f64; 2]) -> String {
          wave pulse = {wave}\n\
          run {{ duration = {duration}  safety = {safety} }}\n"
     );
+    // Pattern C: the row of equal disks along the boundary side only (a row
+    // along a thin model's long sides would carry the wave itself).
+    let rows = match (pattern, m.case) {
+        ("C", "bar") => "  rows = right",
+        ("C", _) => "  rows = bottom",
+        _ => "",
+    };
     let pack = |bx: String| {
         format!(
-            "pack p {{ pattern = {pattern}  box = {bx}  radius = 0.25  r_min = {r_min}  lambda = {lambda}  seed = 1  brick = (4, 4) }}\n"
+            "pack p {{ pattern = {pattern}  box = {bx}  radius = 0.25  r_min = {r_min}  lambda = {lambda}  seed = 1  brick = (4, 4){rows} }}\n"
         )
     };
     if m.case == "bar" {

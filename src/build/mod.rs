@@ -6,12 +6,13 @@ pub mod groups;
 pub mod lattice;
 pub mod pairs;
 pub mod rng;
+pub mod rows;
 
 use crate::lang::diag::Diag;
 use crate::model::contacts::BondStrengths;
 use crate::model::World;
 use crate::physics::contact_law::{bond_params, linear_params};
-use crate::scene::{Density, Pack, Pattern, Scene, Side};
+use crate::scene::{Density, Pack, Pattern, Scene};
 
 /// What the build reports about one pack.
 #[derive(Clone, Debug)]
@@ -69,18 +70,12 @@ fn layout(pack: &Pack) -> PackDisks {
     out.porosity = b.porosity();
     out.brick = Some([b.width, b.height]);
     out.brick_disks = b.r.len();
-    let rr = pack.row_radius;
-    let has_row = |s: Side| pack.pattern == Pattern::C && pack.rows.contains(&s);
-    // Interior disks must clear the rows entirely.
+    let rows = if pack.pattern == Pattern::C { rows::rows(pack) } else { Vec::new() };
+    // Interior disks fill up to the rows: any disk that overlaps no row disk
+    // and lies inward of each row's centre line stays, so the random
+    // interior meets the row closely (bonds need near neighbours).
     let keep = |x: f64, y: f64, r: f64| -> bool {
-        x >= x0
-            && x < x1
-            && y >= y0
-            && y < y1
-            && (!has_row(Side::Left) || x - r >= x0 + 2.0 * rr)
-            && (!has_row(Side::Right) || x + r <= x1 - 2.0 * rr)
-            && (!has_row(Side::Bottom) || y - r >= y0 + 2.0 * rr)
-            && (!has_row(Side::Top) || y + r <= y1 - 2.0 * rr)
+        x >= x0 && x < x1 && y >= y0 && y < y1 && rows.iter().all(|row| row.inward(x, y, pack.region) && !row.overlaps(x, y, r))
     };
     let nx = ((x1 - x0) / b.width).ceil() as usize;
     let ny = ((y1 - y0) / b.height).ceil() as usize;
@@ -98,42 +93,30 @@ fn layout(pack: &Pack) -> PackDisks {
             }
         }
     }
-    if pack.pattern == Pattern::C {
-        // Bottom and top rows span the whole width; left and right rows fill
-        // between them.
-        let mut push_row = |from: [f64; 2], to: [f64; 2]| {
-            let len = ((to[0] - from[0]).powi(2) + (to[1] - from[1]).powi(2)).sqrt();
-            let n = ((len / (2.0 * rr)) + 1e-9).floor() as usize;
-            if n == 0 {
-                return;
+    for row in &rows {
+        for k in 0..row.n {
+            let [x, y] = row.centre(k);
+            if !in_hole(pack, x, y) {
+                out.x.push(x);
+                out.y.push(y);
+                out.r.push(row.radius);
+                out.row.push(true);
             }
-            let step = len / n as f64;
-            for k in 0..n {
-                let a = (0.5 + k as f64) * step / len;
-                let (x, y) = (from[0] + a * (to[0] - from[0]), from[1] + a * (to[1] - from[1]));
-                if !in_hole(pack, x, y) {
-                    out.x.push(x);
-                    out.y.push(y);
-                    out.r.push(rr);
-                    out.row.push(true);
-                }
-            }
-        };
-        let (yb, yt) = (if has_row(Side::Bottom) { y0 + 2.0 * rr } else { y0 }, if has_row(Side::Top) { y1 - 2.0 * rr } else { y1 });
-        if has_row(Side::Bottom) {
-            push_row([x0, y0 + rr], [x1, y0 + rr]);
-        }
-        if has_row(Side::Top) {
-            push_row([x0, y1 - rr], [x1, y1 - rr]);
-        }
-        if has_row(Side::Left) {
-            push_row([x0 + rr, yb], [x0 + rr, yt]);
-        }
-        if has_row(Side::Right) {
-            push_row([x1 - rr, yb], [x1 - rr, yt]);
         }
     }
     out
+}
+
+/// Bonding gap for pairs with a Pattern C row disk: the interior, cut from
+/// a periodic brick, meets the row with voids up to about a disk radius, so
+/// pairs are bonded across up to the largest interior radius (bond forces
+/// are incremental from the bonding state: a gap carries no force).
+fn row_gap(pk: &Pack) -> f64 {
+    if pk.pattern == Pattern::C {
+        pk.bond_gap.max(pk.lambda * pk.r_min)
+    } else {
+        pk.bond_gap
+    }
 }
 
 pub fn build(scene: &Scene) -> Result<Built, Diag> {
@@ -184,12 +167,12 @@ pub fn build(scene: &Scene) -> Result<Built, Diag> {
         }
         let pk = &scene.packs[pi];
         if is_row[i] || is_row[j] {
-            pk.bond_gap.max(0.5 * pk.r_min)
+            row_gap(pk)
         } else {
             pk.bond_gap
         }
     };
-    let max_gap = scene.packs.iter().map(|p| p.bond_gap.max(0.5 * p.r_min)).fold(0.0, f64::max);
+    let max_gap = scene.packs.iter().map(row_gap).fold(0.0, f64::max);
     let bonded_pairs = if scene.packs.iter().any(|p| p.bonds) { pairs::pairs_within(&d.x, &d.y, &d.r, max_gap, gap) } else { Vec::new() };
     let mut strengths = BondStrengths::default();
     let mut can_break = false;
