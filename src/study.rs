@@ -105,11 +105,11 @@ fn scene_text(m: &Model, len: f64, duration: f64, probes: [f64; 2]) -> String {
     } else {
         // The base both brings the wave in and absorbs what comes down.
         let base = if kind == "fixed" {
-            "boundary bottom { kind = fixed }\ndrive bottom { y = pulse }".to_string()
+            // A rigid base driven with the pulse, still once it has passed.
+            "drive bottom { y = pulse }".to_string()
         } else {
             format!("boundary bottom {{ kind = viscous  input = pulse  beta_p = {beta}  rho = 2500  cp = {CP}  consistent_mass = {cm} }}")
         };
-        let base = if kind == "fixed" { base.replace("boundary bottom { kind = fixed }\n", "") } else { base };
         format!(
             "{common}{}fix all x\n{base}\n\
              monitor A {{ at = (1, {})  record = vy }}\nmonitor B {{ at = (1, {})  record = vy }}\nmonitor C {{ at = (1, 0)  record = vy }}\n",

@@ -21,9 +21,10 @@ impl Row {
         let len = ((to[0] - from[0]).powi(2) + (to[1] - from[1]).powi(2)).sqrt();
         // Touching disks that fill the side exactly: the count nearest to
         // len / 2r, the radius adjusted to it (a row with gaps would not
-        // carry a wave along the boundary, nor hold the interior).
-        let n = ((len / (2.0 * radius)).round() as usize).max(1);
-        let step = len / n as f64;
+        // carry a wave along the boundary, nor hold the interior). A side
+        // too short for one disk gets none.
+        let n = (len / (2.0 * radius)).round() as usize;
+        let step = if n > 0 { len / n as f64 } else { 0.0 };
         let radius = 0.5 * step;
         let dir = if len > 0.0 { [(to[0] - from[0]) / len, (to[1] - from[1]) / len] } else { [0.0, 0.0] };
         let inward = match side {

@@ -7,18 +7,30 @@ use crate::model::World;
 
 const CHUNK: usize = 4096;
 
+/// The central-difference kick `v += F dt / m` (and the same for spin).
+struct Kick<'a> {
+    dt: f64,
+    f: [&'a [f64]; 3],
+    inv_m: [&'a [f64]; 3],
+}
+
+impl Kick<'_> {
+    #[inline(always)]
+    fn apply(&self, k: usize, vx: &mut f64, vy: &mut f64, spin: &mut f64) {
+        *vx += self.dt * self.f[0][k] * self.inv_m[0][k];
+        *vy += self.dt * self.f[1][k] * self.inv_m[1][k];
+        *spin += self.dt * self.f[2][k] * self.inv_m[2][k];
+    }
+}
+
 pub fn update_velocities(w: &mut World) {
-    let dt = w.dt;
     let d = &mut w.disks;
-    let (fx, fy, tq, imx, imy, ii) = (&d.fx, &d.fy, &d.torque, &d.inv_mx, &d.inv_my, &d.inv_i);
+    let kick = Kick { dt: w.dt, f: [&d.fx, &d.fy, &d.torque], inv_m: [&d.inv_mx, &d.inv_my, &d.inv_i] };
     d.vx.par_chunks_mut(CHUNK).zip(d.vy.par_chunks_mut(CHUNK)).zip(d.spin.par_chunks_mut(CHUNK)).enumerate().for_each(
         |(chunk, ((vx, vy), w))| {
             let base = chunk * CHUNK;
             for l in 0..vx.len() {
-                let k = base + l;
-                vx[l] += dt * fx[k] * imx[k];
-                vy[l] += dt * fy[k] * imy[k];
-                w[l] += dt * tq[k] * ii[k];
+                kick.apply(base + l, &mut vx[l], &mut vy[l], &mut w[l]);
             }
         },
     );
@@ -28,7 +40,7 @@ pub fn update_velocities(w: &mut World) {
 pub fn update_velocities_and_positions(w: &mut World) {
     let dt = w.dt;
     let d = &mut w.disks;
-    let (fx, fy, tq, imx, imy, ii) = (&d.fx, &d.fy, &d.torque, &d.inv_mx, &d.inv_my, &d.inv_i);
+    let kick = Kick { dt, f: [&d.fx, &d.fy, &d.torque], inv_m: [&d.inv_mx, &d.inv_my, &d.inv_i] };
     d.vx.par_chunks_mut(CHUNK)
         .zip(d.vy.par_chunks_mut(CHUNK))
         .zip(d.spin.par_chunks_mut(CHUNK))
@@ -37,10 +49,7 @@ pub fn update_velocities_and_positions(w: &mut World) {
         .for_each(|(chunk, (((vx, vy), w), (x, y)))| {
             let base = chunk * CHUNK;
             for l in 0..vx.len() {
-                let k = base + l;
-                vx[l] += dt * fx[k] * imx[k];
-                vy[l] += dt * fy[k] * imy[k];
-                w[l] += dt * tq[k] * ii[k];
+                kick.apply(base + l, &mut vx[l], &mut vy[l], &mut w[l]);
                 x[l] += dt * vx[l];
                 y[l] += dt * vy[l];
             }
