@@ -44,11 +44,11 @@ pub fn random_pack(n: usize, steps: u64) -> Case {
 /// The comparison case for established codes: 400 x 400 equal disks,
 /// r = 0.25 m at spacing 0.4995 m (every neighbour pair in contact), mass
 /// 625 kg, Hookean kn = ks = 2.5e9 N/m, friction 0.5, no damping,
-/// dt = 1e-4 s, 1000 steps. (Non-periodic here: the edge rows have fewer
-/// contacts, 0.5 % of the disks.)
+/// dt = 1e-4 s, 1000 steps; periodic along x and y, so every disk has
+/// exactly 4 contacts (2 per disk in the contact list).
 pub fn reference(steps: u64) -> Case {
     let text = "material ref { disk_density = 625 / (pi * 0.25^2)  E_c = 2.5e9 Pa  friction = 0.5 }\n\
-         pack grid { pattern = A  box = (0, 0, 199.9, 199.9)  radius = 0.25  spacing = 0.4995 }\n\
+         pack grid { pattern = A  box = (0, 0, 199.9, 199.9)  radius = 0.25  spacing = 0.4995  periodic = x, y }\n\
          run { duration = 0.1 s  dt = 1e-4 s  force_dt = true }\n"
         .to_string();
     Case { name: "reference lattice 160k".into(), disks_target: 160_000, text, steps }

@@ -329,6 +329,51 @@ fn fixed_dt_above_the_stability_limit() {
     c.run().fails_with(&[&c.at("run"), "is above the stability limit", "force_dt = true"]);
 }
 
+// ---- periodic packs -------------------------------------------------------------
+
+#[test]
+fn boundary_on_a_periodic_side() {
+    let c = Case::new(
+        "periodic-boundary",
+        &base_with("boundary right { kind = viscous }\n").replace("radius  = 0.25", "radius  = 0.25\n  periodic = x"),
+    );
+    c.check(&[]).fails_with(&[&c.within("boundary right", "right"), "the model is periodic along x: it has no right boundary"]);
+}
+
+#[test]
+fn periodic_pbrick_box_not_whole_bricks() {
+    let text = BASE
+        .replace("pattern = A", "pattern = B  r_min = 0.2  lambda = 1.5  seed = 1  brick = (3, 2)")
+        .replace("radius  = 0.25", "periodic = x");
+    let c = Case::new("periodic-brick", &text);
+    c.check(&[])
+        .fails_with(&[&c.within("periodic = x", "x"), "the box (10) must be a whole number of bricks (3 here); e.g. a brick of 3.33"]);
+}
+
+#[test]
+fn periodic_pack_with_another_pack() {
+    let text = base_with("pack more { pattern = A  box = (0, 5, 10, 7)  radius = 0.25 }\n")
+        .replace("radius  = 0.25", "radius  = 0.25\n  periodic = y");
+    let c = Case::new("periodic-two-packs", &text);
+    c.check(&[]).fails_with(&[&c.at("pack more"), "a periodic pack must be the scene's only pack"]);
+}
+
+#[test]
+fn periodic_lattice_too_short() {
+    let c = Case::new(
+        "periodic-short",
+        &BASE.replace("radius  = 0.25", "radius  = 0.25\n  periodic = y").replace("(0, 0, 10, 2)", "(0, 0, 10, 1)"),
+    );
+    c.check(&[])
+        .fails_with(&[&c.within("periodic = y", "y"), "a lattice periodic along y needs at least 3 disks along it, the box holds 2"]);
+}
+
+#[test]
+fn periodic_axis_misspelt() {
+    let c = Case::new("periodic-axis", &BASE.replace("radius  = 0.25", "radius  = 0.25\n  periodic = z"));
+    c.check(&[]).fails_with(&[&c.within("periodic = z", "z"), "expected one of x, y"]);
+}
+
 // ---- units and numbers --------------------------------------------------------
 
 #[test]

@@ -10,7 +10,8 @@ pub mod rows;
 
 use crate::lang::diag::Diag;
 use crate::model::contacts::BondStrengths;
-use crate::model::World;
+use crate::model::period::separation;
+use crate::model::{Period, World};
 use crate::physics::contact_law::{bond_params, linear_params};
 use crate::scene::{Density, Pack, Pattern, Scene};
 
@@ -107,6 +108,28 @@ fn layout(pack: &Pack) -> PackDisks {
     out
 }
 
+/// The periodic cell of a pack that declares one (check.rs has made sure
+/// the pack repeats with it): a lattice repeats every `spacing` from half a
+/// spacing before its first centre, a pbrick pack with its box.
+fn period_of(pack: &Pack) -> Period {
+    let (mut origin, mut length) = ([0.0; 2], [0.0; 2]);
+    for a in 0..2 {
+        if !pack.periodic[a] {
+            continue;
+        }
+        let (lo, hi) = (pack.region[a], pack.region[a + 2]);
+        if pack.pattern == Pattern::A {
+            let n = lattice::count(hi - lo, pack.radius, pack.spacing) as f64;
+            origin[a] = lo + pack.radius - 0.5 * pack.spacing;
+            length[a] = n * pack.spacing;
+        } else {
+            origin[a] = lo;
+            length[a] = hi - lo;
+        }
+    }
+    Period::new(origin, length)
+}
+
 /// Bonding gap for pairs with a Pattern C row disk: the interior, cut from
 /// a periodic brick, meets the row with voids up to about a disk radius, so
 /// pairs are bonded across up to the largest interior radius (bond forces
@@ -126,6 +149,9 @@ pub fn build(scene: &Scene) -> Result<Built, Diag> {
     let mut is_row = Vec::new();
     for (p, pack) in scene.packs.iter().enumerate() {
         let l = layout(pack);
+        if pack.periodic.contains(&true) {
+            world.period = Some(period_of(pack));
+        }
         if l.x.is_empty() {
             return Err(Diag::at(
                 pack.span,
@@ -173,7 +199,11 @@ pub fn build(scene: &Scene) -> Result<Built, Diag> {
         }
     };
     let max_gap = scene.packs.iter().map(row_gap).fold(0.0, f64::max);
-    let bonded_pairs = if scene.packs.iter().any(|p| p.bonds) { pairs::pairs_within(&d.x, &d.y, &d.r, max_gap, gap) } else { Vec::new() };
+    let bonded_pairs = if scene.packs.iter().any(|p| p.bonds) {
+        pairs::pairs_within(&d.x, &d.y, &d.r, max_gap, world.period.as_ref(), gap)
+    } else {
+        Vec::new()
+    };
     let mut strengths = BondStrengths::default();
     let mut can_break = false;
     for &(i, j) in &bonded_pairs {
@@ -193,7 +223,8 @@ pub fn build(scene: &Scene) -> Result<Built, Diag> {
         strengths.tensile.push(spec.tensile_strength);
         strengths.shear.push(spec.shear_strength);
         b.state.push([0.0; 2]);
-        let dist = ((d.x[j] - d.x[i]).powi(2) + (d.y[j] - d.y[i]).powi(2)).sqrt();
+        let (dx, dy) = separation(world.period.as_ref(), d.x[j] - d.x[i], d.y[j] - d.y[i]);
+        let dist = (dx * dx + dy * dy).sqrt();
         b.ref_overlap.push(d.r[i] + d.r[j] - dist);
         b.broken.push(false);
         can_break |= spec.tensile_strength.is_finite() || spec.shear_strength.is_finite();

@@ -65,6 +65,7 @@ const BLOCK_FIELDS_PACK: &[&str] = &[
     "rows",
     "row_radius",
     "holes",
+    "periodic",
     "bonds",
     "bond_gap",
 ];
@@ -207,6 +208,9 @@ impl Checker {
             }
             packs.push(p);
         }
+        if let Some(p) = packs.iter().skip(1).find(|_| packs.iter().any(|p| p.periodic.contains(&true))) {
+            return Err(Diag::at(p.span, "a periodic pack must be the scene's only pack (the period is the pack's)"));
+        }
         if packs.is_empty() {
             return Err(Diag::bare("the scene declares no pack")
                 .with_help("add e.g. `pack ground { pattern = A  box = (0, 0, 100, 10)  radius = 0.25 }`"));
@@ -270,6 +274,13 @@ impl Checker {
         let mut boundaries: Vec<Boundary> = Vec::new();
         for b in get("boundary") {
             let bd = self.boundary(b, &materials[packs[0].material], &find_wave)?;
+            let axis = if matches!(bd.side, Side::Left | Side::Right) { 0 } else { 1 };
+            if packs[0].periodic[axis] {
+                return Err(Diag::at(
+                    b.name.as_ref().map(|n| n.span).unwrap_or(b.span),
+                    format!("the model is periodic along {}: it has no {} boundary", ["x", "y"][axis], bd.side.name()),
+                ));
+            }
             if boundaries.iter().any(|x| x.side == bd.side) {
                 return Err(Diag::at(b.span, format!("the {} side has two boundary blocks", bd.side.name())));
             }
@@ -469,6 +480,9 @@ impl Checker {
                 }
             }
         }
+        let periodic = self.periodic(&mut f, pattern, region, radius, spacing, brick, &rows, mean_r)?;
+        let brick = periodic.1;
+        let periodic = periodic.0;
         let has_bond = materials[material].bond.is_some();
         let bonds = f.boolean("bonds", has_bond)?;
         if bonds && !has_bond {
@@ -494,6 +508,7 @@ impl Checker {
             rows,
             row_radius,
             holes,
+            periodic,
             bonds,
             bond_gap,
             span: b.span,
@@ -566,6 +581,72 @@ impl Checker {
                     "waveforms: raised_cosine(M, T), lamb(P0, T), ricker(peak, f0), table(\"file.csv\"[, scale]), constant(v)".into(),
                 )),
         }
+    }
+
+    /// The `periodic` axes of a pack, and the brick it is then tiled from.
+    /// A lattice repeats every `spacing`, so its period is a whole number
+    /// of columns (at least 3); a pbrick pack's box must be a whole number
+    /// of bricks along a periodic axis (the default brick is chosen so),
+    /// and a Pattern C row may not lie on a periodic side.
+    #[allow(clippy::too_many_arguments)]
+    fn periodic(
+        &self,
+        f: &mut Fields,
+        pattern: Pattern,
+        region: [f64; 4],
+        radius: f64,
+        spacing: f64,
+        brick: [f64; 2],
+        rows: &[Side],
+        mean_r: f64,
+    ) -> Result<([bool; 2], [f64; 2]), Diag> {
+        let mut axes = [false; 2];
+        let mut brick = brick;
+        let Some(vs) = f.list("periodic")? else { return Ok((axes, brick)) };
+        let given_brick = f.has("brick");
+        for v in &vs {
+            let axis = if keyword(v, &["x", "y"], "axis")? == "x" { 0 } else { 1 };
+            axes[axis] = true;
+            let side = region[axis + 2] - region[axis];
+            let name = ["x", "y"][axis];
+            if pattern == Pattern::A {
+                let n = crate::build::lattice::count(side, radius, spacing);
+                if n < 3 {
+                    return Err(Diag::at(
+                        v.span,
+                        format!("a lattice periodic along {name} needs at least 3 disks along it, the box holds {n}"),
+                    ));
+                }
+                continue;
+            }
+            let sides = if axis == 0 { [Side::Left, Side::Right] } else { [Side::Bottom, Side::Top] };
+            if pattern == Pattern::C && sides.iter().any(|s| rows.contains(s)) {
+                return Err(Diag::at(
+                    v.span,
+                    format!(
+                        "a Pattern C pack periodic along {name} can have no row on the {} or {} side",
+                        sides[0].name(),
+                        sides[1].name()
+                    ),
+                )
+                .with_help("give `rows = ...` without those sides"));
+            }
+            if !given_brick {
+                brick[axis] = side / (side / (24.0 * mean_r)).ceil();
+            }
+            let tiles = side / brick[axis];
+            if (tiles - tiles.round()).abs() > 1e-9 * tiles.max(1.0) {
+                return Err(Diag::at(
+                    v.span,
+                    format!(
+                        "periodic along {name}: the box ({side}) must be a whole number of bricks ({} here); e.g. a brick of {}",
+                        brick[axis],
+                        side / tiles.round().max(1.0)
+                    ),
+                ));
+            }
+        }
+        Ok((axes, brick))
     }
 
     fn boundary(&self, b: &Block, mat: &Material, find_wave: &dyn Fn(&Value) -> Result<usize, Diag>) -> Result<Boundary, Diag> {

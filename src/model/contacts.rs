@@ -22,6 +22,10 @@ pub struct Contacts {
     /// are contact indices, with the top bit set where the disk is `j`.
     pub adj_start: Vec<u32>,
     pub adj: Vec<u32>,
+    /// In a periodic model, the unbonded contacts from here on cross a
+    /// periodic edge (the neighbour grid puts them last): only they need
+    /// the minimum image.
+    pub wrapped_from: usize,
 }
 
 pub const J_BIT: u32 = 1 << 31;
@@ -161,13 +165,14 @@ impl Contacts {
     /// Strain energy stored in the linear springs (normal from the overlap,
     /// relative to the bonding overlap for intact bonds), with each centre
     /// taken back by `back` times its velocity.
-    pub fn strain_energy(&self, d: &super::Disks, back: f64, bonds: &Bonds) -> f64 {
+    pub fn strain_energy(&self, d: &super::Disks, back: f64, bonds: &Bonds, period: Option<&super::Period>) -> f64 {
         let at = |k: usize| (d.x[k] - back * d.vx[k], d.y[k] - back * d.vy[k]);
         (0..self.len())
             .map(|k| {
                 let (i, j) = (self.i[k] as usize, self.j[k] as usize);
                 let ((xi, yi), (xj, yj)) = (at(i), at(j));
-                let dist = ((xj - xi).powi(2) + (yj - yi).powi(2)).sqrt();
+                let (dx, dy) = super::period::separation(period, xj - xi, yj - yi);
+                let dist = (dx * dx + dy * dy).sqrt();
                 let overlap = d.r[i] + d.r[j] - dist;
                 let mut e = 0.0;
                 if k < bonds.len() && !bonds.broken[k] {

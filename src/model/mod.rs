@@ -2,8 +2,10 @@
 
 pub mod contacts;
 pub mod disks;
+pub mod period;
 pub mod world;
 
 pub use contacts::{Bonds, Contacts};
 pub use disks::Disks;
+pub use period::Period;
 pub use world::World;

@@ -1,12 +1,14 @@
 //! Everything the stages act on.
 
-use super::{Bonds, Contacts, Disks};
+use super::{Bonds, Contacts, Disks, Period};
 
 #[derive(Clone, Debug, Default)]
 pub struct World {
     pub disks: Disks,
     pub contacts: Contacts,
     pub bonds: Bonds,
+    /// The periodic cell, if the scene declares one.
+    pub period: Option<Period>,
     pub t: f64,
     pub dt: f64,
     pub step: u64,
@@ -18,12 +20,12 @@ impl World {
     /// scheme's conserved energy to second order, where strain at the whole
     /// step would swing by O(omega dt) as energy moves.
     pub fn strain_energy_half_step(&self) -> f64 {
-        self.contacts.strain_energy(&self.disks, 0.5 * self.dt, &self.bonds) + self.bonds.strain_energy()
+        self.contacts.strain_energy(&self.disks, 0.5 * self.dt, &self.bonds, self.period.as_ref()) + self.bonds.strain_energy()
     }
 
     /// Strain energy at the positions as they are (the whole step).
     pub fn strain_energy(&self) -> f64 {
-        self.contacts.strain_energy(&self.disks, 0.0, &self.bonds) + self.bonds.strain_energy()
+        self.contacts.strain_energy(&self.disks, 0.0, &self.bonds, self.period.as_ref()) + self.bonds.strain_energy()
     }
 
     /// Releases the spare capacity left by building (up to half of each

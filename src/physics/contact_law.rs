@@ -1,6 +1,7 @@
 //! Linear contact with Coulomb friction, and the parallel bond (physics.md §2,
 //! PFC deformability convention, unit thickness).
 
+use crate::model::period::Image;
 use crate::scene::{BondSpec, Material};
 
 /// Out-of-plane thickness of every disk (2D, per metre).
@@ -46,17 +47,16 @@ pub struct DiskView<'a> {
 /// Geometry and relative motion of one pair: unit normal (i to j), overlap,
 /// normal and tangential relative velocity at the contact point.
 #[inline(always)]
-pub fn kinematics(d: &DiskView, i: usize, j: usize) -> ([f64; 2], f64, f64, f64) {
-    let (n, overlap) = geometry(d, i, j);
+pub fn kinematics(d: &DiskView, img: &impl Image, i: usize, j: usize) -> ([f64; 2], f64, f64, f64) {
+    let (n, overlap) = geometry(d, img, i, j);
     let (vn, vt) = relative_velocity(d, i, j, n);
     (n, overlap, vn, vt)
 }
 
 /// Unit normal from i to j and the overlap `r_i + r_j - d`.
 #[inline(always)]
-pub fn geometry(d: &DiskView, i: usize, j: usize) -> ([f64; 2], f64) {
-    let dx = d.x[j] - d.x[i];
-    let dy = d.y[j] - d.y[i];
+pub fn geometry(d: &DiskView, img: &impl Image, i: usize, j: usize) -> ([f64; 2], f64) {
+    let (dx, dy) = img.image(d.x[j] - d.x[i], d.y[j] - d.y[i]);
     let dist = (dx * dx + dy * dy).sqrt();
     let inv = if dist > 0.0 { 1.0 / dist } else { 0.0 };
     ([dx * inv, dy * inv], d.r[i] + d.r[j] - dist)

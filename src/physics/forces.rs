@@ -5,23 +5,39 @@ use rayon::prelude::*;
 
 use super::contact_law::{geometry, kinematics, linear_force, relative_velocity, DiskView};
 use crate::model::contacts::{BondStrengths, J_BIT};
+use crate::model::period::{Image, Open};
 use crate::model::World;
 
 const CHUNK: usize = 2048;
 
-/// Linear contact forces for the unbonded contacts `first..`.
+/// Linear contact forces for the unbonded contacts `first..`. In a
+/// periodic model only the wrapped tail takes the minimum image: on every
+/// other pair it would be wasted work.
 pub fn unbonded_forces(w: &mut World, first: usize) {
+    let n = w.contacts.len();
+    match w.period {
+        Some(p) => {
+            let wrap = w.contacts.wrapped_from.clamp(first, n);
+            unbonded_kernel(w, first..wrap, &Open);
+            unbonded_kernel(w, wrap..n, &p);
+        }
+        None => unbonded_kernel(w, first..n, &Open),
+    }
+}
+
+fn unbonded_kernel(w: &mut World, range: std::ops::Range<usize>, img: &impl Image) {
+    let first = range.start;
     let dt = w.dt;
     let d = &w.disks;
     let view = DiskView { x: &d.x, y: &d.y, vx: &d.vx, vy: &d.vy, spin: &d.spin, r: &d.r };
     let c = &mut w.contacts;
     let (ci, cj, kn, ks, mu) = (&c.i[first..], &c.j[first..], &c.kn[first..], &c.ks[first..], &c.friction[first..]);
-    c.out[first..].par_chunks_mut(CHUNK).zip(c.shear[first..].par_chunks_mut(CHUNK)).enumerate().for_each(|(chunk, (out, shear))| {
+    c.out[range.clone()].par_chunks_mut(CHUNK).zip(c.shear[range].par_chunks_mut(CHUNK)).enumerate().for_each(|(chunk, (out, shear))| {
         let base = chunk * CHUNK;
         for l in 0..out.len() {
             let k = base + l;
             let (i, j) = (ci[k] as usize, cj[k] as usize);
-            let (n, overlap) = geometry(&view, i, j);
+            let (n, overlap) = geometry(&view, img, i, j);
             if overlap <= 0.0 {
                 // A neighbour within the skin but not touching.
                 shear[l] = 0.0;
@@ -85,18 +101,19 @@ pub fn bonded_forces(w: &mut World) {
     let (c, b) = (&mut w.contacts, &mut w.bonds);
     let input = BondedInput { dt: w.dt, ci: &c.i[..nb], cj: &c.j[..nb], ref_overlap: &b.ref_overlap, strength: b.strength.as_ref() };
     let output = BondedOutput { out: &mut c.out[..nb], shear: &mut c.shear[..nb], state: &mut b.state, broken: &mut b.broken };
-    match b.uniform {
-        // Stiffnesses from registers instead of six per-bond arrays: this
-        // loop is memory-bound, and the results are the same bits.
-        Some(p) => bonded_kernel(&view, &input, &p, output),
-        None => {
-            let per = PerBond([&c.kn[..nb], &c.ks[..nb], &c.friction[..nb], &b.kn_area, &b.ks_area, &b.kn_inertia]);
-            bonded_kernel(&view, &input, &per, output)
-        }
+    let per = PerBond([&c.kn[..nb], &c.ks[..nb], &c.friction[..nb], &b.kn_area, &b.ks_area, &b.kn_inertia]);
+    // Stiffnesses from registers instead of six per-bond arrays when every
+    // bond shares one set: this loop is memory-bound, and the results are
+    // the same bits.
+    match (b.uniform, w.period) {
+        (Some(u), None) => bonded_kernel(&view, &Open, &input, &u, output),
+        (Some(u), Some(p)) => bonded_kernel(&view, &p, &input, &u, output),
+        (None, None) => bonded_kernel(&view, &Open, &input, &per, output),
+        (None, Some(p)) => bonded_kernel(&view, &p, &input, &per, output),
     }
 }
 
-fn bonded_kernel(view: &DiskView, input: &BondedInput, stiffness: &impl BondStiffness, output: BondedOutput) {
+fn bonded_kernel(view: &DiskView, img: &impl Image, input: &BondedInput, stiffness: &impl BondStiffness, output: BondedOutput) {
     let BondedInput { dt, ci, cj, ref_overlap, strength } = *input;
     let BondedOutput { out, shear, state, broken } = output;
     out.par_chunks_mut(CHUNK)
@@ -110,7 +127,7 @@ fn bonded_kernel(view: &DiskView, input: &BondedInput, stiffness: &impl BondStif
                 let k = base + l;
                 let (i, j) = (ci[k] as usize, cj[k] as usize);
                 let [kn, ks, mu, kna, ksa, kni] = stiffness.at(k);
-                let (n, overlap, _vn, vt) = kinematics(view, i, j);
+                let (n, overlap, _vn, vt) = kinematics(view, img, i, j);
                 let (mut fnormal, mut fs, mut moment) = (0.0, 0.0, 0.0);
                 if !broken[l] {
                     // Intact: the linear spring is two-sided about the

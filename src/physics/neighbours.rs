@@ -4,7 +4,10 @@
 
 use rayon::prelude::*;
 
-use crate::model::{Contacts, Disks};
+use super::cell_grid::CellGrid;
+use crate::model::contacts::J_BIT;
+use crate::model::period::separation;
+use crate::model::{Contacts, Disks, Period};
 
 pub struct NeighbourGrid {
     pub skin: f64,
@@ -15,12 +18,12 @@ pub struct NeighbourGrid {
     bonded_start: Vec<u32>,
     bonded: Vec<u32>,
     // Reused buffers.
-    cell_of: Vec<u32>,
-    cell_start: Vec<u32>,
-    cell_disks: Vec<u32>,
-    old_keys: Vec<(u32, u32)>,
-    old_shear: Vec<f64>,
+    grid: CellGrid,
+    cells: Vec<usize>,
+    old: Vec<(u32, u32, f64)>,
     candidates: Vec<u32>,
+    /// Pairs across a periodic edge, pushed after all the others.
+    wrapped: Vec<(u32, u32, f64)>,
 }
 
 /// Per-pair contact parameters, from the disks' materials.
@@ -53,12 +56,11 @@ impl NeighbourGrid {
             y_ref: Vec::new(),
             bonded_start,
             bonded,
-            cell_of: Vec::new(),
-            cell_start: Vec::new(),
-            cell_disks: Vec::new(),
-            old_keys: Vec::new(),
-            old_shear: Vec::new(),
+            grid: CellGrid::default(),
+            cells: Vec::new(),
+            old: Vec::new(),
             candidates: Vec::new(),
+            wrapped: Vec::new(),
         }
     }
 
@@ -89,7 +91,7 @@ impl NeighbourGrid {
 
     /// Rebuilds the unbonded contacts (`contacts[first..]`), carrying the
     /// shear state of pairs that persist, and the per-disk adjacency.
-    pub fn rebuild(&mut self, disks: &Disks, contacts: &mut Contacts, first: usize, params: &dyn PairParams) {
+    pub fn rebuild(&mut self, disks: &Disks, period: Option<&Period>, contacts: &mut Contacts, first: usize, params: &dyn PairParams) {
         self.rebuilds += 1;
         let n = disks.len();
         self.x_ref.clear();
@@ -97,81 +99,57 @@ impl NeighbourGrid {
         self.y_ref.clear();
         self.y_ref.extend_from_slice(&disks.y);
 
-        self.old_keys.clear();
-        self.old_shear.clear();
+        self.old.clear();
         for k in first..contacts.len() {
-            self.old_keys.push((contacts.i[k], contacts.j[k]));
-            self.old_shear.push(contacts.shear[k]);
+            self.old.push((contacts.i[k], contacts.j[k], contacts.shear[k]));
+        }
+        if period.is_some() {
+            // The wrapped tail breaks the (i, j) order the merge below needs.
+            self.old.sort_unstable_by_key(|&(i, j, _)| (i, j));
         }
         contacts.clear_from(first);
+        self.wrapped.clear();
 
-        let r_max = disks.r_max();
-        let e = disks.extent();
-        let mut cell = 2.0 * r_max + self.skin;
-        // Keep the grid at most a few cells per disk even when a disk has
-        // flown far away.
-        let (w, h) = ((e[2] - e[0]).max(cell), (e[3] - e[1]).max(cell));
-        while (w / cell + 1.0) * (h / cell + 1.0) > 4.0 * n as f64 + 16.0 {
-            cell *= 2.0;
-        }
-        let nx = (w / cell) as usize + 1;
-        let ny = (h / cell) as usize + 1;
-        let cell_index = |x: f64, y: f64| -> (usize, usize) {
-            let cx = (((x - e[0]) / cell) as usize).min(nx - 1);
-            let cy = (((y - e[1]) / cell) as usize).min(ny - 1);
-            (cx, cy)
-        };
-        self.cell_of.clear();
-        self.cell_start.clear();
-        self.cell_start.resize(nx * ny + 1, 0);
-        for d in 0..n {
-            let (cx, cy) = cell_index(disks.x[d], disks.y[d]);
-            let c = (cy * nx + cx) as u32;
-            self.cell_of.push(c);
-            self.cell_start[c as usize + 1] += 1;
-        }
-        for c in 0..nx * ny {
-            self.cell_start[c + 1] += self.cell_start[c];
-        }
-        self.cell_disks.clear();
-        self.cell_disks.resize(n, 0);
-        let mut fill: Vec<u32> = self.cell_start[..nx * ny].to_vec();
-        for d in 0..n {
-            let c = self.cell_of[d] as usize;
-            self.cell_disks[fill[c] as usize] = d as u32;
-            fill[c] += 1;
-        }
-
+        // At most a few cells per disk, even when a disk has flown far away.
+        self.grid.build(&disks.x, &disks.y, 2.0 * disks.r_max() + self.skin, period, 4 * n + 16);
         let mut old = 0usize;
         for i in 0..n {
-            let (cx, cy) = cell_index(disks.x[i], disks.y[i]);
             self.candidates.clear();
-            for gy in cy.saturating_sub(1)..=(cy + 1).min(ny - 1) {
-                for gx in cx.saturating_sub(1)..=(cx + 1).min(nx - 1) {
-                    let c = gy * nx + gx;
-                    for &j in &self.cell_disks[self.cell_start[c] as usize..self.cell_start[c + 1] as usize] {
-                        if (j as usize) <= i {
-                            continue;
-                        }
-                        let ju = j as usize;
-                        let (dx, dy) = (disks.x[ju] - disks.x[i], disks.y[ju] - disks.y[i]);
-                        let reach = disks.r[i] + disks.r[ju] + self.skin;
-                        if dx * dx + dy * dy < reach * reach && !self.is_bonded(i, j) {
-                            self.candidates.push(j);
-                        }
+            self.grid.around(i, &mut self.cells);
+            for &c in &self.cells {
+                for &j in self.grid.disks_in(c) {
+                    let ju = j as usize;
+                    if ju <= i {
+                        continue;
+                    }
+                    let (dx, dy) = separation(period, disks.x[ju] - disks.x[i], disks.y[ju] - disks.y[i]);
+                    let wraps = dx != disks.x[ju] - disks.x[i] || dy != disks.y[ju] - disks.y[i];
+                    let reach = disks.r[i] + disks.r[ju] + self.skin;
+                    if dx * dx + dy * dy < reach * reach && !self.is_bonded(i, j) {
+                        self.candidates.push(j | if wraps { J_BIT } else { 0 });
                     }
                 }
             }
-            self.candidates.sort_unstable();
-            for &j in &self.candidates {
+            self.candidates.sort_unstable_by_key(|&j| j & !J_BIT);
+            for &jw in &self.candidates {
+                let j = jw & !J_BIT;
                 let key = (i as u32, j);
-                while old < self.old_keys.len() && self.old_keys[old] < key {
+                while old < self.old.len() && (self.old[old].0, self.old[old].1) < key {
                     old += 1;
                 }
-                let shear = if old < self.old_keys.len() && self.old_keys[old] == key { self.old_shear[old] } else { 0.0 };
-                let (kn, ks, mu) = params.params(i, j as usize);
-                contacts.push(i as u32, j, kn, ks, mu, shear);
+                let shear = if old < self.old.len() && (self.old[old].0, self.old[old].1) == key { self.old[old].2 } else { 0.0 };
+                if jw & J_BIT != 0 {
+                    self.wrapped.push((i as u32, j, shear));
+                } else {
+                    let (kn, ks, mu) = params.params(i, j as usize);
+                    contacts.push(i as u32, j, kn, ks, mu, shear);
+                }
             }
+        }
+        contacts.wrapped_from = contacts.len();
+        for &(i, j, shear) in &self.wrapped {
+            let (kn, ks, mu) = params.params(i as usize, j as usize);
+            contacts.push(i, j, kn, ks, mu, shear);
         }
         contacts.rebuild_adjacency(n);
     }

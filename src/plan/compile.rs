@@ -52,7 +52,7 @@ fn material_pairs(world: &World, scene: &Scene) -> MaterialPairs {
 /// Neighbour search, contact forces, gather and gravity: the start of every plan.
 fn core_engines(plan: &mut Plan, world: &World, scene: &Scene, bonded_pairs: &[(u32, u32)], skin: f64) {
     let grid = NeighbourGrid::new(skin, world.disks.len(), bonded_pairs);
-    plan.push(NeighbourUpdate { grid, first: world.bonds.len(), pairs: material_pairs(world, scene) });
+    plan.push(NeighbourUpdate { grid, first: world.bonds.len(), pairs: material_pairs(world, scene), period: world.period });
     if !world.bonds.is_empty() {
         plan.push(BondedForces);
     }
@@ -84,6 +84,7 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
     let mut probe_contacts = world.contacts.clone();
     NeighbourGrid::new(skin, world.disks.len(), &built.bonded_pairs).rebuild(
         &world.disks,
+        world.period.as_ref(),
         &mut probe_contacts,
         world.bonds.len(),
         &material_pairs(&world, scene),

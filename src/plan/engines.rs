@@ -24,6 +24,8 @@ pub struct NeighbourUpdate {
     pub grid: NeighbourGrid,
     pub first: usize,
     pub pairs: MaterialPairs,
+    /// For the plan's text only: the run reads the world's.
+    pub period: Option<crate::model::Period>,
 }
 
 impl Stage for NeighbourUpdate {
@@ -31,14 +33,20 @@ impl Stage for NeighbourUpdate {
         "neighbour grid".into()
     }
     fn detail(&self) -> String {
-        format!("cell grid, skin {:.4} m, rebuilt when a disk moves skin/2", self.grid.skin)
+        let mut s = format!("cell grid, skin {:.4} m, rebuilt when a disk moves skin/2", self.grid.skin);
+        if let Some(p) = &self.period {
+            let axes: Vec<String> =
+                (0..2).filter(|&a| p.is_periodic(a)).map(|a| format!("{} every {} m", ["x", "y"][a], p.length[a])).collect();
+            s += &format!("; periodic ({}), pairs by minimum image", axes.join(", "));
+        }
+        s
     }
     fn counter(&self, name: &str) -> Option<u64> {
         (name == "rebuilds").then_some(self.grid.rebuilds)
     }
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
         if self.grid.needs_rebuild(&w.disks) {
-            self.grid.rebuild(&w.disks, &mut w.contacts, self.first, &self.pairs);
+            self.grid.rebuild(&w.disks, w.period.as_ref(), &mut w.contacts, self.first, &self.pairs);
         }
         Ok(())
     }

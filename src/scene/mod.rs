@@ -116,6 +116,8 @@ pub struct Pack {
     pub rows: Vec<Side>,
     pub row_radius: f64,
     pub holes: Vec<Hole>,
+    /// Periodic along x, y: the model repeats with the pack's period.
+    pub periodic: [bool; 2],
     pub bonds: bool,
     pub bond_gap: f64,
     pub span: Span,
