@@ -3,3 +3,4 @@
 
 pub mod static_switch;
 pub mod viscous;
+pub mod viscous_spring;

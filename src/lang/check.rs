@@ -69,7 +69,8 @@ const BLOCK_FIELDS_PACK: &[&str] = &[
     "bonds",
     "bond_gap",
 ];
-const BLOCK_FIELDS_BOUNDARY: &[&str] = &["kind", "beta_p", "beta_s", "cp", "cs", "rho", "input", "input_s", "consistent_mass"];
+const BLOCK_FIELDS_BOUNDARY: &[&str] =
+    &["kind", "beta_p", "beta_s", "cp", "cs", "rho", "input", "input_s", "consistent_mass", "alpha_n", "alpha_s", "L", "G"];
 const BLOCK_FIELDS_MONITOR: &[&str] = &["at", "group", "record", "every", "per_disk_peaks"];
 const BLOCK_FIELDS_RUN: &[&str] = &["duration", "dt", "safety", "damping", "skin", "force_dt"];
 const BLOCK_FIELDS_STATIC: &[&str] = &["steps", "damping", "ratio"];
@@ -662,6 +663,7 @@ impl Checker {
             "free" => BoundaryKind::Free,
             "fixed" => BoundaryKind::Fixed,
             "viscous" => BoundaryKind::Viscous,
+            "viscous_spring" => BoundaryKind::ViscousSpring,
             k => return Err(Diag::at(kv.span, format!("boundary kind `{k}` is planned but not implemented in this version"))),
         };
         let rho_default = match mat.density {
@@ -679,14 +681,33 @@ impl Checker {
         let input_n = f.value("input")?.map(|v| find_wave(&v)).transpose()?;
         let input_s = f.value("input_s")?.map(|v| find_wave(&v)).transpose()?;
         let consistent_mass = f.boolean("consistent_mass", false)?;
+        let spring = if kind == BoundaryKind::ViscousSpring {
+            // The paper's simplification: E = E_c, nu = 0, so G = E_c / 2.
+            let g = f.positive("G", Dim::PRESSURE, Some(mat.e_c / 2.0), false)?;
+            let l = f.positive("L", Dim::LENGTH, None, false)?;
+            Some(BoundarySpring {
+                alpha_n: f.positive("alpha_n", Dim::NONE, Some(2.0), true)?,
+                alpha_s: f.positive("alpha_s", Dim::NONE, Some(1.0), true)?,
+                distance: l,
+                shear_modulus: g,
+            })
+        } else {
+            for k in ["alpha_n", "alpha_s", "L", "G"] {
+                if let Some(v) = f.value(k)? {
+                    return Err(Diag::at(v.span, format!("`{k}` applies to a viscous_spring boundary")));
+                }
+            }
+            None
+        };
         f.finish(BLOCK_FIELDS_BOUNDARY)?;
-        if consistent_mass && kind != BoundaryKind::Viscous {
-            return Err(Diag::at(b.span, "`consistent_mass` applies to a viscous boundary"));
+        let dashpots = matches!(kind, BoundaryKind::Viscous | BoundaryKind::ViscousSpring);
+        if consistent_mass && !dashpots {
+            return Err(Diag::at(b.span, "`consistent_mass` applies to a viscous or viscous_spring boundary"));
         }
-        if kind != BoundaryKind::Viscous && (input_n.is_some() || input_s.is_some()) {
-            return Err(Diag::at(b.span, "only a viscous boundary takes an incident wave (`input`)"));
+        if !dashpots && (input_n.is_some() || input_s.is_some()) {
+            return Err(Diag::at(b.span, "only a viscous or viscous_spring boundary takes an incident wave (`input`)"));
         }
-        Ok(Boundary { side, kind, beta_p, beta_s, cp, cs, rho, input_n, input_s, beta_p_param, consistent_mass, span: b.span })
+        Ok(Boundary { side, kind, beta_p, beta_s, cp, cs, rho, input_n, input_s, beta_p_param, consistent_mass, spring, span: b.span })
     }
 
     fn monitor(&self, b: &Block, find_group: &dyn Fn(&str, Span) -> Result<usize, Diag>) -> Result<Monitor, Diag> {

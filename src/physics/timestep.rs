@@ -7,10 +7,14 @@ pub const DEFAULT_SAFETY: f64 = 0.8;
 
 /// `min over disks of sqrt(m / sum k)` (translational, normal plus shear
 /// springs of every contact and bond) and `sqrt(I / sum k_rot)` (rotational).
-/// Dashpots are integrated semi-implicitly and do not limit it.
-pub fn stability_limit(disks: &Disks, contacts: &Contacts, bonds: &Bonds) -> f64 {
+/// Dashpots are integrated semi-implicitly and do not limit it; boundary
+/// springs (`extra`: disk, stiffness) are explicit and do.
+pub fn stability_limit(disks: &Disks, contacts: &Contacts, bonds: &Bonds, extra: &[(u32, f64)]) -> f64 {
     let n = disks.len();
     let mut k_t = vec![0.0; n];
+    for &(d, k) in extra {
+        k_t[d as usize] += k;
+    }
     let mut k_r = vec![0.0; n];
     for c in 0..contacts.len() {
         let (i, j) = (contacts.i[c] as usize, contacts.j[c] as usize);

@@ -4,6 +4,7 @@ use super::drives::{AppliedForce, PrescribedVelocity};
 use super::engines::*;
 use super::Plan;
 use crate::boundary::viscous::{ViscousBoundary, ViscousDashpots, ViscousInput};
+use crate::boundary::viscous_spring::BoundarySprings;
 use crate::build::{self, PackReport};
 use crate::io::record::{MonitorPlan, Target};
 use crate::lang::diag::Diag;
@@ -134,6 +135,7 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
 
     let mut dashpots: Vec<Box<dyn super::Stage>> = Vec::new();
     let mut held = Vec::new();
+    let mut boundary_stiffness: Vec<(u32, f64)> = Vec::new();
     for b in &scene.boundaries {
         let g = side_group(b.side);
         let disks = groups[g].clone();
@@ -151,7 +153,7 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
                 }
                 plan.folded.push(format!("boundary {}: fixed, {} disks (zero inverse mass)", b.side.name(), disks.len()));
             }
-            BoundaryKind::Viscous => {
+            BoundaryKind::Viscous | BoundaryKind::ViscousSpring => {
                 held.extend_from_slice(&disks);
                 if b.consistent_mass {
                     for &k in &disks {
@@ -164,7 +166,13 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
                     }
                     plan.folded.push(format!("boundary {}: consistent mass (normal mass of {} disks halved)", b.side.name(), disks.len()));
                 }
-                let vb = ViscousBoundary::new(b, disks, &world);
+                let vb = ViscousBoundary::new(b, disks.clone(), &world);
+                if b.spring.is_some() {
+                    let wave = |w: Option<usize>| w.map(|w| scene.waves[w].clone());
+                    let springs = BoundarySprings::new(b, disks, &world, wave(b.input_n), wave(b.input_s));
+                    boundary_stiffness.extend(springs.stiffness());
+                    plan.push(springs);
+                }
                 if b.input_n.is_some() || b.input_s.is_some() {
                     plan.push(ViscousInput {
                         boundary: vb.clone(),
@@ -226,7 +234,7 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
     }
 
     // Time step.
-    let mut dt_limit = stability_limit(&world.disks, &probe_contacts, &world.bonds);
+    let mut dt_limit = stability_limit(&world.disks, &probe_contacts, &world.bonds, &boundary_stiffness);
     drop(probe_contacts);
     if !dt_limit.is_finite() {
         // No contact yet: bound it by a disk against its own kind.

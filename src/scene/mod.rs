@@ -208,6 +208,19 @@ pub enum BoundaryKind {
     Free,
     Fixed,
     Viscous,
+    ViscousSpring,
+}
+
+/// The springs of a viscous-spring boundary (physics.md §6): per unit
+/// length `Kn = alpha_n G / L`, `Ks = alpha_s G / L`, times the disk's
+/// diameter, on its displacement since the dynamic stage began.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BoundarySpring {
+    pub alpha_n: f64,
+    pub alpha_s: f64,
+    /// `L`: distance from the wave source to the boundary.
+    pub distance: f64,
+    pub shear_modulus: f64,
 }
 
 #[derive(Clone, Debug)]
@@ -226,6 +239,7 @@ pub struct Boundary {
     /// half (a half cell of the continuum): cuts the reflection of the
     /// lumped boundary disk at finite frequency.
     pub consistent_mass: bool,
+    pub spring: Option<BoundarySpring>,
     /// The param `beta_p` was written as, if any (for calibration).
     pub beta_p_param: Option<String>,
     pub span: Span,

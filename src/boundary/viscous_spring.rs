@@ -1,0 +1,106 @@
+//! The spring half of a viscous-spring boundary (physics.md §6, paper
+//! eqs. 17-18): `-Kn D u_n`, `-Ks D u_s` on each boundary disk, `u` its
+//! displacement since the dynamic stage began; on an input boundary also
+//! `+K D u_in`, the incident wave's displacement. The dashpot half is the
+//! viscous boundary's stage. The spring restores the far field elastically,
+//! so a pulse that has passed leaves no permanent drift.
+
+use crate::model::World;
+use crate::plan::{Context, Stage, StepError};
+use crate::scene::{Boundary, Side, Wave};
+
+pub struct BoundarySprings {
+    side: Side,
+    disks: Vec<u32>,
+    /// Spring stiffness along x and y, per disk (N/m).
+    kx: Vec<f64>,
+    ky: Vec<f64>,
+    /// Positions when the dynamic stage began (taken at the first step).
+    x_start: Vec<f64>,
+    y_start: Vec<f64>,
+    started: bool,
+    normal: Option<Wave>,
+    shear: Option<Wave>,
+    /// Incident displacement, normal and tangential, integrated as the run goes.
+    u_in: [f64; 2],
+    v_in_last: [f64; 2],
+}
+
+impl BoundarySprings {
+    pub fn new(spec: &Boundary, disks: Vec<u32>, w: &World, normal: Option<Wave>, shear: Option<Wave>) -> Self {
+        let s = spec.spring.as_ref().expect("a viscous_spring boundary has springs");
+        let (kn, ks) = (s.alpha_n * s.shear_modulus / s.distance, s.alpha_s * s.shear_modulus / s.distance);
+        let normal_x = spec.side.normal_axis() == 0;
+        let (mut kx, mut ky) = (Vec::new(), Vec::new());
+        for &k in &disks {
+            let diameter = 2.0 * w.disks.r[k as usize];
+            let (along_x, along_y) = if normal_x { (kn, ks) } else { (ks, kn) };
+            kx.push(along_x * diameter);
+            ky.push(along_y * diameter);
+        }
+        let n = disks.len();
+        BoundarySprings {
+            side: spec.side,
+            disks,
+            kx,
+            ky,
+            x_start: vec![0.0; n],
+            y_start: vec![0.0; n],
+            started: false,
+            normal,
+            shear,
+            u_in: [0.0; 2],
+            v_in_last: [0.0; 2],
+        }
+    }
+
+    /// Per-disk stiffness the time step must allow for: (disk, kx + ky).
+    pub fn stiffness(&self) -> impl Iterator<Item = (u32, f64)> + '_ {
+        self.disks.iter().enumerate().map(|(n, &k)| (k, self.kx[n] + self.ky[n]))
+    }
+}
+
+impl Stage for BoundarySprings {
+    fn name(&self) -> String {
+        format!("boundary springs {}", self.side.name())
+    }
+    fn detail(&self) -> String {
+        let n = self.disks.len().max(1) as f64;
+        let mut s = format!(
+            "K D u on {} disks (mean K D along x {:.4e}, y {:.4e} N/m), u since the dynamic stage began",
+            self.disks.len(),
+            self.kx.iter().sum::<f64>() / n,
+            self.ky.iter().sum::<f64>() / n
+        );
+        if self.normal.is_some() || self.shear.is_some() {
+            s.push_str("; plus K D u_in of the incident wave");
+        }
+        s
+    }
+    fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
+        let d = &mut w.disks;
+        let v_in = [self.normal.as_ref().map(|wv| wv.value(w.t)).unwrap_or(0.0), self.shear.as_ref().map(|wv| wv.value(w.t)).unwrap_or(0.0)];
+        if self.started {
+            // Incident displacement at t, by the trapezoid rule on v_in.
+            for a in 0..2 {
+                self.u_in[a] += 0.5 * (v_in[a] + self.v_in_last[a]) * w.dt;
+            }
+        } else {
+            for (n, &k) in self.disks.iter().enumerate() {
+                self.x_start[n] = d.x[k as usize];
+                self.y_start[n] = d.y[k as usize];
+            }
+            self.started = true;
+        }
+        self.v_in_last = v_in;
+        let inward = self.side.normal().map(|c| -c);
+        let tangent = [-inward[1], inward[0]];
+        let u = [self.u_in[0] * inward[0] + self.u_in[1] * tangent[0], self.u_in[0] * inward[1] + self.u_in[1] * tangent[1]];
+        for (n, &k) in self.disks.iter().enumerate() {
+            let k = k as usize;
+            d.fx[k] -= self.kx[n] * (d.x[k] - self.x_start[n] - u[0]);
+            d.fy[k] -= self.ky[n] * (d.y[k] - self.y_start[n] - u[1]);
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,56 @@
+//! Lamb's problem, scaled (physics.md §6): a half model with absorbing
+//! sides against the paper's "extended solution", a model three times as
+//! large with fixed sides, whose reflections come back only after the
+//! window.
+
+mod common;
+use common::*;
+
+fn lamb() -> std::path::PathBuf {
+    root().join("scripts/paper/lamb.dem")
+}
+
+/// size 25 m, T 0.1 s, monitor 5 m from the load, 0.3 s.
+const SMALL: &[&str] = &["T=0.1", "monitor_x=5", "duration=0.3"];
+
+/// Largest |a - b| over samples with t0 <= t < t1.
+fn deviation(r: &demwave::io::record::Recorder, a: &[f64], b: &[f64], t0: f64, t1: f64) -> f64 {
+    (0..a.len()).filter(|&k| r.t[k] >= t0 && r.t[k] < t1).map(|k| (a[k] - b[k]).abs()).fold(0.0, f64::max)
+}
+
+#[test]
+fn viscous_half_model_follows_the_extended_solution_where_a_fixed_one_does_not() {
+    let ext = run_with(&lamb(), SMALL, &["size=75", "far=fixed"]);
+    let vis = run_with(&lamb(), SMALL, &["size=25", "far=viscous"]);
+    let fix = run_with(&lamb(), SMALL, &["size=25", "far=fixed"]);
+    let r = &ext.recorder;
+    let (e, v, f) = (col(r, "surface.uy"), col(&vis.recorder, "surface.uy"), col(&fix.recorder, "surface.uy"));
+    let peak = e.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    let (t_peak, _) = (0..e.len()).map(|k| (r.t[k], e[k].abs())).fold((0.0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
+    // Nothing from the half model's sides can reach the monitor before the
+    // P wave's trip load -> bottom -> monitor, 25 + sqrt(25^2 + 5^2) m.
+    let quiet = (25.0 + (25.0f64 * 25.0 + 25.0).sqrt()) / 300.0;
+    let early = deviation(r, v, e, 0.0, 0.9 * quiet);
+    let (dev_v, dev_f) = (deviation(r, v, e, 0.0, 0.3) / peak, deviation(r, f, e, 0.0, 0.3) / peak);
+    let n = e.len() - 1;
+    eprintln!(
+        "extended: peak uy {peak:.4e} m at {t_peak:.4} s; before {:.3} s the half model differs by {early:.1e} m; \
+         over 0.3 s: viscous {:.1} %, fixed {:.1} % of the peak; final uy: extended {:.3e}, viscous {:.3e}, fixed {:.3e}",
+        0.9 * quiet,
+        100.0 * dev_v,
+        100.0 * dev_f,
+        e[n],
+        v[n],
+        f[n]
+    );
+    // The same lattice and load: identical until a side can matter, up to
+    // rounding (the larger model's coordinates carry larger round-off:
+    // measured 1.9e-11 m, 1.2e-8 of the peak).
+    assert!(early < 1e-6 * peak, "half model differs before any reflection: {early}");
+    // The surface settles downward, peaking after the load's own peak.
+    assert!(e.iter().all(|x| x.is_finite()) && e[n] < 0.0 && t_peak > 0.05 && t_peak < 0.15, "extended peak at {t_peak}");
+    // Measured 22 % and 84 % (a pure dashpot is poor this close to the
+    // source: the paper uses a viscous-spring boundary here).
+    assert!(dev_v < 0.25, "viscous half model strays {:.1} % from the extended solution", 100.0 * dev_v);
+    assert!(dev_f > 0.5 && dev_v < 0.35 * dev_f, "fixed {:.1} %, viscous {:.1} %", 100.0 * dev_f, 100.0 * dev_v);
+}
