@@ -208,8 +208,20 @@ fn unknown_boundary_kind() {
 
 #[test]
 fn planned_but_unimplemented_boundary_kind() {
-    let c = Case::new("viscous-spring", &base_with("boundary right { kind = viscous_spring }\n"));
-    c.check(&[]).fails_with(&[&c.at("viscous_spring"), "boundary kind `viscous_spring` is planned but not implemented"]);
+    let c = Case::new("free-field", &base_with("boundary right { kind = free_field }\n"));
+    c.check(&[]).fails_with(&[&c.at("free_field"), "boundary kind `free_field` is planned but not implemented"]);
+}
+
+#[test]
+fn viscous_spring_without_its_distance() {
+    let c = Case::new("viscous-spring-no-l", &base_with("boundary right { kind = viscous_spring }\n"));
+    c.check(&[]).fails_with(&[&c.at("boundary right"), "boundary `right` is missing the required field `L`"]);
+}
+
+#[test]
+fn viscous_spring_negative_distance() {
+    let c = Case::new("viscous-spring-neg-l", &base_with("boundary right { kind = viscous_spring  L = -3 m }\n"));
+    c.check(&[]).fails_with(&[&c.at("-3 m"), "`L` must be positive, got -3"]);
 }
 
 #[test]

@@ -1,8 +1,8 @@
 //! The references' examples run, so the documents cannot drift from the
 //! implementation.
 //!
-//! - docs/language.md: every ```dem block is a complete scene that
-//!   `demwave check` accepts.
+//! - docs/language.md and docs/boundaries.md: every ```dem block is a
+//!   complete scene that `demwave check` accepts.
 //! - docs/scripting.md: every ```rhai block is a complete script that
 //!   `demwave script` runs with exit code 0 (the examples assert what they
 //!   show, so a wrong document fails), every ```dem block passes
@@ -43,15 +43,26 @@ fn fenced_blocks(doc: &str) -> Vec<Block> {
 
 #[test]
 fn every_dem_example_in_the_language_reference_checks() {
-    let doc_path = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/language.md");
-    let doc = std::fs::read_to_string(&doc_path).expect("read docs/language.md");
+    dem_examples_check("docs/language.md", 15);
+}
+
+#[test]
+fn every_dem_example_in_the_boundaries_guide_checks() {
+    dem_examples_check("docs/boundaries.md", 1);
+}
+
+/// Every ```dem block of `doc` passes `demwave check`; at least `min` of them.
+fn dem_examples_check(doc_name: &str, min: usize) {
+    let doc_path = Path::new(env!("CARGO_MANIFEST_DIR")).join(doc_name);
+    let doc = std::fs::read_to_string(&doc_path).unwrap_or_else(|e| panic!("read {doc_name}: {e}"));
     let blocks = fenced_blocks(&doc);
     let files: Vec<(&str, &str)> =
         blocks.iter().filter_map(|b| b.info.split_once(" file=").map(|(_, name)| (name.trim(), b.text.as_str()))).collect();
     let examples: Vec<&Block> = blocks.iter().filter(|b| b.info == "dem").collect();
-    assert!(examples.len() >= 15, "expected an example per construct, found {} ```dem blocks", examples.len());
+    assert!(examples.len() >= min, "{doc_name}: expected at least {min} ```dem blocks, found {}", examples.len());
 
-    let root = std::env::temp_dir().join(format!("demwave-docs-examples-{}", std::process::id()));
+    let stem = doc_name.trim_start_matches("docs/").trim_end_matches(".md");
+    let root = std::env::temp_dir().join(format!("demwave-docs-examples-{stem}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&root);
     let mut failures = Vec::new();
     for b in &examples {
@@ -65,7 +76,7 @@ fn every_dem_example_in_the_language_reference_checks() {
             Command::new(env!("CARGO_BIN_EXE_demwave")).args(["check", "example.dem"]).current_dir(&dir).output().expect("run demwave");
         if out.status.code() != Some(0) {
             failures.push(format!(
-                "docs/language.md:{}: exit {:?}\n{}{}",
+                "{doc_name}:{}: exit {:?}\n{}{}",
                 b.line,
                 out.status.code(),
                 String::from_utf8_lossy(&out.stdout),

@@ -10,8 +10,9 @@ fn lamb() -> std::path::PathBuf {
     root().join("scripts/paper/lamb.dem")
 }
 
-/// size 25 m, T 0.1 s, monitor 5 m from the load, 0.3 s.
-const SMALL: &[&str] = &["T=0.1", "monitor_x=5", "duration=0.3"];
+/// size 25 m, T 0.1 s, monitor 5 m from the load, 0.45 s (the extended
+/// model's first reflection reaches the monitor at about 0.5 s).
+const SMALL: &[&str] = &["T=0.1", "monitor_x=5", "duration=0.45"];
 
 /// Largest |a - b| over samples with t0 <= t < t1.
 fn deviation(r: &demwave::io::record::Recorder, a: &[f64], b: &[f64], t0: f64, t1: f64) -> f64 {
@@ -19,12 +20,14 @@ fn deviation(r: &demwave::io::record::Recorder, a: &[f64], b: &[f64], t0: f64, t
 }
 
 #[test]
-fn viscous_half_model_follows_the_extended_solution_where_a_fixed_one_does_not() {
+fn absorbing_half_models_follow_the_extended_solution_and_only_the_spring_returns() {
     let ext = run_with(&lamb(), SMALL, &["size=75", "far=fixed"]);
     let vis = run_with(&lamb(), SMALL, &["size=25", "far=viscous"]);
+    let spr = run_with(&lamb(), SMALL, &["size=25", "far=viscous_spring"]);
     let fix = run_with(&lamb(), SMALL, &["size=25", "far=fixed"]);
     let r = &ext.recorder;
     let (e, v, f) = (col(r, "surface.uy"), col(&vis.recorder, "surface.uy"), col(&fix.recorder, "surface.uy"));
+    let sp = col(&spr.recorder, "surface.uy");
     let peak = e.iter().fold(0.0f64, |a, x| a.max(x.abs()));
     let (t_peak, _) = (0..e.len()).map(|k| (r.t[k], e[k].abs())).fold((0.0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
     // Nothing from the half model's sides can reach the monitor before the
@@ -32,14 +35,18 @@ fn viscous_half_model_follows_the_extended_solution_where_a_fixed_one_does_not()
     let quiet = (25.0 + (25.0f64 * 25.0 + 25.0).sqrt()) / 300.0;
     let early = deviation(r, v, e, 0.0, 0.9 * quiet);
     let (dev_v, dev_f) = (deviation(r, v, e, 0.0, 0.3) / peak, deviation(r, f, e, 0.0, 0.3) / peak);
+    let dev_s = deviation(r, sp, e, 0.0, 0.3) / peak;
     let n = e.len() - 1;
     eprintln!(
         "extended: peak uy {peak:.4e} m at {t_peak:.4} s; before {:.3} s the half model differs by {early:.1e} m; \
-         over 0.3 s: viscous {:.1} %, fixed {:.1} % of the peak; final uy: extended {:.3e}, viscous {:.3e}, fixed {:.3e}",
+         over 0.3 s: viscous-spring {:.1} %, viscous {:.1} %, fixed {:.1} % of the peak; \
+         uy at 0.45 s: extended {:.3e}, viscous-spring {:.3e}, viscous {:.3e}, fixed {:.3e}",
         0.9 * quiet,
+        100.0 * dev_s,
         100.0 * dev_v,
         100.0 * dev_f,
         e[n],
+        sp[n],
         v[n],
         f[n]
     );
@@ -49,8 +56,16 @@ fn viscous_half_model_follows_the_extended_solution_where_a_fixed_one_does_not()
     assert!(early < 1e-6 * peak, "half model differs before any reflection: {early}");
     // The surface settles downward, peaking after the load's own peak.
     assert!(e.iter().all(|x| x.is_finite()) && e[n] < 0.0 && t_peak > 0.05 && t_peak < 0.15, "extended peak at {t_peak}");
-    // Measured 22 % and 84 % (a pure dashpot is poor this close to the
-    // source: the paper uses a viscous-spring boundary here).
-    assert!(dev_v < 0.25, "viscous half model strays {:.1} % from the extended solution", 100.0 * dev_v);
+    // Measured over 0.3 s: viscous-spring 10.3 %, viscous 22.1 %, fixed
+    // 83.8 % (a boundary 25 m from the source, a fifth of the P wavelength
+    // away: the near field is what the spring is for).
+    assert!(dev_s < 0.13, "viscous-spring half model strays {:.1} % from the extended solution", 100.0 * dev_s);
+    assert!(dev_v < 0.25 && dev_s < 0.6 * dev_v, "viscous {:.1} %, viscous-spring {:.1} %", 100.0 * dev_v, 100.0 * dev_s);
     assert!(dev_f > 0.5 && dev_v < 0.35 * dev_f, "fixed {:.1} %, viscous {:.1} %", 100.0 * dev_f, 100.0 * dev_v);
+    // Permanent displacement (the paper's Fig. 16): the dashpot-only model
+    // keeps sinking, at 0.45 s 2.7 times the extended solution's still
+    // decaying tail; the springs have pulled the surface back, here past
+    // that tail to 0.14 of it (they overshoot: +1.8e-4 m at 0.36 s).
+    assert!(v[n].abs() > 2.0 * e[n].abs(), "viscous {} against extended {}", v[n], e[n]);
+    assert!(sp[n].abs() < 0.5 * e[n].abs(), "viscous-spring {} against extended {}", sp[n], e[n]);
 }

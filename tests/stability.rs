@@ -130,6 +130,32 @@ fn viscous_boundary_bounded_for_any_beta_near_the_limit() {
     }
 }
 
+/// A viscous-spring boundary whose spring is 78 times stiffer than all of a
+/// disk's bonds (alpha_n = 1e6 on the 200 m bar: K D = 1.6e12 N/m): the
+/// automatic time step must shrink for it, and the run stay bounded.
+#[test]
+fn stiff_viscous_spring_boundary_is_bounded_near_the_limit() {
+    let dir = tmp_dir("stab-spring");
+    let path = paper_bar_near_limit(&dir);
+    let soft = run_with(&path, SMALL_BAR, &["right=viscous_spring", "alpha_n=2.5"]);
+    let stiff = run_with(&path, SMALL_BAR, &["right=viscous_spring", "alpha_n=1e6"]);
+    let w = pulse_energy(RHO, 1000.0, 5.0, 0.5, 0.1);
+    for (o, case) in [(&soft, "alpha_n = 2.5"), (&stiff, "alpha_n = 1e6")] {
+        assert_finite(o, case);
+        let (dt, limit) = assert_near_limit(o, case);
+        let p5 = max_abs(col(&o.recorder, "P5.vx"));
+        let e_max = max_abs(col(&o.recorder, "E.energy"));
+        eprintln!("[1b] {case}: dt {dt:.4e} (limit {limit:.4e}); boundary peak {p5:.5} m/s; energy peak {e_max:.1} J (pulse {w:.1} J)");
+        assert!(p5 <= 1.01, "{case}: boundary disk peak {p5} above 2 M");
+        assert!(e_max <= 1.01 * w, "{case}: energy peak {e_max} J above the pulse energy {w} J");
+    }
+    let (soft_limit, stiff_limit) = (soft.summary["dt_limit"].as_f64().unwrap(), stiff.summary["dt_limit"].as_f64().unwrap());
+    // sqrt(m / (k_bonds + K D)): measured 8.2 times smaller (sqrt(79) = 8.9).
+    assert!(stiff_limit < soft_limit / 5.0, "the stiff spring did not lower the limit: {stiff_limit:e} vs {soft_limit:e}");
+    // So stiff, the spring holds the end: it barely moves.
+    assert!(max_abs(col(&stiff.recorder, "P5.vx")) < 0.05, "stiff spring end moved");
+}
+
 // ---------------------------------------------------------------------------
 // 2. Pattern B, lambda 2 to 4, pulse-driven, near the limit.
 

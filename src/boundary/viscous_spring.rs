@@ -79,11 +79,12 @@ impl Stage for BoundarySprings {
     }
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
         let d = &mut w.disks;
-        let v_in = [self.normal.as_ref().map(|wv| wv.value(w.t)).unwrap_or(0.0), self.shear.as_ref().map(|wv| wv.value(w.t)).unwrap_or(0.0)];
+        let v_in =
+            [self.normal.as_ref().map(|wv| wv.value(w.t)).unwrap_or(0.0), self.shear.as_ref().map(|wv| wv.value(w.t)).unwrap_or(0.0)];
         if self.started {
             // Incident displacement at t, by the trapezoid rule on v_in.
-            for a in 0..2 {
-                self.u_in[a] += 0.5 * (v_in[a] + self.v_in_last[a]) * w.dt;
+            for ((u, v), last) in self.u_in.iter_mut().zip(v_in).zip(self.v_in_last) {
+                *u += 0.5 * (v + last) * w.dt;
             }
         } else {
             for (n, &k) in self.disks.iter().enumerate() {

@@ -681,22 +681,16 @@ impl Checker {
         let input_n = f.value("input")?.map(|v| find_wave(&v)).transpose()?;
         let input_s = f.value("input_s")?.map(|v| find_wave(&v)).transpose()?;
         let consistent_mass = f.boolean("consistent_mass", false)?;
+        // Spring fields are read on every kind (and used by viscous_spring
+        // only), so `--set` can switch a scene's boundary kind.
+        let g = f.positive("G", Dim::PRESSURE, Some(mat.e_c / 2.0), false)?; // E = E_c, nu = 0
+        let alpha_n = f.positive("alpha_n", Dim::NONE, Some(2.0), true)?;
+        let alpha_s = f.positive("alpha_s", Dim::NONE, Some(1.0), true)?;
         let spring = if kind == BoundaryKind::ViscousSpring {
-            // The paper's simplification: E = E_c, nu = 0, so G = E_c / 2.
-            let g = f.positive("G", Dim::PRESSURE, Some(mat.e_c / 2.0), false)?;
-            let l = f.positive("L", Dim::LENGTH, None, false)?;
-            Some(BoundarySpring {
-                alpha_n: f.positive("alpha_n", Dim::NONE, Some(2.0), true)?,
-                alpha_s: f.positive("alpha_s", Dim::NONE, Some(1.0), true)?,
-                distance: l,
-                shear_modulus: g,
-            })
+            let distance = f.positive("L", Dim::LENGTH, None, false)?;
+            Some(BoundarySpring { alpha_n, alpha_s, distance, shear_modulus: g })
         } else {
-            for k in ["alpha_n", "alpha_s", "L", "G"] {
-                if let Some(v) = f.value(k)? {
-                    return Err(Diag::at(v.span, format!("`{k}` applies to a viscous_spring boundary")));
-                }
-            }
+            let _ = f.value("L")?;
             None
         };
         f.finish(BLOCK_FIELDS_BOUNDARY)?;
