@@ -334,7 +334,7 @@ fn study(what: &str, quick: bool, out: Option<PathBuf>, doc: Option<PathBuf>) ->
     let start = std::time::Instant::now();
     let points = study::sweep(&Options { quick }, &mut |p| eprintln!("{}", p.line())).map_err(Failure::Run)?;
     let mut bb = Vec::new();
-    for b in [Bound::Viscous, Bound::Calibrated, Bound::ConsistentMass] {
+    for b in [Bound::Viscous, Bound::Calibrated, Bound::ConsistentMass, Bound::ViscousSpring] {
         bb.push((b, study::broadband(b).map_err(Failure::Run)?));
     }
     let command = if quick { "demwave study accuracy --quick" } else { "demwave study accuracy" };

@@ -21,6 +21,9 @@ pub enum Bound {
     Viscous,
     Calibrated,
     ConsistentMass,
+    /// beta = 1, springs with the paper's 1D alpha_n = 2.5 and L the
+    /// model's length (the distance the wave has come).
+    ViscousSpring,
 }
 
 impl Bound {
@@ -30,6 +33,7 @@ impl Bound {
             Bound::Viscous => "viscous beta=1",
             Bound::Calibrated => "viscous calibrated",
             Bound::ConsistentMass => "consistent-mass viscous",
+            Bound::ViscousSpring => "viscous-spring",
         }
     }
 }
@@ -72,8 +76,10 @@ fn scene_text(m: &Model, len: f64, duration: f64, probes: [f64; 2]) -> String {
     let (kind, cm) = match m.boundary {
         Bound::Fixed => ("fixed", "false"),
         Bound::ConsistentMass => ("viscous", "true"),
+        Bound::ViscousSpring => ("viscous_spring", "false"),
         _ => ("viscous", "false"),
     };
+    let spring = format!("alpha_n = 2.5  L = {len}");
     let wave = if m.wave.is_empty() { format!("raised_cosine({M}, {})", m.t_pulse) } else { m.wave.to_string() };
     let (pattern, lambda, safety, beta) = (m.pattern, m.lambda, m.safety, m.beta);
     let common = format!(
@@ -96,7 +102,7 @@ fn scene_text(m: &Model, len: f64, duration: f64, probes: [f64; 2]) -> String {
     if m.case == "bar" {
         format!(
             "{common}{}fix all y\ndrive left {{ x = pulse }}\n\
-             boundary right {{ kind = {kind}  beta_p = {beta}  rho = 2500  cp = {CP}  consistent_mass = {cm} }}\n\
+             boundary right {{ kind = {kind}  beta_p = {beta}  rho = 2500  cp = {CP}  consistent_mass = {cm}  {spring} }}\n\
              monitor A {{ at = ({}, 1)  record = vx }}\nmonitor B {{ at = ({}, 1)  record = vx }}\nmonitor C {{ at = ({len}, 1)  record = vx }}\n",
             pack(format!("(0, 0, {len}, 2)")),
             probes[0],
@@ -108,7 +114,7 @@ fn scene_text(m: &Model, len: f64, duration: f64, probes: [f64; 2]) -> String {
             // A rigid base driven with the pulse, still once it has passed.
             "drive bottom { y = pulse }".to_string()
         } else {
-            format!("boundary bottom {{ kind = viscous  input = pulse  beta_p = {beta}  rho = 2500  cp = {CP}  consistent_mass = {cm} }}")
+            format!("boundary bottom {{ kind = {kind}  input = pulse  beta_p = {beta}  rho = 2500  cp = {CP}  consistent_mass = {cm}  {spring} }}")
         };
         format!(
             "{common}{}fix all x\n{base}\n\
@@ -299,8 +305,8 @@ pub struct Options {
     pub quick: bool,
 }
 
-fn bound_list() -> [Bound; 4] {
-    [Bound::Fixed, Bound::Viscous, Bound::Calibrated, Bound::ConsistentMass]
+fn bound_list() -> [Bound; 5] {
+    [Bound::Fixed, Bound::Viscous, Bound::Calibrated, Bound::ConsistentMass, Bound::ViscousSpring]
 }
 
 /// One point of the sweep: `case` "bar" or "plane", `n` disks per
@@ -498,7 +504,11 @@ pub fn markdown(points: &[Point], broadband: &[(Bound, Vec<(f64, f64)>)], comman
          `plane`: a column, vertically incident P wave entering through the base (a viscous input boundary, or a rigid driven base for `fixed`), free top; \
          the base must absorb the wave reflected by the surface, and the reflected part is what passes the probe upwards again within one pulse length of \
          its expected return (a time window: a random pack's scattered coda in that window counts as reflection, so for Patterns B and C this is an upper bound). \
-         Arrival error is against cp = sqrt((E_c + E_b) / rho), exact for Pattern A only.\n"
+         Arrival error is against cp = sqrt((E_c + E_b) / rho), exact for Pattern A only. \
+         The viscous-spring boundary (beta = 1, alpha_n = 2.5, L = the model's length, as in the paper's 1D test) reflects a pulse that carries a net \
+         displacement by design: as the pulse passes, its spring stores K D u (u up to 0.5 M T) and pushes it back, about alpha_n lambda / (8 L) of the \
+         incident peak (3.9 % at L = 4 wavelengths), whatever the resolution; it is the boundary for a near source and for the permanent drift a dashpot \
+         leaves (docs/boundaries.md), not for a long pulse's far field.\n"
     );
     let mut columns: Vec<(&str, f64)> = Vec::new();
     for p in points.iter().filter(|p| p.case == "bar") {

@@ -63,8 +63,9 @@ pub fn calibrate(req: &Request) -> Result<Calibration, String> {
         .iter()
         .find(|b| b.side == req.side)
         .ok_or_else(|| format!("{}: the scene has no boundary on the {side} side", scene.path))?;
-    if b.kind != BoundaryKind::Viscous {
-        return Err(format!("{}: the {side} boundary is not viscous (set it to viscous to calibrate it)", scene.path));
+    // A viscous-spring boundary's dashpots take the same beta_p.
+    if !matches!(b.kind, BoundaryKind::Viscous | BoundaryKind::ViscousSpring) {
+        return Err(format!("{}: the {side} boundary is not viscous (set it to viscous or viscous_spring to calibrate it)", scene.path));
     }
     let param = b.beta_p_param.clone().ok_or_else(|| {
         format!("{}: the {side} boundary's beta_p is not written as a param (write `beta_p = NAME` with `param NAME = ...`)", scene.path)
