@@ -21,19 +21,12 @@ pub struct ViscousBoundary {
 
 impl ViscousBoundary {
     pub fn new(spec: &Boundary, disks: Vec<u32>, w: &World) -> Self {
-        let normal_x = spec.side.normal_axis() == 0;
         let (mut cx, mut cy) = (Vec::new(), Vec::new());
         for &k in &disks {
             let diameter = 2.0 * w.disks.r[k as usize];
-            let cn = spec.beta_p * spec.rho * spec.cp * diameter;
-            let cs = spec.beta_s * spec.rho * spec.cs * diameter;
-            if normal_x {
-                cx.push(cn);
-                cy.push(cs);
-            } else {
-                cx.push(cs);
-                cy.push(cn);
-            }
+            let [x, y] = spec.side.by_axis(spec.beta_p * spec.rho * spec.cp * diameter, spec.beta_s * spec.rho * spec.cs * diameter);
+            cx.push(x);
+            cy.push(y);
         }
         ViscousBoundary { side: spec.side, disks, cx, cy, beta_p: spec.beta_p, beta_s: spec.beta_s }
     }
@@ -87,19 +80,19 @@ impl Stage for ViscousInput {
     }
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
         let b = &self.boundary;
-        let t = w.t;
-        let vn = self.normal.as_ref().map(|wv| wv.value(t)).unwrap_or(0.0);
-        let vs = self.shear.as_ref().map(|wv| wv.value(t)).unwrap_or(0.0);
         // Incident velocity along the inward normal and the side's tangent.
-        let inward = b.side.normal().map(|c| -c);
-        let tangent = [-inward[1], inward[0]];
+        let v = b.side.inward_frame(wave_at(&self.normal, w.t), wave_at(&self.shear, w.t));
         let d = &mut w.disks;
         for (n, &k) in b.disks.iter().enumerate() {
             let k = k as usize;
-            let v = [vn * inward[0] + vs * tangent[0], vn * inward[1] + vs * tangent[1]];
             d.fx[k] += 2.0 * b.cx[n] * v[0];
             d.fy[k] += 2.0 * b.cy[n] * v[1];
         }
         Ok(())
     }
+}
+
+/// An optional incident wave's value at `t` (0 where there is none).
+pub fn wave_at(wave: &Option<Wave>, t: f64) -> f64 {
+    wave.as_ref().map(|w| w.value(t)).unwrap_or(0.0)
 }

@@ -5,6 +5,7 @@
 //! viscous boundary's stage. The spring restores the far field elastically,
 //! so a pulse that has passed leaves no permanent drift.
 
+use super::viscous::wave_at;
 use crate::model::World;
 use crate::plan::{Context, Stage, StepError};
 use crate::scene::{Boundary, Side, Wave};
@@ -30,11 +31,10 @@ impl BoundarySprings {
     pub fn new(spec: &Boundary, disks: Vec<u32>, w: &World, normal: Option<Wave>, shear: Option<Wave>) -> Self {
         let s = spec.spring.as_ref().expect("a viscous_spring boundary has springs");
         let (kn, ks) = (s.alpha_n * s.shear_modulus / s.distance, s.alpha_s * s.shear_modulus / s.distance);
-        let normal_x = spec.side.normal_axis() == 0;
+        let [along_x, along_y] = spec.side.by_axis(kn, ks);
         let (mut kx, mut ky) = (Vec::new(), Vec::new());
         for &k in &disks {
             let diameter = 2.0 * w.disks.r[k as usize];
-            let (along_x, along_y) = if normal_x { (kn, ks) } else { (ks, kn) };
             kx.push(along_x * diameter);
             ky.push(along_y * diameter);
         }
@@ -79,8 +79,7 @@ impl Stage for BoundarySprings {
     }
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
         let d = &mut w.disks;
-        let v_in =
-            [self.normal.as_ref().map(|wv| wv.value(w.t)).unwrap_or(0.0), self.shear.as_ref().map(|wv| wv.value(w.t)).unwrap_or(0.0)];
+        let v_in = [wave_at(&self.normal, w.t), wave_at(&self.shear, w.t)];
         if self.started {
             // Incident displacement at t, by the trapezoid rule on v_in.
             for ((u, v), last) in self.u_in.iter_mut().zip(v_in).zip(self.v_in_last) {
@@ -94,9 +93,7 @@ impl Stage for BoundarySprings {
             self.started = true;
         }
         self.v_in_last = v_in;
-        let inward = self.side.normal().map(|c| -c);
-        let tangent = [-inward[1], inward[0]];
-        let u = [self.u_in[0] * inward[0] + self.u_in[1] * tangent[0], self.u_in[0] * inward[1] + self.u_in[1] * tangent[1]];
+        let u = self.side.inward_frame(self.u_in[0], self.u_in[1]);
         for (n, &k) in self.disks.iter().enumerate() {
             let k = k as usize;
             d.fx[k] -= self.kx[n] * (d.x[k] - self.x_start[n] - u[0]);

@@ -27,12 +27,7 @@ impl Row {
         let step = if n > 0 { len / n as f64 } else { 0.0 };
         let radius = 0.5 * step;
         let dir = if len > 0.0 { [(to[0] - from[0]) / len, (to[1] - from[1]) / len] } else { [0.0, 0.0] };
-        let inward = match side {
-            Side::Left => [1.0, 0.0],
-            Side::Right => [-1.0, 0.0],
-            Side::Bottom => [0.0, 1.0],
-            Side::Top => [0.0, -1.0],
-        };
+        let inward = side.normal().map(|c| -c);
         let from = [from[0] + radius * inward[0], from[1] + radius * inward[1]];
         Row { side, from, dir, step, n, radius }
     }

@@ -209,8 +209,8 @@ impl Checker {
             }
             packs.push(p);
         }
-        if let Some(p) = packs.iter().skip(1).find(|_| packs.iter().any(|p| p.periodic.contains(&true))) {
-            return Err(Diag::at(p.span, "a periodic pack must be the scene's only pack (the period is the pack's)"));
+        if packs.len() > 1 && packs.iter().any(|p| p.periodic.contains(&true)) {
+            return Err(Diag::at(packs[1].span, "a periodic pack must be the scene's only pack (the period is the pack's)"));
         }
         if packs.is_empty() {
             return Err(Diag::bare("the scene declares no pack")
@@ -275,7 +275,7 @@ impl Checker {
         let mut boundaries: Vec<Boundary> = Vec::new();
         for b in get("boundary") {
             let bd = self.boundary(b, &materials[packs[0].material], &find_wave)?;
-            let axis = if matches!(bd.side, Side::Left | Side::Right) { 0 } else { 1 };
+            let axis = bd.side.normal_axis();
             if packs[0].periodic[axis] {
                 return Err(Diag::at(
                     b.name.as_ref().map(|n| n.span).unwrap_or(b.span),

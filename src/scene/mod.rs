@@ -90,6 +90,21 @@ impl Side {
             Side::Bottom | Side::Top => 1,
         }
     }
+    /// A vector given by its components along the inward normal and the
+    /// side's tangent (the inward normal turned a quarter counter-clockwise), in x, y.
+    pub fn inward_frame(self, normal: f64, tangential: f64) -> [f64; 2] {
+        let inward = self.normal().map(|c| -c);
+        let tangent = [-inward[1], inward[0]];
+        [normal * inward[0] + tangential * tangent[0], normal * inward[1] + tangential * tangent[1]]
+    }
+    /// A per-axis coefficient (x, y) from its normal and tangential values.
+    pub fn by_axis(self, normal: f64, tangential: f64) -> [f64; 2] {
+        if self.normal_axis() == 0 {
+            [normal, tangential]
+        } else {
+            [tangential, normal]
+        }
+    }
 }
 
 #[derive(Clone, Debug)]
