@@ -51,3 +51,25 @@ fn external_source_arrives_evenly_peaks_at_theory_and_returns_to_rest() {
         assert!((w[1] - w[0] - 0.05).abs() < 0.02 * 0.05, "arrival interval {} s", w[1] - w[0]);
     }
 }
+
+/// The input boundary as a viscous-spring one too (eq. 18): its spring acts
+/// on the displacement less the incident wave's, `u - u_in`.
+#[test]
+fn an_input_viscous_spring_boundary_lets_the_pulse_in_and_settles_between_its_targets() {
+    let text = std::fs::read_to_string(bar_input()).unwrap();
+    let dashpot_input = "  kind   = viscous\n  input  = pulse";
+    assert!(text.contains(dashpot_input), "bar_input.dem's left boundary changed");
+    let text = text.replacen(dashpot_input, "  kind   = viscous_spring\n  L      = length\n  alpha_n = alpha_n\n  input  = pulse", 1);
+    let dir = tmp_dir("vs-input");
+    let o = run_with(&write_scene(&dir, "bar_input_spring.dem", &text), SMALL, &["right=viscous_spring"]);
+    let theory = 0.5 * M * T;
+    let (p1, _) = peak_in(&o.recorder, "P1.vx", 0.0, 0.5);
+    let (p3, _) = peak_in(&o.recorder, "P3.vx", 0.0, 0.5);
+    let end = final_value(&o, "P3.ux");
+    eprintln!("input spring: P1 vx peak {p1:.5}, P3 vx peak {p3:.5} m/s; P3 ux at 2.5 s {end:.6} m");
+    // `+K D u_in` cancels the spring on the incoming wave: it enters at M.
+    assert!((p1 - M).abs() < 1e-3 * M && (p3 - M).abs() < 1e-3 * M, "incident peaks {p1}, {p3}");
+    // Afterwards the left spring pulls towards u_in = 0.5 M T, the equal
+    // right one towards 0: the bar settles half way (measured 0.012507 m).
+    assert!((end - 0.5 * theory).abs() < 0.02 * theory, "P3 ends at {end}, expected {}", 0.5 * theory);
+}
