@@ -207,9 +207,29 @@ fn unknown_boundary_kind() {
 }
 
 #[test]
-fn planned_but_unimplemented_boundary_kind() {
-    let c = Case::new("free-field", &base_with("boundary right { kind = free_field }\n"));
-    c.check(&[]).fails_with(&[&c.at("free_field"), "boundary kind `free_field` is planned but not implemented"]);
+fn free_field_on_the_base() {
+    let c = Case::new("free-field-bottom", &base_with("boundary bottom { kind = free_field }\n"));
+    c.check(&[]).fails_with(&[&c.at("free_field"), "a free_field boundary is a left or right side", "not the bottom side"]);
+}
+
+#[test]
+fn free_field_with_a_static_stage() {
+    let c = Case::new("free-field-static", &base_with("boundary right { kind = free_field }\nstatic { steps = 100 }\n"));
+    c.check(&[]).fails_with(&[&c.at("static"), "a static stage with free-field boundaries is not supported"]);
+}
+
+#[test]
+fn free_field_with_two_packs() {
+    let scene = base_with("pack more { pattern = A  box = (10, 0, 20, 2)  radius = 0.25 }\nboundary left { kind = free_field }\n");
+    let c = Case::new("free-field-two-packs", &scene);
+    c.check(&[]).fails_with(&[&c.at("boundary left"), "builds its column from the model's pack: the scene must have one pack"]);
+}
+
+#[test]
+fn free_field_takes_no_incident_wave() {
+    let scene = base_with("wave w = raised_cosine(0.5, 0.1)\nboundary left { kind = free_field  input = w }\n");
+    let c = Case::new("free-field-input", &scene);
+    c.check(&[]).fails_with(&[&c.at("boundary left"), "only a viscous or viscous_spring boundary takes an incident wave"]);
 }
 
 #[test]

@@ -1,6 +1,8 @@
 //! The tunnel scene, scaled (physics.md §7): a vertically incident SV
 //! pulse from a viscous input base through a bonded Pattern C ground with
-//! a circular tunnel, against the same ground without the tunnel.
+//! a circular tunnel and free-field sides, against the same ground without
+//! the tunnel. (tests/free_field.rs checks the sides against a laterally
+//! infinite ground.)
 
 mod common;
 use common::*;
@@ -13,7 +15,7 @@ fn tunnel() -> std::path::PathBuf {
 const SMALL: &[&str] = &["width=60", "height=60", "tunnel_r=5", "T=0.05", "duration=0.15"];
 
 #[test]
-fn the_tunnel_stays_stable_and_casts_a_shadow_on_the_surface_above_it() {
+fn the_tunnel_stays_stable_shades_the_surface_above_it_and_swings_its_crown() {
     let with = run_with(&tunnel(), SMALL, &[]);
     let without = run_with(&tunnel(), SMALL, &["hole_r=0.01"]);
     let peak = |o: &demwave::plan::run::Outcome, name: &str| peak_in(&o.recorder, name, 0.0, 0.15);
@@ -27,14 +29,17 @@ fn the_tunnel_stays_stable_and_casts_a_shadow_on_the_surface_above_it() {
         assert!(o.recorder.cols.iter().all(|c| c.iter().all(|v| v.is_finite())));
         let d = &o.world.disks;
         let v_max = (0..d.len()).map(|k| d.vx[k].hypot(d.vy[k])).fold(0.0, f64::max);
-        // Bounded by the input: twice the incident peak (M = 0.5 m/s) at most.
-        assert!(v_max < 1.0, "a disk moves at {v_max} m/s");
+        // Bounded by the input: the free surface doubles the incident wave,
+        // which the base (cs 1000 m/s against the ground's ~650) lifts to
+        // about 0.62 m/s for M = 0.5 (the peaks above: 1.23 m/s at most).
+        assert!(v_max < 1.5, "a disk moves at {v_max} m/s");
     }
-    // Above the tunnel the surface moves clearly less than without it
-    // (measured 0.377 against 0.510 m/s, 26 % less).
+    // Above the tunnel the surface moves less than without it (measured
+    // 1.076 against 1.233 m/s, 13 % less).
     let (shadow, open) = (peak(&with, "free_surface.vx").0, peak(&without, "free_surface.vx").0);
-    assert!(shadow < 0.85 * open, "surface above the tunnel {shadow}, without the tunnel {open}");
-    // The crown is shielded too (measured 0.311 against 0.351, 11 % less).
+    assert!(shadow < 0.95 * open, "surface above the tunnel {shadow}, without the tunnel {open}");
+    // The crown, a free surface itself, swings more than the same point of
+    // the intact ground (measured 0.922 against 0.582 m/s).
     let (crown, free) = (peak(&with, "P2.vx").0, peak(&without, "P2.vx").0);
-    assert!(crown < 0.95 * free, "crown {crown}, same point without the tunnel {free}");
+    assert!(crown > 1.3 * free, "crown {crown}, same point without the tunnel {free}");
 }

@@ -46,6 +46,10 @@ struct PackDisks {
     porosity: f64,
     brick: Option<[f64; 2]>,
     brick_disks: usize,
+    /// The region the disks fill: the box, except along a periodic axis of
+    /// a pbrick pack, where it is the whole bricks the box asked for (the
+    /// brick comes out of jamming a little larger or smaller than asked).
+    region: [f64; 4],
 }
 
 fn in_hole(pack: &Pack, x: f64, y: f64) -> bool {
@@ -53,8 +57,16 @@ fn in_hole(pack: &Pack, x: f64, y: f64) -> bool {
 }
 
 fn layout(pack: &Pack) -> PackDisks {
-    let [x0, y0, x1, y1] = pack.region;
-    let mut out = PackDisks { x: Vec::new(), y: Vec::new(), r: Vec::new(), row: Vec::new(), porosity: 0.0, brick: None, brick_disks: 0 };
+    let mut out = PackDisks {
+        x: Vec::new(),
+        y: Vec::new(),
+        r: Vec::new(),
+        row: Vec::new(),
+        porosity: 0.0,
+        brick: None,
+        brick_disks: 0,
+        region: pack.region,
+    };
     if pack.pattern == Pattern::A {
         for [x, y] in lattice::square_lattice(pack.region, pack.radius, pack.spacing) {
             if !in_hole(pack, x, y) {
@@ -71,12 +83,20 @@ fn layout(pack: &Pack) -> PackDisks {
     out.porosity = b.porosity();
     out.brick = Some([b.width, b.height]);
     out.brick_disks = b.r.len();
-    let rows = if pack.pattern == Pattern::C { rows::rows(pack) } else { Vec::new() };
+    for (a, size) in [b.width, b.height].into_iter().enumerate() {
+        if pack.periodic[a] {
+            let tiles = ((pack.region[a + 2] - pack.region[a]) / pack.brick[a]).round().max(1.0);
+            out.region[a + 2] = pack.region[a] + tiles * size;
+        }
+    }
+    let region = out.region;
+    let [x0, y0, x1, y1] = region;
+    let rows = if pack.pattern == Pattern::C { rows::rows(pack, region) } else { Vec::new() };
     // Interior disks fill up to the rows: any disk that overlaps no row disk
     // and lies inward of each row's centre line stays, so the random
     // interior meets the row closely (bonds need near neighbours).
     let keep = |x: f64, y: f64, r: f64| -> bool {
-        x >= x0 && x < x1 && y >= y0 && y < y1 && rows.iter().all(|row| row.inward(x, y, pack.region) && !row.overlaps(x, y, r))
+        x >= x0 && x < x1 && y >= y0 && y < y1 && rows.iter().all(|row| row.inward(x, y, region) && !row.overlaps(x, y, r))
     };
     let nx = ((x1 - x0) / b.width).ceil() as usize;
     let ny = ((y1 - y0) / b.height).ceil() as usize;
@@ -110,14 +130,14 @@ fn layout(pack: &Pack) -> PackDisks {
 
 /// The periodic cell of a pack that declares one (check.rs has made sure
 /// the pack repeats with it): a lattice repeats every `spacing` from half a
-/// spacing before its first centre, a pbrick pack with its box.
-fn period_of(pack: &Pack) -> Period {
+/// spacing before its first centre, a pbrick pack with its whole bricks.
+fn period_of(pack: &Pack, region: [f64; 4]) -> Period {
     let (mut origin, mut length) = ([0.0; 2], [0.0; 2]);
     for a in 0..2 {
         if !pack.periodic[a] {
             continue;
         }
-        let (lo, hi) = (pack.region[a], pack.region[a + 2]);
+        let (lo, hi) = (region[a], region[a + 2]);
         if pack.pattern == Pattern::A {
             let n = lattice::count(hi - lo, pack.radius, pack.spacing) as f64;
             origin[a] = lo + pack.radius - 0.5 * pack.spacing;
@@ -150,7 +170,7 @@ pub fn build(scene: &Scene) -> Result<Built, Diag> {
     for (p, pack) in scene.packs.iter().enumerate() {
         let l = layout(pack);
         if pack.periodic.contains(&true) {
-            world.period = Some(period_of(pack));
+            world.period = Some(period_of(pack, l.region));
         }
         if l.x.is_empty() {
             return Err(Diag::at(

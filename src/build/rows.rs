@@ -65,9 +65,10 @@ impl Row {
     }
 }
 
-/// The rows of a Pattern C pack.
-pub fn rows(pack: &Pack) -> Vec<Row> {
-    let [x0, y0, x1, y1] = pack.region;
+/// The rows of a Pattern C pack filling `region` (its box, or its whole
+/// bricks along a periodic axis).
+pub fn rows(pack: &Pack, region: [f64; 4]) -> Vec<Row> {
+    let [x0, y0, x1, y1] = region;
     let rr = pack.row_radius;
     let has = |s: Side| pack.rows.contains(&s);
     let mut out = Vec::new();

@@ -327,6 +327,19 @@ impl Checker {
             }
             callbacks.push(cb);
         }
+        if let Some(ff) = boundaries.iter().find(|b| b.kind == BoundaryKind::FreeField) {
+            // The column is the model's own pack cut to one repeat width.
+            if packs.len() > 1 {
+                return Err(Diag::at(
+                    ff.span,
+                    "a free-field boundary builds its column from the model's pack: the scene must have one pack",
+                ));
+            }
+            if let Some(st) = &static_stage {
+                return Err(Diag::at(st.span, "a static stage with free-field boundaries is not supported in this version")
+                    .with_help("the free-field column would need its own static stage and reactions; run the dynamic stage from rest"));
+            }
+        }
 
         Ok(Scene {
             path: self.scene_path.clone(),
@@ -664,7 +677,18 @@ impl Checker {
             "fixed" => BoundaryKind::Fixed,
             "viscous" => BoundaryKind::Viscous,
             "viscous_spring" => BoundaryKind::ViscousSpring,
-            k => return Err(Diag::at(kv.span, format!("boundary kind `{k}` is planned but not implemented in this version"))),
+            _ => {
+                if side.normal_axis() != 0 {
+                    return Err(Diag::at(
+                        kv.span,
+                        format!(
+                            "a free_field boundary is a left or right side (its free-field column is vertical), not the {} side",
+                            side.name()
+                        ),
+                    ));
+                }
+                BoundaryKind::FreeField
+            }
         };
         let rho_default = match mat.density {
             Density::Bulk(r) => r,
@@ -694,11 +718,12 @@ impl Checker {
             None
         };
         f.finish(BLOCK_FIELDS_BOUNDARY)?;
-        let dashpots = matches!(kind, BoundaryKind::Viscous | BoundaryKind::ViscousSpring);
-        if consistent_mass && !dashpots {
+        let takes_input = matches!(kind, BoundaryKind::Viscous | BoundaryKind::ViscousSpring);
+        if consistent_mass && !takes_input {
+            // A free-field side disk is a whole cell: the column's seam force stands for the ground beyond it.
             return Err(Diag::at(b.span, "`consistent_mass` applies to a viscous or viscous_spring boundary"));
         }
-        if !dashpots && (input_n.is_some() || input_s.is_some()) {
+        if !takes_input && (input_n.is_some() || input_s.is_some()) {
             return Err(Diag::at(b.span, "only a viscous or viscous_spring boundary takes an incident wave (`input`)"));
         }
         Ok(Boundary { side, kind, beta_p, beta_s, cp, cs, rho, input_n, input_s, beta_p_param, consistent_mass, spring, span: b.span })

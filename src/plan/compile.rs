@@ -3,6 +3,7 @@
 use super::drives::{AppliedForce, PrescribedVelocity};
 use super::engines::*;
 use super::Plan;
+use crate::boundary::free_field::FreeFieldColumn;
 use crate::boundary::viscous::{ViscousBoundary, ViscousDashpots, ViscousInput};
 use crate::boundary::viscous_spring::BoundarySprings;
 use crate::build::{self, PackReport};
@@ -136,6 +137,7 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
     let mut dashpots: Vec<Box<dyn super::Stage>> = Vec::new();
     let mut held = Vec::new();
     let mut boundary_stiffness: Vec<(u32, f64)> = Vec::new();
+    let mut free_field = Vec::new();
     for b in &scene.boundaries {
         let g = side_group(b.side);
         let disks = groups[g].clone();
@@ -182,7 +184,20 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
                 }
                 dashpots.push(Box::new(ViscousDashpots(vb)));
             }
+            BoundaryKind::FreeField => {
+                held.extend_from_slice(&disks);
+                dashpots.push(Box::new(ViscousDashpots(ViscousBoundary::new(b, disks.clone(), &world))));
+                free_field.push((b, disks));
+            }
         }
+    }
+    // One column serves both sides: its left edge twins the model's left
+    // side, its right edge the right side.
+    let mut column_dt_limit = f64::INFINITY;
+    if !free_field.is_empty() {
+        let (column, limit) = FreeFieldColumn::new(scene, &world, &free_field)?;
+        column_dt_limit = limit;
+        plan.push(column);
     }
     held.sort_unstable();
     held.dedup();
@@ -234,7 +249,7 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
     }
 
     // Time step.
-    let mut dt_limit = stability_limit(&world.disks, &probe_contacts, &world.bonds, &boundary_stiffness);
+    let mut dt_limit = stability_limit(&world.disks, &probe_contacts, &world.bonds, &boundary_stiffness).min(column_dt_limit);
     drop(probe_contacts);
     if !dt_limit.is_finite() {
         // No contact yet: bound it by a disk against its own kind.

@@ -36,7 +36,7 @@ impl Stage for NeighbourUpdate {
         let mut s = format!("cell grid, skin {:.4} m, rebuilt when a disk moves skin/2", self.grid.skin);
         if let Some(p) = &self.period {
             let axes: Vec<String> =
-                (0..2).filter(|&a| p.is_periodic(a)).map(|a| format!("{} every {} m", ["x", "y"][a], p.length[a])).collect();
+                (0..2).filter(|&a| p.is_periodic(a)).map(|a| format!("{} every {:.6} m", ["x", "y"][a], p.length[a])).collect();
             s += &format!("; periodic ({}), pairs by minimum image", axes.join(", "));
         }
         s

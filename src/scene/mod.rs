@@ -224,6 +224,9 @@ pub enum BoundaryKind {
     Fixed,
     Viscous,
     ViscousSpring,
+    /// Viscous dashpots on the velocity relative to a free-field column,
+    /// plus the force the column carries across its periodic seam.
+    FreeField,
 }
 
 /// The springs of a viscous-spring boundary (physics.md §6): per unit

@@ -1,0 +1,271 @@
+//! Free-field boundary (physics.md §7, paper §4; FLAC's eqs. 20-21 in disk
+//! form): each left or right boundary disk of diameter `D` at height `y`
+//! feels `-beta rho c D (v - v_ff) + F_ff`.
+//!
+//! `v_ff` is the free field's velocity at that height (the mass-weighted
+//! mean of the column disks whose centres lie within `D/2` of `y`), and
+//! `F_ff` the force the column carries across a vertical plane over that
+//! height: the push of the ground beyond the side, had the model gone on
+//! (`sigma_x l_x D`, `tau_xy l_x D` of eq. 20, measured on the particles
+//! instead of computed from a continuum).
+//!
+//! The column is the model's own pack cut to one repeat width at the left
+//! edge (three lattice columns, or one pbrick; Pattern C keeps its bottom
+//! and top rows and drops the side rows, so the column is the interior's
+//! ground), periodic along x so that it moves as a 1D column, with the
+//! model's bottom and top boundaries and nothing else. The plane is its
+//! periodic seam: every contact across the seam gives its force to the
+//! side disk nearest its height, so the column's whole traction reaches the
+//! side, each contact once. The column steps with the model, one step each.
+//!
+//! The dashpot half is the viscous boundary's semi-implicit stage; this
+//! stage adds `c v_ff` (at the whole step: the mean of the column's
+//! half-step velocities) and `F_ff` before the velocity update.
+
+use crate::lang::diag::Diag;
+use crate::model::contacts::J_BIT;
+use crate::model::World;
+use crate::plan::compile::compile;
+use crate::plan::{Context, Plan, Stage, StepError};
+use crate::scene::{Boundary, Pattern, Scene, Side, TimeStep};
+
+use super::viscous::ViscousBoundary;
+
+/// One free-field side: the model's boundary disks and where the column
+/// gives them their free field.
+struct SideCoupling {
+    side: Side,
+    /// Boundary disks in order of height, and their heights.
+    model: Vec<u32>,
+    height: Vec<f64>,
+    /// Dashpot coefficients along x and y, per disk (as the side's viscous dashpots).
+    cx: Vec<f64>,
+    cy: Vec<f64>,
+    /// Column disks in each disk's height band: `band[band_start[n]..band_start[n + 1]]`,
+    /// with their mass shares.
+    band_start: Vec<u32>,
+    band: Vec<u32>,
+    share: Vec<f64>,
+    /// Per disk: the band's velocity before the column's step, and the seam force (x, y, torque).
+    v_before: Vec<[f64; 2]>,
+    force: Vec<[f64; 3]>,
+}
+
+impl SideCoupling {
+    fn new(b: &Boundary, disks: &[u32], w: &World, column: &World) -> Result<Self, String> {
+        let mut model = disks.to_vec();
+        model.sort_by(|&a, &c| w.disks.y[a as usize].total_cmp(&w.disks.y[c as usize]).then(a.cmp(&c)));
+        let height: Vec<f64> = model.iter().map(|&k| w.disks.y[k as usize]).collect();
+        let vb = ViscousBoundary::new(b, model.clone(), w);
+        let c = &column.disks;
+        let (mut band_start, mut band, mut share) = (vec![0u32], Vec::new(), Vec::new());
+        for &k in &model {
+            let (y, r) = (w.disks.y[k as usize], w.disks.r[k as usize]);
+            let mut members: Vec<usize> = (0..c.len()).filter(|&t| (c.y[t] - y).abs() < r).collect();
+            if members.is_empty() {
+                // A band thinner than the column's disks: the nearest one.
+                members = (0..c.len()).min_by(|&a, &t| (c.y[a] - y).abs().total_cmp(&(c.y[t] - y).abs())).into_iter().collect();
+            }
+            let mass: f64 = members.iter().map(|&t| c.mass[t]).sum();
+            if members.is_empty() || mass <= 0.0 {
+                return Err(format!("the free-field column has no disk at height {y:.4}"));
+            }
+            for t in members {
+                band.push(t as u32);
+                share.push(c.mass[t] / mass);
+            }
+            band_start.push(band.len() as u32);
+        }
+        let n = model.len();
+        Ok(SideCoupling {
+            side: b.side,
+            model,
+            height,
+            cx: vb.cx,
+            cy: vb.cy,
+            band_start,
+            band,
+            share,
+            v_before: vec![[0.0; 2]; n],
+            force: vec![[0.0; 3]; n],
+        })
+    }
+
+    /// The band's mass-weighted velocity of boundary disk `n`.
+    fn band_velocity(&self, n: usize, d: &crate::model::Disks) -> [f64; 2] {
+        let (a, b) = (self.band_start[n] as usize, self.band_start[n + 1] as usize);
+        self.band[a..b]
+            .iter()
+            .zip(&self.share[a..b])
+            .fold([0.0; 2], |v, (&t, &s)| [v[0] + s * d.vx[t as usize], v[1] + s * d.vy[t as usize]])
+    }
+
+    /// The boundary disk nearest height `y` (lowest index on ties).
+    fn nearest(&self, y: f64) -> usize {
+        let n = self.height.partition_point(|&h| h < y);
+        if n == 0 {
+            0
+        } else if n == self.height.len() || y - self.height[n - 1] <= self.height[n] - y {
+            n - 1
+        } else {
+            n
+        }
+    }
+}
+
+pub struct FreeFieldColumn {
+    column: World,
+    plan: Plan,
+    ctx: Context,
+    sides: Vec<SideCoupling>,
+    /// Column disks near its seam (whose contacts may cross it).
+    seam_disks: Vec<u32>,
+    /// Half the column's period: a contact longer than this along x crosses the seam.
+    half_width: f64,
+    width: f64,
+    bonds: usize,
+}
+
+/// Width of the column: one repeat of the pack at its left edge.
+fn column_width(scene: &Scene) -> f64 {
+    let pack = &scene.packs[0];
+    match pack.pattern {
+        Pattern::A => 2.0 * pack.radius + 2.0 * pack.spacing,
+        Pattern::B | Pattern::C => pack.brick[0],
+    }
+}
+
+/// The column's scene: the model's pack cut to the column's width, no
+/// holes, no side rows, periodic along x; the model's bottom and top
+/// boundaries; no monitors, loads, fixes or callbacks (the free field is
+/// the ground's answer to the base input alone).
+fn column_scene(scene: &Scene) -> Scene {
+    let mut s = scene.clone();
+    let width = column_width(scene);
+    let pack = &mut s.packs[0];
+    pack.region[2] = pack.region[0] + width;
+    pack.holes.clear();
+    pack.periodic[0] = true;
+    pack.rows.retain(|r| r.normal_axis() == 1);
+    s.boundaries.retain(|b| b.side.normal_axis() == 1);
+    s.monitors.clear();
+    s.callbacks.clear();
+    s.drives.clear();
+    s.fixes.clear();
+    s.static_stage = None;
+    // The model's time step serves both; the column only reports its limit.
+    s.run.dt = TimeStep::Auto { safety: 1.0 };
+    s
+}
+
+impl FreeFieldColumn {
+    /// The column for the scene's free-field boundaries (`sides`, each with
+    /// its boundary disks). Returns it with the column's own time-step limit.
+    pub fn new(scene: &Scene, w: &World, sides: &[(&Boundary, Vec<u32>)]) -> Result<(Self, f64), Diag> {
+        let span = sides[0].0.span;
+        let column =
+            compile(&column_scene(scene)).map_err(|d| Diag::at(span, format!("the free-field column cannot be built: {}", d.message)))?;
+        let mut couplings = Vec::new();
+        for (b, disks) in sides {
+            couplings.push(SideCoupling::new(b, disks, w, &column.world).map_err(|m| Diag::at(b.span, m))?);
+        }
+        let period = column.world.period.expect("the column is periodic");
+        let (x0, width) = (period.origin[0], period.length[0]);
+        // Wider than any contact across the seam, bond gaps included.
+        let reach = 5.0 * column.world.disks.r_max();
+        let d = &column.world.disks;
+        let seam_disks = (0..d.len()).filter(|&k| d.x[k] - x0 < reach || x0 + width - d.x[k] < reach).map(|k| k as u32).collect();
+        let stage = FreeFieldColumn {
+            half_width: 0.5 * width,
+            width,
+            seam_disks,
+            bonds: column.world.bonds.len(),
+            column: column.world,
+            plan: column.plan,
+            ctx: Context { recorder: None },
+            sides: couplings,
+        };
+        Ok((stage, column.dt_limit))
+    }
+
+    /// Hands each contact across the seam to the side disk nearest its
+    /// height: on the left side the force on its low-x end (the ground
+    /// beyond pushing on the near-seam disk), on the right the force on its
+    /// high-x end.
+    fn gather_seam_forces(&mut self) {
+        for s in &mut self.sides {
+            s.force.iter_mut().for_each(|f| *f = [0.0; 3]);
+        }
+        let (con, d) = (&self.column.contacts, &self.column.disks);
+        for &k in &self.seam_disks {
+            let k = k as usize;
+            for &e in &con.adj[con.adj_start[k] as usize..con.adj_start[k + 1] as usize] {
+                if e & J_BIT != 0 {
+                    continue; // each contact once, from its `i` end
+                }
+                let c = e as usize;
+                let (i, j) = (con.i[c] as usize, con.j[c] as usize);
+                if (d.x[j] - d.x[i]).abs() <= self.half_width {
+                    continue;
+                }
+                let o = &con.out[c];
+                // Force and torque on j are (o0, o1, o3); on i (-o0, -o1, o2).
+                let (on_i, on_j) = ([-o[0], -o[1], o[2]], [o[0], o[1], o[3]]);
+                let (low, high) = if d.x[i] < d.x[j] { (on_i, on_j) } else { (on_j, on_i) };
+                let y = 0.5 * (d.y[i] + d.y[j]);
+                for s in &mut self.sides {
+                    let f = if s.side == Side::Left { low } else { high };
+                    let n = s.nearest(y);
+                    for (sum, part) in s.force[n].iter_mut().zip(f) {
+                        *sum += part;
+                    }
+                }
+            }
+        }
+    }
+}
+
+impl Stage for FreeFieldColumn {
+    fn name(&self) -> String {
+        "free-field column".into()
+    }
+    fn detail(&self) -> String {
+        let sides: Vec<String> = self.sides.iter().map(|s| format!("{} ({} disks)", s.side.name(), s.model.len())).collect();
+        let stages: Vec<String> = self.plan.stages.iter().map(|s| s.name()).collect();
+        format!(
+            "periodic column {:.4} m wide, {} disks, {} bonds, one step per step [{}]; on {}: c v_ff + the column's force across its seam",
+            self.width,
+            self.column.disks.len(),
+            self.bonds,
+            stages.join(", "),
+            sides.join(", ")
+        )
+    }
+    fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
+        self.column.dt = w.dt;
+        self.column.t = w.t;
+        self.column.step = w.step;
+        for s in &mut self.sides {
+            for n in 0..s.model.len() {
+                s.v_before[n] = s.band_velocity(n, &self.column.disks);
+            }
+        }
+        self.plan
+            .step(&mut self.column, &mut self.ctx)
+            .map_err(|e| StepError { message: format!("in the free-field column: {}", e.message), bad_input: e.bad_input })?;
+        // The column's contact forces are those of the step just taken (at t).
+        self.gather_seam_forces();
+        for s in &self.sides {
+            for n in 0..s.model.len() {
+                let m = s.model[n] as usize;
+                let v = s.band_velocity(n, &self.column.disks);
+                let v_ff = [0.5 * (s.v_before[n][0] + v[0]), 0.5 * (s.v_before[n][1] + v[1])];
+                let f = s.force[n];
+                w.disks.fx[m] += f[0] + s.cx[n] * v_ff[0];
+                w.disks.fy[m] += f[1] + s.cy[n] * v_ff[1];
+                w.disks.torque[m] += f[2];
+            }
+        }
+        Ok(())
+    }
+}

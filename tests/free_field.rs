@@ -1,0 +1,158 @@
+//! Free-field side boundaries (physics.md §7): the sides move as the ground
+//! beyond them would, and what the model scatters leaves through them.
+//! Each case runs plain viscous sides beside it as a control, and compares
+//! with a reference in which the sides are too far away to matter (a
+//! model three times as wide, or a periodic one).
+
+mod common;
+use common::*;
+
+use demwave::io::record::Recorder;
+
+fn cavity() -> std::path::PathBuf {
+    root().join("scripts/examples/free_field_cavity.dem")
+}
+
+fn tunnel() -> std::path::PathBuf {
+    root().join("scripts/paper/tunnel.dem")
+}
+
+/// Largest |other - reference| of column `name` over the other run's
+/// samples inside the reference's time span (the reference linearly
+/// interpolated: the two time steps differ), over the reference's peak.
+fn relative_deviation(reference: &Recorder, other: &Recorder, name: &str) -> f64 {
+    let (rt, rv) = (&reference.t, col(reference, name));
+    let peak = rv.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let mut worst = 0.0f64;
+    for (&t, &v) in other.t.iter().zip(col(other, name)) {
+        let k = rt.partition_point(|&s| s < t);
+        if k == 0 || k >= rt.len() {
+            continue;
+        }
+        let a = (t - rt[k - 1]) / (rt[k] - rt[k - 1]);
+        worst = worst.max((rv[k - 1] * (1.0 - a) + rv[k] * a - v).abs());
+    }
+    worst / peak
+}
+
+fn peak(r: &Recorder, name: &str) -> f64 {
+    col(r, name).iter().fold(0.0f64, |a, v| a.max(v.abs()))
+}
+
+#[test]
+fn under_a_plane_shear_wave_the_free_field_sides_move_with_the_interior() {
+    let plane = ["hole_r=0.01"];
+    let ff = run_with(&cavity(), &plane, &[]);
+    let vis = run_with(&cavity(), &plane, &["sides=viscous"]);
+    let r = &ff.recorder;
+    let surface = peak(r, "surface.vx");
+    // Same run, same samples: the side disk against an interior one at its height.
+    let apart = |a: &str, b: &str| col(r, a).iter().zip(col(r, b)).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max) / peak(r, b);
+    let (side_top, side_mid) = (apart("edge_surface.vx", "surface.vx"), apart("edge_mid.vx", "P1.vx"));
+    let vis_surface = peak(&vis.recorder, "surface.vx");
+    eprintln!(
+        "plane SV: surface peak {surface:.5} m/s (2 M = 1.0), edge against centre {side_top:.3e} of the peak, \
+         at mid-height {side_mid:.3e}; viscous sides: surface peak {vis_surface:.5}"
+    );
+    // The free surface doubles the incident 0.5 m/s (measured 0.99974).
+    assert!((surface - 1.0).abs() < 0.03, "surface peak {surface}");
+    // The side disks move as the interior does (measured 2.5e-5 and 5.6e-5 of the peak).
+    assert!(side_top < 1e-3, "side against centre at the surface: {side_top:.3e} of the peak");
+    assert!(side_mid < 1e-3, "side against interior at mid-height: {side_mid:.3e} of the peak");
+    // Viscous sides absorb the free field itself: a 40 m wide model barely
+    // moves (measured 0.063 against 0.9997 m/s).
+    assert!(vis_surface < 0.5 * surface, "viscous sides: surface peak {vis_surface}");
+}
+
+#[test]
+fn what_a_cavity_scatters_leaves_through_free_field_sides() {
+    let reference = run_with(&cavity(), &["width=120"], &[]);
+    let ff = run_with(&cavity(), &[], &[]);
+    let vis = run_with(&cavity(), &["sides=viscous"], &[]);
+    let mut line = String::new();
+    for (name, limit) in [("P1.vx", 0.08), ("P2.vx", 0.08), ("surface.vx", 0.08), ("surface_off.vx", 0.08)] {
+        let (dev_ff, dev_vis) =
+            (relative_deviation(&reference.recorder, &ff.recorder, name), relative_deviation(&reference.recorder, &vis.recorder, name));
+        line += &format!("{name}: free-field {dev_ff:.4}, viscous {dev_vis:.4}; ");
+        // Measured 0.053, 0.063, 0.046, 0.037: the scattered waves meet the
+        // sides obliquely, where a dashpot absorbs less than at normal incidence.
+        assert!(dev_ff < limit, "{name}: free-field sides deviate {dev_ff:.4} of the reference's peak");
+        // Measured 0.90 to 0.95.
+        assert!(dev_vis > 0.5, "{name}: viscous sides deviate only {dev_vis:.4}");
+    }
+    eprintln!("cavity, 40 m model against 120 m: {line}");
+}
+
+/// The tunnel scene's ground made periodic along x (bottom and top rows
+/// only, whole 12 m bricks): laterally infinite, the reference for its
+/// side boundaries.
+fn periodic_tunnel(dir: &std::path::Path) -> std::path::PathBuf {
+    let text = std::fs::read_to_string(tunnel()).unwrap();
+    let mut out = String::new();
+    let mut edits = 0;
+    for line in text.lines() {
+        if line.starts_with("boundary left") || line.starts_with("boundary right") {
+            edits += 1;
+            continue;
+        }
+        out.push_str(line);
+        out.push('\n');
+        if line.trim_start().starts_with("holes") {
+            out.push_str("  rows = bottom, top\n  periodic = x\n  brick = (12, 12)\n");
+            edits += 1;
+        }
+    }
+    assert_eq!(edits, 3, "the tunnel scene's layout changed: update this reference");
+    write_scene(dir, "tunnel_periodic.dem", &out)
+}
+
+#[test]
+fn the_scaled_tunnel_with_free_field_sides_follows_a_laterally_infinite_ground() {
+    let dir = tmp_dir("free-field-tunnel");
+    let periodic = periodic_tunnel(&dir);
+    let small = ["height=60", "tunnel_r=5", "T=0.05", "duration=0.15", "tunnel_x=30"];
+    // The plane wave (no tunnel) and the tunnel; the references are periodic,
+    // 60 m and 180 m wide (the tunnel's images then 180 m apart: what they
+    // scatter arrives after the window).
+    for (hole, ref_width, limits) in [("hole_r=0.01", "width=60", [0.06, 0.06, 0.06]), ("hole_r=5", "width=180", [0.13, 0.08, 0.06])] {
+        let reference = run_with(&periodic, &small, &[hole, ref_width]);
+        let ff = run_with(&tunnel(), &small, &[hole, "width=60"]);
+        let vis = run_with(&tunnel(), &small, &[hole, "width=60", "sides=viscous"]);
+        let mut line = String::new();
+        for (name, limit) in ["P1.vx", "P2.vx", "free_surface.vx"].into_iter().zip(limits) {
+            let dev_ff = relative_deviation(&reference.recorder, &ff.recorder, name);
+            let dev_vis = relative_deviation(&reference.recorder, &vis.recorder, name);
+            line += &format!("{name}: free-field {dev_ff:.4}, viscous {dev_vis:.4}; ");
+            // Measured: plane 0.037, 0.028, 0.042; tunnel 0.100, 0.055, 0.030.
+            assert!(dev_ff < limit, "{hole}: {name}: free-field sides deviate {dev_ff:.4}");
+            // Measured: plane 0.49 to 0.75; tunnel 0.47 to 0.83.
+            assert!(dev_vis > 0.4, "{hole}: {name}: viscous sides deviate only {dev_vis:.4}");
+        }
+        eprintln!("tunnel scene {hole}, 60 m model against periodic {ref_width}: {line}");
+    }
+}
+
+#[test]
+fn free_field_runs_are_bit_identical_on_one_and_two_threads() {
+    let pool = |n| rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap();
+    let one = pool(1).install(|| run_with(&cavity(), &["duration=0.05"], &[]));
+    let two = pool(2).install(|| run_with(&cavity(), &["duration=0.05"], &[]));
+    for (a, b) in one.recorder.cols.iter().zip(&two.recorder.cols) {
+        assert!(a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits()));
+    }
+    assert_eq!(one.world.disks.vx, two.world.disks.vx);
+}
+
+#[test]
+fn the_plan_shows_the_column_and_a_scene_without_free_field_has_none() {
+    let plan = |sets: &[&str]| {
+        let scene = demwave::load_scene(&cavity(), sets).unwrap_or_else(|e| panic!("{e}"));
+        demwave::plan::compile::compile(&scene).unwrap_or_else(|d| panic!("{}", d.message)).plan.describe()
+    };
+    let ff = plan(&[]);
+    eprintln!("{ff}");
+    // Three lattice columns of the 80-disk-high ground, bonded across the seam.
+    assert!(ff.contains("free-field column") && ff.contains("240 disks, 477 bonds"), "{ff}");
+    assert!(ff.contains("on left (80 disks), right (80 disks)"), "{ff}");
+    assert!(!plan(&["sides=viscous"]).contains("free-field"));
+}
