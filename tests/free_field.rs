@@ -114,7 +114,7 @@ fn the_scaled_tunnel_with_free_field_sides_follows_a_laterally_infinite_ground()
     // The plane wave (no tunnel) and the tunnel; the references are periodic,
     // 60 m and 180 m wide (the tunnel's images then 180 m apart: what they
     // scatter arrives after the window).
-    for (hole, ref_width, limits) in [("hole_r=0.01", "width=60", [0.06, 0.06, 0.06]), ("hole_r=5", "width=180", [0.13, 0.08, 0.06])] {
+    for (hole, ref_width, limits) in [("hole_r=0.01", "width=60", [0.06, 0.06, 0.06]), ("hole_r=5", "width=180", [0.12, 0.06, 0.06])] {
         let reference = run_with(&periodic, &small, &[hole, ref_width]);
         let ff = run_with(&tunnel(), &small, &[hole, "width=60"]);
         let vis = run_with(&tunnel(), &small, &[hole, "width=60", "sides=viscous"]);
@@ -123,9 +123,9 @@ fn the_scaled_tunnel_with_free_field_sides_follows_a_laterally_infinite_ground()
             let dev_ff = relative_deviation(&reference.recorder, &ff.recorder, name);
             let dev_vis = relative_deviation(&reference.recorder, &vis.recorder, name);
             line += &format!("{name}: free-field {dev_ff:.4}, viscous {dev_vis:.4}; ");
-            // Measured: plane 0.037, 0.028, 0.042; tunnel 0.100, 0.055, 0.030.
+            // Measured: plane 0.030, 0.023, 0.039; tunnel 0.087, 0.039, 0.033.
             assert!(dev_ff < limit, "{hole}: {name}: free-field sides deviate {dev_ff:.4}");
-            // Measured: plane 0.49 to 0.75; tunnel 0.47 to 0.83.
+            // Measured: plane 0.51 to 0.79; tunnel 0.49 to 0.88.
             assert!(dev_vis > 0.4, "{hole}: {name}: viscous sides deviate only {dev_vis:.4}");
         }
         eprintln!("tunnel scene {hole}, 60 m model against periodic {ref_width}: {line}");

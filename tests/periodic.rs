@@ -139,3 +139,26 @@ fn a_periodic_pbrick_pack_is_bonded_across_its_edges_like_its_inside() {
     // Open, the outer edges lose their bonds (and inner seams keep theirs).
     assert!(o1 < b1 && o2 != 4 * o1, "open bonds {o1}, {o2}");
 }
+
+#[test]
+fn a_periodic_pbrick_pack_repeats_with_the_real_brick_so_no_seam_pair_overlaps() {
+    let dir = tmp_dir("periodic-seam");
+    let o = run_scene(&write_scene(&dir, "seam.dem", &tiled(2, true)), &[]);
+    let (d, period) = (&o.world.disks, o.world.period.expect("periodic"));
+    // The brick comes out of jamming a little larger than the 3 m asked
+    // for; the period must be two of it, not the 6 m box.
+    eprintln!("period {:?}", period.length);
+    assert!(period.length.iter().all(|&l| l > 6.0 && l < 6.1), "period {:?}", period.length);
+    // The brick is opened until no pair overlaps, so no pair of the tiled
+    // periodic pack may overlap either, across a seam or not (with the box
+    // as period the seam pairs overlapped by up to 6.6 mm).
+    let mut worst = f64::INFINITY;
+    for i in 0..d.len() {
+        for j in i + 1..d.len() {
+            let (dx, dy) = demwave::model::period::separation(Some(&period), d.x[j] - d.x[i], d.y[j] - d.y[i]);
+            worst = worst.min(dx.hypot(dy) - d.r[i] - d.r[j]);
+        }
+    }
+    eprintln!("smallest gap {worst:.3e} m");
+    assert!(worst > -1e-9, "a pair overlaps by {:.3e} m", -worst);
+}

@@ -29,17 +29,16 @@ fn the_tunnel_stays_stable_shades_the_surface_above_it_and_swings_its_crown() {
         assert!(o.recorder.cols.iter().all(|c| c.iter().all(|v| v.is_finite())));
         let d = &o.world.disks;
         let v_max = (0..d.len()).map(|k| d.vx[k].hypot(d.vy[k])).fold(0.0, f64::max);
-        // Bounded by the input: the free surface doubles the incident wave,
-        // which the base (cs 1000 m/s against the ground's ~650) lifts to
-        // about 0.62 m/s for M = 0.5 (the peaks above: 1.23 m/s at most).
-        assert!(v_max < 1.5, "a disk moves at {v_max} m/s");
+        // Bounded by the input: the free surface doubles the incident
+        // 0.5 m/s (the peaks above: 1.03 m/s at most).
+        assert!(v_max < 1.2, "a disk moves at {v_max} m/s");
     }
     // Above the tunnel the surface moves less than without it (measured
-    // 1.076 against 1.233 m/s, 13 % less).
+    // 0.895 against 1.030 m/s, 13 % less).
     let (shadow, open) = (peak(&with, "free_surface.vx").0, peak(&without, "free_surface.vx").0);
     assert!(shadow < 0.95 * open, "surface above the tunnel {shadow}, without the tunnel {open}");
     // The crown, a free surface itself, swings more than the same point of
-    // the intact ground (measured 0.922 against 0.582 m/s).
+    // the intact ground (measured 0.768 against 0.488 m/s).
     let (crown, free) = (peak(&with, "P2.vx").0, peak(&without, "P2.vx").0);
     assert!(crown > 1.3 * free, "crown {crown}, same point without the tunnel {free}");
 }
