@@ -44,7 +44,10 @@ pub struct Bonds {
     /// sign. The bond's normal force is `kn_area * (overlap - ref_overlap)`,
     /// computed, not stored.
     pub ref_overlap: Vec<f64>,
-    /// Shear force and moment on `j` (incremental).
+    /// Shear force and moment on `j` (incremental). The shear force is the
+    /// whole of an intact bond's: its linear contact's spring and the bond's
+    /// (they take the same increments; the contact's `shear` slot stays 0
+    /// until the bond breaks).
     pub state: Vec<[f64; 2]>,
     pub broken: Vec<bool>,
     /// Only when some bond has a finite strength: otherwise no strength
@@ -98,14 +101,16 @@ impl Bonds {
     pub fn broken_count(&self) -> usize {
         self.broken.iter().filter(|b| **b).count()
     }
-    /// Shear and bending energy of the intact bonds (the normal part is in
-    /// `Contacts::strain_energy`, which knows the overlaps).
-    pub fn strain_energy(&self) -> f64 {
+    /// Shear and bending energy of the intact bonds, their contacts' shear
+    /// springs included (the normal part is in `Contacts::strain_energy`,
+    /// which knows the overlaps).
+    pub fn strain_energy(&self, contacts: &Contacts) -> f64 {
+        let part = |f: f64, k: f64| if k > 0.0 { 0.5 * f * f / k } else { 0.0 };
         (0..self.len())
             .filter(|&b| !self.broken[b])
             .map(|b| {
                 let [s, m] = self.state[b];
-                0.5 * (s * s / self.ks_area[b] + m * m / self.kn_inertia[b])
+                part(s, contacts.ks[b] + self.ks_area[b]) + part(m, self.kn_inertia[b])
             })
             .sum()
     }

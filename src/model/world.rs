@@ -12,6 +12,11 @@ pub struct World {
     pub t: f64,
     pub dt: f64,
     pub step: u64,
+    /// Sum over the steps taken of the farthest any disk moved in that
+    /// step (`dt max |v|`, added by the position update): a bound on how
+    /// far any disk has gone between two of its values, so the neighbour
+    /// grid need not measure every disk every step.
+    pub travel: f64,
 }
 
 impl World {
@@ -20,12 +25,13 @@ impl World {
     /// scheme's conserved energy to second order, where strain at the whole
     /// step would swing by O(omega dt) as energy moves.
     pub fn strain_energy_half_step(&self) -> f64 {
-        self.contacts.strain_energy(&self.disks, 0.5 * self.dt, &self.bonds, self.period.as_ref()) + self.bonds.strain_energy()
+        self.contacts.strain_energy(&self.disks, 0.5 * self.dt, &self.bonds, self.period.as_ref())
+            + self.bonds.strain_energy(&self.contacts)
     }
 
     /// Strain energy at the positions as they are (the whole step).
     pub fn strain_energy(&self) -> f64 {
-        self.contacts.strain_energy(&self.disks, 0.0, &self.bonds, self.period.as_ref()) + self.bonds.strain_energy()
+        self.contacts.strain_energy(&self.disks, 0.0, &self.bonds, self.period.as_ref()) + self.bonds.strain_energy(&self.contacts)
     }
 
     /// Releases the spare capacity left by building (up to half of each

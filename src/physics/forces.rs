@@ -136,18 +136,21 @@ fn bonded_kernel(view: &DiskView, img: &impl Image, input: &BondedInput, stiffne
                     // summed from `vn dt`: that sum over-counts the stretch
                     // by (sideways relative step)^2 / 2d every step, as the
                     // normal turns, a self-stress growing with time.
+                    // The contact's and the bond's shear springs take the
+                    // same increments, so one sum holds both (`state[0]`,
+                    // with ks + kbs Ab): the contact's own shear slot is
+                    // neither read nor written while the bond holds.
                     let stretch = overlap - ref_overlap[k];
-                    shear[l] -= ks * vt * dt;
                     let st = &mut state[l];
-                    st[0] -= ksa * vt * dt;
+                    st[0] -= (ks + ksa) * vt * dt;
                     st[1] -= kni * (view.spin[j] - view.spin[i]) * dt;
-                    if strength.is_some_and(|s| s.fails(k, kna * stretch, st[0], st[1])) {
+                    if strength.is_some_and(|s| s.fails(k, kna * stretch, bond_share(st[0], ks, ksa), st[1])) {
                         broken[l] = true;
                         *st = [0.0; 2];
                         shear[l] = 0.0;
                     } else {
                         fnormal = (kn + kna) * stretch;
-                        fs = shear[l] + st[0];
+                        fs = st[0];
                         moment = st[1];
                     }
                 }
@@ -158,6 +161,17 @@ fn bonded_kernel(view: &DiskView, img: &impl Image, input: &BondedInput, stiffne
                 out[l] = [fnormal * n[0] - fs * n[1], fnormal * n[1] + fs * n[0], -view.r[i] * fs - moment, -view.r[j] * fs + moment];
             }
         });
+}
+
+/// The bond's part of an intact bond's shear force `total` (the contact's
+/// spring ks and the bond's kbs Ab share it by stiffness).
+#[inline(always)]
+pub fn bond_share(total: f64, ks: f64, ksa: f64) -> f64 {
+    if ks + ksa > 0.0 {
+        total * (ksa / (ks + ksa))
+    } else {
+        0.0
+    }
 }
 
 /// Sums each disk's contact forces in adjacency order and overwrites the

@@ -41,32 +41,63 @@ pub fn update_velocities_and_positions(w: &mut World) {
     let dt = w.dt;
     let d = &mut w.disks;
     let kick = Kick { dt, f: [&d.fx, &d.fy, &d.torque], inv_m: [&d.inv_mx, &d.inv_my, &d.inv_i] };
-    d.vx.par_chunks_mut(CHUNK)
-        .zip(d.vy.par_chunks_mut(CHUNK))
-        .zip(d.spin.par_chunks_mut(CHUNK))
-        .zip(d.x.par_chunks_mut(CHUNK).zip(d.y.par_chunks_mut(CHUNK)))
-        .enumerate()
-        .for_each(|(chunk, (((vx, vy), w), (x, y)))| {
-            let base = chunk * CHUNK;
-            for l in 0..vx.len() {
-                kick.apply(base + l, &mut vx[l], &mut vy[l], &mut w[l]);
-                x[l] += dt * vx[l];
-                y[l] += dt * vy[l];
-            }
-        });
+    let fastest2 =
+        d.vx.par_chunks_mut(CHUNK)
+            .zip(d.vy.par_chunks_mut(CHUNK))
+            .zip(d.spin.par_chunks_mut(CHUNK))
+            .zip(d.x.par_chunks_mut(CHUNK).zip(d.y.par_chunks_mut(CHUNK)))
+            .enumerate()
+            .map(|(chunk, (((vx, vy), w), (x, y)))| {
+                let base = chunk * CHUNK;
+                for l in 0..vx.len() {
+                    kick.apply(base + l, &mut vx[l], &mut vy[l], &mut w[l]);
+                    x[l] += dt * vx[l];
+                    y[l] += dt * vy[l];
+                }
+                fastest_squared(vx, vy)
+            })
+            .reduce(|| 0.0, f64::max);
+    w.travel += dt * fastest2.sqrt();
+}
+
+/// Largest `vx^2 + vy^2`, in four explicit lanes so that it vectorises
+/// (a plain max-reduction does not: the compiler may not reorder it). A NaN
+/// is passed over: the stability watch reports those.
+fn fastest_squared(vx: &[f64], vy: &[f64]) -> f64 {
+    let mut lanes = [0.0f64; 4];
+    let (cx, cy) = (vx.chunks_exact(4), vy.chunks_exact(4));
+    let (rx, ry) = (cx.remainder(), cy.remainder());
+    for (a, b) in cx.zip(cy) {
+        for k in 0..4 {
+            let s = a[k] * a[k] + b[k] * b[k];
+            lanes[k] = if s > lanes[k] { s } else { lanes[k] };
+        }
+    }
+    for (a, b) in rx.iter().zip(ry) {
+        lanes[0] = lanes[0].max(a * a + b * b);
+    }
+    lanes.into_iter().fold(0.0, f64::max)
 }
 
 pub fn update_positions(w: &mut World) {
     let dt = w.dt;
     let d = &mut w.disks;
     let (vx, vy) = (&d.vx, &d.vy);
-    d.x.par_chunks_mut(CHUNK).zip(d.y.par_chunks_mut(CHUNK)).enumerate().for_each(|(chunk, (x, y))| {
-        let base = chunk * CHUNK;
-        for l in 0..x.len() {
-            x[l] += dt * vx[base + l];
-            y[l] += dt * vy[base + l];
-        }
-    });
+    let fastest2 =
+        d.x.par_chunks_mut(CHUNK)
+            .zip(d.y.par_chunks_mut(CHUNK))
+            .enumerate()
+            .map(|(chunk, (x, y))| {
+                let base = chunk * CHUNK;
+                let (vx, vy) = (&vx[base..base + x.len()], &vy[base..base + x.len()]);
+                for l in 0..x.len() {
+                    x[l] += dt * vx[l];
+                    y[l] += dt * vy[l];
+                }
+                fastest_squared(vx, vy)
+            })
+            .reduce(|| 0.0, f64::max);
+    w.travel += dt * fastest2.sqrt();
 }
 
 /// PFC local damping: each force component reduced by `alpha |F|` against

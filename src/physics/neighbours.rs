@@ -12,6 +12,13 @@ use crate::model::{Contacts, Disks, Period};
 pub struct NeighbourGrid {
     pub skin: f64,
     pub rebuilds: u64,
+    /// Times every disk's displacement was measured (the rest of the steps
+    /// the world's travel bound showed no disk could have gone skin/2).
+    pub measurements: u64,
+    /// The largest displacement since the build, when last measured, and
+    /// the world's travel then.
+    measured: f64,
+    travel_then: f64,
     x_ref: Vec<f64>,
     y_ref: Vec<f64>,
     /// Bonded partners `j > i` of each disk, for excluding bonded pairs.
@@ -52,6 +59,9 @@ impl NeighbourGrid {
         NeighbourGrid {
             skin,
             rebuilds: 0,
+            measurements: 0,
+            measured: 0.0,
+            travel_then: 0.0,
             x_ref: Vec::new(),
             y_ref: Vec::new(),
             bonded_start,
@@ -64,24 +74,39 @@ impl NeighbourGrid {
         }
     }
 
-    /// True when some disk moved more than half the skin since the last build.
-    pub fn needs_rebuild(&self, disks: &Disks) -> bool {
+    /// True when some disk moved more than half the skin since the last
+    /// build. Measures every disk only when the travel bound (the last
+    /// measurement plus the world's travel since) allows that one has.
+    pub fn needs_rebuild(&mut self, disks: &Disks, travel: f64) -> bool {
         if self.x_ref.len() != disks.len() {
+            self.travel_then = travel;
             return true;
         }
-        let lim = 0.25 * self.skin * self.skin;
-        // Every step, over every disk: in parallel chunks, each a plain
-        // loop without an early exit so that it vectorises.
+        let half = 0.5 * self.skin;
+        if self.measured + (travel - self.travel_then) < half {
+            return false;
+        }
+        self.measurements += 1;
+        // Over every disk: in parallel chunks, each a plain loop without an
+        // early exit so that it vectorises.
         const CHUNK: usize = 4096;
         let (x, y) = (disks.x.par_chunks(CHUNK), disks.y.par_chunks(CHUNK));
-        x.zip(y).zip(self.x_ref.par_chunks(CHUNK).zip(self.y_ref.par_chunks(CHUNK))).any(|((x, y), (xr, yr))| {
-            let mut moved = 0.0f64;
-            for k in 0..x.len() {
-                let (dx, dy) = (x[k] - xr[k], y[k] - yr[k]);
-                moved = moved.max(dx * dx + dy * dy);
-            }
-            moved > lim
-        })
+        let moved2 = x
+            .zip(y)
+            .zip(self.x_ref.par_chunks(CHUNK).zip(self.y_ref.par_chunks(CHUNK)))
+            .map(|((x, y), (xr, yr))| {
+                let mut moved = 0.0f64;
+                for k in 0..x.len() {
+                    let (dx, dy) = (x[k] - xr[k], y[k] - yr[k]);
+                    moved = moved.max(dx * dx + dy * dy);
+                }
+                moved
+            })
+            .reduce(|| 0.0, f64::max);
+        self.measured = moved2.sqrt();
+        self.travel_then = travel;
+        // (A NaN position is passed over by the max: the stability watch reports it.)
+        moved2 > half * half
     }
 
     fn is_bonded(&self, i: usize, j: u32) -> bool {
@@ -93,6 +118,7 @@ impl NeighbourGrid {
     /// shear state of pairs that persist, and the per-disk adjacency.
     pub fn rebuild(&mut self, disks: &Disks, period: Option<&Period>, contacts: &mut Contacts, first: usize, params: &dyn PairParams) {
         self.rebuilds += 1;
+        self.measured = 0.0;
         let n = disks.len();
         self.x_ref.clear();
         self.x_ref.extend_from_slice(&disks.x);

@@ -33,7 +33,10 @@ impl Stage for NeighbourUpdate {
         "neighbour grid".into()
     }
     fn detail(&self) -> String {
-        let mut s = format!("cell grid, skin {:.4} m, rebuilt when a disk moves skin/2", self.grid.skin);
+        let mut s = format!(
+            "cell grid, skin {:.4} m, rebuilt when a disk moves skin/2 (measured only once the steps' dt max|v| add up to it)",
+            self.grid.skin
+        );
         if let Some(p) = &self.period {
             let axes: Vec<String> =
                 (0..2).filter(|&a| p.is_periodic(a)).map(|a| format!("{} every {:.6} m", ["x", "y"][a], p.length[a])).collect();
@@ -42,10 +45,14 @@ impl Stage for NeighbourUpdate {
         s
     }
     fn counter(&self, name: &str) -> Option<u64> {
-        (name == "rebuilds").then_some(self.grid.rebuilds)
+        match name {
+            "rebuilds" => Some(self.grid.rebuilds),
+            "measurements" => Some(self.grid.measurements),
+            _ => None,
+        }
     }
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
-        if self.grid.needs_rebuild(&w.disks) {
+        if self.grid.needs_rebuild(&w.disks, w.travel) {
             self.grid.rebuild(&w.disks, w.period.as_ref(), &mut w.contacts, self.first, &self.pairs);
         }
         Ok(())
