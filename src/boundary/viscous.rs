@@ -40,6 +40,9 @@ impl Stage for ViscousDashpots {
     fn name(&self) -> String {
         format!("viscous boundary {}", self.0.side.name())
     }
+    fn replaces_velocities(&self) -> Option<&[u32]> {
+        Some(&self.0.disks)
+    }
     fn detail(&self) -> String {
         format!("semi-implicit dashpots on {} disks, beta_p = {}, beta_s = {}", self.0.disks.len(), self.0.beta_p, self.0.beta_s)
     }

@@ -208,8 +208,20 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
     }
     let between: Vec<Box<dyn super::Stage>> =
         script_dashpots.map(|s| Box::new(s) as Box<dyn super::Stage>).into_iter().chain(dashpots).chain(after_velocity).collect();
+    let replaced: Option<Vec<u32>> =
+        between.iter().map(|s| s.replaces_velocities().map(|d| d.to_vec())).collect::<Option<Vec<_>>>().map(|v| v.concat());
     if between.is_empty() {
-        plan.push(Integrate);
+        plan.push(Integrate::default());
+    } else if let Some(disks) = replaced {
+        // A few boundary disks: one pass over every disk, then those
+        // corrected, instead of two passes.
+        let keep = KeptPositions::new(disks);
+        plan.push(Integrate { keep: Some(keep.clone()) });
+        for s in between {
+            plan.stages.push(s);
+            plan.timers.push(Default::default());
+        }
+        plan.push(DriftCorrection(keep));
     } else {
         plan.push(VelocityUpdate);
         for s in between {

@@ -19,6 +19,9 @@ impl Stage for PrescribedVelocity {
     fn detail(&self) -> String {
         format!("prescribed velocity on {} disks: {}", self.disks.len(), axes(&self.waves))
     }
+    fn replaces_velocities(&self) -> Option<&[u32]> {
+        Some(&self.disks)
+    }
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
         let t = w.t + 0.5 * w.dt;
         let d = &mut w.disks;

@@ -1,6 +1,9 @@
 //! The core engines: neighbour update, contact forces, gather, gravity,
 //! damping, integration, stability watch.
 
+use std::cell::RefCell;
+use std::rc::Rc;
+
 use super::{Context, Stage, StepError};
 use crate::model::World;
 use crate::physics::contact_law::linear_params;
@@ -148,17 +151,78 @@ impl Stage for VelocityUpdate {
     }
 }
 
-/// The velocity and position updates fused (no stage between them).
-pub struct Integrate;
+/// The velocity and position updates fused: either no stage acts between
+/// them, or those that do replace the velocities of known disks (boundary
+/// dashpots, drives), whose positions before the step are kept for
+/// `DriftCorrection`.
+#[derive(Default)]
+pub struct Integrate {
+    pub keep: Option<KeptPositions>,
+}
+
+/// The disks whose velocity stages after `Integrate` replace, and their
+/// positions before the step (shared by `Integrate` and `DriftCorrection`).
+#[derive(Clone)]
+pub struct KeptPositions {
+    pub disks: Rc<Vec<u32>>,
+    pub start: Rc<RefCell<Vec<[f64; 2]>>>,
+}
+
+impl KeptPositions {
+    pub fn new(mut disks: Vec<u32>) -> Self {
+        disks.sort_unstable();
+        disks.dedup();
+        let n = disks.len();
+        KeptPositions { disks: Rc::new(disks), start: Rc::new(RefCell::new(vec![[0.0; 2]; n])) }
+    }
+}
+
 impl Stage for Integrate {
     fn name(&self) -> String {
         "integrate".into()
     }
     fn detail(&self) -> String {
-        "central difference, velocity and position in one pass".into()
+        let mut s = String::from("central difference, velocity and position in one pass");
+        if let Some(k) = &self.keep {
+            s += &format!("; keeps the start positions of the {} disks whose velocity the stages below replace", k.disks.len());
+        }
+        s
     }
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
+        if let Some(k) = &self.keep {
+            for (p, &d) in k.start.borrow_mut().iter_mut().zip(k.disks.iter()) {
+                *p = [w.disks.x[d as usize], w.disks.y[d as usize]];
+            }
+        }
         integrator::update_velocities_and_positions(w);
+        Ok(())
+    }
+}
+
+/// After the stages that replaced some disks' velocities past a fused
+/// `Integrate`: moves those disks from their start by their final
+/// velocity, `x = x_start + dt v` (the same bits as a separate position
+/// update), and adds their travel to the world's bound.
+pub struct DriftCorrection(pub KeptPositions);
+
+impl Stage for DriftCorrection {
+    fn name(&self) -> String {
+        "drift correction".into()
+    }
+    fn detail(&self) -> String {
+        format!("x = x_start + dt v on those {} disks", self.0.disks.len())
+    }
+    fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
+        let dt = w.dt;
+        let d = &mut w.disks;
+        let mut fastest2 = 0.0f64;
+        for (p, &k) in self.0.start.borrow().iter().zip(self.0.disks.iter()) {
+            let k = k as usize;
+            d.x[k] = p[0] + dt * d.vx[k];
+            d.y[k] = p[1] + dt * d.vy[k];
+            fastest2 = fastest2.max(d.vx[k] * d.vx[k] + d.vy[k] * d.vy[k]);
+        }
+        w.travel += dt * fastest2.sqrt();
         Ok(())
     }
 }

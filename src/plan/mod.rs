@@ -43,6 +43,12 @@ pub trait Stage {
     fn counter(&self, _name: &str) -> Option<u64> {
         None
     }
+    /// For a stage between the velocity and the position update: the disks
+    /// whose velocity it replaces, if it can tell in advance (then the plan
+    /// fuses the two updates and corrects those disks' positions after it).
+    fn replaces_velocities(&self) -> Option<&[u32]> {
+        None
+    }
 }
 
 pub struct Plan {
