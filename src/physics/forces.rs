@@ -184,22 +184,25 @@ pub fn gather(w: &mut World) {
         |(chunk, ((fx, fy), tq))| {
             let base = chunk * CHUNK;
             for l in 0..fx.len() {
-                let disk = base + l;
-                let (mut sx, mut sy, mut st) = (0.0, 0.0, 0.0);
-                for &e in &adj[start[disk] as usize..start[disk + 1] as usize] {
-                    let o = &out[(e & !J_BIT) as usize];
-                    // Branch-free (the i/j pattern of a random pack defeats
-                    // prediction); `a + (-1) b` is `a - b` to the bit.
-                    let is_j = (e >> 31) as usize;
-                    let sign = if is_j == 1 { 1.0 } else { -1.0 };
-                    sx += sign * o[0];
-                    sy += sign * o[1];
-                    st += o[2 + is_j];
-                }
-                fx[l] = sx;
-                fy[l] = sy;
-                tq[l] = st;
+                [fx[l], fy[l], tq[l]] = disk_force(start, adj, out, base + l);
             }
         },
     );
+}
+
+/// Force and torque on `disk`: its contacts' outputs summed in adjacency order.
+#[inline(always)]
+pub fn disk_force(start: &[u32], adj: &[u32], out: &[[f64; 4]], disk: usize) -> [f64; 3] {
+    let (mut sx, mut sy, mut st) = (0.0, 0.0, 0.0);
+    for &e in &adj[start[disk] as usize..start[disk + 1] as usize] {
+        let o = &out[(e & !J_BIT) as usize];
+        // Branch-free (the i/j pattern of a random pack defeats
+        // prediction); `a + (-1) b` is `a - b` to the bit.
+        let is_j = (e >> 31) as usize;
+        let sign = if is_j == 1 { 1.0 } else { -1.0 };
+        sx += sign * o[0];
+        sy += sign * o[1];
+        st += o[2 + is_j];
+    }
+    [sx, sy, st]
 }

@@ -60,6 +60,41 @@ pub fn update_velocities_and_positions(w: &mut World) {
     w.travel += dt * fastest2.sqrt();
 }
 
+/// Gather and the fused update in one pass over the disks, when no stage
+/// adds forces between them: each disk's force is summed, stored (for the
+/// dashpots and the monitors) and used at once. The same bits as
+/// `forces::gather` followed by `update_velocities_and_positions`.
+pub fn gather_and_integrate(w: &mut World) {
+    let dt = w.dt;
+    let c = &w.contacts;
+    let (start, adj, out) = (&c.adj_start, &c.adj, &c.out);
+    let d = &mut w.disks;
+    let inv_m = [&d.inv_mx, &d.inv_my, &d.inv_i];
+    let fastest2 =
+        d.fx.par_chunks_mut(CHUNK)
+            .zip(d.fy.par_chunks_mut(CHUNK))
+            .zip(d.torque.par_chunks_mut(CHUNK))
+            .zip(d.vx.par_chunks_mut(CHUNK).zip(d.vy.par_chunks_mut(CHUNK)).zip(d.spin.par_chunks_mut(CHUNK)))
+            .zip(d.x.par_chunks_mut(CHUNK).zip(d.y.par_chunks_mut(CHUNK)))
+            .enumerate()
+            .map(|(chunk, ((((fx, fy), tq), ((vx, vy), spin)), (x, y)))| {
+                let base = chunk * CHUNK;
+                for l in 0..fx.len() {
+                    let k = base + l;
+                    let f = crate::physics::forces::disk_force(start, adj, out, k);
+                    [fx[l], fy[l], tq[l]] = f;
+                    vx[l] += dt * f[0] * inv_m[0][k];
+                    vy[l] += dt * f[1] * inv_m[1][k];
+                    spin[l] += dt * f[2] * inv_m[2][k];
+                    x[l] += dt * vx[l];
+                    y[l] += dt * vy[l];
+                }
+                fastest_squared(vx, vy)
+            })
+            .reduce(|| 0.0, f64::max);
+    w.travel += dt * fastest2.sqrt();
+}
+
 /// Largest `vx^2 + vy^2`, in four explicit lanes so that it vectorises
 /// (a plain max-reduction does not: the compiler may not reorder it). A NaN
 /// is passed over: the stability watch reports those.

@@ -51,8 +51,9 @@ fn material_pairs(world: &World, scene: &Scene) -> MaterialPairs {
     MaterialPairs { materials: scene.materials.clone(), material_of: world.disks.material.clone(), r: world.disks.r.clone() }
 }
 
-/// Neighbour search, contact forces, gather and gravity: the start of every plan.
-fn core_engines(plan: &mut Plan, world: &World, scene: &Scene, bonded_pairs: &[(u32, u32)], skin: f64) {
+/// Neighbour search, contact forces, gather and gravity: the start of every
+/// plan. True when the gather is the last of them.
+fn core_engines(plan: &mut Plan, world: &World, scene: &Scene, bonded_pairs: &[(u32, u32)], skin: f64) -> bool {
     let grid = NeighbourGrid::new(skin, world.disks.len(), bonded_pairs);
     plan.push(NeighbourUpdate { grid, first: world.bonds.len(), pairs: material_pairs(world, scene), period: world.period });
     if !world.bonds.is_empty() {
@@ -63,6 +64,7 @@ fn core_engines(plan: &mut Plan, world: &World, scene: &Scene, bonded_pairs: &[(
     if let Some(g) = scene.gravity {
         plan.push(Gravity(g));
     }
+    scene.gravity.is_none()
 }
 
 pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
@@ -91,7 +93,7 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
         world.bonds.len(),
         &material_pairs(&world, scene),
     );
-    core_engines(&mut plan, &world, scene, &built.bonded_pairs, skin);
+    let gather_last = core_engines(&mut plan, &world, scene, &built.bonded_pairs, skin);
     let reaction_slot = plan.stages.len();
 
     for fix in &scene.fixes {
@@ -210,13 +212,25 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
         script_dashpots.map(|s| Box::new(s) as Box<dyn super::Stage>).into_iter().chain(dashpots).chain(after_velocity).collect();
     let replaced: Option<Vec<u32>> =
         between.iter().map(|s| s.replaces_velocities().map(|d| d.to_vec())).collect::<Option<Vec<_>>>().map(|v| v.concat());
+    // Nothing adds forces after the gather (and no static reactions will be
+    // put there): the gather and the update go in one pass.
+    let fuse_gather = gather_last && plan.stages.len() == reaction_slot && scene.static_stage.is_none() && replaced.is_some();
+    let integrate = |plan: &mut Plan, keep: Option<KeptPositions>| {
+        if fuse_gather {
+            plan.stages.pop();
+            plan.timers.pop();
+            plan.push(GatherIntegrate { keep });
+        } else {
+            plan.push(Integrate { keep });
+        }
+    };
     if between.is_empty() {
-        plan.push(Integrate::default());
+        integrate(&mut plan, None);
     } else if let Some(disks) = replaced {
         // A few boundary disks: one pass over every disk, then those
         // corrected, instead of two passes.
         let keep = KeptPositions::new(disks);
-        plan.push(Integrate { keep: Some(keep.clone()) });
+        integrate(&mut plan, Some(keep.clone()));
         for s in between {
             plan.stages.push(s);
             plan.timers.push(Default::default());

@@ -177,24 +177,54 @@ impl KeptPositions {
     }
 }
 
+impl KeptPositions {
+    fn save(keep: &Option<KeptPositions>, w: &World) {
+        if let Some(k) = keep {
+            for (p, &d) in k.start.borrow_mut().iter_mut().zip(k.disks.iter()) {
+                *p = [w.disks.x[d as usize], w.disks.y[d as usize]];
+            }
+        }
+    }
+    fn describe(keep: &Option<KeptPositions>) -> String {
+        keep.as_ref()
+            .map(|k| format!("; keeps the start positions of the {} disks whose velocity the stages below replace", k.disks.len()))
+            .unwrap_or_default()
+    }
+}
+
 impl Stage for Integrate {
     fn name(&self) -> String {
         "integrate".into()
     }
     fn detail(&self) -> String {
-        let mut s = String::from("central difference, velocity and position in one pass");
-        if let Some(k) = &self.keep {
-            s += &format!("; keeps the start positions of the {} disks whose velocity the stages below replace", k.disks.len());
-        }
-        s
+        format!("central difference, velocity and position in one pass{}", KeptPositions::describe(&self.keep))
     }
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
-        if let Some(k) = &self.keep {
-            for (p, &d) in k.start.borrow_mut().iter_mut().zip(k.disks.iter()) {
-                *p = [w.disks.x[d as usize], w.disks.y[d as usize]];
-            }
-        }
+        KeptPositions::save(&self.keep, w);
         integrator::update_velocities_and_positions(w);
+        Ok(())
+    }
+}
+
+/// `Gather` and `Integrate` in one pass, when no stage adds forces between them.
+#[derive(Default)]
+pub struct GatherIntegrate {
+    pub keep: Option<KeptPositions>,
+}
+
+impl Stage for GatherIntegrate {
+    fn name(&self) -> String {
+        "gather + integrate".into()
+    }
+    fn detail(&self) -> String {
+        format!(
+            "sum contact forces per disk in fixed order, then central difference, velocity and position, in one pass{}",
+            KeptPositions::describe(&self.keep)
+        )
+    }
+    fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
+        KeptPositions::save(&self.keep, w);
+        integrator::gather_and_integrate(w);
         Ok(())
     }
 }
