@@ -85,13 +85,15 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
     let mut plan = Plan::new();
     let mut tmp_plan = Plan::new();
     // The contact list with the grid's first build, for the time step.
-    let mut probe_contacts = world.contacts.clone();
+    // Built in place (a copy would double the contacts' memory at the peak):
+    // the plan's grid rebuilds it at the first step, to the same list.
+    let pairs = material_pairs(&world, scene);
     NeighbourGrid::new(skin, world.disks.len(), &built.bonded_pairs).rebuild(
         &world.disks,
         world.period.as_ref(),
-        &mut probe_contacts,
+        &mut world.contacts,
         world.bonds.len(),
-        &material_pairs(&world, scene),
+        &pairs,
     );
     let gather_last = core_engines(&mut plan, &world, scene, &built.bonded_pairs, skin);
     let reaction_slot = plan.stages.len();
@@ -275,8 +277,7 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
     }
 
     // Time step.
-    let mut dt_limit = stability_limit(&world.disks, &probe_contacts, &world.bonds, &boundary_stiffness).min(column_dt_limit);
-    drop(probe_contacts);
+    let mut dt_limit = stability_limit(&world.disks, &world.contacts, &world.bonds, &boundary_stiffness).min(column_dt_limit);
     if !dt_limit.is_finite() {
         // No contact yet: bound it by a disk against its own kind.
         dt_limit = (0..world.disks.len())

@@ -142,6 +142,7 @@ pub fn start(c: &mut Compiled) -> Result<(u64, f64), StepError> {
     Ok(r)
 }
 
+/// Runs a compiled scene; the outcome takes the final world (`c.world` is left empty).
 pub fn run_compiled(scene: &Scene, c: &mut Compiled, opts: &RunOptions) -> Result<Outcome, RunError> {
     let failed = |e: StepError| if e.bad_input { RunError::Script(e.message) } else { RunError::Failed(e.message) };
     let start_time = Instant::now();
@@ -177,7 +178,8 @@ pub fn run_compiled(scene: &Scene, c: &mut Compiled, opts: &RunOptions) -> Resul
     if let Some(dir) = &opts.out {
         summary::write_atomic(&dir.join("summary.json"), &serde_json::to_string_pretty(&summary).unwrap()).map_err(RunError::Failed)?;
     }
-    Ok(Outcome { recorder, world: c.world.clone(), summary, out: opts.out.clone() })
+    // Moved, not copied: a copy would double the model's memory at the end.
+    Ok(Outcome { recorder, world: std::mem::take(&mut c.world), summary, out: opts.out.clone() })
 }
 
 struct Progress {
