@@ -70,15 +70,67 @@ pub struct Measured {
     /// included) and held at the end of the run (Linux; NaN elsewhere).
     pub peak_rss_per_disk: f64,
     pub held_rss_per_disk: f64,
+    /// The whole process's peak resident memory, bytes (binary, thread
+    /// stacks and all; the case runs alone in its process).
+    pub process_peak_bytes: f64,
 }
 
-fn model_bytes(c: &crate::plan::compile::Compiled) -> usize {
-    let w = &c.world;
-    let n = w.disks.len();
-    let contacts = w.contacts.len() * (2 * 4 + 4 * 8 + 32) + w.contacts.adj.len() * 4 + (n + 1) * 4;
-    let strengths = if w.bonds.strength.is_some() { 5 * 8 } else { 0 };
-    let bonds = w.bonds.len() * (4 * 8 + 16 + 1 + strengths);
-    n * crate::model::Disks::BYTES_PER_DISK + contacts + bonds
+impl Measured {
+    pub fn to_json(&self) -> serde_json::Value {
+        serde_json::json!({
+            "case": self.name, "threads": self.threads, "disks": self.disks, "contacts": self.contacts, "bonds": self.bonds,
+            "steps": self.steps, "seconds": self.seconds, "particle_steps_per_second": self.particle_steps_per_second,
+            "neighbour_rebuilds": self.rebuilds, "model_bytes_per_disk": self.model_bytes_per_disk,
+            "peak_rss_bytes_per_disk": self.peak_rss_per_disk, "held_rss_bytes_per_disk": self.held_rss_per_disk,
+            "process_peak_bytes": self.process_peak_bytes,
+            "stage_share": self.stage_share.iter().map(|(s, f)| serde_json::json!({"stage": s, "share": f})).collect::<Vec<_>>(),
+        })
+    }
+
+    pub fn from_json(v: &serde_json::Value) -> Option<Measured> {
+        let f = |k: &str| v.get(k).and_then(|x| x.as_f64()).unwrap_or(f64::NAN);
+        let u = |k: &str| v.get(k).and_then(|x| x.as_u64());
+        Some(Measured {
+            name: v.get("case")?.as_str()?.to_string(),
+            threads: u("threads")? as usize,
+            disks: u("disks")? as usize,
+            contacts: u("contacts")? as usize,
+            bonds: u("bonds")? as usize,
+            steps: u("steps")?,
+            seconds: f("seconds"),
+            particle_steps_per_second: f("particle_steps_per_second"),
+            rebuilds: u("neighbour_rebuilds")?,
+            stage_share: v
+                .get("stage_share")?
+                .as_array()?
+                .iter()
+                .filter_map(|e| Some((e.get("stage")?.as_str()?.to_string(), e.get("share")?.as_f64()?)))
+                .collect(),
+            model_bytes_per_disk: f("model_bytes_per_disk"),
+            peak_rss_per_disk: f("peak_rss_bytes_per_disk"),
+            held_rss_per_disk: f("held_rss_bytes_per_disk"),
+            process_peak_bytes: f("process_peak_bytes"),
+        })
+    }
+}
+
+/// Measures one case in a fresh process (this binary, `bench --child`), so
+/// that its peak memory is its own and not what earlier cases left behind.
+pub fn measure_in_child(case: &Case, threads: usize, quick: bool) -> Result<Measured, String> {
+    let exe = std::env::current_exe().map_err(|e| format!("cannot find this program to rerun it: {e}"))?;
+    let mut cmd = std::process::Command::new(exe);
+    cmd.args(["bench", "--child", &case.name, "--threads", &threads.to_string()]);
+    if quick {
+        cmd.arg("--quick");
+    }
+    let out = cmd.stderr(std::process::Stdio::inherit()).output().map_err(|e| format!("cannot start the bench case: {e}"))?;
+    if !out.status.success() {
+        return Err(format!("bench case `{}` ({threads} threads) failed ({})", case.name, out.status));
+    }
+    let text = String::from_utf8_lossy(&out.stdout);
+    let v: serde_json::Value =
+        serde_json::from_str(text.trim()).map_err(|e| format!("bench case `{}`: unreadable result: {e}", case.name))?;
+    Measured::from_json(&v).ok_or_else(|| format!("bench case `{}`: incomplete result", case.name))
 }
 
 pub fn measure(case: &Case, threads: usize) -> Result<Measured, String> {
@@ -112,9 +164,10 @@ pub fn measure(case: &Case, threads: usize) -> Result<Measured, String> {
             particle_steps_per_second: n as f64 * steps as f64 / seconds,
             rebuilds: c.plan.counter("rebuilds"),
             stage_share,
-            model_bytes_per_disk: model_bytes(&c) as f64 / n as f64,
+            model_bytes_per_disk: c.world.model_bytes() as f64 / n as f64,
             peak_rss_per_disk,
             held_rss_per_disk,
+            process_peak_bytes: rss_field("VmHWM:").map(|v| v as f64).unwrap_or(f64::NAN),
         })
     })
 }

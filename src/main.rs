@@ -100,6 +100,12 @@ enum Command {
         /// Where to write bench.json (default out/bench).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Internal: measure this one case and print it as JSON (each case
+        /// runs in a process of its own, so its memory is its own).
+        #[arg(long, hide = true)]
+        child: Option<String>,
+        #[arg(long, hide = true, default_value_t = 1)]
+        threads: usize,
     },
 }
 
@@ -175,7 +181,8 @@ fn main_inner(cli: Cli) -> Result<(), Failure> {
             }
         }
         Command::Calibrate(a) => calibrate(a),
-        Command::Bench { quick, only, out } => bench(quick, only, out),
+        Command::Bench { quick, child: Some(name), threads, .. } => bench_child(quick, &name, threads),
+        Command::Bench { quick, only, out, .. } => bench(quick, only, out),
         Command::Study { what, quick, out, doc } => study(&what, quick, out, doc),
         Command::Check { scene } => {
             set_threads(scene.threads)?;
@@ -349,6 +356,14 @@ fn study(what: &str, quick: bool, out: Option<PathBuf>, doc: Option<PathBuf>) ->
     Ok(())
 }
 
+fn bench_child(quick: bool, name: &str, threads: usize) -> Result<(), Failure> {
+    use demwave::bench;
+    let case = bench::cases(quick).into_iter().find(|c| c.name == name).ok_or_else(|| Failure::Run(format!("no bench case `{name}`")))?;
+    let m = bench::measure(&case, threads).map_err(Failure::Run)?;
+    println!("{}", m.to_json());
+    Ok(())
+}
+
 fn bench(quick: bool, only: Option<String>, out: Option<PathBuf>) -> Result<(), Failure> {
     use demwave::bench;
     let out = out.unwrap_or_else(|| PathBuf::from("out/bench"));
@@ -361,20 +376,20 @@ fn bench(quick: bool, only: Option<String>, out: Option<PathBuf>) -> Result<(), 
         return Ok(());
     }
     println!(
-        "{:<24} {:>3} {:>7} {:>8} {:>6} {:>8} {:>11} {:>7} {:>7} {:>7} {:>4}  top stages",
-        "case", "thr", "disks", "contacts", "steps", "seconds", "p-steps/s", "model B", "peak B", "held B", "nbr"
+        "{:<24} {:>3} {:>7} {:>8} {:>6} {:>8} {:>11} {:>7} {:>7} {:>7} {:>7} {:>4}  top stages",
+        "case", "thr", "disks", "contacts", "steps", "seconds", "p-steps/s", "model B", "peak B", "held B", "proc MB", "nbr"
     );
     for case in bench::cases(quick) {
         if only.as_ref().map(|o| !case.name.contains(o.as_str())).unwrap_or(false) {
             continue;
         }
         for threads in [1, 2] {
-            let m = bench::measure(&case, threads).map_err(Failure::Run)?;
+            let m = bench::measure_in_child(&case, threads, quick).map_err(Failure::Run)?;
             let mut top = m.stage_share.clone();
             top.sort_by(|a, b| b.1.total_cmp(&a.1));
             let top: Vec<String> = top.iter().take(3).map(|(s, f)| format!("{s} {:.0}%", 100.0 * f)).collect();
             println!(
-                "{:<24} {:>3} {:>7} {:>8} {:>6} {:>8.3} {:>11.4e} {:>7.0} {:>7.0} {:>7.0} {:>4}  {}",
+                "{:<24} {:>3} {:>7} {:>8} {:>6} {:>8.3} {:>11.4e} {:>7.0} {:>7.0} {:>7.0} {:>7.1} {:>4}  {}",
                 m.name,
                 m.threads,
                 m.disks,
@@ -385,24 +400,15 @@ fn bench(quick: bool, only: Option<String>, out: Option<PathBuf>) -> Result<(), 
                 m.model_bytes_per_disk,
                 m.peak_rss_per_disk,
                 m.held_rss_per_disk,
+                m.process_peak_bytes / 1e6,
                 m.rebuilds,
                 top.join(", ")
             );
-            rows.push(serde_json::json!({
-                "case": m.name, "threads": m.threads, "disks": m.disks, "contacts": m.contacts, "bonds": m.bonds,
-                "steps": m.steps, "seconds": m.seconds, "particle_steps_per_second": m.particle_steps_per_second,
-                "neighbour_rebuilds": m.rebuilds, "model_bytes_per_disk": m.model_bytes_per_disk,
-                "peak_rss_bytes_per_disk": m.peak_rss_per_disk, "held_rss_bytes_per_disk": m.held_rss_per_disk,
-                "stage_share": m.stage_share.iter().map(|(s, f)| serde_json::json!({"stage": s, "share": f})).collect::<Vec<_>>(),
-            }));
+            rows.push(m.to_json());
         }
     }
-    let rss = bench::peak_rss();
-    if let Some(r) = rss {
-        println!("peak RSS of the whole bench process: {:.1} MB", r as f64 / 1e6);
-    }
     std::fs::create_dir_all(&out).map_err(|e| Failure::Run(e.to_string()))?;
-    let doc = serde_json::json!({ "rows": rows, "peak_rss_bytes": rss });
+    let doc = serde_json::json!({ "rows": rows });
     demwave::io::summary::write_atomic(&out.join("bench.json"), &serde_json::to_string_pretty(&doc).unwrap()).map_err(Failure::Run)?;
     println!("written {}", out.join("bench.json").display());
     Ok(())

@@ -9,7 +9,7 @@ pub mod rng;
 pub mod rows;
 
 use crate::lang::diag::Diag;
-use crate::model::contacts::BondStrengths;
+use crate::model::contacts::{BondSet, BondStiffness, BondStrengths};
 use crate::model::period::separation;
 use crate::model::{Period, World};
 use crate::physics::contact_law::{bond_params, linear_params};
@@ -33,7 +33,6 @@ pub struct Built {
     pub world: World,
     /// Disk indices of each scene group, in scene order.
     pub groups: Vec<Vec<u32>>,
-    pub bonded_pairs: Vec<(u32, u32)>,
     pub packs: Vec<PackReport>,
 }
 
@@ -183,6 +182,9 @@ pub fn build(scene: &Scene) -> Result<Built, Diag> {
             Density::Bulk(rho) => rho / (1.0 - l.porosity),
             Density::Disk(rho) => rho,
         };
+        world.disks.reserve_exact(l.x.len());
+        pack_of.reserve_exact(l.x.len());
+        is_row.reserve_exact(l.x.len());
         for k in 0..l.x.len() {
             let m = disk_density * std::f64::consts::PI * l.r[k] * l.r[k] * crate::physics::contact_law::THICKNESS;
             world.disks.push(l.x[k], l.y[k], l.r[k], m, pack.material as u16);
@@ -224,34 +226,58 @@ pub fn build(scene: &Scene) -> Result<Built, Diag> {
     } else {
         Vec::new()
     };
-    let mut strengths = BondStrengths::default();
-    let mut can_break = false;
-    for &(i, j) in &bonded_pairs {
-        let (i, j) = (i as usize, j as usize);
+    // Strengths are kept only where a bond can break (a bonded material
+    // with a finite strength); exact sizes, since the arrays are most of
+    // the model's memory.
+    let can_break = scene.packs.iter().filter(|p| p.bonds).any(|p| {
+        let spec = scene.materials[p.material].bond.as_ref();
+        spec.is_some_and(|b| b.tensile_strength.is_finite() || b.shear_strength.is_finite())
+    });
+    let set_of = |i: usize, j: usize| -> (BondSet, [f64; 3]) {
         let (mi, mj) = (&scene.materials[d.material[i] as usize], &scene.materials[d.material[j] as usize]);
         let (kn, ks, mu) = linear_params(d.r[i], d.r[j], mi, mj);
-        world.contacts.push(i as u32, j as u32, kn, ks, mu, 0.0);
         let spec = mi.bond.as_ref().expect("bonded pack has a bond spec");
         let [kna, ksa, kni, area, inertia, radius] = bond_params(d.r[i], d.r[j], spec);
+        ([kn, ks, mu, kna, ksa, kni], [area, inertia, radius])
+    };
+    // One set stored once when every bond has it (equal disks of one
+    // material): the per-bond sets would be a quarter of the model.
+    let first_set = bonded_pairs.first().map(|&(i, j)| set_of(i as usize, j as usize).0);
+    world.bonds.stiffness = match first_set {
+        Some(s) if bonded_pairs.iter().all(|&(i, j)| set_of(i as usize, j as usize).0 == s) => BondStiffness::Uniform(s),
+        _ => BondStiffness::PerBond(Vec::new()),
+    };
+    let mut strengths = BondStrengths::default();
+    world.contacts.reserve_bonded(bonded_pairs.len());
+    world.bonds.reserve_exact(bonded_pairs.len());
+    if can_break {
+        strengths.reserve_exact(bonded_pairs.len());
+    }
+    for &(i, j) in &bonded_pairs {
+        let (i, j) = (i as usize, j as usize);
+        world.contacts.push_bonded(i as u32, j as u32);
+        let (set, [area, inertia, radius]) = set_of(i, j);
+        let spec = scene.materials[d.material[i] as usize].bond.as_ref().expect("bonded pack has a bond spec");
         let b = &mut world.bonds;
-        b.kn_area.push(kna);
-        b.ks_area.push(ksa);
-        b.kn_inertia.push(kni);
-        strengths.area.push(area);
-        strengths.inertia.push(inertia);
-        strengths.radius.push(radius);
-        strengths.tensile.push(spec.tensile_strength);
-        strengths.shear.push(spec.shear_strength);
+        if let BondStiffness::PerBond(v) = &mut b.stiffness {
+            v.push(set);
+        }
+        if can_break {
+            strengths.area.push(area);
+            strengths.inertia.push(inertia);
+            strengths.radius.push(radius);
+            strengths.tensile.push(spec.tensile_strength);
+            strengths.shear.push(spec.shear_strength);
+        }
         b.state.push([0.0; 2]);
         let (dx, dy) = separation(world.period.as_ref(), d.x[j] - d.x[i], d.y[j] - d.y[i]);
         let dist = (dx * dx + dy * dy).sqrt();
         b.ref_overlap.push(d.r[i] + d.r[j] - dist);
         b.broken.push(false);
-        can_break |= spec.tensile_strength.is_finite() || spec.shear_strength.is_finite();
         reports[pack_of[i]].bonds += 1;
     }
+    drop(bonded_pairs);
     world.bonds.strength = can_break.then_some(strengths);
-    world.bonds.detect_uniform(&world.contacts);
     for (p, r) in reports.iter_mut().enumerate() {
         let n = pack_of.iter().filter(|&&q| q == p).count();
         r.coordination = 2.0 * r.bonds as f64 / n as f64;
@@ -262,5 +288,5 @@ pub fn build(scene: &Scene) -> Result<Built, Diag> {
     for g in &scene.groups {
         groups.push(groups::select(&world.disks, &g.selector));
     }
-    Ok(Built { world, groups, bonded_pairs, packs: reports })
+    Ok(Built { world, groups, packs: reports })
 }

@@ -21,9 +21,8 @@ pub fn pairs_within(
     let r_max = r.iter().cloned().fold(0.0, f64::max);
     let mut grid = CellGrid::default();
     grid.build(x, y, 2.0 * r_max + max_gap, period, usize::MAX);
-    let mut out = Vec::new();
     let (mut row, mut cells) = (Vec::new(), Vec::new());
-    for i in 0..n {
+    let mut row_of = |i: usize, row: &mut Vec<u32>| {
         row.clear();
         grid.around(i, &mut cells);
         for &c in &cells {
@@ -37,6 +36,17 @@ pub fn pairs_within(
                 }
             }
         }
+    };
+    // Counted first, so the list is allocated once at its size (it is on
+    // the memory peak of building).
+    let mut count = 0;
+    for i in 0..n {
+        row_of(i, &mut row);
+        count += row.len();
+    }
+    let mut out = Vec::with_capacity(count);
+    for i in 0..n {
+        row_of(i, &mut row);
         row.sort_unstable();
         out.extend(row.iter().map(|&j| (i as u32, j)));
     }

@@ -10,6 +10,10 @@
 pub struct Contacts {
     pub i: Vec<u32>,
     pub j: Vec<u32>,
+    /// Contacts `0..bonded` are the bonds' (their stiffnesses are in
+    /// `Bonds`); `kn`, `ks` and `friction` hold the rest, contact `k` at
+    /// `k - bonded`.
+    pub bonded: usize,
     pub kn: Vec<f64>,
     pub ks: Vec<f64>,
     pub friction: Vec<f64>,
@@ -30,18 +34,43 @@ pub struct Contacts {
 
 pub const J_BIT: u32 = 1 << 31;
 
+/// A bonded contact's stiffnesses: kn, ks, friction of its linear contact
+/// and kbn Ab, kbs Ab, kbn Ib of its bond.
+pub type BondSet = [f64; 6];
+
+/// One set for every bond (equal disks of one material, as Pattern A:
+/// stored once, read from registers) or one per bond.
+#[derive(Clone, Debug)]
+pub enum BondStiffness {
+    Uniform(BondSet),
+    PerBond(Vec<BondSet>),
+}
+
+impl Default for BondStiffness {
+    fn default() -> Self {
+        BondStiffness::PerBond(Vec::new())
+    }
+}
+
+impl BondStiffness {
+    #[inline(always)]
+    pub fn at(&self, b: usize) -> BondSet {
+        match self {
+            BondStiffness::Uniform(s) => *s,
+            BondStiffness::PerBond(v) => v[b],
+        }
+    }
+}
+
 /// Parallel bonds (Potyondy & Cundall): bond `b` is contact `b`.
 #[derive(Clone, Debug, Default)]
 pub struct Bonds {
-    /// kbn * Ab, kbs * Ab, kbn * Ib.
-    pub kn_area: Vec<f64>,
-    pub ks_area: Vec<f64>,
-    pub kn_inertia: Vec<f64>,
+    pub stiffness: BondStiffness,
     /// Overlap `r_i + r_j - d` when the bond formed: while the bond is
     /// intact the contact's linear spring and the bond's normal spring act
     /// on the change from it, in compression and tension alike (as a PFC
     /// contact bond), so bonded rock is linear-elastic for waves of either
-    /// sign. The bond's normal force is `kn_area * (overlap - ref_overlap)`,
+    /// sign. The bond's normal force is `kbn Ab (overlap - ref_overlap)`,
     /// computed, not stored.
     pub ref_overlap: Vec<f64>,
     /// Shear force and moment on `j` (incremental). The shear force is the
@@ -53,10 +82,6 @@ pub struct Bonds {
     /// Only when some bond has a finite strength: otherwise no strength
     /// arrays are held and the strength test is skipped.
     pub strength: Option<BondStrengths>,
-    /// Some when every bonded contact has the same kn, ks, friction,
-    /// kbn Ab, kbs Ab and kbn Ib (equal disks of one material): the force
-    /// kernel then reads these instead of the per-bond arrays.
-    pub uniform: Option<[f64; 6]>,
 }
 
 /// What the strength test needs, per bond.
@@ -70,6 +95,11 @@ pub struct BondStrengths {
 }
 
 impl BondStrengths {
+    pub fn reserve_exact(&mut self, n: usize) {
+        for v in [&mut self.area, &mut self.inertia, &mut self.radius, &mut self.tensile, &mut self.shear] {
+            v.reserve_exact(n);
+        }
+    }
     /// Whether bond `b` fails with normal force `fn_` (positive =
     /// compression), shear force `fs` and moment `m`.
     #[inline(always)]
@@ -82,21 +112,19 @@ impl BondStrengths {
 
 impl Bonds {
     pub fn len(&self) -> usize {
-        self.kn_area.len()
+        self.ref_overlap.len()
     }
     pub fn is_empty(&self) -> bool {
-        self.kn_area.is_empty()
+        self.ref_overlap.is_empty()
     }
-    /// Sets `uniform` when all bonds share one set of stiffnesses.
-    pub fn detect_uniform(&mut self, contacts: &Contacts) {
-        let at = |k: usize| [contacts.kn[k], contacts.ks[k], contacts.friction[k], self.kn_area[k], self.ks_area[k], self.kn_inertia[k]];
-        self.uniform = match self.len() {
-            0 => None,
-            n => {
-                let first = at(0);
-                (1..n).all(|k| at(k) == first).then_some(first)
-            }
-        };
+    /// Room for `n` more bonds, exactly.
+    pub fn reserve_exact(&mut self, n: usize) {
+        self.ref_overlap.reserve_exact(n);
+        if let BondStiffness::PerBond(v) = &mut self.stiffness {
+            v.reserve_exact(n);
+        }
+        self.state.reserve_exact(n);
+        self.broken.reserve_exact(n);
     }
     pub fn broken_count(&self) -> usize {
         self.broken.iter().filter(|b| **b).count()
@@ -104,13 +132,14 @@ impl Bonds {
     /// Shear and bending energy of the intact bonds, their contacts' shear
     /// springs included (the normal part is in `Contacts::strain_energy`,
     /// which knows the overlaps).
-    pub fn strain_energy(&self, contacts: &Contacts) -> f64 {
+    pub fn strain_energy(&self) -> f64 {
         let part = |f: f64, k: f64| if k > 0.0 { 0.5 * f * f / k } else { 0.0 };
         (0..self.len())
             .filter(|&b| !self.broken[b])
             .map(|b| {
                 let [s, m] = self.state[b];
-                part(s, contacts.ks[b] + self.ks_area[b]) + part(m, self.kn_inertia[b])
+                let [_, ks, _, _, ksa, kni] = self.stiffness.at(b);
+                part(s, ks + ksa) + part(m, kni)
             })
             .sum()
     }
@@ -124,16 +153,38 @@ impl Contacts {
         self.i.is_empty()
     }
 
+    /// Drops the unbonded contacts from `start` (`>= bonded`) on.
     pub fn clear_from(&mut self, start: usize) {
         self.i.truncate(start);
         self.j.truncate(start);
-        self.kn.truncate(start);
-        self.ks.truncate(start);
-        self.friction.truncate(start);
+        let params = start - self.bonded;
+        self.kn.truncate(params);
+        self.ks.truncate(params);
+        self.friction.truncate(params);
         self.shear.truncate(start);
         self.out.truncate(start);
     }
 
+    /// Room for `n` more bonded contacts, exactly (they hold no kn, ks,
+    /// friction of their own).
+    pub fn reserve_bonded(&mut self, n: usize) {
+        self.i.reserve_exact(n);
+        self.j.reserve_exact(n);
+        self.shear.reserve_exact(n);
+        self.out.reserve_exact(n);
+    }
+
+    /// A bond's contact, before any unbonded one (its stiffnesses go in `Bonds`).
+    pub fn push_bonded(&mut self, i: u32, j: u32) {
+        debug_assert_eq!(self.bonded, self.len(), "bonded contacts come first");
+        self.i.push(i);
+        self.j.push(j);
+        self.shear.push(0.0);
+        self.out.push([0.0; 4]);
+        self.bonded += 1;
+    }
+
+    /// An unbonded contact.
     pub fn push(&mut self, i: u32, j: u32, kn: f64, ks: f64, friction: f64, shear: f64) {
         self.i.push(i);
         self.j.push(j);
@@ -179,15 +230,21 @@ impl Contacts {
                 let (dx, dy) = super::period::separation(period, xj - xi, yj - yi);
                 let dist = (dx * dx + dy * dy).sqrt();
                 let overlap = d.r[i] + d.r[j] - dist;
+                let (kn, ks) = if k < self.bonded {
+                    let set = bonds.stiffness.at(k);
+                    (set[0], set[1])
+                } else {
+                    (self.kn[k - self.bonded], self.ks[k - self.bonded])
+                };
                 let mut e = 0.0;
                 if k < bonds.len() && !bonds.broken[k] {
                     let s = overlap - bonds.ref_overlap[k];
-                    e += 0.5 * (self.kn[k] + bonds.kn_area[k]) * s * s;
+                    e += 0.5 * (kn + bonds.stiffness.at(k)[3]) * s * s;
                 } else if overlap > 0.0 {
-                    e += 0.5 * self.kn[k] * overlap * overlap;
+                    e += 0.5 * kn * overlap * overlap;
                 }
-                if self.ks[k] > 0.0 {
-                    e += 0.5 * self.shear[k] * self.shear[k] / self.ks[k];
+                if ks > 0.0 {
+                    e += 0.5 * self.shear[k] * self.shear[k] / ks;
                 }
                 e
             })

@@ -33,6 +33,27 @@ impl Disks {
         self.x.is_empty()
     }
 
+    /// Room for `n` more disks, exactly (building knows the count; doubling
+    /// growth would leave up to half of each array spare).
+    pub fn reserve_exact(&mut self, n: usize) {
+        for v in [&mut self.x, &mut self.y, &mut self.vx, &mut self.vy, &mut self.spin, &mut self.fx, &mut self.fy, &mut self.torque] {
+            v.reserve_exact(n);
+        }
+        for v in [
+            &mut self.r,
+            &mut self.mass,
+            &mut self.inertia,
+            &mut self.inv_mx,
+            &mut self.inv_my,
+            &mut self.inv_i,
+            &mut self.x0,
+            &mut self.y0,
+        ] {
+            v.reserve_exact(n);
+        }
+        self.material.reserve_exact(n);
+    }
+
     pub fn push(&mut self, x: f64, y: f64, r: f64, mass: f64, material: u16) {
         let inertia = 0.5 * mass * r * r;
         self.x.push(x);
@@ -78,7 +99,4 @@ impl Disks {
             })
             .sum()
     }
-
-    /// Bytes held per disk by these arrays.
-    pub const BYTES_PER_DISK: usize = 16 * 8 + 2;
 }

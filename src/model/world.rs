@@ -25,13 +25,44 @@ impl World {
     /// scheme's conserved energy to second order, where strain at the whole
     /// step would swing by O(omega dt) as energy moves.
     pub fn strain_energy_half_step(&self) -> f64 {
-        self.contacts.strain_energy(&self.disks, 0.5 * self.dt, &self.bonds, self.period.as_ref())
-            + self.bonds.strain_energy(&self.contacts)
+        self.contacts.strain_energy(&self.disks, 0.5 * self.dt, &self.bonds, self.period.as_ref()) + self.bonds.strain_energy()
     }
 
     /// Strain energy at the positions as they are (the whole step).
     pub fn strain_energy(&self) -> f64 {
-        self.contacts.strain_energy(&self.disks, 0.0, &self.bonds, self.period.as_ref()) + self.bonds.strain_energy(&self.contacts)
+        self.contacts.strain_energy(&self.disks, 0.0, &self.bonds, self.period.as_ref()) + self.bonds.strain_energy()
+    }
+
+    /// Bytes the model's arrays hold (disks, contacts and their adjacency,
+    /// bonds), from their allocated sizes.
+    pub fn model_bytes(&self) -> usize {
+        #[allow(clippy::ptr_arg)] // the capacity, not the length, is what is held
+        fn held<T>(v: &Vec<T>) -> usize {
+            v.capacity() * std::mem::size_of::<T>()
+        }
+        let (d, c, b) = (&self.disks, &self.contacts, &self.bonds);
+        let mut n = held(&d.material) + held(&c.out) + held(&b.ref_overlap) + held(&b.state) + held(&b.broken);
+        for v in [
+            &d.x, &d.y, &d.vx, &d.vy, &d.spin, &d.fx, &d.fy, &d.torque, &d.r, &d.mass, &d.inertia, &d.inv_mx, &d.inv_my, &d.inv_i, &d.x0,
+            &d.y0,
+        ] {
+            n += held(v);
+        }
+        for v in [&c.kn, &c.ks, &c.friction, &c.shear] {
+            n += held(v);
+        }
+        for v in [&c.i, &c.j, &c.adj_start, &c.adj] {
+            n += held(v);
+        }
+        if let super::contacts::BondStiffness::PerBond(v) = &b.stiffness {
+            n += held(v);
+        }
+        if let Some(st) = &b.strength {
+            for v in [&st.area, &st.inertia, &st.radius, &st.tensile, &st.shear] {
+                n += held(v);
+            }
+        }
+        n
     }
 
     /// Releases the spare capacity left by building (up to half of each
@@ -54,7 +85,8 @@ impl World {
         }
         c.out.shrink_to_fit();
         let b = &mut self.bonds;
-        for v in [&mut b.kn_area, &mut b.ks_area, &mut b.kn_inertia, &mut b.ref_overlap] {
+        b.ref_overlap.shrink_to_fit();
+        if let super::contacts::BondStiffness::PerBond(v) = &mut b.stiffness {
             v.shrink_to_fit();
         }
         b.state.shrink_to_fit();

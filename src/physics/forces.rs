@@ -4,7 +4,7 @@
 use rayon::prelude::*;
 
 use super::contact_law::{geometry, kinematics, linear_force, relative_velocity, DiskView};
-use crate::model::contacts::{BondStrengths, J_BIT};
+use crate::model::contacts::{BondSet, BondStiffness, BondStrengths, J_BIT};
 use crate::model::period::{Image, Open};
 use crate::model::World;
 
@@ -31,7 +31,8 @@ fn unbonded_kernel(w: &mut World, range: std::ops::Range<usize>, img: &impl Imag
     let d = &w.disks;
     let view = DiskView { x: &d.x, y: &d.y, vx: &d.vx, vy: &d.vy, spin: &d.spin, r: &d.r };
     let c = &mut w.contacts;
-    let (ci, cj, kn, ks, mu) = (&c.i[first..], &c.j[first..], &c.kn[first..], &c.ks[first..], &c.friction[first..]);
+    let p = first - c.bonded;
+    let (ci, cj, kn, ks, mu) = (&c.i[first..], &c.j[first..], &c.kn[p..], &c.ks[p..], &c.friction[p..]);
     c.out[range.clone()].par_chunks_mut(CHUNK).zip(c.shear[range].par_chunks_mut(CHUNK)).enumerate().for_each(|(chunk, (out, shear))| {
         let base = chunk * CHUNK;
         for l in 0..out.len() {
@@ -52,27 +53,24 @@ fn unbonded_kernel(w: &mut World, range: std::ops::Range<usize>, img: &impl Imag
     });
 }
 
-/// Stiffnesses of bonded contact `k`: kn, ks, friction (linear contact),
-/// kbn Ab, kbs Ab, kbn Ib (parallel bond).
-trait BondStiffness: Sync {
-    fn at(&self, k: usize) -> [f64; 6];
+/// Stiffnesses of bonded contact `k` (a `BondSet`), so that the kernel is
+/// compiled once for a shared set and once for per-bond sets.
+trait SetOf: Sync {
+    fn at(&self, k: usize) -> BondSet;
 }
 
 /// One set for every bond (equal disks of one material, as Pattern A).
-impl BondStiffness for [f64; 6] {
+impl SetOf for BondSet {
     #[inline(always)]
-    fn at(&self, _: usize) -> [f64; 6] {
+    fn at(&self, _: usize) -> BondSet {
         *self
     }
 }
 
-struct PerBond<'a>([&'a [f64]; 6]);
-
-impl BondStiffness for PerBond<'_> {
+impl SetOf for [BondSet] {
     #[inline(always)]
-    fn at(&self, k: usize) -> [f64; 6] {
-        let a = &self.0;
-        [a[0][k], a[1][k], a[2][k], a[3][k], a[4][k], a[5][k]]
+    fn at(&self, k: usize) -> BondSet {
+        self[k]
     }
 }
 
@@ -101,19 +99,17 @@ pub fn bonded_forces(w: &mut World) {
     let (c, b) = (&mut w.contacts, &mut w.bonds);
     let input = BondedInput { dt: w.dt, ci: &c.i[..nb], cj: &c.j[..nb], ref_overlap: &b.ref_overlap, strength: b.strength.as_ref() };
     let output = BondedOutput { out: &mut c.out[..nb], shear: &mut c.shear[..nb], state: &mut b.state, broken: &mut b.broken };
-    let per = PerBond([&c.kn[..nb], &c.ks[..nb], &c.friction[..nb], &b.kn_area, &b.ks_area, &b.kn_inertia]);
-    // Stiffnesses from registers instead of six per-bond arrays when every
-    // bond shares one set: this loop is memory-bound, and the results are
-    // the same bits.
-    match (b.uniform, w.period) {
-        (Some(u), None) => bonded_kernel(&view, &Open, &input, &u, output),
-        (Some(u), Some(p)) => bonded_kernel(&view, &p, &input, &u, output),
-        (None, None) => bonded_kernel(&view, &Open, &input, &per, output),
-        (None, Some(p)) => bonded_kernel(&view, &p, &input, &per, output),
+    // Stiffnesses from registers instead of per-bond sets when every bond
+    // shares one: this loop is memory-bound.
+    match (&b.stiffness, w.period) {
+        (BondStiffness::Uniform(u), None) => bonded_kernel(&view, &Open, &input, u, output),
+        (BondStiffness::Uniform(u), Some(p)) => bonded_kernel(&view, &p, &input, u, output),
+        (BondStiffness::PerBond(v), None) => bonded_kernel(&view, &Open, &input, v.as_slice(), output),
+        (BondStiffness::PerBond(v), Some(p)) => bonded_kernel(&view, &p, &input, v.as_slice(), output),
     }
 }
 
-fn bonded_kernel(view: &DiskView, img: &impl Image, input: &BondedInput, stiffness: &impl BondStiffness, output: BondedOutput) {
+fn bonded_kernel(view: &DiskView, img: &impl Image, input: &BondedInput, stiffness: &(impl SetOf + ?Sized), output: BondedOutput) {
     let BondedInput { dt, ci, cj, ref_overlap, strength } = *input;
     let BondedOutput { out, shear, state, broken } = output;
     out.par_chunks_mut(CHUNK)

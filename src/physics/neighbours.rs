@@ -35,21 +35,25 @@ pub struct NeighbourGrid {
 
 /// Per-pair contact parameters, from the disks' materials.
 pub trait PairParams {
-    fn params(&self, i: usize, j: usize) -> (f64, f64, f64);
+    fn params(&self, disks: &Disks, i: usize, j: usize) -> (f64, f64, f64);
 }
 
 impl NeighbourGrid {
-    pub fn new(skin: f64, n_disks: usize, bonded_pairs: &[(u32, u32)]) -> Self {
+    /// A grid for `contacts`, whose first `bonded` entries are the bonded
+    /// pairs (excluded from the search).
+    pub fn new(skin: f64, n_disks: usize, contacts: &Contacts) -> Self {
+        let nb = contacts.bonded;
+        let bonded_pairs = || contacts.i[..nb].iter().zip(&contacts.j[..nb]);
         let mut bonded_start = vec![0u32; n_disks + 1];
-        for &(i, _) in bonded_pairs {
+        for (&i, _) in bonded_pairs() {
             bonded_start[i as usize + 1] += 1;
         }
         for d in 0..n_disks {
             bonded_start[d + 1] += bonded_start[d];
         }
         let mut fill = bonded_start.clone();
-        let mut bonded = vec![0u32; bonded_pairs.len()];
-        for &(i, j) in bonded_pairs {
+        let mut bonded = vec![0u32; nb];
+        for (&i, &j) in bonded_pairs() {
             bonded[fill[i as usize] as usize] = j;
             fill[i as usize] += 1;
         }
@@ -167,14 +171,14 @@ impl NeighbourGrid {
                 if jw & J_BIT != 0 {
                     self.wrapped.push((i as u32, j, shear));
                 } else {
-                    let (kn, ks, mu) = params.params(i, j as usize);
+                    let (kn, ks, mu) = params.params(disks, i, j as usize);
                     contacts.push(i as u32, j, kn, ks, mu, shear);
                 }
             }
         }
         contacts.wrapped_from = contacts.len();
         for &(i, j, shear) in &self.wrapped {
-            let (kn, ks, mu) = params.params(i as usize, j as usize);
+            let (kn, ks, mu) = params.params(disks, i as usize, j as usize);
             contacts.push(i, j, kn, ks, mu, shear);
         }
         contacts.rebuild_adjacency(n);

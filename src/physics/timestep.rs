@@ -18,14 +18,13 @@ pub fn stability_limit(disks: &Disks, contacts: &Contacts, bonds: &Bonds, extra:
     let mut k_r = vec![0.0; n];
     for c in 0..contacts.len() {
         let (i, j) = (contacts.i[c] as usize, contacts.j[c] as usize);
-        let mut kt = contacts.kn[c] + contacts.ks[c];
-        let mut ks = contacts.ks[c];
-        let mut kr = 0.0;
-        if c < bonds.len() {
-            kt += bonds.kn_area[c] + bonds.ks_area[c];
-            ks += bonds.ks_area[c];
-            kr += bonds.kn_inertia[c];
-        }
+        let (kt, ks, kr) = if c < contacts.bonded {
+            let [kn, ks, _, kna, ksa, kni] = bonds.stiffness.at(c);
+            ((kn + ks) + (kna + ksa), ks + ksa, kni)
+        } else {
+            let p = c - contacts.bonded;
+            (contacts.kn[p] + contacts.ks[p], contacts.ks[p], 0.0)
+        };
         k_t[i] += kt;
         k_t[j] += kt;
         k_r[i] += ks * disks.r[i] * disks.r[i] + kr;

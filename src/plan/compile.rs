@@ -47,15 +47,14 @@ fn bulk_density(m: &Material) -> f64 {
     }
 }
 
-fn material_pairs(world: &World, scene: &Scene) -> MaterialPairs {
-    MaterialPairs { materials: scene.materials.clone(), material_of: world.disks.material.clone(), r: world.disks.r.clone() }
+fn material_pairs(scene: &Scene) -> MaterialPairs {
+    MaterialPairs { materials: scene.materials.clone() }
 }
 
 /// Neighbour search, contact forces, gather and gravity: the start of every
 /// plan. True when the gather is the last of them.
-fn core_engines(plan: &mut Plan, world: &World, scene: &Scene, bonded_pairs: &[(u32, u32)], skin: f64) -> bool {
-    let grid = NeighbourGrid::new(skin, world.disks.len(), bonded_pairs);
-    plan.push(NeighbourUpdate { grid, first: world.bonds.len(), pairs: material_pairs(world, scene), period: world.period });
+fn core_engines(plan: &mut Plan, world: &World, scene: &Scene, grid: NeighbourGrid) -> bool {
+    plan.push(NeighbourUpdate { grid, first: world.bonds.len(), pairs: material_pairs(scene), period: world.period });
     if !world.bonds.is_empty() {
         plan.push(BondedForces);
     }
@@ -84,18 +83,18 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
 
     let mut plan = Plan::new();
     let mut tmp_plan = Plan::new();
-    // The contact list with the grid's first build, for the time step.
-    // Built in place (a copy would double the contacts' memory at the peak):
-    // the plan's grid rebuilds it at the first step, to the same list.
-    let pairs = material_pairs(&world, scene);
-    NeighbourGrid::new(skin, world.disks.len(), &built.bonded_pairs).rebuild(
-        &world.disks,
-        world.period.as_ref(),
-        &mut world.contacts,
-        world.bonds.len(),
-        &pairs,
-    );
-    let gather_last = core_engines(&mut plan, &world, scene, &built.bonded_pairs, skin);
+    // The grid's first build, in place: the time step needs the contact
+    // list, and the first plan to run takes this grid, so its first step
+    // finds it built (one grid and one list at the peak, not two). With a
+    // static stage, the dynamic plan's grid starts empty: the static stage
+    // moves the disks before it runs.
+    let mut grid = NeighbourGrid::new(skin, world.disks.len(), &world.contacts);
+    grid.rebuild(&world.disks, world.period.as_ref(), &mut world.contacts, world.bonds.len(), &material_pairs(scene));
+    let (grid, mut static_grid) = match scene.static_stage {
+        None => (grid, None),
+        Some(_) => (NeighbourGrid::new(skin, world.disks.len(), &world.contacts), Some(grid)),
+    };
+    let gather_last = core_engines(&mut plan, &world, scene, grid);
     let reaction_slot = plan.stages.len();
 
     for fix in &scene.fixes {
@@ -319,7 +318,7 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
     let statics = match &scene.static_stage {
         None => None,
         Some(spec) => {
-            core_engines(&mut tmp_plan, &world, scene, &built.bonded_pairs, skin);
+            core_engines(&mut tmp_plan, &world, scene, static_grid.take().expect("made when there is a static stage"));
             tmp_plan.push(LocalDamping(spec.damping));
             tmp_plan.push(VelocityUpdate);
             tmp_plan.push(Hold { disks: held.clone() });

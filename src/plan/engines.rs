@@ -5,21 +5,21 @@ use std::cell::RefCell;
 use std::rc::Rc;
 
 use super::{Context, Stage, StepError};
-use crate::model::World;
+use crate::model::{Disks, World};
 use crate::physics::contact_law::linear_params;
 use crate::physics::neighbours::{NeighbourGrid, PairParams};
 use crate::physics::{forces, integrator};
 use crate::scene::Material;
 
+/// Contact parameters from the disks' own radii and materials (read at
+/// each rebuild: no per-disk copy).
 pub struct MaterialPairs {
     pub materials: Vec<Material>,
-    pub material_of: Vec<u16>,
-    pub r: Vec<f64>,
 }
 
 impl PairParams for MaterialPairs {
-    fn params(&self, i: usize, j: usize) -> (f64, f64, f64) {
-        linear_params(self.r[i], self.r[j], &self.materials[self.material_of[i] as usize], &self.materials[self.material_of[j] as usize])
+    fn params(&self, d: &Disks, i: usize, j: usize) -> (f64, f64, f64) {
+        linear_params(d.r[i], d.r[j], &self.materials[d.material[i] as usize], &self.materials[d.material[j] as usize])
     }
 }
 
