@@ -418,7 +418,7 @@ fn chatter_run(path: &Path, sets: &[&str], t_quiet: f64) -> Chatter {
         c.plan.step(&mut c.world, &mut ctx).unwrap_or_else(|e| panic!("run failed: {}", e.message));
         let d = &c.world.disks;
         let kinetic: f64 =
-            (0..d.len()).map(|k| 0.5 * d.mass[k] * (vx[k] * d.vx[k] + vy[k] * d.vy[k]) + 0.5 * d.inertia[k] * spin[k] * d.spin[k]).sum();
+            (0..d.len()).map(|k| 0.5 * d.mass[k] * (vx[k] * d.vx[k] + vy[k] * d.vy[k]) + 0.5 * d.inertia(k) * spin[k] * d.spin[k]).sum();
         h.push((t, kinetic + strain));
         let now = touching(&c.world);
         if t > t_quiet {

@@ -184,6 +184,16 @@ impl Contacts {
         self.bonded += 1;
     }
 
+    /// Room for `n` more unbonded contacts, exactly (none if there is).
+    pub fn reserve_unbonded(&mut self, n: usize) {
+        self.i.reserve_exact(n);
+        self.j.reserve_exact(n);
+        for v in [&mut self.kn, &mut self.ks, &mut self.friction, &mut self.shear] {
+            v.reserve_exact(n);
+        }
+        self.out.reserve_exact(n);
+    }
+
     /// An unbonded contact.
     pub fn push(&mut self, i: u32, j: u32, kn: f64, ks: f64, friction: f64, shear: f64) {
         self.i.push(i);

@@ -14,7 +14,6 @@ pub struct Disks {
     pub torque: Vec<f64>,
     pub r: Vec<f64>,
     pub mass: Vec<f64>,
-    pub inertia: Vec<f64>,
     /// Inverse mass per axis and inverse inertia; zero where a degree of
     /// freedom is fixed, so a fix costs nothing per step.
     pub inv_mx: Vec<f64>,
@@ -39,16 +38,7 @@ impl Disks {
         for v in [&mut self.x, &mut self.y, &mut self.vx, &mut self.vy, &mut self.spin, &mut self.fx, &mut self.fy, &mut self.torque] {
             v.reserve_exact(n);
         }
-        for v in [
-            &mut self.r,
-            &mut self.mass,
-            &mut self.inertia,
-            &mut self.inv_mx,
-            &mut self.inv_my,
-            &mut self.inv_i,
-            &mut self.x0,
-            &mut self.y0,
-        ] {
+        for v in [&mut self.r, &mut self.mass, &mut self.inv_mx, &mut self.inv_my, &mut self.inv_i, &mut self.x0, &mut self.y0] {
             v.reserve_exact(n);
         }
         self.material.reserve_exact(n);
@@ -66,13 +56,19 @@ impl Disks {
         self.torque.push(0.0);
         self.r.push(r);
         self.mass.push(mass);
-        self.inertia.push(inertia);
         self.inv_mx.push(1.0 / mass);
         self.inv_my.push(1.0 / mass);
         self.inv_i.push(1.0 / inertia);
         self.x0.push(x);
         self.y0.push(y);
         self.material.push(material);
+    }
+
+    /// Moment of inertia of disk `i` (a uniform disk: `m r^2 / 2`; not
+    /// stored, it follows from the mass and radius).
+    #[inline]
+    pub fn inertia(&self, i: usize) -> f64 {
+        0.5 * self.mass[i] * self.r[i] * self.r[i]
     }
 
     pub fn r_max(&self) -> f64 {
@@ -95,7 +91,7 @@ impl Disks {
         (0..self.len())
             .map(|i| {
                 0.5 * self.mass[i] * (self.vx[i] * self.vx[i] + self.vy[i] * self.vy[i])
-                    + 0.5 * self.inertia[i] * self.spin[i] * self.spin[i]
+                    + 0.5 * self.inertia(i) * self.spin[i] * self.spin[i]
             })
             .sum()
     }

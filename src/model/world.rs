@@ -42,10 +42,7 @@ impl World {
         }
         let (d, c, b) = (&self.disks, &self.contacts, &self.bonds);
         let mut n = held(&d.material) + held(&c.out) + held(&b.ref_overlap) + held(&b.state) + held(&b.broken);
-        for v in [
-            &d.x, &d.y, &d.vx, &d.vy, &d.spin, &d.fx, &d.fy, &d.torque, &d.r, &d.mass, &d.inertia, &d.inv_mx, &d.inv_my, &d.inv_i, &d.x0,
-            &d.y0,
-        ] {
+        for v in [&d.x, &d.y, &d.vx, &d.vy, &d.spin, &d.fx, &d.fy, &d.torque, &d.r, &d.mass, &d.inv_mx, &d.inv_my, &d.inv_i, &d.x0, &d.y0] {
             n += held(v);
         }
         for v in [&c.kn, &c.ks, &c.friction, &c.shear] {
@@ -72,7 +69,7 @@ impl World {
         for v in [&mut d.x, &mut d.y, &mut d.vx, &mut d.vy, &mut d.spin, &mut d.fx, &mut d.fy, &mut d.torque] {
             v.shrink_to_fit();
         }
-        for v in [&mut d.r, &mut d.mass, &mut d.inertia, &mut d.inv_mx, &mut d.inv_my, &mut d.inv_i, &mut d.x0, &mut d.y0] {
+        for v in [&mut d.r, &mut d.mass, &mut d.inv_mx, &mut d.inv_my, &mut d.inv_i, &mut d.x0, &mut d.y0] {
             v.shrink_to_fit();
         }
         d.material.shrink_to_fit();

@@ -118,6 +118,30 @@ impl NeighbourGrid {
         s.binary_search(&j).is_ok()
     }
 
+    /// Fills `candidates` with the unbonded neighbours `j > i` of disk `i`
+    /// within reach, sorted (the top bit set where the pair wraps a
+    /// periodic edge), and returns how many.
+    fn candidates_of(&mut self, disks: &Disks, period: Option<&Period>, i: usize) -> usize {
+        self.candidates.clear();
+        self.grid.around(i, &mut self.cells);
+        for &c in &self.cells {
+            for &j in self.grid.disks_in(c) {
+                let ju = j as usize;
+                if ju <= i {
+                    continue;
+                }
+                let (dx, dy) = separation(period, disks.x[ju] - disks.x[i], disks.y[ju] - disks.y[i]);
+                let wraps = dx != disks.x[ju] - disks.x[i] || dy != disks.y[ju] - disks.y[i];
+                let reach = disks.r[i] + disks.r[ju] + self.skin;
+                if dx * dx + dy * dy < reach * reach && !self.is_bonded(i, j) {
+                    self.candidates.push(j | if wraps { J_BIT } else { 0 });
+                }
+            }
+        }
+        self.candidates.sort_unstable_by_key(|&j| j & !J_BIT);
+        self.candidates.len()
+    }
+
     /// Rebuilds the unbonded contacts (`contacts[first..]`), carrying the
     /// shear state of pairs that persist, and the per-disk adjacency.
     pub fn rebuild(&mut self, disks: &Disks, period: Option<&Period>, contacts: &mut Contacts, first: usize, params: &dyn PairParams) {
@@ -129,10 +153,17 @@ impl NeighbourGrid {
         self.y_ref.clear();
         self.y_ref.extend_from_slice(&disks.y);
 
+        // Only pairs with shear to carry: any other new pair starts at 0.
+        // (Reserved at its size: buffers grown by doubling leave freed
+        // blocks behind that stay resident.)
         self.old.clear();
+        self.old.reserve_exact(contacts.shear[first..].iter().filter(|s| **s != 0.0).count());
         for k in first..contacts.len() {
-            self.old.push((contacts.i[k], contacts.j[k], contacts.shear[k]));
+            if contacts.shear[k] != 0.0 {
+                self.old.push((contacts.i[k], contacts.j[k], contacts.shear[k]));
+            }
         }
+        let before = contacts.len() - first;
         if period.is_some() {
             // The wrapped tail breaks the (i, j) order the merge below needs.
             self.old.sort_unstable_by_key(|&(i, j, _)| (i, j));
@@ -142,25 +173,15 @@ impl NeighbourGrid {
 
         // At most a few cells per disk, even when a disk has flown far away.
         self.grid.build(&disks.x, &disks.y, 2.0 * disks.r_max() + self.skin, period, 4 * n + 16);
+        // Room for the new list: with an eighth to spare over the last one,
+        // so that it is not regrown when it comes out a few pairs longer;
+        // the first time, counted (a list grown from empty by doubling
+        // leaves its freed smaller copies resident).
+        let room = if before == 0 { (0..n).map(|i| self.candidates_of(disks, period, i)).sum() } else { before + before / 8 + 16 };
+        contacts.reserve_unbonded(room);
         let mut old = 0usize;
         for i in 0..n {
-            self.candidates.clear();
-            self.grid.around(i, &mut self.cells);
-            for &c in &self.cells {
-                for &j in self.grid.disks_in(c) {
-                    let ju = j as usize;
-                    if ju <= i {
-                        continue;
-                    }
-                    let (dx, dy) = separation(period, disks.x[ju] - disks.x[i], disks.y[ju] - disks.y[i]);
-                    let wraps = dx != disks.x[ju] - disks.x[i] || dy != disks.y[ju] - disks.y[i];
-                    let reach = disks.r[i] + disks.r[ju] + self.skin;
-                    if dx * dx + dy * dy < reach * reach && !self.is_bonded(i, j) {
-                        self.candidates.push(j | if wraps { J_BIT } else { 0 });
-                    }
-                }
-            }
-            self.candidates.sort_unstable_by_key(|&j| j & !J_BIT);
+            self.candidates_of(disks, period, i);
             for &jw in &self.candidates {
                 let j = jw & !J_BIT;
                 let key = (i as u32, j);

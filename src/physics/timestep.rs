@@ -10,28 +10,33 @@ pub const DEFAULT_SAFETY: f64 = 0.8;
 /// Dashpots are integrated semi-implicitly and do not limit it; boundary
 /// springs (`extra`: disk, stiffness) are explicit and do.
 pub fn stability_limit(disks: &Disks, contacts: &Contacts, bonds: &Bonds, extra: &[(u32, f64)]) -> f64 {
-    let n = disks.len();
-    let mut k_t = vec![0.0; n];
-    for &(d, k) in extra {
-        k_t[d as usize] += k;
-    }
-    let mut k_r = vec![0.0; n];
-    for c in 0..contacts.len() {
-        let (i, j) = (contacts.i[c] as usize, contacts.j[c] as usize);
-        let (kt, ks, kr) = if c < contacts.bonded {
+    // Per disk over its adjacency (contacts in ascending order, as a pass
+    // over the contact list would add them), so no per-disk sums are held:
+    // this runs at the memory peak of compiling.
+    let mut extra: Vec<(u32, f64)> = extra.to_vec();
+    extra.sort_by_key(|e| e.0); // stable: a disk's springs stay in order
+    let springs = |c: usize| -> (f64, f64, f64) {
+        if c < contacts.bonded {
             let [kn, ks, _, kna, ksa, kni] = bonds.stiffness.at(c);
             ((kn + ks) + (kna + ksa), ks + ksa, kni)
         } else {
             let p = c - contacts.bonded;
             (contacts.kn[p] + contacts.ks[p], contacts.ks[p], 0.0)
-        };
-        k_t[i] += kt;
-        k_t[j] += kt;
-        k_r[i] += ks * disks.r[i] * disks.r[i] + kr;
-        k_r[j] += ks * disks.r[j] * disks.r[j] + kr;
-    }
+        }
+    };
+    let mut next_extra = 0;
     let mut dt = f64::INFINITY;
-    for d in 0..n {
+    for d in 0..disks.len() {
+        let (mut k_t, mut k_r) = (0.0, 0.0);
+        while next_extra < extra.len() && extra[next_extra].0 as usize == d {
+            k_t += extra[next_extra].1;
+            next_extra += 1;
+        }
+        for &e in &contacts.adj[contacts.adj_start[d] as usize..contacts.adj_start[d + 1] as usize] {
+            let (kt, ks, kr) = springs((e & !crate::model::contacts::J_BIT) as usize);
+            k_t += kt;
+            k_r += ks * disks.r[d] * disks.r[d] + kr;
+        }
         // A consistent-mass boundary disk moves with less than its mass.
         let mut m = disks.mass[d];
         for inv in [disks.inv_mx[d], disks.inv_my[d]] {
@@ -39,11 +44,11 @@ pub fn stability_limit(disks: &Disks, contacts: &Contacts, bonds: &Bonds, extra:
                 m = m.min(1.0 / inv);
             }
         }
-        if k_t[d] > 0.0 {
-            dt = dt.min((m / k_t[d]).sqrt());
+        if k_t > 0.0 {
+            dt = dt.min((m / k_t).sqrt());
         }
-        if k_r[d] > 0.0 {
-            dt = dt.min((disks.inertia[d] / k_r[d]).sqrt());
+        if k_r > 0.0 {
+            dt = dt.min((disks.inertia(d) / k_r).sqrt());
         }
     }
     dt
