@@ -8,7 +8,7 @@ use crate::model::contacts::{BondSet, BondStiffness, BondStrengths, J_BIT};
 use crate::model::period::{Image, Open};
 use crate::model::World;
 
-const CHUNK: usize = 2048;
+use super::chunk_len;
 
 /// Linear contact forces for the unbonded contacts `first..`. In a
 /// periodic model only the wrapped tail takes the minimum image: on every
@@ -33,8 +33,9 @@ fn unbonded_kernel(w: &mut World, range: std::ops::Range<usize>, img: &impl Imag
     let c = &mut w.contacts;
     let p = first - c.bonded;
     let (ci, cj, kn, ks, mu) = (&c.i[first..], &c.j[first..], &c.kn[p..], &c.ks[p..], &c.friction[p..]);
-    c.out[range.clone()].par_chunks_mut(CHUNK).zip(c.shear[range].par_chunks_mut(CHUNK)).enumerate().for_each(|(chunk, (out, shear))| {
-        let base = chunk * CHUNK;
+    let size = chunk_len(range.len());
+    c.out[range.clone()].par_chunks_mut(size).zip(c.shear[range].par_chunks_mut(size)).enumerate().for_each(|(chunk, (out, shear))| {
+        let base = chunk * size;
         for l in 0..out.len() {
             let k = base + l;
             let (i, j) = (ci[k] as usize, cj[k] as usize);
@@ -112,13 +113,14 @@ pub fn bonded_forces(w: &mut World) {
 fn bonded_kernel(view: &DiskView, img: &impl Image, input: &BondedInput, stiffness: &(impl SetOf + ?Sized), output: BondedOutput) {
     let BondedInput { dt, ci, cj, ref_overlap, strength } = *input;
     let BondedOutput { out, shear, state, broken } = output;
-    out.par_chunks_mut(CHUNK)
-        .zip(shear.par_chunks_mut(CHUNK))
-        .zip(state.par_chunks_mut(CHUNK))
-        .zip(broken.par_chunks_mut(CHUNK))
+    let size = chunk_len(out.len());
+    out.par_chunks_mut(size)
+        .zip(shear.par_chunks_mut(size))
+        .zip(state.par_chunks_mut(size))
+        .zip(broken.par_chunks_mut(size))
         .enumerate()
         .for_each(|(chunk, (((out, shear), state), broken))| {
-            let base = chunk * CHUNK;
+            let base = chunk * size;
             for l in 0..out.len() {
                 let k = base + l;
                 let (i, j) = (ci[k] as usize, cj[k] as usize);
@@ -176,9 +178,10 @@ pub fn gather(w: &mut World) {
     let c = &w.contacts;
     let d = &mut w.disks;
     let (start, adj, out) = (&c.adj_start, &c.adj, &c.out);
-    d.fx.par_chunks_mut(CHUNK).zip(d.fy.par_chunks_mut(CHUNK)).zip(d.torque.par_chunks_mut(CHUNK)).enumerate().for_each(
+    let size = chunk_len(d.len());
+    d.fx.par_chunks_mut(size).zip(d.fy.par_chunks_mut(size)).zip(d.torque.par_chunks_mut(size)).enumerate().for_each(
         |(chunk, ((fx, fy), tq))| {
-            let base = chunk * CHUNK;
+            let base = chunk * size;
             for l in 0..fx.len() {
                 [fx[l], fy[l], tq[l]] = disk_force(start, adj, out, base + l);
             }

@@ -5,7 +5,7 @@ use rayon::prelude::*;
 
 use crate::model::World;
 
-const CHUNK: usize = 4096;
+use super::chunk_len;
 
 /// The central-difference kick `v += F dt / m` (and the same for spin).
 struct Kick<'a> {
@@ -26,9 +26,10 @@ impl Kick<'_> {
 pub fn update_velocities(w: &mut World) {
     let d = &mut w.disks;
     let kick = Kick { dt: w.dt, f: [&d.fx, &d.fy, &d.torque], inv_m: [&d.inv_mx, &d.inv_my, &d.inv_i] };
-    d.vx.par_chunks_mut(CHUNK).zip(d.vy.par_chunks_mut(CHUNK)).zip(d.spin.par_chunks_mut(CHUNK)).enumerate().for_each(
+    let size = chunk_len(d.len());
+    d.vx.par_chunks_mut(size).zip(d.vy.par_chunks_mut(size)).zip(d.spin.par_chunks_mut(size)).enumerate().for_each(
         |(chunk, ((vx, vy), w))| {
-            let base = chunk * CHUNK;
+            let base = chunk * size;
             for l in 0..vx.len() {
                 kick.apply(base + l, &mut vx[l], &mut vy[l], &mut w[l]);
             }
@@ -41,14 +42,15 @@ pub fn update_velocities_and_positions(w: &mut World) {
     let dt = w.dt;
     let d = &mut w.disks;
     let kick = Kick { dt, f: [&d.fx, &d.fy, &d.torque], inv_m: [&d.inv_mx, &d.inv_my, &d.inv_i] };
+    let size = chunk_len(d.len());
     let fastest2 =
-        d.vx.par_chunks_mut(CHUNK)
-            .zip(d.vy.par_chunks_mut(CHUNK))
-            .zip(d.spin.par_chunks_mut(CHUNK))
-            .zip(d.x.par_chunks_mut(CHUNK).zip(d.y.par_chunks_mut(CHUNK)))
+        d.vx.par_chunks_mut(size)
+            .zip(d.vy.par_chunks_mut(size))
+            .zip(d.spin.par_chunks_mut(size))
+            .zip(d.x.par_chunks_mut(size).zip(d.y.par_chunks_mut(size)))
             .enumerate()
             .map(|(chunk, (((vx, vy), w), (x, y)))| {
-                let base = chunk * CHUNK;
+                let base = chunk * size;
                 for l in 0..vx.len() {
                     kick.apply(base + l, &mut vx[l], &mut vy[l], &mut w[l]);
                     x[l] += dt * vx[l];
@@ -70,15 +72,16 @@ pub fn gather_and_integrate(w: &mut World) {
     let (start, adj, out) = (&c.adj_start, &c.adj, &c.out);
     let d = &mut w.disks;
     let inv_m = [&d.inv_mx, &d.inv_my, &d.inv_i];
+    let size = chunk_len(d.len());
     let fastest2 =
-        d.fx.par_chunks_mut(CHUNK)
-            .zip(d.fy.par_chunks_mut(CHUNK))
-            .zip(d.torque.par_chunks_mut(CHUNK))
-            .zip(d.vx.par_chunks_mut(CHUNK).zip(d.vy.par_chunks_mut(CHUNK)).zip(d.spin.par_chunks_mut(CHUNK)))
-            .zip(d.x.par_chunks_mut(CHUNK).zip(d.y.par_chunks_mut(CHUNK)))
+        d.fx.par_chunks_mut(size)
+            .zip(d.fy.par_chunks_mut(size))
+            .zip(d.torque.par_chunks_mut(size))
+            .zip(d.vx.par_chunks_mut(size).zip(d.vy.par_chunks_mut(size)).zip(d.spin.par_chunks_mut(size)))
+            .zip(d.x.par_chunks_mut(size).zip(d.y.par_chunks_mut(size)))
             .enumerate()
             .map(|(chunk, ((((fx, fy), tq), ((vx, vy), spin)), (x, y)))| {
-                let base = chunk * CHUNK;
+                let base = chunk * size;
                 for l in 0..fx.len() {
                     let k = base + l;
                     let f = crate::physics::forces::disk_force(start, adj, out, k);
@@ -118,12 +121,13 @@ pub fn update_positions(w: &mut World) {
     let dt = w.dt;
     let d = &mut w.disks;
     let (vx, vy) = (&d.vx, &d.vy);
+    let size = chunk_len(d.len());
     let fastest2 =
-        d.x.par_chunks_mut(CHUNK)
-            .zip(d.y.par_chunks_mut(CHUNK))
+        d.x.par_chunks_mut(size)
+            .zip(d.y.par_chunks_mut(size))
             .enumerate()
             .map(|(chunk, (x, y))| {
-                let base = chunk * CHUNK;
+                let base = chunk * size;
                 let (vx, vy) = (&vx[base..base + x.len()], &vy[base..base + x.len()]);
                 for l in 0..x.len() {
                     x[l] += dt * vx[l];

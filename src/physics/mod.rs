@@ -6,3 +6,12 @@ pub mod forces;
 pub mod integrator;
 pub mod neighbours;
 pub mod timestep;
+
+/// Elements per parallel task: about 32 tasks, so that two threads balance
+/// on small models too (a 10 000-disk model in 4096-disk chunks is three
+/// tasks), but at least 512 so that a task's cost stays small beside its
+/// work. Only per-element work and exact reductions (max) are chunked, so
+/// the results do not depend on it.
+pub fn chunk_len(n: usize) -> usize {
+    (n / 32).clamp(512, 4096)
+}
