@@ -75,9 +75,10 @@ enum Command {
     },
     /// Find a viscous boundary's beta by ratio iteration (physics.md §4).
     Calibrate(CalibrateArgs),
-    /// What accuracy costs in time: `demwave study accuracy [--quick]`.
+    /// What accuracy costs in time: `demwave study accuracy [--quick]`;
+    /// side boundaries under a vertical SV pulse: `demwave study lateral`.
     Study {
-        /// The study to run: accuracy.
+        /// The study to run: accuracy or lateral.
         what: String,
         /// A coarse grid that finishes in a few minutes.
         #[arg(long)]
@@ -85,7 +86,7 @@ enum Command {
         /// Output folder (default out/study).
         #[arg(long)]
         out: Option<PathBuf>,
-        /// The markdown report (default docs/accuracy.md).
+        /// The markdown report (default docs/accuracy.md, docs/lateral.md).
         #[arg(long)]
         doc: Option<PathBuf>,
     },
@@ -100,6 +101,11 @@ enum Command {
         /// Where to write bench.json (default out/bench).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Runs of each case (each in a fresh process); the fastest is
+        /// reported (this machine's speed drifts between runs). Default 3,
+        /// 1 with --quick.
+        #[arg(long)]
+        repeat: Option<usize>,
         /// Internal: measure this one case and print it as JSON (each case
         /// runs in a process of its own, so its memory is its own).
         #[arg(long, hide = true)]
@@ -182,7 +188,7 @@ fn main_inner(cli: Cli) -> Result<(), Failure> {
         }
         Command::Calibrate(a) => calibrate(a),
         Command::Bench { quick, child: Some(name), threads, .. } => bench_child(quick, &name, threads),
-        Command::Bench { quick, only, out, .. } => bench(quick, only, out),
+        Command::Bench { quick, only, out, repeat, .. } => bench(quick, only, out, repeat.unwrap_or(if quick { 1 } else { 3 }).max(1)),
         Command::Study { what, quick, out, doc } => study(&what, quick, out, doc),
         Command::Check { scene } => {
             set_threads(scene.threads)?;
@@ -332,13 +338,27 @@ fn calibrate(a: CalibrateArgs) -> Result<(), Failure> {
 }
 
 fn study(what: &str, quick: bool, out: Option<PathBuf>, doc: Option<PathBuf>) -> Result<(), Failure> {
-    use demwave::study::{self, Bound, Options};
-    if what != "accuracy" {
-        return Err(Failure::Input(format!("error: unknown study `{what}` (available: accuracy)\n")));
-    }
+    use demwave::study::{self, lateral, Bound, Options};
     let out = out.unwrap_or_else(|| PathBuf::from("out/study"));
-    let doc = doc.unwrap_or_else(|| PathBuf::from("docs/accuracy.md"));
     let start = std::time::Instant::now();
+    if what == "lateral" {
+        let doc = doc.unwrap_or_else(|| PathBuf::from("docs/lateral.md"));
+        let points = lateral::sweep(quick, &mut |p| eprintln!("{}", p.line())).map_err(Failure::Run)?;
+        let command = if quick { "demwave study lateral --quick" } else { "demwave study lateral" };
+        lateral::write_all(&points, &out, &doc, command).map_err(Failure::Run)?;
+        println!(
+            "{} points in {:.0} s; {} and {} written",
+            points.len(),
+            start.elapsed().as_secs_f64(),
+            out.join("lateral.csv").display(),
+            doc.display()
+        );
+        return Ok(());
+    }
+    if what != "accuracy" {
+        return Err(Failure::Input(format!("error: unknown study `{what}` (available: accuracy, lateral)\n")));
+    }
+    let doc = doc.unwrap_or_else(|| PathBuf::from("docs/accuracy.md"));
     let points = study::sweep(&Options { quick }, &mut |p| eprintln!("{}", p.line())).map_err(Failure::Run)?;
     let mut bb = Vec::new();
     for b in [Bound::Viscous, Bound::Calibrated, Bound::ConsistentMass, Bound::ViscousSpring] {
@@ -364,7 +384,7 @@ fn bench_child(quick: bool, name: &str, threads: usize) -> Result<(), Failure> {
     Ok(())
 }
 
-fn bench(quick: bool, only: Option<String>, out: Option<PathBuf>) -> Result<(), Failure> {
+fn bench(quick: bool, only: Option<String>, out: Option<PathBuf>, repeat: usize) -> Result<(), Failure> {
     use demwave::bench;
     let out = out.unwrap_or_else(|| PathBuf::from("out/bench"));
     let mut rows = Vec::new();
@@ -384,7 +404,13 @@ fn bench(quick: bool, only: Option<String>, out: Option<PathBuf>) -> Result<(), 
             continue;
         }
         for threads in [1, 2] {
-            let m = bench::measure_in_child(&case, threads, quick).map_err(Failure::Run)?;
+            let mut m = bench::measure_in_child(&case, threads, quick).map_err(Failure::Run)?;
+            for _ in 1..repeat {
+                let again = bench::measure_in_child(&case, threads, quick).map_err(Failure::Run)?;
+                if again.seconds < m.seconds {
+                    m = again;
+                }
+            }
             let mut top = m.stage_share.clone();
             top.sort_by(|a, b| b.1.total_cmp(&a.1));
             let top: Vec<String> = top.iter().take(3).map(|(s, f)| format!("{s} {:.0}%", 100.0 * f)).collect();

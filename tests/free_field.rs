@@ -156,3 +156,21 @@ fn the_plan_shows_the_column_and_a_scene_without_free_field_has_none() {
     assert!(ff.contains("on left (80 disks), right (80 disks)"), "{ff}");
     assert!(!plan(&["sides=viscous"]).contains("free-field"));
 }
+
+/// `demwave study lateral` at 50 disks per wavelength: free-field sides
+/// against viscous ones, and a wider ground (docs/lateral.md).
+#[test]
+fn the_lateral_study_ranks_the_side_boundaries_and_the_width() {
+    use demwave::study::lateral::measure;
+    let ff = measure(50.0, 40.0, "free_field").unwrap();
+    let vis = measure(50.0, 40.0, "viscous").unwrap();
+    let wide = measure(50.0, 60.0, "free_field").unwrap();
+    eprintln!("{}\n{}\n{}", ff.line(), vis.line(), wide.line());
+    // Measured 0.134 (free field), 0.899 (viscous), 0.0705 (60 m wide).
+    assert!(ff.deviation < 0.2, "free-field sides deviate {:.3e}", ff.deviation);
+    assert!(vis.deviation > 0.6, "viscous sides deviate only {:.3e}", vis.deviation);
+    assert!(wide.deviation < 0.7 * ff.deviation, "60 m wide: {:.3e} against {:.3e} at 40 m", wide.deviation, ff.deviation);
+    // The plane wave: a free-field side moves as the centre does (6.3e-5).
+    assert!(ff.side_against_centre < 1e-3, "side against centre {:.3e}", ff.side_against_centre);
+    assert!(vis.side_against_centre > 0.3, "viscous side against centre {:.3e}", vis.side_against_centre);
+}

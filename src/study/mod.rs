@@ -8,6 +8,8 @@ use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
 
+pub mod lateral;
+
 use crate::lang;
 use crate::physics::timestep::DEFAULT_SAFETY;
 use crate::plan::run::{run, RunOptions};
@@ -189,7 +191,7 @@ fn peak_time(t: &[f64], v: &[f64]) -> (f64, f64) {
 /// figures. Returns the point and the two B histories (for spectra).
 /// Linear interpolation of a history at time `t` (the two models' time
 /// steps can differ slightly).
-fn at_time(t: &[f64], v: &[f64], x: f64) -> f64 {
+pub(crate) fn at_time(t: &[f64], v: &[f64], x: f64) -> f64 {
     let k = t.partition_point(|&s| s <= x).clamp(1, t.len() - 1);
     let a = ((x - t[k - 1]) / (t[k] - t[k - 1])).clamp(0.0, 1.0);
     v[k - 1] * (1.0 - a) + v[k] * a
