@@ -56,9 +56,11 @@ fn under_a_plane_shear_wave_the_free_field_sides_move_with_the_interior() {
     );
     // The free surface doubles the incident 0.5 m/s (measured 0.99974).
     assert!((surface - 1.0).abs() < 0.03, "surface peak {surface}");
-    // The side disks move as the interior does (measured 2.5e-5 and 5.6e-5 of the peak).
-    assert!(side_top < 1e-3, "side against centre at the surface: {side_top:.3e} of the peak");
-    assert!(side_mid < 1e-3, "side against interior at mid-height: {side_mid:.3e} of the peak");
+    // The side disks move as the interior does, to rounding (measured
+    // 1.7e-10 and 2.7e-10 of the peak; 2.5e-5 and 5.6e-5 while the corner
+    // disks' two dashpots were applied one after the other).
+    assert!(side_top < 1e-8, "side against centre at the surface: {side_top:.3e} of the peak");
+    assert!(side_mid < 1e-8, "side against interior at mid-height: {side_mid:.3e} of the peak");
     // Viscous sides absorb the free field itself: a 40 m wide model barely
     // moves (measured 0.063 against 0.9997 m/s).
     assert!(vis_surface < 0.5 * surface, "viscous sides: surface peak {vis_surface}");
@@ -170,7 +172,7 @@ fn the_lateral_study_ranks_the_side_boundaries_and_the_width() {
     assert!(ff.deviation < 0.2, "free-field sides deviate {:.3e}", ff.deviation);
     assert!(vis.deviation > 0.6, "viscous sides deviate only {:.3e}", vis.deviation);
     assert!(wide.deviation < 0.7 * ff.deviation, "60 m wide: {:.3e} against {:.3e} at 40 m", wide.deviation, ff.deviation);
-    // The plane wave: a free-field side moves as the centre does (6.3e-5).
-    assert!(ff.side_against_centre < 1e-3, "side against centre {:.3e}", ff.side_against_centre);
+    // The plane wave: a free-field side moves as the centre does (1.7e-10).
+    assert!(ff.side_against_centre < 1e-8, "side against centre {:.3e}", ff.side_against_centre);
     assert!(vis.side_against_centre > 0.3, "viscous side against centre {:.3e}", vis.side_against_centre);
 }

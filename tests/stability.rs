@@ -156,6 +156,59 @@ fn stiff_viscous_spring_boundary_is_bounded_near_the_limit() {
     assert!(max_abs(col(&stiff.recorder, "P5.vx")) < 0.05, "stiff spring end moved");
 }
 
+/// Free-field sides with beta 0, 1 and 1e4 near the limit (the column's
+/// limit is in the model's), on the cavity ground of
+/// `scripts/examples/free_field_cavity.dem` and on the same ground without
+/// the cavity (a plane SV wave).
+#[test]
+fn free_field_sides_bounded_for_any_beta_near_the_limit() {
+    let dir = tmp_dir("stab-free-field");
+    let text = std::fs::read_to_string(root().join("scripts/examples/free_field_cavity.dem")).unwrap();
+    // The SV pulse through the 40 m base: rho cs W M^2 3T/8.
+    let w = pulse_energy(RHO, 707.0, 40.0, 0.5, 0.1);
+    for beta in ["0", "1", "10000"] {
+        let mut t = text.replace("  dt       = auto\n", "  dt       = auto\n  safety   = 0.95\n");
+        for side in ["left  ", "right "] {
+            let plain = format!("boundary {side} {{ kind = sides  cs = cs }}");
+            assert!(t.contains(&plain), "the cavity scene has no `{plain}` line to extend");
+            t = t.replace(&plain, &format!("boundary {side} {{ kind = sides  cs = cs  beta_p = {beta}  beta_s = {beta} }}"));
+        }
+        t += "\nmonitor E { record = kinetic, strain, energy }\n";
+        let path = write_scene(&dir, &format!("cavity_beta_{beta}.dem"), &t);
+        for (hole, what) in [("hole_r=0.01", "plane wave"), ("hole_r=4", "cavity")] {
+            let o = run_with(&path, &[hole], &[]);
+            let case = format!("free-field sides, beta {beta}, {what}");
+            assert_finite(&o, &case);
+            let (dt, limit) = assert_near_limit(&o, &case);
+            let r = &o.recorder;
+            let e_max = max_abs(col(r, "E.energy"));
+            let surface = max_abs(col(r, "surface.vx"));
+            let apart =
+                col(r, "edge_surface.vx").iter().zip(col(r, "surface.vx")).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) / surface;
+            eprintln!(
+                "[1c] {case}: dt {dt:.4e} (limit {limit:.4e}); surface peak {surface:.5} m/s; side against centre {apart:.3e}; \
+                 energy peak {e_max:.4e} J ({:.4} of the input {w:.4e} J)",
+                e_max / w
+            );
+            if what == "plane wave" {
+                // The sides move as the interior does and nothing else works
+                // on the model: the input's energy and no more (measured
+                // 1.0008 of it, the sides 2e-10 of the peak off, every beta).
+                assert!(e_max <= 1.01 * w, "{case}: energy peak {e_max:.4e} J above the input {w:.4e} J");
+                assert!(apart < 1e-8, "{case}: side against centre {apart:.3e} of the peak");
+            } else {
+                // The free field's traction also works on what the cavity
+                // scatters to the sides, so the input is not a strict bound
+                // (measured 1.24, 1.08, 1.18 of it for beta 0, 1, 1e4;
+                // with the corner disks' dashpots applied one after the
+                // other, beta 1e4 gave 1.2e4 times the input).
+                assert!(e_max <= 1.3 * w, "{case}: energy peak {e_max:.4e} J, {:.3} of the input", e_max / w);
+                assert!(surface <= 1.1, "{case}: surface peak {surface} m/s (2 M = 1)");
+            }
+        }
+    }
+}
+
 // ---------------------------------------------------------------------------
 // 2. Pattern B, lambda 2 to 4, pulse-driven, near the limit.
 

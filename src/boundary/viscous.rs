@@ -32,6 +32,43 @@ impl ViscousBoundary {
     }
 }
 
+/// Gives each disk that is in more than one dashpot boundary (a model's
+/// corners) one dashpot with the sum of their coefficients, in the first
+/// boundary that has it, and drops it from the others. Two semi-implicit
+/// dashpots applied one after the other are not the dashpot of their sum:
+/// the second lets part of the explicit force through undamped, and on a
+/// free-field side that force holds `c v_ff` (a source growing with beta:
+/// beta = 1e3 gave 100 times the input's energy).
+pub fn merge_shared_disks(boundaries: &mut [ViscousBoundary]) {
+    let mut owner: std::collections::HashMap<u32, (usize, usize)> = std::collections::HashMap::new();
+    let mut moved = Vec::new();
+    for (b, vb) in boundaries.iter().enumerate() {
+        for (n, &k) in vb.disks.iter().enumerate() {
+            match owner.get(&k) {
+                Some(&(b0, n0)) => moved.push((b0, n0, vb.cx[n], vb.cy[n], b, n)),
+                None => {
+                    owner.insert(k, (b, n));
+                }
+            }
+        }
+    }
+    for &(b0, n0, cx, cy, _, _) in &moved {
+        boundaries[b0].cx[n0] += cx;
+        boundaries[b0].cy[n0] += cy;
+    }
+    for (b, vb) in boundaries.iter_mut().enumerate() {
+        let gone: std::collections::HashSet<usize> = moved.iter().filter(|m| m.4 == b).map(|m| m.5).collect();
+        if gone.is_empty() {
+            continue;
+        }
+        let keep = |n: &usize| !gone.contains(n);
+        let idx: Vec<usize> = (0..vb.disks.len()).filter(keep).collect();
+        vb.disks = idx.iter().map(|&n| vb.disks[n]).collect();
+        vb.cx = idx.iter().map(|&n| vb.cx[n]).collect();
+        vb.cy = idx.iter().map(|&n| vb.cy[n]).collect();
+    }
+}
+
 /// After the velocity update: replaces the explicit velocity of each
 /// boundary disk by the semi-implicit dashpot solution.
 pub struct ViscousDashpots(pub ViscousBoundary);

@@ -4,7 +4,7 @@ use super::drives::{AppliedForce, PrescribedVelocity};
 use super::engines::*;
 use super::Plan;
 use crate::boundary::free_field::FreeFieldColumn;
-use crate::boundary::viscous::{ViscousBoundary, ViscousDashpots, ViscousInput};
+use crate::boundary::viscous::{merge_shared_disks, ViscousBoundary, ViscousDashpots, ViscousInput};
 use crate::boundary::viscous_spring::BoundarySprings;
 use crate::build::{self, PackReport};
 use crate::io::record::{MonitorPlan, Target};
@@ -137,7 +137,7 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
         }
     }
 
-    let mut dashpots: Vec<Box<dyn super::Stage>> = Vec::new();
+    let mut dashpots: Vec<ViscousBoundary> = Vec::new();
     let mut held = Vec::new();
     let mut boundary_stiffness: Vec<(u32, f64)> = Vec::new();
     let mut free_field = Vec::new();
@@ -185,11 +185,11 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
                         shear: b.input_s.map(|w| scene.waves[w].clone()),
                     });
                 }
-                dashpots.push(Box::new(ViscousDashpots(vb)));
+                dashpots.push(vb);
             }
             BoundaryKind::FreeField => {
                 held.extend_from_slice(&disks);
-                dashpots.push(Box::new(ViscousDashpots(ViscousBoundary::new(b, disks.clone(), &world))));
+                dashpots.push(ViscousBoundary::new(b, disks.clone(), &world));
                 free_field.push((b, disks));
             }
         }
@@ -209,6 +209,8 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
     if scene.run.damping > 0.0 {
         plan.push(LocalDamping(scene.run.damping));
     }
+    merge_shared_disks(&mut dashpots);
+    let dashpots = dashpots.into_iter().map(|vb| Box::new(ViscousDashpots(vb)) as Box<dyn super::Stage>);
     let between: Vec<Box<dyn super::Stage>> =
         script_dashpots.map(|s| Box::new(s) as Box<dyn super::Stage>).into_iter().chain(dashpots).chain(after_velocity).collect();
     let replaced: Option<Vec<u32>> =
