@@ -17,6 +17,10 @@ pub struct ViscousBoundary {
     pub cy: Vec<f64>,
     pub beta_p: f64,
     pub beta_s: f64,
+    /// Corner disks: how many of `disks` also carry another boundary's
+    /// coefficients, and how many of this side's are in another's stage.
+    pub summed: usize,
+    pub handed_over: usize,
 }
 
 impl ViscousBoundary {
@@ -28,7 +32,7 @@ impl ViscousBoundary {
             cx.push(x);
             cy.push(y);
         }
-        ViscousBoundary { side: spec.side, disks, cx, cy, beta_p: spec.beta_p, beta_s: spec.beta_s }
+        ViscousBoundary { side: spec.side, disks, cx, cy, beta_p: spec.beta_p, beta_s: spec.beta_s, summed: 0, handed_over: 0 }
     }
 }
 
@@ -52,9 +56,11 @@ pub fn merge_shared_disks(boundaries: &mut [ViscousBoundary]) {
             }
         }
     }
-    for &(b0, n0, cx, cy, _, _) in &moved {
+    for &(b0, n0, cx, cy, b, _) in &moved {
         boundaries[b0].cx[n0] += cx;
         boundaries[b0].cy[n0] += cy;
+        boundaries[b0].summed += 1;
+        boundaries[b].handed_over += 1;
     }
     for (b, vb) in boundaries.iter_mut().enumerate() {
         let gone: std::collections::HashSet<usize> = moved.iter().filter(|m| m.4 == b).map(|m| m.5).collect();
@@ -81,7 +87,15 @@ impl Stage for ViscousDashpots {
         Some(&self.0.disks)
     }
     fn detail(&self) -> String {
-        format!("semi-implicit dashpots on {} disks, beta_p = {}, beta_s = {}", self.0.disks.len(), self.0.beta_p, self.0.beta_s)
+        let b = &self.0;
+        let mut s = format!("semi-implicit dashpots on {} disks, beta_p = {}, beta_s = {}", b.disks.len(), b.beta_p, b.beta_s);
+        if b.summed > 0 {
+            s += &format!("; {} corner disk(s) with another side's coefficients added (one dashpot of the sum)", b.summed);
+        }
+        if b.handed_over > 0 {
+            s += &format!("; {} corner disk(s) handed to an earlier side's stage (one dashpot of the sum)", b.handed_over);
+        }
+        s
     }
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
         let dt = w.dt;
