@@ -88,3 +88,28 @@ fn plan_lists_only_declared_effects() {
     assert!(!free.contains("viscous boundary"), "{free}");
     assert!(free.contains("boundary right: free"));
 }
+
+/// With no monitor of forces, the fused gather does not store the disk
+/// forces each step; the final world's are made from the contact list.
+/// They must be the same bits as a run that stores them every step (a
+/// monitor of `fx` makes it), and nothing else may change.
+#[test]
+fn disk_forces_made_on_demand_equal_the_stored_ones() {
+    let dir = tmp_dir("forces-on-demand");
+    let text = std::fs::read_to_string(bar()).unwrap();
+    let stored = write_scene(&dir, "bar_fx.dem", &(text + "\nmonitor F { at = (100, 2.5)  record = fx }\n"));
+    let plain = run_with(&bar(), SMALL_BAR, &[]);
+    let with_fx = run_with(&stored, SMALL_BAR, &[]);
+    let (a, b) = (&plain.world.disks, &with_fx.world.disks);
+    let moving = a.fx.iter().filter(|f| **f != 0.0).count();
+    assert!(moving > 100, "only {moving} disks carry a force at the end: the comparison would be empty");
+    for k in 0..a.len() {
+        assert_eq!(a.fx[k].to_bits(), b.fx[k].to_bits(), "disk {k}: fx {} against {}", a.fx[k], b.fx[k]);
+        assert_eq!(a.fy[k].to_bits(), b.fy[k].to_bits(), "disk {k}: fy");
+        assert_eq!(a.torque[k].to_bits(), b.torque[k].to_bits(), "disk {k}: torque");
+        assert_eq!(a.vx[k].to_bits(), b.vx[k].to_bits(), "disk {k}: vx");
+    }
+    for (name, c) in plain.recorder.names.iter().zip(&plain.recorder.cols) {
+        assert_eq!(c, col(&with_fx.recorder, name), "history {name} changed with a force monitor");
+    }
+}

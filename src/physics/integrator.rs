@@ -63,10 +63,20 @@ pub fn update_velocities_and_positions(w: &mut World) {
 }
 
 /// Gather and the fused update in one pass over the disks, when no stage
-/// adds forces between them: each disk's force is summed, stored (for the
-/// dashpots and the monitors) and used at once. The same bits as
-/// `forces::gather` followed by `update_velocities_and_positions`.
-pub fn gather_and_integrate(w: &mut World) {
+/// adds forces between them: each disk's force is summed and used at once,
+/// and stored in the disk force arrays only when `store_forces` (a monitor
+/// records them; otherwise the writes are a tenth of the pass's memory
+/// traffic for nothing). The same bits as `forces::gather` followed by
+/// `update_velocities_and_positions`.
+pub fn gather_and_integrate(w: &mut World, store_forces: bool) {
+    if store_forces {
+        gather_and_integrate_with::<true>(w)
+    } else {
+        gather_and_integrate_with::<false>(w)
+    }
+}
+
+fn gather_and_integrate_with<const STORE: bool>(w: &mut World) {
     let dt = w.dt;
     let c = &w.contacts;
     let (start, adj, out) = (&c.adj_start, &c.adj, &c.out);
@@ -85,7 +95,9 @@ pub fn gather_and_integrate(w: &mut World) {
                 for l in 0..fx.len() {
                     let k = base + l;
                     let f = crate::physics::forces::disk_force(start, adj, out, k);
-                    [fx[l], fy[l], tq[l]] = f;
+                    if STORE {
+                        [fx[l], fy[l], tq[l]] = f;
+                    }
                     vx[l] += dt * f[0] * inv_m[0][k];
                     vy[l] += dt * f[1] * inv_m[1][k];
                     spin[l] += dt * f[2] * inv_m[2][k];

@@ -34,6 +34,17 @@ pub struct Compiled {
     pub v_limit: f64,
 }
 
+impl Compiled {
+    /// Makes the disk force arrays current where the step leaves them
+    /// unwritten (the same bits the step would have stored), for whatever
+    /// reads them between or after steps (the REPL, the final world).
+    pub fn refresh_forces(&mut self) {
+        if self.plan.forces_on_demand {
+            crate::physics::forces::gather(&mut self.world);
+        }
+    }
+}
+
 pub struct StaticSetup {
     pub plan: Plan,
     pub held: Vec<u32>,
@@ -222,7 +233,10 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
         if fuse_gather {
             plan.stages.pop();
             plan.timers.pop();
-            plan.push(GatherIntegrate { keep });
+            // No monitor records forces: the step need not store them.
+            let store_forces = scene.monitors.iter().any(|m| m.record.iter().any(|q| matches!(q, Quantity::Fx | Quantity::Fy)));
+            plan.forces_on_demand = !store_forces;
+            plan.push(GatherIntegrate { keep, store_forces });
         } else {
             plan.push(Integrate { keep });
         }

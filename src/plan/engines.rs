@@ -206,10 +206,14 @@ impl Stage for Integrate {
     }
 }
 
-/// `Gather` and `Integrate` in one pass, when no stage adds forces between them.
+/// `Gather` and `Integrate` in one pass, when no stage adds forces between
+/// them. Unless `store_forces`, the disk forces are stored only for the
+/// kept disks (the dashpots after it read theirs); the rest are made from
+/// the contact list when something asks (`Compiled::refresh_forces`).
 #[derive(Default)]
 pub struct GatherIntegrate {
     pub keep: Option<KeptPositions>,
+    pub store_forces: bool,
 }
 
 impl Stage for GatherIntegrate {
@@ -217,14 +221,24 @@ impl Stage for GatherIntegrate {
         "gather + integrate".into()
     }
     fn detail(&self) -> String {
+        let stored = if self.store_forces { "" } else { "; disk forces stored only where a later stage reads them" };
         format!(
-            "sum contact forces per disk in fixed order, then central difference, velocity and position, in one pass{}",
+            "sum contact forces per disk in fixed order, then central difference, velocity and position, in one pass{}{stored}",
             KeptPositions::describe(&self.keep)
         )
     }
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
         KeptPositions::save(&self.keep, w);
-        integrator::gather_and_integrate(w);
+        integrator::gather_and_integrate(w, self.store_forces);
+        if !self.store_forces {
+            if let Some(keep) = &self.keep {
+                let (c, d) = (&w.contacts, &mut w.disks);
+                for &k in keep.disks.iter() {
+                    let k = k as usize;
+                    [d.fx[k], d.fy[k], d.torque[k]] = forces::disk_force(&c.adj_start, &c.adj, &c.out, k);
+                }
+            }
+        }
         Ok(())
     }
 }

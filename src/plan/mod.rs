@@ -60,11 +60,22 @@ pub struct Plan {
     /// Set-up effects folded into data (fixes as zero inverse mass), listed
     /// so the plan shows them though they cost nothing per step.
     pub folded: Vec<String>,
+    /// The step leaves the disk force arrays unwritten (a fused gather that
+    /// nothing in the step reads them from): `Compiled::refresh_forces`
+    /// makes them from the contact list.
+    pub forces_on_demand: bool,
 }
 
 impl Plan {
     pub fn new() -> Self {
-        Plan { at_start: Vec::new(), at_end: Vec::new(), stages: Vec::new(), timers: Vec::new(), folded: Vec::new() }
+        Plan {
+            at_start: Vec::new(),
+            at_end: Vec::new(),
+            stages: Vec::new(),
+            timers: Vec::new(),
+            folded: Vec::new(),
+            forces_on_demand: false,
+        }
     }
     pub fn push(&mut self, s: impl Stage + 'static) {
         self.stages.push(Box::new(s));

@@ -178,6 +178,7 @@ pub fn run_compiled(scene: &Scene, c: &mut Compiled, opts: &RunOptions) -> Resul
     if let Some(dir) = &opts.out {
         summary::write_atomic(&dir.join("summary.json"), &serde_json::to_string_pretty(&summary).unwrap()).map_err(RunError::Failed)?;
     }
+    c.refresh_forces();
     // Moved, not copied: a copy would double the model's memory at the end.
     Ok(Outcome { recorder, world: std::mem::take(&mut c.world), summary, out: opts.out.clone() })
 }

@@ -70,6 +70,7 @@ fn advance(s: &Session, n: u64) -> Fallible<()> {
     for _ in 0..n {
         st.compiled.plan.step(&mut st.compiled.world, &mut st.ctx).map_err(|e| e.message)?;
     }
+    st.compiled.refresh_forces();
     Ok(())
 }
 
