@@ -341,18 +341,15 @@ fn study(what: &str, quick: bool, out: Option<PathBuf>, doc: Option<PathBuf>) ->
     use demwave::study::{self, lateral, Bound, Options};
     let out = out.unwrap_or_else(|| PathBuf::from("out/study"));
     let start = std::time::Instant::now();
+    let written = |n: usize, csv: &str, doc: &std::path::Path| {
+        println!("{n} points in {:.0} s; {} and {} written", start.elapsed().as_secs_f64(), out.join(csv).display(), doc.display());
+    };
     if what == "lateral" {
         let doc = doc.unwrap_or_else(|| PathBuf::from("docs/lateral.md"));
         let points = lateral::sweep(quick, &mut |p| eprintln!("{}", p.line())).map_err(Failure::Run)?;
         let command = if quick { "demwave study lateral --quick" } else { "demwave study lateral" };
         lateral::write_all(&points, &out, &doc, command).map_err(Failure::Run)?;
-        println!(
-            "{} points in {:.0} s; {} and {} written",
-            points.len(),
-            start.elapsed().as_secs_f64(),
-            out.join("lateral.csv").display(),
-            doc.display()
-        );
+        written(points.len(), "lateral.csv", &doc);
         return Ok(());
     }
     if what != "accuracy" {
@@ -366,13 +363,7 @@ fn study(what: &str, quick: bool, out: Option<PathBuf>, doc: Option<PathBuf>) ->
     }
     let command = if quick { "demwave study accuracy --quick" } else { "demwave study accuracy" };
     study::write_all(&points, &bb, &out, &doc, command).map_err(Failure::Run)?;
-    println!(
-        "{} points in {:.0} s; {} and {} written",
-        points.len(),
-        start.elapsed().as_secs_f64(),
-        out.join("study.csv").display(),
-        doc.display()
-    );
+    written(points.len(), "study.csv", &doc);
     Ok(())
 }
 
