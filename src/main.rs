@@ -110,7 +110,7 @@ enum Command {
         /// runs in a process of its own, so its memory is its own).
         #[arg(long, hide = true)]
         child: Option<String>,
-        #[arg(long, hide = true, default_value_t = 1)]
+        #[arg(long, hide = true, default_value_t = 1, requires = "child")]
         threads: usize,
     },
 }
