@@ -82,3 +82,21 @@ twice(sim.count(\"left\"))
     assert!(out.contains("loaded scripts/paper/bar_lf_rv.dem: 160 disks"), "{out}");
     assert_eq!(out.lines().last().unwrap(), "8");
 }
+
+/// The step leaves interior disks' force arrays unwritten when no monitor
+/// records forces; the session makes them current after each advance, so
+/// a disk inside the pulse shows its force (0 exactly if they were stale).
+#[test]
+fn disk_forces_are_current_after_advancing() {
+    let input = "\
+sim.advance(200)
+let f = sim.disk(20).fx;
+print(f != 0.0)
+print(sim.peak_abs_fx(\"all\") > 0.0)
+:quit
+";
+    let (code, out, err) = session(&["scripts/paper/bar_lf_rv.dem", "--set", "length=100", "--set", "height=2", "--set", "T=0.1"], input);
+    assert_eq!(code, Some(0), "stderr: {err}");
+    let lines: Vec<&str> = out.lines().collect();
+    assert_eq!(lines, ["true", "true"], "the force on disk 20 (or on all) is 0 after 200 steps: {out}");
+}
