@@ -101,16 +101,28 @@ pub fn bonded_forces(w: &mut World) {
     let input = BondedInput { dt: w.dt, ci: &c.i[..nb], cj: &c.j[..nb], ref_overlap: &b.ref_overlap, strength: b.strength.as_ref() };
     let output = BondedOutput { out: &mut c.out[..nb], shear: &mut c.shear[..nb], state: &mut b.state, broken: &mut b.broken };
     // Stiffnesses from registers instead of per-bond sets when every bond
-    // shares one: this loop is memory-bound.
-    match (&b.stiffness, w.period) {
-        (BondStiffness::Uniform(u), None) => bonded_kernel(&view, &Open, &input, u, output),
-        (BondStiffness::Uniform(u), Some(p)) => bonded_kernel(&view, &p, &input, u, output),
-        (BondStiffness::PerBond(v), None) => bonded_kernel(&view, &Open, &input, v.as_slice(), output),
-        (BondStiffness::PerBond(v), Some(p)) => bonded_kernel(&view, &p, &input, v.as_slice(), output),
+    // shares one; without strengths no bond can break, and the kernel has
+    // no broken-bond path to test for (20-30 % of this stage on one thread).
+    let breakable = input.strength.is_some();
+    match (&b.stiffness, w.period, breakable) {
+        (BondStiffness::Uniform(u), None, true) => bonded_kernel::<true>(&view, &Open, &input, u, output),
+        (BondStiffness::Uniform(u), None, false) => bonded_kernel::<false>(&view, &Open, &input, u, output),
+        (BondStiffness::Uniform(u), Some(p), true) => bonded_kernel::<true>(&view, &p, &input, u, output),
+        (BondStiffness::Uniform(u), Some(p), false) => bonded_kernel::<false>(&view, &p, &input, u, output),
+        (BondStiffness::PerBond(v), None, true) => bonded_kernel::<true>(&view, &Open, &input, v.as_slice(), output),
+        (BondStiffness::PerBond(v), None, false) => bonded_kernel::<false>(&view, &Open, &input, v.as_slice(), output),
+        (BondStiffness::PerBond(v), Some(p), true) => bonded_kernel::<true>(&view, &p, &input, v.as_slice(), output),
+        (BondStiffness::PerBond(v), Some(p), false) => bonded_kernel::<false>(&view, &p, &input, v.as_slice(), output),
     }
 }
 
-fn bonded_kernel(view: &DiskView, img: &impl Image, input: &BondedInput, stiffness: &(impl SetOf + ?Sized), output: BondedOutput) {
+fn bonded_kernel<const BREAKABLE: bool>(
+    view: &DiskView,
+    img: &impl Image,
+    input: &BondedInput,
+    stiffness: &(impl SetOf + ?Sized),
+    output: BondedOutput,
+) {
     let BondedInput { dt, ci, cj, ref_overlap, strength } = *input;
     let BondedOutput { out, shear, state, broken } = output;
     let size = chunk_len(out.len());
@@ -127,7 +139,7 @@ fn bonded_kernel(view: &DiskView, img: &impl Image, input: &BondedInput, stiffne
                 let [kn, ks, mu, kna, ksa, kni] = stiffness.at(k);
                 let (n, overlap, _vn, vt) = kinematics(view, img, i, j);
                 let (mut fnormal, mut fs, mut moment) = (0.0, 0.0, 0.0);
-                if !broken[l] {
+                if !BREAKABLE || !broken[l] {
                     // Intact: the linear spring is two-sided about the
                     // bonding state and the bond holds it against sliding.
                     // The normal force comes from the change of overlap, not
@@ -142,7 +154,7 @@ fn bonded_kernel(view: &DiskView, img: &impl Image, input: &BondedInput, stiffne
                     let st = &mut state[l];
                     st[0] -= (ks + ksa) * vt * dt;
                     st[1] -= kni * (view.spin[j] - view.spin[i]) * dt;
-                    if strength.is_some_and(|s| s.fails(k, kna * stretch, bond_share(st[0], ks, ksa), st[1])) {
+                    if BREAKABLE && strength.is_some_and(|s| s.fails(k, kna * stretch, bond_share(st[0], ks, ksa), st[1])) {
                         broken[l] = true;
                         *st = [0.0; 2];
                         shear[l] = 0.0;
@@ -152,7 +164,7 @@ fn bonded_kernel(view: &DiskView, img: &impl Image, input: &BondedInput, stiffne
                         moment = st[1];
                     }
                 }
-                if broken[l] {
+                if BREAKABLE && broken[l] {
                     fnormal = linear_force(overlap, vt, dt, kn, ks, mu, &mut shear[l]);
                     fs = shear[l];
                 }
