@@ -44,34 +44,29 @@ impl ViscousBoundary {
 /// free-field side that force holds `c v_ff` (a source growing with beta:
 /// beta = 1e3 gave 100 times the input's energy).
 pub fn merge_shared_disks(boundaries: &mut [ViscousBoundary]) {
+    // Disk -> (boundary, index in it) of the boundary that keeps its dashpot.
     let mut owner: std::collections::HashMap<u32, (usize, usize)> = std::collections::HashMap::new();
-    let mut moved = Vec::new();
-    for (b, vb) in boundaries.iter().enumerate() {
-        for (n, &k) in vb.disks.iter().enumerate() {
-            match owner.get(&k) {
-                Some(&(b0, n0)) => moved.push((b0, n0, vb.cx[n], vb.cy[n], b, n)),
-                None => {
-                    owner.insert(k, (b, n));
-                }
+    for b in 0..boundaries.len() {
+        let mut kept = 0;
+        for n in 0..boundaries[b].disks.len() {
+            let (k, cx, cy) = (boundaries[b].disks[n], boundaries[b].cx[n], boundaries[b].cy[n]);
+            if let Some(&(b0, n0)) = owner.get(&k) {
+                let first = &mut boundaries[b0];
+                first.cx[n0] += cx;
+                first.cy[n0] += cy;
+                first.summed += 1;
+                boundaries[b].handed_over += 1;
+            } else {
+                owner.insert(k, (b, kept));
+                let vb = &mut boundaries[b];
+                (vb.disks[kept], vb.cx[kept], vb.cy[kept]) = (k, cx, cy);
+                kept += 1;
             }
         }
-    }
-    for &(b0, n0, cx, cy, b, _) in &moved {
-        boundaries[b0].cx[n0] += cx;
-        boundaries[b0].cy[n0] += cy;
-        boundaries[b0].summed += 1;
-        boundaries[b].handed_over += 1;
-    }
-    for (b, vb) in boundaries.iter_mut().enumerate() {
-        let gone: std::collections::HashSet<usize> = moved.iter().filter(|m| m.4 == b).map(|m| m.5).collect();
-        if gone.is_empty() {
-            continue;
-        }
-        let keep = |n: &usize| !gone.contains(n);
-        let idx: Vec<usize> = (0..vb.disks.len()).filter(keep).collect();
-        vb.disks = idx.iter().map(|&n| vb.disks[n]).collect();
-        vb.cx = idx.iter().map(|&n| vb.cx[n]).collect();
-        vb.cy = idx.iter().map(|&n| vb.cy[n]).collect();
+        let vb = &mut boundaries[b];
+        vb.disks.truncate(kept);
+        vb.cx.truncate(kept);
+        vb.cy.truncate(kept);
     }
 }
 

@@ -233,12 +233,14 @@ pub fn build(scene: &Scene) -> Result<Built, Diag> {
         let spec = scene.materials[p.material].bond.as_ref();
         spec.is_some_and(|b| b.tensile_strength.is_finite() || b.shear_strength.is_finite())
     });
-    let set_of = |i: usize, j: usize| -> (BondSet, [f64; 3]) {
+    // A pair's stiffness set, and what its strength test needs: area,
+    // inertia, radius, tensile and shear strength.
+    let set_of = |i: usize, j: usize| -> (BondSet, [f64; 5]) {
         let (mi, mj) = (&scene.materials[d.material[i] as usize], &scene.materials[d.material[j] as usize]);
         let (kn, ks, mu) = linear_params(d.r[i], d.r[j], mi, mj);
         let spec = mi.bond.as_ref().expect("bonded pack has a bond spec");
         let [kna, ksa, kni, area, inertia, radius] = bond_params(d.r[i], d.r[j], spec);
-        ([kn, ks, mu, kna, ksa, kni], [area, inertia, radius])
+        ([kn, ks, mu, kna, ksa, kni], [area, inertia, radius, spec.tensile_strength, spec.shear_strength])
     };
     // One set stored once when every bond has it (equal disks of one
     // material): the per-bond sets would be a quarter of the model.
@@ -256,8 +258,7 @@ pub fn build(scene: &Scene) -> Result<Built, Diag> {
     for &(i, j) in &bonded_pairs {
         let (i, j) = (i as usize, j as usize);
         world.contacts.push_bonded(i as u32, j as u32);
-        let (set, [area, inertia, radius]) = set_of(i, j);
-        let spec = scene.materials[d.material[i] as usize].bond.as_ref().expect("bonded pack has a bond spec");
+        let (set, [area, inertia, radius, tensile, shear]) = set_of(i, j);
         let b = &mut world.bonds;
         if let BondStiffness::PerBond(v) = &mut b.stiffness {
             v.push(set);
@@ -266,8 +267,8 @@ pub fn build(scene: &Scene) -> Result<Built, Diag> {
             strengths.area.push(area);
             strengths.inertia.push(inertia);
             strengths.radius.push(radius);
-            strengths.tensile.push(spec.tensile_strength);
-            strengths.shear.push(spec.shear_strength);
+            strengths.tensile.push(tensile);
+            strengths.shear.push(shear);
         }
         b.state.push([0.0; 2]);
         let (dx, dy) = separation(world.period.as_ref(), d.x[j] - d.x[i], d.y[j] - d.y[i]);

@@ -240,16 +240,17 @@ impl Contacts {
                 let (dx, dy) = super::period::separation(period, xj - xi, yj - yi);
                 let dist = (dx * dx + dy * dy).sqrt();
                 let overlap = d.r[i] + d.r[j] - dist;
-                let (kn, ks) = if k < self.bonded {
+                // kn, ks and (bonds only) kbn Ab.
+                let (kn, ks, kna) = if k < self.bonded {
                     let set = bonds.stiffness.at(k);
-                    (set[0], set[1])
+                    (set[0], set[1], set[3])
                 } else {
-                    (self.kn[k - self.bonded], self.ks[k - self.bonded])
+                    (self.kn[k - self.bonded], self.ks[k - self.bonded], 0.0)
                 };
                 let mut e = 0.0;
                 if k < bonds.len() && !bonds.broken[k] {
                     let s = overlap - bonds.ref_overlap[k];
-                    e += 0.5 * (kn + bonds.stiffness.at(k)[3]) * s * s;
+                    e += 0.5 * (kn + kna) * s * s;
                 } else if overlap > 0.0 {
                     e += 0.5 * kn * overlap * overlap;
                 }

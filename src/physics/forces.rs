@@ -103,16 +103,26 @@ pub fn bonded_forces(w: &mut World) {
     // Stiffnesses from registers instead of per-bond sets when every bond
     // shares one; without strengths no bond can break, and the kernel has
     // no broken-bond path to test for (20-30 % of this stage on one thread).
-    let breakable = input.strength.is_some();
-    match (&b.stiffness, w.period, breakable) {
-        (BondStiffness::Uniform(u), None, true) => bonded_kernel::<true>(&view, &Open, &input, u, output),
-        (BondStiffness::Uniform(u), None, false) => bonded_kernel::<false>(&view, &Open, &input, u, output),
-        (BondStiffness::Uniform(u), Some(p), true) => bonded_kernel::<true>(&view, &p, &input, u, output),
-        (BondStiffness::Uniform(u), Some(p), false) => bonded_kernel::<false>(&view, &p, &input, u, output),
-        (BondStiffness::PerBond(v), None, true) => bonded_kernel::<true>(&view, &Open, &input, v.as_slice(), output),
-        (BondStiffness::PerBond(v), None, false) => bonded_kernel::<false>(&view, &Open, &input, v.as_slice(), output),
-        (BondStiffness::PerBond(v), Some(p), true) => bonded_kernel::<true>(&view, &p, &input, v.as_slice(), output),
-        (BondStiffness::PerBond(v), Some(p), false) => bonded_kernel::<false>(&view, &p, &input, v.as_slice(), output),
+    match &b.stiffness {
+        BondStiffness::Uniform(u) => bonded_kernel_for(&view, w.period, &input, u, output),
+        BondStiffness::PerBond(v) => bonded_kernel_for(&view, w.period, &input, v.as_slice(), output),
+    }
+}
+
+/// The bonded kernel compiled for the image (open or periodic) and for
+/// whether a bond can break at all.
+fn bonded_kernel_for(
+    view: &DiskView,
+    period: Option<crate::model::Period>,
+    input: &BondedInput,
+    stiffness: &(impl SetOf + ?Sized),
+    output: BondedOutput,
+) {
+    match (period, input.strength.is_some()) {
+        (None, true) => bonded_kernel::<true>(view, &Open, input, stiffness, output),
+        (None, false) => bonded_kernel::<false>(view, &Open, input, stiffness, output),
+        (Some(p), true) => bonded_kernel::<true>(view, &p, input, stiffness, output),
+        (Some(p), false) => bonded_kernel::<false>(view, &p, input, stiffness, output),
     }
 }
 

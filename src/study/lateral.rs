@@ -56,7 +56,7 @@ fn run_with(sets: &[String]) -> Result<Run, String> {
 }
 
 fn column<'a>(r: &'a Recorder, name: &str) -> Result<&'a [f64], String> {
-    r.names.iter().position(|n| n == name).map(|k| r.cols[k].as_slice()).ok_or_else(|| format!("no history `{name}`"))
+    r.column(name).ok_or_else(|| format!("no history `{name}`"))
 }
 
 fn peak(v: &[f64]) -> f64 {
