@@ -30,6 +30,9 @@ pub struct Contacts {
     /// periodic edge (the neighbour grid puts them last): only they need
     /// the minimum image.
     pub wrapped_from: usize,
+    /// Counts the adjacency rebuilds: whatever depends on the list's order
+    /// (the blocked step's layout) was made for one generation.
+    pub generation: u64,
 }
 
 pub const J_BIT: u32 = 1 << 31;
@@ -207,6 +210,7 @@ impl Contacts {
 
     /// Rebuilds the per-disk adjacency (counting sort: fixed order).
     pub fn rebuild_adjacency(&mut self, n_disks: usize) {
+        self.generation += 1;
         self.adj_start.clear();
         self.adj_start.resize(n_disks + 1, 0);
         for k in 0..self.len() {

@@ -1,62 +1,171 @@
 //! Per-contact forces in parallel into the flat contact list, then a gather
 //! per disk in fixed adjacency order: bit-identical on any thread count.
+//!
+//! Each kernel works on a span of the list (`ContactSpan`), so one compiled
+//! loop serves both the parallel passes here and the blocked step
+//! (`physics::blocked`).
 
 use rayon::prelude::*;
 
 use super::contact_law::{geometry, kinematics, linear_force, relative_velocity, DiskView};
-use crate::model::contacts::{BondSet, BondStiffness, BondStrengths, J_BIT};
+use crate::model::contacts::{BondSet, BondStiffness, BondStrengths, Contacts, J_BIT};
 use crate::model::period::{Image, Open};
-use crate::model::World;
+use crate::model::{Period, World};
 
 use super::chunk_len;
 
-/// Linear contact forces for the unbonded contacts `first..`. In a
-/// periodic model only the wrapped tail takes the minimum image: on every
-/// other pair it would be wasted work.
-pub fn unbonded_forces(w: &mut World, first: usize) {
-    let n = w.contacts.len();
-    match w.period {
-        Some(p) => {
-            let wrap = w.contacts.wrapped_from.clamp(first, n);
-            unbonded_kernel(w, first..wrap, &Open);
-            unbonded_kernel(w, wrap..n, &p);
-        }
-        None => unbonded_kernel(w, first..n, &Open),
-    }
+/// The writable state of the contacts `k0..k0 + out.len()`: force records
+/// and shear slots, and for bonded spans the bond state and broken flags
+/// (empty for unbonded spans).
+pub struct SpanOutput<'a> {
+    pub out: &'a mut [[f64; 4]],
+    pub shear: &'a mut [f64],
+    pub state: &'a mut [[f64; 2]],
+    pub broken: &'a mut [bool],
 }
 
-fn unbonded_kernel(w: &mut World, range: std::ops::Range<usize>, img: &impl Image) {
-    let first = range.start;
-    let dt = w.dt;
-    let d = &w.disks;
-    let view = DiskView { x: &d.x, y: &d.y, vx: &d.vx, vy: &d.vy, spin: &d.spin, r: &d.r };
-    let c = &mut w.contacts;
-    let p = first - c.bonded;
-    let (ci, cj, kn, ks, mu) = (&c.i[first..], &c.j[first..], &c.kn[p..], &c.ks[p..], &c.friction[p..]);
-    let size = chunk_len(range.len());
-    c.out[range.clone()].par_chunks_mut(size).zip(c.shear[range].par_chunks_mut(size)).enumerate().for_each(|(chunk, (out, shear))| {
-        let base = chunk * size;
+/// A contact kernel compiled for one image, stiffness storage and
+/// breakability. `view` holds the disks from `d0` on: contact indices are
+/// taken less `d0`, so that a span can read a task's own slice of disks.
+pub trait ContactSpan: Sync {
+    fn run(&self, view: &DiskView, d0: usize, k0: usize, span: SpanOutput);
+}
+
+/// `view` with every array cut to the same length, so that one check of
+/// a pair's indices covers all its reads (the compiler drops the rest).
+#[inline(always)]
+fn even<'a>(view: &DiskView<'a>) -> DiskView<'a> {
+    let n = view.x.len();
+    DiskView { x: view.x, y: &view.y[..n], vx: &view.vx[..n], vy: &view.vy[..n], spin: &view.spin[..n], r: &view.r[..n] }
+}
+
+/// The disk arrays a force kernel reads, from disk 0.
+pub fn disk_view(d: &crate::model::Disks) -> DiskView<'_> {
+    DiskView { x: &d.x, y: &d.y, vx: &d.vx, vy: &d.vy, spin: &d.spin, r: &d.r }
+}
+
+/// What the contact kernels read of the contact list, apart from what
+/// they write (`ContactState`).
+#[derive(Clone, Copy)]
+pub struct ContactReads<'a> {
+    pub bonded: usize,
+    pub ci: &'a [u32],
+    pub cj: &'a [u32],
+    /// The per-disk adjacency, for the gather.
+    pub adj_start: &'a [u32],
+    pub adj: &'a [u32],
+    kn: &'a [f64],
+    ks: &'a [f64],
+    friction: &'a [f64],
+    ref_overlap: &'a [f64],
+    strength: Option<&'a BondStrengths>,
+    stiffness: &'a BondStiffness,
+}
+
+/// What the contact kernels write: indexed by contact (`state` and
+/// `broken` by bond, which is the same for the bonded contacts).
+pub struct ContactState<'a> {
+    pub out: &'a mut [[f64; 4]],
+    pub shear: &'a mut [f64],
+    pub state: &'a mut [[f64; 2]],
+    pub broken: &'a mut [bool],
+}
+
+/// The contact list and bonds of `w`, split into what the kernels read and
+/// what they write, with the disks to read.
+pub fn split(w: &mut World) -> (DiskView<'_>, ContactReads<'_>, ContactState<'_>) {
+    let (reads, state) = split_contacts(&mut w.contacts, &mut w.bonds);
+    (disk_view(&w.disks), reads, state)
+}
+
+/// A contact list and its bonds split into what the kernels read and what
+/// they write.
+pub fn split_contacts<'a>(c: &'a mut Contacts, b: &'a mut crate::model::Bonds) -> (ContactReads<'a>, ContactState<'a>) {
+    let reads = ContactReads {
+        bonded: c.bonded,
+        ci: &c.i,
+        cj: &c.j,
+        adj_start: &c.adj_start,
+        adj: &c.adj,
+        kn: &c.kn,
+        ks: &c.ks,
+        friction: &c.friction,
+        ref_overlap: &b.ref_overlap,
+        strength: b.strength.as_ref(),
+        stiffness: &b.stiffness,
+    };
+    let state = ContactState { out: &mut c.out, shear: &mut c.shear, state: &mut b.state, broken: &mut b.broken };
+    (reads, state)
+}
+
+/// Unbonded contacts: the linear law with Coulomb friction (contact `k`'s
+/// parameters at `k - bonded`).
+pub struct UnbondedKernel<'a, I: Image> {
+    pub img: I,
+    pub dt: f64,
+    pub reads: ContactReads<'a>,
+}
+
+impl<I: Image> ContactSpan for UnbondedKernel<'_, I> {
+    fn run(&self, view: &DiskView, d0: usize, k0: usize, span: SpanOutput) {
+        let SpanOutput { out, shear, .. } = span;
+        let (dt, c) = (self.dt, &self.reads);
+        let end = k0 + out.len();
+        let (ci, cj) = (&c.ci[k0..end], &c.cj[k0..end]);
+        let (p, q) = (k0 - c.bonded, end - c.bonded);
+        let (kn, ks, mu) = (&c.kn[p..q], &c.ks[p..q], &c.friction[p..q]);
+        let shear = &mut shear[..out.len()];
+        let view = &even(view);
         for l in 0..out.len() {
-            let k = base + l;
-            let (i, j) = (ci[k] as usize, cj[k] as usize);
-            let (n, overlap) = geometry(&view, img, i, j);
+            let (i, j) = (ci[l] as usize - d0, cj[l] as usize - d0);
+            assert!(i < view.x.len() && j < view.x.len());
+            let (n, overlap) = geometry(view, &self.img, i, j);
             if overlap <= 0.0 {
                 // A neighbour within the skin but not touching.
                 shear[l] = 0.0;
                 out[l] = [0.0; 4];
                 continue;
             }
-            let (_vn, vt) = relative_velocity(&view, i, j, n);
-            let fnormal = linear_force(overlap, vt, dt, kn[k], ks[k], mu[k], &mut shear[l]);
+            let (_vn, vt) = relative_velocity(view, i, j, n);
+            let fnormal = linear_force(overlap, vt, dt, kn[l], ks[l], mu[l], &mut shear[l]);
             let fs = shear[l];
             out[l] = [fnormal * n[0] - fs * n[1], fnormal * n[1] + fs * n[0], -view.r[i] * fs, -view.r[j] * fs];
         }
+    }
+}
+
+/// Runs an unbonded kernel over the contacts `k0..k0 + out.len()` in
+/// parallel chunks.
+fn par_unbonded(view: &DiskView, kernel: &dyn ContactSpan, k0: usize, out: &mut [[f64; 4]], shear: &mut [f64]) {
+    let size = chunk_len(out.len());
+    out.par_chunks_mut(size).zip(shear.par_chunks_mut(size)).enumerate().for_each(|(chunk, (out, shear))| {
+        kernel.run(view, 0, k0 + chunk * size, SpanOutput { out, shear, state: &mut [], broken: &mut [] })
     });
+}
+
+/// Linear contact forces for the unbonded contacts `first..`. In a
+/// periodic model only the wrapped tail takes the minimum image: on every
+/// other pair it would be wasted work.
+pub fn unbonded_forces(w: &mut World, first: usize) {
+    let n = w.contacts.len();
+    let (period, dt) = (w.period, w.dt);
+    let wrap = match period {
+        Some(_) => w.contacts.wrapped_from.clamp(first, n),
+        None => n,
+    };
+    let (view, reads, st) = split(w);
+    let (out, shear) = (&mut st.out[first..n], &mut st.shear[first..n]);
+    let (out_head, out_tail) = out.split_at_mut(wrap - first);
+    let (shear_head, shear_tail) = shear.split_at_mut(wrap - first);
+    par_unbonded(&view, &UnbondedKernel { img: Open, dt, reads }, first, out_head, shear_head);
+    if let Some(p) = period {
+        par_unbonded(&view, &UnbondedKernel { img: p, dt, reads }, wrap, out_tail, shear_tail);
+    }
 }
 
 /// Stiffnesses of bonded contact `k` (a `BondSet`), so that the kernel is
 /// compiled once for a shared set and once for per-bond sets.
-trait SetOf: Sync {
+pub trait SetOf: Sync {
     fn at(&self, k: usize) -> BondSet;
 }
 
@@ -75,112 +184,111 @@ impl SetOf for [BondSet] {
     }
 }
 
-/// What the bonded kernel reads besides the disks and the stiffnesses.
-struct BondedInput<'a> {
+/// Bonded contacts: linear contact plus parallel bond, compiled for the
+/// image, the stiffness storage and whether a bond can break at all.
+pub struct BondedKernel<'a, I: Image, S: SetOf + ?Sized, const BREAKABLE: bool> {
+    img: I,
     dt: f64,
-    ci: &'a [u32],
-    cj: &'a [u32],
-    ref_overlap: &'a [f64],
-    strength: Option<&'a BondStrengths>,
+    reads: ContactReads<'a>,
+    stiffness: &'a S,
 }
 
-/// What it writes.
-struct BondedOutput<'a> {
-    out: &'a mut [[f64; 4]],
-    shear: &'a mut [f64],
-    state: &'a mut [[f64; 2]],
-    broken: &'a mut [bool],
+/// Runs `f` with the bonded kernel for this model: stiffnesses from
+/// registers instead of per-bond sets when every bond shares one; without
+/// strengths no bond can break, and the kernel has no broken-bond path to
+/// test for (20-30 % of the bonded stage on one thread).
+pub fn with_bonded_kernel<R>(period: Option<Period>, dt: f64, reads: ContactReads, f: impl FnOnce(&dyn ContactSpan) -> R) -> R {
+    match reads.stiffness {
+        BondStiffness::Uniform(u) => by_image(period, dt, reads, u, f),
+        BondStiffness::PerBond(v) => by_image(period, dt, reads, v.as_slice(), f),
+    }
+}
+
+fn by_image<'a, S: SetOf + ?Sized, R>(
+    period: Option<Period>,
+    dt: f64,
+    reads: ContactReads<'a>,
+    stiffness: &'a S,
+    f: impl FnOnce(&dyn ContactSpan) -> R,
+) -> R {
+    match (period, reads.strength.is_some()) {
+        (None, true) => f(&BondedKernel::<_, S, true> { img: Open, dt, reads, stiffness }),
+        (None, false) => f(&BondedKernel::<_, S, false> { img: Open, dt, reads, stiffness }),
+        (Some(p), true) => f(&BondedKernel::<_, S, true> { img: p, dt, reads, stiffness }),
+        (Some(p), false) => f(&BondedKernel::<_, S, false> { img: p, dt, reads, stiffness }),
+    }
 }
 
 /// Linear plus parallel-bond forces for the bonded contacts `0..bonds.len()`.
 pub fn bonded_forces(w: &mut World) {
     let nb = w.bonds.len();
-    let d = &w.disks;
-    let view = DiskView { x: &d.x, y: &d.y, vx: &d.vx, vy: &d.vy, spin: &d.spin, r: &d.r };
-    let (c, b) = (&mut w.contacts, &mut w.bonds);
-    let input = BondedInput { dt: w.dt, ci: &c.i[..nb], cj: &c.j[..nb], ref_overlap: &b.ref_overlap, strength: b.strength.as_ref() };
-    let output = BondedOutput { out: &mut c.out[..nb], shear: &mut c.shear[..nb], state: &mut b.state, broken: &mut b.broken };
-    // Stiffnesses from registers instead of per-bond sets when every bond
-    // shares one; without strengths no bond can break, and the kernel has
-    // no broken-bond path to test for (20-30 % of this stage on one thread).
-    match &b.stiffness {
-        BondStiffness::Uniform(u) => bonded_kernel_for(&view, w.period, &input, u, output),
-        BondStiffness::PerBond(v) => bonded_kernel_for(&view, w.period, &input, v.as_slice(), output),
-    }
+    let (period, dt) = (w.period, w.dt);
+    let (view, reads, st) = split(w);
+    let span = SpanOutput { out: &mut st.out[..nb], shear: &mut st.shear[..nb], state: st.state, broken: st.broken };
+    with_bonded_kernel(period, dt, reads, |kernel| par_bonded(&view, kernel, span));
 }
 
-/// The bonded kernel compiled for the image (open or periodic) and for
-/// whether a bond can break at all.
-fn bonded_kernel_for(
-    view: &DiskView,
-    period: Option<crate::model::Period>,
-    input: &BondedInput,
-    stiffness: &(impl SetOf + ?Sized),
-    output: BondedOutput,
-) {
-    match (period, input.strength.is_some()) {
-        (None, true) => bonded_kernel::<true>(view, &Open, input, stiffness, output),
-        (None, false) => bonded_kernel::<false>(view, &Open, input, stiffness, output),
-        (Some(p), true) => bonded_kernel::<true>(view, &p, input, stiffness, output),
-        (Some(p), false) => bonded_kernel::<false>(view, &p, input, stiffness, output),
-    }
-}
-
-fn bonded_kernel<const BREAKABLE: bool>(
-    view: &DiskView,
-    img: &impl Image,
-    input: &BondedInput,
-    stiffness: &(impl SetOf + ?Sized),
-    output: BondedOutput,
-) {
-    let BondedInput { dt, ci, cj, ref_overlap, strength } = *input;
-    let BondedOutput { out, shear, state, broken } = output;
+/// Runs a bonded kernel over the bonded contacts (`0..out.len()`) in
+/// parallel chunks.
+fn par_bonded(view: &DiskView, kernel: &dyn ContactSpan, span: SpanOutput) {
+    let SpanOutput { out, shear, state, broken } = span;
     let size = chunk_len(out.len());
     out.par_chunks_mut(size)
         .zip(shear.par_chunks_mut(size))
         .zip(state.par_chunks_mut(size))
         .zip(broken.par_chunks_mut(size))
         .enumerate()
-        .for_each(|(chunk, (((out, shear), state), broken))| {
-            let base = chunk * size;
-            for l in 0..out.len() {
-                let k = base + l;
-                let (i, j) = (ci[k] as usize, cj[k] as usize);
-                let [kn, ks, mu, kna, ksa, kni] = stiffness.at(k);
-                let (n, overlap, _vn, vt) = kinematics(view, img, i, j);
-                let (mut fnormal, mut fs, mut moment) = (0.0, 0.0, 0.0);
-                if !BREAKABLE || !broken[l] {
-                    // Intact: the linear spring is two-sided about the
-                    // bonding state and the bond holds it against sliding.
-                    // The normal force comes from the change of overlap, not
-                    // summed from `vn dt`: that sum over-counts the stretch
-                    // by (sideways relative step)^2 / 2d every step, as the
-                    // normal turns, a self-stress growing with time.
-                    // The contact's and the bond's shear springs take the
-                    // same increments, so one sum holds both (`state[0]`,
-                    // with ks + kbs Ab): the contact's own shear slot is
-                    // neither read nor written while the bond holds.
-                    let stretch = overlap - ref_overlap[k];
-                    let st = &mut state[l];
-                    st[0] -= (ks + ksa) * vt * dt;
-                    st[1] -= kni * (view.spin[j] - view.spin[i]) * dt;
-                    if BREAKABLE && strength.is_some_and(|s| s.fails(k, kna * stretch, bond_share(st[0], ks, ksa), st[1])) {
-                        broken[l] = true;
-                        *st = [0.0; 2];
-                        shear[l] = 0.0;
-                    } else {
-                        fnormal = (kn + kna) * stretch;
-                        fs = st[0];
-                        moment = st[1];
-                    }
+        .for_each(|(chunk, (((out, shear), state), broken))| kernel.run(view, 0, chunk * size, SpanOutput { out, shear, state, broken }));
+}
+
+impl<I: Image, S: SetOf + ?Sized, const BREAKABLE: bool> ContactSpan for BondedKernel<'_, I, S, BREAKABLE> {
+    fn run(&self, view: &DiskView, d0: usize, k0: usize, span: SpanOutput) {
+        let SpanOutput { out, shear, state, broken } = span;
+        let (dt, c) = (self.dt, &self.reads);
+        let end = k0 + out.len();
+        let (ci, cj, ref_overlap) = (&c.ci[k0..end], &c.cj[k0..end], &c.ref_overlap[k0..end]);
+        let (shear, state) = (&mut shear[..out.len()], &mut state[..out.len()]);
+        let broken = if BREAKABLE { &mut broken[..out.len()] } else { broken };
+        let view = &even(view);
+        for l in 0..out.len() {
+            let k = k0 + l;
+            let (i, j) = (ci[l] as usize - d0, cj[l] as usize - d0);
+            assert!(i < view.x.len() && j < view.x.len());
+            let [kn, ks, mu, kna, ksa, kni] = self.stiffness.at(k);
+            let (n, overlap, _vn, vt) = kinematics(view, &self.img, i, j);
+            let (mut fnormal, mut fs, mut moment) = (0.0, 0.0, 0.0);
+            if !BREAKABLE || !broken[l] {
+                // Intact: the linear spring is two-sided about the bonding
+                // state and the bond holds it against sliding. The normal
+                // force comes from the change of overlap, not summed from
+                // `vn dt`: that sum over-counts the stretch by (sideways
+                // relative step)^2 / 2d every step, as the normal turns, a
+                // self-stress growing with time. The contact's and the
+                // bond's shear springs take the same increments, so one sum
+                // holds both (`state[0]`, with ks + kbs Ab): the contact's
+                // own shear slot is neither read nor written while the bond
+                // holds.
+                let stretch = overlap - ref_overlap[l];
+                let st = &mut state[l];
+                st[0] -= (ks + ksa) * vt * dt;
+                st[1] -= kni * (view.spin[j] - view.spin[i]) * dt;
+                if BREAKABLE && c.strength.is_some_and(|s| s.fails(k, kna * stretch, bond_share(st[0], ks, ksa), st[1])) {
+                    broken[l] = true;
+                    *st = [0.0; 2];
+                    shear[l] = 0.0;
+                } else {
+                    fnormal = (kn + kna) * stretch;
+                    fs = st[0];
+                    moment = st[1];
                 }
-                if BREAKABLE && broken[l] {
-                    fnormal = linear_force(overlap, vt, dt, kn, ks, mu, &mut shear[l]);
-                    fs = shear[l];
-                }
-                out[l] = [fnormal * n[0] - fs * n[1], fnormal * n[1] + fs * n[0], -view.r[i] * fs - moment, -view.r[j] * fs + moment];
             }
-        });
+            if BREAKABLE && broken[l] {
+                fnormal = linear_force(overlap, vt, dt, kn, ks, mu, &mut shear[l]);
+                fs = shear[l];
+            }
+            out[l] = [fnormal * n[0] - fs * n[1], fnormal * n[1] + fs * n[0], -view.r[i] * fs - moment, -view.r[j] * fs + moment];
+        }
+    }
 }
 
 /// The bond's part of an intact bond's shear force `total` (the contact's
@@ -194,12 +302,25 @@ pub fn bond_share(total: f64, ks: f64, ksa: f64) -> f64 {
     }
 }
 
+/// Contact force records by contact index: the list itself, or (in the
+/// blocked step) a shared view of a list that tasks write in disjoint spans.
+pub trait Records {
+    fn at(&self, k: usize) -> &[f64; 4];
+}
+
+impl Records for [[f64; 4]] {
+    #[inline(always)]
+    fn at(&self, k: usize) -> &[f64; 4] {
+        &self[k]
+    }
+}
+
 /// Sums each disk's contact forces in adjacency order and overwrites the
 /// disk force and torque arrays.
 pub fn gather(w: &mut World) {
     let c = &w.contacts;
     let d = &mut w.disks;
-    let (start, adj, out) = (&c.adj_start, &c.adj, &c.out);
+    let (start, adj, out) = (&c.adj_start, &c.adj, c.out.as_slice());
     let size = chunk_len(d.len());
     d.fx.par_chunks_mut(size).zip(d.fy.par_chunks_mut(size)).zip(d.torque.par_chunks_mut(size)).enumerate().for_each(
         |(chunk, ((fx, fy), tq))| {
@@ -213,10 +334,16 @@ pub fn gather(w: &mut World) {
 
 /// Force and torque on `disk`: its contacts' outputs summed in adjacency order.
 #[inline(always)]
-pub fn disk_force(start: &[u32], adj: &[u32], out: &[[f64; 4]], disk: usize) -> [f64; 3] {
+pub fn disk_force(start: &[u32], adj: &[u32], out: &(impl Records + ?Sized), disk: usize) -> [f64; 3] {
+    disk_force_at(start[disk] as usize..start[disk + 1] as usize, adj, out)
+}
+
+/// The same for the adjacency entries `entries`.
+#[inline(always)]
+pub fn disk_force_at(entries: std::ops::Range<usize>, adj: &[u32], out: &(impl Records + ?Sized)) -> [f64; 3] {
     let (mut sx, mut sy, mut st) = (0.0, 0.0, 0.0);
-    for &e in &adj[start[disk] as usize..start[disk + 1] as usize] {
-        let o = &out[(e & !J_BIT) as usize];
+    for &e in &adj[entries] {
+        let o = out.at((e & !J_BIT) as usize);
         // Branch-free (the i/j pattern of a random pack defeats
         // prediction); `a + (-1) b` is `a - b` to the bit.
         let is_j = (e >> 31) as usize;

@@ -4,6 +4,8 @@
 use rayon::prelude::*;
 
 use crate::model::World;
+use crate::physics::contact_law::DiskView;
+use crate::physics::forces::{disk_force_at, Records};
 
 use super::chunk_len;
 
@@ -68,46 +70,171 @@ pub fn update_velocities_and_positions(w: &mut World) {
 /// records them; otherwise the writes are a tenth of the pass's memory
 /// traffic for nothing). The same bits as `forces::gather` followed by
 /// `update_velocities_and_positions`.
-pub fn gather_and_integrate(w: &mut World, store_forces: bool) {
+/// `uniform`: the inverse masses when every disk has the same
+/// (`uniform_inverse_mass`), read from registers instead of three arrays.
+pub fn gather_and_integrate(w: &mut World, store_forces: bool, uniform: Option<[f64; 3]>) {
     if store_forces {
-        gather_and_integrate_with::<true>(w)
+        gather_and_integrate_with::<true>(w, uniform)
     } else {
-        gather_and_integrate_with::<false>(w)
+        gather_and_integrate_with::<false>(w, uniform)
     }
 }
 
-fn gather_and_integrate_with<const STORE: bool>(w: &mut World) {
-    let dt = w.dt;
-    let c = &w.contacts;
-    let (start, adj, out) = (&c.adj_start, &c.adj, &c.out);
-    let d = &mut w.disks;
-    let inv_m = [&d.inv_mx, &d.inv_my, &d.inv_i];
-    let size = chunk_len(d.len());
-    let fastest2 =
-        d.fx.par_chunks_mut(size)
-            .zip(d.fy.par_chunks_mut(size))
-            .zip(d.torque.par_chunks_mut(size))
-            .zip(d.vx.par_chunks_mut(size).zip(d.vy.par_chunks_mut(size)).zip(d.spin.par_chunks_mut(size)))
-            .zip(d.x.par_chunks_mut(size).zip(d.y.par_chunks_mut(size)))
-            .enumerate()
-            .map(|(chunk, ((((fx, fy), tq), ((vx, vy), spin)), (x, y)))| {
-                let base = chunk * size;
-                for l in 0..fx.len() {
-                    let k = base + l;
-                    let f = crate::physics::forces::disk_force(start, adj, out, k);
-                    if STORE {
-                        [fx[l], fy[l], tq[l]] = f;
-                    }
-                    vx[l] += dt * f[0] * inv_m[0][k];
-                    vy[l] += dt * f[1] * inv_m[1][k];
-                    spin[l] += dt * f[2] * inv_m[2][k];
-                    x[l] += dt * vx[l];
-                    y[l] += dt * vy[l];
-                }
-                fastest_squared(vx, vy)
-            })
-            .reduce(|| 0.0, f64::max);
-    w.travel += dt * fastest2.sqrt();
+/// The inverse masses (x, y, rotation) of every disk, if they are the same
+/// for all (equal disks, fixed alike: the paper's bar). They are set when a
+/// scene compiles and not changed by the step.
+pub fn uniform_inverse_mass(d: &crate::model::Disks) -> Option<[f64; 3]> {
+    let first = [*d.inv_mx.first()?, *d.inv_my.first()?, *d.inv_i.first()?];
+    let same = |a: &[f64], v: f64| a.iter().all(|&x| x.to_bits() == v.to_bits());
+    (same(&d.inv_mx, first[0]) && same(&d.inv_my, first[1]) && same(&d.inv_i, first[2])).then_some(first)
+}
+
+fn gather_and_integrate_with<const STORE: bool>(w: &mut World, uniform: Option<[f64; 3]>) {
+    let (reads, span) = GatherReads::split(w.dt, &w.contacts.adj_start, &w.contacts.adj, &mut w.disks, uniform);
+    let out = w.contacts.out.as_slice();
+    let size = chunk_len(span.x.len());
+    let fastest2 = span.par_chunks(size).enumerate().map(|(chunk, s)| reads.span::<STORE>(out, chunk * size, s)).reduce(|| 0.0, f64::max);
+    w.travel += w.dt * fastest2.sqrt();
+}
+
+/// The disk arrays the fused gather and update writes, for the disks from
+/// some `d0` on.
+pub struct DiskSpan<'a> {
+    pub fx: &'a mut [f64],
+    pub fy: &'a mut [f64],
+    pub tq: &'a mut [f64],
+    pub vx: &'a mut [f64],
+    pub vy: &'a mut [f64],
+    pub spin: &'a mut [f64],
+    pub x: &'a mut [f64],
+    pub y: &'a mut [f64],
+}
+
+impl<'a> DiskSpan<'a> {
+    /// The span cut into consecutive spans of `size` disks (the last shorter).
+    pub fn par_chunks(self, size: usize) -> impl IndexedParallelIterator<Item = DiskSpan<'a>> {
+        let DiskSpan { fx, fy, tq, vx, vy, spin, x, y } = self;
+        fx.par_chunks_mut(size)
+            .zip(fy.par_chunks_mut(size))
+            .zip(tq.par_chunks_mut(size))
+            .zip(vx.par_chunks_mut(size).zip(vy.par_chunks_mut(size)).zip(spin.par_chunks_mut(size)))
+            .zip(x.par_chunks_mut(size).zip(y.par_chunks_mut(size)))
+            .map(|((((fx, fy), tq), ((vx, vy), spin)), (x, y))| DiskSpan { fx, fy, tq, vx, vy, spin, x, y })
+    }
+
+    /// What a force kernel reads of these disks (`r` from the same disk on).
+    pub fn view<'b>(&'b self, r: &'b [f64]) -> DiskView<'b> {
+        DiskView { x: self.x, y: self.y, vx: self.vx, vy: self.vy, spin: self.spin, r }
+    }
+
+    /// Disks `range` of this span (indices relative to its start).
+    pub fn sub(&mut self, range: std::ops::Range<usize>) -> DiskSpan<'_> {
+        DiskSpan {
+            fx: &mut self.fx[range.clone()],
+            fy: &mut self.fy[range.clone()],
+            tq: &mut self.tq[range.clone()],
+            vx: &mut self.vx[range.clone()],
+            vy: &mut self.vy[range.clone()],
+            spin: &mut self.spin[range.clone()],
+            x: &mut self.x[range.clone()],
+            y: &mut self.y[range],
+        }
+    }
+}
+
+/// What the fused gather and update reads besides the force records: the
+/// adjacency and the inverse masses, from disk 0.
+pub struct GatherReads<'a> {
+    pub dt: f64,
+    /// Radii, for the force kernels (which the update does not write).
+    pub r: &'a [f64],
+    start: &'a [u32],
+    adj: &'a [u32],
+    inv_m: [&'a [f64]; 3],
+    uniform: Option<[f64; 3]>,
+}
+
+/// Inverse masses of a span's disks, by the disk's place in the span.
+trait InverseMass {
+    fn at(&self, l: usize) -> [f64; 3];
+}
+
+struct PerDisk<'a>([&'a [f64]; 3]);
+
+impl InverseMass for PerDisk<'_> {
+    #[inline(always)]
+    fn at(&self, l: usize) -> [f64; 3] {
+        [self.0[0][l], self.0[1][l], self.0[2][l]]
+    }
+}
+
+struct Uniform([f64; 3]);
+
+impl InverseMass for Uniform {
+    #[inline(always)]
+    fn at(&self, _: usize) -> [f64; 3] {
+        self.0
+    }
+}
+
+impl<'a> GatherReads<'a> {
+    /// An adjacency (`start`, `adj`) and the disks' inverse masses, and
+    /// every disk as a span.
+    /// `uniform` as for `gather_and_integrate`.
+    pub fn split(
+        dt: f64,
+        start: &'a [u32],
+        adj: &'a [u32],
+        d: &'a mut crate::model::Disks,
+        uniform: Option<[f64; 3]>,
+    ) -> (GatherReads<'a>, DiskSpan<'a>) {
+        let reads = GatherReads { dt, r: &d.r, start, adj, inv_m: [&d.inv_mx, &d.inv_my, &d.inv_i], uniform };
+        let span = DiskSpan {
+            fx: &mut d.fx,
+            fy: &mut d.fy,
+            tq: &mut d.torque,
+            vx: &mut d.vx,
+            vy: &mut d.vy,
+            spin: &mut d.spin,
+            x: &mut d.x,
+            y: &mut d.y,
+        };
+        (reads, span)
+    }
+
+    /// Gathers and integrates the disks `d0..d0 + span.x.len()`; returns
+    /// their largest `|v|^2`. Disk forces are stored only when `STORE`.
+    pub fn span<const STORE: bool>(&self, out: &(impl Records + ?Sized), d0: usize, span: DiskSpan) -> f64 {
+        let m = span.x.len();
+        match self.uniform {
+            Some(u) => self.span_with::<STORE>(out, d0, span, &Uniform(u)),
+            None => self.span_with::<STORE>(out, d0, span, &PerDisk(self.inv_m.map(|a| &a[d0..d0 + m]))),
+        }
+    }
+
+    #[inline(never)]
+    fn span_with<const STORE: bool>(&self, out: &(impl Records + ?Sized), d0: usize, span: DiskSpan, inv_m: &impl InverseMass) -> f64 {
+        let DiskSpan { fx, fy, tq, vx, vy, spin, x, y } = span;
+        // Every array cut to the span's length: one bound for all reads.
+        let m = x.len();
+        let (vx, vy, spin, y) = (&mut vx[..m], &mut vy[..m], &mut spin[..m], &mut y[..m]);
+        let (fx, fy, tq) = if STORE { (&mut fx[..m], &mut fy[..m], &mut tq[..m]) } else { (fx, fy, tq) };
+        let start = &self.start[d0..d0 + m + 1];
+        let dt = self.dt;
+        for l in 0..m {
+            let f = disk_force_at(start[l] as usize..start[l + 1] as usize, self.adj, out);
+            if STORE {
+                [fx[l], fy[l], tq[l]] = f;
+            }
+            let inv = inv_m.at(l);
+            vx[l] += dt * f[0] * inv[0];
+            vy[l] += dt * f[1] * inv[1];
+            spin[l] += dt * f[2] * inv[2];
+            x[l] += dt * vx[l];
+            y[l] += dt * vy[l];
+        }
+        fastest_squared(vx, vy)
+    }
 }
 
 /// Largest `vx^2 + vy^2`, in four explicit lanes so that it vectorises

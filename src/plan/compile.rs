@@ -231,12 +231,15 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
     let fuse_gather = gather_last && plan.stages.len() == reaction_slot && scene.static_stage.is_none() && replaced.is_some();
     let integrate = |plan: &mut Plan, keep: Option<KeptPositions>| {
         if fuse_gather {
-            plan.stages.pop();
-            plan.timers.pop();
+            // The contact stages and the gather (the plan's last three, or
+            // two without bonds) go into one blocked step.
+            let fused = if world.bonds.is_empty() { 2 } else { 3 };
+            plan.stages.truncate(plan.stages.len() - fused);
+            plan.timers.truncate(plan.timers.len() - fused);
             // No monitor records forces: the step need not store them.
             let store_forces = scene.monitors.iter().any(|m| m.record.iter().any(|q| matches!(q, Quantity::Fx | Quantity::Fy)));
             plan.forces_on_demand = !store_forces;
-            plan.push(GatherIntegrate { keep, store_forces });
+            plan.push(BlockedStep::new(GatherIntegrate { keep, store_forces }, &world));
         } else {
             plan.push(Integrate { keep });
         }

@@ -6,6 +6,7 @@ use std::rc::Rc;
 
 use super::{Context, Stage, StepError};
 use crate::model::{Disks, World};
+use crate::physics::blocked::{blocked_step, BlockLayout};
 use crate::physics::contact_law::linear_params;
 use crate::physics::neighbours::{NeighbourGrid, PairParams};
 use crate::physics::{forces, integrator};
@@ -207,19 +208,17 @@ impl Stage for Integrate {
 }
 
 /// `Gather` and `Integrate` in one pass, when no stage adds forces between
-/// them. Unless `store_forces`, the disk forces are stored only for the
-/// kept disks (the dashpots after it read theirs); the rest are made from
-/// the contact list when something asks (`Compiled::refresh_forces`).
+/// them (a part of `BlockedStep`). Unless `store_forces`, the disk forces
+/// are stored only for the kept disks (the dashpots after it read theirs);
+/// the rest are made from the contact list when something asks
+/// (`Compiled::refresh_forces`).
 #[derive(Default)]
 pub struct GatherIntegrate {
     pub keep: Option<KeptPositions>,
     pub store_forces: bool,
 }
 
-impl Stage for GatherIntegrate {
-    fn name(&self) -> String {
-        "gather + integrate".into()
-    }
+impl GatherIntegrate {
     fn detail(&self) -> String {
         let stored = if self.store_forces { "" } else { "; disk forces stored only where a later stage reads them" };
         format!(
@@ -227,18 +226,88 @@ impl Stage for GatherIntegrate {
             KeptPositions::describe(&self.keep)
         )
     }
-    fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
-        KeptPositions::save(&self.keep, w);
-        integrator::gather_and_integrate(w, self.store_forces);
+
+    /// The kept disks' forces, for the dashpots after the step's update,
+    /// when the update did not store every disk's.
+    fn kept_forces(&self, w: &mut World) {
         if !self.store_forces {
             if let Some(keep) = &self.keep {
                 let (c, d) = (&w.contacts, &mut w.disks);
                 for &k in keep.disks.iter() {
                     let k = k as usize;
-                    [d.fx[k], d.fy[k], d.torque[k]] = forces::disk_force(&c.adj_start, &c.adj, &c.out, k);
+                    [d.fx[k], d.fy[k], d.torque[k]] = forces::disk_force(&c.adj_start, &c.adj, c.out.as_slice(), k);
                 }
             }
         }
+    }
+}
+
+/// The contact stages and `GatherIntegrate` in one: block by block of
+/// disks when the contact list is banded (`physics::blocked`), else the
+/// separate passes. The same bits either way.
+pub struct BlockedStep {
+    pub gather: GatherIntegrate,
+    pub bonded: bool,
+    layout: Option<BlockLayout>,
+    /// Every disk's inverse masses, when they are all the same.
+    uniform: Option<[f64; 3]>,
+    /// The list the layout (or its absence) was worked out for.
+    checked: Option<(u64, usize, usize)>,
+}
+
+impl BlockedStep {
+    pub fn new(gather: GatherIntegrate, w: &World) -> Self {
+        let mut s = BlockedStep { gather, bonded: !w.bonds.is_empty(), layout: None, uniform: None, checked: None };
+        s.lay_out(w);
+        s
+    }
+
+    fn lay_out(&mut self, w: &World) {
+        let c = &w.contacts;
+        let key = (c.generation, c.bonded, c.len());
+        if self.checked != Some(key) {
+            self.layout = BlockLayout::of(c, w.disks.len(), rayon::current_num_threads());
+            self.uniform = integrator::uniform_inverse_mass(&w.disks);
+            self.checked = Some(key);
+        }
+    }
+}
+
+impl Stage for BlockedStep {
+    fn name(&self) -> String {
+        "contacts + integrate".into()
+    }
+    fn detail(&self) -> String {
+        let what =
+            if self.bonded { "bonded contacts (linear contact + parallel bond), contacts" } else { "contacts (linear, Coulomb friction)" };
+        let how = match &self.layout {
+            Some(l) => format!(
+                "block by block of {} disks in {} run(s) of {} blocks, each block's forces summed while in cache",
+                l.block, l.tasks, l.per_task
+            ),
+            None => "in separate passes (the pairs are too far apart in disk order for blocks that fit a core's cache)".into(),
+        };
+        let mass = if self.uniform.is_some() { "; one inverse mass for every disk" } else { "" };
+        format!("{what}, then {}: {how}{mass}", self.gather.detail())
+    }
+    fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
+        self.lay_out(w);
+        KeptPositions::save(&self.gather.keep, w);
+        let (store, uniform) = (self.gather.store_forces, self.uniform);
+        match &self.layout {
+            Some(l) => {
+                let fastest2 = if store { blocked_step::<true>(w, l, uniform) } else { blocked_step::<false>(w, l, uniform) };
+                w.travel += w.dt * fastest2.sqrt();
+            }
+            None => {
+                if self.bonded {
+                    forces::bonded_forces(w);
+                }
+                forces::unbonded_forces(w, w.bonds.len());
+                integrator::gather_and_integrate(w, store, uniform);
+            }
+        }
+        self.gather.kept_forces(w);
         Ok(())
     }
 }

@@ -1,0 +1,272 @@
+//! The blocked step: contact forces, gather and update block by block of
+//! disks, so that each block's force records are summed while they are
+//! still in cache. On large models the step is bound by memory traffic,
+//! and writing the records out and reading them back is a third of it.
+//!
+//! The disks are cut into blocks of at least the list's bandwidth (the
+//! largest `j - i` of a pair), so a contact whose lower disk is in block
+//! `b` has its upper disk in `b` or `b + 1`. Going up the blocks, block
+//! `b`'s contacts are computed (they read blocks `b` and `b + 1`, neither
+//! moved yet), then block `b`'s disks are gathered and moved (their
+//! contacts, those of blocks `b - 1` and `b`, are all computed by then).
+//! Every contact and every disk takes the same operations in the same
+//! order as in the separate passes: the results are the same bits.
+//!
+//! Tasks take runs of blocks. The last block of a run (whose contacts reach
+//! into the next run, which another task moves) and the periodic tail are
+//! computed first, in a phase of their own before any disk moves.
+
+use std::ops::Range;
+
+use rayon::prelude::*;
+
+use super::contact_law::DiskView;
+use super::forces::{split_contacts, with_bonded_kernel, ContactSpan, Records, SpanOutput, UnbondedKernel};
+use super::integrator::GatherReads;
+use crate::model::period::Open;
+use crate::model::{Contacts, World};
+
+/// Smallest block: below it the per-block overhead shows, and a block of
+/// about 500 disks with its contacts is already well inside a core's L2.
+pub const MIN_BLOCK: usize = 512;
+
+/// Largest block worth it. A block, the one above it and the records of
+/// the one below, at about 250 B a disk each, must stay in a core's L2
+/// cache (2 MB here) for the records to be summed from cache; past about
+/// 1000 disks they do not, and the step only pays for its seams (the full
+/// bar, whose 2000-disk rows make 2000-disk blocks, ran 5-30 % slower
+/// blocked than in separate passes, while 800-disk blocks of the 640k
+/// lattice ran 10-35 % faster).
+pub const MAX_BLOCK: usize = 1024;
+
+/// How one contact list is cut into blocks and runs of blocks.
+#[derive(Clone, Debug)]
+pub struct BlockLayout {
+    /// The list it was made for: its generation, bond count and length.
+    made_for: (u64, usize, usize),
+    /// Disks per block (the last block may be shorter).
+    pub block: usize,
+    pub n_blocks: usize,
+    /// Blocks per task (the last task may have fewer), and tasks.
+    pub per_task: usize,
+    pub tasks: usize,
+    /// The bonded contacts whose lower disk is in block `b` are
+    /// `bonded_at[b]..bonded_at[b + 1]`; the same for the unbonded ones.
+    bonded_at: Vec<usize>,
+    unbonded_at: Vec<usize>,
+    /// Pairs across a periodic edge (the list's tail): outside the band.
+    tail: Range<usize>,
+}
+
+impl BlockLayout {
+    /// The layout for `c` over `n_disks` disks, on `threads` threads; none
+    /// when the list is not banded enough to share out (then the separate
+    /// passes run).
+    pub fn of(c: &Contacts, n_disks: usize, threads: usize) -> Option<BlockLayout> {
+        let (nb, n) = (c.bonded, c.len());
+        let wrap = c.wrapped_from.clamp(nb, n);
+        let sorted = |r: Range<usize>| c.i[r].windows(2).all(|w| w[0] <= w[1]);
+        if n_disks == 0 || !sorted(0..nb) || !sorted(nb..wrap) {
+            return None;
+        }
+        let width = (0..wrap).map(|k| (c.j[k] - c.i[k]) as usize).max().unwrap_or(0);
+        let block = width.max(MIN_BLOCK);
+        if block > MAX_BLOCK {
+            return None;
+        }
+        let n_blocks = n_disks.div_ceil(block);
+        // A run's last block is computed outside the pipeline: runs of at
+        // least 3 blocks keep that share small, and 4 runs per thread let
+        // rayon balance a core slowed by something else.
+        let per_task = if threads <= 1 { n_blocks } else { n_blocks.div_ceil(4 * threads).max(3) };
+        let tasks = n_blocks.div_ceil(per_task);
+        if threads > 1 && tasks < threads {
+            return None;
+        }
+        let at = |r: Range<usize>, b: usize| r.start + c.i[r].partition_point(|&i| (i as usize) < b * block);
+        Some(BlockLayout {
+            made_for: (c.generation, nb, n),
+            block,
+            n_blocks,
+            per_task,
+            tasks,
+            bonded_at: (0..=n_blocks).map(|b| at(0..nb, b)).collect(),
+            unbonded_at: (0..=n_blocks).map(|b| at(nb..wrap, b)).collect(),
+            tail: wrap..n,
+        })
+    }
+
+    /// Whether this layout was made for `c` as it is now.
+    pub fn fits(&self, c: &Contacts) -> bool {
+        self.made_for == (c.generation, c.bonded, c.len())
+    }
+
+    fn disks_of(&self, b: usize, n_disks: usize) -> Range<usize> {
+        b * self.block..((b + 1) * self.block).min(n_disks)
+    }
+
+    /// The run of blocks task `t` moves.
+    fn run_of(&self, t: usize) -> Range<usize> {
+        t * self.per_task..((t + 1) * self.per_task).min(self.n_blocks)
+    }
+
+    /// Whether block `b`'s contacts are computed before the pipelines:
+    /// the last block of every run but the last.
+    fn computed_first(&self, b: usize) -> bool {
+        (b + 1).is_multiple_of(self.per_task) && b + 1 < self.n_blocks
+    }
+}
+
+/// A slice that tasks write in disjoint spans and read where no task
+/// writes: the contact state during the blocked step.
+struct Shared<T> {
+    ptr: *mut T,
+    len: usize,
+}
+
+// SAFETY: `Shared` hands out spans only under the layout's rules (see
+// `span` and `at`), which keep tasks off each other's elements.
+unsafe impl<T: Send> Send for Shared<T> {}
+unsafe impl<T: Send> Sync for Shared<T> {}
+
+impl<T> Shared<T> {
+    fn new(s: &mut [T]) -> Self {
+        Shared { ptr: s.as_mut_ptr(), len: s.len() }
+    }
+
+    /// Elements `r`, for writing.
+    ///
+    /// SAFETY: while the span lives, no other span or record reference to
+    /// any of its elements may exist, in this task or another.
+    #[allow(clippy::mut_from_ref)]
+    unsafe fn span(&self, r: Range<usize>) -> &mut [T] {
+        assert!(r.start <= r.end && r.end <= self.len, "span {r:?} outside {}", self.len);
+        // SAFETY: in bounds (checked); exclusive by the caller's promise.
+        unsafe { std::slice::from_raw_parts_mut(self.ptr.add(r.start), r.len()) }
+    }
+}
+
+/// The force records, read by the gather: a disk's contacts are those of
+/// its own block and the block below, which no task writes by then.
+impl Records for Shared<[f64; 4]> {
+    #[inline(always)]
+    fn at(&self, k: usize) -> &[f64; 4] {
+        assert!(k < self.len);
+        // SAFETY: in bounds (checked). The layout guarantees the record is
+        // written (by this task, or before the pipelines) and that no span
+        // over it is alive.
+        unsafe { &*self.ptr.add(k) }
+    }
+}
+
+/// The contact state as shared slices.
+struct SharedState {
+    out: Shared<[f64; 4]>,
+    shear: Shared<f64>,
+    state: Shared<[f64; 2]>,
+    broken: Shared<bool>,
+}
+
+impl SharedState {
+    /// Runs `kernel` over contacts `r` (bonded when `bonded`).
+    ///
+    /// SAFETY: as `Shared::span`, for contacts `r`.
+    unsafe fn run(&self, kernel: &dyn ContactSpan, view: &DiskView, d0: usize, r: Range<usize>, bonded: bool) {
+        if r.is_empty() {
+            return;
+        }
+        // SAFETY: passed on from the caller.
+        let span = unsafe {
+            SpanOutput {
+                out: self.out.span(r.clone()),
+                shear: self.shear.span(r.clone()),
+                state: if bonded { self.state.span(r.clone()) } else { &mut [] },
+                broken: if bonded { self.broken.span(r.clone()) } else { &mut [] },
+            }
+        };
+        kernel.run(view, d0, r.start, span);
+    }
+}
+
+/// The kernels for one block's contacts.
+struct BlockContacts<'a> {
+    layout: &'a BlockLayout,
+    shared: &'a SharedState,
+    bonded: &'a dyn ContactSpan,
+    band: &'a dyn ContactSpan,
+}
+
+impl BlockContacts<'_> {
+    /// Computes the contacts whose lower disk is in block `b` (`view`
+    /// holds the disks from `d0` on).
+    fn run(&self, view: &DiskView, d0: usize, b: usize) {
+        let l = self.layout;
+        // SAFETY: block b's contacts are written once per step, by one task
+        // or phase, and read only after that (by the gather of blocks b and
+        // b + 1, in the same task or a later phase).
+        unsafe {
+            self.shared.run(self.bonded, view, d0, l.bonded_at[b]..l.bonded_at[b + 1], true);
+            self.shared.run(self.band, view, d0, l.unbonded_at[b]..l.unbonded_at[b + 1], false);
+        }
+    }
+}
+
+/// One step's contact forces, gather and update over `layout` (which must
+/// fit the world's list); returns the largest `|v|^2` of the moved disks.
+/// Disk forces are stored only when `STORE`.
+/// `uniform` as for `integrator::gather_and_integrate`.
+pub fn blocked_step<const STORE: bool>(w: &mut World, layout: &BlockLayout, uniform: Option<[f64; 3]>) -> f64 {
+    assert!(layout.fits(&w.contacts), "the blocked layout is stale");
+    let (period, dt, n) = (w.period, w.dt, w.disks.len());
+    let (reads, state) = split_contacts(&mut w.contacts, &mut w.bonds);
+    let shared = SharedState {
+        out: Shared::new(state.out),
+        shear: Shared::new(state.shear),
+        state: Shared::new(state.state),
+        broken: Shared::new(state.broken),
+    };
+    let (gather, disks) = GatherReads::split(dt, reads.adj_start, reads.adj, &mut w.disks, uniform);
+    let r = gather.r;
+    with_bonded_kernel(period, dt, reads, |bonded| {
+        let band = UnbondedKernel { img: Open, dt, reads };
+        let blocks = BlockContacts { layout, shared: &shared, bonded, band: &band };
+        // Before any disk moves: the last block of each run but the last,
+        // and the pairs across a periodic edge.
+        {
+            let view = disks.view(r);
+            (0..layout.tasks).into_par_iter().for_each(|t| {
+                let last = layout.run_of(t).end - 1;
+                if layout.computed_first(last) {
+                    blocks.run(&view, 0, last);
+                }
+                if t + 1 == layout.tasks {
+                    if let Some(p) = period {
+                        let tail = UnbondedKernel { img: p, dt, reads };
+                        // SAFETY: the tail is outside every block's span.
+                        unsafe { shared.run(&tail, &view, 0, layout.tail.clone(), false) };
+                    }
+                }
+            });
+        }
+        // The pipelines: each task up its run, a block's contacts then its
+        // disks.
+        let run_disks = layout.per_task * layout.block;
+        disks
+            .par_chunks(run_disks)
+            .enumerate()
+            .map(|(t, mut own)| {
+                let d0 = t * run_disks;
+                let mut fastest2 = 0.0f64;
+                for b in layout.run_of(t) {
+                    if !layout.computed_first(b) {
+                        blocks.run(&own.view(&r[d0..]), d0, b);
+                    }
+                    let disks_b = layout.disks_of(b, n);
+                    let local = disks_b.start - d0..disks_b.end - d0;
+                    fastest2 = fastest2.max(gather.span::<STORE>(&shared.out, disks_b.start, own.sub(local)));
+                }
+                fastest2
+            })
+            .reduce(|| 0.0, f64::max)
+    })
+}

@@ -1,0 +1,160 @@
+//! The blocked step (contacts, gather and update block by block of disks)
+//! against the separate passes it replaces: the same bits, for every
+//! contact kind it handles and for layouts cut for 1, 2 and 3 threads (so
+//! runs, and the seams computed before the pipelines, fall in different
+//! places). A block whose disks moved before a neighbouring block's
+//! contacts were computed, or a record gathered before it was written,
+//! would change the bits.
+
+mod common;
+use common::*;
+
+use demwave::model::World;
+use demwave::physics::blocked::{blocked_step, BlockLayout};
+use demwave::physics::{forces, integrator};
+
+/// The world of a scene, compiled (contacts found), with every disk given
+/// a pseudo-random velocity and spin of about `amp` m/s.
+fn moving_world(path: &std::path::Path, sets: &[&str], amp: f64) -> World {
+    let scene = demwave::load_scene(path, sets).unwrap_or_else(|e| panic!("{e}"));
+    let mut w = demwave::plan::compile::compile(&scene).unwrap_or_else(|d| panic!("{}", d.message)).world;
+    let mut seed = 0x9e3779b97f4a7c15u64;
+    let mut next = move || {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    let d = &mut w.disks;
+    for k in 0..d.len() {
+        d.vx[k] = amp * next();
+        d.vy[k] = amp * next();
+        d.spin[k] = amp * next() / d.r[k];
+    }
+    w
+}
+
+fn separate_passes(w: &mut World) {
+    if !w.bonds.is_empty() {
+        forces::bonded_forces(w);
+    }
+    forces::unbonded_forces(w, w.bonds.len());
+    integrator::gather_and_integrate(w, true, None);
+}
+
+/// The first array of the two worlds that differs in some bit, if any.
+fn first_difference(a: &World, b: &World) -> Option<String> {
+    let (da, db) = (&a.disks, &b.disks);
+    let disks = [
+        ("x", &da.x, &db.x),
+        ("y", &da.y, &db.y),
+        ("vx", &da.vx, &db.vx),
+        ("vy", &da.vy, &db.vy),
+        ("spin", &da.spin, &db.spin),
+        ("fx", &da.fx, &db.fx),
+        ("fy", &da.fy, &db.fy),
+        ("torque", &da.torque, &db.torque),
+        ("shear", &a.contacts.shear, &b.contacts.shear),
+    ];
+    for (name, u, v) in disks {
+        if let Some(k) = (0..u.len()).find(|&k| u[k].to_bits() != v[k].to_bits()) {
+            return Some(format!("{name}[{k}]: {} vs {}", u[k], v[k]));
+        }
+    }
+    let bits = |r: &[f64]| r.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    if let Some(k) = (0..a.contacts.len()).find(|&k| bits(&a.contacts.out[k]) != bits(&b.contacts.out[k])) {
+        return Some(format!("contact record {k}: {:?} vs {:?}", a.contacts.out[k], b.contacts.out[k]));
+    }
+    if let Some(k) = (0..a.bonds.len()).find(|&k| bits(&a.bonds.state[k]) != bits(&b.bonds.state[k])) {
+        return Some(format!("bond state {k}"));
+    }
+    (a.bonds.broken != b.bonds.broken).then(|| "broken bonds".to_string())
+}
+
+/// Runs `steps` steps both ways for layouts cut for 1, 2 and 3 threads and
+/// checks every state bit after each; returns the world stepped the
+/// separate way. The separate passes read the inverse masses per disk, the
+/// blocked step from registers where they are all the same.
+fn same_bits(w: &World, steps: usize) -> World {
+    let uniform = integrator::uniform_inverse_mass(&w.disks);
+    let mut reference = w.clone();
+    let mut blocked: Vec<(usize, World, BlockLayout)> = [1, 2, 3]
+        .into_iter()
+        .map(|threads| {
+            let layout = BlockLayout::of(&w.contacts, w.disks.len(), threads).expect("the list is banded");
+            if threads > 1 {
+                assert!(layout.tasks >= threads, "{threads} threads: {layout:?}");
+            }
+            (threads, w.clone(), layout)
+        })
+        .collect();
+    for step in 0..steps {
+        separate_passes(&mut reference);
+        for (threads, b, layout) in blocked.iter_mut() {
+            blocked_step::<true>(b, layout, uniform);
+            if let Some(d) = first_difference(&reference, b) {
+                panic!(
+                    "layout for {threads} threads ({} runs of {} blocks of {}), step {step}: {d}",
+                    layout.tasks, layout.per_task, layout.block
+                );
+            }
+        }
+    }
+    reference
+}
+
+#[test]
+fn a_bonded_bar_steps_to_the_same_bits_block_by_block() {
+    let w = moving_world(&bar(), SMALL_BAR, 0.5);
+    // Equal disks, all fixed in y: the one-inverse-mass path is compared too.
+    assert!(integrator::uniform_inverse_mass(&w.disks).is_some());
+    same_bits(&w, 30);
+}
+
+#[test]
+fn breaking_bonds_step_to_the_same_bits_block_by_block() {
+    let dir = tmp_dir("blocked-breaking");
+    let text = "material rock { density = 2000 kg/m3  E_c = 1e8 Pa  friction = 0.5  \
+                bond { E_b = 1e8 Pa  tensile_strength = 1e5 Pa  shear_strength = 1e5 Pa } }\n\
+                pack slab { pattern = A  box = (0, 0, 40, 10)  radius = 0.1 }\n\
+                run { duration = 0.1 s }\n";
+    let w = moving_world(&write_scene(&dir, "slab.dem", text), &[], 0.5);
+    let after = same_bits(&w, 40);
+    let broken = after.bonds.broken.iter().filter(|&&b| b).count();
+    // Some bonds broke within the steps compared (the path that matters
+    // here), and not all: the intact path was compared too.
+    assert!(broken > 10 && broken < after.bonds.len() / 2, "{broken} of {} bonds broke", after.bonds.len());
+}
+
+#[test]
+fn an_unbonded_random_pack_steps_to_the_same_bits_block_by_block() {
+    let dir = tmp_dir("blocked-random");
+    let text = "material sand { density = 2000 kg/m3  E_c = 1e8 Pa  friction = 0.5 }\n\
+                pack bed { pattern = B  box = (0, 0, 30, 90)  r_min = 0.2  lambda = 1.5  seed = 1  brick = (6, 6) }\n\
+                run { duration = 0.1 s }\n";
+    let w = moving_world(&write_scene(&dir, "bed.dem", text), &[], 0.5);
+    let after = same_bits(&w, 30);
+    // Pairs slid: the friction cap was reached on some contacts.
+    assert!(after.contacts.shear.iter().any(|&s| s != 0.0));
+}
+
+#[test]
+fn a_periodic_lattice_with_its_wrapped_tail_steps_to_the_same_bits_block_by_block() {
+    let dir = tmp_dir("blocked-periodic");
+    let text = "material ref { disk_density = 625 / (pi * 0.25^2)  E_c = 2.5e9 Pa  friction = 0.5 }\n\
+                pack grid { pattern = A  box = (0, 0, 40, 40)  radius = 0.25  spacing = 0.4995  periodic = x, y }\n\
+                run { duration = 0.02 s  dt = 1e-4 s  force_dt = true }\n";
+    let w = moving_world(&write_scene(&dir, "grid.dem", text), &[], 0.05);
+    assert!(w.contacts.wrapped_from < w.contacts.len(), "the list has a wrapped tail");
+    same_bits(&w, 30);
+}
+
+#[test]
+fn a_list_too_wide_to_share_out_is_not_blocked() {
+    let w = moving_world(&bar(), SMALL_BAR, 0.0);
+    let n = w.disks.len();
+    // The bar's rows are its width apart: too few blocks for 64 threads,
+    // and none at all when the list is out of order.
+    assert!(BlockLayout::of(&w.contacts, n, 64).is_none());
+    let mut shuffled = w.contacts.clone();
+    shuffled.i.swap(0, 5);
+    assert!(BlockLayout::of(&shuffled, n, 2).is_none());
+}
