@@ -324,9 +324,11 @@ pub fn gather(w: &mut World) {
     let size = chunk_len(d.len());
     d.fx.par_chunks_mut(size).zip(d.fy.par_chunks_mut(size)).zip(d.torque.par_chunks_mut(size)).enumerate().for_each(
         |(chunk, ((fx, fy), tq))| {
-            let base = chunk * size;
-            for l in 0..fx.len() {
-                [fx[l], fy[l], tq[l]] = disk_force(start, adj, out, base + l);
+            let (base, n) = (chunk * size, fx.len());
+            // Cut to the chunk: one bound for all the chunk's reads.
+            let (start, fy, tq) = (&start[base..base + n + 1], &mut fy[..n], &mut tq[..n]);
+            for l in 0..n {
+                [fx[l], fy[l], tq[l]] = disk_force_at(start[l] as usize..start[l + 1] as usize, adj, out);
             }
         },
     );

@@ -16,7 +16,14 @@ struct Kick<'a> {
     inv_m: [&'a [f64]; 3],
 }
 
-impl Kick<'_> {
+impl<'a> Kick<'a> {
+    /// The kick for disks `base..base + len`, indexed from 0: every array
+    /// cut to the span, so that one bound covers all reads.
+    fn span(&self, base: usize, len: usize) -> Kick<'a> {
+        let cut = |a: &'a [f64]| &a[base..base + len];
+        Kick { dt: self.dt, f: self.f.map(cut), inv_m: self.inv_m.map(cut) }
+    }
+
     #[inline(always)]
     fn apply(&self, k: usize, vx: &mut f64, vy: &mut f64, spin: &mut f64) {
         *vx += self.dt * self.f[0][k] * self.inv_m[0][k];
@@ -31,9 +38,10 @@ pub fn update_velocities(w: &mut World) {
     let size = chunk_len(d.len());
     d.vx.par_chunks_mut(size).zip(d.vy.par_chunks_mut(size)).zip(d.spin.par_chunks_mut(size)).enumerate().for_each(
         |(chunk, ((vx, vy), w))| {
-            let base = chunk * size;
-            for l in 0..vx.len() {
-                kick.apply(base + l, &mut vx[l], &mut vy[l], &mut w[l]);
+            let n = vx.len();
+            let (kick, vy, w) = (kick.span(chunk * size, n), &mut vy[..n], &mut w[..n]);
+            for l in 0..n {
+                kick.apply(l, &mut vx[l], &mut vy[l], &mut w[l]);
             }
         },
     );
@@ -52,9 +60,10 @@ pub fn update_velocities_and_positions(w: &mut World) {
             .zip(d.x.par_chunks_mut(size).zip(d.y.par_chunks_mut(size)))
             .enumerate()
             .map(|(chunk, (((vx, vy), w), (x, y)))| {
-                let base = chunk * size;
-                for l in 0..vx.len() {
-                    kick.apply(base + l, &mut vx[l], &mut vy[l], &mut w[l]);
+                let n = vx.len();
+                let (kick, vy, w, x, y) = (kick.span(chunk * size, n), &mut vy[..n], &mut w[..n], &mut x[..n], &mut y[..n]);
+                for l in 0..n {
+                    kick.apply(l, &mut vx[l], &mut vy[l], &mut w[l]);
                     x[l] += dt * vx[l];
                     y[l] += dt * vy[l];
                 }
@@ -69,8 +78,7 @@ pub fn update_velocities_and_positions(w: &mut World) {
 /// and stored in the disk force arrays only when `store_forces` (a monitor
 /// records them; otherwise the writes are a tenth of the pass's memory
 /// traffic for nothing). The same bits as `forces::gather` followed by
-/// `update_velocities_and_positions`.
-/// `uniform`: the inverse masses when every disk has the same
+/// `update_velocities_and_positions`. `uniform`: the inverse masses when every disk has the same
 /// (`uniform_inverse_mass`), read from registers instead of three arrays.
 pub fn gather_and_integrate(w: &mut World, store_forces: bool, uniform: Option<[f64; 3]>) {
     if store_forces {
