@@ -79,7 +79,7 @@ fn same_bits(w: &World, steps: usize) -> World {
     let mut blocked: Vec<(usize, World, BlockLayout)> = [1, 2, 3]
         .into_iter()
         .map(|threads| {
-            let layout = BlockLayout::of(&w.contacts, w.disks.len(), threads).expect("the list is banded");
+            let layout = BlockLayout::cut(&w.contacts, w.disks.len(), threads).expect("the list is banded");
             if threads > 1 {
                 assert!(layout.tasks >= threads, "{threads} threads: {layout:?}");
             }
@@ -148,13 +148,16 @@ fn a_periodic_lattice_with_its_wrapped_tail_steps_to_the_same_bits_block_by_bloc
 }
 
 #[test]
-fn a_list_too_wide_to_share_out_is_not_blocked() {
+fn only_a_large_banded_list_is_blocked() {
     let w = moving_world(&bar(), SMALL_BAR, 0.0);
     let n = w.disks.len();
-    // The bar's rows are its width apart: too few blocks for 64 threads,
-    // and none at all when the list is out of order.
-    assert!(BlockLayout::of(&w.contacts, n, 64).is_none());
+    // The small bar could be cut into blocks, but the step leaves a model
+    // this size (all in cache) to the separate passes.
+    assert!(BlockLayout::cut(&w.contacts, n, 2).is_some());
+    assert!(BlockLayout::of(&w.contacts, n, 2).is_none());
+    // Too few blocks for 64 threads, and none when the list is out of order.
+    assert!(BlockLayout::cut(&w.contacts, n, 64).is_none());
     let mut shuffled = w.contacts.clone();
     shuffled.i.swap(0, 5);
-    assert!(BlockLayout::of(&shuffled, n, 2).is_none());
+    assert!(BlockLayout::cut(&shuffled, n, 2).is_none());
 }

@@ -39,6 +39,12 @@ pub const MIN_BLOCK: usize = 512;
 /// lattice ran 10-35 % faster).
 pub const MAX_BLOCK: usize = 1024;
 
+/// Fewest disks worth it: a smaller model stays in the last-level cache,
+/// where the separate passes, with no seams to compute apart, are faster
+/// (measured on the bonded lattice, blocked against separate: 10k and 40k
+/// disks 10-20 % slower, 160k 7-15 % faster, 640k 35-39 % faster).
+pub const MIN_DISKS: usize = 100_000;
+
 /// How one contact list is cut into blocks and runs of blocks.
 #[derive(Clone, Debug)]
 pub struct BlockLayout {
@@ -59,10 +65,19 @@ pub struct BlockLayout {
 }
 
 impl BlockLayout {
-    /// The layout for `c` over `n_disks` disks, on `threads` threads; none
-    /// when the list is not banded enough to share out (then the separate
-    /// passes run).
+    /// The layout the step uses for `c` over `n_disks` disks on `threads`
+    /// threads: none for a model too small to gain or a list whose blocks
+    /// would not fit a core's cache (then the separate passes run).
     pub fn of(c: &Contacts, n_disks: usize, threads: usize) -> Option<BlockLayout> {
+        if n_disks < MIN_DISKS {
+            return None;
+        }
+        Self::cut(c, n_disks, threads).filter(|l| l.block <= MAX_BLOCK)
+    }
+
+    /// A layout for any list that is sorted by lower disk and has enough
+    /// blocks for `threads`, whatever its size.
+    pub fn cut(c: &Contacts, n_disks: usize, threads: usize) -> Option<BlockLayout> {
         let (nb, n) = (c.bonded, c.len());
         let wrap = c.wrapped_from.clamp(nb, n);
         let sorted = |r: Range<usize>| c.i[r].windows(2).all(|w| w[0] <= w[1]);
@@ -71,9 +86,6 @@ impl BlockLayout {
         }
         let width = (0..wrap).map(|k| (c.j[k] - c.i[k]) as usize).max().unwrap_or(0);
         let block = width.max(MIN_BLOCK);
-        if block > MAX_BLOCK {
-            return None;
-        }
         let n_blocks = n_disks.div_ceil(block);
         // A run's last block is computed outside the pipeline: runs of at
         // least 3 blocks keep that share small, and 4 runs per thread let

@@ -6,7 +6,7 @@ use std::rc::Rc;
 
 use super::{Context, Stage, StepError};
 use crate::model::{Disks, World};
-use crate::physics::blocked::{blocked_step, BlockLayout};
+use crate::physics::blocked::{blocked_step, BlockLayout, MIN_DISKS};
 use crate::physics::contact_law::linear_params;
 use crate::physics::neighbours::{NeighbourGrid, PairParams};
 use crate::physics::{forces, integrator};
@@ -251,13 +251,15 @@ pub struct BlockedStep {
     layout: Option<BlockLayout>,
     /// Every disk's inverse masses, when they are all the same.
     uniform: Option<[f64; 3]>,
+    /// Why there is no layout, for the plan's text.
+    unblocked_why: &'static str,
     /// The list the layout (or its absence) was worked out for.
     checked: Option<(u64, usize, usize)>,
 }
 
 impl BlockedStep {
     pub fn new(gather: GatherIntegrate, w: &World) -> Self {
-        let mut s = BlockedStep { gather, bonded: !w.bonds.is_empty(), layout: None, uniform: None, checked: None };
+        let mut s = BlockedStep { gather, bonded: !w.bonds.is_empty(), layout: None, uniform: None, unblocked_why: "", checked: None };
         s.lay_out(w);
         s
     }
@@ -267,6 +269,11 @@ impl BlockedStep {
         let key = (c.generation, c.bonded, c.len());
         if self.checked != Some(key) {
             self.layout = BlockLayout::of(c, w.disks.len(), rayon::current_num_threads());
+            self.unblocked_why = if w.disks.len() < MIN_DISKS {
+                "a model under 100 000 disks stays in cache, where they are faster"
+            } else {
+                "the pairs are too far apart in disk order for blocks that fit a core's cache"
+            };
             self.uniform = integrator::uniform_inverse_mass(&w.disks);
             self.checked = Some(key);
         }
@@ -285,7 +292,7 @@ impl Stage for BlockedStep {
                 "block by block of {} disks in {} run(s) of {} blocks, each block's forces summed while in cache",
                 l.block, l.tasks, l.per_task
             ),
-            None => "in separate passes (the pairs are too far apart in disk order for blocks that fit a core's cache)".into(),
+            None => format!("in separate passes ({})", self.unblocked_why),
         };
         let mass = if self.uniform.is_some() { "; one inverse mass for every disk" } else { "" };
         format!("{what}, then {}: {how}{mass}", self.gather.detail())
