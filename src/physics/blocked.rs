@@ -40,10 +40,13 @@ pub const MIN_BLOCK: usize = 512;
 pub const MAX_BLOCK: usize = 1024;
 
 /// Fewest disks worth it: a smaller model stays in the last-level cache,
-/// where the separate passes, with no seams to compute apart, are faster
-/// (measured on the bonded lattice, blocked against separate: 10k and 40k
-/// disks 10-20 % slower, 160k 7-15 % faster, 640k 35-39 % faster).
-pub const MIN_DISKS: usize = 100_000;
+/// where the separate passes, with no seams to compute apart, are as fast
+/// or faster. Measured blocked against separate, 2 threads: the bonded
+/// lattice at 10k and 40k disks 10-20 % slower, at 640k 35-39 % faster;
+/// the 200k-disk bar, numbered column by column for 512-disk blocks, a
+/// median 13 % slower over 10 pairs (a 160k lattice read 7-15 % faster in
+/// 3 pairs, within this machine's drift).
+pub const MIN_DISKS: usize = 400_000;
 
 /// How one contact list is cut into blocks and runs of blocks.
 #[derive(Clone, Debug)]

@@ -270,7 +270,7 @@ impl BlockedStep {
         if self.checked != Some(key) {
             self.layout = BlockLayout::of(c, w.disks.len(), rayon::current_num_threads());
             self.unblocked_why = if w.disks.len() < MIN_DISKS {
-                "a model under 100 000 disks stays in cache, where they are faster"
+                "a model under 400 000 disks stays in the last-level cache, where they are as fast"
             } else {
                 "the pairs are too far apart in disk order for blocks that fit a core's cache"
             };
