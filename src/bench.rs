@@ -177,9 +177,7 @@ pub fn measure(case: &Case, threads: usize) -> Result<Measured, String> {
 fn timed_steps(c: &mut crate::plan::compile::Compiled, steps: u64) -> Result<f64, String> {
     let mut ctx = Context { recorder: None };
     c.plan.step(&mut c.world, &mut ctx).map_err(|e| e.message)?;
-    for t in c.plan.timers.iter_mut() {
-        *t = Default::default();
-    }
+    c.plan.reset_timers();
     let start = Instant::now();
     for _ in 0..steps {
         c.plan.step(&mut c.world, &mut ctx).map_err(|e| e.message)?;

@@ -3,6 +3,7 @@
 
 use std::cell::RefCell;
 use std::rc::Rc;
+use std::time::{Duration, Instant};
 
 use super::{Context, Stage, StepError};
 use crate::model::{Disks, World};
@@ -253,13 +254,24 @@ pub struct BlockedStep {
     uniform: Option<[f64; 3]>,
     /// Why there is no layout, for the plan's text.
     unblocked_why: &'static str,
+    /// Time in the separate passes: bonded contacts, contacts, gather +
+    /// integrate (the blocked step is timed as the stage).
+    pass_times: [Duration; 3],
     /// The list the layout (or its absence) was worked out for.
     checked: Option<(u64, usize, usize)>,
 }
 
 impl BlockedStep {
     pub fn new(gather: GatherIntegrate, w: &World) -> Self {
-        let mut s = BlockedStep { gather, bonded: !w.bonds.is_empty(), layout: None, uniform: None, unblocked_why: "", checked: None };
+        let mut s = BlockedStep {
+            gather,
+            bonded: !w.bonds.is_empty(),
+            layout: None,
+            uniform: None,
+            unblocked_why: "",
+            pass_times: [Duration::ZERO; 3],
+            checked: None,
+        };
         s.lay_out(w);
         s
     }
@@ -284,6 +296,12 @@ impl Stage for BlockedStep {
     fn name(&self) -> String {
         "contacts + integrate".into()
     }
+    fn parts(&self) -> Vec<(&'static str, Duration)> {
+        ["bonded contacts", "contacts", "gather + integrate"].into_iter().zip(self.pass_times).collect()
+    }
+    fn reset_parts(&mut self) {
+        self.pass_times = [Duration::ZERO; 3];
+    }
     fn detail(&self) -> String {
         let what =
             if self.bonded { "bonded contacts (linear contact + parallel bond), contacts" } else { "contacts (linear, Coulomb friction)" };
@@ -307,11 +325,20 @@ impl Stage for BlockedStep {
                 w.travel += w.dt * fastest2.sqrt();
             }
             None => {
+                let mut clock = Instant::now();
+                let mut lap = |k: usize| {
+                    let now = Instant::now();
+                    self.pass_times[k] += now - clock;
+                    clock = now;
+                };
                 if self.bonded {
                     forces::bonded_forces(w);
+                    lap(0);
                 }
                 forces::unbonded_forces(w, w.bonds.len());
+                lap(1);
                 integrator::gather_and_integrate(w, store, uniform);
+                lap(2);
             }
         }
         self.gather.kept_forces(w);

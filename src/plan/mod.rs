@@ -49,6 +49,13 @@ pub trait Stage {
     fn replaces_velocities(&self) -> Option<&[u32]> {
         None
     }
+    /// For a stage that runs several effects in one: the time each took
+    /// (reported in its stead; what the parts leave of its time is
+    /// reported under its own name).
+    fn parts(&self) -> Vec<(&'static str, Duration)> {
+        Vec::new()
+    }
+    fn reset_parts(&mut self) {}
 }
 
 pub struct Plan {
@@ -112,8 +119,28 @@ impl Plan {
         self.stages.iter().filter_map(|s| s.counter(name)).sum()
     }
     pub fn stage_seconds(&self) -> Vec<(String, f64)> {
-        self.stages.iter().zip(&self.timers).map(|(s, t)| (s.name(), t.as_secs_f64())).collect()
+        let mut out = Vec::new();
+        for (s, t) in self.stages.iter().zip(&self.timers) {
+            let parts = s.parts();
+            let in_parts: Duration = parts.iter().map(|p| p.1).sum();
+            out.extend(parts.into_iter().filter(|p| !p.1.is_zero()).map(|(n, d)| (n.to_string(), d.as_secs_f64())));
+            if parts_left(*t, in_parts) || in_parts.is_zero() {
+                out.push((s.name(), t.saturating_sub(in_parts).as_secs_f64()));
+            }
+        }
+        out
     }
+    /// Zeroes every stage timer (and stages' part timers).
+    pub fn reset_timers(&mut self) {
+        self.timers.iter_mut().for_each(|t| *t = Duration::ZERO);
+        self.stages.iter_mut().for_each(|s| s.reset_parts());
+    }
+}
+
+/// Whether a stage's own time beyond its parts is worth a line (more than
+/// a hundredth of it).
+fn parts_left(total: Duration, in_parts: Duration) -> bool {
+    total.saturating_sub(in_parts) > total / 100
 }
 
 impl Default for Plan {
