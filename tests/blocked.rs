@@ -161,3 +161,32 @@ fn only_a_large_banded_list_is_blocked() {
     shuffled.i.swap(0, 5);
     assert!(BlockLayout::cut(&shuffled, n, 2).is_none());
 }
+
+/// Runs the Lamb scene as given (its point load and boundary springs
+/// redone after the fused gather and update) and with a per-step callback
+/// that does nothing (which keeps every stage apart).
+#[test]
+fn point_loads_and_boundary_springs_give_the_same_bits_fused_as_apart() {
+    let dir = tmp_dir("blocked-loads");
+    let lamb = std::fs::read_to_string(root().join("scripts/paper/lamb.dem")).unwrap();
+    std::fs::write(dir.join("noop.rhai"), "fn nothing(sim) {}\n").unwrap();
+    let fused = write_scene(&dir, "fused.dem", &lamb);
+    let apart =
+        write_scene(&dir, "apart.dem", &format!("{lamb}\ncallback noop {{ script = \"noop.rhai\"  function = nothing  at = step }}\n"));
+    let plan = |p: &std::path::Path| {
+        let scene = demwave::load_scene(p, &["size=25", "T=0.1", "monitor_x=5", "duration=0.3"]).unwrap();
+        demwave::plan::compile::compile(&scene).unwrap_or_else(|d| panic!("{}", d.message)).plan.describe()
+    };
+    assert!(plan(&fused).contains("loads and springs"), "{}", plan(&fused));
+    assert!(!plan(&apart).contains("loads and springs") && plan(&apart).contains("load source"));
+    let sets = ["size=25", "T=0.1", "monitor_x=5", "duration=0.3"];
+    let (a, b) = (run_scene(&fused, &sets), run_scene(&apart, &sets));
+    assert!(a.recorder.t.len() > 100);
+    for name in &a.recorder.names {
+        let (u, v) = (col(&a.recorder, name), col(&b.recorder, name));
+        assert!(u.iter().zip(v).all(|(x, y)| x.to_bits() == y.to_bits()), "{name} differs");
+    }
+    assert!(first_difference(&a.world, &b.world).is_none(), "{:?}", first_difference(&a.world, &b.world));
+    // The wave arrived: the comparison is of a moving model.
+    assert!(a.recorder.names.iter().any(|n| col(&a.recorder, n).iter().any(|x| x.abs() > 1e-6)));
+}

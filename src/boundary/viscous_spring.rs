@@ -77,6 +77,9 @@ impl Stage for BoundarySprings {
         }
         s
     }
+    fn adds_forces_to(&self) -> Option<&[u32]> {
+        Some(&self.disks)
+    }
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
         let d = &mut w.disks;
         let v_in = [wave_at(&self.normal, w.t), wave_at(&self.shear, w.t)];

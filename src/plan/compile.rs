@@ -226,20 +226,33 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
         script_dashpots.map(|s| Box::new(s) as Box<dyn super::Stage>).into_iter().chain(dashpots).chain(after_velocity).collect();
     let replaced: Option<Vec<u32>> =
         between.iter().map(|s| s.replaces_velocities().map(|d| d.to_vec())).collect::<Option<Vec<_>>>().map(|v| v.concat());
-    // Nothing adds forces after the gather (and no static reactions will be
-    // put there): the gather and the update go in one pass.
-    let fuse_gather = gather_last && plan.stages.len() == reaction_slot && scene.static_stage.is_none() && replaced.is_some();
+    // Nothing adds forces after the gather but point loads and boundary
+    // springs on their own disks (and no static reactions will be put
+    // there): the gather and the update go in one pass, and those disks'
+    // update is redone after it.
+    let loaded: Option<Vec<u32>> =
+        plan.stages[reaction_slot..].iter().map(|s| s.adds_forces_to().map(|d| d.to_vec())).collect::<Option<Vec<_>>>().map(|v| v.concat());
+    let fuse_gather = gather_last && loaded.is_some() && scene.static_stage.is_none() && replaced.is_some();
     let integrate = |plan: &mut Plan, keep: Option<KeptPositions>| {
         if fuse_gather {
+            let loads: Vec<Box<dyn super::Stage>> = plan.stages.drain(reaction_slot..).collect();
+            plan.timers.truncate(reaction_slot);
             // The contact stages and the gather (the plan's last three, or
             // two without bonds) go into one blocked step.
             let fused = if world.bonds.is_empty() { 2 } else { 3 };
             plan.stages.truncate(plan.stages.len() - fused);
             plan.timers.truncate(plan.timers.len() - fused);
-            // No monitor records forces: the step need not store them.
-            let store_forces = scene.monitors.iter().any(|m| m.record.iter().any(|q| matches!(q, Quantity::Fx | Quantity::Fy)));
+            // No monitor records forces and no load adds to them: the step
+            // need not store them (the loaded disks' forces are only right
+            // where `LoadRedo` wrote them).
+            let store_forces =
+                !loads.is_empty() || scene.monitors.iter().any(|m| m.record.iter().any(|q| matches!(q, Quantity::Fx | Quantity::Fy)));
             plan.forces_on_demand = !store_forces;
-            plan.push(BlockedStep::new(GatherIntegrate { keep, store_forces }, &world));
+            let loaded = (!loads.is_empty()).then(|| LoadedDisks::new(loaded.clone().unwrap_or_default()));
+            plan.push(BlockedStep::new(GatherIntegrate { keep, store_forces, loaded: loaded.clone() }, &world));
+            if let Some(loaded) = loaded {
+                plan.push(LoadRedo { loaded, stages: loads });
+            }
         } else {
             plan.push(Integrate { keep });
         }

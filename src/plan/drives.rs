@@ -57,6 +57,9 @@ impl Stage for AppliedForce {
         let how = if self.split { "total split over" } else { "on each of" };
         format!("force {how} {} disks: {}", self.disks.len(), axes(&self.waves))
     }
+    fn adds_forces_to(&self) -> Option<&[u32]> {
+        Some(&self.disks)
+    }
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
         let share = if self.split { 1.0 / self.disks.len() as f64 } else { 1.0 };
         let d = &mut w.disks;

@@ -217,6 +217,8 @@ impl Stage for Integrate {
 pub struct GatherIntegrate {
     pub keep: Option<KeptPositions>,
     pub store_forces: bool,
+    /// The disks whose update `LoadRedo` redoes, and their state before it.
+    pub loaded: Option<LoadedDisks>,
 }
 
 impl GatherIntegrate {
@@ -318,6 +320,9 @@ impl Stage for BlockedStep {
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
         self.lay_out(w);
         KeptPositions::save(&self.gather.keep, w);
+        if let Some(l) = &self.gather.loaded {
+            l.save(w);
+        }
         let (store, uniform) = (self.gather.store_forces, self.uniform);
         match &self.layout {
             Some(l) => {
@@ -342,6 +347,76 @@ impl Stage for BlockedStep {
             }
         }
         self.gather.kept_forces(w);
+        Ok(())
+    }
+}
+
+/// The disks that stages add forces to past a fused gather, and their
+/// positions and velocities before the step's update.
+#[derive(Clone)]
+pub struct LoadedDisks {
+    pub disks: Rc<Vec<u32>>,
+    state: Rc<RefCell<Vec<[f64; 4]>>>,
+}
+
+impl LoadedDisks {
+    pub fn new(mut disks: Vec<u32>) -> Self {
+        disks.sort_unstable();
+        disks.dedup();
+        let n = disks.len();
+        LoadedDisks { disks: Rc::new(disks), state: Rc::new(RefCell::new(vec![[0.0; 4]; n])) }
+    }
+    fn save(&self, w: &World) {
+        let d = &w.disks;
+        for (s, &k) in self.state.borrow_mut().iter_mut().zip(self.disks.iter()) {
+            let k = k as usize;
+            *s = [d.x[k], d.y[k], d.vx[k], d.vy[k]];
+        }
+    }
+}
+
+/// Point loads and boundary springs past a fused gather and update: their
+/// disks are put back to their state before the update, with their
+/// gathered forces, the stages add their forces, and the update is done
+/// again for those disks. The same bits as the stages between a separate
+/// gather and update (a disk's spin does not depend on them).
+pub struct LoadRedo {
+    pub loaded: LoadedDisks,
+    pub stages: Vec<Box<dyn Stage>>,
+}
+
+impl Stage for LoadRedo {
+    fn name(&self) -> String {
+        "loads and springs".into()
+    }
+    fn detail(&self) -> String {
+        let what: Vec<String> = self.stages.iter().map(|s| format!("{}: {}", s.name(), s.detail())).collect();
+        format!("{}; then the update of those {} disks redone with these forces", what.join("; "), self.loaded.disks.len())
+    }
+    fn apply(&mut self, w: &mut World, ctx: &mut Context) -> Result<(), StepError> {
+        {
+            let (c, d) = (&w.contacts, &mut w.disks);
+            for (s, &k) in self.loaded.state.borrow().iter().zip(self.loaded.disks.iter()) {
+                let k = k as usize;
+                [d.x[k], d.y[k], d.vx[k], d.vy[k]] = *s;
+                [d.fx[k], d.fy[k], d.torque[k]] = forces::disk_force(&c.adj_start, &c.adj, c.out.as_slice(), k);
+            }
+        }
+        for s in self.stages.iter_mut() {
+            s.apply(w, ctx)?;
+        }
+        let dt = w.dt;
+        let d = &mut w.disks;
+        let mut fastest2 = 0.0f64;
+        for &k in self.loaded.disks.iter() {
+            let k = k as usize;
+            d.vx[k] += dt * d.fx[k] * d.inv_mx[k];
+            d.vy[k] += dt * d.fy[k] * d.inv_my[k];
+            d.x[k] += dt * d.vx[k];
+            d.y[k] += dt * d.vy[k];
+            fastest2 = fastest2.max(d.vx[k] * d.vx[k] + d.vy[k] * d.vy[k]);
+        }
+        w.travel += dt * fastest2.sqrt();
         Ok(())
     }
 }

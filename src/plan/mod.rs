@@ -49,6 +49,13 @@ pub trait Stage {
     fn replaces_velocities(&self) -> Option<&[u32]> {
         None
     }
+    /// For a stage between the gather and the update: the disks whose
+    /// forces it adds to, if only theirs and reading only their own state
+    /// (then the plan fuses the gather and the update and redoes those
+    /// disks' update after it, `LoadRedo`).
+    fn adds_forces_to(&self) -> Option<&[u32]> {
+        None
+    }
     /// For a stage that runs several effects in one: the time each took
     /// (reported in its stead; what the parts leave of its time is
     /// reported under its own name).
