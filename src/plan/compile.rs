@@ -2,6 +2,7 @@
 
 use super::drives::{AppliedForce, PrescribedVelocity};
 use super::engines::*;
+use super::fused::*;
 use super::Plan;
 use crate::boundary::free_field::FreeFieldColumn;
 use crate::boundary::viscous::{merge_shared_disks, ViscousBoundary, ViscousDashpots, ViscousInput};

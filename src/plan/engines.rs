@@ -3,11 +3,9 @@
 
 use std::cell::RefCell;
 use std::rc::Rc;
-use std::time::{Duration, Instant};
 
 use super::{Context, Stage, StepError};
 use crate::model::{Disks, World};
-use crate::physics::blocked::{blocked_step, BlockLayout, MIN_DISKS};
 use crate::physics::contact_law::linear_params;
 use crate::physics::neighbours::{NeighbourGrid, PairParams};
 use crate::physics::{forces, integrator};
@@ -180,14 +178,14 @@ impl KeptPositions {
 }
 
 impl KeptPositions {
-    fn save(keep: &Option<KeptPositions>, w: &World) {
+    pub(super) fn save(keep: &Option<KeptPositions>, w: &World) {
         if let Some(k) = keep {
             for (p, &d) in k.start.borrow_mut().iter_mut().zip(k.disks.iter()) {
                 *p = [w.disks.x[d as usize], w.disks.y[d as usize]];
             }
         }
     }
-    fn describe(keep: &Option<KeptPositions>) -> String {
+    pub(super) fn describe(keep: &Option<KeptPositions>) -> String {
         keep.as_ref()
             .map(|k| format!("; keeps the start positions of the {} disks whose velocity the stages below replace", k.disks.len()))
             .unwrap_or_default()
@@ -204,219 +202,6 @@ impl Stage for Integrate {
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
         KeptPositions::save(&self.keep, w);
         integrator::update_velocities_and_positions(w);
-        Ok(())
-    }
-}
-
-/// `Gather` and `Integrate` in one pass, when no stage adds forces between
-/// them (a part of `BlockedStep`). Unless `store_forces`, the disk forces
-/// are stored only for the kept disks (the dashpots after it read theirs);
-/// the rest are made from the contact list when something asks
-/// (`Compiled::refresh_forces`).
-#[derive(Default)]
-pub struct GatherIntegrate {
-    pub keep: Option<KeptPositions>,
-    pub store_forces: bool,
-    /// The disks whose update `LoadRedo` redoes, and their state before it.
-    pub loaded: Option<LoadedDisks>,
-}
-
-impl GatherIntegrate {
-    fn detail(&self) -> String {
-        let stored = if self.store_forces { "" } else { "; disk forces stored only where a later stage reads them" };
-        format!(
-            "sum contact forces per disk in fixed order, then central difference, velocity and position, in one pass{}{stored}",
-            KeptPositions::describe(&self.keep)
-        )
-    }
-
-    /// The kept disks' forces, for the dashpots after the step's update,
-    /// when the update did not store every disk's.
-    fn kept_forces(&self, w: &mut World) {
-        if !self.store_forces {
-            if let Some(keep) = &self.keep {
-                let (c, d) = (&w.contacts, &mut w.disks);
-                for &k in keep.disks.iter() {
-                    let k = k as usize;
-                    [d.fx[k], d.fy[k], d.torque[k]] = forces::disk_force(&c.adj_start, &c.adj, c.out.as_slice(), k);
-                }
-            }
-        }
-    }
-}
-
-/// The contact stages and `GatherIntegrate` in one: block by block of
-/// disks when the contact list is banded (`physics::blocked`), else the
-/// separate passes. The same bits either way.
-pub struct BlockedStep {
-    pub gather: GatherIntegrate,
-    pub bonded: bool,
-    layout: Option<BlockLayout>,
-    /// Every disk's inverse masses, when they are all the same.
-    uniform: Option<[f64; 3]>,
-    /// Why there is no layout, for the plan's text.
-    unblocked_why: &'static str,
-    /// Time in the separate passes: bonded contacts, contacts, gather +
-    /// integrate (the blocked step is timed as the stage).
-    pass_times: [Duration; 3],
-    /// The list the layout (or its absence) was worked out for.
-    checked: Option<(u64, usize, usize)>,
-}
-
-impl BlockedStep {
-    pub fn new(gather: GatherIntegrate, w: &World) -> Self {
-        let mut s = BlockedStep {
-            gather,
-            bonded: !w.bonds.is_empty(),
-            layout: None,
-            uniform: None,
-            unblocked_why: "",
-            pass_times: [Duration::ZERO; 3],
-            checked: None,
-        };
-        s.lay_out(w);
-        s
-    }
-
-    fn lay_out(&mut self, w: &World) {
-        let c = &w.contacts;
-        let key = (c.generation, c.bonded, c.len());
-        if self.checked != Some(key) {
-            self.layout = BlockLayout::of(c, w.disks.len(), rayon::current_num_threads());
-            self.unblocked_why = if w.disks.len() < MIN_DISKS {
-                "a model under 400 000 disks stays in the last-level cache, where they are as fast"
-            } else {
-                "the pairs are too far apart in disk order for blocks that fit a core's cache"
-            };
-            self.uniform = integrator::uniform_inverse_mass(&w.disks);
-            self.checked = Some(key);
-        }
-    }
-}
-
-impl Stage for BlockedStep {
-    fn name(&self) -> String {
-        "contacts + integrate".into()
-    }
-    fn parts(&self) -> Vec<(&'static str, Duration)> {
-        ["bonded contacts", "contacts", "gather + integrate"].into_iter().zip(self.pass_times).collect()
-    }
-    fn reset_parts(&mut self) {
-        self.pass_times = [Duration::ZERO; 3];
-    }
-    fn detail(&self) -> String {
-        let what =
-            if self.bonded { "bonded contacts (linear contact + parallel bond), contacts" } else { "contacts (linear, Coulomb friction)" };
-        let how = match &self.layout {
-            Some(l) => format!(
-                "block by block of {} disks in {} run(s) of {} blocks, each block's forces summed while in cache",
-                l.block, l.tasks, l.per_task
-            ),
-            None => format!("in separate passes ({})", self.unblocked_why),
-        };
-        let mass = if self.uniform.is_some() { "; one inverse mass for every disk" } else { "" };
-        format!("{what}, then {}: {how}{mass}", self.gather.detail())
-    }
-    fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
-        self.lay_out(w);
-        KeptPositions::save(&self.gather.keep, w);
-        if let Some(l) = &self.gather.loaded {
-            l.save(w);
-        }
-        let (store, uniform) = (self.gather.store_forces, self.uniform);
-        match &self.layout {
-            Some(l) => {
-                let fastest2 = if store { blocked_step::<true>(w, l, uniform) } else { blocked_step::<false>(w, l, uniform) };
-                w.travel += w.dt * fastest2.sqrt();
-            }
-            None => {
-                let mut clock = Instant::now();
-                let mut lap = |k: usize| {
-                    let now = Instant::now();
-                    self.pass_times[k] += now - clock;
-                    clock = now;
-                };
-                if self.bonded {
-                    forces::bonded_forces(w);
-                    lap(0);
-                }
-                forces::unbonded_forces(w, w.bonds.len());
-                lap(1);
-                integrator::gather_and_integrate(w, store, uniform);
-                lap(2);
-            }
-        }
-        self.gather.kept_forces(w);
-        Ok(())
-    }
-}
-
-/// The disks that stages add forces to past a fused gather, and their
-/// positions and velocities before the step's update.
-#[derive(Clone)]
-pub struct LoadedDisks {
-    pub disks: Rc<Vec<u32>>,
-    state: Rc<RefCell<Vec<[f64; 4]>>>,
-}
-
-impl LoadedDisks {
-    pub fn new(mut disks: Vec<u32>) -> Self {
-        disks.sort_unstable();
-        disks.dedup();
-        let n = disks.len();
-        LoadedDisks { disks: Rc::new(disks), state: Rc::new(RefCell::new(vec![[0.0; 4]; n])) }
-    }
-    fn save(&self, w: &World) {
-        let d = &w.disks;
-        for (s, &k) in self.state.borrow_mut().iter_mut().zip(self.disks.iter()) {
-            let k = k as usize;
-            *s = [d.x[k], d.y[k], d.vx[k], d.vy[k]];
-        }
-    }
-}
-
-/// Point loads and boundary springs past a fused gather and update: their
-/// disks are put back to their state before the update, with their
-/// gathered forces, the stages add their forces, and the update is done
-/// again for those disks. The same bits as the stages between a separate
-/// gather and update (a disk's spin does not depend on them).
-pub struct LoadRedo {
-    pub loaded: LoadedDisks,
-    pub stages: Vec<Box<dyn Stage>>,
-}
-
-impl Stage for LoadRedo {
-    fn name(&self) -> String {
-        "loads and springs".into()
-    }
-    fn detail(&self) -> String {
-        let what: Vec<String> = self.stages.iter().map(|s| format!("{}: {}", s.name(), s.detail())).collect();
-        format!("{}; then the update of those {} disks redone with these forces", what.join("; "), self.loaded.disks.len())
-    }
-    fn apply(&mut self, w: &mut World, ctx: &mut Context) -> Result<(), StepError> {
-        {
-            let (c, d) = (&w.contacts, &mut w.disks);
-            for (s, &k) in self.loaded.state.borrow().iter().zip(self.loaded.disks.iter()) {
-                let k = k as usize;
-                [d.x[k], d.y[k], d.vx[k], d.vy[k]] = *s;
-                [d.fx[k], d.fy[k], d.torque[k]] = forces::disk_force(&c.adj_start, &c.adj, c.out.as_slice(), k);
-            }
-        }
-        for s in self.stages.iter_mut() {
-            s.apply(w, ctx)?;
-        }
-        let dt = w.dt;
-        let d = &mut w.disks;
-        let mut fastest2 = 0.0f64;
-        for &k in self.loaded.disks.iter() {
-            let k = k as usize;
-            d.vx[k] += dt * d.fx[k] * d.inv_mx[k];
-            d.vy[k] += dt * d.fy[k] * d.inv_my[k];
-            d.x[k] += dt * d.vx[k];
-            d.y[k] += dt * d.vy[k];
-            fastest2 = fastest2.max(d.vx[k] * d.vx[k] + d.vy[k] * d.vy[k]);
-        }
-        w.travel += dt * fastest2.sqrt();
         Ok(())
     }
 }

@@ -5,6 +5,7 @@
 pub mod compile;
 pub mod drives;
 pub mod engines;
+pub mod fused;
 pub mod run;
 
 use std::time::{Duration, Instant};
