@@ -165,16 +165,25 @@ pub struct Integrate {
 #[derive(Clone)]
 pub struct KeptPositions {
     pub disks: Rc<Vec<u32>>,
-    pub start: Rc<RefCell<Vec<[f64; 2]>>>,
+    pub start: SavedPerDisk<2>,
 }
 
 impl KeptPositions {
-    pub fn new(mut disks: Vec<u32>) -> Self {
-        disks.sort_unstable();
-        disks.dedup();
-        let n = disks.len();
-        KeptPositions { disks: Rc::new(disks), start: Rc::new(RefCell::new(vec![[0.0; 2]; n])) }
+    pub fn new(disks: Vec<u32>) -> Self {
+        let (disks, start) = disk_set(disks);
+        KeptPositions { disks, start }
     }
+}
+
+/// `disks` sorted without repeats, and room for `N` numbers of each, shared
+/// between the stage that saves them and the one that reads them.
+pub(super) type SavedPerDisk<const N: usize> = Rc<RefCell<Vec<[f64; N]>>>;
+
+pub(super) fn disk_set<const N: usize>(mut disks: Vec<u32>) -> (Rc<Vec<u32>>, SavedPerDisk<N>) {
+    disks.sort_unstable();
+    disks.dedup();
+    let n = disks.len();
+    (Rc::new(disks), Rc::new(RefCell::new(vec![[0.0; N]; n])))
 }
 
 impl KeptPositions {

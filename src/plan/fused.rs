@@ -2,11 +2,10 @@
 //! stage (`BlockedStep`), block by block where the list allows, and the
 //! redo of the few disks that loads and springs add forces to after it.
 
-use std::cell::RefCell;
 use std::rc::Rc;
 use std::time::{Duration, Instant};
 
-use super::engines::KeptPositions;
+use super::engines::{disk_set, KeptPositions, SavedPerDisk};
 use super::{Context, Stage, StepError};
 use crate::model::World;
 use crate::physics::blocked::{blocked_step, BlockLayout, MIN_DISKS};
@@ -160,15 +159,13 @@ impl Stage for BlockedStep {
 #[derive(Clone)]
 pub struct LoadedDisks {
     pub disks: Rc<Vec<u32>>,
-    state: Rc<RefCell<Vec<[f64; 4]>>>,
+    state: SavedPerDisk<4>,
 }
 
 impl LoadedDisks {
-    pub fn new(mut disks: Vec<u32>) -> Self {
-        disks.sort_unstable();
-        disks.dedup();
-        let n = disks.len();
-        LoadedDisks { disks: Rc::new(disks), state: Rc::new(RefCell::new(vec![[0.0; 4]; n])) }
+    pub fn new(disks: Vec<u32>) -> Self {
+        let (disks, state) = disk_set(disks);
+        LoadedDisks { disks, state }
     }
     fn save(&self, w: &World) {
         let d = &w.disks;
