@@ -45,7 +45,7 @@ impl Disks {
     }
 
     pub fn push(&mut self, x: f64, y: f64, r: f64, mass: f64, material: u16) {
-        let inertia = 0.5 * mass * r * r;
+        let inertia = disk_inertia(mass, r);
         self.x.push(x);
         self.y.push(y);
         self.vx.push(0.0);
@@ -68,7 +68,7 @@ impl Disks {
     /// stored, it follows from the mass and radius).
     #[inline]
     pub fn inertia(&self, i: usize) -> f64 {
-        0.5 * self.mass[i] * self.r[i] * self.r[i]
+        disk_inertia(self.mass[i], self.r[i])
     }
 
     pub fn r_max(&self) -> f64 {
@@ -95,4 +95,10 @@ impl Disks {
             })
             .sum()
     }
+}
+
+/// Moment of inertia of a uniform disk of `mass` and radius `r`.
+#[inline]
+fn disk_inertia(mass: f64, r: f64) -> f64 {
+    0.5 * mass * r * r
 }

@@ -45,7 +45,7 @@ pub fn disk_view(d: &crate::model::Disks) -> DiskView<'_> {
 }
 
 /// What the contact kernels read of the contact list, apart from what
-/// they write (`ContactState`).
+/// they write (a `SpanOutput` over the whole list).
 #[derive(Clone, Copy)]
 pub struct ContactReads<'a> {
     pub bonded: usize,
@@ -62,25 +62,17 @@ pub struct ContactReads<'a> {
     stiffness: &'a BondStiffness,
 }
 
-/// What the contact kernels write: indexed by contact (`state` and
-/// `broken` by bond, which is the same for the bonded contacts).
-pub struct ContactState<'a> {
-    pub out: &'a mut [[f64; 4]],
-    pub shear: &'a mut [f64],
-    pub state: &'a mut [[f64; 2]],
-    pub broken: &'a mut [bool],
-}
-
 /// The contact list and bonds of `w`, split into what the kernels read and
 /// what they write, with the disks to read.
-pub fn split(w: &mut World) -> (DiskView<'_>, ContactReads<'_>, ContactState<'_>) {
+pub fn split(w: &mut World) -> (DiskView<'_>, ContactReads<'_>, SpanOutput<'_>) {
     let (reads, state) = split_contacts(&mut w.contacts, &mut w.bonds);
     (disk_view(&w.disks), reads, state)
 }
 
 /// A contact list and its bonds split into what the kernels read and what
-/// they write.
-pub fn split_contacts<'a>(c: &'a mut Contacts, b: &'a mut crate::model::Bonds) -> (ContactReads<'a>, ContactState<'a>) {
+/// they write (the whole list as one span: `state` and `broken` are by
+/// bond, which is the same index for the bonded contacts).
+pub fn split_contacts<'a>(c: &'a mut Contacts, b: &'a mut crate::model::Bonds) -> (ContactReads<'a>, SpanOutput<'a>) {
     let reads = ContactReads {
         bonded: c.bonded,
         ci: &c.i,
@@ -94,7 +86,7 @@ pub fn split_contacts<'a>(c: &'a mut Contacts, b: &'a mut crate::model::Bonds) -
         strength: b.strength.as_ref(),
         stiffness: &b.stiffness,
     };
-    let state = ContactState { out: &mut c.out, shear: &mut c.shear, state: &mut b.state, broken: &mut b.broken };
+    let state = SpanOutput { out: &mut c.out, shear: &mut c.shear, state: &mut b.state, broken: &mut b.broken };
     (reads, state)
 }
 

@@ -68,6 +68,8 @@ pub struct BlockedStep {
 
 impl BlockedStep {
     pub fn new(gather: GatherIntegrate, w: &World) -> Self {
+        // `LoadRedo` starts from the forces this step stored.
+        assert!(gather.loaded.is_none() || gather.store_forces, "a step with loads stores every disk's force");
         let mut s = BlockedStep {
             gather,
             bonded: !w.bonds.is_empty(),
@@ -177,9 +179,9 @@ impl LoadedDisks {
 }
 
 /// Point loads and boundary springs past a fused gather and update: their
-/// disks are put back to their state before the update, with their
-/// gathered forces, the stages add their forces, and the update is done
-/// again for those disks. The same bits as the stages between a separate
+/// disks are put back to their state before the update (their gathered
+/// forces are stored: a fused step with loads stores every disk's), the
+/// stages add their forces, and the update is done again for those disks. The same bits as the stages between a separate
 /// gather and update (a disk's spin does not depend on them).
 pub struct LoadRedo {
     pub loaded: LoadedDisks,
@@ -196,11 +198,10 @@ impl Stage for LoadRedo {
     }
     fn apply(&mut self, w: &mut World, ctx: &mut Context) -> Result<(), StepError> {
         {
-            let (c, d) = (&w.contacts, &mut w.disks);
+            let d = &mut w.disks;
             for (s, &k) in self.loaded.state.borrow().iter().zip(self.loaded.disks.iter()) {
                 let k = k as usize;
                 [d.x[k], d.y[k], d.vx[k], d.vy[k]] = *s;
-                [d.fx[k], d.fy[k], d.torque[k]] = forces::disk_force(&c.adj_start, &c.adj, c.out.as_slice(), k);
             }
         }
         for s in self.stages.iter_mut() {
