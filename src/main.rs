@@ -158,7 +158,9 @@ fn input_error(scene: &Scene, d: Diag) -> Failure {
 }
 
 fn set_threads(threads: Option<usize>) -> Result<(), Failure> {
-    let mut b = rayon::ThreadPoolBuilder::new();
+    // The commands run on a worker (`on_worker`): the main thread's stack,
+    // not a spawned thread's 2 MB, for deeply nested scenes and scripts.
+    let mut b = rayon::ThreadPoolBuilder::new().stack_size(8 << 20);
     if let Some(n) = threads {
         if n == 0 {
             return Err(Failure::Input("error: --threads must be at least 1\n".into()));
@@ -168,18 +170,42 @@ fn set_threads(threads: Option<usize>) -> Result<(), Failure> {
     b.build_global().map_err(|e| Failure::Run(format!("cannot start threads: {e}")))
 }
 
+/// Runs `f` on a worker of the global pool: the step's parallel passes
+/// then start from inside the pool, where a pass's first half runs on the
+/// calling worker and no thread is woken to hand it in or out. Per-step
+/// costs weigh most on small models: a 10k-disk lattice ran 25 % faster,
+/// the 40k Lamb model 16 %, the 200k bar 3 % (docs/performance.md).
+fn on_worker<R: Send>(f: impl FnOnce() -> R + Send) -> R {
+    let mut r = None;
+    rayon::scope(|_| r = Some(f()));
+    r.expect("the scope ran its closure")
+}
+
 fn parse_sets(sets: &[String]) -> Result<Vec<(String, String)>, Failure> {
     sets.iter().map(|s| lang::parse_override(s).map_err(|m| Failure::Input(format!("error: {m}\n")))).collect()
 }
 
 fn main_inner(cli: Cli) -> Result<(), Failure> {
-    match cli.command {
-        Command::Script { file, args, timeout, threads } => {
-            set_threads(threads)?;
-            script(&file, &args, timeout)
-        }
-        Command::Repl { scene, sets, threads } => {
-            set_threads(threads)?;
+    let threads = match &cli.command {
+        Command::Run { scene, .. } | Command::Check { scene } | Command::Plan { scene } => scene.threads,
+        Command::Calibrate(a) => a.scene.threads,
+        Command::Script { threads, .. } | Command::Repl { threads, .. } => *threads,
+        Command::Study { .. } => None,
+        // Each case makes its pool, in a process of its own.
+        Command::Bench { .. } => return command(cli.command),
+    };
+    set_threads(threads)?;
+    if matches!(cli.command, Command::Repl { .. }) {
+        // The line editor keeps the terminal's thread.
+        return command(cli.command);
+    }
+    on_worker(|| command(cli.command))
+}
+
+fn command(command: Command) -> Result<(), Failure> {
+    match command {
+        Command::Script { file, args, timeout, .. } => script(&file, &args, timeout),
+        Command::Repl { scene, sets, .. } => {
             let sets = parse_sets(&sets)?;
             match demwave::script::repl::repl(scene.as_deref(), &sets).map_err(|m| Failure::Input(format!("{m}\n")))? {
                 0 => Ok(()),
@@ -191,7 +217,6 @@ fn main_inner(cli: Cli) -> Result<(), Failure> {
         Command::Bench { quick, only, out, repeat, .. } => bench(quick, only, out, repeat.unwrap_or(if quick { 1 } else { 3 }).max(1)),
         Command::Study { what, quick, out, doc } => study(&what, quick, out, doc),
         Command::Check { scene } => {
-            set_threads(scene.threads)?;
             let s = load(&scene)?;
             let c = compile(&s).map_err(|d| input_error(&s, d))?;
             println!(
@@ -205,7 +230,6 @@ fn main_inner(cli: Cli) -> Result<(), Failure> {
             Ok(())
         }
         Command::Plan { scene } => {
-            set_threads(scene.threads)?;
             let s = load(&scene)?;
             let c = compile(&s).map_err(|d| input_error(&s, d))?;
             println!("scene {}", s.path);
@@ -240,7 +264,6 @@ fn main_inner(cli: Cli) -> Result<(), Failure> {
             Ok(())
         }
         Command::Run { scene, out, quiet } => {
-            set_threads(scene.threads)?;
             let s = load(&scene)?;
             let out = out.unwrap_or_else(|| default_out_dir(&s));
             let opts = RunOptions { out: Some(out.clone()), quiet };
@@ -295,7 +318,6 @@ fn script(file: &std::path::Path, args: &[String], timeout: f64) -> Result<(), F
 fn calibrate(a: CalibrateArgs) -> Result<(), Failure> {
     let CalibrateArgs { scene, side, monitor, eps, method, beta0, max_iter, m_in, out } = a;
     use demwave::script::calibrate::{self, Method, Request};
-    set_threads(scene.threads)?;
     let side = demwave::scene::Side::parse(&side)
         .ok_or_else(|| Failure::Input(format!("error: --side must be left, right, bottom or top, got `{side}`\n")))?;
     let method = match method.as_str() {
