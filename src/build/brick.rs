@@ -39,10 +39,21 @@ impl Brick {
         2.0 * pairs as f64 / n as f64
     }
 
-    fn min_image(&self, mut dx: f64, mut dy: f64) -> (f64, f64) {
-        dx -= self.width * (dx / self.width).round();
-        dy -= self.height * (dy / self.height).round();
-        (dx, dy)
+    fn min_image(&self, dx: f64, dy: f64) -> (f64, f64) {
+        (wrap(dx, self.width), wrap(dy, self.height))
+    }
+}
+
+/// `d` less the whole periods `len` nearest to it. Most pairs are well
+/// inside half a period, where that is `d` itself: tested first, without
+/// the division and the library `round` (which were most of a brick's
+/// build time); the result is the same bits.
+#[inline]
+fn wrap(d: f64, len: f64) -> f64 {
+    if d.abs() < 0.49 * len {
+        d
+    } else {
+        d - len * (d / len).round()
     }
 }
 
@@ -111,10 +122,8 @@ struct Relaxer {
 }
 
 impl Relaxer {
-    fn min_image(&self, mut dx: f64, mut dy: f64) -> (f64, f64) {
-        dx -= self.width * (dx / self.width).round();
-        dy -= self.height * (dy / self.height).round();
-        (dx, dy)
+    fn min_image(&self, dx: f64, dy: f64) -> (f64, f64) {
+        (wrap(dx, self.width), wrap(dy, self.height))
     }
 
     fn refresh(&mut self, x: &[f64], y: &[f64], r: &[f64], scale: f64, margin: f64) {
