@@ -37,6 +37,40 @@ pub struct Contacts {
 
 pub const J_BIT: u32 = 1 << 31;
 
+/// A span of new unbonded contacts, set one by one.
+pub struct NewContacts<'a> {
+    i: &'a mut [u32],
+    j: &'a mut [u32],
+    kn: &'a mut [f64],
+    ks: &'a mut [f64],
+    friction: &'a mut [f64],
+    shear: &'a mut [f64],
+}
+
+impl<'a> NewContacts<'a> {
+    /// The first `n` contacts and the rest.
+    pub fn split_at(self, n: usize) -> (NewContacts<'a>, NewContacts<'a>) {
+        let (i, i2) = self.i.split_at_mut(n);
+        let (j, j2) = self.j.split_at_mut(n);
+        let (kn, kn2) = self.kn.split_at_mut(n);
+        let (ks, ks2) = self.ks.split_at_mut(n);
+        let (friction, friction2) = self.friction.split_at_mut(n);
+        let (shear, shear2) = self.shear.split_at_mut(n);
+        (NewContacts { i, j, kn, ks, friction, shear }, NewContacts { i: i2, j: j2, kn: kn2, ks: ks2, friction: friction2, shear: shear2 })
+    }
+
+    /// Contact `k` of the span: pair `(i, j)` with kn, ks, friction and shear.
+    #[inline]
+    pub fn set(&mut self, k: usize, i: u32, j: u32, [kn, ks, friction, shear]: [f64; 4]) {
+        self.i[k] = i;
+        self.j[k] = j;
+        self.kn[k] = kn;
+        self.ks[k] = ks;
+        self.friction[k] = friction;
+        self.shear[k] = shear;
+    }
+}
+
 /// A bonded contact's stiffnesses: kn, ks, friction of its linear contact
 /// and kbn Ab, kbs Ab, kbn Ib of its bond.
 pub type BondSet = [f64; 6];
@@ -206,6 +240,27 @@ impl Contacts {
         self.friction.push(friction);
         self.shear.push(shear);
         self.out.push([0.0; 4]);
+    }
+
+    /// `n` more unbonded contacts, zeroed, to be set in place (in parallel
+    /// spans: `NewContacts::split_at`).
+    pub fn extend_unbonded(&mut self, n: usize) -> NewContacts<'_> {
+        let (len, params) = (self.len(), self.len() - self.bonded);
+        self.i.resize(len + n, 0);
+        self.j.resize(len + n, 0);
+        for v in [&mut self.kn, &mut self.ks, &mut self.friction] {
+            v.resize(params + n, 0.0);
+        }
+        self.shear.resize(len + n, 0.0);
+        self.out.resize(len + n, [0.0; 4]);
+        NewContacts {
+            i: &mut self.i[len..],
+            j: &mut self.j[len..],
+            kn: &mut self.kn[params..],
+            ks: &mut self.ks[params..],
+            friction: &mut self.friction[params..],
+            shear: &mut self.shear[len..],
+        }
     }
 
     /// Rebuilds the per-disk adjacency (counting sort: fixed order).

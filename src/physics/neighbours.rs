@@ -5,6 +5,7 @@
 use rayon::prelude::*;
 
 use super::cell_grid::CellGrid;
+use super::chunk_len;
 use crate::model::contacts::J_BIT;
 use crate::model::period::separation;
 use crate::model::{Contacts, Disks, Period};
@@ -26,15 +27,13 @@ pub struct NeighbourGrid {
     bonded: Vec<u32>,
     // Reused buffers.
     grid: CellGrid,
-    cells: Vec<usize>,
     old: Vec<(u32, u32, f64)>,
-    candidates: Vec<u32>,
-    /// Pairs across a periodic edge, pushed after all the others.
-    wrapped: Vec<(u32, u32, f64)>,
+    found: Vec<Found>,
+    counts: Vec<u32>,
 }
 
 /// Per-pair contact parameters, from the disks' materials.
-pub trait PairParams {
+pub trait PairParams: Sync {
     fn params(&self, disks: &Disks, i: usize, j: usize) -> (f64, f64, f64);
 }
 
@@ -71,10 +70,9 @@ impl NeighbourGrid {
             bonded_start,
             bonded,
             grid: CellGrid::default(),
-            cells: Vec::new(),
             old: Vec::new(),
-            candidates: Vec::new(),
-            wrapped: Vec::new(),
+            found: Vec::new(),
+            counts: Vec::new(),
         }
     }
 
@@ -113,37 +111,13 @@ impl NeighbourGrid {
         moved2 > half * half
     }
 
-    fn is_bonded(&self, i: usize, j: u32) -> bool {
-        let s = &self.bonded[self.bonded_start[i] as usize..self.bonded_start[i + 1] as usize];
-        s.binary_search(&j).is_ok()
-    }
-
-    /// Fills `candidates` with the unbonded neighbours `j > i` of disk `i`
-    /// within reach, sorted (the top bit set where the pair wraps a
-    /// periodic edge), and returns how many.
-    fn candidates_of(&mut self, disks: &Disks, period: Option<&Period>, i: usize) -> usize {
-        self.candidates.clear();
-        self.grid.around(i, &mut self.cells);
-        for &c in &self.cells {
-            for &j in self.grid.disks_in(c) {
-                let ju = j as usize;
-                if ju <= i {
-                    continue;
-                }
-                let (dx, dy) = separation(period, disks.x[ju] - disks.x[i], disks.y[ju] - disks.y[i]);
-                let wraps = dx != disks.x[ju] - disks.x[i] || dy != disks.y[ju] - disks.y[i];
-                let reach = disks.r[i] + disks.r[ju] + self.skin;
-                if dx * dx + dy * dy < reach * reach && !self.is_bonded(i, j) {
-                    self.candidates.push(j | if wraps { J_BIT } else { 0 });
-                }
-            }
-        }
-        self.candidates.sort_unstable_by_key(|&j| j & !J_BIT);
-        self.candidates.len()
-    }
-
     /// Rebuilds the unbonded contacts (`contacts[first..]`), carrying the
     /// shear state of pairs that persist, and the per-disk adjacency.
+    ///
+    /// The search and the fill run in parallel chunks of disks. The list
+    /// comes out as the serial loop made it (by lower disk, then upper; the
+    /// pairs across a periodic edge last, in the same order), so the step
+    /// sums the same forces in the same order on any number of threads.
     pub fn rebuild(&mut self, disks: &Disks, period: Option<&Period>, contacts: &mut Contacts, first: usize, params: &dyn PairParams) {
         self.rebuilds += 1;
         self.measured = 0.0;
@@ -169,39 +143,200 @@ impl NeighbourGrid {
             self.old.sort_unstable_by_key(|&(i, j, _)| (i, j));
         }
         contacts.clear_from(first);
-        self.wrapped.clear();
 
         // At most a few cells per disk, even when a disk has flown far away.
         self.grid.build(&disks.x, &disks.y, 2.0 * disks.r_max() + self.skin, period, 4 * n + 16);
+        let size = chunk_len(n);
+        self.search(disks, period, size);
+        let wrapped: usize = self.found.iter().map(|f| f.wrapped).sum();
+        let total: usize = self.found.iter().map(|f| f.pairs.len()).sum();
         // Room for the new list: with an eighth to spare over the last one,
-        // so that it is not regrown when it comes out a few pairs longer;
-        // the first time, counted (a list grown from empty by doubling
-        // leaves its freed smaller copies resident).
-        let room = if before == 0 { (0..n).map(|i| self.candidates_of(disks, period, i)).sum() } else { before + before / 8 + 16 };
-        contacts.reserve_unbonded(room);
-        let mut old = 0usize;
-        for i in 0..n {
-            self.candidates_of(disks, period, i);
-            for &jw in &self.candidates {
-                let j = jw & !J_BIT;
-                let key = (i as u32, j);
-                while old < self.old.len() && (self.old[old].0, self.old[old].1) < key {
-                    old += 1;
+        // so that it is not regrown when it comes out a few pairs longer
+        // (a list grown by doubling leaves its freed smaller copies
+        // resident); the first time, exactly.
+        contacts.reserve_unbonded(if before == 0 { total } else { total.max(before + before / 8 + 16) });
+        let (straight, across) = contacts.extend_unbonded(total).split_at(total - wrapped);
+        let mut pieces = Vec::with_capacity(self.found.len());
+        let (mut straight, mut across) = (straight, across);
+        for f in &self.found {
+            let (s, rest) = straight.split_at(f.pairs.len() - f.wrapped);
+            let (a, rest_across) = across.split_at(f.wrapped);
+            (straight, across) = (rest, rest_across);
+            pieces.push((s, a));
+        }
+        let (found, counts, old) = (&self.found, &self.counts, &self.old);
+        pieces.into_par_iter().enumerate().for_each(|(c, (mut s, mut a))| {
+            let base = c * size;
+            let f = &found[c];
+            // The first saved pair at or after this chunk's first disk: the
+            // merge below then finds what the serial scan found.
+            let mut o = old.partition_point(|&(i, _, _)| (i as usize) < base);
+            let (mut p, mut ks, mut ka) = (0usize, 0usize, 0usize);
+            for (l, &count) in counts[base..(base + size).min(n)].iter().enumerate() {
+                let i = base + l;
+                for &jw in &f.pairs[p..p + count as usize] {
+                    let j = jw & !J_BIT;
+                    let key = (i as u32, j);
+                    while o < old.len() && (old[o].0, old[o].1) < key {
+                        o += 1;
+                    }
+                    let shear = if o < old.len() && (old[o].0, old[o].1) == key { old[o].2 } else { 0.0 };
+                    let (kn, kt, mu) = params.params(disks, i, j as usize);
+                    if jw & J_BIT != 0 {
+                        a.set(ka, i as u32, j, [kn, kt, mu, shear]);
+                        ka += 1;
+                    } else {
+                        s.set(ks, i as u32, j, [kn, kt, mu, shear]);
+                        ks += 1;
+                    }
                 }
-                let shear = if old < self.old.len() && (self.old[old].0, self.old[old].1) == key { self.old[old].2 } else { 0.0 };
-                if jw & J_BIT != 0 {
-                    self.wrapped.push((i as u32, j, shear));
-                } else {
-                    let (kn, ks, mu) = params.params(disks, i, j as usize);
-                    contacts.push(i as u32, j, kn, ks, mu, shear);
+                p += count as usize;
+            }
+        });
+        contacts.wrapped_from = first + total - wrapped;
+        contacts.rebuild_adjacency(n);
+    }
+
+    /// Each chunk of `size` disks' unbonded neighbours `j > i` within reach,
+    /// per disk sorted by `j` (the top bit set where the pair wraps a
+    /// periodic edge), into `found`, and each disk's count into `counts`.
+    fn search(&mut self, disks: &Disks, period: Option<&Period>, size: usize) {
+        let n = disks.len();
+        self.found.resize_with(n.div_ceil(size), Found::default);
+        self.counts.resize(n, 0);
+        let (grid, skin) = (&self.grid, self.skin);
+        let (bonded_start, bonded) = (&self.bonded_start, &self.bonded);
+        let is_bonded = |i: usize, j: u32| bonded[bonded_start[i] as usize..bonded_start[i + 1] as usize].binary_search(&j).is_ok();
+        self.found.par_iter_mut().zip(self.counts.par_chunks_mut(size)).enumerate().for_each(|(c, (f, counts))| {
+            f.pairs.clear();
+            f.wrapped = 0;
+            for (l, count) in counts.iter_mut().enumerate() {
+                let i = c * size + l;
+                let from = f.pairs.len();
+                grid.around(i, &mut f.cells);
+                for &cell in &f.cells {
+                    for &j in grid.disks_in(cell) {
+                        let ju = j as usize;
+                        if ju <= i {
+                            continue;
+                        }
+                        let (dx, dy) = separation(period, disks.x[ju] - disks.x[i], disks.y[ju] - disks.y[i]);
+                        let wraps = dx != disks.x[ju] - disks.x[i] || dy != disks.y[ju] - disks.y[i];
+                        let reach = disks.r[i] + disks.r[ju] + skin;
+                        if dx * dx + dy * dy < reach * reach && !is_bonded(i, j) {
+                            f.pairs.push(j | if wraps { J_BIT } else { 0 });
+                            f.wrapped += wraps as usize;
+                        }
+                    }
+                }
+                f.pairs[from..].sort_unstable_by_key(|&j| j & !J_BIT);
+                *count = (f.pairs.len() - from) as u32;
+            }
+        });
+    }
+}
+
+/// One chunk's search results, kept between rebuilds (4 bytes a pair).
+#[derive(Default)]
+struct Found {
+    pairs: Vec<u32>,
+    wrapped: usize,
+    cells: Vec<usize>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::build::rng::SplitMix64;
+
+    /// Parameters that name their pair, to check they land with it.
+    struct Named;
+    impl PairParams for Named {
+        fn params(&self, d: &Disks, i: usize, j: usize) -> (f64, f64, f64) {
+            (d.r[i] + d.r[j], i as f64, j as f64)
+        }
+    }
+
+    type Pairs = Vec<(u32, u32)>;
+
+    /// Every unbonded pair within reach by brute force, in the list's
+    /// order: by (i, j), the pairs across a periodic edge after the rest.
+    fn brute(d: &Disks, p: &Period, skin: f64, bonded: &[(u32, u32)]) -> (Pairs, Pairs) {
+        let (mut straight, mut across) = (Vec::new(), Vec::new());
+        for i in 0..d.len() {
+            for j in i + 1..d.len() {
+                let (rx, ry) = (d.x[j] - d.x[i], d.y[j] - d.y[i]);
+                let (dx, dy) = separation(Some(p), rx, ry);
+                let reach = d.r[i] + d.r[j] + skin;
+                if dx * dx + dy * dy < reach * reach && !bonded.contains(&(i as u32, j as u32)) {
+                    let list = if (dx, dy) != (rx, ry) { &mut across } else { &mut straight };
+                    list.push((i as u32, j as u32));
                 }
             }
         }
-        contacts.wrapped_from = contacts.len();
-        for &(i, j, shear) in &self.wrapped {
-            let (kn, ks, mu) = params.params(disks, i as usize, j as usize);
-            contacts.push(i, j, kn, ks, mu, shear);
+        (straight, across)
+    }
+
+    fn rebuilt(threads: usize, d: &Disks, p: &Period, skin: f64, c: &mut Contacts) {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let mut g = NeighbourGrid::new(skin, d.len(), c);
+            g.rebuild(d, Some(p), c, c.bonded, &Named);
+        });
+    }
+
+    #[test]
+    fn parallel_rebuild_lists_every_pair_in_serial_order_and_carries_shear() {
+        let (n, side, skin) = (3000usize, 30.0, 0.05);
+        let mut rng = SplitMix64::new(7);
+        let mut d = Disks::default();
+        for _ in 0..n {
+            d.push(side * rng.uniform(), side * rng.uniform(), 0.2 + 0.1 * rng.uniform(), 1.0, 0);
         }
-        contacts.rebuild_adjacency(n);
+        let p = Period::new([0.0, 0.0], [side, side]);
+        assert!(n.div_ceil(chunk_len(n)) >= 4, "the test needs several chunks");
+        // Some near pairs bonded: the search must leave them out.
+        let (all, _) = brute(&d, &p, skin, &[]);
+        let bonded: Vec<(u32, u32)> = all.iter().step_by(7).take(60).copied().collect();
+        let mut c = Contacts::default();
+        for &(i, j) in &bonded {
+            c.push_bonded(i, j);
+        }
+        rebuilt(3, &d, &p, skin, &mut c);
+        let (straight, across) = brute(&d, &p, skin, &bonded);
+        assert!(across.len() > 50, "pairs across the periodic edges: {}", across.len());
+        let nb = c.bonded;
+        let listed: Vec<(u32, u32)> = (nb..c.len()).map(|k| (c.i[k], c.j[k])).collect();
+        assert_eq!(listed, [straight.clone(), across].concat());
+        assert_eq!(c.wrapped_from, nb + straight.len());
+        for k in nb..c.len() {
+            let (i, j) = (c.i[k] as usize, c.j[k] as usize);
+            assert_eq!([c.kn[k - nb], c.ks[k - nb], c.friction[k - nb]], [d.r[i] + d.r[j], i as f64, j as f64]);
+        }
+
+        // Shear carried by the pairs that persist; a new pair starts at 0.
+        let before: std::collections::HashMap<(u32, u32), f64> = (nb..c.len()).map(|k| ((c.i[k], c.j[k]), 1.0 + (k % 97) as f64)).collect();
+        for k in nb..c.len() {
+            c.shear[k] = before[&(c.i[k], c.j[k])];
+        }
+        for k in 0..n {
+            d.x[k] = (d.x[k] + 0.1 * (rng.uniform() - 0.5)).rem_euclid(side);
+            d.y[k] = (d.y[k] + 0.1 * (rng.uniform() - 0.5)).rem_euclid(side);
+        }
+        let mut serial = c.clone();
+        rebuilt(3, &d, &p, skin, &mut c);
+        rebuilt(1, &d, &p, skin, &mut serial);
+        let (mut kept, mut fresh) = (0, 0);
+        for k in nb..c.len() {
+            let want = before.get(&(c.i[k], c.j[k])).copied().unwrap_or(0.0);
+            assert_eq!(c.shear[k], want, "pair ({}, {})", c.i[k], c.j[k]);
+            if want != 0.0 {
+                kept += 1
+            } else {
+                fresh += 1
+            }
+        }
+        assert!(kept > 1000 && fresh > 10, "kept {kept}, new {fresh}");
+        assert_eq!((&c.i, &c.j, &c.shear, c.wrapped_from), (&serial.i, &serial.j, &serial.shear, serial.wrapped_from));
     }
 }
