@@ -24,7 +24,7 @@ pub fn pairs_within(
     let (mut row, mut cells) = (Vec::new(), Vec::new());
     let mut row_of = |i: usize, row: &mut Vec<u32>| {
         row.clear();
-        grid.around(i, &mut cells);
+        grid.around(period, x[i], y[i], &mut cells);
         for &c in &cells {
             for &j in grid.disks_in(c) {
                 let j = j as usize;

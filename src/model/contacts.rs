@@ -277,14 +277,18 @@ impl Contacts {
         }
         self.adj.clear();
         self.adj.resize(2 * self.len(), 0);
-        let mut fill: Vec<u32> = self.adj_start[..n_disks].to_vec();
+        // Filled with each disk's start as its cursor, which leaves it at the
+        // next disk's start: shifted back by one after (no copy of the
+        // starts at the rebuild's peak).
         for k in 0..self.len() {
             let (i, j) = (self.i[k] as usize, self.j[k] as usize);
-            self.adj[fill[i] as usize] = k as u32;
-            fill[i] += 1;
-            self.adj[fill[j] as usize] = k as u32 | J_BIT;
-            fill[j] += 1;
+            self.adj[self.adj_start[i] as usize] = k as u32;
+            self.adj_start[i] += 1;
+            self.adj[self.adj_start[j] as usize] = k as u32 | J_BIT;
+            self.adj_start[j] += 1;
         }
+        self.adj_start.copy_within(0..n_disks, 1);
+        self.adj_start[0] = 0;
     }
 
     /// Strain energy stored in the linear springs (normal from the overlap,

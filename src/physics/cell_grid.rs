@@ -12,7 +12,6 @@ pub struct CellGrid {
     wrap: [bool; 2],
     start: Vec<u32>,
     disks: Vec<u32>,
-    cell_of: Vec<u32>,
 }
 
 impl CellGrid {
@@ -56,12 +55,12 @@ impl CellGrid {
             }
         }
         let cells = self.n[0] * self.n[1];
-        self.cell_of.clear();
+        // A disk's cell is worked out again wherever it is needed rather
+        // than stored: 4 bytes a disk less at the neighbour rebuild's peak.
         self.start.clear();
         self.start.resize(cells + 1, 0);
         for k in 0..n_disks {
             let c = self.cell_index(period, x[k], y[k]);
-            self.cell_of.push(c as u32);
             self.start[c + 1] += 1;
         }
         for c in 0..cells {
@@ -69,12 +68,14 @@ impl CellGrid {
         }
         self.disks.clear();
         self.disks.resize(n_disks, 0);
-        let mut fill: Vec<u32> = self.start[..cells].to_vec();
+        // Each cell's start as its cursor, shifted back by one after.
         for k in 0..n_disks {
-            let c = self.cell_of[k] as usize;
-            self.disks[fill[c] as usize] = k as u32;
-            fill[c] += 1;
+            let c = self.cell_index(period, x[k], y[k]);
+            self.disks[self.start[c] as usize] = k as u32;
+            self.start[c] += 1;
         }
+        self.start.copy_within(0..cells, 1);
+        self.start[0] = 0;
     }
 
     fn axis_cell(&self, a: usize, period: Option<&Period>, v: f64) -> usize {
@@ -89,11 +90,11 @@ impl CellGrid {
         self.axis_cell(1, period, y) * self.n[0] + self.axis_cell(0, period, x)
     }
 
-    /// The distinct cells around disk `k`'s (its own included), in a fixed
-    /// order; `out` gets them.
-    pub fn around(&self, k: usize, out: &mut Vec<usize>) {
+    /// The distinct cells around the cell of centre (x, y) (its own
+    /// included), in a fixed order; `out` gets them.
+    pub fn around(&self, period: Option<&Period>, x: f64, y: f64, out: &mut Vec<usize>) {
         out.clear();
-        let c = self.cell_of[k] as usize;
+        let c = self.cell_index(period, x, y);
         let (cx, cy) = (c % self.n[0], c / self.n[0]);
         // Up to three distinct cells per axis (a periodic axis of one or two
         // cells would otherwise visit a cell twice).

@@ -29,7 +29,6 @@ pub struct NeighbourGrid {
     grid: CellGrid,
     old: Vec<(u32, u32, f64)>,
     found: Vec<Found>,
-    counts: Vec<u32>,
 }
 
 /// Per-pair contact parameters, from the disks' materials.
@@ -72,7 +71,6 @@ impl NeighbourGrid {
             grid: CellGrid::default(),
             old: Vec::new(),
             found: Vec::new(),
-            counts: Vec::new(),
         }
     }
 
@@ -147,7 +145,11 @@ impl NeighbourGrid {
         // At most a few cells per disk, even when a disk has flown far away.
         self.grid.build(&disks.x, &disks.y, 2.0 * disks.r_max() + self.skin, period, 4 * n + 16);
         let size = chunk_len(n);
-        self.search(disks, period, size);
+        // Each disk's pair count goes in the adjacency's start array, which
+        // is rebuilt at the end anyway: no array of its own at the peak.
+        let mut counts = std::mem::take(&mut contacts.adj_start);
+        counts.resize(n + 1, 0);
+        self.search(disks, period, size, &mut counts[..n]);
         let wrapped: usize = self.found.iter().map(|f| f.wrapped).sum();
         let total: usize = self.found.iter().map(|f| f.pairs.len()).sum();
         // Room for the new list: with an eighth to spare over the last one,
@@ -164,7 +166,7 @@ impl NeighbourGrid {
             (straight, across) = (rest, rest_across);
             pieces.push((s, a));
         }
-        let (found, counts, old) = (&self.found, &self.counts, &self.old);
+        let (found, per_disk, old) = (&self.found, &counts, &self.old);
         pieces.into_par_iter().enumerate().for_each(|(c, (mut s, mut a))| {
             let base = c * size;
             let f = &found[c];
@@ -172,7 +174,7 @@ impl NeighbourGrid {
             // merge below then finds what the serial scan found.
             let mut o = old.partition_point(|&(i, _, _)| (i as usize) < base);
             let (mut p, mut ks, mut ka) = (0usize, 0usize, 0usize);
-            for (l, &count) in counts[base..(base + size).min(n)].iter().enumerate() {
+            for (l, &count) in per_disk[base..(base + size).min(n)].iter().enumerate() {
                 let i = base + l;
                 for &jw in &f.pairs[p..p + count as usize] {
                     let j = jw & !J_BIT;
@@ -194,26 +196,26 @@ impl NeighbourGrid {
             }
         });
         contacts.wrapped_from = first + total - wrapped;
+        contacts.adj_start = counts;
         contacts.rebuild_adjacency(n);
     }
 
     /// Each chunk of `size` disks' unbonded neighbours `j > i` within reach,
     /// per disk sorted by `j` (the top bit set where the pair wraps a
     /// periodic edge), into `found`, and each disk's count into `counts`.
-    fn search(&mut self, disks: &Disks, period: Option<&Period>, size: usize) {
+    fn search(&mut self, disks: &Disks, period: Option<&Period>, size: usize, counts: &mut [u32]) {
         let n = disks.len();
         self.found.resize_with(n.div_ceil(size), Found::default);
-        self.counts.resize(n, 0);
         let (grid, skin) = (&self.grid, self.skin);
         let (bonded_start, bonded) = (&self.bonded_start, &self.bonded);
         let is_bonded = |i: usize, j: u32| bonded[bonded_start[i] as usize..bonded_start[i + 1] as usize].binary_search(&j).is_ok();
-        self.found.par_iter_mut().zip(self.counts.par_chunks_mut(size)).enumerate().for_each(|(c, (f, counts))| {
+        self.found.par_iter_mut().zip(counts.par_chunks_mut(size)).enumerate().for_each(|(c, (f, counts))| {
             f.pairs.clear();
             f.wrapped = 0;
             for (l, count) in counts.iter_mut().enumerate() {
                 let i = c * size + l;
                 let from = f.pairs.len();
-                grid.around(i, &mut f.cells);
+                grid.around(period, disks.x[i], disks.y[i], &mut f.cells);
                 for &cell in &f.cells {
                     for &j in grid.disks_in(cell) {
                         let ju = j as usize;
