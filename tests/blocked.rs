@@ -162,25 +162,28 @@ fn only_a_large_banded_list_is_blocked() {
     assert!(BlockLayout::cut(&shuffled, n, 2).is_none());
 }
 
-/// Runs the Lamb scene as given (its point load and boundary springs
+/// Runs a paper scene as given (the stages that add forces to a few disks
 /// redone after the fused gather and update) and with a per-step callback
-/// that does nothing (which keeps every stage apart).
-#[test]
-fn point_loads_and_boundary_springs_give_the_same_bits_fused_as_apart() {
-    let dir = tmp_dir("blocked-loads");
-    let lamb = std::fs::read_to_string(root().join("scripts/paper/lamb.dem")).unwrap();
+/// that does nothing (which keeps every stage apart): every history and
+/// world bit must agree. `apart_has` names a stage of the separate plan.
+fn same_bits_fused_as_apart(scene: &str, sets: &[&str], apart_has: &str) -> demwave::plan::run::Outcome {
+    let dir = tmp_dir(&format!("blocked-redo-{scene}"));
+    let text = std::fs::read_to_string(root().join("scripts/paper").join(scene)).unwrap();
     std::fs::write(dir.join("noop.rhai"), "fn nothing(sim) {}\n").unwrap();
-    let fused = write_scene(&dir, "fused.dem", &lamb);
+    let fused = write_scene(&dir, "fused.dem", &text);
     let apart =
-        write_scene(&dir, "apart.dem", &format!("{lamb}\ncallback noop {{ script = \"noop.rhai\"  function = nothing  at = step }}\n"));
-    let plan = |p: &std::path::Path| {
-        let scene = demwave::load_scene(p, &["size=25", "T=0.1", "monitor_x=5", "duration=0.3"]).unwrap();
-        demwave::plan::compile::compile(&scene).unwrap_or_else(|d| panic!("{}", d.message)).plan.describe()
+        write_scene(&dir, "apart.dem", &format!("{text}\ncallback noop {{ script = \"noop.rhai\"  function = nothing  at = step }}\n"));
+    // The names of the plan's own stages (a free-field column's sub-plan
+    // is in its stage's detail).
+    let stages = |p: &std::path::Path| -> Vec<String> {
+        let scene = demwave::load_scene(p, sets).unwrap();
+        let plan = demwave::plan::compile::compile(&scene).unwrap_or_else(|d| panic!("{}", d.message)).plan.describe();
+        plan.lines().filter_map(|l| l.split_once(". ")).map(|(_, rest)| rest.split("  ").next().unwrap().to_string()).collect()
     };
-    assert!(plan(&fused).contains("loads and springs"), "{}", plan(&fused));
-    assert!(!plan(&apart).contains("loads and springs") && plan(&apart).contains("load source"));
-    let sets = ["size=25", "T=0.1", "monitor_x=5", "duration=0.3"];
-    let (a, b) = (run_scene(&fused, &sets), run_scene(&apart, &sets));
+    assert!(stages(&fused).iter().any(|s| s == REDO), "{:?}", stages(&fused));
+    let apart_stages = stages(&apart);
+    assert!(!apart_stages.iter().any(|s| s == REDO) && apart_stages.iter().any(|s| s == apart_has), "{apart_stages:?}");
+    let (a, b) = (run_scene(&fused, sets), run_scene(&apart, sets));
     assert!(a.recorder.t.len() > 100);
     for name in &a.recorder.names {
         let (u, v) = (col(&a.recorder, name), col(&b.recorder, name));
@@ -189,4 +192,21 @@ fn point_loads_and_boundary_springs_give_the_same_bits_fused_as_apart() {
     assert!(first_difference(&a.world, &b.world).is_none(), "{:?}", first_difference(&a.world, &b.world));
     // The wave arrived: the comparison is of a moving model.
     assert!(a.recorder.names.iter().any(|n| col(&a.recorder, n).iter().any(|x| x.abs() > 1e-6)));
+    a
+}
+
+const REDO: &str = "loads and boundary forces";
+
+#[test]
+fn point_loads_and_boundary_springs_give_the_same_bits_fused_as_apart() {
+    same_bits_fused_as_apart("lamb.dem", &["size=25", "T=0.1", "monitor_x=5", "duration=0.3"], "load source");
+}
+
+/// The tunnel's incident wave and free-field column (which adds torques to
+/// the side disks, so their spin is redone too).
+#[test]
+fn incident_waves_and_the_free_field_column_give_the_same_bits_fused_as_apart() {
+    let a =
+        same_bits_fused_as_apart("tunnel.dem", &["width=60", "height=60", "tunnel_r=5", "T=0.05", "duration=0.15"], "free-field column");
+    assert!(a.world.disks.spin.iter().any(|&s| s.abs() > 1e-9), "the model turned");
 }

@@ -124,6 +124,8 @@ pub struct FreeFieldColumn {
     half_width: f64,
     width: f64,
     bonds: usize,
+    /// The model disks the column's forces go to (both sides').
+    forced: Vec<u32>,
 }
 
 /// Width of the column: one repeat of the pack at its left edge.
@@ -183,6 +185,7 @@ impl FreeFieldColumn {
             column: column.world,
             plan: column.plan,
             ctx: Context { recorder: None },
+            forced: couplings.iter().flat_map(|s| s.model.iter().copied()).collect(),
             sides: couplings,
         };
         Ok((stage, column.dt_limit))
@@ -240,6 +243,11 @@ impl Stage for FreeFieldColumn {
             stages.join(", "),
             sides.join(", ")
         )
+    }
+    /// Its forces depend on the column alone (and the time), never on the
+    /// model's state: the model's step can fuse its gather and update.
+    fn adds_forces_to(&self) -> Option<&[u32]> {
+        Some(&self.forced)
     }
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
         self.column.dt = w.dt;

@@ -127,6 +127,9 @@ impl Stage for ViscousInput {
         }
         s
     }
+    fn adds_forces_to(&self) -> Option<&[u32]> {
+        Some(&self.boundary.disks)
+    }
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
         let b = &self.boundary;
         // Incident velocity along the inward normal and the side's tangent.

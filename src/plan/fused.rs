@@ -1,6 +1,6 @@
 //! The fused step: the contact stages, the gather and the update in one
 //! stage (`BlockedStep`), block by block where the list allows, and the
-//! redo of the few disks that loads and springs add forces to after it.
+//! redo of the few disks that loads and boundary stages add forces to after it.
 
 use std::rc::Rc;
 use std::time::{Duration, Instant};
@@ -161,7 +161,7 @@ impl Stage for BlockedStep {
 #[derive(Clone)]
 pub struct LoadedDisks {
     pub disks: Rc<Vec<u32>>,
-    state: SavedPerDisk<4>,
+    state: SavedPerDisk<5>,
 }
 
 impl LoadedDisks {
@@ -173,16 +173,19 @@ impl LoadedDisks {
         let d = &w.disks;
         for (s, &k) in self.state.borrow_mut().iter_mut().zip(self.disks.iter()) {
             let k = k as usize;
-            *s = [d.x[k], d.y[k], d.vx[k], d.vy[k]];
+            *s = [d.x[k], d.y[k], d.vx[k], d.vy[k], d.spin[k]];
         }
     }
 }
 
-/// Point loads and boundary springs past a fused gather and update: their
+/// Stages that add forces to their own disks only, from nothing of the
+/// model's state but those disks' (point loads, boundary springs, incident
+/// waves, the free-field column), past a fused gather and update: their
 /// disks are put back to their state before the update (their gathered
 /// forces are stored: a fused step with loads stores every disk's), the
-/// stages add their forces, and the update is done again for those disks. The same bits as the stages between a separate
-/// gather and update (a disk's spin does not depend on them).
+/// stages add their forces and torques, and the update is done again for
+/// those disks. The same bits as the stages between a separate gather and
+/// update.
 pub struct LoadRedo {
     pub loaded: LoadedDisks,
     pub stages: Vec<Box<dyn Stage>>,
@@ -190,7 +193,7 @@ pub struct LoadRedo {
 
 impl Stage for LoadRedo {
     fn name(&self) -> String {
-        "loads and springs".into()
+        "loads and boundary forces".into()
     }
     fn detail(&self) -> String {
         let what: Vec<String> = self.stages.iter().map(|s| format!("{}: {}", s.name(), s.detail())).collect();
@@ -201,7 +204,7 @@ impl Stage for LoadRedo {
             let d = &mut w.disks;
             for (s, &k) in self.loaded.state.borrow().iter().zip(self.loaded.disks.iter()) {
                 let k = k as usize;
-                [d.x[k], d.y[k], d.vx[k], d.vy[k]] = *s;
+                [d.x[k], d.y[k], d.vx[k], d.vy[k], d.spin[k]] = *s;
             }
         }
         for s in self.stages.iter_mut() {
@@ -214,6 +217,7 @@ impl Stage for LoadRedo {
             let k = k as usize;
             d.vx[k] += dt * d.fx[k] * d.inv_mx[k];
             d.vy[k] += dt * d.fy[k] * d.inv_my[k];
+            d.spin[k] += dt * d.torque[k] * d.inv_i[k];
             d.x[k] += dt * d.vx[k];
             d.y[k] += dt * d.vy[k];
             fastest2 = fastest2.max(d.vx[k] * d.vx[k] + d.vy[k] * d.vy[k]);
