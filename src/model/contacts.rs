@@ -231,17 +231,6 @@ impl Contacts {
         self.out.reserve_exact(n);
     }
 
-    /// An unbonded contact.
-    pub fn push(&mut self, i: u32, j: u32, kn: f64, ks: f64, friction: f64, shear: f64) {
-        self.i.push(i);
-        self.j.push(j);
-        self.kn.push(kn);
-        self.ks.push(ks);
-        self.friction.push(friction);
-        self.shear.push(shear);
-        self.out.push([0.0; 4]);
-    }
-
     /// `n` more unbonded contacts, zeroed, to be set in place (in parallel
     /// spans: `NewContacts::split_at`).
     pub fn extend_unbonded(&mut self, n: usize) -> NewContacts<'_> {

@@ -47,6 +47,23 @@ pub fn update_velocities(w: &mut World) {
     );
 }
 
+/// The central-difference update (velocity, spin, then position) of the
+/// listed disks alone; returns the fastest one's `vx^2 + vy^2`.
+pub fn update_disks(w: &mut World, disks: &[u32]) -> f64 {
+    let dt = w.dt;
+    let d = &mut w.disks;
+    let kick = Kick { dt, f: [&d.fx, &d.fy, &d.torque], inv_m: [&d.inv_mx, &d.inv_my, &d.inv_i] };
+    let mut fastest2 = 0.0f64;
+    for &k in disks {
+        let k = k as usize;
+        kick.apply(k, &mut d.vx[k], &mut d.vy[k], &mut d.spin[k]);
+        d.x[k] += dt * d.vx[k];
+        d.y[k] += dt * d.vy[k];
+        fastest2 = fastest2.max(d.vx[k] * d.vx[k] + d.vy[k] * d.vy[k]);
+    }
+    fastest2
+}
+
 /// Velocity and position update in one pass, when no stage acts between them.
 pub fn update_velocities_and_positions(w: &mut World) {
     let dt = w.dt;

@@ -157,9 +157,9 @@ impl NeighbourGrid {
         // (a list grown by doubling leaves its freed smaller copies
         // resident); the first time, exactly.
         contacts.reserve_unbonded(if before == 0 { total } else { total.max(before + before / 8 + 16) });
-        let (straight, across) = contacts.extend_unbonded(total).split_at(total - wrapped);
+        // Each chunk's span of the straight pairs and of the wrapped tail.
+        let (mut straight, mut across) = contacts.extend_unbonded(total).split_at(total - wrapped);
         let mut pieces = Vec::with_capacity(self.found.len());
-        let (mut straight, mut across) = (straight, across);
         for f in &self.found {
             let (s, rest) = straight.split_at(f.pairs.len() - f.wrapped);
             let (a, rest_across) = across.split_at(f.wrapped);

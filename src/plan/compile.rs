@@ -227,10 +227,11 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
         script_dashpots.map(|s| Box::new(s) as Box<dyn super::Stage>).into_iter().chain(dashpots).chain(after_velocity).collect();
     let replaced: Option<Vec<u32>> =
         between.iter().map(|s| s.replaces_velocities().map(|d| d.to_vec())).collect::<Option<Vec<_>>>().map(|v| v.concat());
-    // Nothing adds forces after the gather but point loads and boundary
-    // springs on their own disks (and no static reactions will be put
-    // there): the gather and the update go in one pass, and those disks'
-    // update is redone after it.
+    // Nothing adds forces after the gather but stages that add to their
+    // own disks only (`adds_forces_to`: point loads, boundary springs,
+    // incident waves, the free-field column), and no static reactions will
+    // be put there: the gather and the update go in one pass, and those
+    // disks' update is redone after it.
     let loaded: Option<Vec<u32>> =
         plan.stages[reaction_slot..].iter().map(|s| s.adds_forces_to().map(|d| d.to_vec())).collect::<Option<Vec<_>>>().map(|v| v.concat());
     let fuse_gather = gather_last && loaded.is_some() && scene.static_stage.is_none() && replaced.is_some();

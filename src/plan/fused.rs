@@ -210,19 +210,8 @@ impl Stage for LoadRedo {
         for s in self.stages.iter_mut() {
             s.apply(w, ctx)?;
         }
-        let dt = w.dt;
-        let d = &mut w.disks;
-        let mut fastest2 = 0.0f64;
-        for &k in self.loaded.disks.iter() {
-            let k = k as usize;
-            d.vx[k] += dt * d.fx[k] * d.inv_mx[k];
-            d.vy[k] += dt * d.fy[k] * d.inv_my[k];
-            d.spin[k] += dt * d.torque[k] * d.inv_i[k];
-            d.x[k] += dt * d.vx[k];
-            d.y[k] += dt * d.vy[k];
-            fastest2 = fastest2.max(d.vx[k] * d.vx[k] + d.vy[k] * d.vy[k]);
-        }
-        w.travel += dt * fastest2.sqrt();
+        let fastest2 = integrator::update_disks(w, &self.loaded.disks);
+        w.travel += w.dt * fastest2.sqrt();
         Ok(())
     }
 }
