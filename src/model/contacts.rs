@@ -12,11 +12,13 @@ pub struct Contacts {
     pub j: Vec<u32>,
     /// Contacts `0..bonded` are the bonds' (their stiffnesses are in
     /// `Bonds`); `kn`, `ks` and `friction` hold the rest, contact `k` at
-    /// `k - bonded`.
+    /// `k - bonded` (`ks` and `friction` only as `law` says).
     pub bonded: usize,
     pub kn: Vec<f64>,
     pub ks: Vec<f64>,
     pub friction: Vec<f64>,
+    /// How the unbonded contacts hold their law's parameters.
+    pub law: UnbondedLaw,
     /// Linear shear force, incremental, in the contact's tangent direction.
     pub shear: Vec<f64>,
     /// Force on `j` (x, y) and torques on `i` and `j` from this contact,
@@ -37,6 +39,38 @@ pub struct Contacts {
 
 pub const J_BIT: u32 = 1 << 31;
 
+/// How the unbonded contacts hold their stiffnesses and friction.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum UnbondedLaw {
+    /// kn, ks and friction per contact.
+    #[default]
+    PerContact,
+    /// Every pair's ks is its kn (each material's kappa is 1, as in the
+    /// paper's scenes) and one friction holds for all: only kn is held per
+    /// contact, 16 bytes a contact less to hold and to read each step.
+    ShearIsNormal { friction: f64 },
+}
+
+impl UnbondedLaw {
+    /// What is held per contact, for the plan's text.
+    pub fn held(&self) -> String {
+        match self {
+            UnbondedLaw::PerContact => "kn, ks and friction per contact".into(),
+            UnbondedLaw::ShearIsNormal { friction } => format!("kn per contact, ks = kn, friction {friction}"),
+        }
+    }
+}
+
+/// `s` cut at `n`, or two empty spans if `s` is (a parameter the law does
+/// not hold per contact).
+fn split_held<T>(s: &mut [T], n: usize) -> (&mut [T], &mut [T]) {
+    if s.is_empty() {
+        (s, &mut [])
+    } else {
+        s.split_at_mut(n)
+    }
+}
+
 /// A span of new unbonded contacts, set one by one.
 pub struct NewContacts<'a> {
     i: &'a mut [u32],
@@ -45,6 +79,7 @@ pub struct NewContacts<'a> {
     ks: &'a mut [f64],
     friction: &'a mut [f64],
     shear: &'a mut [f64],
+    law: UnbondedLaw,
 }
 
 impl<'a> NewContacts<'a> {
@@ -53,10 +88,14 @@ impl<'a> NewContacts<'a> {
         let (i, i2) = self.i.split_at_mut(n);
         let (j, j2) = self.j.split_at_mut(n);
         let (kn, kn2) = self.kn.split_at_mut(n);
-        let (ks, ks2) = self.ks.split_at_mut(n);
-        let (friction, friction2) = self.friction.split_at_mut(n);
+        let (ks, ks2) = split_held(self.ks, n);
+        let (friction, friction2) = split_held(self.friction, n);
         let (shear, shear2) = self.shear.split_at_mut(n);
-        (NewContacts { i, j, kn, ks, friction, shear }, NewContacts { i: i2, j: j2, kn: kn2, ks: ks2, friction: friction2, shear: shear2 })
+        let law = self.law;
+        (
+            NewContacts { i, j, kn, ks, friction, shear, law },
+            NewContacts { i: i2, j: j2, kn: kn2, ks: ks2, friction: friction2, shear: shear2, law },
+        )
     }
 
     /// Contact `k` of the span: pair `(i, j)` with kn, ks, friction and shear.
@@ -65,8 +104,15 @@ impl<'a> NewContacts<'a> {
         self.i[k] = i;
         self.j[k] = j;
         self.kn[k] = kn;
-        self.ks[k] = ks;
-        self.friction[k] = friction;
+        match self.law {
+            UnbondedLaw::PerContact => {
+                self.ks[k] = ks;
+                self.friction[k] = friction;
+            }
+            UnbondedLaw::ShearIsNormal { friction: shared } => {
+                debug_assert!(ks.to_bits() == kn.to_bits() && friction.to_bits() == shared.to_bits(), "not the shared law");
+            }
+        }
         self.shear[k] = shear;
     }
 }
@@ -225,10 +271,34 @@ impl Contacts {
     pub fn reserve_unbonded(&mut self, n: usize) {
         self.i.reserve_exact(n);
         self.j.reserve_exact(n);
-        for v in [&mut self.kn, &mut self.ks, &mut self.friction, &mut self.shear] {
+        for v in [&mut self.kn, &mut self.shear] {
             v.reserve_exact(n);
         }
+        if self.law == UnbondedLaw::PerContact {
+            self.ks.reserve_exact(n);
+            self.friction.reserve_exact(n);
+        }
         self.out.reserve_exact(n);
+    }
+
+    /// Sets how the unbonded contacts hold their parameters, while none is
+    /// listed (the grid's rebuild, after `clear_from`).
+    pub fn set_law(&mut self, law: UnbondedLaw) {
+        debug_assert_eq!(self.len(), self.bonded, "unbonded contacts listed");
+        if law != self.law && law != UnbondedLaw::PerContact {
+            (self.ks, self.friction) = (Vec::new(), Vec::new());
+        }
+        self.law = law;
+    }
+
+    /// kn, ks and friction of unbonded contact `k` (`>= bonded`).
+    #[inline]
+    pub fn unbonded_params(&self, k: usize) -> (f64, f64, f64) {
+        let p = k - self.bonded;
+        match self.law {
+            UnbondedLaw::PerContact => (self.kn[p], self.ks[p], self.friction[p]),
+            UnbondedLaw::ShearIsNormal { friction } => (self.kn[p], self.kn[p], friction),
+        }
     }
 
     /// `n` more unbonded contacts, zeroed, to be set in place (in parallel
@@ -237,8 +307,10 @@ impl Contacts {
         let (len, params) = (self.len(), self.len() - self.bonded);
         self.i.resize(len + n, 0);
         self.j.resize(len + n, 0);
-        for v in [&mut self.kn, &mut self.ks, &mut self.friction] {
-            v.resize(params + n, 0.0);
+        self.kn.resize(params + n, 0.0);
+        if self.law == UnbondedLaw::PerContact {
+            self.ks.resize(params + n, 0.0);
+            self.friction.resize(params + n, 0.0);
         }
         self.shear.resize(len + n, 0.0);
         self.out.resize(len + n, [0.0; 4]);
@@ -246,9 +318,10 @@ impl Contacts {
             i: &mut self.i[len..],
             j: &mut self.j[len..],
             kn: &mut self.kn[params..],
-            ks: &mut self.ks[params..],
-            friction: &mut self.friction[params..],
+            ks: self.ks.get_mut(params..).unwrap_or_default(),
+            friction: self.friction.get_mut(params..).unwrap_or_default(),
             shear: &mut self.shear[len..],
+            law: self.law,
         }
     }
 
@@ -297,7 +370,8 @@ impl Contacts {
                     let set = bonds.stiffness.at(k);
                     (set[0], set[1], set[3])
                 } else {
-                    (self.kn[k - self.bonded], self.ks[k - self.bonded], 0.0)
+                    let (kn, ks, _) = self.unbonded_params(k);
+                    (kn, ks, 0.0)
                 };
                 let mut e = 0.0;
                 if k < bonds.len() && !bonds.broken[k] {

@@ -8,7 +8,7 @@
 use rayon::prelude::*;
 
 use super::contact_law::{geometry, kinematics, linear_force, relative_velocity, DiskView};
-use crate::model::contacts::{BondSet, BondStiffness, BondStrengths, Contacts, J_BIT};
+use crate::model::contacts::{BondSet, BondStiffness, BondStrengths, Contacts, UnbondedLaw, J_BIT};
 use crate::model::period::{Image, Open};
 use crate::model::{Period, World};
 
@@ -57,6 +57,7 @@ pub struct ContactReads<'a> {
     kn: &'a [f64],
     ks: &'a [f64],
     friction: &'a [f64],
+    law: UnbondedLaw,
     ref_overlap: &'a [f64],
     strength: Option<&'a BondStrengths>,
     stiffness: &'a BondStiffness,
@@ -82,6 +83,7 @@ pub fn split_contacts<'a>(c: &'a mut Contacts, b: &'a mut crate::model::Bonds) -
         kn: &c.kn,
         ks: &c.ks,
         friction: &c.friction,
+        law: c.law,
         ref_overlap: &b.ref_overlap,
         strength: b.strength.as_ref(),
         stiffness: &b.stiffness,
@@ -100,12 +102,28 @@ pub struct UnbondedKernel<'a, I: Image> {
 
 impl<I: Image> ContactSpan for UnbondedKernel<'_, I> {
     fn run(&self, view: &DiskView, d0: usize, k0: usize, span: SpanOutput) {
+        let c = &self.reads;
+        let (p, q) = (k0 - c.bonded, k0 - c.bonded + span.out.len());
+        let kn = &c.kn[p..q];
+        match c.law {
+            UnbondedLaw::PerContact => {
+                let (ks, mu) = (&c.ks[p..q], &c.friction[p..q]);
+                self.run_with(view, d0, k0, span, |l| (kn[l], ks[l], mu[l]))
+            }
+            UnbondedLaw::ShearIsNormal { friction } => self.run_with(view, d0, k0, span, |l| (kn[l], kn[l], friction)),
+        }
+    }
+}
+
+impl<I: Image> UnbondedKernel<'_, I> {
+    /// The kernel's loop, compiled once for each way the law's parameters
+    /// are held (`law(l)`: kn, ks and friction of the span's contact `l`).
+    #[inline(always)]
+    fn run_with(&self, view: &DiskView, d0: usize, k0: usize, span: SpanOutput, law: impl Fn(usize) -> (f64, f64, f64)) {
         let SpanOutput { out, shear, .. } = span;
         let (dt, c) = (self.dt, &self.reads);
         let end = k0 + out.len();
         let (ci, cj) = (&c.ci[k0..end], &c.cj[k0..end]);
-        let (p, q) = (k0 - c.bonded, end - c.bonded);
-        let (kn, ks, mu) = (&c.kn[p..q], &c.ks[p..q], &c.friction[p..q]);
         let shear = &mut shear[..out.len()];
         let view = &even(view);
         for l in 0..out.len() {
@@ -119,7 +137,8 @@ impl<I: Image> ContactSpan for UnbondedKernel<'_, I> {
                 continue;
             }
             let (_vn, vt) = relative_velocity(view, i, j, n);
-            let fnormal = linear_force(overlap, vt, dt, kn[l], ks[l], mu[l], &mut shear[l]);
+            let (kn, ks, mu) = law(l);
+            let fnormal = linear_force(overlap, vt, dt, kn, ks, mu, &mut shear[l]);
             let fs = shear[l];
             out[l] = [fnormal * n[0] - fs * n[1], fnormal * n[1] + fs * n[0], -view.r[i] * fs, -view.r[j] * fs];
         }

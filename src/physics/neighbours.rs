@@ -6,7 +6,7 @@ use rayon::prelude::*;
 
 use super::cell_grid::CellGrid;
 use super::chunk_len;
-use crate::model::contacts::J_BIT;
+use crate::model::contacts::{UnbondedLaw, J_BIT};
 use crate::model::period::separation;
 use crate::model::{Contacts, Disks, Period};
 
@@ -34,6 +34,11 @@ pub struct NeighbourGrid {
 /// Per-pair contact parameters, from the disks' materials.
 pub trait PairParams: Sync {
     fn params(&self, disks: &Disks, i: usize, j: usize) -> (f64, f64, f64);
+    /// How the contact list may hold them: per contact unless every pair's
+    /// are known to share a form.
+    fn law(&self) -> UnbondedLaw {
+        UnbondedLaw::PerContact
+    }
 }
 
 impl NeighbourGrid {
@@ -141,6 +146,7 @@ impl NeighbourGrid {
             self.old.sort_unstable_by_key(|&(i, j, _)| (i, j));
         }
         contacts.clear_from(first);
+        contacts.set_law(params.law());
 
         // At most a few cells per disk, even when a disk has flown far away.
         self.grid.build(&disks.x, &disks.y, 2.0 * disks.r_max() + self.skin, period, 4 * n + 16);

@@ -20,8 +20,8 @@ pub fn stability_limit(disks: &Disks, contacts: &Contacts, bonds: &Bonds, extra:
             let [kn, ks, _, kna, ksa, kni] = bonds.stiffness.at(c);
             ((kn + ks) + (kna + ksa), ks + ksa, kni)
         } else {
-            let p = c - contacts.bonded;
-            (contacts.kn[p] + contacts.ks[p], contacts.ks[p], 0.0)
+            let (kn, ks, _) = contacts.unbonded_params(c);
+            (kn + ks, ks, 0.0)
         }
     };
     let mut next_extra = 0;

@@ -70,7 +70,7 @@ fn core_engines(plan: &mut Plan, world: &World, scene: &Scene, grid: NeighbourGr
     if !world.bonds.is_empty() {
         plan.push(BondedForces);
     }
-    plan.push(UnbondedForces);
+    plan.push(UnbondedForces { law: world.contacts.law });
     plan.push(Gather);
     if let Some(g) = scene.gravity {
         plan.push(Gravity(g));

@@ -5,6 +5,7 @@ use std::cell::RefCell;
 use std::rc::Rc;
 
 use super::{Context, Stage, StepError};
+use crate::model::contacts::UnbondedLaw;
 use crate::model::{Disks, World};
 use crate::physics::contact_law::linear_params;
 use crate::physics::neighbours::{NeighbourGrid, PairParams};
@@ -20,6 +21,17 @@ pub struct MaterialPairs {
 impl PairParams for MaterialPairs {
     fn params(&self, d: &Disks, i: usize, j: usize) -> (f64, f64, f64) {
         linear_params(d.r[i], d.r[j], &self.materials[d.material[i] as usize], &self.materials[d.material[j] as usize])
+    }
+    /// `linear_params` gives ks = kn / 1 = kn when every kappa is 1, and
+    /// the smaller of two equal frictions is that friction.
+    fn law(&self) -> UnbondedLaw {
+        let Some(first) = self.materials.first() else { return UnbondedLaw::PerContact };
+        let shared = self.materials.iter().all(|m| m.kappa == 1.0 && m.friction.to_bits() == first.friction.to_bits());
+        if shared {
+            UnbondedLaw::ShearIsNormal { friction: first.friction }
+        } else {
+            UnbondedLaw::PerContact
+        }
     }
 }
 
@@ -76,13 +88,17 @@ impl Stage for BondedForces {
     }
 }
 
-pub struct UnbondedForces;
+/// The unbonded contacts' forces; `law` is how their parameters are held
+/// (for the plan's text: the kernel reads the list's own).
+pub struct UnbondedForces {
+    pub law: UnbondedLaw,
+}
 impl Stage for UnbondedForces {
     fn name(&self) -> String {
         "contacts".into()
     }
     fn detail(&self) -> String {
-        "linear contact with Coulomb friction, per contact in parallel".into()
+        format!("linear contact with Coulomb friction ({}), per contact in parallel", self.law.held())
     }
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
         let first = w.bonds.len();

@@ -54,6 +54,8 @@ impl GatherIntegrate {
 pub struct BlockedStep {
     pub gather: GatherIntegrate,
     pub bonded: bool,
+    /// How the unbonded contacts hold their parameters (for the plan's text).
+    law: crate::model::contacts::UnbondedLaw,
     layout: Option<BlockLayout>,
     /// Every disk's inverse masses, when they are all the same.
     uniform: Option<[f64; 3]>,
@@ -73,6 +75,7 @@ impl BlockedStep {
         let mut s = BlockedStep {
             gather,
             bonded: !w.bonds.is_empty(),
+            law: w.contacts.law,
             layout: None,
             uniform: None,
             unblocked_why: "",
@@ -110,8 +113,8 @@ impl Stage for BlockedStep {
         self.pass_times = [Duration::ZERO; 3];
     }
     fn detail(&self) -> String {
-        let what =
-            if self.bonded { "bonded contacts (linear contact + parallel bond), contacts" } else { "contacts (linear, Coulomb friction)" };
+        let bonded = if self.bonded { "bonded contacts (linear contact + parallel bond), " } else { "" };
+        let what = format!("{bonded}contacts (linear, Coulomb friction; {})", self.law.held());
         let how = match &self.layout {
             Some(l) => format!(
                 "block by block of {} disks in {} run(s) of {} blocks, each block's forces summed while in cache",
