@@ -1,6 +1,8 @@
 //! Shared helpers for the integration tests.
 #![allow(dead_code)]
 
+pub mod stability;
+
 use std::path::{Path, PathBuf};
 
 use demwave::io::record::Recorder;

@@ -1,54 +1,14 @@
-//! AST to checked [`Scene`]: names resolved, units and ranges checked.
+//! The readers of each kind of block (material, pack, wave, boundary,
+//! monitor, callback, run) into their scene structures.
 
-use std::collections::HashMap;
-use std::path::Path;
-
-use super::ast::{Block, Statement};
-use super::diag::{Diag, Span};
-use super::fields::{keyword, number, numbers, reference, Fields};
-use super::parser::{parse_expression, parse_scene};
-use super::units::Dim;
-use super::value::{eval, DimState, Env, Quantity as Q, Value, ValueKind};
+use super::Checker;
+use crate::lang::ast::Block;
+use crate::lang::diag::{Diag, Span};
+use crate::lang::fields::{keyword, number, numbers, reference, Fields};
+use crate::lang::units::Dim;
+use crate::lang::value::{Quantity as Q, Value, ValueKind};
 use crate::scene::*;
-
-/// `--set NAME=VALUE` overrides, in command-line order.
-pub type Overrides = [(String, String)];
-
-pub fn parse_override(text: &str) -> Result<(String, String), String> {
-    match text.split_once('=') {
-        Some((k, v)) if !k.trim().is_empty() && !v.trim().is_empty() => Ok((k.trim().to_string(), v.trim().to_string())),
-        _ => Err(format!("--set expects NAME=VALUE, got `{text}`")),
-    }
-}
-
-/// Reads and checks a scene file.
-pub fn load(path: &Path, overrides: &Overrides) -> Result<Scene, (Diag, String)> {
-    let text = std::fs::read_to_string(path).map_err(|e| (Diag::bare(format!("cannot read the scene file: {e}")), String::new()))?;
-    // A byte-order mark (some editors write one) is not part of the scene.
-    let text = match text.strip_prefix('\u{feff}') {
-        Some(rest) => rest.to_string(),
-        None => text,
-    };
-    check(&path.to_string_lossy(), &text, overrides).map_err(|d| (d, text))
-}
-
-pub fn check(path: &str, text: &str, overrides: &Overrides) -> Result<Scene, Diag> {
-    let statements = parse_scene(text)?;
-    let dir = Path::new(path).parent().map(|p| p.to_path_buf()).unwrap_or_default();
-    let mut c = Checker { env: Env::default(), dir, scene_path: path.to_string() };
-    let params = c.params(&statements, overrides)?;
-    c.rest(&statements, params, text)
-}
-
-struct Checker {
-    env: Env,
-    dir: std::path::PathBuf,
-    scene_path: String,
-}
-
-fn duplicate(kind: &str, name: &str, span: Span) -> Diag {
-    Diag::at(span, format!("{kind} `{name}` is declared twice"))
-}
+use std::path::Path;
 
 const BLOCK_FIELDS_MATERIAL: &[&str] = &["density", "disk_density", "E_c", "kappa", "friction"];
 const BLOCK_FIELDS_BOND: &[&str] = &["E_b", "kappa", "radius_mult", "tensile_strength", "shear_strength"];
@@ -73,301 +33,18 @@ const BLOCK_FIELDS_BOUNDARY: &[&str] =
     &["kind", "beta_p", "beta_s", "cp", "cs", "rho", "input", "input_s", "consistent_mass", "alpha_n", "alpha_s", "L", "G"];
 const BLOCK_FIELDS_MONITOR: &[&str] = &["at", "group", "record", "every", "per_disk_peaks"];
 const BLOCK_FIELDS_RUN: &[&str] = &["duration", "dt", "safety", "damping", "skin", "force_dt"];
-const BLOCK_FIELDS_STATIC: &[&str] = &["steps", "damping", "ratio"];
 const BOUNDARY_KINDS: &[&str] = &["free", "fixed", "viscous", "viscous_spring", "free_field"];
 const SIDES: &[&str] = &["left", "right", "bottom", "top"];
 
 impl Checker {
-    fn params(&mut self, statements: &[Statement], overrides: &Overrides) -> Result<Vec<(String, ParamValue)>, Diag> {
-        let declared: Vec<&str> = statements
-            .iter()
-            .filter_map(|s| match s {
-                Statement::Param { name, .. } => Some(name.name.as_str()),
-                _ => None,
-            })
-            .collect();
-        for (k, _) in overrides {
-            if !declared.contains(&k.as_str()) {
-                return Err(Diag::bare(format!("--set {k}: the scene has no param `{k}`"))
-                    .suggest(k, declared.iter().copied())
-                    .or_help(format!("params of this scene: {}", declared.join(", "))));
-            }
-        }
-        let mut out = Vec::new();
-        for s in statements {
-            let Statement::Param { name, value } = s else {
-                continue;
-            };
-            if self.env.values.contains_key(&name.name) {
-                return Err(duplicate("param", &name.name, name.span));
-            }
-            let mut v = eval(value, &self.env)?;
-            if let ValueKind::Word(w) = &v.kind {
-                v.kind = ValueKind::Str(w.clone());
-            }
-            if let Some((_, text)) = overrides.iter().rev().find(|(k, _)| *k == name.name) {
-                v = self.apply_override(&name.name, &v, text)?;
-            }
-            let pv = match &v.kind {
-                ValueKind::Num(q) => ParamValue::Number(q.v),
-                ValueKind::Str(s) => ParamValue::Text(s.clone()),
-                _ => return Err(Diag::at(v.span, format!("param `{}` must be a number or a word", name.name))),
-            };
-            out.push((name.name.clone(), pv));
-            self.env.insert(&name.name, v);
-        }
-        Ok(out)
-    }
-
-    fn apply_override(&self, name: &str, default: &Value, text: &str) -> Result<Value, Diag> {
-        let err = |m: String| Diag::bare(format!("--set {name}={text}: {m}"));
-        let expr = parse_expression(text).map_err(err)?;
-        let mut v = eval(&expr, &self.env).map_err(|d| err(d.message))?;
-        v.span = default.span;
-        match (&default.kind, &mut v.kind) {
-            (ValueKind::Num(d), ValueKind::Num(q)) => {
-                if let (DimState::Known(dd), DimState::Known(qd)) = (d.dim, q.dim) {
-                    if dd != qd {
-                        return Err(err(format!("unit mismatch: the param is a {}, the value a {}", dd.name(), qd.name())));
-                    }
-                }
-                if q.dim == DimState::Scalar {
-                    q.dim = d.dim;
-                }
-            }
-            (ValueKind::Str(_), ValueKind::Word(w)) => v.kind = ValueKind::Str(w.clone()),
-            (ValueKind::Str(_), ValueKind::Str(_)) => {}
-            (ValueKind::Str(_), ValueKind::Num(q)) => v.kind = ValueKind::Str(format!("{}", q.v)),
-            (ValueKind::Num(_), _) => return Err(err("this param takes a number".into())),
-            _ => {}
-        }
-        Ok(v)
-    }
-
-    fn rest(&mut self, statements: &[Statement], params: Vec<(String, ParamValue)>, text: &str) -> Result<Scene, Diag> {
-        let mut blocks: HashMap<&str, Vec<&Block>> = HashMap::new();
-        for s in statements {
-            if let Statement::Block(b) = s {
-                blocks.entry(b.kind.name.as_str()).or_default().push(b);
-            }
-        }
-        let get = |k: &str| blocks.get(k).cloned().unwrap_or_default();
-
-        let mut materials = Vec::new();
-        for b in get("material") {
-            let m = self.material(b)?;
-            if materials.iter().any(|x: &Material| x.name == m.name) {
-                return Err(duplicate("material", &m.name, b.name.as_ref().unwrap().span));
-            }
-            materials.push(m);
-        }
-        if materials.is_empty() {
-            return Err(Diag::bare("the scene declares no material")
-                .with_help("add e.g. `material rock { density = 2500 kg/m3  E_c = 1.25e9 Pa }`"));
-        }
-
-        let mut waves: Vec<Wave> = Vec::new();
-        let mut groups: Vec<Group> = vec![Group { name: "all".into(), selector: Selector::All, span: Span::default() }];
-        for side in Side::ALL {
-            groups.push(Group { name: side.name().into(), selector: Selector::Side(side), span: Span::default() });
-        }
-        for s in statements {
-            if let Statement::Definition { kind, name, value } = s {
-                let v = eval(value, &self.env)?;
-                if kind.name == "wave" {
-                    if waves.iter().any(|w| w.name == name.name) {
-                        return Err(duplicate("wave", &name.name, name.span));
-                    }
-                    waves.push(Wave { name: name.name.clone(), shape: self.wave(&v)?, delay: 0.0, span: name.span });
-                } else {
-                    if groups.iter().any(|g| g.name == name.name) {
-                        return Err(duplicate("group", &name.name, name.span));
-                    }
-                    groups.push(Group { name: name.name.clone(), selector: self.selector(&v)?, span: name.span });
-                }
-            }
-        }
-        let find_group = |name: &str, span: Span| -> Result<usize, Diag> {
-            groups
-                .iter()
-                .position(|g| g.name == name)
-                .ok_or_else(|| Diag::at(span, format!("unknown group `{name}`")).suggest(name, groups.iter().map(|g| g.name.as_str())))
-        };
-        let find_wave = |v: &Value| -> Result<usize, Diag> {
-            let (name, span) = reference(v, "wave")?;
-            waves
-                .iter()
-                .position(|w| w.name == name)
-                .ok_or_else(|| Diag::at(span, format!("unknown wave `{name}`")).suggest(&name, waves.iter().map(|w| w.name.as_str())))
-        };
-
-        let mut packs = Vec::new();
-        for b in get("pack") {
-            let p = self.pack(b, &materials)?;
-            if packs.iter().any(|x: &Pack| x.name == p.name) {
-                return Err(duplicate("pack", &p.name, b.name.as_ref().map(|n| n.span).unwrap_or(b.span)));
-            }
-            packs.push(p);
-        }
-        if packs.len() > 1 && packs.iter().any(|p| p.periodic.contains(&true)) {
-            return Err(Diag::at(packs[1].span, "a periodic pack must be the scene's only pack (the period is the pack's)"));
-        }
-        if packs.is_empty() {
-            return Err(Diag::bare("the scene declares no pack")
-                .with_help("add e.g. `pack ground { pattern = A  box = (0, 0, 100, 10)  radius = 0.25 }`"));
-        }
-
-        let mut fixes = Vec::new();
-        let mut gravity = None;
-        for s in statements {
-            match s {
-                Statement::Fix { group, dofs, span } => {
-                    let g = find_group(&group.name, group.span)?;
-                    let dofs = dofs
-                        .iter()
-                        .map(|d| match d.name.as_str() {
-                            "x" => Dof::X,
-                            "y" => Dof::Y,
-                            _ => Dof::Rotation,
-                        })
-                        .collect();
-                    fixes.push(Fix { group: g, dofs, span: *span });
-                }
-                Statement::Gravity { values, span } => {
-                    if gravity.is_some() {
-                        return Err(Diag::at(*span, "gravity is given twice"));
-                    }
-                    let vals: Vec<Value> = values.iter().map(|e| eval(e, &self.env)).collect::<Result<_, _>>()?;
-                    if vals.len() != 1 {
-                        return Err(Diag::at(*span, "gravity takes one vector, e.g. gravity = (0, -9.81 m/s2)"));
-                    }
-                    let g = numbers(&vals[0], 2, Dim::ACCEL, "gravity")?;
-                    gravity = Some([g[0], g[1]]);
-                }
-                _ => {}
-            }
-        }
-
-        let mut drives = Vec::new();
-        for kind in ["drive", "load"] {
-            for b in get(kind) {
-                let Some(gname) = &b.name else {
-                    return Err(Diag::at(b.kind.span, format!("`{kind}` needs a group name, e.g. `{kind} left {{ x = pulse }}`")));
-                };
-                let group = find_group(&gname.name, gname.span)?;
-                let mut f = Fields::new(b, &self.env, format!("{kind} `{}`", gname.name))?;
-                let mut waves_xy = [None, None];
-                for (axis, key) in ["x", "y"].iter().enumerate() {
-                    if let Some(v) = f.value(key)? {
-                        waves_xy[axis] = Some(find_wave(&v)?);
-                    }
-                }
-                if waves_xy.iter().all(|w| w.is_none()) {
-                    return Err(Diag::at(b.span, format!("`{kind}` needs `x = WAVE` or `y = WAVE`")));
-                }
-                let split = if kind == "load" { f.boolean("split", false)? } else { false };
-                f.finish(if kind == "load" { &["x", "y", "split"] } else { &["x", "y"] })?;
-                let kind = if kind == "drive" { DriveKind::Velocity } else { DriveKind::Force };
-                drives.push(Drive { kind, group, waves: waves_xy, split, span: b.span });
-            }
-        }
-
-        let mut boundaries: Vec<Boundary> = Vec::new();
-        for b in get("boundary") {
-            let bd = self.boundary(b, &materials[packs[0].material], &find_wave)?;
-            let axis = bd.side.normal_axis();
-            if packs[0].periodic[axis] {
-                return Err(Diag::at(
-                    b.name.as_ref().map(|n| n.span).unwrap_or(b.span),
-                    format!("the model is periodic along {}: it has no {} boundary", ["x", "y"][axis], bd.side.name()),
-                ));
-            }
-            if boundaries.iter().any(|x| x.side == bd.side) {
-                return Err(Diag::at(b.span, format!("the {} side has two boundary blocks", bd.side.name())));
-            }
-            boundaries.push(bd);
-        }
-
-        let mut monitors: Vec<Monitor> = Vec::new();
-        for b in get("monitor") {
-            let m = self.monitor(b, &find_group)?;
-            if monitors.iter().any(|x| x.name == m.name) {
-                return Err(duplicate("monitor", &m.name, b.name.as_ref().unwrap().span));
-            }
-            monitors.push(m);
-        }
-
-        let static_stage = match get("static").as_slice() {
-            [] => None,
-            [b] => {
-                let mut f = Fields::new(b, &self.env, "the static block")?;
-                let max_steps = f.positive("steps", Dim::NONE, Some(20000.0), false)? as u64;
-                let damping = f.positive("damping", Dim::NONE, Some(0.7), true)?;
-                let ratio = f.positive("ratio", Dim::NONE, Some(1e-5), false)?;
-                f.finish(BLOCK_FIELDS_STATIC)?;
-                if damping >= 1.0 {
-                    return Err(Diag::at(b.span, "static damping must be below 1"));
-                }
-                Some(StaticStage { max_steps, damping, ratio, span: b.span })
-            }
-            [_, b, ..] => return Err(Diag::at(b.span, "only one static block is allowed")),
-        };
-
-        let run = match get("run").as_slice() {
-            [] => return Err(Diag::bare("the scene has no run block").with_help("add e.g. `run { duration = 1 s }`")),
-            [b] => self.run(b)?,
-            [_, b, ..] => return Err(Diag::at(b.span, "only one run block is allowed")),
-        };
-
-        let mut callbacks: Vec<Callback> = Vec::new();
-        for b in get("callback") {
-            let cb = self.callback(b)?;
-            if callbacks.iter().any(|c| c.name == cb.name) {
-                return Err(duplicate("callback", &cb.name, b.name.as_ref().unwrap().span));
-            }
-            callbacks.push(cb);
-        }
-        if let Some(ff) = boundaries.iter().find(|b| b.kind == BoundaryKind::FreeField) {
-            // The column is the model's own pack cut to one repeat width.
-            if packs.len() > 1 {
-                return Err(Diag::at(
-                    ff.span,
-                    "a free-field boundary builds its column from the model's pack: the scene must have one pack",
-                ));
-            }
-            if let Some(st) = &static_stage {
-                return Err(Diag::at(st.span, "a static stage with free-field boundaries is not supported in this version")
-                    .with_help("the free-field column would need its own static stage and reactions; run the dynamic stage from rest"));
-            }
-        }
-
-        Ok(Scene {
-            path: self.scene_path.clone(),
-            text: text.to_string(),
-            params,
-            materials,
-            packs,
-            groups,
-            waves,
-            fixes,
-            drives,
-            boundaries,
-            monitors,
-            gravity,
-            static_stage,
-            callbacks,
-            run,
-        })
-    }
-
-    fn block_name(&self, b: &Block, kind: &str) -> Result<String, Diag> {
+    pub(super) fn block_name(&self, b: &Block, kind: &str) -> Result<String, Diag> {
         b.name
             .as_ref()
             .map(|n| n.name.clone())
             .ok_or_else(|| Diag::at(b.kind.span, format!("a {kind} block needs a name, e.g. `{kind} NAME {{ ... }}`")))
     }
 
-    fn material(&self, b: &Block) -> Result<Material, Diag> {
+    pub(super) fn material(&self, b: &Block) -> Result<Material, Diag> {
         let name = self.block_name(b, "material")?;
         let mut f = Fields::new(b, &self.env, format!("material `{name}`"))?;
         let density = match (f.has("density"), f.has("disk_density")) {
@@ -399,7 +76,7 @@ impl Checker {
         Ok(Material { name, density, e_c, kappa, friction, bond, span: b.span })
     }
 
-    fn pack(&self, b: &Block, materials: &[Material]) -> Result<Pack, Diag> {
+    pub(super) fn pack(&self, b: &Block, materials: &[Material]) -> Result<Pack, Diag> {
         let name = b.name.as_ref().map(|n| n.name.clone()).unwrap_or_else(|| "pack".into());
         let mut f = Fields::new(b, &self.env, format!("pack `{name}`"))?;
         let material = match f.value("material")? {
@@ -529,7 +206,7 @@ impl Checker {
         })
     }
 
-    fn selector(&self, v: &Value) -> Result<Selector, Diag> {
+    pub(super) fn selector(&self, v: &Value) -> Result<Selector, Diag> {
         match &v.kind {
             // Taken literally, like every keyword, even if a param is called `all`.
             _ if v.word.as_deref() == Some("all") => Ok(Selector::All),
@@ -551,7 +228,7 @@ impl Checker {
         }
     }
 
-    fn wave(&self, v: &Value) -> Result<WaveShape, Diag> {
+    pub(super) fn wave(&self, v: &Value) -> Result<WaveShape, Diag> {
         let ValueKind::Call(n, args) = &v.kind else {
             return Err(Diag::at(v.span, "expected a waveform: raised_cosine(M, T), lamb(P0, T), table(\"file.csv\") or constant(v)"));
         };
@@ -603,7 +280,7 @@ impl Checker {
     /// of bricks along a periodic axis (the default brick is chosen so),
     /// and a Pattern C row may not lie on a periodic side.
     #[allow(clippy::too_many_arguments)]
-    fn periodic(
+    pub(super) fn periodic(
         &self,
         f: &mut Fields,
         pattern: Pattern,
@@ -663,7 +340,7 @@ impl Checker {
         Ok((axes, brick))
     }
 
-    fn boundary(&self, b: &Block, mat: &Material, find_wave: &dyn Fn(&Value) -> Result<usize, Diag>) -> Result<Boundary, Diag> {
+    pub(super) fn boundary(&self, b: &Block, mat: &Material, find_wave: &dyn Fn(&Value) -> Result<usize, Diag>) -> Result<Boundary, Diag> {
         let Some(side_name) = &b.name else {
             return Err(Diag::at(b.kind.span, "a boundary block names its side, e.g. `boundary right { kind = viscous }`"));
         };
@@ -729,7 +406,7 @@ impl Checker {
         Ok(Boundary { side, kind, beta_p, beta_s, cp, cs, rho, input_n, input_s, beta_p_param, consistent_mass, spring, span: b.span })
     }
 
-    fn monitor(&self, b: &Block, find_group: &dyn Fn(&str, Span) -> Result<usize, Diag>) -> Result<Monitor, Diag> {
+    pub(super) fn monitor(&self, b: &Block, find_group: &dyn Fn(&str, Span) -> Result<usize, Diag>) -> Result<Monitor, Diag> {
         let name = self.block_name(b, "monitor")?;
         let mut f = Fields::new(b, &self.env, format!("monitor `{name}`"))?;
         let target = match (f.value("at")?, f.value("group")?) {
@@ -777,7 +454,7 @@ impl Checker {
         Ok(Monitor { name, target, record, every: every as u64, per_disk_peaks, span: b.span })
     }
 
-    fn callback(&self, b: &Block) -> Result<Callback, Diag> {
+    pub(super) fn callback(&self, b: &Block) -> Result<Callback, Diag> {
         let name = self.block_name(b, "callback")?;
         let mut f = Fields::new(b, &self.env, format!("callback `{name}`"))?;
         let sv = f.required("script")?;
@@ -814,7 +491,7 @@ impl Checker {
         Ok(Callback { name, script, function, at, every: every as u64, timeout, span: b.span })
     }
 
-    fn run(&self, b: &Block) -> Result<Run, Diag> {
+    pub(super) fn run(&self, b: &Block) -> Result<Run, Diag> {
         let mut f = Fields::new(b, &self.env, "the run block")?;
         let duration = f.positive("duration", Dim::TIME, None, false)?;
         let safety = f.positive("safety", Dim::NONE, Some(crate::physics::timestep::DEFAULT_SAFETY), false)?;
