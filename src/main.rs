@@ -195,10 +195,8 @@ fn main_inner(cli: Cli) -> Result<(), Failure> {
         Command::Bench { .. } => return command(cli.command),
     };
     set_threads(threads)?;
-    if matches!(cli.command, Command::Repl { .. }) {
-        // The line editor keeps the terminal's thread.
-        return command(cli.command);
-    }
+    // The REPL too: its line editor reads the terminal from the worker,
+    // and the runs it starts are those of `demwave run`.
     on_worker(|| command(cli.command))
 }
 
