@@ -114,6 +114,44 @@ impl Measured {
     }
 }
 
+/// The two-thread speed-up of a case: of its fastest runs on 1 and 2
+/// threads, and of each pair of runs made one after the other (the
+/// fairer figure on a machine whose speed drifts between runs).
+pub struct Speedup {
+    pub case: String,
+    pub fastest: f64,
+    pub pairs: Vec<f64>,
+}
+
+impl Speedup {
+    /// The median of the pairs' speed-ups.
+    pub fn paired_median(&self) -> f64 {
+        let mut p = self.pairs.clone();
+        p.sort_by(f64::total_cmp);
+        let n = p.len();
+        if n % 2 == 1 {
+            p[n / 2]
+        } else {
+            0.5 * (p[n / 2 - 1] + p[n / 2])
+        }
+    }
+    pub fn line(&self) -> String {
+        let (lo, hi) = self.pairs.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &p| (lo.min(p), hi.max(p)));
+        format!(
+            "{:<24} speed-up on 2 threads: {:.2} (fastest runs); pairs of runs {:.2} median, {:.2}-{:.2} over {}",
+            self.case,
+            self.fastest,
+            self.paired_median(),
+            lo,
+            hi,
+            self.pairs.len()
+        )
+    }
+    pub fn to_json(&self) -> serde_json::Value {
+        serde_json::json!({ "case": self.case, "fastest": self.fastest, "paired_median": self.paired_median(), "pairs": self.pairs })
+    }
+}
+
 /// Measures one case in a fresh process (this binary, `bench --child`), so
 /// that its peak memory is its own and not what earlier cases left behind.
 pub fn measure_in_child(case: &Case, threads: usize, quick: bool) -> Result<Measured, String> {

@@ -101,9 +101,10 @@ enum Command {
         /// Where to write bench.json (default out/bench).
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Runs of each case (each in a fresh process); the fastest is
-        /// reported (this machine's speed drifts between runs). Default 3,
-        /// 1 with --quick.
+        /// Runs of each case on each thread count (each in a fresh process,
+        /// 1 and 2 threads alternating); the fastest is reported, and the
+        /// speed-up of each pair of runs (this machine's speed drifts
+        /// between runs). Default 3, 1 with --quick.
         #[arg(long)]
         repeat: Option<usize>,
         /// Internal: measure this one case and print it as JSON (each case
@@ -395,10 +396,32 @@ fn bench_child(quick: bool, name: &str, threads: usize) -> Result<(), Failure> {
     Ok(())
 }
 
+fn print_bench_row(m: &demwave::bench::Measured) {
+    let mut top = m.stage_share.clone();
+    top.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let top: Vec<String> = top.iter().take(3).map(|(s, f)| format!("{s} {:.0}%", 100.0 * f)).collect();
+    println!(
+        "{:<24} {:>3} {:>7} {:>8} {:>6} {:>8.3} {:>11.4e} {:>7.0} {:>7.0} {:>7.0} {:>7.1} {:>4}  {}",
+        m.name,
+        m.threads,
+        m.disks,
+        m.contacts,
+        m.steps,
+        m.seconds,
+        m.particle_steps_per_second,
+        m.model_bytes_per_disk,
+        m.peak_rss_per_disk,
+        m.held_rss_per_disk,
+        m.process_peak_bytes / 1e6,
+        m.rebuilds,
+        top.join(", ")
+    );
+}
+
 fn bench(quick: bool, only: Option<String>, out: Option<PathBuf>, repeat: usize) -> Result<(), Failure> {
     use demwave::bench;
     let out = out.unwrap_or_else(|| PathBuf::from("out/bench"));
-    let mut rows = Vec::new();
+    let (mut rows, mut speedups) = (Vec::new(), Vec::new());
     if only.as_deref() == Some("callback") {
         let root = std::env::current_dir().map_err(|e| Failure::Run(e.to_string()))?;
         for (label, v) in bench::callback_overhead(&root, 3).map_err(Failure::Run)? {
@@ -414,38 +437,32 @@ fn bench(quick: bool, only: Option<String>, out: Option<PathBuf>, repeat: usize)
         if only.as_ref().map(|o| !case.name.contains(o.as_str())).unwrap_or(false) {
             continue;
         }
-        for threads in [1, 2] {
-            let mut m = bench::measure_in_child(&case, threads, quick).map_err(Failure::Run)?;
-            for _ in 1..repeat {
-                let again = bench::measure_in_child(&case, threads, quick).map_err(Failure::Run)?;
-                if again.seconds < m.seconds {
-                    m = again;
+        // One and two threads alternate, so that each pair of runs meets
+        // the same spell of this machine's drifting speed: the speed-up
+        // of each pair, not only that of the fastest runs, is reported.
+        let mut fastest: [Option<bench::Measured>; 2] = [None, None];
+        let mut pairs = Vec::with_capacity(repeat);
+        for _ in 0..repeat {
+            let one = bench::measure_in_child(&case, 1, quick).map_err(Failure::Run)?;
+            let two = bench::measure_in_child(&case, 2, quick).map_err(Failure::Run)?;
+            pairs.push(one.seconds / two.seconds);
+            for (slot, m) in fastest.iter_mut().zip([one, two]) {
+                if slot.as_ref().map(|f| m.seconds < f.seconds).unwrap_or(true) {
+                    *slot = Some(m);
                 }
             }
-            let mut top = m.stage_share.clone();
-            top.sort_by(|a, b| b.1.total_cmp(&a.1));
-            let top: Vec<String> = top.iter().take(3).map(|(s, f)| format!("{s} {:.0}%", 100.0 * f)).collect();
-            println!(
-                "{:<24} {:>3} {:>7} {:>8} {:>6} {:>8.3} {:>11.4e} {:>7.0} {:>7.0} {:>7.0} {:>7.1} {:>4}  {}",
-                m.name,
-                m.threads,
-                m.disks,
-                m.contacts,
-                m.steps,
-                m.seconds,
-                m.particle_steps_per_second,
-                m.model_bytes_per_disk,
-                m.peak_rss_per_disk,
-                m.held_rss_per_disk,
-                m.process_peak_bytes / 1e6,
-                m.rebuilds,
-                top.join(", ")
-            );
+        }
+        let [Some(one), Some(two)] = fastest else { unreachable!("at least one pair ran") };
+        let speedup = bench::Speedup { case: case.name.clone(), fastest: one.seconds / two.seconds, pairs };
+        for m in [one, two] {
+            print_bench_row(&m);
             rows.push(m.to_json());
         }
+        println!("{}", speedup.line());
+        speedups.push(speedup.to_json());
     }
     std::fs::create_dir_all(&out).map_err(|e| Failure::Run(e.to_string()))?;
-    let doc = serde_json::json!({ "rows": rows });
+    let doc = serde_json::json!({ "rows": rows, "speedups": speedups });
     demwave::io::summary::write_atomic(&out.join("bench.json"), &serde_json::to_string_pretty(&doc).unwrap()).map_err(Failure::Run)?;
     println!("written {}", out.join("bench.json").display());
     Ok(())
