@@ -60,8 +60,9 @@ fn first_difference(a: &World, b: &World) -> Option<String> {
         }
     }
     let bits = |r: &[f64]| r.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-    if let Some(k) = (0..a.contacts.len()).find(|&k| bits(&a.contacts.out[k]) != bits(&b.contacts.out[k])) {
-        return Some(format!("contact record {k}: {:?} vs {:?}", a.contacts.out[k], b.contacts.out[k]));
+    let (ra, rb) = (|k| a.contacts.record(k, &a.disks.r), |k| b.contacts.record(k, &b.disks.r));
+    if let Some(k) = (0..a.contacts.len()).find(|&k| bits(&ra(k)) != bits(&rb(k))) {
+        return Some(format!("contact record {k}: {:?} vs {:?}", ra(k), rb(k)));
     }
     if let Some(k) = (0..a.bonds.len()).find(|&k| bits(&a.bonds.state[k]) != bits(&b.bonds.state[k])) {
         return Some(format!("bond state {k}"));

@@ -211,7 +211,7 @@ impl FreeFieldColumn {
                 if (d.x[j] - d.x[i]).abs() <= self.half_width {
                     continue;
                 }
-                let o = &con.out[c];
+                let o = con.record(c, &d.r);
                 // Force and torque on j are (o0, o1, o3); on i (-o0, -o1, o2).
                 let (on_i, on_j) = ([-o[0], -o[1], o[2]], [o[0], o[1], o[3]]);
                 let (low, high) = if d.x[i] < d.x[j] { (on_i, on_j) } else { (on_j, on_i) };

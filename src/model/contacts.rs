@@ -21,9 +21,14 @@ pub struct Contacts {
     pub law: UnbondedLaw,
     /// Linear shear force, incremental, in the contact's tangent direction.
     pub shear: Vec<f64>,
-    /// Force on `j` (x, y) and torques on `i` and `j` from this contact,
-    /// written each step then gathered per disk.
-    pub out: Vec<[f64; 4]>,
+    /// Force records, written each step then gathered per disk. Bonded
+    /// contact `k`'s at `bonded_out[k]`: force on `j` (x, y) and torques on
+    /// `i` and `j`. Unbonded contact `k`'s at `free_out[k - bonded]`: force
+    /// on `j` (x, y) and the shear force `fs`, its torques being
+    /// `-r_i fs` and `-r_j fs` (worked out by the gather, to the same bits:
+    /// 8 bytes a contact less to hold and to stream).
+    pub bonded_out: Vec<[f64; 4]>,
+    pub free_out: Vec<[f64; 3]>,
     /// Per-disk adjacency in fixed order: `adj[adj_start[d]..adj_start[d+1]]`
     /// are contact indices, with the top bit set where the disk is `j`.
     pub adj_start: Vec<u32>,
@@ -245,7 +250,7 @@ impl Contacts {
         self.ks.truncate(params);
         self.friction.truncate(params);
         self.shear.truncate(start);
-        self.out.truncate(start);
+        self.free_out.truncate(params);
     }
 
     /// Room for `n` more bonded contacts, exactly (they hold no kn, ks,
@@ -254,7 +259,7 @@ impl Contacts {
         self.i.reserve_exact(n);
         self.j.reserve_exact(n);
         self.shear.reserve_exact(n);
-        self.out.reserve_exact(n);
+        self.bonded_out.reserve_exact(n);
     }
 
     /// A bond's contact, before any unbonded one (its stiffnesses go in `Bonds`).
@@ -263,7 +268,7 @@ impl Contacts {
         self.i.push(i);
         self.j.push(j);
         self.shear.push(0.0);
-        self.out.push([0.0; 4]);
+        self.bonded_out.push([0.0; 4]);
         self.bonded += 1;
     }
 
@@ -278,7 +283,7 @@ impl Contacts {
             self.ks.reserve_exact(n);
             self.friction.reserve_exact(n);
         }
-        self.out.reserve_exact(n);
+        self.free_out.reserve_exact(n);
     }
 
     /// Sets how the unbonded contacts hold their parameters, while none is
@@ -289,6 +294,17 @@ impl Contacts {
             (self.ks, self.friction) = (Vec::new(), Vec::new());
         }
         self.law = law;
+    }
+
+    /// Contact `k`'s force record as force on `j` (x, y) and torques on
+    /// `i` and `j`, whichever kind it is (`r`: the disks' radii).
+    pub fn record(&self, k: usize, r: &[f64]) -> [f64; 4] {
+        if k < self.bonded {
+            self.bonded_out[k]
+        } else {
+            let [fx, fy, fs] = self.free_out[k - self.bonded];
+            [fx, fy, -r[self.i[k] as usize] * fs, -r[self.j[k] as usize] * fs]
+        }
     }
 
     /// kn, ks and friction of unbonded contact `k` (`>= bonded`).
@@ -313,7 +329,7 @@ impl Contacts {
             self.friction.resize(params + n, 0.0);
         }
         self.shear.resize(len + n, 0.0);
-        self.out.resize(len + n, [0.0; 4]);
+        self.free_out.resize(params + n, [0.0; 3]);
         NewContacts {
             i: &mut self.i[len..],
             j: &mut self.j[len..],

@@ -41,7 +41,7 @@ impl World {
             v.capacity() * std::mem::size_of::<T>()
         }
         let (d, c, b) = (&self.disks, &self.contacts, &self.bonds);
-        let mut n = held(&d.material) + held(&c.out) + held(&b.ref_overlap) + held(&b.state) + held(&b.broken);
+        let mut n = held(&d.material) + held(&c.bonded_out) + held(&c.free_out) + held(&b.ref_overlap) + held(&b.state) + held(&b.broken);
         for v in [&d.x, &d.y, &d.vx, &d.vy, &d.spin, &d.fx, &d.fy, &d.torque, &d.r, &d.mass, &d.inv_mx, &d.inv_my, &d.inv_i, &d.x0, &d.y0] {
             n += held(v);
         }
@@ -80,7 +80,8 @@ impl World {
         for v in [&mut c.i, &mut c.j, &mut c.adj_start, &mut c.adj] {
             v.shrink_to_fit();
         }
-        c.out.shrink_to_fit();
+        c.bonded_out.shrink_to_fit();
+        c.free_out.shrink_to_fit();
         let b = &mut self.bonds;
         b.ref_overlap.shrink_to_fit();
         if let super::contacts::BondStiffness::PerBond(v) = &mut b.stiffness {

@@ -161,22 +161,46 @@ impl<T> Shared<T> {
     }
 }
 
+impl<T> Shared<T> {
+    /// Element `k`, for reading.
+    ///
+    /// SAFETY: no span over it may be alive.
+    #[inline(always)]
+    unsafe fn at(&self, k: usize) -> &T {
+        assert!(k < self.len);
+        // SAFETY: in bounds (checked); no writer, by the caller's promise.
+        unsafe { &*self.ptr.add(k) }
+    }
+}
+
 /// The force records, read by the gather: a disk's contacts are those of
 /// its own block and the block below, which no task writes by then.
-impl Records for Shared<[f64; 4]> {
+impl Records for SharedState {
     #[inline(always)]
-    fn at(&self, k: usize) -> &[f64; 4] {
-        assert!(k < self.len);
-        // SAFETY: in bounds (checked). The layout guarantees the record is
-        // written (by this task, or before the pipelines) and that no span
-        // over it is alive.
-        unsafe { &*self.ptr.add(k) }
+    fn bonded(&self) -> usize {
+        self.out.len
+    }
+    #[inline(always)]
+    fn free(&self) -> usize {
+        self.free.len
+    }
+    #[inline(always)]
+    fn bonded_at(&self, k: usize) -> &[f64; 4] {
+        // SAFETY: the layout guarantees the record is written (by this
+        // task, or before the pipelines) and that no span over it is alive.
+        unsafe { self.out.at(k) }
+    }
+    #[inline(always)]
+    fn free_at(&self, p: usize) -> &[f64; 3] {
+        // SAFETY: as for `bonded_at`.
+        unsafe { self.free.at(p) }
     }
 }
 
 /// The contact state as shared slices.
 struct SharedState {
     out: Shared<[f64; 4]>,
+    free: Shared<[f64; 3]>,
     shear: Shared<f64>,
     state: Shared<[f64; 2]>,
     broken: Shared<bool>,
@@ -191,9 +215,11 @@ impl SharedState {
             return;
         }
         // SAFETY: passed on from the caller.
+        let nb = self.out.len;
         let span = unsafe {
             SpanOutput {
-                out: self.out.span(r.clone()),
+                out: if bonded { self.out.span(r.clone()) } else { &mut [] },
+                free: if bonded { &mut [] } else { self.free.span(r.start - nb..r.end - nb) },
                 shear: self.shear.span(r.clone()),
                 state: if bonded { self.state.span(r.clone()) } else { &mut [] },
                 broken: if bonded { self.broken.span(r.clone()) } else { &mut [] },
@@ -236,6 +262,7 @@ pub fn blocked_step<const STORE: bool>(w: &mut World, layout: &BlockLayout, unif
     let (reads, state) = split_contacts(&mut w.contacts, &mut w.bonds);
     let shared = SharedState {
         out: Shared::new(state.out),
+        free: Shared::new(state.free),
         shear: Shared::new(state.shear),
         state: Shared::new(state.state),
         broken: Shared::new(state.broken),
@@ -278,7 +305,7 @@ pub fn blocked_step<const STORE: bool>(w: &mut World, layout: &BlockLayout, unif
                     }
                     let disks_b = layout.disks_of(b, n);
                     let local = disks_b.start - d0..disks_b.end - d0;
-                    fastest2 = fastest2.max(gather.span::<STORE>(&shared.out, disks_b.start, own.sub(local)));
+                    fastest2 = fastest2.max(gather.span::<STORE>(&shared, disks_b.start, own.sub(local)));
                 }
                 fastest2
             })

@@ -14,11 +14,13 @@ use crate::model::{Period, World};
 
 use super::chunk_len;
 
-/// The writable state of the contacts `k0..k0 + out.len()`: force records
-/// and shear slots, and for bonded spans the bond state and broken flags
-/// (empty for unbonded spans).
+/// The writable state of a span of contacts: force records and shear
+/// slots, and for bonded spans the bond state and broken flags. A bonded
+/// span's records are `out` (`free` empty), an unbonded span's `free`
+/// (`out`, `state` and `broken` empty); the span's length is theirs.
 pub struct SpanOutput<'a> {
     pub out: &'a mut [[f64; 4]],
+    pub free: &'a mut [[f64; 3]],
     pub shear: &'a mut [f64],
     pub state: &'a mut [[f64; 2]],
     pub broken: &'a mut [bool],
@@ -88,7 +90,8 @@ pub fn split_contacts<'a>(c: &'a mut Contacts, b: &'a mut crate::model::Bonds) -
         strength: b.strength.as_ref(),
         stiffness: &b.stiffness,
     };
-    let state = SpanOutput { out: &mut c.out, shear: &mut c.shear, state: &mut b.state, broken: &mut b.broken };
+    let state =
+        SpanOutput { out: &mut c.bonded_out, free: &mut c.free_out, shear: &mut c.shear, state: &mut b.state, broken: &mut b.broken };
     (reads, state)
 }
 
@@ -103,7 +106,7 @@ pub struct UnbondedKernel<'a, I: Image> {
 impl<I: Image> ContactSpan for UnbondedKernel<'_, I> {
     fn run(&self, view: &DiskView, d0: usize, k0: usize, span: SpanOutput) {
         let c = &self.reads;
-        let (p, q) = (k0 - c.bonded, k0 - c.bonded + span.out.len());
+        let (p, q) = (k0 - c.bonded, k0 - c.bonded + span.free.len());
         let kn = &c.kn[p..q];
         match c.law {
             UnbondedLaw::PerContact => {
@@ -120,7 +123,7 @@ impl<I: Image> UnbondedKernel<'_, I> {
     /// are held (`law(l)`: kn, ks and friction of the span's contact `l`).
     #[inline(always)]
     fn run_with(&self, view: &DiskView, d0: usize, k0: usize, span: SpanOutput, law: impl Fn(usize) -> (f64, f64, f64)) {
-        let SpanOutput { out, shear, .. } = span;
+        let SpanOutput { free: out, shear, .. } = span;
         let (dt, c) = (self.dt, &self.reads);
         let end = k0 + out.len();
         let (ci, cj) = (&c.ci[k0..end], &c.cj[k0..end]);
@@ -133,24 +136,24 @@ impl<I: Image> UnbondedKernel<'_, I> {
             if overlap <= 0.0 {
                 // A neighbour within the skin but not touching.
                 shear[l] = 0.0;
-                out[l] = [0.0; 4];
+                out[l] = [0.0; 3];
                 continue;
             }
             let (_vn, vt) = relative_velocity(view, i, j, n);
             let (kn, ks, mu) = law(l);
             let fnormal = linear_force(overlap, vt, dt, kn, ks, mu, &mut shear[l]);
             let fs = shear[l];
-            out[l] = [fnormal * n[0] - fs * n[1], fnormal * n[1] + fs * n[0], -view.r[i] * fs, -view.r[j] * fs];
+            out[l] = [fnormal * n[0] - fs * n[1], fnormal * n[1] + fs * n[0], fs];
         }
     }
 }
 
-/// Runs an unbonded kernel over the contacts `k0..k0 + out.len()` in
+/// Runs an unbonded kernel over the contacts `k0..k0 + free.len()` in
 /// parallel chunks.
-fn par_unbonded(view: &DiskView, kernel: &dyn ContactSpan, k0: usize, out: &mut [[f64; 4]], shear: &mut [f64]) {
-    let size = chunk_len(out.len());
-    out.par_chunks_mut(size).zip(shear.par_chunks_mut(size)).enumerate().for_each(|(chunk, (out, shear))| {
-        kernel.run(view, 0, k0 + chunk * size, SpanOutput { out, shear, state: &mut [], broken: &mut [] })
+fn par_unbonded(view: &DiskView, kernel: &dyn ContactSpan, k0: usize, free: &mut [[f64; 3]], shear: &mut [f64]) {
+    let size = chunk_len(free.len());
+    free.par_chunks_mut(size).zip(shear.par_chunks_mut(size)).enumerate().for_each(|(chunk, (free, shear))| {
+        kernel.run(view, 0, k0 + chunk * size, SpanOutput { out: &mut [], free, shear, state: &mut [], broken: &mut [] })
     });
 }
 
@@ -165,7 +168,8 @@ pub fn unbonded_forces(w: &mut World, first: usize) {
         None => n,
     };
     let (view, reads, st) = split(w);
-    let (out, shear) = (&mut st.out[first..n], &mut st.shear[first..n]);
+    let nb = reads.bonded;
+    let (out, shear) = (&mut st.free[first - nb..n - nb], &mut st.shear[first..n]);
     let (out_head, out_tail) = out.split_at_mut(wrap - first);
     let (shear_head, shear_tail) = shear.split_at_mut(wrap - first);
     par_unbonded(&view, &UnbondedKernel { img: Open, dt, reads }, first, out_head, shear_head);
@@ -235,26 +239,28 @@ pub fn bonded_forces(w: &mut World) {
     let nb = w.bonds.len();
     let (period, dt) = (w.period, w.dt);
     let (view, reads, st) = split(w);
-    let span = SpanOutput { out: &mut st.out[..nb], shear: &mut st.shear[..nb], state: st.state, broken: st.broken };
+    let span = SpanOutput { out: &mut st.out[..nb], free: &mut [], shear: &mut st.shear[..nb], state: st.state, broken: st.broken };
     with_bonded_kernel(period, dt, reads, |kernel| par_bonded(&view, kernel, span));
 }
 
 /// Runs a bonded kernel over the bonded contacts (`0..out.len()`) in
 /// parallel chunks.
 fn par_bonded(view: &DiskView, kernel: &dyn ContactSpan, span: SpanOutput) {
-    let SpanOutput { out, shear, state, broken } = span;
+    let SpanOutput { out, shear, state, broken, .. } = span;
     let size = chunk_len(out.len());
     out.par_chunks_mut(size)
         .zip(shear.par_chunks_mut(size))
         .zip(state.par_chunks_mut(size))
         .zip(broken.par_chunks_mut(size))
         .enumerate()
-        .for_each(|(chunk, (((out, shear), state), broken))| kernel.run(view, 0, chunk * size, SpanOutput { out, shear, state, broken }));
+        .for_each(|(chunk, (((out, shear), state), broken))| {
+            kernel.run(view, 0, chunk * size, SpanOutput { out, free: &mut [], shear, state, broken })
+        });
 }
 
 impl<I: Image, S: SetOf + ?Sized, const BREAKABLE: bool> ContactSpan for BondedKernel<'_, I, S, BREAKABLE> {
     fn run(&self, view: &DiskView, d0: usize, k0: usize, span: SpanOutput) {
-        let SpanOutput { out, shear, state, broken } = span;
+        let SpanOutput { out, shear, state, broken, .. } = span;
         let (dt, c) = (self.dt, &self.reads);
         let end = k0 + out.len();
         let (ci, cj, ref_overlap) = (&c.ci[k0..end], &c.cj[k0..end], &c.ref_overlap[k0..end]);
@@ -313,50 +319,140 @@ pub fn bond_share(total: f64, ks: f64, ksa: f64) -> f64 {
     }
 }
 
-/// Contact force records by contact index: the list itself, or (in the
-/// blocked step) a shared view of a list that tasks write in disjoint spans.
+/// Contact force records by contact index: the list's own, or (in the
+/// blocked step) shared views of lists that tasks write in disjoint spans.
+/// Bonded contacts come first: `bonded_at(k)` for `k < bonded()`, then
+/// `free_at(k - bonded())`.
 pub trait Records {
-    fn at(&self, k: usize) -> &[f64; 4];
+    fn bonded(&self) -> usize;
+    fn free(&self) -> usize;
+    fn bonded_at(&self, k: usize) -> &[f64; 4];
+    fn free_at(&self, p: usize) -> &[f64; 3];
+    /// Which kinds of contact the list holds (`ONLY_BONDED`, `ONLY_FREE`,
+    /// `BOTH_KINDS`): the gather is compiled for each, so that a model of
+    /// one kind pays nothing for the other.
+    #[inline(always)]
+    fn kinds(&self) -> u8 {
+        if self.free() == 0 {
+            ONLY_BONDED
+        } else if self.bonded() == 0 {
+            ONLY_FREE
+        } else {
+            BOTH_KINDS
+        }
+    }
 }
 
-impl Records for [[f64; 4]] {
+pub const ONLY_BONDED: u8 = 0;
+pub const ONLY_FREE: u8 = 1;
+pub const BOTH_KINDS: u8 = 2;
+
+/// The list's own records.
+#[derive(Clone, Copy)]
+pub struct ForceRecords<'a> {
+    pub bonded: &'a [[f64; 4]],
+    pub free: &'a [[f64; 3]],
+}
+
+impl<'a> ForceRecords<'a> {
+    pub fn of(c: &'a Contacts) -> Self {
+        ForceRecords { bonded: &c.bonded_out, free: &c.free_out }
+    }
+}
+
+impl Records for ForceRecords<'_> {
     #[inline(always)]
-    fn at(&self, k: usize) -> &[f64; 4] {
-        &self[k]
+    fn bonded(&self) -> usize {
+        self.bonded.len()
+    }
+    #[inline(always)]
+    fn free(&self) -> usize {
+        self.free.len()
+    }
+    #[inline(always)]
+    fn bonded_at(&self, k: usize) -> &[f64; 4] {
+        &self.bonded[k]
+    }
+    #[inline(always)]
+    fn free_at(&self, p: usize) -> &[f64; 3] {
+        &self.free[p]
     }
 }
 
 /// Sums each disk's contact forces in adjacency order and overwrites the
 /// disk force and torque arrays.
 pub fn gather(w: &mut World) {
-    let c = &w.contacts;
-    let d = &mut w.disks;
-    let (start, adj, out) = (&c.adj_start, &c.adj, c.out.as_slice());
+    match ForceRecords::of(&w.contacts).kinds() {
+        ONLY_BONDED => gather_with::<ONLY_BONDED>(w),
+        ONLY_FREE => gather_with::<ONLY_FREE>(w),
+        _ => gather_with::<BOTH_KINDS>(w),
+    }
+}
+
+fn gather_with<const KINDS: u8>(w: &mut World) {
+    let (c, d) = (&w.contacts, &mut w.disks);
+    let (start, adj, out) = (&c.adj_start, &c.adj, &ForceRecords::of(c));
     let size = chunk_len(d.len());
+    let r = &d.r;
     d.fx.par_chunks_mut(size).zip(d.fy.par_chunks_mut(size)).zip(d.torque.par_chunks_mut(size)).enumerate().for_each(
         |(chunk, ((fx, fy), tq))| {
             let (base, n) = (chunk * size, fx.len());
             // Cut to the chunk: one bound for all the chunk's reads.
-            let (start, fy, tq) = (&start[base..base + n + 1], &mut fy[..n], &mut tq[..n]);
+            let (start, fy, tq, r) = (&start[base..base + n + 1], &mut fy[..n], &mut tq[..n], &r[base..base + n]);
             for l in 0..n {
-                [fx[l], fy[l], tq[l]] = disk_force_at(start[l] as usize..start[l + 1] as usize, adj, out);
+                [fx[l], fy[l], tq[l]] = disk_force_at::<KINDS>(start[l] as usize..start[l + 1] as usize, adj, out, r, l);
             }
         },
     );
 }
 
-/// Force and torque on `disk`: its contacts' outputs summed in adjacency order.
+/// Force and torque on `disk` (`r`: the disks' radii): its contacts'
+/// outputs summed in adjacency order.
 #[inline(always)]
-pub fn disk_force(start: &[u32], adj: &[u32], out: &(impl Records + ?Sized), disk: usize) -> [f64; 3] {
-    disk_force_at(start[disk] as usize..start[disk + 1] as usize, adj, out)
+pub fn disk_force(start: &[u32], adj: &[u32], out: &(impl Records + ?Sized), disk: usize, r: &[f64]) -> [f64; 3] {
+    disk_force_at::<BOTH_KINDS>(start[disk] as usize..start[disk + 1] as usize, adj, out, r, disk)
 }
 
-/// The same for the adjacency entries `entries`.
+/// The same for the adjacency entries `entries` of disk `d` of `r` (its
+/// radius is read only if it has unbonded contacts), for a list holding
+/// the contact kinds `KINDS` (`Records::kinds`).
 #[inline(always)]
-pub fn disk_force_at(entries: std::ops::Range<usize>, adj: &[u32], out: &(impl Records + ?Sized)) -> [f64; 3] {
+pub fn disk_force_at<const KINDS: u8>(
+    entries: std::ops::Range<usize>,
+    adj: &[u32],
+    out: &(impl Records + ?Sized),
+    r: &[f64],
+    d: usize,
+) -> [f64; 3] {
     let (mut sx, mut sy, mut st) = (0.0, 0.0, 0.0);
-    for &e in &adj[entries] {
-        let o = out.at((e & !J_BIT) as usize);
+    let (list, bonded) = (&adj[entries], out.bonded());
+    // The adjacency is in contact order, bonded contacts first: a disk's
+    // bonded entries, then its unbonded ones.
+    if KINDS == BOTH_KINDS {
+        // Entry by entry: the kind's branch goes one way for a disk's
+        // bonded entries, then the other for its unbonded ones.
+        for &e in list {
+            let (k, is_j) = ((e & !J_BIT) as usize, (e >> 31) as usize);
+            let sign = if is_j == 1 { 1.0 } else { -1.0 };
+            if k < bonded {
+                let o = out.bonded_at(k);
+                sx += sign * o[0];
+                sy += sign * o[1];
+                st += o[2 + is_j];
+            } else {
+                // An unbonded contact's torque on either disk is `-r fs`,
+                // as the kernel would have written it.
+                let o = out.free_at(k - bonded);
+                sx += sign * o[0];
+                sy += sign * o[1];
+                st += -r[d] * o[2];
+            }
+        }
+        return [sx, sy, st];
+    }
+    let split = if KINDS == ONLY_BONDED { list.len() } else { 0 };
+    for &e in &list[..split] {
+        let o = out.bonded_at((e & !J_BIT) as usize);
         // Branch-free (the i/j pattern of a random pack defeats
         // prediction); `a + (-1) b` is `a - b` to the bit.
         let is_j = (e >> 31) as usize;
@@ -364,6 +460,16 @@ pub fn disk_force_at(entries: std::ops::Range<usize>, adj: &[u32], out: &(impl R
         sx += sign * o[0];
         sy += sign * o[1];
         st += o[2 + is_j];
+    }
+    if split < list.len() {
+        let minus_r = -r[d];
+        for &e in &list[split..] {
+            let o = out.free_at((e & !J_BIT) as usize - bonded);
+            let sign = if e & J_BIT != 0 { 1.0 } else { -1.0 };
+            sx += sign * o[0];
+            sy += sign * o[1];
+            st += minus_r * o[2];
+        }
     }
     [sx, sy, st]
 }

@@ -5,7 +5,7 @@ use rayon::prelude::*;
 
 use crate::model::World;
 use crate::physics::contact_law::DiskView;
-use crate::physics::forces::{disk_force_at, Records};
+use crate::physics::forces::{disk_force_at, ForceRecords, Records, BOTH_KINDS, ONLY_BONDED, ONLY_FREE};
 
 use super::chunk_len;
 
@@ -116,9 +116,9 @@ pub fn uniform_inverse_mass(d: &crate::model::Disks) -> Option<[f64; 3]> {
 
 fn gather_and_integrate_with<const STORE: bool>(w: &mut World, uniform: Option<[f64; 3]>) {
     let (reads, span) = GatherReads::split(w.dt, &w.contacts.adj_start, &w.contacts.adj, &mut w.disks, uniform);
-    let out = w.contacts.out.as_slice();
+    let out = ForceRecords::of(&w.contacts);
     let size = chunk_len(span.x.len());
-    let fastest2 = span.par_chunks(size).enumerate().map(|(chunk, s)| reads.span::<STORE>(out, chunk * size, s)).reduce(|| 0.0, f64::max);
+    let fastest2 = span.par_chunks(size).enumerate().map(|(chunk, s)| reads.span::<STORE>(&out, chunk * size, s)).reduce(|| 0.0, f64::max);
     w.travel += w.dt * fastest2.sqrt();
 }
 
@@ -168,10 +168,11 @@ impl<'a> DiskSpan<'a> {
 }
 
 /// What the fused gather and update reads besides the force records: the
-/// adjacency and the inverse masses, from disk 0.
+/// adjacency, the radii and the inverse masses, from disk 0.
 pub struct GatherReads<'a> {
     pub dt: f64,
-    /// Radii, for the force kernels (which the update does not write).
+    /// Radii, for the force kernels and the unbonded contacts' torques
+    /// (the update does not write them).
     pub r: &'a [f64],
     start: &'a [u32],
     adj: &'a [u32],
@@ -232,22 +233,37 @@ impl<'a> GatherReads<'a> {
     pub fn span<const STORE: bool>(&self, out: &(impl Records + ?Sized), d0: usize, span: DiskSpan) -> f64 {
         let m = span.x.len();
         match self.uniform {
-            Some(u) => self.span_with::<STORE>(out, d0, span, &Uniform(u)),
-            None => self.span_with::<STORE>(out, d0, span, &PerDisk(self.inv_m.map(|a| &a[d0..d0 + m]))),
+            Some(u) => self.span_kinds::<STORE>(out, d0, span, &Uniform(u)),
+            None => self.span_kinds::<STORE>(out, d0, span, &PerDisk(self.inv_m.map(|a| &a[d0..d0 + m]))),
+        }
+    }
+
+    #[inline(always)]
+    fn span_kinds<const STORE: bool>(&self, out: &(impl Records + ?Sized), d0: usize, span: DiskSpan, inv_m: &impl InverseMass) -> f64 {
+        match out.kinds() {
+            ONLY_BONDED => self.span_with::<STORE, ONLY_BONDED>(out, d0, span, inv_m),
+            ONLY_FREE => self.span_with::<STORE, ONLY_FREE>(out, d0, span, inv_m),
+            _ => self.span_with::<STORE, BOTH_KINDS>(out, d0, span, inv_m),
         }
     }
 
     #[inline(never)]
-    fn span_with<const STORE: bool>(&self, out: &(impl Records + ?Sized), d0: usize, span: DiskSpan, inv_m: &impl InverseMass) -> f64 {
+    fn span_with<const STORE: bool, const KINDS: u8>(
+        &self,
+        out: &(impl Records + ?Sized),
+        d0: usize,
+        span: DiskSpan,
+        inv_m: &impl InverseMass,
+    ) -> f64 {
         let DiskSpan { fx, fy, tq, vx, vy, spin, x, y } = span;
         // Every array cut to the span's length: one bound for all reads.
         let m = x.len();
         let (vx, vy, spin, y) = (&mut vx[..m], &mut vy[..m], &mut spin[..m], &mut y[..m]);
         let (fx, fy, tq) = if STORE { (&mut fx[..m], &mut fy[..m], &mut tq[..m]) } else { (fx, fy, tq) };
-        let start = &self.start[d0..d0 + m + 1];
+        let (start, r) = (&self.start[d0..d0 + m + 1], &self.r[d0..d0 + m]);
         let dt = self.dt;
         for l in 0..m {
-            let f = disk_force_at(start[l] as usize..start[l + 1] as usize, self.adj, out);
+            let f = disk_force_at::<KINDS>(start[l] as usize..start[l + 1] as usize, self.adj, out, r, l);
             if STORE {
                 [fx[l], fy[l], tq[l]] = f;
             }

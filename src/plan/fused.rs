@@ -41,7 +41,7 @@ impl GatherIntegrate {
                 let (c, d) = (&w.contacts, &mut w.disks);
                 for &k in keep.disks.iter() {
                     let k = k as usize;
-                    [d.fx[k], d.fy[k], d.torque[k]] = forces::disk_force(&c.adj_start, &c.adj, c.out.as_slice(), k);
+                    [d.fx[k], d.fy[k], d.torque[k]] = forces::disk_force(&c.adj_start, &c.adj, &forces::ForceRecords::of(c), k, &d.r);
                 }
             }
         }

@@ -110,7 +110,8 @@ fn unbalanced_ratio(w: &World, held: &[u32]) -> f64 {
         max_unbalanced = max_unbalanced.max((fx * fx + fy * fy).sqrt());
     }
     let c = &w.contacts;
-    let mean: f64 = c.out.iter().map(|o| (o[0] * o[0] + o[1] * o[1]).sqrt()).sum::<f64>() / c.len().max(1) as f64;
+    let forces = c.bonded_out.iter().map(|o| [o[0], o[1]]).chain(c.free_out.iter().map(|o| [o[0], o[1]]));
+    let mean: f64 = forces.map(|[fx, fy]| (fx * fx + fy * fy).sqrt()).sum::<f64>() / c.len().max(1) as f64;
     if mean == 0.0 {
         if max_unbalanced == 0.0 {
             0.0
