@@ -468,7 +468,27 @@ fn bench(quick: bool, only: Option<String>, out: Option<PathBuf>, repeat: usize)
     Ok(())
 }
 
+/// A closed pipe (`demwave plan scene.dem | head -3`) ends the program
+/// quietly, as it does a Unix tool, instead of in a panic of `println!`
+/// (Rust ignores SIGPIPE by default). Output files are written whole or
+/// not at all, so a run stopped this way leaves no half-written result.
+#[cfg(unix)]
+fn end_quietly_on_closed_pipe() {
+    extern "C" {
+        fn signal(signum: i32, handler: usize) -> usize;
+    }
+    const SIGPIPE: i32 = 13;
+    const SIG_DFL: usize = 0;
+    // SAFETY: restores the default action of one signal, before any
+    // thread is started; libc's `signal` has no other precondition.
+    unsafe {
+        signal(SIGPIPE, SIG_DFL);
+    }
+}
+
 fn main() -> ExitCode {
+    #[cfg(unix)]
+    end_quietly_on_closed_pipe();
     let cli = Cli::parse();
     match main_inner(cli) {
         Ok(()) => ExitCode::SUCCESS,

@@ -601,3 +601,24 @@ fn byte_order_mark_does_not_shift_columns() {
     let c = Case::new("bom", &format!("\u{feff}{}", BASE.replacen("material", "materl", 1)));
     c.check(&[]).fails_with(&["scene.dem:1:1:", "unknown keyword `materl`", "did you mean `material`?"]);
 }
+
+/// Output into a pipe nobody reads (`demwave plan scene.dem | head -1`):
+/// the program ends as a Unix tool does, by SIGPIPE, not in a panic.
+#[cfg(unix)]
+#[test]
+fn a_closed_stdout_ends_quietly() {
+    use std::os::unix::process::ExitStatusExt;
+    use std::process::Stdio;
+    let scene = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scripts/paper/tunnel.dem");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_demwave"))
+        .args(["plan", scene.to_str().unwrap()])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("run demwave");
+    drop(child.stdout.take()); // the reader goes away before anything is written
+    let out = child.wait_with_output().expect("wait for demwave");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "stderr: {stderr}");
+    assert_eq!(out.status.signal(), Some(13), "status {:?}, stderr: {stderr}", out.status);
+}
