@@ -159,9 +159,7 @@ impl<T> Shared<T> {
         // SAFETY: in bounds (checked); exclusive by the caller's promise.
         unsafe { std::slice::from_raw_parts_mut(self.ptr.add(r.start), r.len()) }
     }
-}
 
-impl<T> Shared<T> {
     /// Element `k`, for reading.
     ///
     /// SAFETY: no span over it may be alive.

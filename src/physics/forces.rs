@@ -426,49 +426,50 @@ pub fn disk_force_at<const KINDS: u8>(
 ) -> [f64; 3] {
     let (mut sx, mut sy, mut st) = (0.0, 0.0, 0.0);
     let (list, bonded) = (&adj[entries], out.bonded());
+    // One entry's force into the sums. Branch-free in i/j (the i/j pattern
+    // of a random pack defeats prediction); `a + (-1) b` is `a - b` to the
+    // bit. An unbonded contact's torque on either disk is `-r fs`, as the
+    // kernel would have written it.
+    macro_rules! add_bonded {
+        ($e:expr, $o:expr) => {{
+            let (e, o) = ($e, $o);
+            let is_j = (e >> 31) as usize;
+            let sign = if is_j == 1 { 1.0 } else { -1.0 };
+            sx += sign * o[0];
+            sy += sign * o[1];
+            st += o[2 + is_j];
+        }};
+    }
+    macro_rules! add_free {
+        ($e:expr, $o:expr, $minus_r:expr) => {{
+            let (e, o) = ($e, $o);
+            let sign = if e & J_BIT != 0 { 1.0 } else { -1.0 };
+            sx += sign * o[0];
+            sy += sign * o[1];
+            st += $minus_r * o[2];
+        }};
+    }
     // The adjacency is in contact order, bonded contacts first: a disk's
     // bonded entries, then its unbonded ones.
     if KINDS == BOTH_KINDS {
         // Entry by entry: the kind's branch goes one way for a disk's
         // bonded entries, then the other for its unbonded ones.
         for &e in list {
-            let (k, is_j) = ((e & !J_BIT) as usize, (e >> 31) as usize);
-            let sign = if is_j == 1 { 1.0 } else { -1.0 };
+            let k = (e & !J_BIT) as usize;
             if k < bonded {
-                let o = out.bonded_at(k);
-                sx += sign * o[0];
-                sy += sign * o[1];
-                st += o[2 + is_j];
+                add_bonded!(e, out.bonded_at(k));
             } else {
-                // An unbonded contact's torque on either disk is `-r fs`,
-                // as the kernel would have written it.
-                let o = out.free_at(k - bonded);
-                sx += sign * o[0];
-                sy += sign * o[1];
-                st += -r[d] * o[2];
+                add_free!(e, out.free_at(k - bonded), -r[d]);
             }
         }
-        return [sx, sy, st];
-    }
-    let split = if KINDS == ONLY_BONDED { list.len() } else { 0 };
-    for &e in &list[..split] {
-        let o = out.bonded_at((e & !J_BIT) as usize);
-        // Branch-free (the i/j pattern of a random pack defeats
-        // prediction); `a + (-1) b` is `a - b` to the bit.
-        let is_j = (e >> 31) as usize;
-        let sign = if is_j == 1 { 1.0 } else { -1.0 };
-        sx += sign * o[0];
-        sy += sign * o[1];
-        st += o[2 + is_j];
-    }
-    if split < list.len() {
+    } else if KINDS == ONLY_BONDED {
+        for &e in list {
+            add_bonded!(e, out.bonded_at((e & !J_BIT) as usize));
+        }
+    } else if !list.is_empty() {
         let minus_r = -r[d];
-        for &e in &list[split..] {
-            let o = out.free_at((e & !J_BIT) as usize - bonded);
-            let sign = if e & J_BIT != 0 { 1.0 } else { -1.0 };
-            sx += sign * o[0];
-            sy += sign * o[1];
-            st += minus_r * o[2];
+        for &e in list {
+            add_free!(e, out.free_at((e & !J_BIT) as usize - bonded), minus_r);
         }
     }
     [sx, sy, st]
