@@ -211,3 +211,24 @@ fn incident_waves_and_the_free_field_column_give_the_same_bits_fused_as_apart() 
         same_bits_fused_as_apart("tunnel.dem", &["width=60", "height=60", "tunnel_r=5", "T=0.05", "duration=0.15"], "free-field column");
     assert!(a.world.disks.spin.iter().any(|&s| s.abs() > 1e-9), "the model turned");
 }
+
+#[test]
+fn a_random_pack_is_numbered_strip_by_strip_so_its_pairs_are_near_in_number() {
+    // 90 m x 30 m of 6 m bricks: numbered brick by brick, a pair across a
+    // row of bricks would be 15 bricks of about 150 disks apart. Numbered
+    // in strips of one largest-disk diameter (0.6 m) across the long side,
+    // a pair is at most about a strip and a half apart.
+    let dir = tmp_dir("blocked-band");
+    let text = "material sand { density = 2000 kg/m3  E_c = 1e8 Pa  friction = 0.5 }\n\
+                pack bed { pattern = B  box = (0, 0, 90, 30)  r_min = 0.2  lambda = 1.5  seed = 1  brick = (6, 6) }\n\
+                run { duration = 0.1 s }\n";
+    let w = moving_world(&write_scene(&dir, "bed.dem", text), &[], 0.0);
+    let c = &w.contacts;
+    let band = (0..c.len()).map(|k| c.j[k] - c.i[k]).max().unwrap() as f64;
+    let per_strip = w.disks.len() as f64 * 0.6 / 90.0;
+    assert!(band < 2.0 * per_strip, "pairs {band} apart in number, {per_strip:.0} disks a strip");
+    // Each strip runs along y: the disks' x never goes back by more than a
+    // strip's width.
+    let x = &w.disks.x;
+    assert!(x.windows(2).all(|p| p[1] > p[0] - 0.6), "not numbered strip by strip across x");
+}

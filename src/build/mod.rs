@@ -124,7 +124,46 @@ fn layout(pack: &Pack) -> PackDisks {
             }
         }
     }
+    sweep_order(&mut out, 2.0 * pack.r_min * pack.lambda);
     out
+}
+
+/// Numbers a pbrick pack's disks strip by strip across its longer side
+/// (strips `width` wide, each taken along the shorter side), instead of
+/// brick by brick with the rows last: a contact's two disks are then at
+/// most about a strip's count apart in number (1300 in a 390 m square),
+/// where brick by brick they were a row of bricks apart (10 000). Disks
+/// near in number are near in memory, and the blocked step
+/// (`physics::blocked`) needs that band to be narrow.
+fn sweep_order(out: &mut PackDisks, width: f64) {
+    let [x0, y0, x1, y1] = out.region;
+    let along_x = x1 - x0 >= y1 - y0;
+    let (long, short, start) = if along_x { (&out.x, &out.y, x0) } else { (&out.y, &out.x, y0) };
+    let strip = |k: u32| ((long[k as usize] - start) / width).floor() as i64;
+    let mut order: Vec<u32> = (0..long.len() as u32).collect();
+    order.sort_unstable_by(|&a, &b| strip(a).cmp(&strip(b)).then(short[a as usize].total_cmp(&short[b as usize])).then(a.cmp(&b)));
+    // Disk `k` of the new order is disk `order[k]` of the old. Moved cycle
+    // by cycle in place (a copy of the arrays would stay in the heap as
+    // holes, a tenth more peak memory on a small model); a moved slot is
+    // marked by the top bit of its `order` entry.
+    const MOVED: u32 = 1 << 31;
+    for s in 0..order.len() {
+        if order[s] & MOVED != 0 {
+            continue;
+        }
+        let held = (out.x[s], out.y[s], out.r[s], out.row[s]);
+        let mut k = s;
+        loop {
+            let from = order[k] as usize;
+            order[k] |= MOVED;
+            if from == s {
+                (out.x[k], out.y[k], out.r[k], out.row[k]) = held;
+                break;
+            }
+            (out.x[k], out.y[k], out.r[k], out.row[k]) = (out.x[from], out.y[from], out.r[from], out.row[from]);
+            k = from;
+        }
+    }
 }
 
 /// The periodic cell of a pack that declares one (check.rs has made sure
@@ -290,4 +329,48 @@ pub fn build(scene: &Scene) -> Result<Built, Diag> {
         groups.push(groups::select(&world.disks, &g.selector));
     }
     Ok(Built { world, groups, packs: reports })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::build::rng::SplitMix64;
+
+    fn random_disks(n: usize, region: [f64; 4], seed: u64) -> PackDisks {
+        let mut rng = SplitMix64::new(seed);
+        let mut d =
+            PackDisks { x: Vec::new(), y: Vec::new(), r: Vec::new(), row: Vec::new(), porosity: 0.0, brick: None, brick_disks: 0, region };
+        for k in 0..n {
+            d.x.push(region[0] + rng.uniform() * (region[2] - region[0]));
+            d.y.push(region[1] + rng.uniform() * (region[3] - region[1]));
+            d.r.push(k as f64);
+            d.row.push(k % 7 == 0);
+        }
+        d
+    }
+
+    #[test]
+    fn sweep_order_keeps_every_disk_and_numbers_them_strip_by_strip() {
+        for (region, along_x) in [([0.0, 0.0, 40.0, 10.0], true), ([0.0, 0.0, 10.0, 40.0], false)] {
+            let before = random_disks(5000, region, 3);
+            let mut after = random_disks(5000, region, 3);
+            sweep_order(&mut after, 0.6);
+            // Each disk keeps its own x, y and row flag (r holds its old
+            // number here), and every old number appears once.
+            let mut seen = vec![false; 5000];
+            for k in 0..5000 {
+                let old = after.r[k] as usize;
+                assert!(!seen[old]);
+                seen[old] = true;
+                assert_eq!((after.x[k], after.y[k], after.row[k]), (before.x[old], before.y[old], before.row[old]));
+            }
+            let key = |k: usize| {
+                let (long, short) = if along_x { (after.x[k], after.y[k]) } else { (after.y[k], after.x[k]) };
+                ((long / 0.6).floor(), short)
+            };
+            for k in 1..5000 {
+                assert!(key(k - 1) <= key(k), "disk {k} out of strip order");
+            }
+        }
+    }
 }

@@ -32,12 +32,13 @@ pub const MIN_BLOCK: usize = 512;
 
 /// Largest block worth it. A block, the one above it and the records of
 /// the one below, at about 250 B a disk each, must stay in a core's L2
-/// cache (2 MB here) for the records to be summed from cache; past about
-/// 1000 disks they do not, and the step only pays for its seams (the full
+/// cache (2 MB here) for the records to be summed from cache; towards
+/// 2000 disks they do not, and the step only pays for its seams (the full
 /// bar, whose 2000-disk rows make 2000-disk blocks, ran 5-30 % slower
-/// blocked than in separate passes, while 800-disk blocks of the 640k
-/// lattice ran 10-35 % faster).
-pub const MAX_BLOCK: usize = 1024;
+/// blocked than in separate passes), while 800-disk blocks of the 640k
+/// lattice ran 10-35 % faster, and 1282-disk blocks of the 640k random
+/// pack (numbered strip by strip) 3-25 % faster.
+pub const MAX_BLOCK: usize = 1536;
 
 /// Fewest disks worth it: a smaller model stays in the last-level cache,
 /// where the separate passes, with no seams to compute apart, are as fast
