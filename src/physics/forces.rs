@@ -424,8 +424,14 @@ pub fn disk_force_at<const KINDS: u8>(
     r: &[f64],
     d: usize,
 ) -> [f64; 3] {
+    disk_force_of::<KINDS>(&adj[entries], out, r, d)
+}
+
+/// The same for a disk's own adjacency entries `list`.
+#[inline(always)]
+pub fn disk_force_of<const KINDS: u8>(list: &[u32], out: &(impl Records + ?Sized), r: &[f64], d: usize) -> [f64; 3] {
     let (mut sx, mut sy, mut st) = (0.0, 0.0, 0.0);
-    let (list, bonded) = (&adj[entries], out.bonded());
+    let bonded = out.bonded();
     // One entry's force into the sums. Branch-free in i/j (the i/j pattern
     // of a random pack defeats prediction); `a + (-1) b` is `a - b` to the
     // bit. An unbonded contact's torque on either disk is `-r fs`, as the
