@@ -32,6 +32,17 @@ fn moving_world(path: &std::path::Path, sets: &[&str], amp: f64) -> World {
     w
 }
 
+/// An unbonded Pattern B pack (friction 0.5, 6 m bricks) filling
+/// `width` x `height`, moving as `moving_world` makes it.
+fn sand_pack(name: &str, width: f64, height: f64, amp: f64) -> World {
+    let text = format!(
+        "material sand {{ density = 2000 kg/m3  E_c = 1e8 Pa  friction = 0.5 }}\n\
+         pack bed {{ pattern = B  box = (0, 0, {width}, {height})  r_min = 0.2  lambda = 1.5  seed = 1  brick = (6, 6) }}\n\
+         run {{ duration = 0.1 s }}\n"
+    );
+    moving_world(&write_scene(&tmp_dir(name), "bed.dem", &text), &[], amp)
+}
+
 fn separate_passes(w: &mut World) {
     if !w.bonds.is_empty() {
         forces::bonded_forces(w);
@@ -127,11 +138,7 @@ fn breaking_bonds_step_to_the_same_bits_block_by_block() {
 
 #[test]
 fn an_unbonded_random_pack_steps_to_the_same_bits_block_by_block() {
-    let dir = tmp_dir("blocked-random");
-    let text = "material sand { density = 2000 kg/m3  E_c = 1e8 Pa  friction = 0.5 }\n\
-                pack bed { pattern = B  box = (0, 0, 30, 90)  r_min = 0.2  lambda = 1.5  seed = 1  brick = (6, 6) }\n\
-                run { duration = 0.1 s }\n";
-    let w = moving_world(&write_scene(&dir, "bed.dem", text), &[], 0.5);
+    let w = sand_pack("blocked-random", 30.0, 90.0, 0.5);
     let after = same_bits(&w, 30);
     // Pairs slid: the friction cap was reached on some contacts.
     assert!(after.contacts.shear.iter().any(|&s| s != 0.0));
@@ -218,11 +225,7 @@ fn a_random_pack_is_numbered_strip_by_strip_so_its_pairs_are_near_in_number() {
     // row of bricks would be 15 bricks of about 150 disks apart. Numbered
     // in strips of one largest-disk diameter (0.6 m) across the long side,
     // a pair is at most about a strip and a half apart.
-    let dir = tmp_dir("blocked-band");
-    let text = "material sand { density = 2000 kg/m3  E_c = 1e8 Pa  friction = 0.5 }\n\
-                pack bed { pattern = B  box = (0, 0, 90, 30)  r_min = 0.2  lambda = 1.5  seed = 1  brick = (6, 6) }\n\
-                run { duration = 0.1 s }\n";
-    let w = moving_world(&write_scene(&dir, "bed.dem", text), &[], 0.0);
+    let w = sand_pack("blocked-band", 90.0, 30.0, 0.0);
     let c = &w.contacts;
     let band = (0..c.len()).map(|k| c.j[k] - c.i[k]).max().unwrap() as f64;
     let per_strip = w.disks.len() as f64 * 0.6 / 90.0;
