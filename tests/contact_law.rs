@@ -3,12 +3,14 @@
 //! held per contact; otherwise kn, ks and friction are. Both must give the
 //! same bits: a scene is run both ways (an unused second material with
 //! another friction forces the per-contact form) through contact sliding,
-//! separation and several grid rebuilds.
+//! separation and several grid rebuilds. Bonds, likewise, hold their
+//! stiffness set and overlap at bonding once when every bond has the same
+//! (a lattice), else per bond, to the same bits.
 
 mod common;
 use common::*;
 
-use demwave::model::contacts::UnbondedLaw;
+use demwave::model::contacts::{BondValues, UnbondedLaw};
 use demwave::plan::compile::{compile, Compiled};
 use demwave::plan::Context;
 
@@ -93,4 +95,42 @@ fn both_forms_give_the_same_bits() {
         }
     }
     assert!(a.disks.vx.iter().any(|v| v.abs() > 1e-3), "the load moved nothing");
+}
+
+/// A bonded lattice driven at one side: equal disks of one material, so
+/// every bond has the same stiffness set and overlap at bonding (0).
+const LATTICE: &str = "material rock { density = 2500 kg/m3  E_c = 1.25e9 Pa  bond { E_b = 1.25e9 Pa } }\n\
+    pack block { pattern = A  box = (0, 0, 20, 10)  radius = 0.25 }\n\
+    wave kick = raised_cosine(0.5, 0.02)\n\
+    drive left { x = kick }\n\
+    run { duration = 0.05 s }\n";
+
+#[test]
+fn a_lattice_holds_its_bond_values_once_to_the_same_bits_as_per_bond() {
+    let mut once = compiled_text("bonds-once", LATTICE);
+    let b = &once.world.bonds;
+    assert!(matches!(b.ref_overlap, BondValues::Uniform(o) if o.to_bits() == 0), "{:?}", b.ref_overlap.at(0));
+    assert!(matches!(b.stiffness, BondValues::Uniform(_)));
+    // A pre-stretch, so that the overlap at bonding counts: a kernel that
+    // read another value than the one held would move the disks otherwise.
+    let stretch = 1e-5;
+    once.world.bonds.ref_overlap = BondValues::Uniform(stretch);
+    let mut per_bond = compiled_text("bonds-per", LATTICE);
+    let b = &mut per_bond.world.bonds;
+    let n = b.len();
+    b.ref_overlap = BondValues::PerBond(vec![stretch; n]);
+    b.stiffness = BondValues::PerBond((0..n).map(|k| b.stiffness.at(k)).collect());
+    let mut unstretched = compiled_text("bonds-plain", LATTICE);
+    run(&mut once);
+    run(&mut per_bond);
+    run(&mut unstretched);
+    let (a, b) = (&once.world, &per_bond.world);
+    assert!(unstretched.world.disks.x.iter().zip(&a.disks.x).any(|(u, v)| u != v), "the overlap at bonding changes nothing");
+    for (name, u, v) in [("x", &a.disks.x, &b.disks.x), ("vx", &a.disks.vx, &b.disks.vx), ("spin", &a.disks.spin, &b.disks.spin)] {
+        if let Some(k) = (0..u.len()).find(|&k| u[k].to_bits() != v[k].to_bits()) {
+            panic!("{name}[{k}]: {} (held once) vs {} (per bond)", u[k], v[k]);
+        }
+    }
+    assert!(a.bonds.state.iter().zip(&b.bonds.state).all(|(s, t)| s[0].to_bits() == t[0].to_bits() && s[1].to_bits() == t[1].to_bits()));
+    assert!(a.disks.vx.iter().any(|v| v.abs() > 1e-3), "the drive moved nothing");
 }

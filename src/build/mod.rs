@@ -9,7 +9,7 @@ pub mod rng;
 pub mod rows;
 
 use crate::lang::diag::Diag;
-use crate::model::contacts::{BondSet, BondStiffness, BondStrengths};
+use crate::model::contacts::{BondSet, BondStrengths, BondValues};
 use crate::model::period::separation;
 use crate::model::{Period, World};
 use crate::physics::contact_law::{bond_params, linear_params};
@@ -282,12 +282,17 @@ pub fn build(scene: &Scene) -> Result<Built, Diag> {
         ([kn, ks, mu, kna, ksa, kni], [area, inertia, radius, spec.tensile_strength, spec.shear_strength])
     };
     // One set stored once when every bond has it (equal disks of one
-    // material): the per-bond sets would be a quarter of the model.
-    let first_set = bonded_pairs.first().map(|&(i, j)| set_of(i as usize, j as usize).0);
-    world.bonds.stiffness = match first_set {
-        Some(s) if bonded_pairs.iter().all(|&(i, j)| set_of(i as usize, j as usize).0 == s) => BondStiffness::Uniform(s),
-        _ => BondStiffness::PerBond(Vec::new()),
+    // material): the per-bond sets would be a quarter of the model. The
+    // same for the overlaps at bonding, to the bit (a lattice's are all 0).
+    let pair = |b: usize| (bonded_pairs[b].0 as usize, bonded_pairs[b].1 as usize);
+    let nb = bonded_pairs.len();
+    world.bonds.stiffness = BondValues::of(nb, |b| set_of(pair(b).0, pair(b).1).0, |s, t| s == t);
+    let overlap_at_bonding = |b: usize| {
+        let (i, j) = pair(b);
+        let (dx, dy) = separation(world.period.as_ref(), d.x[j] - d.x[i], d.y[j] - d.y[i]);
+        d.r[i] + d.r[j] - (dx * dx + dy * dy).sqrt()
     };
+    world.bonds.ref_overlap = BondValues::of(nb, overlap_at_bonding, |a, b| a.to_bits() == b.to_bits());
     let mut strengths = BondStrengths::default();
     world.contacts.reserve_bonded(bonded_pairs.len());
     world.bonds.reserve_exact(bonded_pairs.len());
@@ -297,11 +302,8 @@ pub fn build(scene: &Scene) -> Result<Built, Diag> {
     for &(i, j) in &bonded_pairs {
         let (i, j) = (i as usize, j as usize);
         world.contacts.push_bonded(i as u32, j as u32);
-        let (set, [area, inertia, radius, tensile, shear]) = set_of(i, j);
+        let (_, [area, inertia, radius, tensile, shear]) = set_of(i, j);
         let b = &mut world.bonds;
-        if let BondStiffness::PerBond(v) = &mut b.stiffness {
-            v.push(set);
-        }
         if can_break {
             strengths.area.push(area);
             strengths.inertia.push(inertia);
@@ -310,9 +312,6 @@ pub fn build(scene: &Scene) -> Result<Built, Diag> {
             strengths.shear.push(shear);
         }
         b.state.push([0.0; 2]);
-        let (dx, dy) = separation(world.period.as_ref(), d.x[j] - d.x[i], d.y[j] - d.y[i]);
-        let dist = (dx * dx + dy * dy).sqrt();
-        b.ref_overlap.push(d.r[i] + d.r[j] - dist);
         b.broken.push(false);
         reports[pack_of[i]].bonds += 1;
     }

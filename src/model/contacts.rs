@@ -126,26 +126,50 @@ impl<'a> NewContacts<'a> {
 /// and kbn Ab, kbs Ab, kbn Ib of its bond.
 pub type BondSet = [f64; 6];
 
-/// One set for every bond (equal disks of one material, as Pattern A:
-/// stored once, read from registers) or one per bond.
+/// A per-bond quantity held once when every bond has the same value (equal
+/// disks of one material, as Pattern A: read from registers), or one per
+/// bond.
 #[derive(Clone, Debug)]
-pub enum BondStiffness {
-    Uniform(BondSet),
-    PerBond(Vec<BondSet>),
+pub enum BondValues<T> {
+    Uniform(T),
+    PerBond(Vec<T>),
 }
 
-impl Default for BondStiffness {
+/// Every bond's stiffness set.
+pub type BondStiffness = BondValues<BondSet>;
+
+impl<T> Default for BondValues<T> {
     fn default() -> Self {
-        BondStiffness::PerBond(Vec::new())
+        BondValues::PerBond(Vec::new())
     }
 }
 
-impl BondStiffness {
+impl<T: Copy + PartialEq> BondValues<T> {
+    /// `value(b)` for bonds `0..n`, held once if all are the same (`same`
+    /// says when two are), else per bond.
+    pub fn of(n: usize, value: impl Fn(usize) -> T, same: impl Fn(&T, &T) -> bool) -> Self {
+        match (0..n).next().map(&value) {
+            Some(first) if (1..n).all(|b| same(&value(b), &first)) => BondValues::Uniform(first),
+            _ => BondValues::PerBond((0..n).map(value).collect()),
+        }
+    }
     #[inline(always)]
-    pub fn at(&self, b: usize) -> BondSet {
+    pub fn at(&self, b: usize) -> T {
         match self {
-            BondStiffness::Uniform(s) => *s,
-            BondStiffness::PerBond(v) => v[b],
+            BondValues::Uniform(s) => *s,
+            BondValues::PerBond(v) => v[b],
+        }
+    }
+    /// Bytes held (allocated) for the per-bond values.
+    pub fn held_bytes(&self) -> usize {
+        match self {
+            BondValues::Uniform(_) => 0,
+            BondValues::PerBond(v) => v.capacity() * std::mem::size_of::<T>(),
+        }
+    }
+    pub fn shrink_to_fit(&mut self) {
+        if let BondValues::PerBond(v) = self {
+            v.shrink_to_fit();
         }
     }
 }
@@ -159,8 +183,9 @@ pub struct Bonds {
     /// on the change from it, in compression and tension alike (as a PFC
     /// contact bond), so bonded rock is linear-elastic for waves of either
     /// sign. The bond's normal force is `kbn Ab (overlap - ref_overlap)`,
-    /// computed, not stored.
-    pub ref_overlap: Vec<f64>,
+    /// computed, not stored. A lattice's bonds all have the same (0): it is
+    /// then held once.
+    pub ref_overlap: BondValues<f64>,
     /// Shear force and moment on `j` (incremental). The shear force is the
     /// whole of an intact bond's: its linear contact's spring and the bond's
     /// (they take the same increments; the contact's `shear` slot stays 0
@@ -200,17 +225,14 @@ impl BondStrengths {
 
 impl Bonds {
     pub fn len(&self) -> usize {
-        self.ref_overlap.len()
+        self.state.len()
     }
     pub fn is_empty(&self) -> bool {
-        self.ref_overlap.is_empty()
+        self.state.is_empty()
     }
-    /// Room for `n` more bonds, exactly.
+    /// Room for `n` more bonds' state, exactly (the stiffnesses and
+    /// overlaps at bonding are made whole, `BondValues::of`).
     pub fn reserve_exact(&mut self, n: usize) {
-        self.ref_overlap.reserve_exact(n);
-        if let BondStiffness::PerBond(v) = &mut self.stiffness {
-            v.reserve_exact(n);
-        }
         self.state.reserve_exact(n);
         self.broken.reserve_exact(n);
     }
@@ -391,7 +413,7 @@ impl Contacts {
                 };
                 let mut e = 0.0;
                 if k < bonds.len() && !bonds.broken[k] {
-                    let s = overlap - bonds.ref_overlap[k];
+                    let s = overlap - bonds.ref_overlap.at(k);
                     e += 0.5 * (kn + kna) * s * s;
                 } else if overlap > 0.0 {
                     e += 0.5 * kn * overlap * overlap;
@@ -402,5 +424,22 @@ impl Contacts {
                 e
             })
             .sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::BondValues;
+
+    #[test]
+    fn bond_values_are_held_once_only_when_all_are_the_same() {
+        let bits = |a: &f64, b: &f64| a.to_bits() == b.to_bits();
+        assert!(matches!(BondValues::of(4, |_| 0.25, bits), BondValues::Uniform(v) if v == 0.25));
+        // 0 and -0 compare equal but are not the same bits.
+        let v = BondValues::of(3, |b| [0.0, -0.0, 0.0][b], bits);
+        assert!(matches!(&v, BondValues::PerBond(p) if p.len() == 3));
+        assert_eq!(v.at(1).to_bits(), (-0.0f64).to_bits());
+        assert!(matches!(BondValues::of(3, |b| [0.0, -0.0, 0.0][b], |a, b| a == b), BondValues::Uniform(_)));
+        assert_eq!(BondValues::<f64>::of(0, |_| 1.0, bits).held_bytes(), 0);
     }
 }

@@ -41,7 +41,8 @@ impl World {
             v.capacity() * std::mem::size_of::<T>()
         }
         let (d, c, b) = (&self.disks, &self.contacts, &self.bonds);
-        let mut n = held(&d.material) + held(&c.bonded_out) + held(&c.free_out) + held(&b.ref_overlap) + held(&b.state) + held(&b.broken);
+        let mut n =
+            held(&d.material) + held(&c.bonded_out) + held(&c.free_out) + b.ref_overlap.held_bytes() + held(&b.state) + held(&b.broken);
         for v in [&d.x, &d.y, &d.vx, &d.vy, &d.spin, &d.fx, &d.fy, &d.torque, &d.r, &d.mass, &d.inv_mx, &d.inv_my, &d.inv_i, &d.x0, &d.y0] {
             n += held(v);
         }
@@ -51,9 +52,7 @@ impl World {
         for v in [&c.i, &c.j, &c.adj_start, &c.adj] {
             n += held(v);
         }
-        if let super::contacts::BondStiffness::PerBond(v) = &b.stiffness {
-            n += held(v);
-        }
+        n += b.stiffness.held_bytes();
         if let Some(st) = &b.strength {
             for v in [&st.area, &st.inertia, &st.radius, &st.tensile, &st.shear] {
                 n += held(v);
@@ -84,9 +83,7 @@ impl World {
         c.free_out.shrink_to_fit();
         let b = &mut self.bonds;
         b.ref_overlap.shrink_to_fit();
-        if let super::contacts::BondStiffness::PerBond(v) = &mut b.stiffness {
-            v.shrink_to_fit();
-        }
+        b.stiffness.shrink_to_fit();
         b.state.shrink_to_fit();
         b.broken.shrink_to_fit();
     }

@@ -8,7 +8,7 @@
 use rayon::prelude::*;
 
 use super::contact_law::{geometry, kinematics, linear_force, relative_velocity, DiskView};
-use crate::model::contacts::{BondSet, BondStiffness, BondStrengths, Contacts, UnbondedLaw, J_BIT};
+use crate::model::contacts::{BondSet, BondStiffness, BondStrengths, BondValues, Contacts, UnbondedLaw, J_BIT};
 use crate::model::period::{Image, Open};
 use crate::model::{Period, World};
 
@@ -60,7 +60,7 @@ pub struct ContactReads<'a> {
     ks: &'a [f64],
     friction: &'a [f64],
     law: UnbondedLaw,
-    ref_overlap: &'a [f64],
+    ref_overlap: &'a BondValues<f64>,
     strength: Option<&'a BondStrengths>,
     stiffness: &'a BondStiffness,
 }
@@ -199,38 +199,84 @@ impl SetOf for [BondSet] {
     }
 }
 
+/// The overlaps at bonding of a span of bonded contacts (`cut`, then
+/// `at(l)` for the span's contact `l`), so that the kernel is compiled once
+/// for one value shared by every bond and once for one per bond.
+pub trait OverlapOf: Sync {
+    fn cut(&self, k: std::ops::Range<usize>) -> &Self;
+    fn at(&self, l: usize) -> f64;
+}
+
+impl OverlapOf for f64 {
+    #[inline(always)]
+    fn cut(&self, _: std::ops::Range<usize>) -> &Self {
+        self
+    }
+    #[inline(always)]
+    fn at(&self, _: usize) -> f64 {
+        *self
+    }
+}
+
+impl OverlapOf for [f64] {
+    #[inline(always)]
+    fn cut(&self, k: std::ops::Range<usize>) -> &Self {
+        &self[k]
+    }
+    #[inline(always)]
+    fn at(&self, l: usize) -> f64 {
+        self[l]
+    }
+}
+
 /// Bonded contacts: linear contact plus parallel bond, compiled for the
 /// image, the stiffness storage and whether a bond can break at all.
-pub struct BondedKernel<'a, I: Image, S: SetOf + ?Sized, const BREAKABLE: bool> {
+pub struct BondedKernel<'a, I: Image, S: SetOf + ?Sized, O: OverlapOf + ?Sized, const BREAKABLE: bool> {
     img: I,
     dt: f64,
     reads: ContactReads<'a>,
     stiffness: &'a S,
+    ref_overlap: &'a O,
 }
 
-/// Runs `f` with the bonded kernel for this model: stiffnesses from
-/// registers instead of per-bond sets when every bond shares one; without
-/// strengths no bond can break, and the kernel has no broken-bond path to
-/// test for (20-30 % of the bonded stage on one thread).
+/// Runs `f` with the bonded kernel for this model: stiffnesses and
+/// overlaps at bonding from registers instead of per-bond arrays when
+/// every bond shares them; without strengths no bond can break, and the
+/// kernel has no broken-bond path to test for (20-30 % of the bonded stage
+/// on one thread).
 pub fn with_bonded_kernel<R>(period: Option<Period>, dt: f64, reads: ContactReads, f: impl FnOnce(&dyn ContactSpan) -> R) -> R {
-    match reads.stiffness {
-        BondStiffness::Uniform(u) => by_image(period, dt, reads, u, f),
-        BondStiffness::PerBond(v) => by_image(period, dt, reads, v.as_slice(), f),
+    match reads.ref_overlap {
+        BondValues::Uniform(o) => by_stiffness(period, dt, reads, o, f),
+        BondValues::PerBond(v) => by_stiffness(period, dt, reads, v.as_slice(), f),
     }
 }
 
-fn by_image<'a, S: SetOf + ?Sized, R>(
+fn by_stiffness<'a, O: OverlapOf + ?Sized, R>(
+    period: Option<Period>,
+    dt: f64,
+    reads: ContactReads<'a>,
+    ref_overlap: &'a O,
+    f: impl FnOnce(&dyn ContactSpan) -> R,
+) -> R {
+    match reads.stiffness {
+        BondStiffness::Uniform(u) => by_image(period, dt, reads, u, ref_overlap, f),
+        BondStiffness::PerBond(v) => by_image(period, dt, reads, v.as_slice(), ref_overlap, f),
+    }
+}
+
+fn by_image<'a, S: SetOf + ?Sized, O: OverlapOf + ?Sized, R>(
     period: Option<Period>,
     dt: f64,
     reads: ContactReads<'a>,
     stiffness: &'a S,
+    ref_overlap: &'a O,
     f: impl FnOnce(&dyn ContactSpan) -> R,
 ) -> R {
     match (period, reads.strength.is_some()) {
-        (None, true) => f(&BondedKernel::<_, S, true> { img: Open, dt, reads, stiffness }),
-        (None, false) => f(&BondedKernel::<_, S, false> { img: Open, dt, reads, stiffness }),
-        (Some(p), true) => f(&BondedKernel::<_, S, true> { img: p, dt, reads, stiffness }),
-        (Some(p), false) => f(&BondedKernel::<_, S, false> { img: p, dt, reads, stiffness }),
+        (None, true) => f(&BondedKernel::<_, S, O, true> { img: Open, dt, reads, stiffness, ref_overlap }),
+        (None, false) => f(&BondedKernel::<_, S, O, false> { img: Open, dt, reads, stiffness, ref_overlap }),
+        (Some(p), true) => f(&BondedKernel::<_, S, O, true> { img: p, dt, reads, stiffness, ref_overlap }),
+        (Some(p), false) => f(&BondedKernel::<_, S, O, false> { img: p, dt, reads, stiffness, ref_overlap }),
     }
 }
 
@@ -258,12 +304,12 @@ fn par_bonded(view: &DiskView, kernel: &dyn ContactSpan, span: SpanOutput) {
         });
 }
 
-impl<I: Image, S: SetOf + ?Sized, const BREAKABLE: bool> ContactSpan for BondedKernel<'_, I, S, BREAKABLE> {
+impl<I: Image, S: SetOf + ?Sized, O: OverlapOf + ?Sized, const BREAKABLE: bool> ContactSpan for BondedKernel<'_, I, S, O, BREAKABLE> {
     fn run(&self, view: &DiskView, d0: usize, k0: usize, span: SpanOutput) {
         let SpanOutput { out, shear, state, broken, .. } = span;
         let (dt, c) = (self.dt, &self.reads);
         let end = k0 + out.len();
-        let (ci, cj, ref_overlap) = (&c.ci[k0..end], &c.cj[k0..end], &c.ref_overlap[k0..end]);
+        let (ci, cj, ref_overlap) = (&c.ci[k0..end], &c.cj[k0..end], self.ref_overlap.cut(k0..end));
         let (shear, state) = (&mut shear[..out.len()], &mut state[..out.len()]);
         let broken = if BREAKABLE { &mut broken[..out.len()] } else { broken };
         let view = &even(view);
@@ -285,7 +331,7 @@ impl<I: Image, S: SetOf + ?Sized, const BREAKABLE: bool> ContactSpan for BondedK
                 // holds both (`state[0]`, with ks + kbs Ab): the contact's
                 // own shear slot is neither read nor written while the bond
                 // holds.
-                let stretch = overlap - ref_overlap[l];
+                let stretch = overlap - ref_overlap.at(l);
                 let st = &mut state[l];
                 st[0] -= (ks + ksa) * vt * dt;
                 st[1] -= kni * (view.spin[j] - view.spin[i]) * dt;
