@@ -1,0 +1,244 @@
+//! The study's outputs: the CSV, the Pareto front, the recommended
+//! resolutions, the markdown report and the plots.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use super::{bound_list, Bound, Point};
+use crate::physics::timestep::DEFAULT_SAFETY;
+
+impl Point {
+    /// The figures in column order: full precision for the CSV, rounded
+    /// for the markdown table.
+    fn fields(&self, rounded: bool) -> [String; 12] {
+        let f = |v: f64, digits: usize, exp: bool| match (rounded, exp) {
+            (false, _) => format!("{v}"),
+            (true, true) => format!("{v:.digits$e}"),
+            (true, false) => format!("{v:.digits$}"),
+        };
+        [
+            self.case.to_string(),
+            self.pattern.to_string(),
+            format!("{}", self.lambda),
+            format!("{}", self.disks_per_wavelength),
+            format!("{}", self.safety),
+            self.boundary.name().to_string(),
+            f(self.beta, 4, false),
+            f(self.reflection_ratio, 3, true),
+            f(self.arrival_error, 2, true),
+            f(self.peak_error, 2, true),
+            f(self.wall_seconds, 3, false),
+            f(self.particle_steps, 3, true),
+        ]
+    }
+
+    /// One progress line.
+    pub fn line(&self) -> String {
+        let [case, pattern, lambda, n, safety, boundary, beta, refl, arrival, peak, wall, _] = self.fields(true);
+        format!("{case:<5} {pattern} lambda={lambda} n={n:<5} safety={safety} {boundary:<24} beta={beta} reflection={refl} arrival={arrival} peak={peak} wall={wall}s")
+    }
+}
+
+const COLUMNS: &str =
+    "case,pattern,lambda,disks_per_wavelength,safety,boundary,beta,reflection_ratio,arrival_error,peak_error,wall_seconds,particle_steps";
+
+pub fn csv(points: &[Point]) -> String {
+    let mut s = format!("{COLUMNS}\n");
+    for p in points {
+        let _ = writeln!(s, "{}", p.fields(false).join(","));
+    }
+    s
+}
+
+/// Points not beaten in both reflection and wall time by another point.
+pub fn pareto(points: &[Point]) -> Vec<usize> {
+    let mut front: Vec<usize> = (0..points.len())
+        .filter(|&i| {
+            !points.iter().enumerate().any(|(j, q)| {
+                j != i
+                    && q.wall_seconds <= points[i].wall_seconds
+                    && q.reflection_ratio <= points[i].reflection_ratio
+                    && (q.wall_seconds < points[i].wall_seconds || q.reflection_ratio < points[i].reflection_ratio)
+            })
+        })
+        .collect();
+    front.sort_by(|&a, &b| points[a].wall_seconds.total_cmp(&points[b].wall_seconds));
+    front
+}
+
+/// The smallest resolution at which a boundary keeps the reflection below
+/// `limit` (bar, default safety), per pattern.
+pub fn recommended(points: &[Point], b: Bound, pattern: &str, lambda: f64, limit: f64) -> Option<f64> {
+    let mut ns: Vec<&Point> = points
+        .iter()
+        .filter(|p| p.case == "bar" && p.boundary == b && p.pattern == pattern && p.lambda == lambda && p.safety == DEFAULT_SAFETY)
+        .collect();
+    ns.sort_by(|a, b| a.disks_per_wavelength.total_cmp(&b.disks_per_wavelength));
+    // The smallest n from which every finer resolution also meets the limit.
+    let mut best = None;
+    for p in ns.iter().rev() {
+        if p.reflection_ratio < limit {
+            best = Some(p.disks_per_wavelength);
+        } else {
+            break;
+        }
+    }
+    best
+}
+
+/// What the time-step safety factor changes at 50 disks per wavelength:
+/// reflection and wall time at each safety against those at 0.8.
+fn safety_section(s: &mut String, points: &[Point]) {
+    let at = |p: &Point, safety: f64| {
+        points.iter().find(|q| {
+            q.case == p.case
+                && q.pattern == p.pattern
+                && q.lambda == p.lambda
+                && q.boundary == p.boundary
+                && q.disks_per_wavelength == p.disks_per_wavelength
+                && q.safety == safety
+        })
+    };
+    let _ = writeln!(s, "\n## Time-step safety factor (50 disks per wavelength), against the default 0.8\n");
+    let _ = writeln!(s, "| case | pattern | lambda | boundary | safety | reflection | at 0.8 | particle-steps / those at 0.8 |\n|---|---|---|---|---|---|---|---|");
+    for p in points.iter().filter(|p| p.safety != DEFAULT_SAFETY && p.disks_per_wavelength == 50.0) {
+        if let Some(q) = at(p, DEFAULT_SAFETY) {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} | {} | {:.3e} | {:.3e} | {:.2} |",
+                p.case,
+                p.pattern,
+                p.lambda,
+                p.boundary.name(),
+                p.safety,
+                p.reflection_ratio,
+                q.reflection_ratio,
+                p.particle_steps / q.particle_steps.max(1.0)
+            );
+        }
+    }
+    let _ = writeln!(
+        s,
+        "\nA smaller time step buys nothing measurable here: the error is set by the spatial resolution and the boundary, \
+         so the default stays at 0.8 of the stability limit (the stability suite runs 0.95 safely; above 0.9 there is no margin for \
+         stiffness the automatic estimate misses)."
+    );
+}
+
+pub fn markdown(points: &[Point], broadband: &[(Bound, Vec<(f64, f64)>)], command: &str) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "# Accuracy against cost\n\nGenerated by `{command}`; do not edit by hand.\n");
+    let _ = writeln!(
+        s,
+        "Reflection ratio = peak of the reflected part of the history at 3/4 of the model (`bar`) or at the upper probe (`plane`) over the incident peak. \
+         `bar`: the LF-RV bar, driven at the left, boundary at the right; the reflected part is `v_bounded - v_long`, where `v_long` comes from a bar twice as long \
+         (nothing returns within the window), so dispersion at low resolution is not counted as reflection. \
+         `plane`: a column, vertically incident P wave entering through the base (a viscous input boundary, or a rigid driven base for `fixed`), free top; \
+         the base must absorb the wave reflected by the surface, and the reflected part is what passes the probe upwards again within one pulse length of \
+         its expected return (a time window: a random pack's scattered coda in that window counts as reflection, so for Patterns B and C this is an upper bound). \
+         Arrival error is against cp = sqrt((E_c + E_b) / rho), exact for Pattern A only. \
+         The viscous-spring boundary (beta = 1, alpha_n = 2.5, L = the model's length, as in the paper's 1D test) reflects a pulse that carries a net \
+         displacement by design: as the pulse passes, its spring stores K D u (u up to 0.5 M T) and pushes it back, about alpha_n lambda / (8 L) of the \
+         incident peak (3.9 % at L = 4 wavelengths), whatever the resolution; it is the boundary for a near source and for the permanent drift a dashpot \
+         leaves (docs/boundaries.md), not for a long pulse's far field.\n"
+    );
+    let mut columns: Vec<(&str, f64)> = Vec::new();
+    for p in points.iter().filter(|p| p.case == "bar") {
+        if !columns.iter().any(|c| c.0 == p.pattern && c.1 == p.lambda) {
+            columns.push((p.pattern, p.lambda));
+        }
+    }
+    let _ = writeln!(s, "## Recommended resolution (bar, safety 0.8): smallest disks per wavelength with reflection below 1 %\n");
+    let head: Vec<String> =
+        columns.iter().map(|(p, l)| if *p == "A" { "Pattern A".to_string() } else { format!("Pattern {p}, lambda {l}") }).collect();
+    let _ = writeln!(s, "| boundary | {} |\n|---|{}", head.join(" | "), "---|".repeat(columns.len()));
+    for b in bound_list() {
+        let cells: Vec<String> = columns
+            .iter()
+            .map(|(p, l)| recommended(points, b, p, *l, 0.01).map(|n| format!("{n}")).unwrap_or_else(|| "not reached".into()))
+            .collect();
+        let _ = writeln!(s, "| {} | {} |", b.name(), cells.join(" | "));
+    }
+    safety_section(&mut s, points);
+    let _ = writeln!(s, "\n## All points\n");
+    let _ = writeln!(s, "| case | pattern | lambda | disks/wavelength | safety | boundary | beta | reflection | arrival err | peak err | wall s | particle-steps |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|");
+    for p in points {
+        let _ = writeln!(s, "| {} |", p.fields(true).join(" | "));
+    }
+    let front = pareto(points);
+    let _ = writeln!(s, "\n## Pareto front (reflection against wall time)\n\n| wall s | reflection | point |\n|---|---|---|");
+    for &i in &front {
+        let p = &points[i];
+        let _ = writeln!(
+            s,
+            "| {:.3} | {:.3e} | {} {} n={} safety={} {} |",
+            p.wall_seconds,
+            p.reflection_ratio,
+            p.case,
+            p.pattern,
+            p.disks_per_wavelength,
+            p.safety,
+            p.boundary.name()
+        );
+    }
+    let _ = writeln!(s, "\n## Broadband input (Ricker, f0 = 4 Hz): reflection against frequency\n");
+    let mut header = String::from("| f (Hz) |");
+    let mut rule = String::from("|---|");
+    for (b, _) in broadband {
+        header.push_str(&format!(" {} |", b.name()));
+        rule.push_str("---|");
+    }
+    let _ = writeln!(s, "{header}\n{rule}");
+    if let Some((_, first)) = broadband.first() {
+        for (k, (f, _)) in first.iter().enumerate() {
+            let mut row = format!("| {f} |");
+            for (_, v) in broadband {
+                row.push_str(&format!(" {:.3e} |", v[k].1));
+            }
+            let _ = writeln!(s, "{row}");
+        }
+    }
+    s
+}
+
+/// Writes study.csv, broadband.csv, the plots and the markdown report.
+pub fn write_all(points: &[Point], broadband: &[(Bound, Vec<(f64, f64)>)], dir: &Path, doc: &Path, command: &str) -> Result<(), String> {
+    use crate::io::plot::{line_plot, Series};
+    use plotters::style::RGBColor;
+    std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
+    crate::io::summary::write_atomic(&dir.join("study.csv"), &csv(points))?;
+    let mut bb = String::from("boundary,frequency_hz,reflection\n");
+    for (b, v) in broadband {
+        for (f, r) in v {
+            let _ = writeln!(bb, "{},{f},{r}", b.name());
+        }
+    }
+    crate::io::summary::write_atomic(&dir.join("broadband.csv"), &bb)?;
+    let colors = [RGBColor(30, 30, 30), RGBColor(200, 30, 30), RGBColor(30, 120, 200), RGBColor(30, 160, 60)];
+    // Reflection (log10) against disks per wavelength (log10), bar, Pattern A.
+    let per_bound: Vec<Vec<(f64, f64)>> = bound_list()
+        .iter()
+        .map(|&b| {
+            points
+                .iter()
+                .filter(|p| p.case == "bar" && p.pattern == "A" && p.boundary == b && p.safety == DEFAULT_SAFETY)
+                .map(|p| (p.disks_per_wavelength.log10(), p.reflection_ratio.max(1e-6).log10()))
+                .collect()
+        })
+        .collect();
+    let series: Vec<Series> = per_bound.iter().zip(colors).map(|(p, c)| Series { points: p, color: c, markers: true }).collect();
+    line_plot(&dir.join("reflection_vs_resolution.png"), &series)?;
+    // Error against wall time, Pareto front as a line.
+    let all: Vec<(f64, f64)> = points.iter().map(|p| (p.wall_seconds.max(1e-4).log10(), p.reflection_ratio.max(1e-6).log10())).collect();
+    let front: Vec<(f64, f64)> = pareto(points).iter().map(|&i| all[i]).collect();
+    let cloud: Vec<Series> =
+        all.iter().map(|p| Series { points: std::slice::from_ref(p), color: RGBColor(120, 120, 120), markers: true }).collect();
+    let mut s2 = cloud;
+    s2.push(Series { points: &front, color: RGBColor(200, 30, 30), markers: true });
+    line_plot(&dir.join("error_vs_cost.png"), &s2)?;
+    if let Some(parent) = doc.parent() {
+        std::fs::create_dir_all(parent).map_err(|e| e.to_string())?;
+    }
+    crate::io::summary::write_atomic(doc, &markdown(points, broadband, command))
+}
