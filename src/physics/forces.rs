@@ -445,8 +445,8 @@ fn gather_with<const KINDS: u8>(w: &mut World) {
             let (base, n) = (chunk * size, fx.len());
             // Cut to the chunk: one bound for all the chunk's reads.
             let (start, fy, tq, r) = (&start[base..base + n + 1], &mut fy[..n], &mut tq[..n], &r[base..base + n]);
-            for l in 0..n {
-                [fx[l], fy[l], tq[l]] = disk_force_at::<KINDS>(start[l] as usize..start[l + 1] as usize, adj, out, r, l);
+            for (l, list) in entry_lists(start, adj).enumerate() {
+                [fx[l], fy[l], tq[l]] = disk_force_of::<KINDS>(list, out, r, l);
             }
         },
     );
@@ -456,24 +456,25 @@ fn gather_with<const KINDS: u8>(w: &mut World) {
 /// outputs summed in adjacency order.
 #[inline(always)]
 pub fn disk_force(start: &[u32], adj: &[u32], out: &(impl Records + ?Sized), disk: usize, r: &[f64]) -> [f64; 3] {
-    disk_force_at::<BOTH_KINDS>(start[disk] as usize..start[disk + 1] as usize, adj, out, r, disk)
+    disk_force_of::<BOTH_KINDS>(&adj[start[disk] as usize..start[disk + 1] as usize], out, r, disk)
 }
 
-/// The same for the adjacency entries `entries` of disk `d` of `r` (its
-/// radius is read only if it has unbonded contacts), for a list holding
-/// the contact kinds `KINDS` (`Records::kinds`).
+/// The adjacency entries of each disk of a span, in order (`start`: the
+/// span's starts and its end), taken from the front of the span's entries:
+/// one bound check a disk instead of a range's three.
 #[inline(always)]
-pub fn disk_force_at<const KINDS: u8>(
-    entries: std::ops::Range<usize>,
-    adj: &[u32],
-    out: &(impl Records + ?Sized),
-    r: &[f64],
-    d: usize,
-) -> [f64; 3] {
-    disk_force_of::<KINDS>(&adj[entries], out, r, d)
+pub fn entry_lists<'a>(start: &'a [u32], adj: &'a [u32]) -> impl Iterator<Item = &'a [u32]> + 'a {
+    let mut rest = &adj[start[0] as usize..start[start.len() - 1] as usize];
+    start.windows(2).map(move |w| {
+        let (list, tail) = rest.split_at((w[1] - w[0]) as usize);
+        rest = tail;
+        list
+    })
 }
 
-/// The same for a disk's own adjacency entries `list`.
+/// Force and torque on a disk from its own adjacency entries `list`, for a list holding
+/// the contact kinds `KINDS` (`Records::kinds`); the disk is `d` of `r` (its
+/// radius is read only if it has unbonded contacts).
 #[inline(always)]
 pub fn disk_force_of<const KINDS: u8>(list: &[u32], out: &(impl Records + ?Sized), r: &[f64], d: usize) -> [f64; 3] {
     let (mut sx, mut sy, mut st) = (0.0, 0.0, 0.0);

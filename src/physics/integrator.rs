@@ -5,7 +5,7 @@ use rayon::prelude::*;
 
 use crate::model::World;
 use crate::physics::contact_law::DiskView;
-use crate::physics::forces::{disk_force_of, ForceRecords, Records, BOTH_KINDS, ONLY_BONDED, ONLY_FREE};
+use crate::physics::forces::{disk_force_of, entry_lists, ForceRecords, Records, BOTH_KINDS, ONLY_BONDED, ONLY_FREE};
 
 use super::chunk_len;
 
@@ -262,12 +262,7 @@ impl<'a> GatherReads<'a> {
         let (fx, fy, tq) = if STORE { (&mut fx[..m], &mut fy[..m], &mut tq[..m]) } else { (fx, fy, tq) };
         let (start, r) = (&self.start[d0..d0 + m + 1], &self.r[d0..d0 + m]);
         let dt = self.dt;
-        // The span's entries, taken disk by disk from the front: one bound
-        // check a disk instead of a range's three.
-        let mut rest = &self.adj[start[0] as usize..start[m] as usize];
-        for (l, w) in start.windows(2).enumerate() {
-            let (list, tail) = rest.split_at((w[1] - w[0]) as usize);
-            rest = tail;
+        for (l, list) in entry_lists(start, self.adj).enumerate() {
             let f = disk_force_of::<KINDS>(list, out, r, l);
             if STORE {
                 [fx[l], fy[l], tq[l]] = f;
