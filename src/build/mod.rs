@@ -302,9 +302,9 @@ pub fn build(scene: &Scene) -> Result<Built, Diag> {
     for &(i, j) in &bonded_pairs {
         let (i, j) = (i as usize, j as usize);
         world.contacts.push_bonded(i as u32, j as u32);
-        let (_, [area, inertia, radius, tensile, shear]) = set_of(i, j);
         let b = &mut world.bonds;
         if can_break {
+            let (_, [area, inertia, radius, tensile, shear]) = set_of(i, j);
             strengths.area.push(area);
             strengths.inertia.push(inertia);
             strengths.radius.push(radius);
