@@ -11,7 +11,12 @@ pub struct Case {
     pub name: String,
     pub disks_target: usize,
     pub text: String,
+    /// Timed steps of one run, from the scene's start.
     pub steps: u64,
+    /// Runs of those steps in the one process, each from a fresh build of
+    /// the scene, timed together: the small models repeat the large ones'
+    /// steps instead of running on into another state (see `cases`).
+    pub runs: u32,
 }
 
 /// A bonded Pattern A lattice of about `n` disks (the paper's material).
@@ -24,7 +29,7 @@ pub fn bonded_lattice(n: usize, steps: u64) -> Case {
          drive left {{ x = kick }}\n\
          run {{ duration = 1 s }}\n"
     );
-    Case { name: format!("bonded lattice {}k", n / 1000), disks_target: n, text, steps }
+    Case { name: format!("bonded lattice {}k", n / 1000), disks_target: n, text, steps, runs: 1 }
 }
 
 /// An unbonded Pattern B pack (lambda 1.5, friction 0.5) of about `n` disks.
@@ -38,7 +43,7 @@ pub fn random_pack(n: usize, steps: u64) -> Case {
          drive left {{ x = kick }}\n\
          run {{ duration = 1 s }}\n"
     );
-    Case { name: format!("random pack {}k", n / 1000), disks_target: n, text, steps }
+    Case { name: format!("random pack {}k", n / 1000), disks_target: n, text, steps, runs: 1 }
 }
 
 /// The comparison case for established codes: 400 x 400 equal disks,
@@ -51,7 +56,7 @@ pub fn reference(steps: u64) -> Case {
          pack grid { pattern = A  box = (0, 0, 199.9, 199.9)  radius = 0.25  spacing = 0.4995  periodic = x, y }\n\
          run { duration = 0.1 s  dt = 1e-4 s  force_dt = true }\n"
         .to_string();
-    Case { name: "reference lattice 160k".into(), disks_target: 160_000, text, steps }
+    Case { name: "reference lattice 160k".into(), disks_target: 160_000, text, steps, runs: 1 }
 }
 
 pub struct Measured {
@@ -60,7 +65,9 @@ pub struct Measured {
     pub disks: usize,
     pub contacts: usize,
     pub bonds: usize,
+    /// Timed steps over all the case's runs in the process.
     pub steps: u64,
+    pub runs: u32,
     pub seconds: f64,
     pub particle_steps_per_second: f64,
     pub rebuilds: u64,
@@ -79,7 +86,7 @@ impl Measured {
     pub fn to_json(&self) -> serde_json::Value {
         serde_json::json!({
             "case": self.name, "threads": self.threads, "disks": self.disks, "contacts": self.contacts, "bonds": self.bonds,
-            "steps": self.steps, "seconds": self.seconds, "particle_steps_per_second": self.particle_steps_per_second,
+            "steps": self.steps, "runs": self.runs, "seconds": self.seconds, "particle_steps_per_second": self.particle_steps_per_second,
             "neighbour_rebuilds": self.rebuilds, "model_bytes_per_disk": self.model_bytes_per_disk,
             "peak_rss_bytes_per_disk": self.peak_rss_per_disk, "held_rss_bytes_per_disk": self.held_rss_per_disk,
             "process_peak_bytes": self.process_peak_bytes,
@@ -97,6 +104,7 @@ impl Measured {
             contacts: u("contacts")? as usize,
             bonds: u("bonds")? as usize,
             steps: u("steps")?,
+            runs: u("runs").unwrap_or(1) as u32,
             seconds: f("seconds"),
             particle_steps_per_second: f("particle_steps_per_second"),
             rebuilds: u("neighbour_rebuilds")?,
@@ -174,23 +182,39 @@ pub fn measure_in_child(case: &Case, threads: usize, quick: bool) -> Result<Meas
 pub fn measure(case: &Case, threads: usize) -> Result<Measured, String> {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| e.to_string())?;
     let text = case.text.clone();
-    let steps = case.steps;
+    let (steps, runs) = (case.steps, case.runs.max(1));
     let name = case.name.clone();
     pool.install(move || {
         let base = rss_field("VmRSS:");
         // Reset the peak (Linux >= 4.0) so VmHWM is this case's own peak.
         let _ = std::fs::write("/proc/self/clear_refs", "5");
         let scene = lang::check("bench.dem", &text, &[]).map_err(|d| d.render("bench.dem", &text))?;
-        let mut c = compile(&scene).map_err(|d| d.render("bench.dem", &text))?;
-        let seconds = timed_steps(&mut c, steps)?;
-        let total: f64 = c.plan.timers.iter().map(|t| t.as_secs_f64()).sum::<f64>().max(1e-12);
-        let stage_share = c.plan.stage_seconds().into_iter().map(|(s, t)| (s, t / total)).collect();
+        let mut seconds = 0.0;
+        let mut stage_seconds: Vec<(String, f64)> = Vec::new();
+        let mut last = None;
+        for _ in 0..runs {
+            // The last run's model goes before the next is built.
+            drop(last.take());
+            let mut c = compile(&scene).map_err(|d| d.render("bench.dem", &text))?;
+            seconds += timed_steps(&mut c, steps)?;
+            for (stage, t) in c.plan.stage_seconds() {
+                match stage_seconds.iter_mut().find(|s| s.0 == stage) {
+                    Some(s) => s.1 += t,
+                    None => stage_seconds.push((stage, t)),
+                }
+            }
+            last = Some(c);
+        }
+        let c = last.expect("at least one run");
+        let total: f64 = stage_seconds.iter().map(|s| s.1).sum::<f64>().max(1e-12);
+        let stage_share = stage_seconds.into_iter().map(|(s, t)| (s, t / total)).collect();
         let n = c.world.disks.len();
         let per_disk = |v: Option<u64>| match (v, base) {
             (Some(v), Some(b)) => v.saturating_sub(b) as f64 / n as f64,
             _ => f64::NAN,
         };
         let (peak_rss_per_disk, held_rss_per_disk) = (per_disk(rss_field("VmHWM:")), per_disk(rss_field("VmRSS:")));
+        let steps = steps * runs as u64;
         Ok(Measured {
             name,
             threads,
@@ -198,6 +222,7 @@ pub fn measure(case: &Case, threads: usize) -> Result<Measured, String> {
             contacts: c.world.contacts.len(),
             bonds: c.world.bonds.len(),
             steps,
+            runs,
             seconds,
             particle_steps_per_second: n as f64 * steps as f64 / seconds,
             rebuilds: c.plan.counter("rebuilds"),
@@ -216,11 +241,14 @@ fn timed_steps(c: &mut crate::plan::compile::Compiled, steps: u64) -> Result<f64
     let mut ctx = Context { recorder: None };
     c.plan.step(&mut c.world, &mut ctx).map_err(|e| e.message)?;
     c.plan.reset_timers();
+    let warm = crate::plan::keep_warm::KeepWarm::start();
     let start = Instant::now();
     for _ in 0..steps {
         c.plan.step(&mut c.world, &mut ctx).map_err(|e| e.message)?;
     }
-    Ok(start.elapsed().as_secs_f64())
+    let seconds = start.elapsed().as_secs_f64();
+    drop(warm);
+    Ok(seconds)
 }
 
 /// Peak resident memory of this process, bytes (Linux).
@@ -235,16 +263,25 @@ fn rss_field(key: &str) -> Option<u64> {
     Some(kb * 1024)
 }
 
+/// The standard cases. Every lattice and pack size runs the same steps
+/// from its scene's start (as many as the largest size's budget allows),
+/// the smaller ones in repeated runs up to the same particle-steps: cost
+/// per step is then compared on the same physics at every size. (Run on
+/// for the budget instead, the 10k pack went on 60 times as many steps,
+/// through the wave's reflections: 91 neighbour-grid rebuilds against the
+/// 640k pack's none.)
 pub fn cases(quick: bool) -> Vec<Case> {
     let sizes: &[usize] = if quick { &[10_000, 40_000, 160_000] } else { &[10_000, 40_000, 160_000, 640_000] };
     let budget = if quick { 2e7 } else { 1e8 };
-    let steps = |n: usize| ((budget / n as f64) as u64).max(20);
+    let largest = *sizes.last().unwrap() as f64;
+    let steps = (budget / largest) as u64;
+    let runs = |n: usize| (budget / (n as f64 * steps as f64)).round().max(1.0) as u32;
     let mut out = vec![reference(if quick { 200 } else { 1000 })];
     for &n in sizes {
-        out.push(bonded_lattice(n, steps(n)));
+        out.push(Case { runs: runs(n), ..bonded_lattice(n, steps) });
     }
     for &n in sizes {
-        out.push(random_pack(n, steps(n)));
+        out.push(Case { runs: runs(n), ..random_pack(n, steps) });
     }
     out
 }
@@ -288,4 +325,24 @@ pub fn callback_overhead(root: &std::path::Path, repeats: usize) -> Result<Vec<(
         ("Rhai viscous boundary stage (us per step)".into(), 1e6 * scripted),
         ("Rhai boundary extra wall time (%)".into(), 100.0 * (scripted - builtin) / step_builtin),
     ])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every lattice and pack size runs the same steps, and about the same
+    /// particle-steps in all (the small sizes in repeated runs).
+    #[test]
+    fn every_size_runs_the_same_steps_to_the_same_work() {
+        for quick in [false, true] {
+            let cases: Vec<Case> = cases(quick).into_iter().filter(|c| !c.name.starts_with("reference")).collect();
+            let steps = cases[0].steps;
+            let work: Vec<f64> = cases.iter().map(|c| (c.disks_target as u64 * c.steps * c.runs as u64) as f64).collect();
+            let (lo, hi) = work.iter().fold((f64::MAX, 0.0f64), |(lo, hi), &w| (lo.min(w), hi.max(w)));
+            assert!(cases.iter().all(|c| c.steps == steps), "steps differ: {:?}", cases.iter().map(|c| c.steps).collect::<Vec<_>>());
+            assert!(hi / lo < 1.1, "particle-steps from {lo:.3e} to {hi:.3e}");
+            assert!(cases.iter().any(|c| c.runs > 1) && cases.iter().any(|c| c.runs == 1));
+        }
+    }
 }

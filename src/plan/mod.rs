@@ -6,6 +6,7 @@ pub mod compile;
 pub mod drives;
 pub mod engines;
 pub mod fused;
+pub mod keep_warm;
 pub mod run;
 
 use std::time::{Duration, Instant};

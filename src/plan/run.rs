@@ -64,6 +64,7 @@ fn run_static(c: &mut Compiled) -> Result<(u64, f64), StepError> {
     let w = &mut c.world;
     let mut ratio = f64::INFINITY;
     let mut steps = 0;
+    let warm = super::keep_warm::KeepWarm::start();
     while steps < st.spec.max_steps {
         st.plan.step(w, &mut ctx)?;
         steps += 1;
@@ -74,6 +75,7 @@ fn run_static(c: &mut Compiled) -> Result<(u64, f64), StepError> {
             }
         }
     }
+    drop(warm);
     // One more force evaluation (without moving) for the reactions.
     let n_force = st.plan.stages.iter().position(|s| s.name() == "local damping").unwrap_or(st.plan.stages.len());
     for s in st.plan.stages.iter_mut().take(n_force) {
@@ -164,10 +166,12 @@ pub fn run_compiled(scene: &Scene, c: &mut Compiled, opts: &RunOptions) -> Resul
     let show = !opts.quiet && std::io::stderr().is_terminal();
     let mut progress = Progress::new(show, steps);
     let dyn_start = Instant::now();
+    let warm = super::keep_warm::KeepWarm::start();
     for s in 0..steps {
         c.plan.step(&mut c.world, &mut ctx).map_err(failed)?;
         progress.tick(s + 1, c.world.t);
     }
+    drop(warm);
     progress.done();
     for s in c.plan.at_end.iter_mut() {
         s.apply(&mut c.world, &mut ctx).map_err(failed)?;

@@ -67,6 +67,7 @@ pub fn load_session(path: &Path, sets: &[(String, String)]) -> Fallible<Session>
 fn advance(s: &Session, n: u64) -> Fallible<()> {
     let mut st = s.0.borrow_mut();
     let st = &mut *st;
+    let _warm = crate::plan::keep_warm::KeepWarm::start();
     for _ in 0..n {
         st.compiled.plan.step(&mut st.compiled.world, &mut st.ctx).map_err(|e| e.message)?;
     }
