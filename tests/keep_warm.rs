@@ -8,6 +8,9 @@ use std::time::{Duration, Instant};
 
 use demwave::plan::keep_warm::{spinning, KeepWarm};
 
+/// The tests count every pool's polling loops: one test at a time.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 fn wait_for(n: usize) -> bool {
     let start = Instant::now();
     while start.elapsed() < Duration::from_secs(10) {
@@ -21,6 +24,7 @@ fn wait_for(n: usize) -> bool {
 
 #[test]
 fn the_guard_keeps_the_other_worker_polling_and_lets_it_go() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     // Outside any pool, and on a one-thread pool: nothing to keep warm.
     drop(KeepWarm::start());
     let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
@@ -37,4 +41,29 @@ fn the_guard_keeps_the_other_worker_polling_and_lets_it_go() {
         drop(warm);
         assert!(wait_for(0), "the polling loop did not end: {} loops", spinning());
     });
+}
+
+/// Guards started back to back around passes with nested joins (as the
+/// bench's interleaved segments and the static stage before a run do): a
+/// polling loop taken up inside a job's join would never end, and the
+/// pass waiting for that job neither. Each guard must see its loops start
+/// at the bottom of the worker's stack and end before the next.
+#[test]
+fn guards_back_to_back_never_deadlock() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    use rayon::prelude::*;
+    let (done, finished) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        pool.install(|| {
+            let mut v = vec![1.0f64; 4096];
+            for _ in 0..100_000 {
+                let warm = KeepWarm::start();
+                v.par_chunks_mut(256).for_each(|c| c.iter_mut().for_each(|x| *x = (*x * 1.000001).sqrt()));
+                drop(warm);
+            }
+        });
+        done.send(()).unwrap();
+    });
+    assert!(finished.recv_timeout(Duration::from_secs(120)).is_ok(), "back-to-back guards deadlocked");
 }
