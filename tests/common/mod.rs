@@ -1,6 +1,7 @@
 //! Shared helpers for the integration tests.
 #![allow(dead_code)]
 
+pub mod bad_input;
 pub mod stability;
 
 use std::path::{Path, PathBuf};
