@@ -4,7 +4,7 @@
 use std::time::Instant;
 
 use crate::lang;
-use crate::plan::compile::compile;
+use crate::plan::compile::{compile, Compiled};
 use crate::plan::Context;
 
 pub struct Case {
@@ -249,6 +249,88 @@ fn timed_steps(c: &mut crate::plan::compile::Compiled, steps: u64) -> Result<f64
     let seconds = start.elapsed().as_secs_f64();
     drop(warm);
     Ok(seconds)
+}
+
+/// Two models stepped in turn, in segments of about 2e6 particle-steps
+/// (ABBA order, so neither is always first after a switch), `pairs`
+/// pairs, each with or without the workers kept polling (`warm`): the
+/// median and quartiles of the pairs' time ratios, A over B. The two
+/// share every spell of a machine whose speed drifts, which runs in
+/// separate processes do not, so a few per cent show.
+fn interleaved(models: [&mut Compiled; 2], warm: [bool; 2], pairs: usize) -> Result<[f64; 3], String> {
+    let steps = (2e6 / models[0].world.disks.len().max(1) as f64).ceil() as u64;
+    let mut ctx = Context { recorder: None };
+    let [a, b] = models;
+    let mut segment = |c: &mut Compiled, warm: bool| -> Result<f64, String> {
+        let guard = warm.then(crate::plan::keep_warm::KeepWarm::start);
+        let start = Instant::now();
+        for _ in 0..steps {
+            c.plan.step(&mut c.world, &mut ctx).map_err(|e| e.message)?;
+        }
+        let seconds = start.elapsed().as_secs_f64();
+        drop(guard);
+        Ok(seconds)
+    };
+    segment(a, warm[0])?;
+    segment(b, warm[1])?;
+    let mut ratios = Vec::with_capacity(pairs);
+    for k in 0..pairs {
+        let (ta, tb) = if k % 2 == 0 {
+            let ta = segment(a, warm[0])?;
+            (ta, segment(b, warm[1])?)
+        } else {
+            let tb = segment(b, warm[1])?;
+            (segment(a, warm[0])?, tb)
+        };
+        ratios.push(ta / tb);
+    }
+    ratios.sort_by(f64::total_cmp);
+    let at = |q: usize| ratios[(q * (ratios.len() - 1)) / 4];
+    Ok([at(2), at(1), at(3)])
+}
+
+fn build(case: &Case) -> Result<Compiled, String> {
+    let scene = lang::check("bench.dem", &case.text, &[]).map_err(|d| d.render("bench.dem", &case.text))?;
+    compile(&scene).map_err(|d| d.render("bench.dem", &case.text))
+}
+
+/// What keeping the other workers polling (`plan::keep_warm`) buys each
+/// lattice and pack size up to 160k disks on 2 threads: time without over
+/// time with, interleaved (median, quartiles).
+pub fn keep_warm_gain(pairs: usize) -> Result<Vec<(String, [f64; 3])>, String> {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().map_err(|e| e.to_string())?;
+    let mut out = Vec::new();
+    for case in cases(true).into_iter().filter(|c| !c.name.starts_with("reference")) {
+        let r = pool.install(|| interleaved([&mut build(&case)?, &mut build(&case)?], [false, true], pairs))?;
+        out.push((case.name.clone(), r));
+    }
+    Ok(out)
+}
+
+/// What the blocked step (`physics::blocked`) buys below and above its
+/// threshold: time in separate passes over time blocked, interleaved,
+/// for the lattice and the pack at 20k, 40k and 160k disks on 1 and 2
+/// threads.
+pub fn blocked_gain(pairs: usize) -> Result<Vec<(String, usize, [f64; 3])>, String> {
+    use crate::physics::blocked::Blocking;
+    let mut out = Vec::new();
+    for n in [20_000, 40_000, 160_000] {
+        for case in [bonded_lattice(n, 1), random_pack(n, 1)] {
+            for threads in [1, 2] {
+                let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| e.to_string())?;
+                let r = pool.install(|| {
+                    Blocking::Never.set();
+                    let separate = build(&case);
+                    Blocking::Always.set();
+                    let blocked = build(&case);
+                    Blocking::BySize.set();
+                    interleaved([&mut separate?, &mut blocked?], [true, true], pairs)
+                })?;
+                out.push((case.name.clone(), threads, r));
+            }
+        }
+    }
+    Ok(out)
 }
 
 /// Peak resident memory of this process, bytes (Linux).

@@ -95,7 +95,10 @@ enum Command {
         /// Sizes up to 160k disks and fewer steps (a few minutes).
         #[arg(long)]
         quick: bool,
-        /// Only cases whose name contains this text.
+        /// Only cases whose name contains this text; `callback`,
+        /// `keep-warm` and `blocked` measure instead what script callbacks
+        /// cost, what keeping the workers polling buys, and the blocked
+        /// step against separate passes.
         #[arg(long)]
         only: Option<String>,
         /// Where to write bench.json (default out/bench).
@@ -426,6 +429,20 @@ fn bench(quick: bool, only: Option<String>, out: Option<PathBuf>, repeat: usize)
         let root = std::env::current_dir().map_err(|e| Failure::Run(e.to_string()))?;
         for (label, v) in bench::callback_overhead(&root, 3).map_err(Failure::Run)? {
             println!("{label:<40} {v:.4e}");
+        }
+        return Ok(());
+    }
+    if only.as_deref() == Some("keep-warm") {
+        println!("2 threads, time without / with the other workers kept polling (interleaved, 100 pairs): median (quartiles)");
+        for (case, [median, q1, q3]) in bench::keep_warm_gain(100).map_err(Failure::Run)? {
+            println!("{case:<24} {median:.3} ({q1:.3}-{q3:.3})");
+        }
+        return Ok(());
+    }
+    if only.as_deref() == Some("blocked") {
+        println!("time in separate passes / blocked (interleaved, 60 pairs): median (quartiles)");
+        for (case, threads, [median, q1, q3]) in bench::blocked_gain(60).map_err(Failure::Run)? {
+            println!("{case:<24} {threads} thread(s)  {median:.3} ({q1:.3}-{q3:.3})");
         }
         return Ok(());
     }

@@ -40,14 +40,46 @@ pub const MIN_BLOCK: usize = 512;
 /// pack (numbered strip by strip) 3-25 % faster.
 pub const MAX_BLOCK: usize = 1536;
 
-/// Fewest disks worth it: a smaller model stays in the last-level cache,
-/// where the separate passes, with no seams to compute apart, are as fast
-/// or faster. Measured blocked against separate, 2 threads: the bonded
-/// lattice at 10k and 40k disks 10-20 % slower, at 640k 35-39 % faster;
-/// the 200k-disk bar, numbered column by column for 512-disk blocks, a
-/// median 13 % slower over 10 pairs (a 160k lattice read 7-15 % faster in
-/// 3 pairs, within this machine's drift).
-pub const MIN_DISKS: usize = 400_000;
+/// Fewest disks worth it. Measured blocked against separate passes in one
+/// process, the two models' steps interleaved (ABBA, 40-60 pairs of
+/// segments, median ratios; `demwave bench` cannot tell 5 % apart on this
+/// machine): the bonded lattice and random pack at 160k disks 7-12 %
+/// faster on both thread counts, at 40k 2-3 %, at 20k the lattice on two
+/// threads 15 % slower (13 runs of 3 blocks: a third of the contacts are
+/// seams, computed out of cache); the Lamb half model (40k) the same, the
+/// tunnel (88k, Pattern C with its free-field column) 4-6 % slower on two
+/// threads. (Measured in separate processes, an earlier session read the
+/// 40k lattice 10-20 % slower blocked, within that spell's drift.)
+pub const MIN_DISKS: usize = 100_000;
+
+/// When the step goes block by block: from `MIN_DISKS` where the list
+/// allows (what every run does), or, set by `demwave bench --only blocked`
+/// to measure one way against the other, wherever it allows, or never.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Blocking {
+    BySize,
+    Always,
+    Never,
+}
+
+static BLOCKING: std::sync::atomic::AtomicU8 = std::sync::atomic::AtomicU8::new(0);
+
+impl Blocking {
+    /// What the step stages built from now on use.
+    pub fn set(self) {
+        BLOCKING.store(self as u8, std::sync::atomic::Ordering::Relaxed);
+    }
+    pub fn current() -> Blocking {
+        match BLOCKING.load(std::sync::atomic::Ordering::Relaxed) {
+            1 => Blocking::Always,
+            2 => Blocking::Never,
+            _ => Blocking::BySize,
+        }
+    }
+}
+
+/// Runs of blocks per thread (see `BlockLayout::cut`).
+const RUNS_PER_THREAD: usize = 8;
 
 /// How one contact list is cut into blocks and runs of blocks.
 #[derive(Clone, Debug)]
@@ -73,7 +105,13 @@ impl BlockLayout {
     /// threads: none for a model too small to gain or a list whose blocks
     /// would not fit a core's cache (then the separate passes run).
     pub fn of(c: &Contacts, n_disks: usize, threads: usize) -> Option<BlockLayout> {
-        if n_disks < MIN_DISKS {
+        Self::with_blocking(c, n_disks, threads, Blocking::BySize)
+    }
+
+    /// As `of`, or, for measuring one way against the other, wherever the
+    /// list allows or nowhere.
+    pub fn with_blocking(c: &Contacts, n_disks: usize, threads: usize, blocking: Blocking) -> Option<BlockLayout> {
+        if blocking == Blocking::Never || (blocking == Blocking::BySize && n_disks < MIN_DISKS) {
             return None;
         }
         Self::cut(c, n_disks, threads).filter(|l| l.block <= MAX_BLOCK)
@@ -92,9 +130,12 @@ impl BlockLayout {
         let block = width.max(MIN_BLOCK);
         let n_blocks = n_disks.div_ceil(block);
         // A run's last block is computed outside the pipeline: runs of at
-        // least 3 blocks keep that share small, and 4 runs per thread let
-        // rayon balance a core slowed by something else.
-        let per_task = if threads <= 1 { n_blocks } else { n_blocks.div_ceil(4 * threads).max(3) };
+        // least 3 blocks keep that share small, and 8 runs per thread let
+        // rayon balance runs of uneven work (a random pack's, a tunnel's)
+        // and a core slowed by something else. Against 4 runs a thread
+        // (interleaved, 2 threads): the 640k and 160k random packs 7-8 %
+        // faster, the tunnel blocked 7 %, the 160k lattice 2 %.
+        let per_task = if threads <= 1 { n_blocks } else { n_blocks.div_ceil(RUNS_PER_THREAD * threads).max(3) };
         let tasks = n_blocks.div_ceil(per_task);
         if threads > 1 && tasks < threads {
             return None;

@@ -8,7 +8,7 @@ use std::time::{Duration, Instant};
 use super::engines::{disk_set, KeptPositions, SavedPerDisk};
 use super::{Context, Stage, StepError};
 use crate::model::World;
-use crate::physics::blocked::{blocked_step, BlockLayout, MIN_DISKS};
+use crate::physics::blocked::{blocked_step, BlockLayout, Blocking, MIN_DISKS};
 use crate::physics::{forces, integrator};
 
 /// `Gather` and `Integrate` in one pass, when no stage adds forces between
@@ -57,6 +57,8 @@ pub struct BlockedStep {
     /// How the unbonded contacts hold their parameters (for the plan's text).
     law: crate::model::contacts::UnbondedLaw,
     layout: Option<BlockLayout>,
+    /// Whether it blocks by size (always, but in a bench's comparison).
+    blocking: Blocking,
     /// Every disk's inverse masses, when they are all the same.
     uniform: Option<[f64; 3]>,
     /// Why there is no layout, for the plan's text.
@@ -77,6 +79,7 @@ impl BlockedStep {
             bonded: !w.bonds.is_empty(),
             law: w.contacts.law,
             layout: None,
+            blocking: Blocking::current(),
             uniform: None,
             unblocked_why: "",
             pass_times: [Duration::ZERO; 3],
@@ -90,9 +93,11 @@ impl BlockedStep {
         let c = &w.contacts;
         let key = (c.generation, c.bonded, c.len());
         if self.checked != Some(key) {
-            self.layout = BlockLayout::of(c, w.disks.len(), rayon::current_num_threads());
-            self.unblocked_why = if w.disks.len() < MIN_DISKS {
-                "a model under 400 000 disks stays in the last-level cache, where they are as fast"
+            self.layout = BlockLayout::with_blocking(c, w.disks.len(), rayon::current_num_threads(), self.blocking);
+            self.unblocked_why = if self.blocking == Blocking::Never {
+                "blocks turned off, to measure them"
+            } else if self.blocking == Blocking::BySize && w.disks.len() < MIN_DISKS {
+                "under 100 000 disks the separate passes are as fast: the model stays in the last-level cache, and the blocks' seams cost what the blocks save"
             } else {
                 "the pairs are too far apart in disk order for blocks that fit a core's cache"
             };
