@@ -237,17 +237,22 @@ pub fn measure(case: &Case, threads: usize) -> Result<Measured, String> {
 
 /// Wall seconds of `steps` steps, after one untimed step (which builds the
 /// neighbour grid); the stage timers then hold only the timed steps.
-fn timed_steps(c: &mut crate::plan::compile::Compiled, steps: u64) -> Result<f64, String> {
+fn timed_steps(c: &mut Compiled, steps: u64) -> Result<f64, String> {
     let mut ctx = Context { recorder: None };
     c.plan.step(&mut c.world, &mut ctx).map_err(|e| e.message)?;
     c.plan.reset_timers();
-    let warm = crate::plan::keep_warm::KeepWarm::start();
+    steps_timed(c, &mut ctx, steps, true)
+}
+
+/// Wall seconds of `steps` steps, with or without the workers kept polling.
+fn steps_timed(c: &mut Compiled, ctx: &mut Context, steps: u64, warm: bool) -> Result<f64, String> {
+    let guard = warm.then(crate::plan::keep_warm::KeepWarm::start);
     let start = Instant::now();
     for _ in 0..steps {
-        c.plan.step(&mut c.world, &mut ctx).map_err(|e| e.message)?;
+        c.plan.step(&mut c.world, ctx).map_err(|e| e.message)?;
     }
     let seconds = start.elapsed().as_secs_f64();
-    drop(warm);
+    drop(guard);
     Ok(seconds)
 }
 
@@ -261,16 +266,7 @@ fn interleaved(models: [&mut Compiled; 2], warm: [bool; 2], pairs: usize) -> Res
     let steps = (2e6 / models[0].world.disks.len().max(1) as f64).ceil() as u64;
     let mut ctx = Context { recorder: None };
     let [a, b] = models;
-    let mut segment = |c: &mut Compiled, warm: bool| -> Result<f64, String> {
-        let guard = warm.then(crate::plan::keep_warm::KeepWarm::start);
-        let start = Instant::now();
-        for _ in 0..steps {
-            c.plan.step(&mut c.world, &mut ctx).map_err(|e| e.message)?;
-        }
-        let seconds = start.elapsed().as_secs_f64();
-        drop(guard);
-        Ok(seconds)
-    };
+    let mut segment = |c: &mut Compiled, warm: bool| steps_timed(c, &mut ctx, steps, warm);
     segment(a, warm[0])?;
     segment(b, warm[1])?;
     let mut ratios = Vec::with_capacity(pairs);
