@@ -41,15 +41,17 @@ pub const MIN_BLOCK: usize = 512;
 pub const MAX_BLOCK: usize = 1536;
 
 /// Fewest disks worth it. Measured blocked against separate passes in one
-/// process, the two models' steps interleaved (ABBA, 40-60 pairs of
-/// segments, median ratios; `demwave bench` cannot tell 5 % apart on this
-/// machine): the bonded lattice and random pack at 160k disks 7-12 %
-/// faster on both thread counts, at 40k 2-3 %, at 20k the lattice on two
-/// threads 15 % slower (13 runs of 3 blocks: a third of the contacts are
-/// seams, computed out of cache); the Lamb half model (40k) the same, the
-/// tunnel (88k, Pattern C with its free-field column) 4-6 % slower on two
-/// threads. (Measured in separate processes, an earlier session read the
-/// 40k lattice 10-20 % slower blocked, within that spell's drift.)
+/// process, the two models' steps interleaved (`demwave bench --only
+/// blocked`: ABBA, 40-100 pairs of segments, median ratios; runs in
+/// separate processes cannot tell 5 % apart on this machine). At 160k
+/// disks the bonded lattice ran 9-28 % faster on one thread and a median
+/// 4 % on two, the random pack 2-10 % and 4 %, the unbonded reference
+/// lattice 5-8 % slower on one and 1-11 % on two; at 40k -1 to +3 %; at
+/// 20k the lattice on two threads 15-25 % slower (13 runs of 3 blocks: a
+/// third of the contacts are seams, computed out of cache); the Lamb half
+/// model (40k) the same, the tunnel (88k, Pattern C with its free-field
+/// column) 4-6 % slower on two threads. (In separate processes an
+/// earlier session read the 40k lattice 10-20 % slower, within the drift.)
 pub const MIN_DISKS: usize = 100_000;
 
 /// When the step goes block by block: from `MIN_DISKS` where the list
