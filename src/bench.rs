@@ -77,6 +77,10 @@ pub struct Measured {
     /// included) and held at the end of the run (Linux; NaN elsewhere).
     pub peak_rss_per_disk: f64,
     pub held_rss_per_disk: f64,
+    /// Of the memory held at the end, the anonymous part (the model, the
+    /// allocator's), per disk: without the binary's code pages that the
+    /// case's first run faults in (about 1.6 MB, 160 B a disk at 10k).
+    pub held_anon_per_disk: f64,
     /// The whole process's peak resident memory, bytes (binary, thread
     /// stacks and all; the case runs alone in its process).
     pub process_peak_bytes: f64,
@@ -89,6 +93,7 @@ impl Measured {
             "steps": self.steps, "runs": self.runs, "seconds": self.seconds, "particle_steps_per_second": self.particle_steps_per_second,
             "neighbour_rebuilds": self.rebuilds, "model_bytes_per_disk": self.model_bytes_per_disk,
             "peak_rss_bytes_per_disk": self.peak_rss_per_disk, "held_rss_bytes_per_disk": self.held_rss_per_disk,
+            "held_anon_bytes_per_disk": self.held_anon_per_disk,
             "process_peak_bytes": self.process_peak_bytes,
             "stage_share": self.stage_share.iter().map(|(s, f)| serde_json::json!({"stage": s, "share": f})).collect::<Vec<_>>(),
         })
@@ -117,6 +122,7 @@ impl Measured {
             model_bytes_per_disk: f("model_bytes_per_disk"),
             peak_rss_per_disk: f("peak_rss_bytes_per_disk"),
             held_rss_per_disk: f("held_rss_bytes_per_disk"),
+            held_anon_per_disk: f("held_anon_bytes_per_disk"),
             process_peak_bytes: f("process_peak_bytes"),
         })
     }
@@ -185,7 +191,7 @@ pub fn measure(case: &Case, threads: usize) -> Result<Measured, String> {
     let (steps, runs) = (case.steps, case.runs.max(1));
     let name = case.name.clone();
     pool.install(move || {
-        let base = rss_field("VmRSS:");
+        let (base, base_anon) = (rss_field("VmRSS:"), rss_field("RssAnon:"));
         // Reset the peak (Linux >= 4.0) so VmHWM is this case's own peak.
         let _ = std::fs::write("/proc/self/clear_refs", "5");
         let scene = lang::check("bench.dem", &text, &[]).map_err(|d| d.render("bench.dem", &text))?;
@@ -209,11 +215,12 @@ pub fn measure(case: &Case, threads: usize) -> Result<Measured, String> {
         let total: f64 = stage_seconds.iter().map(|s| s.1).sum::<f64>().max(1e-12);
         let stage_share = stage_seconds.into_iter().map(|(s, t)| (s, t / total)).collect();
         let n = c.world.disks.len();
-        let per_disk = |v: Option<u64>| match (v, base) {
+        let per_disk = |v: Option<u64>, base: Option<u64>| match (v, base) {
             (Some(v), Some(b)) => v.saturating_sub(b) as f64 / n as f64,
             _ => f64::NAN,
         };
-        let (peak_rss_per_disk, held_rss_per_disk) = (per_disk(rss_field("VmHWM:")), per_disk(rss_field("VmRSS:")));
+        let (peak_rss_per_disk, held_rss_per_disk) = (per_disk(rss_field("VmHWM:"), base), per_disk(rss_field("VmRSS:"), base));
+        let held_anon_per_disk = per_disk(rss_field("RssAnon:"), base_anon);
         let steps = steps * runs as u64;
         Ok(Measured {
             name,
@@ -230,6 +237,7 @@ pub fn measure(case: &Case, threads: usize) -> Result<Measured, String> {
             model_bytes_per_disk: c.world.model_bytes() as f64 / n as f64,
             peak_rss_per_disk,
             held_rss_per_disk,
+            held_anon_per_disk,
             process_peak_bytes: rss_field("VmHWM:").map(|v| v as f64).unwrap_or(f64::NAN),
         })
     })

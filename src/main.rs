@@ -404,7 +404,7 @@ fn print_bench_row(m: &demwave::bench::Measured) {
     top.sort_by(|a, b| b.1.total_cmp(&a.1));
     let top: Vec<String> = top.iter().take(3).map(|(s, f)| format!("{s} {:.0}%", 100.0 * f)).collect();
     println!(
-        "{:<24} {:>3} {:>7} {:>8} {:>6} {:>8.3} {:>11.4e} {:>7.0} {:>7.0} {:>7.0} {:>7.1} {:>4}  {}",
+        "{:<24} {:>3} {:>7} {:>8} {:>6} {:>8.3} {:>11.4e} {:>7.0} {:>7.0} {:>7.0} {:>7.0} {:>7.1} {:>4}  {}",
         m.name,
         m.threads,
         m.disks,
@@ -415,6 +415,7 @@ fn print_bench_row(m: &demwave::bench::Measured) {
         m.model_bytes_per_disk,
         m.peak_rss_per_disk,
         m.held_rss_per_disk,
+        m.held_anon_per_disk,
         m.process_peak_bytes / 1e6,
         m.rebuilds,
         top.join(", ")
@@ -447,8 +448,8 @@ fn bench(quick: bool, only: Option<String>, out: Option<PathBuf>, repeat: usize)
         return Ok(());
     }
     println!(
-        "{:<24} {:>3} {:>7} {:>8} {:>6} {:>8} {:>11} {:>7} {:>7} {:>7} {:>7} {:>4}  top stages",
-        "case", "thr", "disks", "contacts", "steps", "seconds", "p-steps/s", "model B", "peak B", "held B", "proc MB", "nbr"
+        "{:<24} {:>3} {:>7} {:>8} {:>6} {:>8} {:>11} {:>7} {:>7} {:>7} {:>7} {:>7} {:>4}  top stages",
+        "case", "thr", "disks", "contacts", "steps", "seconds", "p-steps/s", "model B", "peak B", "held B", "anon B", "proc MB", "nbr"
     );
     for case in bench::cases(quick) {
         if only.as_ref().map(|o| !case.name.contains(o.as_str())).unwrap_or(false) {
