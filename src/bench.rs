@@ -6,6 +6,7 @@ use std::time::Instant;
 use crate::lang;
 use crate::plan::compile::{compile, Compiled};
 use crate::plan::Context;
+use crate::scene::Scene;
 
 pub struct Case {
     pub name: String,
@@ -187,21 +188,20 @@ pub fn measure_in_child(case: &Case, threads: usize, quick: bool) -> Result<Meas
 
 pub fn measure(case: &Case, threads: usize) -> Result<Measured, String> {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| e.to_string())?;
-    let text = case.text.clone();
     let (steps, runs) = (case.steps, case.runs.max(1));
     let name = case.name.clone();
     pool.install(move || {
         let (base, base_anon) = (rss_field("VmRSS:"), rss_field("RssAnon:"));
         // Reset the peak (Linux >= 4.0) so VmHWM is this case's own peak.
         let _ = std::fs::write("/proc/self/clear_refs", "5");
-        let scene = lang::check("bench.dem", &text, &[]).map_err(|d| d.render("bench.dem", &text))?;
+        let scene = scene_of(case)?;
         let mut seconds = 0.0;
         let mut stage_seconds: Vec<(String, f64)> = Vec::new();
         let mut last = None;
         for _ in 0..runs {
             // The last run's model goes before the next is built.
             drop(last.take());
-            let mut c = compile(&scene).map_err(|d| d.render("bench.dem", &text))?;
+            let mut c = compiled(case, &scene)?;
             seconds += timed_steps(&mut c, steps)?;
             for (stage, t) in c.plan.stage_seconds() {
                 match stage_seconds.iter_mut().find(|s| s.0 == stage) {
@@ -293,9 +293,17 @@ fn interleaved(models: [&mut Compiled; 2], warm: [bool; 2], pairs: usize) -> Res
     Ok([at(2), at(1), at(3)])
 }
 
+/// A case's scene, checked; errors rendered against its text.
+fn scene_of(case: &Case) -> Result<Scene, String> {
+    lang::check("bench.dem", &case.text, &[]).map_err(|d| d.render("bench.dem", &case.text))
+}
+
+fn compiled(case: &Case, scene: &Scene) -> Result<Compiled, String> {
+    compile(scene).map_err(|d| d.render("bench.dem", &case.text))
+}
+
 fn build(case: &Case) -> Result<Compiled, String> {
-    let scene = lang::check("bench.dem", &case.text, &[]).map_err(|d| d.render("bench.dem", &case.text))?;
-    compile(&scene).map_err(|d| d.render("bench.dem", &case.text))
+    compiled(case, &scene_of(case)?)
 }
 
 /// What keeping the other workers polling (`plan::keep_warm`) buys each

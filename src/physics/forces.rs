@@ -472,9 +472,9 @@ pub fn entry_lists<'a>(start: &'a [u32], adj: &'a [u32]) -> impl Iterator<Item =
     })
 }
 
-/// Force and torque on a disk from its own adjacency entries `list`, for a list holding
-/// the contact kinds `KINDS` (`Records::kinds`); the disk is `d` of `r` (its
-/// radius is read only if it has unbonded contacts).
+/// Force and torque on a disk from its own adjacency entries `list`, for a
+/// list holding the contact kinds `KINDS` (`Records::kinds`); the disk is
+/// `d` of `r` (its radius is read only if it has unbonded contacts).
 #[inline(always)]
 pub fn disk_force_of<const KINDS: u8>(list: &[u32], out: &(impl Records + ?Sized), r: &[f64], d: usize) -> [f64; 3] {
     let (mut sx, mut sy, mut st) = (0.0, 0.0, 0.0);
