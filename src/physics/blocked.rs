@@ -45,8 +45,10 @@ pub const MAX_BLOCK: usize = 1536;
 /// blocked`: ABBA, 40-100 pairs of segments, median ratios; runs in
 /// separate processes cannot tell 5 % apart on this machine). At 160k
 /// disks the bonded lattice ran 9-28 % faster on one thread and a median
-/// 4 % on two, the random pack 2-10 % and 4 %, the unbonded reference
-/// lattice 5-8 % slower on one and 1-11 % on two; at 40k -1 to +3 %; at
+/// 6 % on two, the random pack -5 to +10 % (a median 0 % on two), the
+/// unbonded reference lattice up to 9 % slower on one and 1-18 % on two
+/// (so the threshold is only clearly right for bonded models); at 40k -5
+/// to +3 %; at
 /// 20k the lattice on two threads 15-25 % slower (13 runs of 3 blocks: a
 /// third of the contacts are seams, computed out of cache); the Lamb half
 /// model (40k) the same, the tunnel (88k, Pattern C with its free-field
