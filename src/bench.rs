@@ -321,13 +321,13 @@ pub fn keep_warm_gain(pairs: usize) -> Result<Vec<(String, [f64; 3])>, String> {
 
 /// What the blocked step (`physics::blocked`) buys below and above its
 /// threshold: time in separate passes over time blocked, interleaved,
-/// for the lattice and the pack at 20k, 40k and 160k disks and the
-/// reference lattice, on 1 and 2 threads.
+/// for the lattice and the pack at 20k, 40k and 160k disks, the
+/// reference lattice and the 640k pack, on 1 and 2 threads.
 pub fn blocked_gain(pairs: usize) -> Result<Vec<(String, usize, [f64; 3])>, String> {
     use crate::physics::blocked::Blocking;
     let mut out = Vec::new();
     let sizes = [20_000, 40_000, 160_000].map(|n| vec![bonded_lattice(n, 1), random_pack(n, 1)]);
-    for cases in sizes.into_iter().chain([vec![reference(1)]]) {
+    for cases in sizes.into_iter().chain([vec![reference(1), random_pack(640_000, 1)]]) {
         for case in cases {
             for threads in [1, 2] {
                 let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| e.to_string())?;

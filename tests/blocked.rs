@@ -170,6 +170,18 @@ fn only_a_large_banded_list_is_blocked() {
     assert!(BlockLayout::cut(&shuffled, n, 2).is_none());
 }
 
+#[test]
+fn unbonded_lists_block_from_a_larger_size_than_bonded_ones() {
+    use demwave::physics::blocked::{min_disks, MIN_DISKS, MIN_DISKS_UNBONDED};
+    const { assert!(MIN_DISKS < MIN_DISKS_UNBONDED) };
+    let bonded = moving_world(&bar(), SMALL_BAR, 0.0);
+    assert!(bonded.contacts.bonded > 0);
+    assert_eq!(min_disks(&bonded.contacts), MIN_DISKS);
+    let sand = sand_pack("blocked-threshold", 30.0, 90.0, 0.5);
+    assert_eq!(sand.contacts.bonded, 0);
+    assert_eq!(min_disks(&sand.contacts), MIN_DISKS_UNBONDED);
+}
+
 /// Runs a paper scene as given (the stages that add forces to a few disks
 /// redone after the fused gather and update) and with a per-step callback
 /// that does nothing (which keeps every stage apart): every history and

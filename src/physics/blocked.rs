@@ -40,15 +40,12 @@ pub const MIN_BLOCK: usize = 512;
 /// pack (numbered strip by strip) 3-25 % faster.
 pub const MAX_BLOCK: usize = 1536;
 
-/// Fewest disks worth it. Measured blocked against separate passes in one
-/// process, the two models' steps interleaved (`demwave bench --only
-/// blocked`: ABBA, 40-100 pairs of segments, median ratios; runs in
-/// separate processes cannot tell 5 % apart on this machine). At 160k
-/// disks the bonded lattice ran 9-28 % faster on one thread and a median
-/// 6 % on two, the random pack -5 to +10 % (a median 0 % on two), the
-/// unbonded reference lattice up to 9 % slower on one and 1-18 % on two
-/// (so the threshold is only clearly right for bonded models); at 40k -5
-/// to +3 %; at
+/// Fewest disks worth it, for a list mostly of bonds. Measured blocked
+/// against separate passes in one process, the two models' steps
+/// interleaved (`demwave bench --only blocked`: ABBA, 40-100 pairs of
+/// segments, median ratios; runs in separate processes cannot tell 5 %
+/// apart on this machine). At 160k disks the bonded lattice ran 9-28 %
+/// faster on one thread and a median 6 % on two; at 40k -5 to +3 %; at
 /// 20k the lattice on two threads 15-25 % slower (13 runs of 3 blocks: a
 /// third of the contacts are seams, computed out of cache); the Lamb half
 /// model (40k) the same, the tunnel (88k, Pattern C with its free-field
@@ -56,7 +53,23 @@ pub const MAX_BLOCK: usize = 1536;
 /// earlier session read the 40k lattice 10-20 % slower, within the drift.)
 pub const MIN_DISKS: usize = 100_000;
 
-/// When the step goes block by block: from `MIN_DISKS` where the list
+/// Fewest disks worth it, for a list mostly of unbonded contacts. At 160k
+/// disks the random pack ran -5 to +10 % (a median 0 % on two threads)
+/// and the unbonded reference lattice up to 9 % slower on one thread and
+/// 1-18 % on two; at 640k the random pack ran a median 25 % faster on one
+/// thread and 18 % on two.
+pub const MIN_DISKS_UNBONDED: usize = 400_000;
+
+/// The fewest disks for which the step blocks list `c`.
+pub fn min_disks(c: &Contacts) -> usize {
+    if 2 * c.bonded >= c.len() {
+        MIN_DISKS
+    } else {
+        MIN_DISKS_UNBONDED
+    }
+}
+
+/// When the step goes block by block: from `min_disks` where the list
 /// allows (what every run does), or, set by `demwave bench --only blocked`
 /// to measure one way against the other, wherever it allows, or never.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -115,7 +128,7 @@ impl BlockLayout {
     /// As `of`, or, for measuring one way against the other, wherever the
     /// list allows or nowhere.
     pub fn with_blocking(c: &Contacts, n_disks: usize, threads: usize, blocking: Blocking) -> Option<BlockLayout> {
-        if blocking == Blocking::Never || (blocking == Blocking::BySize && n_disks < MIN_DISKS) {
+        if blocking == Blocking::Never || (blocking == Blocking::BySize && n_disks < min_disks(c)) {
             return None;
         }
         Self::cut(c, n_disks, threads).filter(|l| l.block <= MAX_BLOCK)

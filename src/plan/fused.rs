@@ -8,7 +8,7 @@ use std::time::{Duration, Instant};
 use super::engines::{disk_set, KeptPositions, SavedPerDisk};
 use super::{Context, Stage, StepError};
 use crate::model::World;
-use crate::physics::blocked::{blocked_step, BlockLayout, Blocking, MIN_DISKS};
+use crate::physics::blocked::{blocked_step, min_disks, BlockLayout, Blocking, MIN_DISKS};
 use crate::physics::{forces, integrator};
 
 /// `Gather` and `Integrate` in one pass, when no stage adds forces between
@@ -96,8 +96,12 @@ impl BlockedStep {
             self.layout = BlockLayout::with_blocking(c, w.disks.len(), rayon::current_num_threads(), self.blocking);
             self.unblocked_why = if self.blocking == Blocking::Never {
                 "blocks turned off, to measure them"
-            } else if self.blocking == Blocking::BySize && w.disks.len() < MIN_DISKS {
-                "under 100 000 disks the separate passes are as fast: the model stays in the last-level cache, and the blocks' seams cost what the blocks save"
+            } else if self.blocking == Blocking::BySize && w.disks.len() < min_disks(c) {
+                if min_disks(c) == MIN_DISKS {
+                    "under 100 000 disks the separate passes are as fast: the model stays in the last-level cache, and the blocks' seams cost what the blocks save"
+                } else {
+                    "a list mostly of unbonded contacts blocks from 400 000 disks: below, the separate passes are as fast or faster"
+                }
             } else {
                 "the pairs are too far apart in disk order for blocks that fit a core's cache"
             };
