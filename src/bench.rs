@@ -246,15 +246,32 @@ pub fn measure(case: &Case, threads: usize) -> Result<Measured, String> {
 /// Wall seconds of `steps` steps, after one untimed step (which builds the
 /// neighbour grid); the stage timers then hold only the timed steps.
 fn timed_steps(c: &mut Compiled, steps: u64) -> Result<f64, String> {
-    let mut ctx = Context { recorder: None };
+    let mut ctx = Context::new(None);
     c.plan.step(&mut c.world, &mut ctx).map_err(|e| e.message)?;
     c.plan.reset_timers();
-    steps_timed(c, &mut ctx, steps, true)
+    steps_timed(c, &mut ctx, steps, Side::default())
 }
 
-/// Wall seconds of `steps` steps, with or without the workers kept polling.
-fn steps_timed(c: &mut Compiled, ctx: &mut Context, steps: u64, warm: bool) -> Result<f64, String> {
-    let guard = warm.then(crate::plan::keep_warm::KeepWarm::start);
+/// How one side of a comparison steps: with the other workers kept
+/// polling, and whether every step leaves all its force records in the
+/// list (as a run's last step does) or may keep them in cache only (as a
+/// run's other steps do: nothing reads them in between).
+#[derive(Clone, Copy)]
+struct Side {
+    warm: bool,
+    keep_records: bool,
+}
+
+impl Default for Side {
+    fn default() -> Self {
+        Side { warm: true, keep_records: false }
+    }
+}
+
+/// Wall seconds of `steps` steps, stepped as `side` says.
+fn steps_timed(c: &mut Compiled, ctx: &mut Context, steps: u64, side: Side) -> Result<f64, String> {
+    ctx.keep_records = side.keep_records;
+    let guard = side.warm.then(crate::plan::keep_warm::KeepWarm::start);
     let start = Instant::now();
     for _ in 0..steps {
         c.plan.step(&mut c.world, ctx).map_err(|e| e.message)?;
@@ -266,15 +283,15 @@ fn steps_timed(c: &mut Compiled, ctx: &mut Context, steps: u64, warm: bool) -> R
 
 /// Two models stepped in turn, in segments of about 2e6 particle-steps
 /// (ABBA order, so neither is always first after a switch), `pairs`
-/// pairs, each with or without the workers kept polling (`warm`): the
+/// pairs, each stepped as its `sides` says: the
 /// median and quartiles of the pairs' time ratios, A over B. The two
 /// share every spell of a machine whose speed drifts, which runs in
 /// separate processes do not, so a few per cent show.
-fn interleaved(models: [&mut Compiled; 2], warm: [bool; 2], pairs: usize) -> Result<[f64; 3], String> {
+fn interleaved(models: [&mut Compiled; 2], warm: [Side; 2], pairs: usize) -> Result<[f64; 3], String> {
     let steps = (2e6 / models[0].world.disks.len().max(1) as f64).ceil() as u64;
-    let mut ctx = Context { recorder: None };
+    let mut ctx = Context::new(None);
     let [a, b] = models;
-    let mut segment = |c: &mut Compiled, warm: bool| steps_timed(c, &mut ctx, steps, warm);
+    let mut segment = |c: &mut Compiled, side: Side| steps_timed(c, &mut ctx, steps, side);
     segment(a, warm[0])?;
     segment(b, warm[1])?;
     let mut ratios = Vec::with_capacity(pairs);
@@ -313,7 +330,9 @@ pub fn keep_warm_gain(pairs: usize) -> Result<Vec<(String, [f64; 3])>, String> {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().map_err(|e| e.to_string())?;
     let mut out = Vec::new();
     for case in cases(true).into_iter().filter(|c| !c.name.starts_with("reference")) {
-        let r = pool.install(|| interleaved([&mut build(&case)?, &mut build(&case)?], [false, true], pairs))?;
+        let r = pool.install(|| {
+            interleaved([&mut build(&case)?, &mut build(&case)?], [Side { warm: false, ..Side::default() }, Side::default()], pairs)
+        })?;
         out.push((case.name.clone(), r));
     }
     Ok(out)
@@ -337,10 +356,27 @@ pub fn blocked_gain(pairs: usize) -> Result<Vec<(String, usize, [f64; 3])>, Stri
                     Blocking::Always.set();
                     let blocked = build(&case);
                     Blocking::BySize.set();
-                    interleaved([&mut separate?, &mut blocked?], [true, true], pairs)
+                    interleaved([&mut separate?, &mut blocked?], [Side::default(); 2], pairs)
                 })?;
                 out.push((case.name.clone(), threads, r));
             }
+        }
+    }
+    Ok(out)
+}
+
+/// What keeping the blocked step's force records in cache only
+/// (`physics::record_ring`) buys the models that take that step: time with
+/// every record written to the list over time without, interleaved, on 1
+/// and 2 threads.
+pub fn in_cache_gain(pairs: usize) -> Result<Vec<(String, usize, [f64; 3])>, String> {
+    let mut out = Vec::new();
+    for case in [bonded_lattice(160_000, 1), bonded_lattice(640_000, 1), random_pack(640_000, 1)] {
+        for threads in [1, 2] {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| e.to_string())?;
+            let full = Side { keep_records: true, ..Side::default() };
+            let r = pool.install(|| interleaved([&mut build(&case)?, &mut build(&case)?], [full, Side::default()], pairs))?;
+            out.push((case.name.clone(), threads, r));
         }
     }
     Ok(out)

@@ -447,6 +447,13 @@ fn bench(quick: bool, only: Option<String>, out: Option<PathBuf>, repeat: usize)
         }
         return Ok(());
     }
+    if only.as_deref() == Some("in-cache") {
+        println!("time with every force record written / kept in cache only (interleaved, 60 pairs): median (quartiles)");
+        for (case, threads, [median, q1, q3]) in bench::in_cache_gain(60).map_err(Failure::Run)? {
+            println!("{case:<24} {threads} thread(s)  {median:.3} ({q1:.3}-{q3:.3})");
+        }
+        return Ok(());
+    }
     println!(
         "{:<24} {:>3} {:>7} {:>8} {:>6} {:>8} {:>11} {:>7} {:>7} {:>7} {:>7} {:>7} {:>4}  top stages",
         "case", "thr", "disks", "contacts", "steps", "seconds", "p-steps/s", "model B", "peak B", "held B", "anon B", "proc MB", "nbr"

@@ -10,7 +10,8 @@ mod common;
 use common::*;
 
 use demwave::model::World;
-use demwave::physics::blocked::{blocked_step, BlockLayout};
+use demwave::physics::blocked::{blocked_step, BlockLayout, InCache};
+use demwave::physics::record_ring::RecordRings;
 use demwave::physics::{forces, integrator};
 
 /// The world of a scene, compiled (contacts found), with every disk given
@@ -81,10 +82,67 @@ fn first_difference(a: &World, b: &World) -> Option<String> {
     (a.bonds.broken != b.bonds.broken).then(|| "broken bonds".to_string())
 }
 
+/// The first state array (positions, velocities, spins, shear, bond state)
+/// of the two worlds that differs in some bit, if any: what a step that
+/// keeps its records in cache only must leave as the separate passes do.
+fn first_state_difference(a: &World, b: &World) -> Option<String> {
+    let (da, db) = (&a.disks, &b.disks);
+    let arrays = [
+        ("x", &da.x, &db.x),
+        ("y", &da.y, &db.y),
+        ("vx", &da.vx, &db.vx),
+        ("vy", &da.vy, &db.vy),
+        ("spin", &da.spin, &db.spin),
+        ("shear", &a.contacts.shear, &b.contacts.shear),
+    ];
+    for (name, u, v) in arrays {
+        if let Some(k) = (0..u.len()).find(|&k| u[k].to_bits() != v[k].to_bits()) {
+            return Some(format!("{name}[{k}]: {} vs {}", u[k], v[k]));
+        }
+    }
+    let bits = |s: &[f64; 2]| s.map(f64::to_bits);
+    if let Some(k) = (0..a.bonds.len()).find(|&k| bits(&a.bonds.state[k]) != bits(&b.bonds.state[k])) {
+        return Some(format!("bond state {k}"));
+    }
+    (a.bonds.broken != b.bonds.broken).then(|| "broken bonds".to_string())
+}
+
+/// A world stepped block by block with its records kept in cache only,
+/// and the disks (every 7th and the last) whose forces it sums meanwhile.
+struct InCacheWorld {
+    w: World,
+    layout: BlockLayout,
+    rings: RecordRings,
+    kept: Vec<u32>,
+    kept_forces: Vec<[f64; 3]>,
+}
+
+impl InCacheWorld {
+    fn step(&mut self, uniform: Option<[f64; 3]>) {
+        let cache = InCache { rings: &mut self.rings, kept: &self.kept, kept_forces: &mut self.kept_forces };
+        blocked_step::<false>(&mut self.w, &self.layout, uniform, Some(cache));
+    }
+
+    /// Whether the state and the kept disks' forces are those of `reference`.
+    fn check(&self, reference: &World) -> Option<String> {
+        if let Some(d) = first_state_difference(reference, &self.w) {
+            return Some(d);
+        }
+        let d = &reference.disks;
+        let (k, f) = self.kept.iter().zip(&self.kept_forces).find(|(&k, f)| {
+            let k = k as usize;
+            [d.fx[k], d.fy[k], d.torque[k]].map(f64::to_bits) != f.map(f64::to_bits)
+        })?;
+        Some(format!("kept disk {k}'s force {f:?}"))
+    }
+}
+
 /// Runs `steps` steps both ways for layouts cut for 1, 2 and 3 threads and
 /// checks every state bit after each; returns the world stepped the
 /// separate way. The separate passes read the inverse masses per disk, the
-/// blocked step from registers where they are all the same.
+/// blocked step from registers where they are all the same. Each layout is
+/// also stepped with its records kept in cache only, where the list has
+/// no periodic tail (`in_cache`: whether it has none).
 fn same_bits(w: &World, steps: usize) -> World {
     let uniform = integrator::uniform_inverse_mass(&w.disks);
     let mut reference = w.clone();
@@ -98,15 +156,33 @@ fn same_bits(w: &World, steps: usize) -> World {
             (threads, w.clone(), layout)
         })
         .collect();
+    let n = w.disks.len() as u32;
+    let kept: Vec<u32> = (0..n).filter(|k| k % 7 == 3 || k + 1 == n).collect();
+    let mut in_cache: Vec<InCacheWorld> = blocked
+        .iter()
+        .filter_map(|(_, _, layout)| {
+            let rings = RecordRings::for_layout(layout)?;
+            let kept_forces = vec![[0.0; 3]; kept.len()];
+            Some(InCacheWorld { w: w.clone(), layout: layout.clone(), rings, kept: kept.clone(), kept_forces })
+        })
+        .collect();
+    assert_eq!(in_cache.is_empty(), w.contacts.wrapped_from < w.contacts.len(), "rings exactly for lists without a periodic tail");
     for step in 0..steps {
         separate_passes(&mut reference);
         for (threads, b, layout) in blocked.iter_mut() {
-            blocked_step::<true>(b, layout, uniform);
+            blocked_step::<true>(b, layout, uniform, None);
             if let Some(d) = first_difference(&reference, b) {
                 panic!(
                     "layout for {threads} threads ({} runs of {} blocks of {}), step {step}: {d}",
                     layout.tasks, layout.per_task, layout.block
                 );
+            }
+        }
+        for c in in_cache.iter_mut() {
+            c.step(uniform);
+            if let Some(d) = c.check(&reference) {
+                let l = &c.layout;
+                panic!("records in cache, {} runs of {} blocks of {}, step {step}: {d}", l.tasks, l.per_task, l.block);
             }
         }
     }

@@ -36,7 +36,7 @@ fn compiled_text(tag: &str, text: &str) -> Compiled {
 }
 
 fn run(c: &mut Compiled) {
-    let mut ctx = Context { recorder: None };
+    let mut ctx = Context::new(None);
     for _ in 0..c.steps {
         c.plan.step(&mut c.world, &mut ctx).unwrap_or_else(|e| panic!("run failed: {}", e.message));
     }

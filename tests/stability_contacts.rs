@@ -92,7 +92,7 @@ fn chatter_run(path: &Path, sets: &[&str], t_quiet: f64) -> Chatter {
         c.world.bonds.is_empty() && scene.materials.iter().all(|m| m.friction == 0.0),
         "chatter_run needs unbonded, frictionless disks"
     );
-    let mut ctx = Context { recorder: None };
+    let mut ctx = Context::new(None);
     let touching = |w: &demwave::model::World| -> HashSet<(u32, u32)> {
         let (ct, d) = (&w.contacts, &w.disks);
         (0..ct.len())

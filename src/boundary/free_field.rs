@@ -184,7 +184,7 @@ impl FreeFieldColumn {
             bonds: column.world.bonds.len(),
             column: column.world,
             plan: column.plan,
-            ctx: Context { recorder: None },
+            ctx: Context::new(None),
             forced: couplings.iter().flat_map(|s| s.model.iter().copied()).collect(),
             sides: couplings,
         };

@@ -2,6 +2,8 @@
 //! disks, so that each block's force records are summed while they are
 //! still in cache. On large models the step is bound by memory traffic,
 //! and writing the records out and reading them back is a third of it.
+//! On the steps after which nothing reads the records, they need not go
+//! out to memory at all: see `record_ring`.
 //!
 //! The disks are cut into blocks of at least the list's bandwidth (the
 //! largest `j - i` of a pair), so a contact whose lower disk is in block
@@ -21,8 +23,9 @@ use std::ops::Range;
 use rayon::prelude::*;
 
 use super::contact_law::DiskView;
-use super::forces::{split_contacts, with_bonded_kernel, ContactSpan, Records, SpanOutput, UnbondedKernel};
+use super::forces::{disk_force, split_contacts, with_bonded_kernel, ContactSpan, Records, SpanOutput, UnbondedKernel};
 use super::integrator::GatherReads;
+use super::record_ring::{slot_runs, RecordRings, TaskRing};
 use crate::model::period::Open;
 use crate::model::{Contacts, World};
 
@@ -170,6 +173,16 @@ impl BlockLayout {
         })
     }
 
+    /// Where each block's bonded and unbonded contacts start (by lower disk).
+    pub fn starts(&self) -> (&[usize], &[usize]) {
+        (&self.bonded_at, &self.unbonded_at)
+    }
+
+    /// The pairs across a periodic edge.
+    pub fn tail(&self) -> Range<usize> {
+        self.tail.clone()
+    }
+
     /// Whether this layout was made for `c` as it is now.
     pub fn fits(&self, c: &Contacts) -> bool {
         self.made_for == (c.generation, c.bonded, c.len())
@@ -286,6 +299,53 @@ impl SharedState {
     }
 }
 
+impl SharedState {
+    /// Runs `kernel` over contacts `r` (bonded when `bonded`), their
+    /// records into `ring`.
+    ///
+    /// SAFETY: as `Shared::span`, for contacts `r` of the state arrays.
+    unsafe fn run_into(&self, kernel: &dyn ContactSpan, view: &DiskView, d0: usize, r: Range<usize>, bonded: bool, ring: &mut TaskRing) {
+        let nb = self.out.len;
+        let (len, from) = if bonded { (ring.bonded.len(), 0) } else { (ring.free.len(), nb) };
+        for (k, slots) in slot_runs(r.start - from..r.end - from, len) {
+            let k = k + from;
+            let e = k + slots.len();
+            // SAFETY: passed on from the caller.
+            let span = unsafe {
+                SpanOutput {
+                    out: if bonded { &mut ring.bonded[slots.clone()] } else { &mut [] },
+                    free: if bonded { &mut [] } else { &mut ring.free[slots] },
+                    shear: self.shear.span(k..e),
+                    state: if bonded { self.state.span(k..e) } else { &mut [] },
+                    broken: if bonded { self.broken.span(k..e) } else { &mut [] },
+                }
+            };
+            kernel.run(view, d0, k, span);
+        }
+    }
+
+    /// Copies the records of contacts `r` (bonded when `bonded`) from the
+    /// full arrays into `ring`.
+    ///
+    /// SAFETY: as `Shared::at`, for records `r`.
+    unsafe fn copy_into(&self, r: Range<usize>, bonded: bool, ring: &mut TaskRing) {
+        let nb = self.out.len;
+        if bonded {
+            let mask = ring.bonded.len().wrapping_sub(1);
+            for k in r {
+                // SAFETY: passed on from the caller.
+                ring.bonded[k & mask] = unsafe { *self.out.at(k) };
+            }
+        } else {
+            let mask = ring.free.len().wrapping_sub(1);
+            for k in r {
+                // SAFETY: passed on from the caller.
+                ring.free[(k - nb) & mask] = unsafe { *self.free.at(k - nb) };
+            }
+        }
+    }
+}
+
 /// The kernels for one block's contacts.
 struct BlockContacts<'a> {
     layout: &'a BlockLayout,
@@ -307,15 +367,45 @@ impl BlockContacts<'_> {
             self.shared.run(self.band, view, d0, l.unbonded_at[b]..l.unbonded_at[b + 1], false);
         }
     }
+
+    /// As `run`, the records into `ring`; or, for a block computed before
+    /// the pipelines (`computed_first`), its records copied there.
+    fn run_into(&self, view: &DiskView, d0: usize, b: usize, ring: &mut TaskRing) {
+        let l = self.layout;
+        let (bonded, unbonded) = (l.bonded_at[b]..l.bonded_at[b + 1], l.unbonded_at[b]..l.unbonded_at[b + 1]);
+        // SAFETY: as in `run`; a block computed first is only read here.
+        unsafe {
+            if l.computed_first(b) {
+                self.shared.copy_into(bonded, true, ring);
+                self.shared.copy_into(unbonded, false, ring);
+            } else {
+                self.shared.run_into(self.bonded, view, d0, bonded, true, ring);
+                self.shared.run_into(self.band, view, d0, unbonded, false, ring);
+            }
+        }
+    }
+}
+
+/// What the blocked step needs to keep the records of its pipelines in
+/// cache only (see `record_ring`): the rings, and the kept disks (sorted)
+/// whose forces it sums into `kept_forces` (in their order) meanwhile.
+pub struct InCache<'a> {
+    pub rings: &'a mut RecordRings,
+    pub kept: &'a [u32],
+    pub kept_forces: &'a mut [[f64; 3]],
 }
 
 /// One step's contact forces, gather and update over `layout` (which must
 /// fit the world's list); returns the largest `|v|^2` of the moved disks.
 /// Disk forces are stored only when `STORE`.
-/// `uniform` as for `integrator::gather_and_integrate`.
-pub fn blocked_step<const STORE: bool>(w: &mut World, layout: &BlockLayout, uniform: Option<[f64; 3]>) -> f64 {
+/// `uniform` as for `integrator::gather_and_integrate`. With `cache`
+/// (rings made for `layout`), the records of the pipelines' blocks stay in
+/// the rings and the list's record arrays are left stale there; the kept
+/// disks' forces are summed meanwhile (when not `STORE`).
+pub fn blocked_step<const STORE: bool>(w: &mut World, layout: &BlockLayout, uniform: Option<[f64; 3]>, cache: Option<InCache>) -> f64 {
     assert!(layout.fits(&w.contacts), "the blocked layout is stale");
     let (period, dt, n) = (w.period, w.dt, w.disks.len());
+    let (nb, nf) = (w.contacts.bonded, w.contacts.len() - w.contacts.bonded);
     let (reads, state) = split_contacts(&mut w.contacts, &mut w.bonds);
     let shared = SharedState {
         out: Shared::new(state.out),
@@ -324,8 +414,19 @@ pub fn blocked_step<const STORE: bool>(w: &mut World, layout: &BlockLayout, unif
         state: Shared::new(state.state),
         broken: Shared::new(state.broken),
     };
-    let (gather, disks) = GatherReads::split(dt, reads.adj_start, reads.adj, &mut w.disks, uniform);
+    let (adj_start, adj) = (reads.adj_start, reads.adj);
+    let (gather, disks) = GatherReads::split(dt, adj_start, adj, &mut w.disks, uniform);
     let r = gather.r;
+    // Each task's ring, and the kept disks and force slots of its run.
+    let run_disks = layout.per_task * layout.block;
+    let (mut task_rings, kept): (Vec<Option<TaskRing>>, _) = match cache {
+        Some(c) => {
+            assert!(c.rings.fits(layout) && c.kept.len() == c.kept_forces.len(), "the rings are stale");
+            (c.rings.tasks().map(Some).collect(), Some((c.kept, Shared::new(c.kept_forces))))
+        }
+        None => (Vec::new(), None),
+    };
+    let rings = Shared::new(&mut task_rings);
     with_bonded_kernel(period, dt, reads, |bonded| {
         let band = UnbondedKernel { img: Open, dt, reads };
         let blocks = BlockContacts { layout, shared: &shared, bonded, band: &band };
@@ -349,20 +450,54 @@ pub fn blocked_step<const STORE: bool>(w: &mut World, layout: &BlockLayout, unif
         }
         // The pipelines: each task up its run, a block's contacts then its
         // disks.
-        let run_disks = layout.per_task * layout.block;
         disks
             .par_chunks(run_disks)
             .enumerate()
             .map(|(t, mut own)| {
                 let d0 = t * run_disks;
                 let mut fastest2 = 0.0f64;
-                for b in layout.run_of(t) {
-                    if !layout.computed_first(b) {
-                        blocks.run(&own.view(&r[d0..]), d0, b);
+                let run = layout.run_of(t);
+                if rings.len == 0 {
+                    for b in run {
+                        if !layout.computed_first(b) {
+                            blocks.run(&own.view(&r[d0..]), d0, b);
+                        }
+                        let disks_b = layout.disks_of(b, n);
+                        let local = disks_b.start - d0..disks_b.end - d0;
+                        fastest2 = fastest2.max(gather.span::<STORE>(&shared, disks_b.start, own.sub(local)));
                     }
+                    return fastest2;
+                }
+                // SAFETY: task t alone takes ring t.
+                let mut ring = unsafe { rings.span(t..t + 1)[0].take().unwrap() };
+                if run.start > 0 {
+                    // SAFETY: computed before the pipelines; read only.
+                    let prev = run.start - 1;
+                    unsafe {
+                        shared.copy_into(layout.bonded_at[prev]..layout.bonded_at[prev + 1], true, &mut ring);
+                        shared.copy_into(layout.unbonded_at[prev]..layout.unbonded_at[prev + 1], false, &mut ring);
+                    }
+                }
+                let (kept, kept_out) = match &kept {
+                    Some((k, out)) => {
+                        let at = |d: usize| k.partition_point(|&x| (x as usize) < d);
+                        let (lo, hi) = (at(d0), at(d0 + run_disks));
+                        // SAFETY: the kept disks of this task's run, its alone.
+                        (&k[lo..hi], unsafe { out.span(lo..hi) })
+                    }
+                    None => (&[][..], &mut [][..]),
+                };
+                let mut next_kept = 0;
+                for b in run {
+                    blocks.run_into(&own.view(&r[d0..]), d0, b, &mut ring);
                     let disks_b = layout.disks_of(b, n);
                     let local = disks_b.start - d0..disks_b.end - d0;
-                    fastest2 = fastest2.max(gather.span::<STORE>(&shared, disks_b.start, own.sub(local)));
+                    let records = ring.records(nb, nf);
+                    fastest2 = fastest2.max(gather.span::<STORE>(&records, disks_b.start, own.sub(local)));
+                    while !STORE && next_kept < kept.len() && (kept[next_kept] as usize) < disks_b.end {
+                        kept_out[next_kept] = disk_force(adj_start, adj, &records, kept[next_kept] as usize, r);
+                        next_kept += 1;
+                    }
                 }
                 fastest2
             })

@@ -6,6 +6,7 @@ pub mod contact_law;
 pub mod forces;
 pub mod integrator;
 pub mod neighbours;
+pub mod record_ring;
 pub mod timestep;
 
 /// Elements per parallel task: about 32 tasks, so that two threads balance

@@ -8,7 +8,8 @@ use std::time::{Duration, Instant};
 use super::engines::{disk_set, KeptPositions, SavedPerDisk};
 use super::{Context, Stage, StepError};
 use crate::model::World;
-use crate::physics::blocked::{blocked_step, min_disks, BlockLayout, Blocking, MIN_DISKS};
+use crate::physics::blocked::{blocked_step, min_disks, BlockLayout, Blocking, InCache, MIN_DISKS};
+use crate::physics::record_ring::RecordRings;
 use crate::physics::{forces, integrator};
 
 /// `Gather` and `Integrate` in one pass, when no stage adds forces between
@@ -68,6 +69,11 @@ pub struct BlockedStep {
     pass_times: [Duration; 3],
     /// The list the layout (or its absence) was worked out for.
     checked: Option<(u64, usize, usize)>,
+    /// Where the records stay on steps after which nothing reads them
+    /// (none without a layout, or for a periodic list), and the kept disks'
+    /// forces summed meanwhile.
+    rings: Option<RecordRings>,
+    kept_forces: Vec<[f64; 3]>,
 }
 
 impl BlockedStep {
@@ -84,6 +90,8 @@ impl BlockedStep {
             unblocked_why: "",
             pass_times: [Duration::ZERO; 3],
             checked: None,
+            rings: None,
+            kept_forces: Vec::new(),
         };
         s.lay_out(w);
         s
@@ -106,6 +114,9 @@ impl BlockedStep {
                 "the pairs are too far apart in disk order for blocks that fit a core's cache"
             };
             self.uniform = integrator::uniform_inverse_mass(&w.disks);
+            self.rings = self.layout.as_ref().and_then(RecordRings::for_layout);
+            let kept = self.gather.keep.as_ref().map_or(0, |k| k.disks.len());
+            self.kept_forces = vec![[0.0; 3]; kept];
             self.checked = Some(key);
         }
     }
@@ -126,15 +137,22 @@ impl Stage for BlockedStep {
         let what = format!("{bonded}contacts (linear, Coulomb friction; {})", self.law.held());
         let how = match &self.layout {
             Some(l) => format!(
-                "block by block of {} disks in {} run(s) of {} blocks, each block's forces summed while in cache",
-                l.block, l.tasks, l.per_task
+                "block by block of {} disks in {} run(s) of {} blocks, each block's forces summed while in cache{}",
+                l.block,
+                l.tasks,
+                l.per_task,
+                if self.rings.is_some() {
+                    " (and, but on a run's last step, their records kept there only, never written to memory)"
+                } else {
+                    ""
+                }
             ),
             None => format!("in separate passes ({})", self.unblocked_why),
         };
         let mass = if self.uniform.is_some() { "; one inverse mass for every disk" } else { "" };
         format!("{what}, then {}: {how}{mass}", self.gather.detail())
     }
-    fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
+    fn apply(&mut self, w: &mut World, ctx: &mut Context) -> Result<(), StepError> {
         self.lay_out(w);
         KeptPositions::save(&self.gather.keep, w);
         if let Some(l) = &self.gather.loaded {
@@ -143,8 +161,26 @@ impl Stage for BlockedStep {
         let (store, uniform) = (self.gather.store_forces, self.uniform);
         match &self.layout {
             Some(l) => {
-                let fastest2 = if store { blocked_step::<true>(w, l, uniform) } else { blocked_step::<false>(w, l, uniform) };
+                let kept: &[u32] = self.gather.keep.as_ref().map_or(&[], |k| &k.disks[..]);
+                let cache = match &mut self.rings {
+                    Some(rings) if !ctx.keep_records => Some(InCache { rings, kept, kept_forces: &mut self.kept_forces }),
+                    _ => None,
+                };
+                let in_cache = cache.is_some();
+                let fastest2 = if store { blocked_step::<true>(w, l, uniform, cache) } else { blocked_step::<false>(w, l, uniform, cache) };
                 w.travel += w.dt * fastest2.sqrt();
+                if in_cache {
+                    // The records are stale: the kept disks' forces were
+                    // summed in the step (or every disk's stored).
+                    if !store {
+                        let d = &mut w.disks;
+                        for (&k, f) in kept.iter().zip(&self.kept_forces) {
+                            let k = k as usize;
+                            [d.fx[k], d.fy[k], d.torque[k]] = *f;
+                        }
+                    }
+                    return Ok(());
+                }
             }
             None => {
                 let mut clock = Instant::now();

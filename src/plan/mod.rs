@@ -34,6 +34,17 @@ impl StepError {
 /// What stages may use besides the world.
 pub struct Context {
     pub recorder: Option<Recorder>,
+    /// Whether this step must leave every contact's force record in the
+    /// list, for whatever reads them after it. A run's loop clears it for
+    /// all steps but its last: the blocked step may then keep records in
+    /// cache only (`physics::record_ring`).
+    pub keep_records: bool,
+}
+
+impl Context {
+    pub fn new(recorder: Option<Recorder>) -> Self {
+        Context { recorder, keep_records: true }
+    }
 }
 
 pub trait Stage {

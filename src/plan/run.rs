@@ -60,7 +60,7 @@ fn run_static(c: &mut Compiled) -> Result<(u64, f64), StepError> {
     let Some(st) = c.statics.as_mut() else {
         return Ok((0, 0.0));
     };
-    let mut ctx = Context { recorder: None };
+    let mut ctx = Context::new(None);
     let w = &mut c.world;
     let mut ratio = f64::INFINITY;
     let mut steps = 0;
@@ -138,7 +138,7 @@ pub fn new_recorder(c: &Compiled) -> Recorder {
 /// The static stage (if declared), then the callbacks due at start.
 pub fn start(c: &mut Compiled) -> Result<(u64, f64), StepError> {
     let r = run_static(c)?;
-    let mut ctx = Context { recorder: None };
+    let mut ctx = Context::new(None);
     for s in c.plan.at_start.iter_mut() {
         s.apply(&mut c.world, &mut ctx)?;
     }
@@ -162,15 +162,18 @@ pub fn run_compiled(scene: &Scene, c: &mut Compiled, opts: &RunOptions) -> Resul
     if !c.monitors.is_empty() {
         recorder.record_initial(&c.world).map_err(failed)?;
     }
-    let mut ctx = Context { recorder: Some(recorder) };
+    let mut ctx = Context::new(Some(recorder));
     let show = !opts.quiet && std::io::stderr().is_terminal();
     let mut progress = Progress::new(show, steps);
     let dyn_start = Instant::now();
     let warm = super::keep_warm::KeepWarm::start();
     for s in 0..steps {
+        // Only the last step's records are read (the final world's forces).
+        ctx.keep_records = s + 1 == steps;
         c.plan.step(&mut c.world, &mut ctx).map_err(failed)?;
         progress.tick(s + 1, c.world.t);
     }
+    ctx.keep_records = true;
     drop(warm);
     progress.done();
     for s in c.plan.at_end.iter_mut() {

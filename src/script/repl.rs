@@ -50,7 +50,7 @@ fn build(path: &Path, sets: &[(String, String)]) -> Fallible<SessionState> {
     let mut compiled = compile(&scene).map_err(|d| d.render(&scene.path, &scene.text))?;
     crate::plan::run::start(&mut compiled).map_err(|e| e.message)?;
     let recorder = crate::plan::run::new_recorder(&compiled);
-    let mut ctx = Context { recorder: Some(recorder) };
+    let mut ctx = Context::new(Some(recorder));
     if let Some(r) = ctx.recorder.as_mut() {
         if !r.names.is_empty() {
             r.record_initial(&compiled.world).map_err(|e| e.message)?;
@@ -68,8 +68,12 @@ fn advance(s: &Session, n: u64) -> Fallible<()> {
     let mut st = s.0.borrow_mut();
     let st = &mut *st;
     let _warm = crate::plan::keep_warm::KeepWarm::start();
-    for _ in 0..n {
-        st.compiled.plan.step(&mut st.compiled.world, &mut st.ctx).map_err(|e| e.message)?;
+    for k in 0..n {
+        // The session reads the records after the last step only.
+        st.ctx.keep_records = k + 1 == n;
+        let stepped = st.compiled.plan.step(&mut st.compiled.world, &mut st.ctx);
+        st.ctx.keep_records = true;
+        stepped.map_err(|e| e.message)?;
     }
     st.compiled.refresh_forces();
     Ok(())
