@@ -52,34 +52,21 @@ fn separate_passes(w: &mut World) {
     integrator::gather_and_integrate(w, true, None);
 }
 
-/// The first array of the two worlds that differs in some bit, if any.
+/// The first array of the two worlds that differs in some bit, if any:
+/// the state, then the disk forces and the contact records.
 fn first_difference(a: &World, b: &World) -> Option<String> {
+    if let Some(d) = first_state_difference(a, b) {
+        return Some(d);
+    }
     let (da, db) = (&a.disks, &b.disks);
-    let disks = [
-        ("x", &da.x, &db.x),
-        ("y", &da.y, &db.y),
-        ("vx", &da.vx, &db.vx),
-        ("vy", &da.vy, &db.vy),
-        ("spin", &da.spin, &db.spin),
-        ("fx", &da.fx, &db.fx),
-        ("fy", &da.fy, &db.fy),
-        ("torque", &da.torque, &db.torque),
-        ("shear", &a.contacts.shear, &b.contacts.shear),
-    ];
-    for (name, u, v) in disks {
+    for (name, u, v) in [("fx", &da.fx, &db.fx), ("fy", &da.fy, &db.fy), ("torque", &da.torque, &db.torque)] {
         if let Some(k) = (0..u.len()).find(|&k| u[k].to_bits() != v[k].to_bits()) {
             return Some(format!("{name}[{k}]: {} vs {}", u[k], v[k]));
         }
     }
     let bits = |r: &[f64]| r.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     let (ra, rb) = (|k| a.contacts.record(k, &a.disks.r), |k| b.contacts.record(k, &b.disks.r));
-    if let Some(k) = (0..a.contacts.len()).find(|&k| bits(&ra(k)) != bits(&rb(k))) {
-        return Some(format!("contact record {k}: {:?} vs {:?}", ra(k), rb(k)));
-    }
-    if let Some(k) = (0..a.bonds.len()).find(|&k| bits(&a.bonds.state[k]) != bits(&b.bonds.state[k])) {
-        return Some(format!("bond state {k}"));
-    }
-    (a.bonds.broken != b.bonds.broken).then(|| "broken bonds".to_string())
+    (0..a.contacts.len()).find(|&k| bits(&ra(k)) != bits(&rb(k))).map(|k| format!("contact record {k}: {:?} vs {:?}", ra(k), rb(k)))
 }
 
 /// The first state array (positions, velocities, spins, shear, bond state)
