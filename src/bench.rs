@@ -1,6 +1,8 @@
 //! `demwave bench`: throughput (particle-steps per second) and memory for
 //! standard cases, on 1 and 2 threads. Timings live here, never in tests.
 
+pub mod targets;
+
 use std::time::Instant;
 
 use crate::lang;

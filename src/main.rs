@@ -481,13 +481,23 @@ fn bench(quick: bool, only: Option<String>, out: Option<PathBuf>, repeat: usize)
         let speedup = bench::Speedup { case: case.name.clone(), fastest: one.seconds / two.seconds, pairs };
         for m in [one, two] {
             print_bench_row(&m);
-            rows.push(m.to_json());
+            rows.push(m);
         }
         println!("{}", speedup.line());
-        speedups.push(speedup.to_json());
+        speedups.push(speedup);
+    }
+    let targets = bench::targets::check(&rows, &speedups);
+    println!("against the benchmark issue's targets (this bench's figures; this machine's speed drifts by up to 2x):");
+    for t in &targets {
+        println!("  {}", t.line());
     }
     std::fs::create_dir_all(&out).map_err(|e| Failure::Run(e.to_string()))?;
-    let doc = serde_json::json!({ "rows": rows, "speedups": speedups });
+    let json = |v: Vec<serde_json::Value>| serde_json::Value::Array(v);
+    let doc = serde_json::json!({
+        "rows": json(rows.iter().map(|m| m.to_json()).collect()),
+        "speedups": json(speedups.iter().map(|s| s.to_json()).collect()),
+        "targets": json(targets.iter().map(|t| t.to_json()).collect()),
+    });
     demwave::io::summary::write_atomic(&out.join("bench.json"), &serde_json::to_string_pretty(&doc).unwrap()).map_err(Failure::Run)?;
     println!("written {}", out.join("bench.json").display());
     Ok(())
