@@ -234,15 +234,22 @@ fn only_a_large_banded_list_is_blocked() {
 }
 
 #[test]
-fn unbonded_lists_block_from_a_larger_size_than_bonded_ones() {
-    use demwave::physics::blocked::{min_disks, MIN_DISKS, MIN_DISKS_UNBONDED};
-    const { assert!(MIN_DISKS < MIN_DISKS_UNBONDED) };
+fn periodic_unbonded_lists_block_from_a_larger_size_than_the_others() {
+    use demwave::physics::blocked::{min_disks, MIN_DISKS, MIN_DISKS_PERIODIC};
+    const { assert!(MIN_DISKS < MIN_DISKS_PERIODIC) };
     let bonded = moving_world(&bar(), SMALL_BAR, 0.0);
     assert!(bonded.contacts.bonded > 0);
     assert_eq!(min_disks(&bonded.contacts), MIN_DISKS);
     let sand = sand_pack("blocked-threshold", 30.0, 90.0, 0.5);
     assert_eq!(sand.contacts.bonded, 0);
-    assert_eq!(min_disks(&sand.contacts), MIN_DISKS_UNBONDED);
+    assert_eq!(min_disks(&sand.contacts), MIN_DISKS);
+    let dir = tmp_dir("blocked-threshold-periodic");
+    let text = "material ref { disk_density = 625 / (pi * 0.25^2)  E_c = 2.5e9 Pa  friction = 0.5 }\n\
+                pack grid { pattern = A  box = (0, 0, 20, 20)  radius = 0.25  spacing = 0.4995  periodic = x, y }\n\
+                run { duration = 0.02 s  dt = 1e-4 s  force_dt = true }\n";
+    let grid = moving_world(&write_scene(&dir, "grid.dem", text), &[], 0.0);
+    assert!(grid.contacts.wrapped_from < grid.contacts.len());
+    assert_eq!(min_disks(&grid.contacts), MIN_DISKS_PERIODIC);
 }
 
 /// Runs a paper scene as given (the stages that add forces to a few disks

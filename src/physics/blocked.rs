@@ -43,32 +43,32 @@ pub const MIN_BLOCK: usize = 512;
 /// pack (numbered strip by strip) 3-25 % faster.
 pub const MAX_BLOCK: usize = 1536;
 
-/// Fewest disks worth it, for a list mostly of bonds. Measured blocked
-/// against separate passes in one process, the two models' steps
-/// interleaved (`demwave bench --only blocked`: ABBA, 40-100 pairs of
+/// Fewest disks worth it. Measured blocked (its records kept in cache,
+/// `record_ring`) against separate passes in one process, the two models'
+/// steps interleaved (`demwave bench --only blocked`: ABBA, 60 pairs of
 /// segments, median ratios; runs in separate processes cannot tell 5 %
-/// apart on this machine). At 160k disks the bonded lattice ran 9-28 %
-/// faster on one thread and a median 6 % on two; at 40k -5 to +3 %; at
-/// 20k the lattice on two threads 15-25 % slower (13 runs of 3 blocks: a
-/// third of the contacts are seams, computed out of cache); the Lamb half
-/// model (40k) the same, the tunnel (88k, Pattern C with its free-field
-/// column) 4-6 % slower on two threads. (In separate processes an
-/// earlier session read the 40k lattice 10-20 % slower, within the drift.)
+/// apart on this machine), separate over blocked time, one thread / two:
+/// 160k bonded lattice 1.33 / 1.06-1.09, 160k random pack 1.16-1.18 /
+/// 0.99; 40k lattice and pack 1.01-1.02 / 0.92-0.94; 20k 0.99 / 0.70-0.75
+/// (runs of 3 blocks: a third of the contacts are seams, computed out of
+/// cache). Before the records stayed in cache, the tunnel (88k, Pattern
+/// C with its free-field column) ran 4-6 % slower blocked on two threads.
 pub const MIN_DISKS: usize = 100_000;
 
-/// Fewest disks worth it, for a list mostly of unbonded contacts. At 160k
-/// disks the random pack ran -5 to +10 % (a median 0 % on two threads)
-/// and the unbonded reference lattice up to 9 % slower on one thread and
-/// 1-18 % on two; at 640k the random pack ran a median 25 % faster on one
-/// thread and 18 % on two.
-pub const MIN_DISKS_UNBONDED: usize = 400_000;
+/// Fewest disks worth it for a list mostly of unbonded contacts with
+/// pairs across a periodic edge, whose records cannot stay in cache only
+/// (their wrapped tail is read at both ends of the model): the periodic
+/// reference lattice at 160k ran 0.96 / 0.90 blocked; without the ring,
+/// the 640k random pack ran 1.25 / 1.18.
+pub const MIN_DISKS_PERIODIC: usize = 400_000;
 
 /// The fewest disks for which the step blocks list `c`.
 pub fn min_disks(c: &Contacts) -> usize {
-    if 2 * c.bonded >= c.len() {
-        MIN_DISKS
+    let periodic = c.wrapped_from < c.len();
+    if periodic && 2 * c.bonded < c.len() {
+        MIN_DISKS_PERIODIC
     } else {
-        MIN_DISKS_UNBONDED
+        MIN_DISKS
     }
 }
 

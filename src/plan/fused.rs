@@ -108,7 +108,7 @@ impl BlockedStep {
                 if min_disks(c) == MIN_DISKS {
                     "under 100 000 disks the separate passes are as fast: the model stays in the last-level cache, and the blocks' seams cost what the blocks save"
                 } else {
-                    "a list mostly of unbonded contacts blocks from 400 000 disks: below, the separate passes are as fast or faster"
+                    "a periodic list mostly of unbonded contacts blocks from 400 000 disks: its records cannot stay in cache only, and below that the separate passes are as fast or faster"
                 }
             } else {
                 "the pairs are too far apart in disk order for blocks that fit a core's cache"
