@@ -11,6 +11,7 @@ use common::*;
 
 use demwave::model::World;
 use demwave::physics::blocked::{blocked_step, BlockLayout, InCache};
+use demwave::physics::integrator::InverseMasses;
 use demwave::physics::record_ring::RecordRings;
 use demwave::physics::{forces, integrator};
 
@@ -49,7 +50,7 @@ fn separate_passes(w: &mut World) {
         forces::bonded_forces(w);
     }
     forces::unbonded_forces(w, w.bonds.len());
-    integrator::gather_and_integrate(w, true, None);
+    integrator::gather_and_integrate(w, true, InverseMasses::PerDisk);
 }
 
 /// The first array of the two worlds that differs in some bit, if any:
@@ -105,9 +106,9 @@ struct InCacheWorld {
 }
 
 impl InCacheWorld {
-    fn step(&mut self, uniform: Option<[f64; 3]>) {
+    fn step(&mut self, masses: InverseMasses) {
         let cache = InCache { rings: &mut self.rings, kept: &self.kept, kept_forces: &mut self.kept_forces };
-        blocked_step::<false>(&mut self.w, &self.layout, uniform, Some(cache));
+        blocked_step::<false>(&mut self.w, &self.layout, masses, Some(cache));
     }
 
     /// Whether the state and the kept disks' forces are those of `reference`.
@@ -126,12 +127,14 @@ impl InCacheWorld {
 
 /// Runs `steps` steps both ways for layouts cut for 1, 2 and 3 threads and
 /// checks every state bit after each; returns the world stepped the
-/// separate way. The separate passes read the inverse masses per disk, the
-/// blocked step from registers where they are all the same. Each layout is
+/// separate way. The separate passes read the inverse masses from three
+/// arrays, the blocked step as `InverseMasses::of` says (from registers
+/// where they are all the same, x and y from one array where those agree
+/// disk by disk). Each layout is
 /// also stepped with its records kept in cache only, where the list has
 /// no periodic tail (`in_cache`: whether it has none).
 fn same_bits(w: &World, steps: usize) -> World {
-    let uniform = integrator::uniform_inverse_mass(&w.disks);
+    let masses = InverseMasses::of(&w.disks);
     let mut reference = w.clone();
     let mut blocked: Vec<(usize, World, BlockLayout)> = [1, 2, 3]
         .into_iter()
@@ -157,7 +160,7 @@ fn same_bits(w: &World, steps: usize) -> World {
     for step in 0..steps {
         separate_passes(&mut reference);
         for (threads, b, layout) in blocked.iter_mut() {
-            blocked_step::<true>(b, layout, uniform, None);
+            blocked_step::<true>(b, layout, masses, None);
             if let Some(d) = first_difference(&reference, b) {
                 panic!(
                     "layout for {threads} threads ({} runs of {} blocks of {}), step {step}: {d}",
@@ -166,7 +169,7 @@ fn same_bits(w: &World, steps: usize) -> World {
             }
         }
         for c in in_cache.iter_mut() {
-            c.step(uniform);
+            c.step(masses);
             if let Some(d) = c.check(&reference) {
                 let l = &c.layout;
                 panic!("records in cache, {} runs of {} blocks of {}, step {step}: {d}", l.tasks, l.per_task, l.block);
@@ -180,7 +183,7 @@ fn same_bits(w: &World, steps: usize) -> World {
 fn a_bonded_bar_steps_to_the_same_bits_block_by_block() {
     let w = moving_world(&bar(), SMALL_BAR, 0.5);
     // Equal disks, all fixed in y: the one-inverse-mass path is compared too.
-    assert!(integrator::uniform_inverse_mass(&w.disks).is_some());
+    assert!(matches!(InverseMasses::of(&w.disks), InverseMasses::Uniform(_)));
     same_bits(&w, 30);
 }
 
@@ -202,6 +205,8 @@ fn breaking_bonds_step_to_the_same_bits_block_by_block() {
 #[test]
 fn an_unbonded_random_pack_steps_to_the_same_bits_block_by_block() {
     let w = sand_pack("blocked-random", 30.0, 90.0, 0.5);
+    // Disks of many sizes, none fixed: one inverse-mass array for x and y.
+    assert_eq!(InverseMasses::of(&w.disks), InverseMasses::Isotropic);
     let after = same_bits(&w, 30);
     // Pairs slid: the friction cap was reached on some contacts.
     assert!(after.contacts.shear.iter().any(|&s| s != 0.0));

@@ -24,7 +24,7 @@ use rayon::prelude::*;
 
 use super::contact_law::DiskView;
 use super::forces::{disk_force, split_contacts, with_bonded_kernel, ContactSpan, Records, SpanOutput, UnbondedKernel};
-use super::integrator::GatherReads;
+use super::integrator::{GatherReads, InverseMasses};
 use super::record_ring::{slot_runs, RecordRings, TaskRing};
 use crate::model::period::Open;
 use crate::model::{Contacts, World};
@@ -398,11 +398,11 @@ pub struct InCache<'a> {
 /// One step's contact forces, gather and update over `layout` (which must
 /// fit the world's list); returns the largest `|v|^2` of the moved disks.
 /// Disk forces are stored only when `STORE`.
-/// `uniform` as for `integrator::gather_and_integrate`. With `cache`
+/// `masses` as for `integrator::gather_and_integrate`. With `cache`
 /// (rings made for `layout`), the records of the pipelines' blocks stay in
 /// the rings and the list's record arrays are left stale there; the kept
 /// disks' forces are summed meanwhile (when not `STORE`).
-pub fn blocked_step<const STORE: bool>(w: &mut World, layout: &BlockLayout, uniform: Option<[f64; 3]>, cache: Option<InCache>) -> f64 {
+pub fn blocked_step<const STORE: bool>(w: &mut World, layout: &BlockLayout, masses: InverseMasses, cache: Option<InCache>) -> f64 {
     assert!(layout.fits(&w.contacts), "the blocked layout is stale");
     let (period, dt, n) = (w.period, w.dt, w.disks.len());
     let (nb, nf) = (w.contacts.bonded, w.contacts.len() - w.contacts.bonded);
@@ -415,7 +415,7 @@ pub fn blocked_step<const STORE: bool>(w: &mut World, layout: &BlockLayout, unif
         broken: Shared::new(state.broken),
     };
     let (adj_start, adj) = (reads.adj_start, reads.adj);
-    let (gather, disks) = GatherReads::split(dt, adj_start, adj, &mut w.disks, uniform);
+    let (gather, disks) = GatherReads::split(dt, adj_start, adj, &mut w.disks, masses);
     let r = gather.r;
     // Each task's ring, and the kept disks and force slots of its run.
     let run_disks = layout.per_task * layout.block;

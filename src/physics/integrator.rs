@@ -95,27 +95,52 @@ pub fn update_velocities_and_positions(w: &mut World) {
 /// and stored in the disk force arrays only when `store_forces` (a monitor
 /// records them; otherwise the writes are a tenth of the pass's memory
 /// traffic for nothing). The same bits as `forces::gather` followed by
-/// `update_velocities_and_positions`. `uniform`: the inverse masses when every disk has the same
-/// (`uniform_inverse_mass`), read from registers instead of three arrays.
-pub fn gather_and_integrate(w: &mut World, store_forces: bool, uniform: Option<[f64; 3]>) {
+/// `update_velocities_and_positions`. `masses`: how the inverse masses are
+/// read (`InverseMasses::of`).
+pub fn gather_and_integrate(w: &mut World, store_forces: bool, masses: InverseMasses) {
     if store_forces {
-        gather_and_integrate_with::<true>(w, uniform)
+        gather_and_integrate_with::<true>(w, masses)
     } else {
-        gather_and_integrate_with::<false>(w, uniform)
+        gather_and_integrate_with::<false>(w, masses)
     }
 }
 
-/// The inverse masses (x, y, rotation) of every disk, if they are the same
-/// for all (equal disks, fixed alike: the paper's bar). They are set when a
-/// scene compiles and not changed by the step.
-pub fn uniform_inverse_mass(d: &crate::model::Disks) -> Option<[f64; 3]> {
-    let first = [*d.inv_mx.first()?, *d.inv_my.first()?, *d.inv_i.first()?];
-    let same = |a: &[f64], v: f64| a.iter().all(|&x| x.to_bits() == v.to_bits());
-    (same(&d.inv_mx, first[0]) && same(&d.inv_my, first[1]) && same(&d.inv_i, first[2])).then_some(first)
+/// How the fused gather and update reads the disks' inverse masses (x, y,
+/// rotation), which are set when a scene compiles and not changed by the
+/// step. Each form gives the same bits; the fewer arrays, the less memory
+/// traffic on a model larger than the cache.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum InverseMasses {
+    /// The same for every disk (equal disks, fixed alike: the paper's
+    /// bar), from registers.
+    Uniform([f64; 3]),
+    /// x and y the same for each disk (no disk fixed in one direction
+    /// only: random packs), from two arrays.
+    Isotropic,
+    /// From three arrays.
+    PerDisk,
 }
 
-fn gather_and_integrate_with<const STORE: bool>(w: &mut World, uniform: Option<[f64; 3]>) {
-    let (reads, span) = GatherReads::split(w.dt, &w.contacts.adj_start, &w.contacts.adj, &mut w.disks, uniform);
+impl InverseMasses {
+    /// The form that holds for `d`.
+    pub fn of(d: &crate::model::Disks) -> InverseMasses {
+        let bits = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
+        let Some(first) = d.inv_mx.first().map(|&mx| [mx, d.inv_my[0], d.inv_i[0]]) else {
+            return InverseMasses::PerDisk;
+        };
+        let same = |a: &[f64], v: f64| a.iter().all(|&x| x.to_bits() == v.to_bits());
+        if same(&d.inv_mx, first[0]) && same(&d.inv_my, first[1]) && same(&d.inv_i, first[2]) {
+            InverseMasses::Uniform(first)
+        } else if bits(&d.inv_mx, &d.inv_my) {
+            InverseMasses::Isotropic
+        } else {
+            InverseMasses::PerDisk
+        }
+    }
+}
+
+fn gather_and_integrate_with<const STORE: bool>(w: &mut World, masses: InverseMasses) {
+    let (reads, span) = GatherReads::split(w.dt, &w.contacts.adj_start, &w.contacts.adj, &mut w.disks, masses);
     let out = ForceRecords::of(&w.contacts);
     let size = chunk_len(span.x.len());
     let fastest2 = span.par_chunks(size).enumerate().map(|(chunk, s)| reads.span::<STORE>(&out, chunk * size, s)).reduce(|| 0.0, f64::max);
@@ -177,7 +202,7 @@ pub struct GatherReads<'a> {
     start: &'a [u32],
     adj: &'a [u32],
     inv_m: [&'a [f64]; 3],
-    uniform: Option<[f64; 3]>,
+    masses: InverseMasses,
 }
 
 /// Inverse masses of a span's disks, by the disk's place in the span.
@@ -194,6 +219,17 @@ impl InverseMass for PerDisk<'_> {
     }
 }
 
+/// x and y from one array, rotation from another.
+struct Isotropic<'a>([&'a [f64]; 2]);
+
+impl InverseMass for Isotropic<'_> {
+    #[inline(always)]
+    fn at(&self, l: usize) -> [f64; 3] {
+        let m = self.0[0][l];
+        [m, m, self.0[1][l]]
+    }
+}
+
 struct Uniform([f64; 3]);
 
 impl InverseMass for Uniform {
@@ -206,15 +242,15 @@ impl InverseMass for Uniform {
 impl<'a> GatherReads<'a> {
     /// An adjacency (`start`, `adj`) and the disks' inverse masses, and
     /// every disk as a span.
-    /// `uniform` as for `gather_and_integrate`.
+    /// `masses` as for `gather_and_integrate`.
     pub fn split(
         dt: f64,
         start: &'a [u32],
         adj: &'a [u32],
         d: &'a mut crate::model::Disks,
-        uniform: Option<[f64; 3]>,
+        masses: InverseMasses,
     ) -> (GatherReads<'a>, DiskSpan<'a>) {
-        let reads = GatherReads { dt, r: &d.r, start, adj, inv_m: [&d.inv_mx, &d.inv_my, &d.inv_i], uniform };
+        let reads = GatherReads { dt, r: &d.r, start, adj, inv_m: [&d.inv_mx, &d.inv_my, &d.inv_i], masses };
         let span = DiskSpan {
             fx: &mut d.fx,
             fy: &mut d.fy,
@@ -232,9 +268,11 @@ impl<'a> GatherReads<'a> {
     /// their largest `|v|^2`. Disk forces are stored only when `STORE`.
     pub fn span<const STORE: bool>(&self, out: &(impl Records + ?Sized), d0: usize, span: DiskSpan) -> f64 {
         let m = span.x.len();
-        match self.uniform {
-            Some(u) => self.span_kinds::<STORE>(out, d0, span, &Uniform(u)),
-            None => self.span_kinds::<STORE>(out, d0, span, &PerDisk(self.inv_m.map(|a| &a[d0..d0 + m]))),
+        let cut = |a: &'a [f64]| &a[d0..d0 + m];
+        match self.masses {
+            InverseMasses::Uniform(u) => self.span_kinds::<STORE>(out, d0, span, &Uniform(u)),
+            InverseMasses::Isotropic => self.span_kinds::<STORE>(out, d0, span, &Isotropic([cut(self.inv_m[0]), cut(self.inv_m[2])])),
+            InverseMasses::PerDisk => self.span_kinds::<STORE>(out, d0, span, &PerDisk(self.inv_m.map(cut))),
         }
     }
 
@@ -344,4 +382,25 @@ pub fn dashpot(v_explicit: f64, f_other: f64, inv_m: f64, c: f64, dt: f64) -> f6
     let v_old = v_explicit - dt * f_other * inv_m;
     let a = 0.5 * c * dt * inv_m;
     (v_explicit - a * v_old) / (1.0 + a)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::InverseMasses;
+    use crate::model::Disks;
+
+    #[test]
+    fn the_inverse_masses_take_the_fewest_arrays_that_hold_them() {
+        let mut d = Disks::default();
+        assert_eq!(InverseMasses::of(&d), InverseMasses::PerDisk);
+        for k in 0..4 {
+            d.push(k as f64, 0.0, 0.5, 2.0, 0);
+        }
+        assert_eq!(InverseMasses::of(&d), InverseMasses::Uniform([0.5, 0.5, 4.0]));
+        d.push(9.0, 0.0, 0.7, 3.0, 0);
+        assert_eq!(InverseMasses::of(&d), InverseMasses::Isotropic);
+        // One disk fixed in y only: x and y differ there.
+        d.inv_my[2] = 0.0;
+        assert_eq!(InverseMasses::of(&d), InverseMasses::PerDisk);
+    }
 }

@@ -9,6 +9,7 @@ use super::engines::{disk_set, KeptPositions, SavedPerDisk};
 use super::{Context, Stage, StepError};
 use crate::model::World;
 use crate::physics::blocked::{blocked_step, min_disks, BlockLayout, Blocking, InCache, MIN_DISKS};
+use crate::physics::integrator::InverseMasses;
 use crate::physics::record_ring::RecordRings;
 use crate::physics::{forces, integrator};
 
@@ -60,8 +61,8 @@ pub struct BlockedStep {
     layout: Option<BlockLayout>,
     /// Whether it blocks by size (always, but in a bench's comparison).
     blocking: Blocking,
-    /// Every disk's inverse masses, when they are all the same.
-    uniform: Option<[f64; 3]>,
+    /// How the update reads the inverse masses.
+    masses: InverseMasses,
     /// Why there is no layout, for the plan's text.
     unblocked_why: &'static str,
     /// Time in the separate passes: bonded contacts, contacts, gather +
@@ -86,7 +87,7 @@ impl BlockedStep {
             law: w.contacts.law,
             layout: None,
             blocking: Blocking::current(),
-            uniform: None,
+            masses: InverseMasses::PerDisk,
             unblocked_why: "",
             pass_times: [Duration::ZERO; 3],
             checked: None,
@@ -113,7 +114,7 @@ impl BlockedStep {
             } else {
                 "the pairs are too far apart in disk order for blocks that fit a core's cache"
             };
-            self.uniform = integrator::uniform_inverse_mass(&w.disks);
+            self.masses = InverseMasses::of(&w.disks);
             self.rings = self.layout.as_ref().and_then(RecordRings::for_layout);
             let kept = self.gather.keep.as_ref().map_or(0, |k| k.disks.len());
             self.kept_forces = vec![[0.0; 3]; kept];
@@ -149,7 +150,11 @@ impl Stage for BlockedStep {
             ),
             None => format!("in separate passes ({})", self.unblocked_why),
         };
-        let mass = if self.uniform.is_some() { "; one inverse mass for every disk" } else { "" };
+        let mass = match self.masses {
+            InverseMasses::Uniform(_) => "; one inverse mass for every disk",
+            InverseMasses::Isotropic => "; one inverse mass a disk for x and y",
+            InverseMasses::PerDisk => "",
+        };
         format!("{what}, then {}: {how}{mass}", self.gather.detail())
     }
     fn apply(&mut self, w: &mut World, ctx: &mut Context) -> Result<(), StepError> {
@@ -158,7 +163,7 @@ impl Stage for BlockedStep {
         if let Some(l) = &self.gather.loaded {
             l.save(w);
         }
-        let (store, uniform) = (self.gather.store_forces, self.uniform);
+        let (store, masses) = (self.gather.store_forces, self.masses);
         match &self.layout {
             Some(l) => {
                 let kept: &[u32] = self.gather.keep.as_ref().map_or(&[], |k| &k.disks[..]);
@@ -167,7 +172,7 @@ impl Stage for BlockedStep {
                     _ => None,
                 };
                 let in_cache = cache.is_some();
-                let fastest2 = if store { blocked_step::<true>(w, l, uniform, cache) } else { blocked_step::<false>(w, l, uniform, cache) };
+                let fastest2 = if store { blocked_step::<true>(w, l, masses, cache) } else { blocked_step::<false>(w, l, masses, cache) };
                 w.travel += w.dt * fastest2.sqrt();
                 if in_cache {
                     // The records are stale: the kept disks' forces were
@@ -195,7 +200,7 @@ impl Stage for BlockedStep {
                 }
                 forces::unbonded_forces(w, w.bonds.len());
                 lap(1);
-                integrator::gather_and_integrate(w, store, uniform);
+                integrator::gather_and_integrate(w, store, masses);
                 lap(2);
             }
         }
