@@ -11,6 +11,7 @@ use common::*;
 
 use demwave::model::World;
 use demwave::physics::blocked::{blocked_step, BlockLayout, InCache};
+use demwave::physics::contact_law::one_radius;
 use demwave::physics::integrator::InverseMasses;
 use demwave::physics::record_ring::RecordRings;
 use demwave::physics::{forces, integrator};
@@ -108,7 +109,8 @@ struct InCacheWorld {
 impl InCacheWorld {
     fn step(&mut self, masses: InverseMasses) {
         let cache = InCache { rings: &mut self.rings, kept: &self.kept, kept_forces: &mut self.kept_forces };
-        blocked_step::<false>(&mut self.w, &self.layout, masses, Some(cache));
+        let one_r = one_radius(&self.w.disks.r);
+        blocked_step::<false>(&mut self.w, &self.layout, masses, one_r, Some(cache));
     }
 
     /// Whether the state and the kept disks' forces are those of `reference`.
@@ -130,7 +132,8 @@ impl InCacheWorld {
 /// separate way. The separate passes read the inverse masses from three
 /// arrays, the blocked step as `InverseMasses::of` says (from registers
 /// where they are all the same, x and y from one array where those agree
-/// disk by disk). Each layout is
+/// disk by disk), and the radius from a register where every disk has the
+/// same. Each layout is
 /// also stepped with its records kept in cache only, where the list has
 /// no periodic tail (`in_cache`: whether it has none).
 fn same_bits(w: &World, steps: usize) -> World {
@@ -160,7 +163,8 @@ fn same_bits(w: &World, steps: usize) -> World {
     for step in 0..steps {
         separate_passes(&mut reference);
         for (threads, b, layout) in blocked.iter_mut() {
-            blocked_step::<true>(b, layout, masses, None);
+            let one_r = one_radius(&b.disks.r);
+            blocked_step::<true>(b, layout, masses, one_r, None);
             if let Some(d) = first_difference(&reference, b) {
                 panic!(
                     "layout for {threads} threads ({} runs of {} blocks of {}), step {step}: {d}",
@@ -184,6 +188,7 @@ fn a_bonded_bar_steps_to_the_same_bits_block_by_block() {
     let w = moving_world(&bar(), SMALL_BAR, 0.5);
     // Equal disks, all fixed in y: the one-inverse-mass path is compared too.
     assert!(matches!(InverseMasses::of(&w.disks), InverseMasses::Uniform(_)));
+    assert!(one_radius(&w.disks.r).is_some());
     same_bits(&w, 30);
 }
 
@@ -207,6 +212,7 @@ fn an_unbonded_random_pack_steps_to_the_same_bits_block_by_block() {
     let w = sand_pack("blocked-random", 30.0, 90.0, 0.5);
     // Disks of many sizes, none fixed: one inverse-mass array for x and y.
     assert_eq!(InverseMasses::of(&w.disks), InverseMasses::Isotropic);
+    assert!(one_radius(&w.disks.r).is_none());
     let after = same_bits(&w, 30);
     // Pairs slid: the friction cap was reached on some contacts.
     assert!(after.contacts.shear.iter().any(|&s| s != 0.0));

@@ -398,11 +398,19 @@ pub struct InCache<'a> {
 /// One step's contact forces, gather and update over `layout` (which must
 /// fit the world's list); returns the largest `|v|^2` of the moved disks.
 /// Disk forces are stored only when `STORE`.
-/// `masses` as for `integrator::gather_and_integrate`. With `cache`
+/// `masses` as for `integrator::gather_and_integrate`; `one_r`, every
+/// disk's radius when they are all the same (`contact_law::one_radius`),
+/// for the kernels to read from a register. With `cache`
 /// (rings made for `layout`), the records of the pipelines' blocks stay in
 /// the rings and the list's record arrays are left stale there; the kept
 /// disks' forces are summed meanwhile (when not `STORE`).
-pub fn blocked_step<const STORE: bool>(w: &mut World, layout: &BlockLayout, masses: InverseMasses, cache: Option<InCache>) -> f64 {
+pub fn blocked_step<const STORE: bool>(
+    w: &mut World,
+    layout: &BlockLayout,
+    masses: InverseMasses,
+    one_r: Option<f64>,
+    cache: Option<InCache>,
+) -> f64 {
     assert!(layout.fits(&w.contacts), "the blocked layout is stale");
     let (period, dt, n) = (w.period, w.dt, w.disks.len());
     let (nb, nf) = (w.contacts.bonded, w.contacts.len() - w.contacts.bonded);
@@ -433,7 +441,7 @@ pub fn blocked_step<const STORE: bool>(w: &mut World, layout: &BlockLayout, mass
         // Before any disk moves: the last block of each run but the last,
         // and the pairs across a periodic edge.
         {
-            let view = disks.view(r);
+            let view = disks.view(r, one_r);
             (0..layout.tasks).into_par_iter().for_each(|t| {
                 let last = layout.run_of(t).end - 1;
                 if layout.computed_first(last) {
@@ -460,7 +468,7 @@ pub fn blocked_step<const STORE: bool>(w: &mut World, layout: &BlockLayout, mass
                 if rings.len == 0 {
                     for b in run {
                         if !layout.computed_first(b) {
-                            blocks.run(&own.view(&r[d0..]), d0, b);
+                            blocks.run(&own.view(&r[d0..], one_r), d0, b);
                         }
                         let disks_b = layout.disks_of(b, n);
                         let local = disks_b.start - d0..disks_b.end - d0;
@@ -489,7 +497,7 @@ pub fn blocked_step<const STORE: bool>(w: &mut World, layout: &BlockLayout, mass
                 };
                 let mut next_kept = 0;
                 for b in run {
-                    blocks.run_into(&own.view(&r[d0..]), d0, b, &mut ring);
+                    blocks.run_into(&own.view(&r[d0..], one_r), d0, b, &mut ring);
                     let disks_b = layout.disks_of(b, n);
                     let local = disks_b.start - d0..disks_b.end - d0;
                     let records = ring.records(nb, nf);

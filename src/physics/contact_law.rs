@@ -42,6 +42,26 @@ pub struct DiskView<'a> {
     pub vy: &'a [f64],
     pub spin: &'a [f64],
     pub r: &'a [f64],
+    /// Every disk's radius, when they are all the same: read from a
+    /// register instead of `r` (one stream fewer on a model larger than
+    /// the cache; the same values).
+    pub one_r: Option<f64>,
+}
+
+impl DiskView<'_> {
+    #[inline(always)]
+    pub fn radius(&self, i: usize) -> f64 {
+        match self.one_r {
+            Some(r) => r,
+            None => self.r[i],
+        }
+    }
+}
+
+/// Every disk's radius, if they are all the same (to the bit).
+pub fn one_radius(r: &[f64]) -> Option<f64> {
+    let first = *r.first()?;
+    r.iter().all(|x| x.to_bits() == first.to_bits()).then_some(first)
 }
 
 /// Geometry and relative motion of one pair: unit normal (i to j), overlap,
@@ -59,7 +79,7 @@ pub fn geometry(d: &DiskView, img: &impl Image, i: usize, j: usize) -> ([f64; 2]
     let (dx, dy) = img.image(d.x[j] - d.x[i], d.y[j] - d.y[i]);
     let dist = (dx * dx + dy * dy).sqrt();
     let inv = if dist > 0.0 { 1.0 / dist } else { 0.0 };
-    ([dx * inv, dy * inv], d.r[i] + d.r[j] - dist)
+    ([dx * inv, dy * inv], d.radius(i) + d.radius(j) - dist)
 }
 
 /// Normal and tangential relative velocity at the contact point.
@@ -67,7 +87,7 @@ pub fn geometry(d: &DiskView, img: &impl Image, i: usize, j: usize) -> ([f64; 2]
 pub fn relative_velocity(d: &DiskView, i: usize, j: usize, n: [f64; 2]) -> (f64, f64) {
     let dvx = d.vx[j] - d.vx[i];
     let dvy = d.vy[j] - d.vy[i];
-    (dvx * n[0] + dvy * n[1], -dvx * n[1] + dvy * n[0] - d.spin[i] * d.r[i] - d.spin[j] * d.r[j])
+    (dvx * n[0] + dvy * n[1], -dvx * n[1] + dvy * n[0] - d.spin[i] * d.radius(i) - d.spin[j] * d.radius(j))
 }
 
 /// Linear spring part: returns (normal force on j along n, positive =

@@ -38,12 +38,12 @@ pub trait ContactSpan: Sync {
 #[inline(always)]
 fn even<'a>(view: &DiskView<'a>) -> DiskView<'a> {
     let n = view.x.len();
-    DiskView { x: view.x, y: &view.y[..n], vx: &view.vx[..n], vy: &view.vy[..n], spin: &view.spin[..n], r: &view.r[..n] }
+    DiskView { x: view.x, y: &view.y[..n], vx: &view.vx[..n], vy: &view.vy[..n], spin: &view.spin[..n], r: &view.r[..n], one_r: view.one_r }
 }
 
 /// The disk arrays a force kernel reads, from disk 0.
 pub fn disk_view(d: &crate::model::Disks) -> DiskView<'_> {
-    DiskView { x: &d.x, y: &d.y, vx: &d.vx, vy: &d.vy, spin: &d.spin, r: &d.r }
+    DiskView { x: &d.x, y: &d.y, vx: &d.vx, vy: &d.vy, spin: &d.spin, r: &d.r, one_r: None }
 }
 
 /// What the contact kernels read of the contact list, apart from what
@@ -349,7 +349,7 @@ impl<I: Image, S: SetOf + ?Sized, O: OverlapOf + ?Sized, const BREAKABLE: bool> 
                 fnormal = linear_force(overlap, vt, dt, kn, ks, mu, &mut shear[l]);
                 fs = shear[l];
             }
-            out[l] = [fnormal * n[0] - fs * n[1], fnormal * n[1] + fs * n[0], -view.r[i] * fs - moment, -view.r[j] * fs + moment];
+            out[l] = [fnormal * n[0] - fs * n[1], fnormal * n[1] + fs * n[0], -view.radius(i) * fs - moment, -view.radius(j) * fs + moment];
         }
     }
 }

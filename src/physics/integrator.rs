@@ -172,9 +172,10 @@ impl<'a> DiskSpan<'a> {
             .map(|((((fx, fy), tq), ((vx, vy), spin)), (x, y))| DiskSpan { fx, fy, tq, vx, vy, spin, x, y })
     }
 
-    /// What a force kernel reads of these disks (`r` from the same disk on).
-    pub fn view<'b>(&'b self, r: &'b [f64]) -> DiskView<'b> {
-        DiskView { x: self.x, y: self.y, vx: self.vx, vy: self.vy, spin: self.spin, r }
+    /// What a force kernel reads of these disks (`r` from the same disk on;
+    /// `one_r` as in `DiskView`).
+    pub fn view<'b>(&'b self, r: &'b [f64], one_r: Option<f64>) -> DiskView<'b> {
+        DiskView { x: self.x, y: self.y, vx: self.vx, vy: self.vy, spin: self.spin, r, one_r }
     }
 
     /// Disks `range` of this span (indices relative to its start).

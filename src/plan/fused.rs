@@ -61,8 +61,11 @@ pub struct BlockedStep {
     layout: Option<BlockLayout>,
     /// Whether it blocks by size (always, but in a bench's comparison).
     blocking: Blocking,
-    /// How the update reads the inverse masses.
+    /// How the update reads the inverse masses, and every disk's radius
+    /// when they are all the same (the blocked step's kernels read it from
+    /// a register).
     masses: InverseMasses,
+    one_r: Option<f64>,
     /// Why there is no layout, for the plan's text.
     unblocked_why: &'static str,
     /// Time in the separate passes: bonded contacts, contacts, gather +
@@ -88,6 +91,7 @@ impl BlockedStep {
             layout: None,
             blocking: Blocking::current(),
             masses: InverseMasses::PerDisk,
+            one_r: None,
             unblocked_why: "",
             pass_times: [Duration::ZERO; 3],
             checked: None,
@@ -115,6 +119,7 @@ impl BlockedStep {
                 "the pairs are too far apart in disk order for blocks that fit a core's cache"
             };
             self.masses = InverseMasses::of(&w.disks);
+            self.one_r = crate::physics::contact_law::one_radius(&w.disks.r);
             self.rings = self.layout.as_ref().and_then(RecordRings::for_layout);
             let kept = self.gather.keep.as_ref().map_or(0, |k| k.disks.len());
             self.kept_forces = vec![[0.0; 3]; kept];
@@ -155,7 +160,8 @@ impl Stage for BlockedStep {
             InverseMasses::Isotropic => "; one inverse mass a disk for x and y",
             InverseMasses::PerDisk => "",
         };
-        format!("{what}, then {}: {how}{mass}", self.gather.detail())
+        let radius = if self.layout.is_some() && self.one_r.is_some() { "; one radius for every disk" } else { "" };
+        format!("{what}, then {}: {how}{mass}{radius}", self.gather.detail())
     }
     fn apply(&mut self, w: &mut World, ctx: &mut Context) -> Result<(), StepError> {
         self.lay_out(w);
@@ -163,7 +169,7 @@ impl Stage for BlockedStep {
         if let Some(l) = &self.gather.loaded {
             l.save(w);
         }
-        let (store, masses) = (self.gather.store_forces, self.masses);
+        let (store, masses, one_r) = (self.gather.store_forces, self.masses, self.one_r);
         match &self.layout {
             Some(l) => {
                 let kept: &[u32] = self.gather.keep.as_ref().map_or(&[], |k| &k.disks[..]);
@@ -172,7 +178,11 @@ impl Stage for BlockedStep {
                     _ => None,
                 };
                 let in_cache = cache.is_some();
-                let fastest2 = if store { blocked_step::<true>(w, l, masses, cache) } else { blocked_step::<false>(w, l, masses, cache) };
+                let fastest2 = if store {
+                    blocked_step::<true>(w, l, masses, one_r, cache)
+                } else {
+                    blocked_step::<false>(w, l, masses, one_r, cache)
+                };
                 w.travel += w.dt * fastest2.sqrt();
                 if in_cache {
                     // The records are stale: the kept disks' forces were
