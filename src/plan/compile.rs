@@ -41,7 +41,14 @@ impl Compiled {
     /// reads them between or after steps (the REPL, the final world).
     pub fn refresh_forces(&mut self) {
         if self.plan.forces_on_demand {
+            let d = &self.world.disks;
+            let kept: Vec<[f64; 3]> =
+                self.plan.final_forces.iter().map(|&k| [d.fx[k as usize], d.fy[k as usize], d.torque[k as usize]]).collect();
             crate::physics::forces::gather(&mut self.world);
+            let d = &mut self.world.disks;
+            for (&k, f) in self.plan.final_forces.iter().zip(kept) {
+                [d.fx[k as usize], d.fy[k as usize], d.torque[k as usize]] = f;
+            }
         }
     }
 }
@@ -244,15 +251,16 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
             let fused = if world.bonds.is_empty() { 2 } else { 3 };
             plan.stages.truncate(plan.stages.len() - fused);
             plan.timers.truncate(plan.timers.len() - fused);
-            // No monitor records forces and no load adds to them: the step
-            // need not store them (the loaded disks' forces are only right
-            // where `LoadRedo` wrote them).
-            let store_forces =
-                !loads.is_empty() || scene.monitors.iter().any(|m| m.record.iter().any(|q| matches!(q, Quantity::Fx | Quantity::Fy)));
+            // No monitor records forces: the step need not store them but
+            // for the kept and loaded disks, whose forces the stages after
+            // it read (the loaded disks' are only right where `LoadRedo`
+            // wrote them).
+            let store_forces = scene.monitors.iter().any(|m| m.record.iter().any(|q| matches!(q, Quantity::Fx | Quantity::Fy)));
             plan.forces_on_demand = !store_forces;
             let loaded = (!loads.is_empty()).then(|| LoadedDisks::new(loaded.clone().unwrap_or_default()));
-            plan.push(BlockedStep::new(GatherIntegrate { keep, store_forces, loaded: loaded.clone() }, &world));
+            plan.push(BlockedStep::new(GatherIntegrate::new(keep, store_forces, loaded.clone()), &world));
             if let Some(loaded) = loaded {
+                plan.final_forces = loaded.disks.to_vec();
                 plan.push(LoadRedo { loaded, stages: loads });
             }
         } else {

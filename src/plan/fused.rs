@@ -15,18 +15,28 @@ use crate::physics::{forces, integrator};
 
 /// `Gather` and `Integrate` in one pass, when no stage adds forces between
 /// them (a part of `BlockedStep`). Unless `store_forces`, the disk forces
-/// are stored only for the kept disks (the dashpots after it read theirs);
-/// the rest are made from the contact list when something asks
-/// (`Compiled::refresh_forces`).
-#[derive(Default)]
+/// are stored only for the disks whose forces a later stage reads: the
+/// kept disks (the dashpots after it read theirs) and the loaded ones
+/// (`LoadRedo` adds to theirs); the rest are made from the contact list
+/// when something asks (`Compiled::refresh_forces`).
 pub struct GatherIntegrate {
     pub keep: Option<KeptPositions>,
     pub store_forces: bool,
     /// The disks whose update `LoadRedo` redoes, and their state before it.
     pub loaded: Option<LoadedDisks>,
+    /// The kept and the loaded disks, sorted, once each.
+    force_disks: Vec<u32>,
 }
 
 impl GatherIntegrate {
+    pub fn new(keep: Option<KeptPositions>, store_forces: bool, loaded: Option<LoadedDisks>) -> Self {
+        let mut force_disks: Vec<u32> =
+            keep.iter().map(|k| &k.disks[..]).chain(loaded.iter().map(|l| &l.disks[..])).flatten().copied().collect();
+        force_disks.sort_unstable();
+        force_disks.dedup();
+        GatherIntegrate { keep, store_forces, loaded, force_disks }
+    }
+
     fn detail(&self) -> String {
         let stored = if self.store_forces { "" } else { "; disk forces stored only where a later stage reads them" };
         format!(
@@ -35,16 +45,14 @@ impl GatherIntegrate {
         )
     }
 
-    /// The kept disks' forces, for the dashpots after the step's update,
-    /// when the update did not store every disk's.
+    /// The forces of the disks a later stage reads them of, when the update
+    /// did not store every disk's.
     fn kept_forces(&self, w: &mut World) {
         if !self.store_forces {
-            if let Some(keep) = &self.keep {
-                let (c, d) = (&w.contacts, &mut w.disks);
-                for &k in keep.disks.iter() {
-                    let k = k as usize;
-                    [d.fx[k], d.fy[k], d.torque[k]] = forces::disk_force(&c.adj_start, &c.adj, &forces::ForceRecords::of(c), k, &d.r);
-                }
+            let (c, d) = (&w.contacts, &mut w.disks);
+            for &k in &self.force_disks {
+                let k = k as usize;
+                [d.fx[k], d.fy[k], d.torque[k]] = forces::disk_force(&c.adj_start, &c.adj, &forces::ForceRecords::of(c), k, &d.r);
             }
         }
     }
@@ -82,8 +90,6 @@ pub struct BlockedStep {
 
 impl BlockedStep {
     pub fn new(gather: GatherIntegrate, w: &World) -> Self {
-        // `LoadRedo` starts from the forces this step stored.
-        assert!(gather.loaded.is_none() || gather.store_forces, "a step with loads stores every disk's force");
         let mut s = BlockedStep {
             gather,
             bonded: !w.bonds.is_empty(),
@@ -121,8 +127,7 @@ impl BlockedStep {
             self.masses = InverseMasses::of(&w.disks);
             self.one_r = crate::physics::contact_law::one_radius(&w.disks.r);
             self.rings = self.layout.as_ref().and_then(RecordRings::for_layout);
-            let kept = self.gather.keep.as_ref().map_or(0, |k| k.disks.len());
-            self.kept_forces = vec![[0.0; 3]; kept];
+            self.kept_forces = vec![[0.0; 3]; self.gather.force_disks.len()];
             self.checked = Some(key);
         }
     }
@@ -172,7 +177,7 @@ impl Stage for BlockedStep {
         let (store, masses, one_r) = (self.gather.store_forces, self.masses, self.one_r);
         match &self.layout {
             Some(l) => {
-                let kept: &[u32] = self.gather.keep.as_ref().map_or(&[], |k| &k.disks[..]);
+                let kept: &[u32] = &self.gather.force_disks;
                 let cache = match &mut self.rings {
                     Some(rings) if !ctx.keep_records => Some(InCache { rings, kept, kept_forces: &mut self.kept_forces }),
                     _ => None,

@@ -91,6 +91,9 @@ pub struct Plan {
     /// nothing in the step reads them from): `Compiled::refresh_forces`
     /// makes them from the contact list.
     pub forces_on_demand: bool,
+    /// Disks whose forces the step's own stages leave final (the loaded
+    /// disks, which `LoadRedo` adds to): `refresh_forces` keeps theirs.
+    pub final_forces: Vec<u32>,
 }
 
 impl Plan {
@@ -102,6 +105,7 @@ impl Plan {
             timers: Vec::new(),
             folded: Vec::new(),
             forces_on_demand: false,
+            final_forces: Vec::new(),
         }
     }
     pub fn push(&mut self, s: impl Stage + 'static) {
