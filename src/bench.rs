@@ -289,21 +289,21 @@ fn steps_timed(c: &mut Compiled, ctx: &mut Context, steps: u64, side: Side) -> R
 /// median and quartiles of the pairs' time ratios, A over B. The two
 /// share every spell of a machine whose speed drifts, which runs in
 /// separate processes do not, so a few per cent show.
-fn interleaved(models: [&mut Compiled; 2], warm: [Side; 2], pairs: usize) -> Result<[f64; 3], String> {
+fn interleaved(models: [&mut Compiled; 2], sides: [Side; 2], pairs: usize) -> Result<[f64; 3], String> {
     let steps = (2e6 / models[0].world.disks.len().max(1) as f64).ceil() as u64;
     let mut ctx = Context::new(None);
     let [a, b] = models;
     let mut segment = |c: &mut Compiled, side: Side| steps_timed(c, &mut ctx, steps, side);
-    segment(a, warm[0])?;
-    segment(b, warm[1])?;
+    segment(a, sides[0])?;
+    segment(b, sides[1])?;
     let mut ratios = Vec::with_capacity(pairs);
     for k in 0..pairs {
         let (ta, tb) = if k % 2 == 0 {
-            let ta = segment(a, warm[0])?;
-            (ta, segment(b, warm[1])?)
+            let ta = segment(a, sides[0])?;
+            (ta, segment(b, sides[1])?)
         } else {
-            let tb = segment(b, warm[1])?;
-            (segment(a, warm[0])?, tb)
+            let tb = segment(b, sides[1])?;
+            (segment(a, sides[0])?, tb)
         };
         ratios.push(ta / tb);
     }
@@ -340,48 +340,50 @@ pub fn keep_warm_gain(pairs: usize) -> Result<Vec<(String, [f64; 3])>, String> {
     Ok(out)
 }
 
+/// An interleaved comparison's result: each case and thread count, with
+/// the median and quartiles of its time ratios.
+pub type Ratios = Result<Vec<(String, usize, [f64; 3])>, String>;
+
+/// One interleaved comparison (`compare`, in the thread pool it runs in)
+/// of each of `cases` on 1 and on 2 threads.
+fn on_1_and_2_threads(cases: impl IntoIterator<Item = Case>, compare: impl Fn(&Case) -> Result<[f64; 3], String> + Sync) -> Ratios {
+    let mut out = Vec::new();
+    for case in cases {
+        for threads in [1, 2] {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| e.to_string())?;
+            let r = pool.install(|| compare(&case))?;
+            out.push((case.name.clone(), threads, r));
+        }
+    }
+    Ok(out)
+}
+
 /// What the blocked step (`physics::blocked`) buys below and above its
 /// threshold: time in separate passes over time blocked, interleaved,
 /// for the lattice and the pack at 20k, 40k and 160k disks, the
 /// reference lattice and the 640k pack, on 1 and 2 threads.
-pub fn blocked_gain(pairs: usize) -> Result<Vec<(String, usize, [f64; 3])>, String> {
+pub fn blocked_gain(pairs: usize) -> Ratios {
     use crate::physics::blocked::Blocking;
-    let mut out = Vec::new();
-    let sizes = [20_000, 40_000, 160_000].map(|n| vec![bonded_lattice(n, 1), random_pack(n, 1)]);
-    for cases in sizes.into_iter().chain([vec![reference(1), random_pack(640_000, 1)]]) {
-        for case in cases {
-            for threads in [1, 2] {
-                let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| e.to_string())?;
-                let r = pool.install(|| {
-                    Blocking::Never.set();
-                    let separate = build(&case);
-                    Blocking::Always.set();
-                    let blocked = build(&case);
-                    Blocking::BySize.set();
-                    interleaved([&mut separate?, &mut blocked?], [Side::default(); 2], pairs)
-                })?;
-                out.push((case.name.clone(), threads, r));
-            }
-        }
-    }
-    Ok(out)
+    let sizes = [20_000, 40_000, 160_000].into_iter().flat_map(|n| [bonded_lattice(n, 1), random_pack(n, 1)]);
+    on_1_and_2_threads(sizes.chain([reference(1), random_pack(640_000, 1)]), |case| {
+        Blocking::Never.set();
+        let separate = build(case);
+        Blocking::Always.set();
+        let blocked = build(case);
+        Blocking::BySize.set();
+        interleaved([&mut separate?, &mut blocked?], [Side::default(); 2], pairs)
+    })
 }
 
 /// What keeping the blocked step's force records in cache only
 /// (`physics::record_ring`) buys the models that take that step: time with
 /// every record written to the list over time without, interleaved, on 1
 /// and 2 threads.
-pub fn in_cache_gain(pairs: usize) -> Result<Vec<(String, usize, [f64; 3])>, String> {
-    let mut out = Vec::new();
-    for case in [bonded_lattice(160_000, 1), bonded_lattice(640_000, 1), random_pack(640_000, 1)] {
-        for threads in [1, 2] {
-            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| e.to_string())?;
-            let full = Side { keep_records: true, ..Side::default() };
-            let r = pool.install(|| interleaved([&mut build(&case)?, &mut build(&case)?], [full, Side::default()], pairs))?;
-            out.push((case.name.clone(), threads, r));
-        }
-    }
-    Ok(out)
+pub fn in_cache_gain(pairs: usize) -> Ratios {
+    let full = Side { keep_records: true, ..Side::default() };
+    on_1_and_2_threads([bonded_lattice(160_000, 1), bonded_lattice(640_000, 1), random_pack(640_000, 1)], |case| {
+        interleaved([&mut build(case)?, &mut build(case)?], [full, Side::default()], pairs)
+    })
 }
 
 /// Peak resident memory of this process, bytes (Linux).

@@ -96,9 +96,10 @@ enum Command {
         #[arg(long)]
         quick: bool,
         /// Only cases whose name contains this text; `callback`,
-        /// `keep-warm` and `blocked` measure instead what script callbacks
-        /// cost, what keeping the workers polling buys, and the blocked
-        /// step against separate passes.
+        /// `keep-warm`, `blocked` and `in-cache` measure instead what script
+        /// callbacks cost, what keeping the workers polling buys, the
+        /// blocked step against separate passes, and its force records
+        /// kept in cache against written out.
         #[arg(long)]
         only: Option<String>,
         /// Where to write bench.json (default out/bench).
@@ -440,16 +441,16 @@ fn bench(quick: bool, only: Option<String>, out: Option<PathBuf>, repeat: usize)
         }
         return Ok(());
     }
-    if only.as_deref() == Some("blocked") {
-        println!("time in separate passes / blocked (interleaved, 60 pairs): median (quartiles)");
-        for (case, threads, [median, q1, q3]) in bench::blocked_gain(60).map_err(Failure::Run)? {
-            println!("{case:<24} {threads} thread(s)  {median:.3} ({q1:.3}-{q3:.3})");
+    let comparison = match only.as_deref() {
+        Some("blocked") => Some(("time in separate passes / blocked", bench::blocked_gain as fn(usize) -> bench::Ratios)),
+        Some("in-cache") => {
+            Some(("time with every force record written / kept in cache only", bench::in_cache_gain as fn(usize) -> bench::Ratios))
         }
-        return Ok(());
-    }
-    if only.as_deref() == Some("in-cache") {
-        println!("time with every force record written / kept in cache only (interleaved, 60 pairs): median (quartiles)");
-        for (case, threads, [median, q1, q3]) in bench::in_cache_gain(60).map_err(Failure::Run)? {
+        _ => None,
+    };
+    if let Some((what, gain)) = comparison {
+        println!("{what} (interleaved, 60 pairs): median (quartiles)");
+        for (case, threads, [median, q1, q3]) in gain(60).map_err(Failure::Run)? {
             println!("{case:<24} {threads} thread(s)  {median:.3} ({q1:.3}-{q3:.3})");
         }
         return Ok(());

@@ -11,9 +11,9 @@ use common::*;
 
 use demwave::model::World;
 use demwave::physics::blocked::{blocked_step, BlockLayout, InCache};
-use demwave::physics::contact_law::one_radius;
 use demwave::physics::integrator::InverseMasses;
 use demwave::physics::record_ring::RecordRings;
+use demwave::physics::same_value;
 use demwave::physics::{forces, integrator};
 
 /// The world of a scene, compiled (contacts found), with every disk given
@@ -97,19 +97,18 @@ fn first_state_difference(a: &World, b: &World) -> Option<String> {
 }
 
 /// A world stepped block by block with its records kept in cache only,
-/// and the disks (every 7th and the last) whose forces it sums meanwhile.
+/// and the disks (every 7th and the last) whose forces it stores meanwhile.
 struct InCacheWorld {
     w: World,
     layout: BlockLayout,
     rings: RecordRings,
     kept: Vec<u32>,
-    kept_forces: Vec<[f64; 3]>,
 }
 
 impl InCacheWorld {
     fn step(&mut self, masses: InverseMasses) {
-        let cache = InCache { rings: &mut self.rings, kept: &self.kept, kept_forces: &mut self.kept_forces };
-        let one_r = one_radius(&self.w.disks.r);
+        let cache = InCache { rings: &mut self.rings, kept: &self.kept };
+        let one_r = same_value(&self.w.disks.r);
         blocked_step::<false>(&mut self.w, &self.layout, masses, one_r, Some(cache));
     }
 
@@ -118,12 +117,10 @@ impl InCacheWorld {
         if let Some(d) = first_state_difference(reference, &self.w) {
             return Some(d);
         }
-        let d = &reference.disks;
-        let (k, f) = self.kept.iter().zip(&self.kept_forces).find(|(&k, f)| {
-            let k = k as usize;
-            [d.fx[k], d.fy[k], d.torque[k]].map(f64::to_bits) != f.map(f64::to_bits)
-        })?;
-        Some(format!("kept disk {k}'s force {f:?}"))
+        let (a, b) = (&reference.disks, &self.w.disks);
+        let force = |d: &demwave::model::Disks, k: usize| [d.fx[k], d.fy[k], d.torque[k]];
+        let k = self.kept.iter().map(|&k| k as usize).find(|&k| force(a, k).map(f64::to_bits) != force(b, k).map(f64::to_bits))?;
+        Some(format!("kept disk {k}'s force {:?} vs {:?}", force(a, k), force(b, k)))
     }
 }
 
@@ -155,15 +152,14 @@ fn same_bits(w: &World, steps: usize) -> World {
         .iter()
         .filter_map(|(_, _, layout)| {
             let rings = RecordRings::for_layout(layout)?;
-            let kept_forces = vec![[0.0; 3]; kept.len()];
-            Some(InCacheWorld { w: w.clone(), layout: layout.clone(), rings, kept: kept.clone(), kept_forces })
+            Some(InCacheWorld { w: w.clone(), layout: layout.clone(), rings, kept: kept.clone() })
         })
         .collect();
     assert_eq!(in_cache.is_empty(), w.contacts.wrapped_from < w.contacts.len(), "rings exactly for lists without a periodic tail");
     for step in 0..steps {
         separate_passes(&mut reference);
         for (threads, b, layout) in blocked.iter_mut() {
-            let one_r = one_radius(&b.disks.r);
+            let one_r = same_value(&b.disks.r);
             blocked_step::<true>(b, layout, masses, one_r, None);
             if let Some(d) = first_difference(&reference, b) {
                 panic!(
@@ -188,7 +184,7 @@ fn a_bonded_bar_steps_to_the_same_bits_block_by_block() {
     let w = moving_world(&bar(), SMALL_BAR, 0.5);
     // Equal disks, all fixed in y: the one-inverse-mass path is compared too.
     assert!(matches!(InverseMasses::of(&w.disks), InverseMasses::Uniform(_)));
-    assert!(one_radius(&w.disks.r).is_some());
+    assert!(same_value(&w.disks.r).is_some());
     same_bits(&w, 30);
 }
 
@@ -212,7 +208,7 @@ fn an_unbonded_random_pack_steps_to_the_same_bits_block_by_block() {
     let w = sand_pack("blocked-random", 30.0, 90.0, 0.5);
     // Disks of many sizes, none fixed: one inverse-mass array for x and y.
     assert_eq!(InverseMasses::of(&w.disks), InverseMasses::Isotropic);
-    assert!(one_radius(&w.disks.r).is_none());
+    assert!(same_value(&w.disks.r).is_none());
     let after = same_bits(&w, 30);
     // Pairs slid: the friction cap was reached on some contacts.
     assert!(after.contacts.shear.iter().any(|&s| s != 0.0));

@@ -24,7 +24,7 @@ use rayon::prelude::*;
 
 use super::contact_law::DiskView;
 use super::forces::{disk_force, split_contacts, with_bonded_kernel, ContactSpan, Records, SpanOutput, UnbondedKernel};
-use super::integrator::{GatherReads, InverseMasses};
+use super::integrator::{DiskSpan, GatherReads, InverseMasses};
 use super::record_ring::{slot_runs, RecordRings, TaskRing};
 use crate::model::period::Open;
 use crate::model::{Contacts, World};
@@ -331,13 +331,13 @@ impl SharedState {
     unsafe fn copy_into(&self, r: Range<usize>, bonded: bool, ring: &mut TaskRing) {
         let nb = self.out.len;
         if bonded {
-            let mask = ring.bonded.len().wrapping_sub(1);
+            let mask = ring.bonded.len() - 1;
             for k in r {
                 // SAFETY: passed on from the caller.
                 ring.bonded[k & mask] = unsafe { *self.out.at(k) };
             }
         } else {
-            let mask = ring.free.len().wrapping_sub(1);
+            let mask = ring.free.len() - 1;
             for k in r {
                 // SAFETY: passed on from the caller.
                 ring.free[(k - nb) & mask] = unsafe { *self.free.at(k - nb) };
@@ -373,37 +373,47 @@ impl BlockContacts<'_> {
     fn run_into(&self, view: &DiskView, d0: usize, b: usize, ring: &mut TaskRing) {
         let l = self.layout;
         let (bonded, unbonded) = (l.bonded_at[b]..l.bonded_at[b + 1], l.unbonded_at[b]..l.unbonded_at[b + 1]);
-        // SAFETY: as in `run`; a block computed first is only read here.
+        if l.computed_first(b) {
+            self.copy_into(b, ring);
+            return;
+        }
+        // SAFETY: as in `run`.
         unsafe {
-            if l.computed_first(b) {
-                self.shared.copy_into(bonded, true, ring);
-                self.shared.copy_into(unbonded, false, ring);
-            } else {
-                self.shared.run_into(self.bonded, view, d0, bonded, true, ring);
-                self.shared.run_into(self.band, view, d0, unbonded, false, ring);
-            }
+            self.shared.run_into(self.bonded, view, d0, bonded, true, ring);
+            self.shared.run_into(self.band, view, d0, unbonded, false, ring);
+        }
+    }
+
+    /// Copies the records of block `b`, one computed before the pipelines,
+    /// into `ring`.
+    fn copy_into(&self, b: usize, ring: &mut TaskRing) {
+        let l = self.layout;
+        debug_assert!(l.computed_first(b));
+        // SAFETY: computed before the pipelines, and only read after.
+        unsafe {
+            self.shared.copy_into(l.bonded_at[b]..l.bonded_at[b + 1], true, ring);
+            self.shared.copy_into(l.unbonded_at[b]..l.unbonded_at[b + 1], false, ring);
         }
     }
 }
 
 /// What the blocked step needs to keep the records of its pipelines in
 /// cache only (see `record_ring`): the rings, and the kept disks (sorted)
-/// whose forces it sums into `kept_forces` (in their order) meanwhile.
+/// whose forces it stores meanwhile.
 pub struct InCache<'a> {
     pub rings: &'a mut RecordRings,
     pub kept: &'a [u32],
-    pub kept_forces: &'a mut [[f64; 3]],
 }
 
 /// One step's contact forces, gather and update over `layout` (which must
 /// fit the world's list); returns the largest `|v|^2` of the moved disks.
 /// Disk forces are stored only when `STORE`.
 /// `masses` as for `integrator::gather_and_integrate`; `one_r`, every
-/// disk's radius when they are all the same (`contact_law::one_radius`),
+/// disk's radius when they are all the same (`physics::same_value`),
 /// for the kernels to read from a register. With `cache`
 /// (rings made for `layout`), the records of the pipelines' blocks stay in
 /// the rings and the list's record arrays are left stale there; the kept
-/// disks' forces are summed meanwhile (when not `STORE`).
+/// disks' forces are summed and stored meanwhile (when not `STORE`).
 pub fn blocked_step<const STORE: bool>(
     w: &mut World,
     layout: &BlockLayout,
@@ -425,16 +435,15 @@ pub fn blocked_step<const STORE: bool>(
     let (adj_start, adj) = (reads.adj_start, reads.adj);
     let (gather, disks) = GatherReads::split(dt, adj_start, adj, &mut w.disks, masses);
     let r = gather.r;
-    // Each task's ring, and the kept disks and force slots of its run.
     let run_disks = layout.per_task * layout.block;
-    let (mut task_rings, kept): (Vec<Option<TaskRing>>, _) = match cache {
+    let (rings, kept) = match cache {
         Some(c) => {
-            assert!(c.rings.fits(layout) && c.kept.len() == c.kept_forces.len(), "the rings are stale");
-            (c.rings.tasks().map(Some).collect(), Some((c.kept, Shared::new(c.kept_forces))))
+            assert!(c.rings.fits(layout), "the rings are stale");
+            assert_eq!(n.div_ceil(run_disks), layout.tasks, "a ring for every run");
+            (Some(c.rings), c.kept)
         }
-        None => (Vec::new(), None),
+        None => (None, &[][..]),
     };
-    let rings = Shared::new(&mut task_rings);
     with_bonded_kernel(period, dt, reads, |bonded| {
         let band = UnbondedKernel { img: Open, dt, reads };
         let blocks = BlockContacts { layout, shared: &shared, bonded, band: &band };
@@ -458,57 +467,54 @@ pub fn blocked_step<const STORE: bool>(
         }
         // The pipelines: each task up its run, a block's contacts then its
         // disks.
-        disks
-            .par_chunks(run_disks)
-            .enumerate()
-            .map(|(t, mut own)| {
-                let d0 = t * run_disks;
-                let mut fastest2 = 0.0f64;
-                let run = layout.run_of(t);
-                if rings.len == 0 {
-                    for b in run {
-                        if !layout.computed_first(b) {
-                            blocks.run(&own.view(&r[d0..], one_r), d0, b);
-                        }
-                        let disks_b = layout.disks_of(b, n);
-                        let local = disks_b.start - d0..disks_b.end - d0;
-                        fastest2 = fastest2.max(gather.span::<STORE>(&shared, disks_b.start, own.sub(local)));
-                    }
-                    return fastest2;
+        let plain = |t: usize, mut own: DiskSpan| {
+            let d0 = t * run_disks;
+            let mut fastest2 = 0.0f64;
+            for b in layout.run_of(t) {
+                if !layout.computed_first(b) {
+                    blocks.run(&own.view(&r[d0..], one_r), d0, b);
                 }
-                // SAFETY: task t alone takes ring t.
-                let mut ring = unsafe { rings.span(t..t + 1)[0].take().unwrap() };
-                if run.start > 0 {
-                    // SAFETY: computed before the pipelines; read only.
-                    let prev = run.start - 1;
-                    unsafe {
-                        shared.copy_into(layout.bonded_at[prev]..layout.bonded_at[prev + 1], true, &mut ring);
-                        shared.copy_into(layout.unbonded_at[prev]..layout.unbonded_at[prev + 1], false, &mut ring);
-                    }
+                let disks_b = layout.disks_of(b, n);
+                let local = disks_b.start - d0..disks_b.end - d0;
+                fastest2 = fastest2.max(gather.span::<STORE>(&shared, disks_b.start, own.sub(local)));
+            }
+            fastest2
+        };
+        // The same with the records in the task's ring, and the kept
+        // disks' forces summed from there and stored.
+        let in_ring = |t: usize, mut own: DiskSpan, mut ring: TaskRing| {
+            let d0 = t * run_disks;
+            let mut fastest2 = 0.0f64;
+            let run = layout.run_of(t);
+            if run.start > 0 {
+                blocks.copy_into(run.start - 1, &mut ring);
+            }
+            let at = |d: usize| kept.partition_point(|&x| (x as usize) < d);
+            let kept = &kept[at(d0)..at(d0 + run_disks)];
+            let mut next_kept = 0;
+            for b in run {
+                blocks.run_into(&own.view(&r[d0..], one_r), d0, b, &mut ring);
+                let disks_b = layout.disks_of(b, n);
+                let local = disks_b.start - d0..disks_b.end - d0;
+                let records = ring.records(nb, nf);
+                fastest2 = fastest2.max(gather.span::<STORE>(&records, disks_b.start, own.sub(local)));
+                while !STORE && next_kept < kept.len() && (kept[next_kept] as usize) < disks_b.end {
+                    let k = kept[next_kept] as usize;
+                    let l = k - d0;
+                    [own.fx[l], own.fy[l], own.tq[l]] = disk_force(adj_start, adj, &records, k, r);
+                    next_kept += 1;
                 }
-                let (kept, kept_out) = match &kept {
-                    Some((k, out)) => {
-                        let at = |d: usize| k.partition_point(|&x| (x as usize) < d);
-                        let (lo, hi) = (at(d0), at(d0 + run_disks));
-                        // SAFETY: the kept disks of this task's run, its alone.
-                        (&k[lo..hi], unsafe { out.span(lo..hi) })
-                    }
-                    None => (&[][..], &mut [][..]),
-                };
-                let mut next_kept = 0;
-                for b in run {
-                    blocks.run_into(&own.view(&r[d0..], one_r), d0, b, &mut ring);
-                    let disks_b = layout.disks_of(b, n);
-                    let local = disks_b.start - d0..disks_b.end - d0;
-                    let records = ring.records(nb, nf);
-                    fastest2 = fastest2.max(gather.span::<STORE>(&records, disks_b.start, own.sub(local)));
-                    while !STORE && next_kept < kept.len() && (kept[next_kept] as usize) < disks_b.end {
-                        kept_out[next_kept] = disk_force(adj_start, adj, &records, kept[next_kept] as usize, r);
-                        next_kept += 1;
-                    }
-                }
-                fastest2
-            })
-            .reduce(|| 0.0, f64::max)
+            }
+            fastest2
+        };
+        match rings {
+            None => disks.par_chunks(run_disks).enumerate().map(|(t, own)| plain(t, own)).reduce(|| 0.0, f64::max),
+            Some(rings) => disks
+                .par_chunks(run_disks)
+                .zip(rings.tasks())
+                .enumerate()
+                .map(|(t, (own, ring))| in_ring(t, own, ring))
+                .reduce(|| 0.0, f64::max),
+        }
     })
 }

@@ -58,12 +58,6 @@ impl DiskView<'_> {
     }
 }
 
-/// Every disk's radius, if they are all the same (to the bit).
-pub fn one_radius(r: &[f64]) -> Option<f64> {
-    let first = *r.first()?;
-    r.iter().all(|x| x.to_bits() == first.to_bits()).then_some(first)
-}
-
 /// Geometry and relative motion of one pair: unit normal (i to j), overlap,
 /// normal and tangential relative velocity at the contact point.
 #[inline(always)]

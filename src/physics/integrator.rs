@@ -124,14 +124,10 @@ pub enum InverseMasses {
 impl InverseMasses {
     /// The form that holds for `d`.
     pub fn of(d: &crate::model::Disks) -> InverseMasses {
-        let bits = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
-        let Some(first) = d.inv_mx.first().map(|&mx| [mx, d.inv_my[0], d.inv_i[0]]) else {
-            return InverseMasses::PerDisk;
-        };
-        let same = |a: &[f64], v: f64| a.iter().all(|&x| x.to_bits() == v.to_bits());
-        if same(&d.inv_mx, first[0]) && same(&d.inv_my, first[1]) && same(&d.inv_i, first[2]) {
-            InverseMasses::Uniform(first)
-        } else if bits(&d.inv_mx, &d.inv_my) {
+        use super::same_value;
+        if let (Some(mx), Some(my), Some(i)) = (same_value(&d.inv_mx), same_value(&d.inv_my), same_value(&d.inv_i)) {
+            InverseMasses::Uniform([mx, my, i])
+        } else if !d.inv_mx.is_empty() && d.inv_mx.iter().zip(&d.inv_my).all(|(x, y)| x.to_bits() == y.to_bits()) {
             InverseMasses::Isotropic
         } else {
             InverseMasses::PerDisk

@@ -17,3 +17,10 @@ pub mod timestep;
 pub fn chunk_len(n: usize) -> usize {
     (n / 32).clamp(512, 4096)
 }
+
+/// The one value every element of `a` holds, to the bit, if there is one
+/// (every disk's radius, or inverse mass, when they are all the same).
+pub fn same_value(a: &[f64]) -> Option<f64> {
+    let first = *a.first()?;
+    a.iter().all(|x| x.to_bits() == first.to_bits()).then_some(first)
+}

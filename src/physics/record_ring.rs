@@ -19,6 +19,8 @@
 //! disks (drives and dashpots, which the stages after the step read) are
 //! summed in the pipeline, while their records are in the ring.
 
+use rayon::prelude::*;
+
 use super::blocked::BlockLayout;
 use super::forces::Records;
 
@@ -27,8 +29,8 @@ use super::forces::Records;
 pub struct RecordRings {
     bonded: Vec<[f64; 4]>,
     free: Vec<[f64; 3]>,
-    /// Slots per task for each kind: a power of two, or 0 for a kind the
-    /// list does not hold.
+    /// Slots per task for each kind: a power of two (1, never read, for a
+    /// kind the list does not hold, so that every task has a ring of each).
     per_task: [usize; 2],
     made_for: (usize, usize),
 }
@@ -44,7 +46,7 @@ impl RecordRings {
         let (bonded_at, unbonded_at) = layout.starts();
         // The most records any two neighbouring blocks have.
         let pair = |at: &[usize]| (0..layout.n_blocks).map(|b| at[(b + 2).min(layout.n_blocks)] - at[b]).max().unwrap_or(0);
-        let slots = |n: usize| if n == 0 { 0 } else { n.next_power_of_two() };
+        let slots = |n: usize| n.max(1).next_power_of_two();
         let per_task = [slots(pair(bonded_at)), slots(pair(unbonded_at))];
         Some(RecordRings {
             bonded: vec![[0.0; 4]; per_task[0] * layout.tasks],
@@ -59,20 +61,15 @@ impl RecordRings {
         self.made_for == (layout.tasks, layout.n_blocks)
     }
 
-    /// One ring per task, in task order.
-    pub fn tasks(&mut self) -> impl Iterator<Item = TaskRing<'_>> {
+    /// One ring per task, in task order, for the tasks to take in parallel.
+    pub fn tasks(&mut self) -> impl IndexedParallelIterator<Item = TaskRing<'_>> {
         let [nb, nf] = self.per_task;
-        let tasks = self.made_for.0;
-        let mut bonded = self.bonded.chunks_mut(nb.max(1));
-        let mut free = self.free.chunks_mut(nf.max(1));
-        (0..tasks).map(move |_| TaskRing {
-            bonded: if nb == 0 { &mut [] } else { bonded.next().unwrap() },
-            free: if nf == 0 { &mut [] } else { free.next().unwrap() },
-        })
+        self.bonded.par_chunks_mut(nb).zip(self.free.par_chunks_mut(nf)).map(|(bonded, free)| TaskRing { bonded, free })
     }
 }
 
-/// One task's ring: record `k` of a kind at slot `k mod len`.
+/// One task's ring: record `k` of a kind at slot `k mod len` (at least one
+/// slot of each kind).
 pub struct TaskRing<'a> {
     pub bonded: &'a mut [[f64; 4]],
     pub free: &'a mut [[f64; 3]],
@@ -82,14 +79,7 @@ impl TaskRing<'_> {
     /// The records in the ring, as the gather reads them (`bonded`, `free`:
     /// the list's counts of each kind).
     pub fn records(&self, bonded: usize, free: usize) -> RingRecords<'_> {
-        RingRecords {
-            bonded,
-            free,
-            ring_b: self.bonded,
-            ring_f: self.free,
-            mask_b: self.bonded.len().wrapping_sub(1),
-            mask_f: self.free.len().wrapping_sub(1),
-        }
+        RingRecords { bonded, free, ring_b: self.bonded, ring_f: self.free, mask_b: self.bonded.len() - 1, mask_f: self.free.len() - 1 }
     }
 }
 

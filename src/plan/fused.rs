@@ -82,10 +82,8 @@ pub struct BlockedStep {
     /// The list the layout (or its absence) was worked out for.
     checked: Option<(u64, usize, usize)>,
     /// Where the records stay on steps after which nothing reads them
-    /// (none without a layout, or for a periodic list), and the kept disks'
-    /// forces summed meanwhile.
+    /// (none without a layout, or for a periodic list).
     rings: Option<RecordRings>,
-    kept_forces: Vec<[f64; 3]>,
 }
 
 impl BlockedStep {
@@ -102,7 +100,6 @@ impl BlockedStep {
             pass_times: [Duration::ZERO; 3],
             checked: None,
             rings: None,
-            kept_forces: Vec::new(),
         };
         s.lay_out(w);
         s
@@ -125,9 +122,8 @@ impl BlockedStep {
                 "the pairs are too far apart in disk order for blocks that fit a core's cache"
             };
             self.masses = InverseMasses::of(&w.disks);
-            self.one_r = crate::physics::contact_law::one_radius(&w.disks.r);
+            self.one_r = crate::physics::same_value(&w.disks.r);
             self.rings = self.layout.as_ref().and_then(RecordRings::for_layout);
-            self.kept_forces = vec![[0.0; 3]; self.gather.force_disks.len()];
             self.checked = Some(key);
         }
     }
@@ -177,9 +173,8 @@ impl Stage for BlockedStep {
         let (store, masses, one_r) = (self.gather.store_forces, self.masses, self.one_r);
         match &self.layout {
             Some(l) => {
-                let kept: &[u32] = &self.gather.force_disks;
                 let cache = match &mut self.rings {
-                    Some(rings) if !ctx.keep_records => Some(InCache { rings, kept, kept_forces: &mut self.kept_forces }),
+                    Some(rings) if !ctx.keep_records => Some(InCache { rings, kept: &self.gather.force_disks }),
                     _ => None,
                 };
                 let in_cache = cache.is_some();
@@ -190,15 +185,8 @@ impl Stage for BlockedStep {
                 };
                 w.travel += w.dt * fastest2.sqrt();
                 if in_cache {
-                    // The records are stale: the kept disks' forces were
-                    // summed in the step (or every disk's stored).
-                    if !store {
-                        let d = &mut w.disks;
-                        for (&k, f) in kept.iter().zip(&self.kept_forces) {
-                            let k = k as usize;
-                            [d.fx[k], d.fy[k], d.torque[k]] = *f;
-                        }
-                    }
+                    // The records are stale; the step stored the kept
+                    // disks' forces itself (or every disk's).
                     return Ok(());
                 }
             }
