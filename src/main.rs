@@ -26,6 +26,10 @@ struct SceneArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
+    /// Largest model built, in disks (estimated from the packs before
+    /// anything is allocated; about 400 B a disk).
+    #[arg(long, value_name = "N", default_value_t = demwave::scene::DEFAULT_MAX_DISKS)]
+    max_disks: u64,
 }
 
 #[derive(Subcommand)]
@@ -61,6 +65,7 @@ enum Command {
         /// Wall-clock limit on script time (native runs excluded), seconds.
         #[arg(long, default_value_t = demwave::script::DEFAULT_TIMEOUT_SECONDS)]
         timeout: f64,
+        /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
     },
@@ -68,8 +73,10 @@ enum Command {
     Repl {
         /// Scene to load as `sim`.
         scene: Option<PathBuf>,
+        /// Override a param of the scene: --set NAME=VALUE (repeatable).
         #[arg(long = "set", value_name = "NAME=VALUE")]
         sets: Vec<String>,
+        /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
     },
@@ -130,6 +137,7 @@ struct CalibrateArgs {
     /// The boundary disk's history, e.g. P5.vx.
     #[arg(long)]
     monitor: String,
+    /// Relative tolerance on the ratio (the paper's epsilon).
     #[arg(long, default_value_t = 0.001)]
     eps: f64,
     /// ratio (the paper's) or secant (one-shot estimate, then secant).
@@ -138,6 +146,7 @@ struct CalibrateArgs {
     /// Starting beta.
     #[arg(long, default_value_t = 1.0)]
     beta0: f64,
+    /// Most runs before giving up.
     #[arg(long, default_value_t = 30)]
     max_iter: i64,
     /// Input peak M_in (default: from the scene's input waves).
@@ -155,7 +164,10 @@ enum Failure {
 
 fn load(args: &SceneArgs) -> Result<Scene, Failure> {
     let overrides = parse_sets(&args.sets)?;
-    lang::load(&args.scene, &overrides).map_err(|(d, text)| Failure::Input(d.render(&args.scene.to_string_lossy(), &text)))
+    let mut scene =
+        lang::load(&args.scene, &overrides).map_err(|(d, text)| Failure::Input(d.render(&args.scene.to_string_lossy(), &text)))?;
+    scene.limits.max_disks = args.max_disks;
+    Ok(scene)
 }
 
 fn input_error(scene: &Scene, d: Diag) -> Failure {
@@ -296,8 +308,19 @@ fn command(command: Command) -> Result<(), Failure> {
 
 fn script(file: &std::path::Path, args: &[String], timeout: f64) -> Result<(), Failure> {
     use demwave::script::{engine, errors, sandbox};
+    if !(timeout.is_finite() && timeout > 0.0) {
+        return Err(Failure::Input(format!("error: --timeout must be a positive number of seconds, got {timeout}\n")));
+    }
     let shown = file.display().to_string();
-    let text = std::fs::read_to_string(file).map_err(|e| Failure::Input(format!("{shown}: cannot read the script: {e}\n")))?;
+    let bytes = demwave::io::files::ReadAccess::anywhere()
+        .read(file, demwave::script::callback::MAX_SCRIPT_BYTES)
+        .map_err(|e| Failure::Input(format!("{shown}: cannot read the script: {e}\n")))?;
+    let text = String::from_utf8(bytes).map_err(|e| {
+        let offset = e.utf8_error().valid_up_to();
+        let lossy = String::from_utf8_lossy(e.as_bytes()).into_owned();
+        let (line, col) = demwave::lang::diag::line_col(&lossy, offset);
+        Failure::Input(format!("{shown}:{line}:{col}: this byte is not UTF-8 text; a script must be UTF-8\n"))
+    })?;
     let guard = sandbox::Guard::new(timeout);
     let base = file.parent().map(|p| p.to_path_buf()).unwrap_or_default();
     let e = engine::new_engine(&engine::EngineOptions { base, out_root: PathBuf::from("out"), guard: guard.clone() });
@@ -328,8 +351,18 @@ fn calibrate(a: CalibrateArgs) -> Result<(), Failure> {
         "secant" => Method::Secant,
         m => return Err(Failure::Input(format!("error: --method must be ratio or secant, got `{m}`\n"))),
     };
-    if eps.is_nan() || eps <= 0.0 || beta0.is_nan() || beta0 <= 0.0 {
-        return Err(Failure::Input("error: --eps and --beta0 must be positive\n".into()));
+    let positive = |x: f64| x.is_finite() && x > 0.0;
+    if !positive(eps) || !positive(beta0) {
+        return Err(Failure::Input(format!("error: --eps and --beta0 must be positive finite numbers, got {eps} and {beta0}\n")));
+    }
+    if eps >= 1.0 {
+        return Err(Failure::Input(format!("error: --eps is a relative tolerance below 1 (e.g. 0.001), got {eps}\n")));
+    }
+    if let Some(m) = m_in.filter(|m| !positive(*m)) {
+        return Err(Failure::Input(format!("error: --m-in, the input's peak, must be a positive finite number, got {m}\n")));
+    }
+    if !(1..=1000).contains(&max_iter) {
+        return Err(Failure::Input(format!("error: --max-iter must be from 1 to 1000, got {max_iter}\n")));
     }
     let stem = scene.scene.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     let out = out.unwrap_or_else(|| PathBuf::from("out").join(format!("{stem}_calibration")));

@@ -7,6 +7,7 @@ pub mod lattice;
 pub mod pairs;
 pub mod rng;
 pub mod rows;
+pub mod size;
 
 use crate::lang::diag::Diag;
 use crate::model::contacts::{BondSet, BondStrengths, BondValues};
@@ -201,6 +202,7 @@ fn row_gap(pk: &Pack) -> f64 {
 }
 
 pub fn build(scene: &Scene) -> Result<Built, Diag> {
+    size::check(scene, &scene.limits)?;
     let mut world = World::default();
     let mut reports = Vec::new();
     let mut pack_of = Vec::new();

@@ -5,7 +5,11 @@
 //! (chunked, unlimited, appended as the run goes); `/particles/{x,y,r,vx,vy,id}`
 //! at the end; root attributes with the scene text, params, dt, steps and
 //! the demwave version. The file is written under a `.partial` name and
-//! renamed only when complete.
+//! renamed only when complete (by the caller, together with the run's
+//! other outputs). While partial it stays self-consistent: each batch of
+//! rows goes into every history dataset in one atomic commit, so a kill at
+//! any moment leaves datasets of one length; the root attribute
+//! `complete` is 0 until the last write, which sets it to 1.
 
 use std::path::{Path, PathBuf};
 
@@ -47,24 +51,35 @@ impl ResultFile {
         for (k, v) in attrs {
             b.set_attr(k, AttrValue::String(v.clone()));
         }
+        b.set_attr("complete", AttrValue::I64(0));
         b.write(&partial).map_err(err)?;
         let file = File::open_rw(&partial).map_err(err)?;
         Ok(ResultFile { partial, target: target.to_path_buf(), file, columns: columns.to_vec() })
     }
 
-    /// Appends rows: `t` and one slice per column, equal lengths.
+    /// Appends rows: `t` and one slice per column, equal lengths, all in
+    /// one commit (a kill leaves either none or all of them in the file).
     pub fn append(&mut self, t: &[f64], cols: &[&[f64]]) -> Result<(), String> {
         if t.is_empty() {
             return Ok(());
         }
-        self.file.dataset("histories/t").map_err(err)?.append(t).map_err(err)?;
-        for (name, c) in self.columns.iter().zip(cols) {
-            self.file.dataset(&format!("histories/{name}")).map_err(err)?.append(c).map_err(err)?;
+        let err = |e| format!("cannot write {}: {}", self.partial.display(), err(e));
+        for (name, data) in std::iter::once(("t", t)).chain(self.columns.iter().map(|c| c.as_str()).zip(cols.iter().copied())) {
+            self.file
+                .dataset(&format!("histories/{name}"))
+                .map_err(err)?
+                .append_staged(|b| {
+                    b.append(data);
+                })
+                .map_err(err)?;
         }
-        Ok(())
+        self.file.commit().map_err(err)
     }
 
-    pub fn finish(self, p: &FinalParticles, attrs: &[(String, String)]) -> Result<PathBuf, String> {
+    /// Writes the final particles and attributes and closes the file, still
+    /// under its partial name: returns (partial, final) for the caller to
+    /// rename once every output of the run is complete.
+    pub fn finish(self, p: &FinalParticles, attrs: &[(String, String)]) -> Result<(PathBuf, PathBuf), String> {
         let ids: Vec<i64> = (0..p.x.len() as i64).collect();
         self.file.root().create_group_with("particles", |_| {}).map_err(err)?;
         for (name, data) in [("x", p.x), ("y", p.y), ("r", p.r), ("vx", p.vx), ("vy", p.vy)] {
@@ -84,9 +99,9 @@ impl ResultFile {
         for (k, v) in attrs {
             self.file.root().set_attr(k, AttrValue::String(v.clone())).map_err(err)?;
         }
-        self.file.close().map_err(err)?;
-        std::fs::rename(&self.partial, &self.target).map_err(|e| format!("cannot rename {}: {e}", self.partial.display()))?;
-        Ok(self.target)
+        self.file.root().set_attr("complete", AttrValue::I64(1)).map_err(err)?;
+        self.file.close().map_err(|e| format!("cannot write {}: {}", self.partial.display(), err(e)))?;
+        Ok((self.partial, self.target))
     }
 }
 
@@ -101,6 +116,7 @@ pub fn read_attr(path: &Path, name: &str) -> Result<Option<String>, String> {
     let attrs = f.root().attrs().map_err(err)?;
     Ok(attrs.get(name).map(|v| match v {
         AttrValue::String(s) | AttrValue::AsciiString(s) => s.clone(),
+        AttrValue::I64(i) => i.to_string(),
         other => format!("{other:?}"),
     }))
 }
@@ -119,7 +135,9 @@ mod tests {
         f.append(&[2.0], &[&[7.0]]).unwrap();
         assert!(!target.exists());
         let p = FinalParticles { x: &[1.0], y: &[2.0], r: &[0.5], vx: &[0.0], vy: &[0.0] };
-        f.finish(&p, &[("steps".into(), "3".into())]).unwrap();
+        let (partial, done) = f.finish(&p, &[("steps".into(), "3".into())]).unwrap();
+        assert!(!target.exists());
+        std::fs::rename(partial, done).unwrap();
         assert_eq!(read_f64(&target, "histories/P1.vx").unwrap(), vec![5.0, 6.0, 7.0]);
         assert_eq!(read_f64(&target, "histories/t").unwrap(), vec![0.0, 1.0, 2.0]);
         assert_eq!(read_f64(&target, "particles/r").unwrap(), vec![0.5]);

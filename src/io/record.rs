@@ -59,13 +59,18 @@ pub struct Recorder {
     last_flush: Instant,
 }
 
-/// Rows are written to disk in batches (each HDF5 append is crash-atomic
-/// and synced): at most this many rows or this long after the last batch.
+/// Rows are written to disk in batches (each HDF5 batch is one
+/// crash-atomic commit): at most this many rows or this long after the
+/// last batch, so what a run has recorded is on disk within seconds.
 const FLUSH_ROWS: usize = 16384;
-const FLUSH_EVERY: Duration = Duration::from_secs(30);
+const FLUSH_EVERY: Duration = Duration::from_secs(2);
 
 fn io_err(e: impl std::fmt::Display) -> StepError {
     StepError::new(format!("cannot write output: {e}"))
+}
+
+fn write_err(path: &Path) -> impl Fn(std::io::Error) -> StepError + '_ {
+    move |e| StepError::new(format!("cannot write {}: {e}", path.display()))
 }
 
 impl Recorder {
@@ -203,27 +208,30 @@ impl Recorder {
                     line.push_str(&format!("{:.9e}", c[row]));
                 }
             }
-            writeln!(s.csv, "{line}").map_err(io_err)?;
+            writeln!(s.csv, "{line}").map_err(write_err(&s.csv_partial))?;
         }
-        s.csv.flush().map_err(io_err)?;
+        s.csv.flush().map_err(write_err(&s.csv_partial))?;
         let cols: Vec<&[f64]> = self.cols.iter().map(|c| &c[a..b]).collect();
         s.h5.append(&self.t[a..b], &cols).map_err(io_err)?;
         self.flushed = b;
         Ok(())
     }
 
-    /// Finishes the files: final particles into HDF5, then both renamed.
-    pub fn finish(&mut self, w: &World, attrs: &[(String, String)]) -> Result<(), StepError> {
+    /// Completes the files (final particles into HDF5), still under their
+    /// partial names: returns the (partial, final) pairs, for the run to
+    /// rename once all its outputs are complete (io::commit_outputs).
+    pub fn finish(&mut self, w: &World, attrs: &[(String, String)]) -> Result<Vec<(PathBuf, PathBuf)>, StepError> {
         self.flush()?;
-        if let Some(s) = self.sinks.take() {
-            let Sinks { csv, csv_partial, csv_target, h5 } = s;
-            drop(csv);
-            let d = &w.disks;
-            let p = super::h5::FinalParticles { x: &d.x, y: &d.y, r: &d.r, vx: &d.vx, vy: &d.vy };
-            h5.finish(&p, attrs).map_err(io_err)?;
-            std::fs::rename(&csv_partial, &csv_target).map_err(io_err)?;
-        }
-        Ok(())
+        let Some(s) = self.sinks.take() else {
+            return Ok(Vec::new());
+        };
+        let Sinks { csv, csv_partial, csv_target, h5 } = s;
+        let file = csv.into_inner().map_err(|e| write_err(&csv_partial)(e.into_error()))?;
+        file.sync_all().map_err(write_err(&csv_partial))?;
+        let d = &w.disks;
+        let p = super::h5::FinalParticles { x: &d.x, y: &d.y, r: &d.r, vx: &d.vx, vy: &d.vy };
+        let h5 = h5.finish(&p, attrs).map_err(io_err)?;
+        Ok(vec![(csv_partial, csv_target), h5])
     }
 
     pub fn column(&self, name: &str) -> Option<&[f64]> {

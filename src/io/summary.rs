@@ -1,7 +1,7 @@
 //! `summary.json`: counts, time step, wall time per stage, throughput, and
 //! each monitor quantity's peak.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use serde_json::{json, Map, Value};
 
@@ -63,7 +63,41 @@ pub fn summary(scene: &Scene, c: &Compiled, rec: &Recorder, wall: f64, total_wal
 /// Writes via a temporary name and a rename, so a crash never leaves a
 /// half-written file under the final name.
 pub fn write_atomic(path: &Path, text: &str) -> Result<(), String> {
-    let tmp = path.with_extension("partial");
-    std::fs::write(&tmp, text).map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
-    std::fs::rename(&tmp, path).map_err(|e| format!("cannot rename {}: {e}", tmp.display()))
+    let tmp = write_partial(path, text)?;
+    commit_outputs(&[(tmp, path.to_path_buf())])
+}
+
+/// `path` with `.partial` after its whole name (`summary.json.partial`).
+pub fn partial_name(path: &Path) -> PathBuf {
+    let mut name = path.file_name().unwrap_or_default().to_os_string();
+    name.push(".partial");
+    path.with_file_name(name)
+}
+
+/// Writes `text` whole under `path`'s partial name and returns that name.
+pub fn write_partial(path: &Path, text: &str) -> Result<PathBuf, String> {
+    let tmp = partial_name(path);
+    let write = || -> std::io::Result<()> {
+        let mut f = std::fs::File::create(&tmp)?;
+        std::io::Write::write_all(&mut f, text.as_bytes())?;
+        f.sync_all()
+    };
+    write().map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
+    Ok(tmp)
+}
+
+/// Gives complete outputs their final names, all of them in one go once
+/// every one is written: a run that fails before this leaves none of them
+/// under a final name.
+pub fn commit_outputs(files: &[(PathBuf, PathBuf)]) -> Result<(), String> {
+    for (k, (partial, target)) in files.iter().enumerate() {
+        if let Err(e) = std::fs::rename(partial, target) {
+            // Those already renamed go back to their partial names.
+            for (p, t) in files[..k].iter().rev() {
+                let _ = std::fs::rename(t, p);
+            }
+            return Err(format!("cannot rename {} to {}: {e}", partial.display(), target.display()));
+        }
+    }
+    Ok(())
 }

@@ -53,11 +53,14 @@ impl Diag {
             Some(span) => {
                 let (line, col) = line_col(text, span.start);
                 out.push_str(&format!("{file}:{line}:{col}: {}\n", self.message));
-                let line_text = text.lines().nth(line - 1).unwrap_or("");
-                let width = (span.end.saturating_sub(span.start)).max(1);
-                let avail = line_text.chars().count().saturating_sub(col - 1).max(1);
-                out.push_str(&format!("  {line:>4} | {line_text}\n"));
-                out.push_str(&format!("       | {}{}\n", " ".repeat(col - 1), "^".repeat(width.min(avail))));
+                let (start, end) = line_bounds(text, span.start);
+                let line_text = &text[start..end];
+                // Tabs are shown as spaces to the next stop of 8, so that
+                // the caret sits under the text on any terminal; a line
+                // past 200 characters is cut around the error.
+                let (shown, caret_at, caret_len) = shown_line(line_text, span.start - start, span.end.min(end).saturating_sub(span.start));
+                out.push_str(&format!("  {line:>4} | {shown}\n"));
+                out.push_str(&format!("       | {}{}\n", " ".repeat(caret_at), "^".repeat(caret_len)));
             }
             None if self.external => out.push_str(&format!("{}\n", self.message)),
             None => out.push_str(&format!("{file}: {}\n", self.message)),
@@ -69,20 +72,105 @@ impl Diag {
     }
 }
 
+/// A number for a message: as written for everyday sizes, in exponent
+/// form for huge and tiny ones (`1e-300`, not three hundred zeros).
+pub fn num(x: f64) -> String {
+    if x == 0.0 || (1e-4..1e7).contains(&x.abs()) {
+        format!("{x}")
+    } else if x.is_finite() {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
+/// Widest line excerpt shown under a message, in columns.
+const SHOWN_COLUMNS: usize = 200;
+
+/// The line as shown (tabs expanded, control characters as `?`, cut to
+/// [`SHOWN_COLUMNS`] around the error), the caret's column in it and its
+/// length. `at` and `len` are byte offsets in `line`.
+fn shown_line(line: &str, at: usize, len: usize) -> (String, usize, usize) {
+    let mut cols = Vec::with_capacity(line.len() + 1);
+    let mut shown = String::new();
+    let mut col = 0;
+    for (i, c) in line.char_indices() {
+        while cols.len() <= i {
+            cols.push(col);
+        }
+        match c {
+            '\t' => {
+                let next = (col / 8 + 1) * 8;
+                shown.extend(std::iter::repeat_n(' ', next - col));
+                col = next;
+            }
+            c if c.is_control() => {
+                shown.push('?');
+                col += 1;
+            }
+            c => {
+                shown.push(c);
+                col += 1;
+            }
+        }
+    }
+    while cols.len() <= line.len() {
+        cols.push(col);
+    }
+    let caret = cols[at.min(line.len())];
+    let caret_end = cols[(at + len.max(1)).min(line.len())].max(caret + 1);
+    let width = (caret_end - caret).max(1);
+    if col <= SHOWN_COLUMNS {
+        return (shown, caret, width.min(SHOWN_COLUMNS));
+    }
+    // A long line: a window of SHOWN_COLUMNS columns that starts a little
+    // before the caret.
+    let first = caret.saturating_sub(40);
+    let chars: Vec<char> = shown.chars().collect();
+    let last = (first + SHOWN_COLUMNS).min(chars.len());
+    let mut cut: String = chars[first..last].iter().collect();
+    if last < chars.len() {
+        cut.push_str(" ...");
+    }
+    let (prefix, shift) = if first > 0 { ("... ", 4) } else { ("", 0) };
+    (format!("{prefix}{cut}"), caret - first + shift, width.min(last - caret.min(last)).max(1))
+}
+
 impl fmt::Display for Diag {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(&self.message)
     }
 }
 
-/// 1-based line and column (in characters) of a byte offset.
+/// 1-based line and column (in characters) of a byte offset. A line ends
+/// at `\n`, `\r\n` or a lone `\r`.
 pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let offset = offset.min(text.len());
-    let before = &text[..offset];
-    let line = before.matches('\n').count() + 1;
-    let line_start = before.rfind('\n').map(|i| i + 1).unwrap_or(0);
-    let col = text[line_start..offset].chars().count() + 1;
+    let offset = floor_char(text, offset.min(text.len()));
+    let before = &text.as_bytes()[..offset];
+    let mut line = 1;
+    for (k, &b) in before.iter().enumerate() {
+        if b == b'\n' || (b == b'\r' && before.get(k + 1) != Some(&b'\n')) {
+            line += 1;
+        }
+    }
+    let (start, _) = line_bounds(text, offset);
+    let col = text[start..offset].chars().count() + 1;
     (line, col)
+}
+
+/// Byte range of the line holding `offset`, without its line break.
+pub fn line_bounds(text: &str, offset: usize) -> (usize, usize) {
+    let offset = floor_char(text, offset.min(text.len()));
+    let start = text[..offset].rfind(['\n', '\r']).map(|i| i + 1).unwrap_or(0);
+    let end = text[offset..].find(['\n', '\r']).map(|i| offset + i).unwrap_or(text.len());
+    (start, end)
+}
+
+fn floor_char(text: &str, mut offset: usize) -> usize {
+    while !text.is_char_boundary(offset) {
+        offset -= 1;
+    }
+    offset
 }
 
 /// The candidate nearest to `got` by edit distance, if it is near enough to
@@ -120,5 +208,22 @@ mod tests {
         assert_eq!(closest("radus", ["radius", "lambda"]), Some("radius"));
         assert_eq!(closest("zzzzzz", ["radius", "lambda"]), None);
         assert_eq!(line_col("ab\ncd", 4), (2, 2));
+        assert_eq!(line_col("ab\r\ncd", 5), (2, 2));
+        assert_eq!(line_col("ab\rcd\re", 6), (3, 1));
+        assert_eq!(line_bounds("ab\rcd\re", 4), (3, 5));
+    }
+
+    #[test]
+    fn tabs_are_expanded_under_the_caret() {
+        let d = Diag::at(Span::new(2, 5), "bad");
+        let shown = d.render("s.dem", "\t\tabc = 1\n");
+        assert!(shown.contains("|                 abc = 1\n"), "{shown}");
+        assert!(shown.contains("|                 ^^^\n"), "{shown}");
+        let long = format!("{}bad", "x".repeat(1000));
+        let shown = Diag::at(Span::new(1000, 1003), "bad").render("s.dem", &long);
+        assert!(shown.lines().all(|l| l.len() < 260), "{shown}");
+        let line = shown.lines().nth(1).unwrap();
+        let caret = shown.lines().nth(2).unwrap();
+        assert_eq!(&line[caret.find('^').unwrap()..][..3], "bad", "{shown}");
     }
 }

@@ -176,7 +176,7 @@ impl<'a> Fields<'a> {
         };
         if v < 0.0 || (!zero_ok && v == 0.0) {
             let need = if zero_ok { "zero or positive" } else { "positive" };
-            return Err(Diag::at(span, format!("`{key}` must be {need}, got {v}")));
+            return Err(Diag::at(span, format!("`{key}` must be {need}, got {}", super::diag::num(v))));
         }
         Ok(v)
     }

@@ -4,9 +4,10 @@ pub mod ast;
 pub mod check;
 pub mod diag;
 pub mod fields;
+pub mod limits;
 pub mod parser;
 pub mod units;
 pub mod value;
 
-pub use check::{check, load, parse_override};
+pub use check::{check, load, load_with, parse_override};
 pub use diag::Diag;

@@ -7,6 +7,7 @@ use pest::Parser;
 
 use super::ast::*;
 use super::diag::{Diag, Span};
+use super::limits::{MAX_EXPRESSION_DEPTH, MAX_PAREN_DEPTH};
 use super::units;
 
 #[derive(pest_derive::Parser)]
@@ -20,6 +21,7 @@ pub fn parse_scene(text: &str) -> Result<Vec<Statement>, Diag> {
     if text.trim().is_empty() {
         return Err(Diag::bare("the scene file is empty").with_help("a scene needs at least a material, a pack and a run block"));
     }
+    check_nesting(text)?;
     let mut pairs = DemParser::parse(Rule::scene, text).map_err(|e| pest_error(text, e))?;
     let scene = pairs.next().expect("scene rule");
     let mut out = Vec::new();
@@ -37,10 +39,12 @@ pub fn parse_scene(text: &str) -> Result<Vec<Statement>, Diag> {
 
 /// Parses a lone expression, as given to `--set NAME=EXPR`.
 pub fn parse_expression(text: &str) -> Result<Expr, String> {
-    let mut pairs = DemParser::parse(Rule::expression, text).map_err(|e| format!("cannot read `{text}`: {}", e.variant.message()))?;
+    check_nesting(text).map_err(|d| format!("cannot read `{}`: {}", shorten(text), d.message))?;
+    let mut pairs =
+        DemParser::parse(Rule::expression, text).map_err(|e| format!("cannot read `{}`: {}", shorten(text), e.variant.message()))?;
     let p = pairs.next().expect("expression");
     if p.as_span().end() != text.trim_end().len() {
-        return Err(format!("cannot read `{text}` as a value"));
+        return Err(format!("cannot read `{}` as a value", shorten(text)));
     }
     expression(p).map_err(|d| d.message)
 }
@@ -117,29 +121,54 @@ fn value_list(p: Pair<Rule>) -> Result<Vec<Expr>, Diag> {
 }
 
 fn expression(p: Pair<Rule>) -> Result<Expr, Diag> {
+    expression_at_depth(p).map(|(e, _)| e)
+}
+
+/// An expression and the depth of its tree, refused past
+/// [`MAX_EXPRESSION_DEPTH`] where it grows too deep (the evaluator and the
+/// checks recurse once per level).
+fn expression_at_depth(p: Pair<Rule>) -> Result<(Expr, usize), Diag> {
     let sp = span(&p);
+    let deeper = |depth: usize, at: Span| -> Result<usize, Diag> {
+        if depth > MAX_EXPRESSION_DEPTH {
+            return Err(Diag::at(at, format!("this expression is nested more than {MAX_EXPRESSION_DEPTH} levels deep"))
+                .with_help("each operator, minus sign, call and tuple adds a level; split it with params"));
+        }
+        Ok(depth)
+    };
     match p.as_rule() {
         Rule::expression | Rule::term => {
             let mut it = p.into_inner();
-            let mut lhs = expression(it.next().unwrap())?;
+            let (mut lhs, mut depth) = expression_at_depth(it.next().unwrap())?;
             while let Some(op) = it.next() {
-                let rhs = expression(it.next().unwrap())?;
+                let (rhs, rd) = expression_at_depth(it.next().unwrap())?;
+                let op_span = span(&op);
                 let op = op.as_str().chars().next().unwrap();
                 let s = Span::new(lhs.span().start, rhs.span().end);
+                depth = deeper(depth.max(rd) + 1, op_span)?;
                 lhs = Expr::Binary { op, lhs: Box::new(lhs), rhs: Box::new(rhs), span: s };
             }
-            Ok(lhs)
+            Ok((lhs, depth))
         }
         Rule::factor => {
-            let mut it = p.into_inner();
-            let base = expression(it.next().unwrap())?;
-            match it.next() {
-                None => Ok(base),
-                Some(_) => {
-                    let exp = expression(it.next().unwrap())?;
-                    Ok(Expr::Binary { op: '^', lhs: Box::new(base), rhs: Box::new(exp), span: sp })
+            // `a ^ b ^ c` is `a ^ (b ^ c)`: the chain is folded from the right.
+            let mut operands = Vec::new();
+            let mut ops = Vec::new();
+            for q in p.into_inner() {
+                if q.as_rule() == Rule::pow_op {
+                    ops.push(span(&q));
+                } else {
+                    operands.push(expression_at_depth(q)?);
                 }
             }
+            let (mut acc, mut depth) = operands.pop().expect("a factor has an operand");
+            while let Some((base, bd)) = operands.pop() {
+                let op_span = ops.pop().expect("one operator between two operands");
+                depth = deeper(depth.max(bd) + 1, op_span)?;
+                let s = if operands.is_empty() { sp } else { Span::new(base.span().start, acc.span().end) };
+                acc = Expr::Binary { op: '^', lhs: Box::new(base), rhs: Box::new(acc), span: s };
+            }
+            Ok((acc, depth))
         }
         Rule::unary => {
             let mut negs = 0;
@@ -148,45 +177,93 @@ fn expression(p: Pair<Rule>) -> Result<Expr, Diag> {
                 if q.as_rule() == Rule::neg_op {
                     negs += 1;
                 } else {
-                    atom = Some(expression(q)?);
+                    atom = Some(expression_at_depth(q)?);
                 }
             }
-            let mut e = atom.unwrap();
+            let (mut e, depth) = atom.unwrap();
+            let depth = deeper(depth + negs, sp)?;
             for _ in 0..negs {
                 e = Expr::Neg { inner: Box::new(e), span: sp };
             }
-            Ok(e)
+            Ok((e, depth))
         }
         Rule::quantity => {
             let mut it = p.into_inner();
             let num = it.next().unwrap();
             let value: f64 = num.as_str().parse().map_err(|_| Diag::at(sp, format!("`{}` is not a number", num.as_str())))?;
             match it.next() {
-                None => Ok(Expr::Number { value, dim: None, span: sp }),
+                None => Ok((Expr::Number { value, dim: None, span: sp }, 1)),
                 Some(u) => {
                     let (scale, dim) = units::parse_unit(u.as_str()).map_err(|m| Diag::at(span(&u), m))?;
-                    Ok(Expr::Number { value: value * scale, dim: Some(dim), span: sp })
+                    Ok((Expr::Number { value: value * scale, dim: Some(dim), span: sp }, 1))
                 }
             }
         }
-        Rule::string => Ok(Expr::Str { text: p.into_inner().next().unwrap().as_str().to_string(), span: sp }),
-        Rule::word => Ok(Expr::Word { name: p.as_str().to_string(), span: sp }),
+        Rule::string => Ok((Expr::Str { text: p.into_inner().next().unwrap().as_str().to_string(), span: sp }, 1)),
+        Rule::word => Ok((Expr::Word { name: p.as_str().to_string(), span: sp }, 1)),
         Rule::call => {
             let mut it = p.into_inner();
             let name = it.next().unwrap().as_str().to_string();
-            let args = it.map(expression).collect::<Result<_, _>>()?;
-            Ok(Expr::Call { name, args, span: sp })
+            let (args, depth) = items(it)?;
+            Ok((Expr::Call { name, args, span: sp }, deeper(depth + 1, sp)?))
         }
         Rule::tuple => {
-            let items: Vec<Expr> = p.into_inner().map(expression).collect::<Result<_, _>>()?;
+            let (items, depth) = items(p.into_inner())?;
             if items.len() == 1 {
                 // Parentheses for grouping, not a tuple.
-                return Ok(items.into_iter().next().unwrap());
+                return Ok((items.into_iter().next().unwrap(), depth));
             }
-            Ok(Expr::Tuple { items, span: sp })
+            Ok((Expr::Tuple { items, span: sp }, deeper(depth + 1, sp)?))
         }
         r => unreachable!("expression rule {r:?}"),
     }
+}
+
+/// A call's arguments or a tuple's items, and the depth of the deepest.
+fn items(pairs: pest::iterators::Pairs<Rule>) -> Result<(Vec<Expr>, usize), Diag> {
+    let mut out = Vec::new();
+    let mut depth = 0;
+    for q in pairs {
+        let (e, d) = expression_at_depth(q)?;
+        depth = depth.max(d);
+        out.push(e);
+    }
+    Ok((out, depth))
+}
+
+/// Refuses parentheses nested deeper than [`MAX_PAREN_DEPTH`] before pest
+/// sees them: pest recurses once per level and would overflow the stack
+/// long before its own limit. Parentheses in comments and strings do not
+/// count.
+fn check_nesting(text: &str) -> Result<(), Diag> {
+    let mut depth = 0usize;
+    let mut chars = text.char_indices().peekable();
+    while let Some((i, c)) = chars.next() {
+        match c {
+            '#' => {
+                while chars.peek().is_some_and(|&(_, c)| c != '\n' && c != '\r') {
+                    chars.next();
+                }
+            }
+            '"' => {
+                for (_, c) in chars.by_ref() {
+                    if c == '"' || c == '\n' || c == '\r' {
+                        break;
+                    }
+                }
+            }
+            '(' => {
+                depth += 1;
+                if depth > MAX_PAREN_DEPTH {
+                    return Err(Diag::at(Span::new(i, i + 1), format!("parentheses are nested more than {MAX_PAREN_DEPTH} deep here"))
+                        .with_help("split the expression with params"));
+                }
+            }
+            ')' => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+    }
+    Ok(())
 }
 
 fn rule_word(r: &Rule) -> Option<&'static str> {
@@ -244,7 +321,7 @@ fn pest_error(text: &str, e: pest::error::Error<Rule>) -> Diag {
     let word: String = text[pos..].chars().take_while(|c| c.is_ascii_alphanumeric() || *c == '_').collect();
     let sp = Span::new(pos, pos + word.len().max(1));
     let before = &text[..pos];
-    let line_before = before.rsplit('\n').next().unwrap_or("");
+    let line_before = before.rsplit(['\n', '\r']).next().unwrap_or("");
     let at_line_start = line_before.trim().is_empty();
     let is_keyword = TOP_KEYWORDS.contains(&word.as_str());
     let ErrorVariant::ParsingError { positives, .. } = &e.variant else {
@@ -309,4 +386,13 @@ fn pest_error(text: &str, e: pest::error::Error<Rule>) -> Diag {
     let expected = if words.is_empty() { "something else".to_string() } else { words.join(" or ") };
     let at_word: String = text[at..].chars().take_while(|c| c.is_ascii_alphanumeric() || *c == '_').collect();
     Diag::at(Span::new(at, at + at_word.len().max(1)), format!("expected {expected}, found {}", found_at(text, at)))
+}
+
+/// `text` for a message: the first 60 characters, with `...` if cut.
+fn shorten(text: &str) -> String {
+    let mut out: String = text.chars().take(60).collect();
+    if text.chars().nth(60).is_some() {
+        out.push_str("...");
+    }
+    out
 }

@@ -344,7 +344,8 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
             dt
         }
     };
-    let steps = (scene.run.duration / dt).ceil() as u64;
+    let steps = step_count(scene, dt, dt_limit)?;
+    check_history_size(scene, &monitors, steps)?;
     world.dt = dt;
 
     let v_limit = scene
@@ -436,4 +437,57 @@ impl super::Stage for Hold {
         }
         Ok(())
     }
+}
+
+/// The dynamic stage's step count, after refusing a time step that is
+/// zero, subnormal or not finite (a degenerate model: a stiffness that
+/// overflows, a mass that underflows) and a count past [`MAX_STEPS`].
+fn step_count(scene: &Scene, dt: f64, dt_limit: f64) -> Result<u64, Diag> {
+    if !dt.is_normal() || dt < 0.0 {
+        return Err(Diag::at(
+            scene.run.span,
+            format!("the time step comes out as {dt:e} s (stability limit {dt_limit:e} s): the model's stiffness, masses or boundary springs are degenerate"),
+        )
+        .with_help("check the materials' moduli and density, the disk sizes and the boundaries' `L` against each other"));
+    }
+    let steps = (scene.run.duration / dt).ceil();
+    if steps.is_nan() || steps > MAX_STEPS {
+        return Err(Diag::at(
+            scene.run.span,
+            format!(
+                "duration = {} s at dt = {dt:.4e} s is {steps:.3e} steps, over the limit of {MAX_STEPS:e}",
+                crate::lang::diag::num(scene.run.duration)
+            ),
+        )
+        .with_help("a shorter duration, or a coarser model (a larger time step)"));
+    }
+    Ok(steps as u64)
+}
+
+/// Most memory the histories may take (they are held for the summary's
+/// peaks and the script API as well as written).
+const MAX_HISTORY_BYTES: f64 = 4.0 * (1u64 << 30) as f64;
+
+/// Refuses monitors that would record more than [`MAX_HISTORY_BYTES`] of
+/// histories over the run (a long duration recorded every step).
+fn check_history_size(scene: &Scene, monitors: &[MonitorPlan], steps: u64) -> Result<(), Diag> {
+    let Some(every) = monitors.iter().map(|m| m.every).min() else {
+        return Ok(());
+    };
+    let rows = (steps / every) as f64 + 2.0;
+    let columns = 1 + monitors.iter().map(|m| m.quantities.len()).sum::<usize>();
+    let bytes = rows * columns as f64 * 8.0;
+    if bytes <= MAX_HISTORY_BYTES {
+        return Ok(());
+    }
+    let first = scene.monitors.iter().find(|m| m.every == every).map(|m| m.span).unwrap_or(scene.run.span);
+    let need = (bytes / MAX_HISTORY_BYTES).ceil() as u64 * every;
+    Err(Diag::at(
+        first,
+        format!(
+            "the histories would hold {rows:.3e} rows of {columns} columns ({:.1} GB) over {steps} steps, over the limit of 4 GiB",
+            bytes / 1e9
+        ),
+    )
+    .with_help(format!("record less often: `every = {need}` (steps) on the monitors, or fewer quantities")))
 }

@@ -181,10 +181,13 @@ pub fn run_compiled(scene: &Scene, c: &mut Compiled, opts: &RunOptions) -> Resul
     }
     let wall = dyn_start.elapsed().as_secs_f64();
     let mut recorder = ctx.recorder.take().unwrap();
-    recorder.finish(&c.world, &attrs(scene, c, steps)).map_err(failed)?;
+    let mut outputs = recorder.finish(&c.world, &attrs(scene, c, steps)).map_err(failed)?;
     let summary = summary::summary(scene, c, &recorder, wall, start_time.elapsed().as_secs_f64(), static_steps, static_ratio);
     if let Some(dir) = &opts.out {
-        summary::write_atomic(&dir.join("summary.json"), &serde_json::to_string_pretty(&summary).unwrap()).map_err(RunError::Failed)?;
+        let target = dir.join("summary.json");
+        let partial = summary::write_partial(&target, &serde_json::to_string_pretty(&summary).unwrap()).map_err(RunError::Failed)?;
+        outputs.push((partial, target));
+        summary::commit_outputs(&outputs).map_err(RunError::Failed)?;
     }
     c.refresh_forces();
     // Moved, not copied: a copy would double the model's memory at the end.

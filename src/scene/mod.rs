@@ -369,6 +369,28 @@ pub struct Callback {
     pub span: Span,
 }
 
+/// The default limit: about 20 GB of model at the ~400 B a disk measured
+/// (docs/performance.md; build::size estimates it), which fits this
+/// 24 GiB machine with room.
+pub const DEFAULT_MAX_DISKS: u64 = 50_000_000;
+
+/// Most steps a stage may take: 1e10 steps of even a 10 000-disk model
+/// would run for months here; past it a step count is a mistake (a
+/// duration in ms written as s, a time step near zero).
+pub const MAX_STEPS: f64 = 1e10;
+
+/// Limits that a run may raise from the command line (`--max-disks`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Limits {
+    pub max_disks: u64,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits { max_disks: DEFAULT_MAX_DISKS }
+    }
+}
+
 #[derive(Clone, Debug)]
 pub struct Scene {
     pub path: String,
@@ -386,6 +408,9 @@ pub struct Scene {
     pub static_stage: Option<StaticStage>,
     pub callbacks: Vec<Callback>,
     pub run: Run,
+    /// How big a model may be built (`--max-disks`), checked before any
+    /// allocation (build::size).
+    pub limits: Limits,
 }
 
 impl Scene {

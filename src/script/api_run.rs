@@ -8,6 +8,7 @@ use rhai::{Array, Dynamic, Engine, Map};
 
 use super::api_world::{column, to_array, Fallible};
 use super::sandbox::{Guard, Sandbox};
+use crate::io::files::ReadAccess;
 use crate::io::record::Recorder;
 use crate::plan::run::{RunError, RunOptions};
 
@@ -15,6 +16,10 @@ use crate::plan::run::{RunError, RunOptions};
 pub struct SceneHandle {
     pub path: PathBuf,
     pub sets: Vec<(String, String)>,
+    /// What the scene may read (its tables, its callback scripts): the
+    /// script's sandbox, so that a scene a script writes and runs cannot
+    /// read what the script may not.
+    pub access: ReadAccess,
 }
 
 pub struct RunData {
@@ -52,7 +57,7 @@ fn json_to_dynamic(v: &serde_json::Value) -> Dynamic {
 
 pub fn run_scene(h: &SceneHandle, out: Option<PathBuf>) -> Fallible<RunHandle> {
     let overrides: Vec<(String, String)> = h.sets.clone();
-    let scene = crate::lang::load(&h.path, &overrides).map_err(|(d, text)| d.render(&h.path.to_string_lossy(), &text))?;
+    let scene = crate::lang::load_with(&h.path, &overrides, &h.access).map_err(|(d, text)| d.render(&h.path.to_string_lossy(), &text))?;
     let opts = RunOptions { out: out.clone(), quiet: true };
     match crate::plan::run::run(&scene, &opts) {
         Ok(o) => Ok(RunHandle(Rc::new(RunData { recorder: o.recorder, summary: o.summary, out: out.map(|p| p.display().to_string()) }))),
@@ -66,12 +71,12 @@ pub fn register_run_api(engine: &mut Engine, sandbox: Sandbox, guard: Rc<Guard>)
     engine.register_type_with_name::<RunHandle>("RunResult");
     let sb = sandbox.clone();
     engine.register_fn("scene", move |path: &str| -> Fallible<SceneHandle> {
-        Ok(SceneHandle { path: sb.readable(path)?, sets: Vec::new() })
+        Ok(SceneHandle { path: sb.readable(path)?, sets: Vec::new(), access: sb.access() })
     });
     let sb = sandbox.clone();
     engine.register_fn("scene", move |path: &str, params: Map| -> Fallible<SceneHandle> {
         let sets = params.iter().map(|(k, v)| (k.to_string(), value_text(v))).collect();
-        Ok(SceneHandle { path: sb.readable(path)?, sets })
+        Ok(SceneHandle { path: sb.readable(path)?, sets, access: sb.access() })
     });
     engine.register_fn("set", |s: &mut SceneHandle, name: &str, v: Dynamic| -> SceneHandle {
         let mut n = s.clone();

@@ -95,10 +95,14 @@ pub struct LoadedScript {
     pub engine: Engine,
     pub ast: AST,
     pub guard: Rc<Guard>,
+    /// The script's text, to place errors that Rhai reports at the call.
+    pub text: String,
 }
 
 pub fn load_script(path: &Path, out_root: &Path, timeout: f64) -> Result<Rc<LoadedScript>, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: cannot read the script: {e}", path.display()))?;
+    let bytes =
+        crate::io::files::read_capped(path, MAX_SCRIPT_BYTES).map_err(|e| format!("{}: cannot read the script: {e}", path.display()))?;
+    let text = String::from_utf8(bytes).map_err(|_| format!("{}: the script is not UTF-8 text", path.display()))?;
     let guard = Guard::new(timeout);
     let base = path.parent().unwrap_or(Path::new("."));
     let engine = new_engine(&EngineOptions { base: base.to_path_buf(), out_root: out_root.to_path_buf(), guard: guard.clone() });
@@ -108,7 +112,20 @@ pub fn load_script(path: &Path, out_root: &Path, timeout: f64) -> Result<Rc<Load
     // The top level runs once, at load.
     guard.reset();
     engine.run_ast(&ast).map_err(|e| render_eval_error(&shown, &e))?;
-    Ok(Rc::new(LoadedScript { path: shown, engine, ast, guard }))
+    Ok(Rc::new(LoadedScript { path: shown, engine, ast, guard, text }))
+}
+
+/// Largest script file read (bytes).
+pub const MAX_SCRIPT_BYTES: u64 = 4 << 20;
+
+/// `line:col` of `fn NAME(` in a script's text, 1-based.
+fn function_line(text: &str, name: &str) -> Option<(usize, usize)> {
+    text.lines().enumerate().find_map(|(k, line)| {
+        let at = line.find("fn ")?;
+        let rest = line[at + 3..].trim_start();
+        let ok = rest.strip_prefix(name).is_some_and(|r| r.trim_start().starts_with('('));
+        ok.then_some((k + 1, at + 1))
+    })
 }
 
 pub struct ScriptCallback {
@@ -160,13 +177,17 @@ impl ScriptCallback {
             ctx.recorder = st.recorder.take();
         }
         result.map(|_| ()).map_err(|e| {
-            StepError::input(format!(
-                "{} (in callback `{}` at step {}, t = {:.6e} s)",
-                render_eval_error(&self.script.path, &e),
-                self.spec.name,
-                w.step,
-                w.t
-            ))
+            // A limit that stops the whole call (time, operations) comes
+            // back from Rhai placed at the call, which has no place in the
+            // script: it is shown at the function instead.
+            let mut shown = render_eval_error(&self.script.path, &e);
+            if e.position().is_none() {
+                if let Some((line, col)) = function_line(&self.script.text, &self.spec.function) {
+                    let rest = shown.strip_prefix(self.script.path.as_str()).unwrap_or(&shown).to_string();
+                    shown = format!("{}:{line}:{col}{rest} (in function `{}`)", self.script.path, self.spec.function);
+                }
+            }
+            StepError::input(format!("{shown} (in callback `{}` at step {}, t = {:.6e} s)", self.spec.name, w.step, w.t))
         })
     }
 }

@@ -7,7 +7,10 @@ use std::rc::Rc;
 use rhai::Engine;
 
 use super::sandbox::{Guard, Sandbox, SandboxResolver};
-use super::{DEFAULT_MAX_OPERATIONS, MAX_CALL_LEVELS};
+use super::{
+    DEFAULT_MAX_OPERATIONS, MAX_ARRAY_SIZE, MAX_CALL_LEVELS, MAX_EXPR_DEPTH, MAX_FUNCTION_EXPR_DEPTH, MAX_MAP_SIZE, MAX_MODULES,
+    MAX_STRING_SIZE,
+};
 
 pub struct EngineOptions {
     pub base: PathBuf,
@@ -19,17 +22,24 @@ pub fn new_engine(o: &EngineOptions) -> Engine {
     let mut e = Engine::new();
     e.set_max_operations(DEFAULT_MAX_OPERATIONS);
     e.set_max_call_levels(MAX_CALL_LEVELS);
-    e.set_max_expr_depths(256, 128);
+    e.set_max_expr_depths(MAX_EXPR_DEPTH, MAX_FUNCTION_EXPR_DEPTH);
+    // Sizes: a history of a million rows fits an array; past these a
+    // script is stopped with an error instead of the process aborting on
+    // an allocation (`a += a`, `s += s`, `a.pad(1e12, 0)`, `blob(1e11)`).
+    e.set_max_array_size(MAX_ARRAY_SIZE);
+    e.set_max_string_size(MAX_STRING_SIZE);
+    e.set_max_map_size(MAX_MAP_SIZE);
+    e.set_max_modules(MAX_MODULES);
     let guard = o.guard.clone();
-    e.on_progress(move |ops| {
-        if ops % 4096 == 0 && guard.exceeded() {
+    e.on_progress(move |_ops| {
+        if guard.exceeded_now() {
             Some(format!("wall-clock limit of {} s exceeded (an endless loop?)", guard.limit.get()).into())
         } else {
             None
         }
     });
     let sandbox = Sandbox::new(&o.base, &o.out_root);
-    e.set_module_resolver(SandboxResolver { sandbox: sandbox.clone() });
+    e.set_module_resolver(SandboxResolver::new(sandbox.clone()));
     super::callback::register_sim_api(&mut e);
     super::repl::register_session_api(&mut e, sandbox.clone(), o.guard.clone());
     super::api_run::register_run_api(&mut e, sandbox, o.guard.clone());

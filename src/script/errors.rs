@@ -53,6 +53,14 @@ pub fn render_eval_error(file: &str, e: &EvalAltResult) -> String {
             format!("{}: too deep a call chain (the limit is {} levels): endless recursion?", at(file, *pos), super::MAX_CALL_LEVELS)
         }
         EvalAltResult::ErrorRuntime(d, pos) => format!("{}: {}", at(file, *pos), d),
+        EvalAltResult::ErrorDataTooLarge(what, pos) => {
+            let limit = match what.as_str() {
+                w if w.contains("string") => format!("{} bytes", super::MAX_STRING_SIZE),
+                w if w.contains("map") || w.contains("Map") => format!("{} entries", super::MAX_MAP_SIZE),
+                _ => format!("{} elements", super::MAX_ARRAY_SIZE),
+            };
+            format!("{}: {} (the limit is {limit}): a value that keeps growing?", at(file, *pos), what.to_lowercase())
+        }
         other => format!("{}: {}", at(file, other.position()), strip_position(&other.to_string())),
     }
 }

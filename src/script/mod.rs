@@ -20,3 +20,14 @@ pub const DEFAULT_TIMEOUT_SECONDS: f64 = 5.0;
 pub const DEFAULT_MAX_OPERATIONS: u64 = 500_000_000;
 /// Rhai call-depth limit.
 pub const MAX_CALL_LEVELS: usize = 64;
+/// Rhai expression nesting, at the top level and in functions.
+pub const MAX_EXPR_DEPTH: usize = 256;
+pub const MAX_FUNCTION_EXPR_DEPTH: usize = 128;
+/// Elements of one array (nested arrays counted in), bytes of one blob.
+pub const MAX_ARRAY_SIZE: usize = 10_000_000;
+/// Bytes of one string.
+pub const MAX_STRING_SIZE: usize = 64 << 20;
+/// Entries of one map.
+pub const MAX_MAP_SIZE: usize = 1_000_000;
+/// Modules a script may import in all.
+pub const MAX_MODULES: usize = 256;

@@ -13,13 +13,15 @@ use super::api_world::{Fallible, WorldAccess, WorldView};
 use super::engine::{new_engine, EngineOptions};
 use super::errors::{render_eval_error, render_parse_error};
 use super::sandbox::{Guard, Sandbox};
+use crate::io::files::ReadAccess;
 use crate::plan::compile::{compile, Compiled};
 use crate::plan::Context;
-use crate::scene::Scene;
+use crate::scene::{Scene, MAX_STEPS};
 
 pub struct SessionState {
     pub path: PathBuf,
     pub sets: Vec<(String, String)>,
+    pub access: ReadAccess,
     pub scene: Scene,
     pub compiled: Compiled,
     pub ctx: Context,
@@ -45,8 +47,8 @@ impl WorldAccess for Session {
     }
 }
 
-fn build(path: &Path, sets: &[(String, String)]) -> Fallible<SessionState> {
-    let scene = crate::lang::load(path, sets).map_err(|(d, text)| d.render(&path.to_string_lossy(), &text))?;
+fn build(path: &Path, sets: &[(String, String)], access: &ReadAccess) -> Fallible<SessionState> {
+    let scene = crate::lang::load_with(path, sets, access).map_err(|(d, text)| d.render(&path.to_string_lossy(), &text))?;
     let mut compiled = compile(&scene).map_err(|d| d.render(&scene.path, &scene.text))?;
     crate::plan::run::start(&mut compiled).map_err(|e| e.message)?;
     let recorder = crate::plan::run::new_recorder(&compiled);
@@ -57,11 +59,39 @@ fn build(path: &Path, sets: &[(String, String)]) -> Fallible<SessionState> {
         }
     }
     let groups = scene.groups.iter().zip(&compiled.groups).map(|(g, m)| (g.name.clone(), m.clone())).collect();
-    Ok(SessionState { path: path.to_path_buf(), sets: sets.to_vec(), scene, compiled, ctx, groups })
+    Ok(SessionState { path: path.to_path_buf(), sets: sets.to_vec(), access: access.clone(), scene, compiled, ctx, groups })
 }
 
-pub fn load_session(path: &Path, sets: &[(String, String)]) -> Fallible<Session> {
-    Ok(Session(Rc::new(RefCell::new(build(path, sets)?))))
+/// A session on the scene at `path`, which reads its files through `access`.
+pub fn load_session(path: &Path, sets: &[(String, String)], access: &ReadAccess) -> Fallible<Session> {
+    Ok(Session(Rc::new(RefCell::new(build(path, sets, access)?))))
+}
+
+/// Steps to take for `n` asked of `advance`: refused below zero and past
+/// the step limit (`advance(i64::MAX)` would never end).
+fn step_request(n: i64) -> Fallible<u64> {
+    if n < 0 {
+        return Err(format!("advance({n}): the number of steps cannot be negative").into());
+    }
+    if n as f64 > MAX_STEPS {
+        return Err(format!("advance({n}): over the limit of {MAX_STEPS:e} steps").into());
+    }
+    Ok(n as u64)
+}
+
+/// Steps from `now` to `t` at `dt`: refused for a time that is not finite
+/// or past the step limit; a time already passed takes none.
+fn steps_to(t: f64, now: f64, dt: f64) -> Fallible<u64> {
+    let n = ((t - now) / dt).ceil();
+    if !t.is_finite() || n.is_nan() || n > MAX_STEPS {
+        return Err(format!(
+            "run_to({}): from t = {} s at dt = {dt:e} s that is over the limit of {MAX_STEPS:e} steps",
+            crate::lang::diag::num(t),
+            crate::lang::diag::num(now)
+        )
+        .into());
+    }
+    Ok(n.max(0.0) as u64)
 }
 
 fn advance(s: &Session, n: u64) -> Fallible<()> {
@@ -97,41 +127,44 @@ pub fn register_session_api(engine: &mut Engine, sandbox: Sandbox, guard: Rc<Gua
     let (sb, g) = (sandbox.clone(), guard.clone());
     engine.register_fn("load", move |path: &str| {
         let p = sb.readable(path)?;
-        native(&g, || load_session(&p, &[]))
+        native(&g, || load_session(&p, &[], &sb.access()))
     });
     let (sb, g) = (sandbox.clone(), guard.clone());
     engine.register_fn("load", move |path: &str, params: Map| {
         let sets: Vec<(String, String)> = params.iter().map(|(k, v)| (k.to_string(), super::api_run::value_text(v))).collect();
         let p = sb.readable(path)?;
-        native(&g, || load_session(&p, &sets))
+        native(&g, || load_session(&p, &sets, &sb.access()))
     });
     let g = guard.clone();
-    engine.register_fn("advance", move |s: &mut Session, n: i64| native(&g, || advance(s, n.max(0) as u64)));
+    engine.register_fn("advance", move |s: &mut Session, n: i64| {
+        let n = step_request(n)?;
+        native(&g, || advance(s, n))
+    });
     let g = guard.clone();
     engine.register_fn("run_to", move |s: &mut Session, t: f64| {
         let (now, dt) = s.with(|v| Ok((v.world.t, v.world.dt)))?;
-        let n = ((t - now) / dt).ceil().max(0.0) as u64;
+        let n = steps_to(t, now, dt)?;
         native(&g, || advance(s, n))
     });
     let g = guard.clone();
     engine.register_fn("set", move |s: &mut Session, name: &str, v: Dynamic| -> Fallible<()> {
-        let (path, mut sets) = {
+        let (path, mut sets, access) = {
             let st = s.0.borrow();
-            (st.path.clone(), st.sets.clone())
+            (st.path.clone(), st.sets.clone(), st.access.clone())
         };
         sets.retain(|(k, _)| k != name);
         sets.push((name.to_string(), super::api_run::value_text(&v)));
-        let fresh = native(&g, || build(&path, &sets))?;
+        let fresh = native(&g, || build(&path, &sets, &access))?;
         *s.0.borrow_mut() = fresh;
         Ok(())
     });
     let g = guard;
     engine.register_fn("reset", move |s: &mut Session| -> Fallible<()> {
-        let (path, sets) = {
+        let (path, sets, access) = {
             let st = s.0.borrow();
-            (st.path.clone(), st.sets.clone())
+            (st.path.clone(), st.sets.clone(), st.access.clone())
         };
-        let fresh = native(&g, || build(&path, &sets))?;
+        let fresh = native(&g, || build(&path, &sets, &access))?;
         *s.0.borrow_mut() = fresh;
         Ok(())
     });
@@ -178,6 +211,8 @@ struct Repl {
     scope: Scope<'static>,
     functions: AST,
     errors: usize,
+    /// The input line being run, 1-based: errors are numbered by it.
+    line_no: usize,
 }
 
 impl Repl {
@@ -185,7 +220,11 @@ impl Repl {
         let mut parts = args.split_whitespace();
         let file = parts.next().ok_or(":load needs a scene file")?;
         let sets: Vec<(String, String)> = parts.map(crate::lang::parse_override).collect::<Result<_, _>>()?;
-        let s = load_session(Path::new(file), &sets).map_err(|e| render_eval_error(file, &e))?;
+        // The error is a rendered diagnostic that names the file already.
+        let s = load_session(Path::new(file), &sets, &ReadAccess::anywhere()).map_err(|e| match *e {
+            rhai::EvalAltResult::ErrorRuntime(m, _) => m.to_string().trim_end().to_string(),
+            other => render_eval_error(file, &other),
+        })?;
         let n = s.with(|v| Ok(v.world.disks.len())).unwrap_or(0);
         self.scope.set_value("sim", s);
         println!("loaded {file}: {n} disks (as `sim`)");
@@ -201,7 +240,12 @@ impl Repl {
     fn feed(&mut self, line: &str) -> bool {
         self.line(line).unwrap_or_else(|e| {
             self.errors += 1;
-            eprintln!("{e}");
+            // Each input line is compiled alone, so Rhai numbers it 1.
+            match e.strip_prefix("repl:1:") {
+                Some(rest) => eprintln!("repl:{}:{rest}", self.line_no),
+                None if e.starts_with("repl:") => eprintln!("{e}"),
+                None => eprintln!("repl:{}: {e}", self.line_no),
+            }
             true
         })
     }
@@ -270,9 +314,9 @@ impl rustyline::Helper for Completer {}
 pub fn repl(scene: Option<&Path>, sets: &[(String, String)]) -> Result<usize, String> {
     let guard = Guard::new(f64::INFINITY);
     let engine = new_engine(&EngineOptions { base: PathBuf::from("."), out_root: PathBuf::from("out"), guard });
-    let mut r = Repl { engine, scope: Scope::new(), functions: AST::empty(), errors: 0 };
+    let mut r = Repl { engine, scope: Scope::new(), functions: AST::empty(), errors: 0, line_no: 0 };
     if let Some(p) = scene {
-        let s = load_session(p, sets).map_err(|e| render_eval_error(&p.display().to_string(), &e))?;
+        let s = load_session(p, sets, &ReadAccess::anywhere()).map_err(|e| render_eval_error(&p.display().to_string(), &e))?;
         r.scope.set_value("sim", s);
     }
     let words = Rc::new(RefCell::new(Vec::new()));
@@ -289,10 +333,26 @@ pub fn repl(scene: Option<&Path>, sets: &[(String, String)]) -> Result<usize, St
     refresh_words(&r, &words);
     let interactive = std::io::stdin().is_terminal();
     if !interactive {
-        for line in std::io::stdin().lock().lines() {
-            let line = line.map_err(|e| e.to_string())?;
-            if !r.feed(&line) {
+        // Piped input: lines read as bytes, so that one that is not UTF-8
+        // is reported by its number and skipped, not the end of the session.
+        let mut input = std::io::stdin().lock();
+        let mut bytes = Vec::new();
+        loop {
+            bytes.clear();
+            if input.read_until(b'\n', &mut bytes).map_err(|e| e.to_string())? == 0 {
                 break;
+            }
+            r.line_no += 1;
+            match std::str::from_utf8(&bytes) {
+                Ok(line) => {
+                    if !r.feed(line.trim_end_matches(['\n', '\r'])) {
+                        break;
+                    }
+                }
+                Err(e) => {
+                    r.errors += 1;
+                    eprintln!("repl:{}:{}: this line is not UTF-8 text; skipped", r.line_no, e.valid_up_to() + 1);
+                }
             }
         }
         return Ok(r.errors);
@@ -307,6 +367,7 @@ pub fn repl(scene: Option<&Path>, sets: &[(String, String)]) -> Result<usize, St
     loop {
         match ed.readline("demwave> ") {
             Ok(line) => {
+                r.line_no += 1;
                 let _ = ed.add_history_entry(line.as_str());
                 if !r.feed(&line) {
                     break;

@@ -2,12 +2,17 @@
 //! monitor, callback, run) into their scene structures.
 
 use super::Checker;
+use crate::io::files::{self, ReadAccess};
 use crate::lang::ast::Block;
-use crate::lang::diag::{Diag, Span};
+use crate::lang::diag::{num, Diag, Span};
 use crate::lang::fields::{keyword, number, numbers, reference, Fields};
+use crate::lang::limits::MAX_TABLE_BYTES;
 use crate::lang::units::Dim;
 use crate::lang::value::{Quantity as Q, Value, ValueKind};
 use crate::scene::*;
+
+/// Seeds from 0 to 2^53 - 1: every one of them a distinct number.
+const MAX_SEED: f64 = 9_007_199_254_740_992.0;
 use std::path::Path;
 
 const BLOCK_FIELDS_MATERIAL: &[&str] = &["density", "disk_density", "E_c", "kappa", "friction"];
@@ -128,8 +133,14 @@ impl Checker {
             }
             lambda = l;
             let (s, sspan) = f.req_num("seed", Dim::NONE)?;
-            if s < 0.0 || s.fract() != 0.0 {
-                return Err(Diag::at(sspan, "`seed` must be a whole number >= 0"));
+            // Seeds are read as numbers: past 2^53 two seeds could be the
+            // same number, so two packs meant to differ would not.
+            if s < 0.0 || s.fract() != 0.0 || s >= MAX_SEED {
+                return Err(Diag::at(
+                    sspan,
+                    format!("`seed` must be a whole number from 0 to 2^53 - 1 ({}), got {}", MAX_SEED - 1.0, num(s)),
+                )
+                .with_help("larger numbers cannot all be told apart, so two different seeds could give the same pack"));
             }
             seed = s as u64;
             radius = f.positive("radius", Dim::LENGTH, Some(r_min * (1.0 + lambda) / 2.0), false)?;
@@ -154,6 +165,21 @@ impl Checker {
             None => Vec::new(),
         };
         let row_radius = f.positive("row_radius", Dim::LENGTH, Some(1.04 * mean_r), false)?;
+        // A row disk far smaller or larger than the interior's is no
+        // boundary row (and a tiny one would mean billions of disks).
+        let (row_lo, row_hi) = (0.1 * r_min, 10.0 * r_min * lambda);
+        if pattern == Pattern::C && !(row_lo..=row_hi).contains(&row_radius) {
+            let at = f.value("row_radius")?.map(|v| v.span).unwrap_or(b.span);
+            return Err(Diag::at(
+                at,
+                format!(
+                    "`row_radius` ({} m) must lie between a tenth of `r_min` and ten largest radii ({} to {} m)",
+                    num(row_radius),
+                    num(row_lo),
+                    num(row_hi)
+                ),
+            ));
+        }
         let mut holes = Vec::new();
         if let Some(vs) = f.list("holes")? {
             for v in vs {
@@ -262,7 +288,8 @@ impl Checker {
                     _ => return Err(Diag::at(args[0].span, "table takes a file name in quotes, e.g. table(\"input.csv\")")),
                 };
                 let scale = if args.len() == 2 { amp(&args[1])? } else { 1.0 };
-                let (t, mut vals) = read_table(&self.dir.join(&file)).map_err(|m| Diag::at(span, format!("table `{file}`: {m}")))?;
+                let (t, mut vals) =
+                    read_table(&self.access, &self.dir.join(&file)).map_err(|m| Diag::at(span, format!("table `{file}`: {m}")))?;
                 vals.iter_mut().for_each(|x| *x *= scale);
                 Ok(WaveShape::Table { t, v: vals })
             }
@@ -466,6 +493,9 @@ impl Checker {
         if !script.is_file() {
             return Err(Diag::at(sv.span, format!("script file `{file}` not found (looked for {})", script.display())));
         }
+        if self.access.is_confined() {
+            self.access.check(&script).map_err(|e| Diag::at(sv.span, format!("script file `{file}`: {e}")))?;
+        }
         let fv = f.required("function")?;
         // A text param may name the function (so `--set` can switch laws).
         let function = match &fv.kind {
@@ -529,8 +559,12 @@ impl Checker {
 }
 
 /// A two-column CSV (t, value), optional header line, t increasing.
-fn read_table(path: &Path) -> Result<(Vec<f64>, Vec<f64>), String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+fn read_table(access: &ReadAccess, path: &Path) -> Result<(Vec<f64>, Vec<f64>), String> {
+    let bytes = access.read(path, MAX_TABLE_BYTES).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let text = files::utf8(bytes).map_err(|e| {
+        let (line, col) = crate::lang::diag::line_col(&e.lossy, e.offset);
+        format!("line {line}, column {col}: byte 0x{:02X} is not UTF-8 text", e.byte)
+    })?;
     let mut t = Vec::new();
     let mut v = Vec::new();
     for (i, line) in text.lines().enumerate() {

@@ -6,9 +6,11 @@ use std::path::Path;
 use super::ast::{Block, Statement};
 use super::diag::{Diag, Span};
 use super::fields::{numbers, reference, Fields};
+use super::limits::MAX_SCENE_BYTES;
 use super::parser::{parse_expression, parse_scene};
 use super::units::Dim;
 use super::value::{eval, DimState, Env, Value, ValueKind};
+use crate::io::files::{self, ReadAccess};
 use crate::scene::*;
 
 mod blocks;
@@ -23,21 +25,36 @@ pub fn parse_override(text: &str) -> Result<(String, String), String> {
     }
 }
 
-/// Reads and checks a scene file.
+/// Reads and checks a scene file given by the user: any file they can read.
 pub fn load(path: &Path, overrides: &Overrides) -> Result<Scene, (Diag, String)> {
-    let text = std::fs::read_to_string(path).map_err(|e| (Diag::bare(format!("cannot read the scene file: {e}")), String::new()))?;
+    load_with(path, overrides, &ReadAccess::anywhere())
+}
+
+/// Reads and checks a scene file, reading it and every file it names
+/// (tables, callback scripts) through `access`.
+pub fn load_with(path: &Path, overrides: &Overrides, access: &ReadAccess) -> Result<Scene, (Diag, String)> {
+    let bytes = access.read(path, MAX_SCENE_BYTES).map_err(|e| (Diag::bare(format!("cannot read the scene file: {e}")), String::new()))?;
+    let text = files::utf8(bytes).map_err(|e| {
+        let d = Diag::at(Span::new(e.offset, e.offset + 1), format!("byte 0x{:02X} is not UTF-8 text; a scene file must be UTF-8", e.byte))
+            .with_help("save the file as UTF-8 (plain ASCII is UTF-8 too)");
+        (d, e.lossy)
+    })?;
     // A byte-order mark (some editors write one) is not part of the scene.
     let text = match text.strip_prefix('\u{feff}') {
         Some(rest) => rest.to_string(),
         None => text,
     };
-    check(&path.to_string_lossy(), &text, overrides).map_err(|d| (d, text))
+    check_with(&path.to_string_lossy(), &text, overrides, access).map_err(|d| (d, text))
 }
 
 pub fn check(path: &str, text: &str, overrides: &Overrides) -> Result<Scene, Diag> {
+    check_with(path, text, overrides, &ReadAccess::anywhere())
+}
+
+fn check_with(path: &str, text: &str, overrides: &Overrides, access: &ReadAccess) -> Result<Scene, Diag> {
     let statements = parse_scene(text)?;
     let dir = Path::new(path).parent().map(|p| p.to_path_buf()).unwrap_or_default();
-    let mut c = Checker { env: Env::default(), dir, scene_path: path.to_string() };
+    let mut c = Checker { env: Env::default(), dir, scene_path: path.to_string(), access: access.clone() };
     let params = c.params(&statements, overrides)?;
     c.rest(&statements, params, text)
 }
@@ -46,6 +63,8 @@ struct Checker {
     env: Env,
     dir: std::path::PathBuf,
     scene_path: String,
+    /// What the scene's own file references (tables, scripts) may read.
+    access: ReadAccess,
 }
 
 fn duplicate(kind: &str, name: &str, span: Span) -> Diag {
@@ -278,7 +297,12 @@ impl Checker {
             [] => None,
             [b] => {
                 let mut f = Fields::new(b, &self.env, "the static block")?;
-                let max_steps = f.positive("steps", Dim::NONE, Some(20000.0), false)? as u64;
+                let max_steps = f.positive("steps", Dim::NONE, Some(20000.0), false)?;
+                if max_steps > MAX_STEPS {
+                    let at = f.value("steps")?.map(|v| v.span).unwrap_or(b.span);
+                    return Err(Diag::at(at, format!("`steps` ({max_steps:e}) is over the limit of {MAX_STEPS:e} steps")));
+                }
+                let max_steps = max_steps as u64;
                 let damping = f.positive("damping", Dim::NONE, Some(0.7), true)?;
                 let ratio = f.positive("ratio", Dim::NONE, Some(1e-5), false)?;
                 f.finish(BLOCK_FIELDS_STATIC)?;
@@ -334,6 +358,7 @@ impl Checker {
             static_stage,
             callbacks,
             run,
+            limits: Default::default(),
         })
     }
 }

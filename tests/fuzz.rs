@@ -1,0 +1,734 @@
+//! A deterministic mutation fuzzer of `demwave check`.
+//!
+//! The corpus is every `.dem` file under `scripts/` (the paper scenes at
+//! their scaled sizes, through `--set`) and every ```dem block of the
+//! language, boundaries and scripting references. Each case mutates one
+//! scene one to three times (byte ranges deleted or duplicated, lines
+//! swapped, the text truncated, hostile tokens inserted, number literals
+//! replaced by extreme values), all on bytes, so a scene may be invalid
+//! UTF-8. A few fixed hostile scenes run every time too, and every
+//! unmutated scene must check.
+//!
+//! Every case runs the binary in a folder of its own under the system temp
+//! folder, as `demwave check scene.dem --set ...`, under a 4 GiB
+//! address-space limit and a wall-time bound, two at a time. A case passes
+//! when demwave exits 0 or 2 without a panic or an abort in its stderr, and
+//! an exit 2 begins with a diagnostic: `scene.dem:LINE:COL: message`,
+//! `scene.dem: message`, or `error: message`. (A callback script is read
+//! and compiled by `check`; its own errors name it instead of the scene:
+//! `viscous_in_rhai.rhai:LINE:COL: message`. Only the files written next to
+//! the scene are accepted in that place.)
+//!
+//! All failures are collected: each failing scene is kept under
+//! `target/fuzz-failures/case-N.dem` with `case-N.txt` (how it was made,
+//! its command line, its stderr). A summary goes to stdout (shown with
+//! `--nocapture`) and to `target/fuzz-summary.txt`.
+//!
+//! Environment: DEMWAVE_FUZZ_CASES (mutated cases, default 2000),
+//! DEMWAVE_FUZZ_SEED (the PRNG's seed), DEMWAVE_FUZZ_TIMEOUT (seconds per
+//! case, default 20).
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+const SCENE: &str = "scene.dem";
+const DEFAULT_CASES: usize = 2000;
+const DEFAULT_SEED: u64 = 0x00de_3a7e_f022_2024;
+const DEFAULT_TIMEOUT_SECONDS: f64 = 20.0;
+/// The child's address-space limit, KiB (`ulimit -v`): 4 GiB.
+const MEMORY_KIB: u64 = 4 << 20;
+/// Cases run at once (the CI machine has 2 cores).
+const WORKERS: usize = 2;
+/// Failures listed in the assertion message (all are saved).
+const SHOWN_FAILURES: usize = 20;
+/// The origin of the fixed hostile cases.
+const FIXED: &str = "fixed hostile scene";
+
+/// The paper scenes are large at their default sizes; these are their
+/// scaled versions (viscous_in_rhai.dem is the paper bar too).
+const SCALED: &[(&str, &[&str])] = &[
+    ("bar_lf_rv.dem", &["length=200", "height=5", "T=0.1", "duration=0.45"]),
+    ("bar_input.dem", &["length=100", "height=5", "T=0.1", "duration=0.3"]),
+    ("lamb.dem", &["size=25", "T=0.1", "monitor_x=5", "duration=0.45"]),
+    ("tunnel.dem", &["width=60", "height=60", "tunnel_r=5", "T=0.05", "duration=0.15"]),
+    ("viscous_in_rhai.dem", &["length=200", "height=5", "T=0.1", "duration=0.45"]),
+];
+
+/// Text in stderr that means a crash, whatever the exit code.
+const CRASH_TEXT: &[&str] = &["panicked", "has overflowed its stack", "fatal runtime error", "memory allocation of"];
+
+/// The documents whose ```dem blocks join the corpus.
+const DOCS: &[&str] = &["docs/language.md", "docs/boundaries.md", "docs/scripting.md"];
+
+/// splitmix64: a tiny fixed-seed generator, the same sequence everywhere.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in 0..n (n > 0).
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n as u64) as usize
+    }
+
+    /// Uniform in 0..=n.
+    fn upto(&mut self, n: usize) -> usize {
+        self.below(n + 1)
+    }
+
+    fn pick<'a, T>(&mut self, items: &'a [T]) -> &'a T {
+        &items[self.below(items.len())]
+    }
+}
+
+/// An unmutated scene of the corpus.
+struct Seed {
+    /// Where it comes from: `scripts/paper/lamb.dem`, `docs/language.md:571`.
+    origin: String,
+    text: Vec<u8>,
+    sets: Vec<String>,
+    /// Files written next to the scene (tables, callback scripts).
+    aux: Vec<(String, Vec<u8>)>,
+}
+
+struct Case {
+    id: usize,
+    seed: usize,
+    /// How the scene was made, for the report.
+    label: String,
+    text: Vec<u8>,
+    /// The unmutated seeds must check (exit 0), not only fail cleanly.
+    must_pass: bool,
+}
+
+enum Status {
+    Exit(i32),
+    Signal(i32),
+    Timeout,
+}
+
+struct Outcome {
+    status: Status,
+    stderr: Vec<u8>,
+    seconds: f64,
+}
+
+struct Block {
+    line: usize,
+    info: String,
+    text: String,
+}
+
+/// The fenced blocks of a markdown document (as tests/docs_examples.rs).
+fn fenced_blocks(doc: &str) -> Vec<Block> {
+    let mut out = Vec::new();
+    let mut open: Option<Block> = None;
+    for (k, line) in doc.lines().enumerate() {
+        let fence = line.trim_start().starts_with("```");
+        match open.take() {
+            None if fence => open = Some(Block { line: k + 1, info: line.trim_start()[3..].trim().to_string(), text: String::new() }),
+            None => {}
+            Some(b) if fence => out.push(b),
+            Some(mut b) => {
+                b.text.push_str(line);
+                b.text.push('\n');
+                open = Some(b);
+            }
+        }
+    }
+    assert!(open.is_none(), "unclosed code block");
+    out
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// The cargo target folder (respects CARGO_TARGET_DIR).
+fn target_dir() -> PathBuf {
+    Path::new(env!("CARGO_TARGET_TMPDIR")).parent().expect("target/tmp has a parent").to_path_buf()
+}
+
+fn dem_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    let mut entries: Vec<PathBuf> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()).collect();
+    entries.sort();
+    for p in entries {
+        if p.is_dir() {
+            dem_files(&p, out);
+        } else if p.extension().is_some_and(|e| e == "dem") {
+            out.push(p);
+        }
+    }
+}
+
+fn corpus() -> Vec<Seed> {
+    let repo = root();
+    let mut seeds = Vec::new();
+
+    let mut scenes = Vec::new();
+    dem_files(&repo.join("scripts"), &mut scenes);
+    for path in scenes {
+        let name = path.file_name().unwrap().to_string_lossy().to_string();
+        let dir = path.parent().unwrap();
+        // The other files of its folder: callback scripts, tables.
+        let mut aux: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.is_file() && p.extension().is_none_or(|e| e != "dem"))
+            .map(|p| (p.file_name().unwrap().to_string_lossy().to_string(), std::fs::read(&p).unwrap()))
+            .collect();
+        aux.sort();
+        let sets = SCALED.iter().find(|(n, _)| *n == name).map(|(_, s)| s.iter().map(|s| s.to_string()).collect()).unwrap_or_default();
+        let origin = path.strip_prefix(&repo).unwrap().display().to_string();
+        seeds.push(Seed { origin, text: std::fs::read(&path).unwrap(), sets, aux });
+    }
+    assert!(seeds.len() >= 4, "expected the scenes of scripts/, found {}", seeds.len());
+    for (name, _) in SCALED {
+        assert!(seeds.iter().any(|s| s.origin.ends_with(&format!("/{name}"))), "scripts/ has no {name} any more: update SCALED");
+    }
+
+    for doc_name in DOCS {
+        let doc = std::fs::read_to_string(repo.join(doc_name)).unwrap_or_else(|e| panic!("read {doc_name}: {e}"));
+        let blocks = fenced_blocks(&doc);
+        let lang = |b: &Block| b.info.split_whitespace().next().unwrap_or("").to_string();
+        let aux: Vec<(String, Vec<u8>)> = blocks
+            .iter()
+            .filter_map(|b| b.info.split_once(" file=").map(|(_, n)| (n.trim().to_string(), b.text.clone().into_bytes())))
+            .collect();
+        let before = seeds.len();
+        // The scenes of `dem file=NAME` blocks are scenes too (and stay
+        // written, unmutated, under their names).
+        for b in blocks.iter().filter(|b| lang(b) == "dem") {
+            seeds.push(Seed {
+                origin: format!("{doc_name}:{}", b.line),
+                text: b.text.clone().into_bytes(),
+                sets: Vec::new(),
+                aux: aux.clone(),
+            });
+        }
+        assert!(seeds.len() > before, "{doc_name} has no ```dem block");
+    }
+    seeds
+}
+
+/// The insertion dictionary.
+fn dictionary() -> Vec<Vec<u8>> {
+    let mut d: Vec<Vec<u8>> = Vec::new();
+    let words = "param material pack boundary monitor run static drive load callback group wave fix gravity \
+                 { } ( ) = , ^ * / + - \" # \
+                 0 -1 1e300 1e-300 1e308 2^64 18446744073709551616 9007199254740993 0.0 5e-324 -0 nan inf \
+                 m s kg Pa Hz g m/s kg/m3 \
+                 viscous viscous_spring free_field fixed A B C auto bound \
+                 radius r_min row_radius box pattern";
+    d.extend(words.split_whitespace().map(|w| w.as_bytes().to_vec()));
+    for t in [r#"table("/dev/zero")"#, r#"table("../../../etc/passwd")"#, r#""\r""#, r#""\r\n""#, r#""\t""#] {
+        d.push(t.as_bytes().to_vec());
+    }
+    d.push(b"\r".to_vec());
+    d.push(b"\xff\xfe".to_vec());
+    d.push(b"\0".to_vec());
+    d.push("9".repeat(20_000).into_bytes());
+    d.push("(".repeat(2000).into_bytes());
+    d.push("-".repeat(2000).into_bytes());
+    d.push("1+".repeat(2000).into_bytes());
+    d.push(format!("{}1{}", "(".repeat(5000), ")".repeat(5000)).into_bytes());
+    d.push(power_chain(4000).into_bytes());
+    d
+}
+
+/// Values a number literal is replaced with.
+const EXTREMES: &[&str] = &[
+    "0",
+    "-1",
+    "1e300",
+    "1e-300",
+    "1e308",
+    "2^64",
+    "18446744073709551616",
+    "9007199254740993",
+    "0.0",
+    "5e-324",
+    "-0",
+    "nan",
+    "inf",
+    "1e-4",
+    "1e-300",
+    "1e9",
+    "1e32",
+];
+
+/// `2^2^...^2`, `terms` twos.
+fn power_chain(terms: usize) -> String {
+    vec!["2"; terms].join("^")
+}
+
+fn is_ident(c: u8) -> bool {
+    c.is_ascii_alphanumeric() || c == b'_'
+}
+
+/// Byte spans of the number literals (`12`, `0.25`, `1.25e9`), not the
+/// digits inside names (`P1`, `E_c2`).
+fn number_spans(t: &[u8]) -> Vec<(usize, usize)> {
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < t.len() {
+        if t[i].is_ascii_digit() {
+            let start = i;
+            while i < t.len() && (t[i].is_ascii_digit() || t[i] == b'.') {
+                i += 1;
+            }
+            if i < t.len() && (t[i] == b'e' || t[i] == b'E') {
+                let mut j = i + 1;
+                if j < t.len() && (t[j] == b'+' || t[j] == b'-') {
+                    j += 1;
+                }
+                if j < t.len() && t[j].is_ascii_digit() {
+                    while j < t.len() && t[j].is_ascii_digit() {
+                        j += 1;
+                    }
+                    i = j;
+                }
+            }
+            out.push((start, i));
+        } else if is_ident(t[i]) {
+            while i < t.len() && is_ident(t[i]) {
+                i += 1;
+            }
+        } else {
+            i += 1;
+        }
+    }
+    out
+}
+
+/// A range length: mostly short, sometimes long.
+fn range_len(rng: &mut Rng, avail: usize) -> usize {
+    let cap = *rng.pick(&[8, 64, 512, usize::MAX]);
+    1 + rng.below(avail.min(cap).max(1))
+}
+
+/// A position to insert at: anywhere, or after a space, `=` or newline
+/// (where a token starts).
+fn insert_at(rng: &mut Rng, t: &[u8]) -> usize {
+    if rng.below(2) == 0 {
+        let starts: Vec<usize> = (0..t.len()).filter(|&k| matches!(t[k], b' ' | b'=' | b'\n')).map(|k| k + 1).collect();
+        if !starts.is_empty() {
+            return *rng.pick(&starts);
+        }
+    }
+    rng.upto(t.len())
+}
+
+fn shown(token: &[u8]) -> String {
+    let s = String::from_utf8_lossy(token);
+    if s.chars().count() > 16 {
+        format!("{:?}...({} bytes)", s.chars().take(12).collect::<String>(), token.len())
+    } else {
+        format!("{s:?}")
+    }
+}
+
+/// Applies one mutation; returns its description.
+fn mutate(rng: &mut Rng, t: &mut Vec<u8>, dict: &[Vec<u8>]) -> String {
+    let n = t.len();
+    match rng.below(7) {
+        0 if n > 0 => {
+            let a = rng.below(n);
+            let len = range_len(rng, n - a);
+            t.drain(a..a + len);
+            format!("delete {a}..{}", a + len)
+        }
+        1 if n > 0 => {
+            let a = rng.below(n);
+            let len = range_len(rng, n - a);
+            let chunk = t[a..a + len].to_vec();
+            let at = if rng.below(2) == 0 { a + len } else { rng.upto(n) };
+            t.splice(at..at, chunk);
+            format!("duplicate {a}..{} at {at}", a + len)
+        }
+        2 if n > 0 => {
+            let mut lines: Vec<Vec<u8>> = t.split_inclusive(|&c| c == b'\n').map(|l| l.to_vec()).collect();
+            let i = rng.below(lines.len());
+            // Another line when there is one.
+            let j = (i + 1 + rng.below(lines.len().max(2) - 1)) % lines.len();
+            lines.swap(i, j);
+            *t = lines.concat();
+            format!("swap lines {} and {}", i + 1, j + 1)
+        }
+        3 if n > 0 => {
+            let at = rng.below(n);
+            t.truncate(at);
+            format!("truncate at {at}")
+        }
+        4 | 5 => {
+            let spans = number_spans(t);
+            if spans.is_empty() {
+                return mutate(rng, t, dict);
+            }
+            let (a, b) = *rng.pick(&spans);
+            let v = *rng.pick(EXTREMES);
+            let old = String::from_utf8_lossy(&t[a..b]).to_string();
+            t.splice(a..b, v.bytes());
+            format!("number {old} at {a} -> {v}")
+        }
+        _ => {
+            let token = rng.pick(dict);
+            let at = insert_at(rng, t);
+            t.splice(at..at, token.iter().copied());
+            format!("insert {} at {at}", shown(token))
+        }
+    }
+}
+
+/// A small valid scene for the fixed hostile cases.
+const BASE: &str = "\
+material rock {
+  density = 2500 kg/m3
+  E_c     = 1e9 Pa
+}
+pack ground {
+  pattern = A
+  box     = (0, 0, 10, 2)
+  radius  = 0.25
+}
+run {
+  duration = 0.01 s
+}
+";
+
+fn fixed_cases() -> Vec<(String, Vec<u8>)> {
+    let with_param = |expr: String| format!("param a = {expr}\n{BASE}").into_bytes();
+    let pack = |from: &str, to: &str| {
+        assert!(BASE.contains(from));
+        BASE.replace(from, to).into_bytes()
+    };
+    vec![
+        ("parens nested 10000 deep".into(), with_param(format!("{}1{}", "(".repeat(10_000), ")".repeat(10_000)))),
+        ("a sum of 9000 terms".into(), with_param(vec!["1"; 9000].join(" + "))),
+        ("9000 unary minuses".into(), with_param(format!("{}1", "-".repeat(9000)))),
+        ("a power chain of 8000 terms".into(), with_param(power_chain(8000))),
+        ("radius = 1e-300".into(), pack("radius  = 0.25", "radius  = 1e-300")),
+        ("a box of 1e308".into(), pack("(0, 0, 10, 2)", "(0, 0, 1e308, 1e308)")),
+        (
+            "Pattern C, row_radius = 1e-300".into(),
+            pack("pattern = A", "pattern = C  r_min = 0.2  lambda = 1.5  seed = 1  row_radius = 1e-300"),
+        ),
+        ("an empty file".into(), Vec::new()),
+        ("only \\r".into(), b"\r".to_vec()),
+    ]
+}
+
+/// The cases: each seed unmutated, the fixed hostile scenes (whose seed,
+/// `FIXED`, is pushed after the corpus), then `mutated` mutants of random
+/// seeds, one to three mutations each.
+fn cases(seeds: &[Seed], mutated: usize, rng_seed: u64) -> Vec<Case> {
+    let mut out = Vec::new();
+    for (k, s) in seeds.iter().enumerate() {
+        out.push(Case { id: out.len(), seed: k, label: "unmutated".into(), text: s.text.clone(), must_pass: true });
+    }
+    // The fixed cases go with a seed of their own: no files, no --set.
+    let fixed = seeds.len();
+    for (label, text) in fixed_cases() {
+        out.push(Case { id: out.len(), seed: fixed, label, text, must_pass: false });
+    }
+    let dict = dictionary();
+    let mut rng = Rng(rng_seed);
+    for _ in 0..mutated {
+        let seed = rng.below(seeds.len());
+        let mut text = seeds[seed].text.clone();
+        let ops: Vec<String> = (0..1 + rng.below(3)).map(|_| mutate(&mut rng, &mut text, &dict)).collect();
+        out.push(Case { id: out.len(), seed, label: ops.join("; "), text, must_pass: false });
+    }
+    out
+}
+
+fn args(seed: &Seed) -> Vec<String> {
+    let mut a = vec!["check".to_string(), SCENE.to_string()];
+    for s in &seed.sets {
+        a.push("--set".into());
+        a.push(s.clone());
+    }
+    a
+}
+
+/// Runs `demwave <args>` in `dir` under the memory limit, killed at the
+/// deadline.
+fn run(dir: &Path, capture: &Path, args: &[String], timeout: Duration) -> Outcome {
+    let out_path = capture.with_extension("stdout");
+    let err_path = capture.with_extension("stderr");
+    let stdout = std::fs::File::create(&out_path).unwrap();
+    let stderr = std::fs::File::create(&err_path).unwrap();
+    let start = Instant::now();
+    let mut child = Command::new("sh")
+        .arg("-c")
+        .arg(format!("ulimit -v {MEMORY_KIB} || exit 125; exec \"$0\" \"$@\""))
+        .arg(env!("CARGO_BIN_EXE_demwave"))
+        .args(args)
+        .current_dir(dir)
+        .stdin(Stdio::null())
+        .stdout(stdout)
+        .stderr(stderr)
+        .spawn()
+        .expect("start sh");
+    let status = loop {
+        if let Some(st) = child.try_wait().expect("wait for demwave") {
+            use std::os::unix::process::ExitStatusExt;
+            break match (st.code(), st.signal()) {
+                (Some(c), _) => Status::Exit(c),
+                (None, Some(s)) => Status::Signal(s),
+                (None, None) => Status::Signal(-1),
+            };
+        }
+        if start.elapsed() > timeout {
+            let _ = child.kill();
+            let _ = child.wait();
+            break Status::Timeout;
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    };
+    let seconds = start.elapsed().as_secs_f64();
+    let stderr = std::fs::read(&err_path).unwrap_or_default();
+    let _ = std::fs::remove_file(&out_path);
+    let _ = std::fs::remove_file(&err_path);
+    Outcome { status, stderr, seconds }
+}
+
+/// `LINE:COL: message` (after `file:`).
+fn located(rest: &str) -> bool {
+    fn digits(s: &str) -> Option<&str> {
+        let n = s.bytes().take_while(u8::is_ascii_digit).count();
+        (n > 0).then(|| &s[n..])
+    }
+    digits(rest).and_then(|r| r.strip_prefix(':')).and_then(digits).and_then(|r| r.strip_prefix(": ")).is_some_and(|m| !m.trim().is_empty())
+}
+
+/// The first line of an exit 2's stderr is a diagnostic.
+fn well_formed(first: &str, files: &[&str]) -> bool {
+    if first.strip_prefix("error: ").is_some_and(|m| !m.trim().is_empty()) {
+        return true;
+    }
+    files.iter().any(|f| {
+        first
+            .strip_prefix(f)
+            .and_then(|r| r.strip_prefix(':'))
+            .is_some_and(|r| located(r) || r.strip_prefix(' ').is_some_and(|m| !m.trim().is_empty() && !m.starts_with(' ')))
+    })
+}
+
+/// Why an outcome fails, or None.
+fn verdict(case: &Case, seed: &Seed, o: &Outcome) -> Option<String> {
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    let first = stderr.lines().next().unwrap_or("");
+    if let Some(t) = CRASH_TEXT.iter().find(|t| stderr.contains(**t)) {
+        return Some(format!("stderr contains `{t}`"));
+    }
+    match o.status {
+        Status::Timeout => Some("timeout".into()),
+        Status::Signal(s) => Some(format!("killed by signal {s}")),
+        Status::Exit(0) => None,
+        Status::Exit(2) if case.must_pass => Some("an unmutated scene must check (exit 0), exit 2".into()),
+        Status::Exit(2) => {
+            let mut files = vec![SCENE];
+            files.extend(seed.aux.iter().map(|(n, _)| n.as_str()));
+            (!well_formed(first, &files)).then(|| "exit 2 without a diagnostic as its first line".into())
+        }
+        Status::Exit(c) => Some(format!("exit {c}")),
+    }
+}
+
+fn status_key(s: &Status) -> String {
+    match s {
+        Status::Exit(c) => format!("exit {c}"),
+        Status::Signal(s) => format!("signal {s}"),
+        Status::Timeout => "timeout".into(),
+    }
+}
+
+fn clip(s: &str, n: usize) -> String {
+    if s.chars().count() > n {
+        format!("{}...", s.chars().take(n).collect::<String>())
+    } else {
+        s.to_string()
+    }
+}
+
+fn env_or<T: std::str::FromStr>(name: &str, default: T) -> T {
+    match std::env::var(name) {
+        Ok(v) => v.trim().parse().unwrap_or_else(|_| panic!("{name}={v}: not a number")),
+        Err(_) => default,
+    }
+}
+
+#[test]
+fn mutated_scenes_check_or_fail_cleanly() {
+    let mutated: usize = env_or("DEMWAVE_FUZZ_CASES", DEFAULT_CASES);
+    let rng_seed: u64 = env_or("DEMWAVE_FUZZ_SEED", DEFAULT_SEED);
+    let timeout = Duration::from_secs_f64(env_or("DEMWAVE_FUZZ_TIMEOUT", DEFAULT_TIMEOUT_SECONDS));
+
+    let mut seeds = corpus();
+    let cases = cases(&seeds, mutated, rng_seed);
+    let corpus_len = seeds.len();
+    seeds.push(Seed { origin: FIXED.into(), text: BASE.as_bytes().to_vec(), sets: Vec::new(), aux: Vec::new() });
+    let tmp = std::env::temp_dir().join(format!("demwave-fuzz-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir_all(&tmp).unwrap();
+    let saved = target_dir().join("fuzz-failures");
+    let _ = std::fs::remove_dir_all(&saved);
+
+    let start = Instant::now();
+    let next = AtomicUsize::new(0);
+    let results: Mutex<Vec<Option<Outcome>>> = Mutex::new((0..cases.len()).map(|_| None).collect());
+    std::thread::scope(|scope| {
+        for _ in 0..WORKERS {
+            scope.spawn(|| loop {
+                let k = next.fetch_add(1, Ordering::Relaxed);
+                let Some(case) = cases.get(k) else { break };
+                let seed = &seeds[case.seed];
+                let dir = tmp.join(format!("case-{}", case.id));
+                std::fs::create_dir_all(&dir).unwrap();
+                for (name, text) in &seed.aux {
+                    std::fs::write(dir.join(name), text).unwrap();
+                }
+                std::fs::write(dir.join(SCENE), &case.text).unwrap();
+                let o = run(&dir, &tmp.join(format!("case-{}", case.id)), &args(seed), timeout);
+                let _ = std::fs::remove_dir_all(&dir);
+                results.lock().unwrap()[k] = Some(o);
+            });
+        }
+    });
+    let wall = start.elapsed().as_secs_f64();
+    let _ = std::fs::remove_dir_all(&tmp);
+    let results: Vec<Outcome> = results.into_inner().unwrap().into_iter().map(|o| o.expect("every case ran")).collect();
+
+    let mut counts: BTreeMap<String, usize> = BTreeMap::new();
+    let mut failures = Vec::new();
+    for (case, o) in cases.iter().zip(&results) {
+        *counts.entry(status_key(&o.status)).or_default() += 1;
+        let seed = &seeds[case.seed];
+        let Some(why) = verdict(case, seed, o) else { continue };
+        std::fs::create_dir_all(&saved).unwrap();
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        let cmd = format!("demwave {}", args(seed).join(" "));
+        let aux: Vec<&str> = seed.aux.iter().map(|(n, _)| n.as_str()).collect();
+        std::fs::write(saved.join(format!("case-{}.dem", case.id)), &case.text).unwrap();
+        std::fs::write(
+            saved.join(format!("case-{}.txt", case.id)),
+            format!(
+                "case {}: {}\nseed: {} ({})\nfiles next to the scene: {} (from the seed's folder or document)\ncommand: {cmd}\n\
+                 result: {} after {:.2} s: {why}\n--- stderr\n{}\n",
+                case.id,
+                why,
+                seed.origin,
+                case.label,
+                if aux.is_empty() { "none".to_string() } else { aux.join(", ") },
+                status_key(&o.status),
+                o.seconds,
+                clip(&stderr, 64 << 10)
+            ),
+        )
+        .unwrap();
+        failures.push(format!(
+            "case-{} [{}: {}] {why} ({:.1} s)\n    {cmd}\n    stderr: {}",
+            case.id,
+            seed.origin,
+            clip(&case.label, 160),
+            o.seconds,
+            clip(&stderr.lines().filter(|l| !l.trim().is_empty()).take(2).collect::<Vec<_>>().join(" / "), 240)
+        ));
+    }
+
+    let timeouts = results.iter().filter(|o| matches!(o.status, Status::Timeout)).count();
+    let (slow_k, slow) = results.iter().enumerate().max_by(|a, b| a.1.seconds.total_cmp(&b.1.seconds)).expect("cases");
+    // The slowest case that passed: how close the healthy cases come to
+    // the time bound.
+    let slow_ok = cases
+        .iter()
+        .zip(&results)
+        .filter(|(c, o)| verdict(c, &seeds[c.seed], o).is_none())
+        .max_by(|a, b| a.1.seconds.total_cmp(&b.1.seconds))
+        .map(|(c, o)| format!("case-{} ({}) {:.2} s", c.id, seeds[c.seed].origin, o.seconds))
+        .unwrap_or_else(|| "none".into());
+    let per_code: Vec<String> = counts.iter().map(|(k, n)| format!("{k}: {n}")).collect();
+    let summary = format!(
+        "fuzz: {} cases ({} seeds, {} fixed, {mutated} mutated; DEMWAVE_FUZZ_SEED={rng_seed:#x}); {}; {timeouts} timeouts; \
+         wall {wall:.1} s on {WORKERS} workers; slowest case-{slow_k} ({} [{}]) {:.2} s; slowest passing {slow_ok}; {} failures",
+        cases.len(),
+        corpus_len,
+        fixed_cases().len(),
+        per_code.join(", "),
+        seeds[cases[slow_k].seed].origin,
+        clip(&cases[slow_k].label, 80),
+        slow.seconds,
+        failures.len()
+    );
+    println!("{summary}");
+    std::fs::write(target_dir().join("fuzz-summary.txt"), format!("{summary}\n")).unwrap();
+
+    let more = failures.len().saturating_sub(SHOWN_FAILURES);
+    assert!(
+        failures.is_empty(),
+        "{} of {} cases fail (inputs and stderr saved in {}):\n\n{}{}",
+        failures.len(),
+        cases.len(),
+        saved.display(),
+        failures.iter().take(SHOWN_FAILURES).cloned().collect::<Vec<_>>().join("\n"),
+        if more > 0 { format!("\n... and {more} more") } else { String::new() }
+    );
+}
+
+/// The verdict itself: the designed diagnostics pass, crashes and
+/// anything else do not.
+#[test]
+fn the_verdict_accepts_diagnostics_and_rejects_crashes() {
+    let files = [SCENE, "hello.rhai"];
+    for ok in [
+        "scene.dem:3:27: script file `x.rhai` not found (looked for x.rhai)",
+        "scene.dem: the scene file is empty",
+        "scene.dem: --set length: the scene has no param `length`",
+        "error: --threads must be at least 1",
+        "hello.rhai:1:25: syntax error: Unexpected ';'",
+    ] {
+        assert!(well_formed(ok, &files), "rejected: {ok}");
+    }
+    for bad in [
+        "",
+        "thread 'main' (7) panicked at src/lang/parser.rs:1:1:",
+        "memory allocation of 4294967296 bytes failed",
+        "scene.dem:3: a line without a column",
+        "scene.dem:3:x: not a column",
+        "scene.dem:3:4:",
+        "scene.dem:3:4: ",
+        "scene.dem:",
+        "scene.dem: ",
+        "scene.dem",
+        "other.dem:1:1: a file not written next to the scene",
+        "Error: not the command line's form",
+        "error: ",
+    ] {
+        assert!(!well_formed(bad, &files), "accepted: {bad:?}");
+    }
+
+    let seed = Seed { origin: "test".into(), text: Vec::new(), sets: Vec::new(), aux: Vec::new() };
+    let case = |must_pass| Case { id: 0, seed: 0, label: String::new(), text: Vec::new(), must_pass };
+    let outcome = |status, stderr: &str| Outcome { status, stderr: stderr.as_bytes().to_vec(), seconds: 0.0 };
+    let fails = |c: &Case, o: Outcome| verdict(c, &seed, &o).is_some();
+    assert!(!fails(&case(false), outcome(Status::Exit(0), "")));
+    assert!(!fails(&case(false), outcome(Status::Exit(2), "scene.dem:1:1: unknown keyword `x`\n")));
+    assert!(fails(&case(true), outcome(Status::Exit(2), "scene.dem:1:1: unknown keyword `x`\n")));
+    assert!(fails(&case(false), outcome(Status::Exit(2), "\nthread 'main' (7) panicked at src/x.rs:1:1:\nboom\n")));
+    assert!(fails(&case(false), outcome(Status::Exit(0), "thread '<unnamed>' (7) panicked at src/x.rs:1:1:\n")));
+    assert!(fails(&case(false), outcome(Status::Exit(101), "")));
+    assert!(fails(&case(false), outcome(Status::Exit(3), "error: cannot start threads\n")));
+    assert!(fails(&case(false), outcome(Status::Signal(6), "")));
+    assert!(fails(&case(false), outcome(Status::Timeout, "")));
+}
