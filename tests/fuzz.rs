@@ -24,7 +24,7 @@
 //! its command line, its stderr). A summary goes to stdout (shown with
 //! `--nocapture`) and to `target/fuzz-summary.txt`.
 //!
-//! Environment: DEMWAVE_FUZZ_CASES (mutated cases, default 2000),
+//! Environment: DEMWAVE_FUZZ_CASES (mutated cases, default 6000),
 //! DEMWAVE_FUZZ_SEED (the PRNG's seed), DEMWAVE_FUZZ_TIMEOUT (seconds per
 //! case, default 20).
 
@@ -36,7 +36,7 @@ use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 const SCENE: &str = "scene.dem";
-const DEFAULT_CASES: usize = 2000;
+const DEFAULT_CASES: usize = 6000;
 const DEFAULT_SEED: u64 = 0x00de_3a7e_f022_2024;
 const DEFAULT_TIMEOUT_SECONDS: f64 = 20.0;
 /// The child's address-space limit, KiB (`ulimit -v`): 4 GiB.
