@@ -11,35 +11,11 @@
 //! In both, blocks tagged ```LANG file=NAME (a table, a script, a scene) are
 //! files the examples read; they are written next to every example.
 
+mod common;
+
+use common::docs::{fenced_blocks, Block};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-
-struct Block {
-    /// 1-based line of the opening fence in the document.
-    line: usize,
-    info: String,
-    text: String,
-}
-
-fn fenced_blocks(doc: &str) -> Vec<Block> {
-    let mut out = Vec::new();
-    let mut open: Option<Block> = None;
-    for (k, line) in doc.lines().enumerate() {
-        let fence = line.trim_start().starts_with("```");
-        match open.take() {
-            None if fence => open = Some(Block { line: k + 1, info: line.trim_start()[3..].trim().to_string(), text: String::new() }),
-            None => {}
-            Some(b) if fence => out.push(b),
-            Some(mut b) => {
-                b.text.push_str(line);
-                b.text.push('\n');
-                open = Some(b);
-            }
-        }
-    }
-    assert!(open.is_none(), "unclosed code block");
-    out
-}
 
 #[test]
 fn every_dem_example_in_the_language_reference_checks() {

@@ -28,6 +28,11 @@
 //! DEMWAVE_FUZZ_SEED (the PRNG's seed), DEMWAVE_FUZZ_TIMEOUT (seconds per
 //! case, default 20).
 
+mod common;
+
+use common::bad_input::BASE;
+use common::docs::{fenced_blocks, Block};
+use common::root;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -121,37 +126,6 @@ struct Outcome {
     status: Status,
     stderr: Vec<u8>,
     seconds: f64,
-}
-
-struct Block {
-    line: usize,
-    info: String,
-    text: String,
-}
-
-/// The fenced blocks of a markdown document (as tests/docs_examples.rs).
-fn fenced_blocks(doc: &str) -> Vec<Block> {
-    let mut out = Vec::new();
-    let mut open: Option<Block> = None;
-    for (k, line) in doc.lines().enumerate() {
-        let fence = line.trim_start().starts_with("```");
-        match open.take() {
-            None if fence => open = Some(Block { line: k + 1, info: line.trim_start()[3..].trim().to_string(), text: String::new() }),
-            None => {}
-            Some(b) if fence => out.push(b),
-            Some(mut b) => {
-                b.text.push_str(line);
-                b.text.push('\n');
-                open = Some(b);
-            }
-        }
-    }
-    assert!(open.is_none(), "unclosed code block");
-    out
-}
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
 /// The cargo target folder (respects CARGO_TARGET_DIR).
@@ -389,22 +363,6 @@ fn mutate(rng: &mut Rng, t: &mut Vec<u8>, dict: &[Vec<u8>]) -> String {
         }
     }
 }
-
-/// A small valid scene for the fixed hostile cases.
-const BASE: &str = "\
-material rock {
-  density = 2500 kg/m3
-  E_c     = 1e9 Pa
-}
-pack ground {
-  pattern = A
-  box     = (0, 0, 10, 2)
-  radius  = 0.25
-}
-run {
-  duration = 0.01 s
-}
-";
 
 fn fixed_cases() -> Vec<(String, Vec<u8>)> {
     let with_param = |expr: String| format!("param a = {expr}\n{BASE}").into_bytes();

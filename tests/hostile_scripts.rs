@@ -5,26 +5,10 @@
 //! and within seconds, never a panic, an abort or a hang.
 
 mod common;
+use common::script::*;
 use common::*;
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
-
-fn demwave(args: &[&str], dir: &std::path::Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_demwave")).args(args).current_dir(dir).output().unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn assert_bad(o: &Output, fragments: &[&str]) {
-    let e = stderr(o);
-    assert_eq!(o.status.code(), Some(2), "exit code {:?}, stderr:\n{e}", o.status.code());
-    assert!(!e.contains("panicked"), "panic:\n{e}");
-    for f in fragments {
-        assert!(e.contains(f), "missing `{f}` in:\n{e}");
-    }
-}
 
 const SCENE: &str = "\
 material rock { density = 2500 kg/m3  E_c = 1e9 Pa }

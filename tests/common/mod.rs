@@ -2,6 +2,8 @@
 #![allow(dead_code)]
 
 pub mod bad_input;
+pub mod docs;
+pub mod script;
 pub mod stability;
 
 use std::path::{Path, PathBuf};

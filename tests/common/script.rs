@@ -1,0 +1,23 @@
+//! Running `demwave` in a folder and checking a failure's message (the
+//! script tests).
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+pub fn demwave(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_demwave")).args(args).current_dir(dir).output().unwrap()
+}
+
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Exit code 2, no panic, and every fragment in stderr.
+pub fn assert_bad(o: &Output, fragments: &[&str]) {
+    let e = stderr(o);
+    assert_eq!(o.status.code(), Some(2), "exit code {:?}, stderr:\n{e}", o.status.code());
+    assert!(!e.contains("panicked"), "panic:\n{e}");
+    for f in fragments {
+        assert!(e.contains(f), "missing `{f}` in:\n{e}");
+    }
+}
