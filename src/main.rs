@@ -257,6 +257,7 @@ fn command(command: Command) -> Result<(), Failure> {
                 c.steps,
                 s.run.duration
             );
+            println!("  {}", c.step.describe(&s));
             for p in &c.packs {
                 let brick = match p.brick {
                     Some(b) => format!(", pbrick {:.3} x {:.3} m with {} disks", b[0], b[1], p.brick_disks),

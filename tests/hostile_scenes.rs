@@ -110,7 +110,8 @@ fn step_counts_past_the_limit_are_refused() {
     let c = Case::new("long-duration", &BASE.replace("duration = 0.01 s", "duration = 1e300 s"));
     refused(&c, &[], &[&c.at("run {"), "duration = 1e300 s", "over the limit of 1e10"]);
     let c = Case::new("stiff", &BASE.replace("E_c     = 1e9 Pa", "E_c = 1e300 Pa"));
-    refused(&c, &[], &[&c.at("run {"), "steps, over the limit of 1e10"]);
+    // So stiff that its eigenvalue overflows: a step of 0.
+    refused(&c, &[], &[&c.at("run {"), "the time step comes out as 0e0 s"]);
     let c = Case::new("static-steps", &base_with("static { steps = 18446744073709551616 }\n"));
     refused(&c, &[], &[&c.at("18446744073709551616"), "`steps` (1.8446744073709552e19) is over the limit of 1e10 steps"]);
 }

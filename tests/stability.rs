@@ -1,5 +1,6 @@
-//! Stability suite, part 1: boundedness and finiteness near the time-step
-//! limit (`dt = auto` with `safety = 0.95` unless a case says otherwise) for
+//! Stability suite, part 1: boundedness and finiteness at the automatic
+//! time step (0.8 of the model's critical step), and that step against
+//! the step at which each case really blows up (found by bisection), for
 //! stiff dashpots and boundary springs, free-field sides, polydisperse packs,
 //! a stiffness contrast of 1e4 and a radius ratio of 50. Part 2
 //! (`tests/stability_contacts.rs`) has the long undamped run, contact
@@ -16,12 +17,12 @@ use std::path::Path;
 // ---------------------------------------------------------------------------
 // 1. Viscous boundary, beta_p from 0 to 1e4, near the limit.
 
-/// The paper bar with `safety = 0.95` and a global energy monitor.
+/// The paper bar with a global energy monitor.
 fn paper_bar_near_limit(dir: &Path) -> std::path::PathBuf {
     let text = std::fs::read_to_string(bar()).unwrap();
     let auto = "  dt       = auto\n";
     assert!(text.contains(auto), "scripts/paper/bar_lf_rv.dem has no `{}` line to extend", auto.trim());
-    let text = text.replacen(auto, "  dt       = auto\n  safety   = 0.95\n", 1) + "\nmonitor E { record = kinetic, strain, energy }\n";
+    let text = text + "\nmonitor E { record = kinetic, strain, energy }\n";
     write_scene(dir, "bar_near_limit.dem", &text)
 }
 
@@ -61,6 +62,9 @@ fn viscous_boundary_bounded_for_any_beta_near_the_limit() {
             assert!(e_end < 0.01 * w, "beta_p = 1 should absorb the pulse: {e_end} of {w} J left");
         }
     }
+    // The automatic step against where the bar really blows up.
+    let sets: Vec<&str> = SMALL_BAR.iter().copied().chain(["beta_p=1"]).collect();
+    blow_up(&path, &sets, 0.1).assert_near("[1] paper bar, beta_p = 1");
 }
 
 /// A viscous-spring boundary whose spring is 78 times stiffer than all of a
@@ -87,6 +91,9 @@ fn stiff_viscous_spring_boundary_is_bounded_near_the_limit() {
     assert!(stiff_limit < soft_limit / 5.0, "the stiff spring did not lower the limit: {stiff_limit:e} vs {soft_limit:e}");
     // So stiff, the spring holds the end: it barely moves.
     assert!(max_abs(col(&stiff.recorder, "P5.vx")) < 0.05, "stiff spring end moved");
+    let sets: Vec<&str> = SMALL_BAR.iter().copied().chain(["right=viscous_spring", "alpha_n=1e6"]).collect();
+    // Long enough for the kick at the bar's middle to reach the spring.
+    blow_up(&path, &sets, 0.12).assert_near("[1b] alpha_n = 1e6");
 }
 
 /// Free-field sides with beta 0, 1 and 1e4 near the limit (the column's
@@ -100,7 +107,7 @@ fn free_field_sides_bounded_for_any_beta_near_the_limit() {
     // The SV pulse through the 40 m base: rho cs W M^2 3T/8.
     let w = pulse_energy(RHO, 707.0, 40.0, 0.5, 0.1);
     for beta in ["0", "1", "10000"] {
-        let mut t = text.replace("  dt       = auto\n", "  dt       = auto\n  safety   = 0.95\n");
+        let mut t = text.clone();
         for side in ["left  ", "right "] {
             let plain = format!("boundary {side} {{ kind = sides  cs = cs }}");
             assert!(t.contains(&plain), "the cavity scene has no `{plain}` line to extend");
@@ -139,6 +146,9 @@ fn free_field_sides_bounded_for_any_beta_near_the_limit() {
                 assert!(surface <= 1.1, "{case}: surface peak {surface} m/s (2 M = 1)");
             }
         }
+        if beta == "1" {
+            blow_up(&path, &["hole_r=4"], 0.05).assert_near("[1c] free-field sides, beta 1, cavity");
+        }
     }
 }
 
@@ -167,7 +177,7 @@ monitor Q1 { at = (L / 4, H / 2)      record = vx, vy }
 monitor Q2 { at = (L / 2, H / 2)      record = vx, vy }
 monitor Q3 { at = (3 * L / 4, H / 2)  record = vx, vy }
 monitor E  { record = kinetic, strain, energy }
-run { duration = 60 ms  safety = 0.95 }
+run { duration = 60 ms}
 "#;
 
 #[test]
@@ -199,6 +209,7 @@ fn pattern_b_up_to_lambda_4_is_bounded_near_the_limit() {
         assert!(last <= 0.01, "{case}: energy grew by {last:+.3e} after the drive ended");
         assert!(hi <= 0.01, "{case}: energy rose {hi:+.3e} above its value at the end of the drive");
     }
+    blow_up(&path, &["lambda=2"], 0.03).assert_near("[2] lambda = 2");
 }
 
 // ---------------------------------------------------------------------------
@@ -220,7 +231,7 @@ drive left { x = pulse }
 monitor E { record = kinetic, strain, energy }
 monitor S { at = (15, 1)    record = vx }
 monitor G { at = (30.25, 1) record = vx, ux }
-run { duration = 80 ms  safety = 0.95 }
+run { duration = 80 ms}
 "#;
 
 #[test]
@@ -249,6 +260,7 @@ fn stiffness_contrast_1e4_is_bounded_near_the_limit() {
     assert!(hi <= 0.01 && lo >= -0.01, "energy after the drive moved by {hi:+.3e} / {lo:+.3e}");
     assert!(s_peak <= 1.02 * m, "stiff interior peak {s_peak}");
     assert!(g_push > 1e-6, "the soft pack was never pushed ({g_push} m)");
+    blow_up(&path, &[], 0.04).assert_near("[3] contrast 1e4");
 }
 
 // ---------------------------------------------------------------------------
@@ -269,7 +281,7 @@ load boulder { x = shove }
 monitor E { record = kinetic, strain, energy }
 monitor B { group = boulder  record = vx, ux }
 monitor S { at = (10.1, 5.1)  record = vx, vy }
-run { duration = 50 ms  safety = 0.95 }
+run { duration = 50 ms}
 "#;
 
 #[test]
@@ -302,4 +314,5 @@ fn radius_ratio_50_is_bounded_near_the_limit() {
     // The impact really happened: the boulder indents the small pack.
     assert!(strain > 0.01 * w, "no impact: strain energy peak {strain} J");
     assert!(push > 1e-3, "boulder moved only {push} m");
+    blow_up(&path, &[], 0.02).assert_near("[4] radius ratio 50");
 }

@@ -17,7 +17,9 @@ use demwave::plan::Context;
 // 5. Undamped bonded Pattern B pack, 1e5 steps.
 
 /// 256 bonded disks on a fixed base, kicked at a corner for 10 ms, then
-/// 1e5 undamped steps (dt 1e-4 s, 0.77 of the limit).
+/// 1e5 undamped steps at `step` (1e-4 s, 0.45 of the critical step; the
+/// test also runs it at 1.75e-4 s, 0.79 of it, where the automatic step
+/// would be).
 const LONG_RUN: &str = r#"
 param steps = 100000
 param Tk = 10 ms
@@ -32,7 +34,8 @@ wave kick = raised_cosine(2e5, Tk)
 load corner { x = kick  y = kick }
 boundary bottom { kind = fixed }
 monitor E { record = kinetic, strain, energy  every = 10 }
-run { dt = 1e-4 s  duration = Tk + steps * 1e-4 s }
+param step = 1e-4 s
+run { dt = step  duration = Tk + steps * step }
 "#;
 
 #[test]
@@ -43,7 +46,7 @@ fn undamped_bonded_pattern_b_pack_holds_its_energy_over_1e5_steps() {
     assert_finite(&o, "long run");
     let dt = o.summary["dt"].as_f64().unwrap();
     let limit = o.summary["dt_limit"].as_f64().unwrap();
-    assert!(dt < limit && dt > 0.5 * limit, "dt {dt:e} vs limit {limit:e}");
+    assert!(dt < 0.5 * limit && dt > 0.4 * limit, "dt {dt:e} vs limit {limit:e}");
     let (after, _) = energy_after(&o, 0.01 + 2.0 * dt);
     let steps_after = after.len() * 10;
     assert!(steps_after >= 99_900, "only {steps_after} steps after the kick");
@@ -66,6 +69,21 @@ fn undamped_bonded_pattern_b_pack_holds_its_energy_over_1e5_steps() {
     assert!(scatter < 0.01, "single records deviate {scatter:.3e} from the mean energy");
     // Energy really moves between kinetic and strain (the test can fail).
     assert!(kmax > 2.0 * kmin, "kinetic energy did not oscillate ({kmin}..{kmax})");
+    // At the automatic step's place the energy holds as well; the single
+    // records scatter more (measured 1.06e-2: the half-step mismatch
+    // grows with omega dt), so only the drift is asserted there.
+    let o = run_scene(&path, &["step=1.75e-4"]);
+    assert_finite(&o, "long run at 0.79 of the critical step");
+    let limit = o.summary["dt_limit"].as_f64().unwrap();
+    assert!(1.75e-4 > 0.75 * limit && 1.75e-4 < 0.8 * limit, "1.75e-4 s vs the critical step {limit:e}");
+    let (after, _) = energy_after(&o, 0.01 + 2.0 * 1.75e-4);
+    let n = after.len() / 10;
+    let (first, last) = (mean(&after[..n]), mean(&after[after.len() - n..]));
+    let drift = (last - first) / first;
+    let scatter = after.iter().map(|e| (e / first - 1.0).abs()).fold(0.0, f64::max);
+    eprintln!("[5] long run at dt 1.75e-4 s: drift {drift:+.3e}, largest single-record deviation {scatter:.3e}");
+    assert!(drift.abs() < 1e-3, "energy drift {drift:+.3e} at the automatic step's place"); // The automatic step against where this pack really blows up.
+    blow_up(&path, &["steps=300"], 0.04).assert_near("[5] bonded Pattern B pack");
 }
 
 // ---------------------------------------------------------------------------
@@ -132,7 +150,7 @@ fn chatter_run(path: &Path, sets: &[&str], t_quiet: f64) -> Chatter {
 const CHATTER: &str = r#"
 param F = 2e5 N
 param T = 5 ms
-param safety = 0.95
+param safety = 0.8
 material grain { density = 2500 kg/m3  E_c = 1e9 Pa  friction = 0 }
 pack heap { pattern = B  box = (0, 0, 5 m, 5 m)  r_min = 0.2 m  lambda = 1.5  seed = 2 }
 wave squeeze = raised_cosine(-F, T)
@@ -147,7 +165,7 @@ run { duration = 100 ms  safety = safety }
 const CONFINED_CHATTER: &str = r#"
 param F = 2e5 N
 param T = 10 ms
-param safety = 0.95
+param safety = 0.8
 material grain { density = 2500 kg/m3  E_c = 1e9 Pa  friction = 0 }
 pack heap { pattern = B  box = (0, 0, 5 m, 5 m)  r_min = 0.2 m  lambda = 1.5  seed = 2 }
 group core = box(2, 2, 3, 3)
@@ -174,7 +192,7 @@ fn contact_chatter_does_not_gain_energy_near_the_limit() {
     let t_load = 0.005;
     let ch = chatter_run(&path, &[], t_load);
     assert!(ch.finite, "chatter run not finite");
-    assert!((ch.dt / ch.dt_limit - 0.95).abs() < 1e-9);
+    assert!(ch.dt <= 0.8 * ch.dt_limit && ch.dt > 0.79 * ch.dt_limit, "not the automatic step");
     let (e0, hi, lo, last) = chatter_spread(&ch, t_load);
     // The monitor's own figures (half-step kinetic + whole-step strain).
     let o = run_scene(&path, &[]);
@@ -191,31 +209,32 @@ fn contact_chatter_does_not_gain_energy_near_the_limit() {
     assert!(lo >= -0.01 && last.abs() <= 0.01, "energy left the 1 % band: min {lo:+.3e}, final {last:+.3e}");
 }
 
-/// Sustained chatter at half the limit: the energy error of contact onsets
-/// and releases is a step-size effect and small here.
+/// Sustained chatter at 0.4 of the critical step: the energy error of
+/// contact onsets and releases is a step-size effect and small here
+/// (measured +0.93 % at most; +0.08 % at 0.3).
 #[test]
-fn confined_chatter_holds_energy_at_half_the_limit() {
+fn confined_chatter_holds_energy_at_0_4_of_the_critical_step() {
     let dir = tmp_dir("stab-confined");
     let path = write_scene(&dir, "confined.dem", CONFINED_CHATTER);
     let t_load = 0.01;
-    let ch = chatter_run(&path, &["safety=0.5"], t_load);
+    let ch = chatter_run(&path, &["safety=0.4"], t_load);
     assert!(ch.finite, "confined chatter run not finite");
     let (e0, hi, lo, last) = chatter_spread(&ch, t_load);
     eprintln!(
-        "[6b] confined chatter, safety 0.5: dt {:.4e}; {} contact onsets; energy {e0:.2} J, max {hi:+.2e}, min {lo:+.2e}, final {last:+.2e}",
+        "[6b] confined chatter, safety 0.4: dt {:.4e}; {} contact onsets; energy {e0:.2} J, max {hi:+.2e}, min {lo:+.2e}, final {last:+.2e}",
         ch.dt, ch.onsets
     );
     assert!(ch.onsets >= 1000, "only {} contact onsets", ch.onsets);
     assert!(hi <= 0.01 && lo >= -0.01 && last.abs() <= 0.01, "energy left the 1 % band: {hi:+.3e} / {lo:+.3e} / {last:+.3e}");
 }
 
-/// The same at safety 0.95 misses the 1 % band: each onset/release of a
-/// linear contact changes the energy by O((omega dt)^2), with a mean gain
-/// that grows steeply with omega dt (about 6e-4 per collision at omega dt =
-/// 0.5); over ~6000 onsets the energy gains about 1 %.
+/// The same at the automatic step (0.8 of the critical step) misses the
+/// 1 % band: each onset/release of a linear contact changes the energy by
+/// O((omega dt)^2), with a mean gain that grows steeply with omega dt; over
+/// ~6000 onsets the energy gains 3.7 % (max; +3.2 % at the end).
 #[test]
-#[ignore = "known: sustained chatter at safety 0.95 gains ~1.1 % (max) over 0.3 s; see the test's doc"]
-fn confined_chatter_holds_energy_near_the_limit() {
+#[ignore = "known: sustained chatter at the automatic step gains 3.7 % (max) over 0.3 s; see the test's doc"]
+fn confined_chatter_holds_energy_at_the_automatic_step() {
     let dir = tmp_dir("stab-confined95");
     let path = write_scene(&dir, "confined.dem", CONFINED_CHATTER);
     let t_load = 0.01;
@@ -223,7 +242,7 @@ fn confined_chatter_holds_energy_near_the_limit() {
     assert!(ch.finite, "confined chatter run not finite");
     let (e0, hi, lo, last) = chatter_spread(&ch, t_load);
     eprintln!(
-        "[6c] confined chatter, safety 0.95: dt {:.4e}; {} contact onsets; energy {e0:.2} J, max {hi:+.2e}, min {lo:+.2e}, final {last:+.2e}",
+        "[6c] confined chatter, automatic step: dt {:.4e}; {} contact onsets; energy {e0:.2} J, max {hi:+.2e}, min {lo:+.2e}, final {last:+.2e}",
         ch.dt, ch.onsets
     );
     assert!(hi <= 0.01 && lo >= -0.01 && last.abs() <= 0.01, "energy left the 1 % band: {hi:+.3e} / {lo:+.3e} / {last:+.3e}");
@@ -254,7 +273,7 @@ load stray { x = back }
 monitor E { record = kinetic, strain, energy }
 monitor A { group = lead   record = vx, ux }
 monitor B { group = chase  record = vx, ux }
-run { duration = 0.2 s  safety = 0.95 }
+run { duration = 0.2 s }
 "#;
 
 #[test]
@@ -320,7 +339,7 @@ drive left {{ x = pull }}
 boundary right {{ kind = fixed }}
 monitor E {{ record = kinetic, strain, energy }}
 monitor P {{ at = (10, 1)  record = vx }}
-run {{ duration = 40 ms  safety = 0.95 }}
+run {{ duration = 40 ms }}
 "#
     )
 }

@@ -35,7 +35,8 @@ fn static_reactions_keep_the_column_in_equilibrium_after_release() {
     let weight = 2000.0 * 9.81 * 20.0 * 2.0;
     // Free fall for 0.5 s would reach 4.9 m/s; compare against that scale.
     eprintln!("after release: max |vy| {vmax:.3e} m/s, max |uy| at top {umax:.3e} m, weight {weight:.3e} N");
-    assert!(vmax < 1e-3, "column moved after release: {vmax} m/s");
+    // docs/boundaries.md states about 2e-6 m/s.
+    assert!(vmax < 1e-5, "column moved after release: {vmax} m/s");
     assert!(umax < 1e-4, "column settled after release: {umax} m");
 
     // Without the static stage the same column falls onto its dashpots.
@@ -44,4 +45,25 @@ fn static_reactions_keep_the_column_in_equilibrium_after_release() {
     let o2 = run_scene(&path2, &[]);
     let v2 = col(&o2.recorder, "top.vy").iter().map(|v| v.abs()).fold(0.0, f64::max);
     assert!(v2 > 100.0 * vmax.max(1e-6), "no-static column did not move: {v2}");
+}
+
+#[test]
+fn static_reactions_carry_the_column_weight() {
+    let dir = tmp_dir("statics-reactions");
+    let path = write_scene(&dir, "column.dem", COLUMN);
+    let scene = demwave::load_scene(&path, &[]).unwrap();
+    let mut c = demwave::plan::compile::compile(&scene).unwrap_or_else(|d| panic!("{}", d.render(&scene.path, &scene.text)));
+    let held = c.statics.as_ref().expect("a static stage").held.clone();
+    let (steps, ratio) = demwave::plan::run::start(&mut c).unwrap_or_else(|e| panic!("{}", e.message));
+    // The held base disks' reactions are what the forces on them leave
+    // unbalanced at the end of the static stage.
+    let reaction: f64 = held.iter().map(|&k| -c.world.disks.fy[k as usize]).sum();
+    // The column's weight: bulk density x g x its 20 m x 2 m.
+    let weight = 2000.0 * 9.81 * 20.0 * 2.0;
+    eprintln!(
+        "{} held disks, static stage {steps} steps (ratio {ratio:.1e}): reactions {reaction:.6e} N, weight {weight:.6e} N ({:+.2e})",
+        held.len(),
+        reaction / weight - 1.0
+    );
+    assert!((reaction / weight - 1.0).abs() < 1e-3, "reactions {reaction} N against the weight {weight} N");
 }

@@ -155,8 +155,12 @@ fn column_scene(scene: &Scene) -> Scene {
     s.drives.clear();
     s.fixes.clear();
     s.static_stage = None;
-    // The model's time step serves both; the column only reports its limit.
-    s.run.dt = TimeStep::Auto { safety: 1.0 };
+    // The model's time step serves both; the column only reports its
+    // limit, by the model's own kind of estimate.
+    s.run.dt = match scene.run.dt {
+        TimeStep::Bound { .. } => TimeStep::Bound { safety: 1.0 },
+        _ => TimeStep::Auto { safety: 1.0 },
+    };
     s
 }
 

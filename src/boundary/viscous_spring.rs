@@ -54,9 +54,9 @@ impl BoundarySprings {
         }
     }
 
-    /// Per-disk stiffness the time step must allow for: (disk, kx + ky).
-    pub fn stiffness(&self) -> impl Iterator<Item = (u32, f64)> + '_ {
-        self.disks.iter().enumerate().map(|(n, &k)| (k, self.kx[n] + self.ky[n]))
+    /// Per-disk stiffness the time step must allow for: (disk, kx, ky).
+    pub fn stiffness(&self) -> impl Iterator<Item = (u32, f64, f64)> + '_ {
+        self.disks.iter().enumerate().map(|(n, &k)| (k, self.kx[n], self.ky[n]))
     }
 }
 

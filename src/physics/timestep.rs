@@ -9,11 +9,11 @@ pub const DEFAULT_SAFETY: f64 = 0.8;
 /// springs of every contact and bond) and `sqrt(I / sum k_rot)` (rotational).
 /// Dashpots are integrated semi-implicitly and do not limit it; boundary
 /// springs (`extra`: disk, stiffness) are explicit and do.
-pub fn stability_limit(disks: &Disks, contacts: &Contacts, bonds: &Bonds, extra: &[(u32, f64)]) -> f64 {
+pub fn stability_limit(disks: &Disks, contacts: &Contacts, bonds: &Bonds, extra: &[(u32, f64, f64)]) -> f64 {
     // Per disk over its adjacency (contacts in ascending order, as a pass
     // over the contact list would add them), so no per-disk sums are held:
     // this runs at the memory peak of compiling.
-    let mut extra: Vec<(u32, f64)> = extra.to_vec();
+    let mut extra: Vec<(u32, f64)> = extra.iter().map(|&(k, kx, ky)| (k, kx + ky)).collect();
     extra.sort_by_key(|e| e.0); // stable: a disk's springs stay in order
     let springs = |c: usize| -> (f64, f64, f64) {
         if c < contacts.bonded {

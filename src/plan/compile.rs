@@ -11,9 +11,7 @@ use crate::build::{self, PackReport};
 use crate::io::record::{MonitorPlan, Target};
 use crate::lang::diag::Diag;
 use crate::model::World;
-use crate::physics::contact_law::linear_params;
 use crate::physics::neighbours::NeighbourGrid;
-use crate::physics::timestep::stability_limit;
 use crate::scene::*;
 use crate::script::callback::{load_script, LoadedScript, ScriptCallback, ScriptDashpots, Sim, SimState};
 use std::cell::RefCell;
@@ -29,6 +27,8 @@ pub struct Compiled {
     pub monitors: Vec<MonitorPlan>,
     pub dt: f64,
     pub dt_limit: f64,
+    /// How the step was chosen: the critical step, the per-disk bound.
+    pub step: super::time_step::StepChoice,
     pub steps: u64,
     pub packs: Vec<PackReport>,
     pub groups: Vec<Vec<u32>>,
@@ -158,7 +158,7 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
 
     let mut dashpots: Vec<ViscousBoundary> = Vec::new();
     let mut held = Vec::new();
-    let mut boundary_stiffness: Vec<(u32, f64)> = Vec::new();
+    let mut boundary_stiffness: Vec<(u32, f64, f64)> = Vec::new();
     let mut free_field = Vec::new();
     for b in &scene.boundaries {
         let g = side_group(b.side);
@@ -318,32 +318,8 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
     }
 
     // Time step.
-    let mut dt_limit = stability_limit(&world.disks, &world.contacts, &world.bonds, &boundary_stiffness).min(column_dt_limit);
-    if !dt_limit.is_finite() {
-        // No contact yet: bound it by a disk against its own kind.
-        dt_limit = (0..world.disks.len())
-            .map(|k| {
-                let m = &scene.materials[world.disks.material[k] as usize];
-                let (kn, ks, _) = linear_params(world.disks.r[k], world.disks.r[k], m, m);
-                (world.disks.mass[k] / (4.0 * (kn + ks))).sqrt()
-            })
-            .fold(f64::INFINITY, f64::min);
-    }
-    let dt = match scene.run.dt {
-        TimeStep::Auto { safety } => safety * dt_limit,
-        TimeStep::Fixed { dt, force } => {
-            if dt > dt_limit && !force {
-                return Err(Diag::at(
-                    scene.run.span,
-                    format!("dt = {dt:.4e} s is above the stability limit {dt_limit:.4e} s of this model"),
-                )
-                .with_help(
-                    "use `dt = auto` (or a dt below the limit); `force_dt = true` runs it anyway and stops at the first sign of blow-up",
-                ));
-            }
-            dt
-        }
-    };
+    let step = super::time_step::choose(scene, &world, &boundary_stiffness, column_dt_limit)?;
+    let (dt, dt_limit) = (step.dt, step.limit);
     let steps = step_count(scene, dt, dt_limit)?;
     check_history_size(scene, &monitors, steps)?;
     world.dt = dt;
@@ -372,7 +348,7 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
     };
 
     world.shrink_to_fit();
-    Ok(Compiled { world, plan, reaction_slot, statics, monitors, dt, dt_limit, steps, packs: built.packs, groups, v_limit })
+    Ok(Compiled { world, plan, reaction_slot, statics, monitors, dt, dt_limit, step, steps, packs: built.packs, groups, v_limit })
 }
 
 /// Callback stages (only when the scene declares callbacks: otherwise the

@@ -331,8 +331,19 @@ pub struct StaticStage {
 
 #[derive(Clone, Debug)]
 pub enum TimeStep {
-    Auto { safety: f64 },
-    Fixed { dt: f64, force: bool },
+    /// `safety` times the model's critical step (physics::critical_step).
+    Auto {
+        safety: f64,
+    },
+    /// `safety` times the per-disk bound `min sqrt(m / sum k)`
+    /// (physics::timestep), the estimate used before the critical step.
+    Bound {
+        safety: f64,
+    },
+    Fixed {
+        dt: f64,
+        force: bool,
+    },
 }
 
 #[derive(Clone, Debug)]

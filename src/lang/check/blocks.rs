@@ -530,6 +530,7 @@ impl Checker {
             None => TimeStep::Auto { safety },
             Some(v) => match &v.kind {
                 _ if v.word.as_deref() == Some("auto") => TimeStep::Auto { safety },
+                _ if v.word.as_deref() == Some("bound") => TimeStep::Bound { safety },
                 ValueKind::Call(n, args) if n == "auto" && args.len() == 1 => {
                     TimeStep::Auto { safety: number(&args[0], Dim::NONE, "safety factor")? }
                 }
@@ -540,10 +541,10 @@ impl Checker {
                     }
                     TimeStep::Fixed { dt, force }
                 }
-                _ => return Err(Diag::at(v.span, "`dt` is `auto`, `auto(safety)` or a time step in seconds")),
+                _ => return Err(Diag::at(v.span, "`dt` is `auto`, `auto(safety)`, `bound` or a time step in seconds")),
             },
         };
-        if let TimeStep::Auto { safety } = dt {
+        if let TimeStep::Auto { safety } | TimeStep::Bound { safety } = dt {
             if !(safety > 0.0 && safety < 1.0) {
                 return Err(Diag::at(b.span, format!("the safety factor must be between 0 and 1, got {safety}")));
             }
