@@ -180,18 +180,7 @@ pub fn markdown(points: &[LateralPoint], command: &str) -> String {
             p.disks_per_wavelength, p.width, p.sides, p.deviation, p.side_against_centre, p.wall_seconds, p.particle_steps
         );
     }
-    let _ = writeln!(
-        s,
-        "\nFixed sides clamp the ground and viscous sides absorb the incident wave itself (a plane wave in a 40 m model barely moves), so \
-         both are far off at every resolution and width. Free-field sides follow the interior (side against centre 1e-4 of the peak or \
-         less). With the cavity, what remains is the scattered wave meeting the sides obliquely, where a dashpot absorbs less than at normal \
-         incidence: small where a long wave scatters weakly off the cavity (141 disks per wavelength: a 70 m wave, an 8 m cavity), about \
-         twice that at 20 to 50 disks per wavelength, where it scatters strongly. Finer disks do not reduce it; a wider ground does \
-         (geometric spreading before the sides, and more of the window passes before anything returns). So with free-field sides the \
-         recommendation is about the model, not the disks: sides about three cavity diameters from the cavity's edge (the 60 m ground \
-         here) give half the deviation of two diameters at 1.4 times the cost; the paper's tunnel (300 m, radius 20 m) has its sides \
-         3.25 diameters from the tunnel."
-    );
+    let _ = writeln!(s, "{}", conclusions(points));
     s
 }
 
@@ -202,4 +191,40 @@ pub fn write_all(points: &[LateralPoint], dir: &Path, doc: &Path, command: &str)
         std::fs::create_dir_all(parent).map_err(|e| e.to_string())?;
     }
     crate::io::summary::write_atomic(doc, &markdown(points, command))
+}
+
+/// What the rows say, computed from them: each kind of side's deviation
+/// over the resolutions and widths, the free-field sides' side against
+/// centre, and what width buys.
+fn conclusions(points: &[LateralPoint]) -> String {
+    let mut out = String::from("\n");
+    let range = |v: &mut dyn Iterator<Item = f64>| v.fold((f64::INFINITY, 0.0f64), |(lo, hi), x| (lo.min(x), hi.max(x)));
+    for kind in SIDES.into_iter().filter(|k| points.iter().any(|p| p.sides == *k)) {
+        let (lo, hi) = range(&mut points.iter().filter(|p| p.sides == kind).map(|p| p.deviation));
+        let _ = write!(out, "{kind} sides: deviation {:.1} % to {:.1} % of the reference's peak over these rows. ", 100.0 * lo, 100.0 * hi);
+    }
+    let ff: Vec<&LateralPoint> = points.iter().filter(|p| p.sides == "free_field").collect();
+    if !ff.is_empty() {
+        let (_, side) = range(&mut ff.iter().map(|p| p.side_against_centre));
+        let _ = write!(out, "Free-field sides follow the interior: side against centre at most {side:.1e} of the peak. ");
+        // Width at one resolution: the narrowest against the widest.
+        // The resolution with the most widths.
+        let widths_at = |n: f64| ff.iter().filter(|p| p.disks_per_wavelength == n).count();
+        let n = ff.iter().map(|p| p.disks_per_wavelength).max_by_key(|&n| widths_at(n)).unwrap_or(0.0);
+        let mut at_n: Vec<&&LateralPoint> = ff.iter().filter(|p| p.disks_per_wavelength == n).collect();
+        at_n.sort_by(|a, b| a.width.total_cmp(&b.width));
+        if let (Some(a), Some(b)) = (at_n.first(), at_n.last()) {
+            if b.width > a.width {
+                let _ = write!(
+                    out,
+                    "At {n} disks per wavelength, a {} m ground gives {:.2} times the deviation of a {} m ground at {:.2} times its particle-steps.",
+                    b.width,
+                    b.deviation / a.deviation.max(1e-30),
+                    a.width,
+                    b.particle_steps / a.particle_steps.max(1.0)
+                );
+            }
+        }
+    }
+    out
 }

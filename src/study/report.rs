@@ -117,12 +117,36 @@ fn safety_section(s: &mut String, points: &[Point]) {
             );
         }
     }
-    let _ = writeln!(
-        s,
-        "\nA smaller time step buys nothing measurable here: the error is set by the spatial resolution and the boundary, \
-         so the default stays at 0.8 of the stability limit (the stability suite runs 0.95 safely; above 0.9 there is no margin for \
-         stiffness the automatic estimate misses)."
-    );
+    // The conclusion, from the rows above: how far a reflection moves
+    // from its value at the default safety, and what that costs.
+    let mut widest: Option<(f64, &Point)> = None;
+    let (mut cost_lo, mut cost_hi) = (f64::INFINITY, 0.0f64);
+    for p in points.iter().filter(|p| p.safety != DEFAULT_SAFETY && p.disks_per_wavelength == 50.0) {
+        if let Some(q) = at(p, DEFAULT_SAFETY) {
+            if q.reflection_ratio > 1e-3 {
+                let change = (p.reflection_ratio / q.reflection_ratio - 1.0).abs();
+                if widest.is_none_or(|(c, _)| change > c) {
+                    widest = Some((change, p));
+                }
+            }
+            let cost = p.particle_steps / q.particle_steps.max(1.0);
+            cost_lo = cost_lo.min(cost);
+            cost_hi = cost_hi.max(cost);
+        }
+    }
+    if let Some((change, p)) = widest {
+        let _ = writeln!(
+            s,
+            "\nOver these safety factors, a reflection above 1e-3 differs from its value at 0.8 by at most {:.1} % \
+             ({} Pattern {} {}, safety {}), at {cost_lo:.2} to {cost_hi:.2} times the particle-steps. The safety factor is a fraction \
+             of the model's critical step (docs/time_step.md).",
+            100.0 * change,
+            p.case,
+            p.pattern,
+            p.boundary.name(),
+            p.safety
+        );
+    }
 }
 
 pub fn markdown(points: &[Point], broadband: &[(Bound, Vec<(f64, f64)>)], command: &str) -> String {
