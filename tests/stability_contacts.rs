@@ -207,6 +207,7 @@ fn contact_chatter_does_not_gain_energy_near_the_limit() {
     assert!(ch.onsets >= 50, "only {} contact onsets after the load: no chatter", ch.onsets);
     assert!(hi <= 0.01, "energy rose {hi:+.3e} above its value at the end of loading");
     assert!(lo >= -0.01 && last.abs() <= 0.01, "energy left the 1 % band: min {lo:+.3e}, final {last:+.3e}");
+    blow_up(&path, &[], 0.03).assert_below("[6] chatter");
 }
 
 /// Sustained chatter at 0.4 of the critical step: the energy error of
@@ -317,6 +318,7 @@ fn disks_flying_far_from_the_domain_are_tracked() {
     // energy at half steps plus strain at whole steps.)
     assert!(strain_end == 0.0, "disks still touching at the end: strain {strain_end} J");
     assert!((e_end / w - 1.0).abs() < 0.01, "energy at the end {e_end} J vs the work bound {w} J");
+    blow_up(&path, &[], 0.05).assert_below("[7] fly away");
 }
 
 // ---------------------------------------------------------------------------
@@ -349,7 +351,8 @@ fn bonds_break_under_tension_only_when_strengths_are_set() {
     let dir = tmp_dir("stab-break");
     let w = pulse_energy(RHO, 1000.0, 2.0, 1.0, 0.005);
     let weak = run_scene(&write_scene(&dir, "weak.dem", &pull_bar("tensile_strength = 2 MPa")), &[]);
-    let strong = run_scene(&write_scene(&dir, "strong.dem", &pull_bar("")), &[]);
+    let strong_path = write_scene(&dir, "strong.dem", &pull_bar(""));
+    let strong = run_scene(&strong_path, &[]);
     for (o, case) in [(&weak, "2 MPa"), (&strong, "unbreakable")] {
         assert_finite(o, case);
         assert_near_limit(o, case);
@@ -372,7 +375,9 @@ fn bonds_break_under_tension_only_when_strengths_are_set() {
     assert!(broken > 0, "no bond broke at 2 MPa");
     assert_eq!(none, 0, "bonds broke without a strength");
     assert!(x_min > 15.0, "a bond broke at x {x_min} m, not in the doubled tension at the fixed end");
-    assert!(ew <= 1.01 * w && es <= 1.01 * w, "energy {ew} / {es} J above the pulse energy {w} J");
+    assert!(ew <= 1.01 * w && es <= 1.01 * w, "energy {ew} / {es} J above the pulse energy {w} J"); // Where bonds can break, a growing mode breaks them and softens the
+                                                                                                    // bar: the unbreakable one is the measure.
+    blow_up(&strong_path, &[], 0.02).assert_near("[8] the unbreakable bar");
 }
 
 // ---------------------------------------------------------------------------

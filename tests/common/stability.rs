@@ -99,6 +99,7 @@ impl BlowUp {
             self.stable,
             self.dt_auto / self.unstable
         );
+        assert!(self.unstable.is_finite(), "{case}: stable at 4 times the critical step: the estimate is far too small");
         assert!(
             self.dt_auto < 0.9 * self.stable,
             "{case}: the automatic step {:.4e} s is not safely below the blow-up ({:.4e} s)",
@@ -111,6 +112,24 @@ impl BlowUp {
             self.dt_auto,
             self.unstable
         );
+    }
+
+    /// Unbonded contacts only push, and the estimate counts every pair
+    /// the neighbour list holds, touching or not, as a two-sided spring
+    /// (docs/time_step.md): there the automatic step is only asserted to
+    /// be safely below the blow-up, and how far below is printed.
+    pub fn assert_below(&self, case: &str) {
+        let blows =
+            if self.unstable.is_finite() { format!("blows up from {:.4e} s", self.unstable) } else { "no blow-up up to 4 x".to_string() };
+        eprintln!(
+            "{case} (unbonded): dt auto {:.4e} s (critical {:.4e} s); stable at {:.4e} s ({:.3} x critical), {blows}; auto / stable {:.3}",
+            self.dt_auto,
+            self.limit,
+            self.stable,
+            self.stable / self.limit,
+            self.dt_auto / self.stable
+        );
+        assert!(self.dt_auto < 0.9 * self.stable, "{case}: the automatic step {:.4e} s is not safely below the blow-up", self.dt_auto);
     }
 }
 
@@ -152,7 +171,12 @@ pub fn blow_up(path: &std::path::Path, sets: &[&str], duration: f64) -> BlowUp {
     };
     let (mut lo, mut hi) = (0.5, 4.0);
     assert!(!blows_up(lo), "{}: unstable at half the critical step", path.display());
-    assert!(blows_up(hi), "{}: stable at 4 times the critical step: the estimate is far too small", path.display());
+    if !blows_up(hi) {
+        // Stable up to 4 x: `assert_near` fails on it (the estimate far
+        // too small), `assert_below` passes.
+        let _ = std::fs::remove_file(&kicked);
+        return BlowUp { dt_auto, limit, unstable: f64::INFINITY, stable: hi * limit };
+    }
     while hi / lo > 1.01 {
         let mid = (lo * hi).sqrt();
         if blows_up(mid) {
