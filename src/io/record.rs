@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use super::h5::ResultFile;
+use crate::model::StepError;
 use crate::model::World;
-use crate::plan::StepError;
 use crate::scene::Quantity;
 
 #[derive(Clone, Debug)]
@@ -163,7 +163,7 @@ impl Recorder {
                     }
                     // Name the step, the time and a disk as the watch does: the
                     // first non-finite disk, else the fastest one.
-                    use crate::plan::engines::{fastest_disk, unstable};
+                    use crate::model::step_error::{fastest_disk, unstable};
                     let why = format!("and monitor {} is not finite", self.names[c]);
                     return Err(match fastest_disk(w) {
                         Some((k, _)) => unstable(w, k, &why),

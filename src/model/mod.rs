@@ -3,9 +3,11 @@
 pub mod contacts;
 pub mod disks;
 pub mod period;
+pub mod step_error;
 pub mod world;
 
 pub use contacts::{Bonds, Contacts};
 pub use disks::Disks;
 pub use period::Period;
+pub use step_error::StepError;
 pub use world::World;

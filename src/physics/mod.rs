@@ -1,5 +1,6 @@
 //! Contact laws, forces, time integration, time step, neighbour search.
 
+pub mod block_layout;
 pub mod blocked;
 pub mod cell_grid;
 pub mod contact_law;

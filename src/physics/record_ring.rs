@@ -21,7 +21,7 @@
 
 use rayon::prelude::*;
 
-use super::blocked::BlockLayout;
+use super::block_layout::BlockLayout;
 use super::forces::Records;
 
 /// Every task's ring of bonded and of unbonded records.

@@ -6,6 +6,7 @@ use std::rc::Rc;
 
 use super::{Context, Stage, StepError};
 use crate::model::contacts::UnbondedLaw;
+use crate::model::step_error::{fastest_disk, unstable};
 use crate::model::{Disks, World};
 use crate::physics::contact_law::linear_params;
 use crate::physics::neighbours::{NeighbourGrid, PairParams};
@@ -320,44 +321,4 @@ pub fn check_stability(w: &World, v_limit: f64) -> Result<(), StepError> {
         Some((k, v)) if v >= v_limit => Err(unstable(w, k, &format!("above the limit {v_limit:.4e} m/s"))),
         _ => Ok(()),
     }
-}
-
-/// The first disk with a non-finite state (speed infinite), else the
-/// fastest one and its speed.
-pub fn fastest_disk(w: &World) -> Option<(usize, f64)> {
-    let d = &w.disks;
-    let mut worst = None;
-    let mut worst_v = 0.0;
-    for k in 0..d.len() {
-        let v2 = d.vx[k] * d.vx[k] + d.vy[k] * d.vy[k];
-        let bad = !v2.is_finite() || !d.x[k].is_finite() || !d.y[k].is_finite() || !d.spin[k].is_finite();
-        if bad {
-            return Some((k, f64::INFINITY));
-        }
-        if v2 > worst_v || worst.is_none() {
-            worst_v = v2;
-            worst = Some(k);
-        }
-    }
-    worst.map(|k| (k, worst_v.sqrt()))
-}
-
-/// The blow-up error: the step, the time and disk `k`, with `why` after
-/// its velocity.
-pub fn unstable(w: &World, k: usize, why: &str) -> StepError {
-    let d = &w.disks;
-    // Blown-up coordinates have dozens of digits: exponent form past 1e6.
-    let num = |x: f64| if x.abs() < 1e6 { format!("{x:.4}") } else { format!("{x:.4e}") };
-    StepError::new(format!(
-        "the run went unstable at step {} (t = {:.6e} s): disk {} at ({}, {}) has velocity ({:.4e}, {:.4e}) m/s, {why}. \
-         The time step ({:.4e} s) is probably too large for the stiffest contact; use `dt = auto` or a smaller safety factor.",
-        w.step + 1,
-        w.t + w.dt,
-        k,
-        num(d.x[k]),
-        num(d.y[k]),
-        d.vx[k],
-        d.vy[k],
-        w.dt
-    ))
 }

@@ -15,22 +15,7 @@ use std::time::{Duration, Instant};
 use crate::io::record::Recorder;
 use crate::model::World;
 
-/// A run that cannot go on: a blow-up or an output failure, or (with
-/// `bad_input`) an error in the user's script.
-#[derive(Debug, Clone)]
-pub struct StepError {
-    pub message: String,
-    pub bad_input: bool,
-}
-
-impl StepError {
-    pub fn new(message: impl Into<String>) -> Self {
-        StepError { message: message.into(), bad_input: false }
-    }
-    pub fn input(message: impl Into<String>) -> Self {
-        StepError { message: message.into(), bad_input: true }
-    }
-}
+pub use crate::model::StepError;
 
 /// What stages may use besides the world.
 pub struct Context {
