@@ -14,7 +14,17 @@ pub mod script;
 pub mod study;
 pub mod waves;
 
-pub use plan::run::{run, RunError, RunOptions};
+pub use plan::run::{RunError, RunOptions};
+
+/// Compiles a checked scene, its callbacks as Rhai script stages.
+pub fn compile(scene: &scene::Scene) -> Result<plan::compile::Compiled, lang::Diag> {
+    plan::compile::compile(scene, &script::callback_stages::ScriptCallbacks)
+}
+
+/// Compiles and runs a checked scene, its callbacks as Rhai script stages.
+pub fn run(scene: &scene::Scene, opts: &RunOptions) -> Result<plan::run::Outcome, RunError> {
+    plan::run::run(scene, opts, &script::callback_stages::ScriptCallbacks)
+}
 
 /// Loads a scene with `--set` style overrides (`"NAME=VALUE"`), for tests
 /// and embedding. Errors are rendered `file:line:col: message`.

@@ -4,8 +4,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
+use demwave::compile;
 use demwave::lang::{self, Diag};
-use demwave::plan::compile::compile;
 use demwave::plan::run::{default_out_dir, run_compiled, RunError, RunOptions};
 use demwave::scene::Scene;
 

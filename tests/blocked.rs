@@ -20,7 +20,7 @@ use demwave::physics::{forces, integrator};
 /// a pseudo-random velocity and spin of about `amp` m/s.
 fn moving_world(path: &std::path::Path, sets: &[&str], amp: f64) -> World {
     let scene = demwave::load_scene(path, sets).unwrap_or_else(|e| panic!("{e}"));
-    let mut w = demwave::plan::compile::compile(&scene).unwrap_or_else(|d| panic!("{}", d.message)).world;
+    let mut w = demwave::compile(&scene).unwrap_or_else(|d| panic!("{}", d.message)).world;
     let mut seed = 0x9e3779b97f4a7c15u64;
     let mut next = move || {
         seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
@@ -274,7 +274,7 @@ fn same_bits_fused_as_apart(scene: &str, sets: &[&str], apart_has: &str) -> demw
     // is in its stage's detail).
     let stages = |p: &std::path::Path| -> Vec<String> {
         let scene = demwave::load_scene(p, sets).unwrap();
-        let plan = demwave::plan::compile::compile(&scene).unwrap_or_else(|d| panic!("{}", d.message)).plan.describe();
+        let plan = demwave::compile(&scene).unwrap_or_else(|d| panic!("{}", d.message)).plan.describe();
         plan.lines().filter_map(|l| l.split_once(". ")).map(|(_, rest)| rest.split("  ").next().unwrap().to_string()).collect()
     };
     assert!(stages(&fused).iter().any(|s| s == REDO), "{:?}", stages(&fused));

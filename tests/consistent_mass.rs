@@ -98,7 +98,7 @@ fn consistent_mass_matches_a_half_mass_chain_at_every_resolution() {
         &["length=40", "height=2"],
     )
     .unwrap();
-    let dt = demwave::plan::compile::compile(&scene).unwrap().dt;
+    let dt = demwave::compile(&scene).unwrap().dt;
     for n in [10.0, 20.0, 50.0, 100.0, 200.0, 400.0] {
         let p = measure("bar", "A", 1.0, n, 0.8, Bound::ConsistentMass).unwrap_or_else(|e| panic!("{e}"));
         let (half, lumped, fine) = (chain_reflection(n, 0.5, dt), chain_reflection(n, 1.0, dt), chain_reflection(n, 0.5, 0.1 * dt));

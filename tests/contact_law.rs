@@ -10,8 +10,9 @@
 mod common;
 use common::*;
 
+use demwave::compile;
 use demwave::model::contacts::{BondValues, UnbondedLaw};
-use demwave::plan::compile::{compile, Compiled};
+use demwave::plan::compile::Compiled;
 use demwave::plan::Context;
 
 /// A periodic random pack, loaded hard at its centre so that contacts

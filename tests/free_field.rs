@@ -149,7 +149,7 @@ fn free_field_runs_are_bit_identical_on_one_and_two_threads() {
 fn the_plan_shows_the_column_and_a_scene_without_free_field_has_none() {
     let plan = |sets: &[&str]| {
         let scene = demwave::load_scene(&cavity(), sets).unwrap_or_else(|e| panic!("{e}"));
-        demwave::plan::compile::compile(&scene).unwrap_or_else(|d| panic!("{}", d.message)).plan.describe()
+        demwave::compile(&scene).unwrap_or_else(|d| panic!("{}", d.message)).plan.describe()
     };
     let ff = plan(&[]);
     eprintln!("{ff}");

@@ -22,7 +22,7 @@ fn same_bits_blocked_as_apart(scene: &std::path::Path, sets: &[&str]) {
     let fused = write_scene(&dir, "fused.dem", &text);
     let apart =
         write_scene(&dir, "apart.dem", &format!("{text}\ncallback noop {{ script = \"noop.rhai\"  function = nothing  at = step }}\n"));
-    let plan = demwave::plan::compile::compile(&demwave::load_scene(&fused, sets).unwrap()).unwrap().plan.describe();
+    let plan = demwave::compile(&demwave::load_scene(&fused, sets).unwrap()).unwrap().plan.describe();
     assert!(plan.contains("records kept there only"), "{plan}");
     let (a, b) = (run_scene(&fused, sets), run_scene(&apart, sets));
     assert!(a.recorder.t.len() > 100);

@@ -10,7 +10,7 @@ use common::*;
 use std::collections::HashSet;
 use std::path::Path;
 
-use demwave::plan::compile::compile;
+use demwave::compile;
 use demwave::plan::Context;
 
 // ---------------------------------------------------------------------------

@@ -52,7 +52,7 @@ fn static_reactions_carry_the_column_weight() {
     let dir = tmp_dir("statics-reactions");
     let path = write_scene(&dir, "column.dem", COLUMN);
     let scene = demwave::load_scene(&path, &[]).unwrap();
-    let mut c = demwave::plan::compile::compile(&scene).unwrap_or_else(|d| panic!("{}", d.render(&scene.path, &scene.text)));
+    let mut c = demwave::compile(&scene).unwrap_or_else(|d| panic!("{}", d.render(&scene.path, &scene.text)));
     let held = c.statics.as_ref().expect("a static stage").held.clone();
     let (steps, ratio) = demwave::plan::run::start(&mut c).unwrap_or_else(|e| panic!("{}", e.message));
     // The held base disks' reactions are what the forces on them leave

@@ -25,7 +25,6 @@
 use crate::lang::diag::Diag;
 use crate::model::contacts::J_BIT;
 use crate::model::World;
-use crate::plan::compile::compile;
 use crate::plan::{Context, Plan, Stage, StepError};
 use crate::scene::{Boundary, Pattern, Scene, Side, TimeStep};
 
@@ -141,7 +140,7 @@ fn column_width(scene: &Scene) -> f64 {
 /// holes, no side rows, periodic along x; the model's bottom and top
 /// boundaries; no monitors, loads, fixes or callbacks (the free field is
 /// the ground's answer to the base input alone).
-fn column_scene(scene: &Scene) -> Scene {
+pub fn column_scene(scene: &Scene) -> Scene {
     let mut s = scene.clone();
     let width = column_width(scene);
     let pack = &mut s.packs[0];
@@ -164,13 +163,17 @@ fn column_scene(scene: &Scene) -> Scene {
     s
 }
 
+/// The column's compiled model, as the compiler hands it to the column.
+pub struct ColumnModel {
+    pub world: World,
+    pub plan: Plan,
+}
+
 impl FreeFieldColumn {
     /// The column for the scene's free-field boundaries (`sides`, each with
-    /// its boundary disks). Returns it with the column's own time-step limit.
-    pub fn new(scene: &Scene, w: &World, sides: &[(&Boundary, Vec<u32>)]) -> Result<(Self, f64), Diag> {
-        let span = sides[0].0.span;
-        let column =
-            compile(&column_scene(scene)).map_err(|d| Diag::at(span, format!("the free-field column cannot be built: {}", d.message)))?;
+    /// its boundary disks), from the column's model and plan, which the
+    /// compiler builds from [`column_scene`] and hands over.
+    pub fn new(w: &World, sides: &[(&Boundary, Vec<u32>)], column: ColumnModel) -> Result<Self, Diag> {
         let mut couplings = Vec::new();
         for (b, disks) in sides {
             couplings.push(SideCoupling::new(b, disks, w, &column.world).map_err(|m| Diag::at(b.span, m))?);
@@ -192,7 +195,7 @@ impl FreeFieldColumn {
             forced: couplings.iter().flat_map(|s| s.model.iter().copied()).collect(),
             sides: couplings,
         };
-        Ok((stage, column.dt_limit))
+        Ok(stage)
     }
 
     /// Hands each contact across the seam to the side disk nearest its

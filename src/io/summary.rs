@@ -6,10 +6,30 @@ use std::path::{Path, PathBuf};
 use serde_json::{json, Map, Value};
 
 use super::record::Recorder;
-use crate::plan::compile::Compiled;
+use crate::build::PackReport;
+use crate::model::World;
 use crate::scene::Scene;
 
-pub fn summary(scene: &Scene, c: &Compiled, rec: &Recorder, wall: f64, total_wall: f64, static_steps: u64, static_ratio: f64) -> Value {
+/// What a run tells the summary, as plain values (the plan fills it in).
+pub struct RunFacts<'a> {
+    pub world: &'a World,
+    pub packs: &'a [PackReport],
+    pub dt: f64,
+    /// The critical step, and the per-disk bound beside it.
+    pub dt_limit: f64,
+    pub dt_bound: f64,
+    pub steps: u64,
+    pub stage_seconds: Vec<(String, f64)>,
+    pub neighbour_rebuilds: u64,
+    pub static_steps: u64,
+    pub static_ratio: f64,
+    /// Wall seconds of the dynamic stage, and of the whole run.
+    pub wall: f64,
+    pub total_wall: f64,
+}
+
+pub fn summary(scene: &Scene, c: &RunFacts, rec: &Recorder) -> Value {
+    let (wall, total_wall, static_steps, static_ratio) = (c.wall, c.total_wall, c.static_steps, c.static_ratio);
     let n = c.world.disks.len();
     let mut peaks = Map::new();
     for (k, name) in rec.names.iter().enumerate() {
@@ -22,7 +42,7 @@ pub fn summary(scene: &Scene, c: &Compiled, rec: &Recorder, wall: f64, total_wal
         let pick = |a: &[f64]| p.disks.iter().map(|&k| a[k as usize]).collect::<Vec<f64>>();
         disk_peaks.insert(p.name.clone(), json!({ "x": pick(&d.x0), "y": pick(&d.y0), "r": pick(&d.r), "peak_abs": p.peak }));
     }
-    let stages: Vec<Value> = c.plan.stage_seconds().into_iter().map(|(s, t)| json!({ "stage": s, "seconds": t })).collect();
+    let stages: Vec<Value> = c.stage_seconds.iter().map(|(s, t)| json!({ "stage": s, "seconds": t })).collect();
     let packs: Vec<Value> = c
         .packs
         .iter()
@@ -45,6 +65,7 @@ pub fn summary(scene: &Scene, c: &Compiled, rec: &Recorder, wall: f64, total_wal
         "bonds_broken": c.world.bonds.broken_count(),
         "dt": c.dt,
         "dt_limit": c.dt_limit,
+        "dt_bound": c.dt_bound,
         "steps": c.steps,
         "static_steps": static_steps,
         "static_unbalanced_ratio": if static_ratio.is_finite() { json!(static_ratio) } else { json!(null) },
@@ -53,7 +74,7 @@ pub fn summary(scene: &Scene, c: &Compiled, rec: &Recorder, wall: f64, total_wal
         "wall_seconds_total": total_wall,
         "particle_steps_per_second": (n as f64 * c.steps as f64) / wall.max(1e-12),
         "stage_seconds": stages,
-        "neighbour_rebuilds": c.plan.counter("rebuilds"),
+        "neighbour_rebuilds": c.neighbour_rebuilds,
         "packs": packs,
         "peaks": peaks,
         "disk_peaks": disk_peaks,

@@ -1,10 +1,11 @@
 //! Checked scene to solver model and step plan.
 
+use super::callbacks::CallbackBuilder;
 use super::drives::{AppliedForce, PrescribedVelocity};
 use super::engines::*;
 use super::fused::*;
 use super::Plan;
-use crate::boundary::free_field::FreeFieldColumn;
+use crate::boundary::free_field::{column_scene, ColumnModel, FreeFieldColumn};
 use crate::boundary::viscous::{merge_shared_disks, ViscousBoundary, ViscousDashpots, ViscousInput};
 use crate::boundary::viscous_spring::BoundarySprings;
 use crate::build::{self, PackReport};
@@ -13,10 +14,6 @@ use crate::lang::diag::Diag;
 use crate::model::World;
 use crate::physics::neighbours::NeighbourGrid;
 use crate::scene::*;
-use crate::script::callback::{load_script, LoadedScript, ScriptCallback, ScriptDashpots, Sim, SimState};
-use std::cell::RefCell;
-use std::path::Path;
-use std::rc::Rc;
 
 pub struct Compiled {
     pub world: World,
@@ -85,7 +82,10 @@ fn core_engines(plan: &mut Plan, world: &World, scene: &Scene, grid: NeighbourGr
     scene.gravity.is_none()
 }
 
-pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
+/// Compiles `scene`; `callbacks` builds the stages of its callback blocks
+/// (the scripting layer's `script::ScriptCallbacks`; `demwave::compile`
+/// passes it).
+pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compiled, Diag> {
     let built = build::build(scene)?;
     let mut world = built.world;
     let groups = built.groups;
@@ -217,21 +217,31 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
     // side, its right edge the right side.
     let mut column_dt_limit = f64::INFINITY;
     if !free_field.is_empty() {
-        let (column, limit) = FreeFieldColumn::new(scene, &world, &free_field)?;
-        column_dt_limit = limit;
-        plan.push(column);
+        // The column's own model and plan, compiled here and handed over.
+        let span = free_field[0].0.span;
+        let sub = compile(&column_scene(scene), callbacks)
+            .map_err(|d| Diag::at(span, format!("the free-field column cannot be built: {}", d.message)))?;
+        column_dt_limit = sub.dt_limit;
+        plan.push(FreeFieldColumn::new(&world, &free_field, ColumnModel { world: sub.world, plan: sub.plan })?);
     }
     held.sort_unstable();
     held.dedup();
 
-    let script_dashpots = add_callbacks(&mut plan, scene, &groups)?;
+    // Callback stages (only when the scene declares callbacks: otherwise
+    // the plan has no script stage and pays nothing).
+    let callback_stages = callbacks.build(scene, &groups)?;
+    for stage in callback_stages.step {
+        plan.push_boxed(stage);
+    }
+    plan.at_start.extend(callback_stages.at_start);
+    plan.at_end.extend(callback_stages.at_end);
+    let script_dashpots = callback_stages.dashpots;
     if scene.run.damping > 0.0 {
         plan.push(LocalDamping(scene.run.damping));
     }
     merge_shared_disks(&mut dashpots);
     let dashpots = dashpots.into_iter().map(|vb| Box::new(ViscousDashpots(vb)) as Box<dyn super::Stage>);
-    let between: Vec<Box<dyn super::Stage>> =
-        script_dashpots.map(|s| Box::new(s) as Box<dyn super::Stage>).into_iter().chain(dashpots).chain(after_velocity).collect();
+    let between: Vec<Box<dyn super::Stage>> = script_dashpots.into_iter().chain(dashpots).chain(after_velocity).collect();
     let replaced: Option<Vec<u32>> =
         between.iter().map(|s| s.replaces_velocities().map(|d| d.to_vec())).collect::<Option<Vec<_>>>().map(|v| v.concat());
     // Nothing adds forces after the gather but stages that add to their
@@ -349,48 +359,6 @@ pub fn compile(scene: &Scene) -> Result<Compiled, Diag> {
 
     world.shrink_to_fit();
     Ok(Compiled { world, plan, reaction_slot, statics, monitors, dt, dt_limit, step, steps, packs: built.packs, groups, v_limit })
-}
-
-/// Callback stages (only when the scene declares callbacks: otherwise the
-/// plan has no script stage and pays nothing). Returns the script-dashpot
-/// stage to place after the velocity update.
-fn add_callbacks(plan: &mut Plan, scene: &Scene, groups: &[Vec<u32>]) -> Result<Option<ScriptDashpots>, Diag> {
-    if scene.callbacks.is_empty() {
-        return Ok(None);
-    }
-    let state = SimState {
-        world: World::default(),
-        recorder: None,
-        groups: scene.groups.iter().zip(groups).map(|(g, m)| (g.name.clone(), m.clone())).collect(),
-        waves: scene.waves.clone(),
-        params: scene.params.clone(),
-        dashpots: Default::default(),
-        store: Default::default(),
-    };
-    let sim = Sim(Rc::new(RefCell::new(state)));
-    let mut loaded: Vec<(std::path::PathBuf, Rc<LoadedScript>)> = Vec::new();
-    let mut static_end = Vec::new();
-    let mut start = Vec::new();
-    for cb in &scene.callbacks {
-        let script = match loaded.iter().find(|(p, _)| *p == cb.script) {
-            Some((_, s)) => s.clone(),
-            None => {
-                let s = load_script(&cb.script, Path::new("out"), cb.timeout).map_err(Diag::external)?;
-                loaded.push((cb.script.clone(), s.clone()));
-                s
-            }
-        };
-        let stage = ScriptCallback::new(cb.clone(), script, sim.clone()).map_err(|m| Diag::at(cb.span, m))?;
-        match cb.at {
-            CallbackAt::Step => plan.push(stage),
-            CallbackAt::Start => start.push(Box::new(stage) as Box<dyn super::Stage>),
-            CallbackAt::StaticEnd => static_end.push(Box::new(stage) as Box<dyn super::Stage>),
-            CallbackAt::End => plan.at_end.push(Box::new(stage)),
-        }
-    }
-    plan.at_start.extend(static_end);
-    plan.at_start.extend(start);
-    Ok(Some(ScriptDashpots(sim)))
 }
 
 /// Holds disks still during the static stage.

@@ -2,6 +2,7 @@
 //! LAMMPS's fixes). Each declared effect is one stage with its own timer;
 //! nothing the scene does not declare is in the list.
 
+pub mod callbacks;
 pub mod compile;
 pub mod drives;
 pub mod engines;
@@ -95,7 +96,10 @@ impl Plan {
         }
     }
     pub fn push(&mut self, s: impl Stage + 'static) {
-        self.stages.push(Box::new(s));
+        self.push_boxed(Box::new(s));
+    }
+    pub fn push_boxed(&mut self, s: Box<dyn Stage>) {
+        self.stages.push(s);
         self.timers.push(Duration::ZERO);
     }
     pub fn step(&mut self, w: &mut World, ctx: &mut Context) -> Result<(), StepError> {

@@ -5,6 +5,7 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use super::callbacks::CallbackBuilder;
 use super::compile::{compile, Compiled};
 use super::{Context, StepError};
 use crate::boundary::static_switch::StaticReactions;
@@ -125,8 +126,10 @@ fn unbalanced_ratio(w: &World, held: &[u32]) -> f64 {
     }
 }
 
-pub fn run(scene: &Scene, opts: &RunOptions) -> Result<Outcome, RunError> {
-    let mut c = compile(scene).map_err(RunError::Input)?;
+/// Compiles and runs `scene`, its callbacks built by `callbacks`
+/// (`demwave::run` passes the scripting layer's).
+pub fn run(scene: &Scene, opts: &RunOptions, callbacks: &dyn CallbackBuilder) -> Result<Outcome, RunError> {
+    let mut c = compile(scene, callbacks).map_err(RunError::Input)?;
     run_compiled(scene, &mut c, opts)
 }
 
@@ -182,7 +185,21 @@ pub fn run_compiled(scene: &Scene, c: &mut Compiled, opts: &RunOptions) -> Resul
     let wall = dyn_start.elapsed().as_secs_f64();
     let mut recorder = ctx.recorder.take().unwrap();
     let mut outputs = recorder.finish(&c.world, &attrs(scene, c, steps)).map_err(failed)?;
-    let summary = summary::summary(scene, c, &recorder, wall, start_time.elapsed().as_secs_f64(), static_steps, static_ratio);
+    let facts = summary::RunFacts {
+        world: &c.world,
+        packs: &c.packs,
+        dt: c.dt,
+        dt_limit: c.dt_limit,
+        dt_bound: c.step.bound,
+        steps: c.steps,
+        stage_seconds: c.plan.stage_seconds(),
+        neighbour_rebuilds: c.plan.counter("rebuilds"),
+        static_steps,
+        static_ratio,
+        wall,
+        total_wall: start_time.elapsed().as_secs_f64(),
+    };
+    let summary = summary::summary(scene, &facts, &recorder);
     if let Some(dir) = &opts.out {
         let target = dir.join("summary.json");
         let partial = summary::write_partial(&target, &serde_json::to_string_pretty(&summary).unwrap()).map_err(RunError::Failed)?;

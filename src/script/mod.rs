@@ -8,6 +8,7 @@ pub mod api_run;
 pub mod api_world;
 pub mod calibrate;
 pub mod callback;
+pub mod callback_stages;
 pub mod engine;
 pub mod errors;
 pub mod repl;

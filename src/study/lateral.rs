@@ -14,7 +14,8 @@ use std::time::Instant;
 use super::at_time;
 use crate::io::record::Recorder;
 use crate::lang;
-use crate::plan::run::{run, RunOptions};
+use crate::plan::run::RunOptions;
+use crate::run;
 
 const SCENE: &str = include_str!("../../scripts/examples/free_field_cavity.dem");
 /// The lattice's shear-wave speed (the scene's `cs`) and disk radius.

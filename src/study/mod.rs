@@ -13,7 +13,8 @@ pub use report::{csv, markdown, pareto, recommended, write_all};
 
 use crate::lang;
 use crate::physics::timestep::DEFAULT_SAFETY;
-use crate::plan::run::{run, RunOptions};
+use crate::plan::run::RunOptions;
+use crate::run;
 
 const CP: f64 = 1000.0;
 const M: f64 = 0.5;

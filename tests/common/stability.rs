@@ -149,7 +149,7 @@ pub fn blow_up(path: &std::path::Path, sets: &[&str], duration: f64) -> BlowUp {
     // The automatic step, whatever step the scene itself asks for.
     let mut automatic = base.clone();
     automatic.run.dt = TimeStep::Auto { safety: demwave::physics::timestep::DEFAULT_SAFETY };
-    let auto = demwave::plan::compile::compile(&automatic).unwrap_or_else(|d| panic!("{}", d.render(&base.path, &base.text)));
+    let auto = demwave::compile(&automatic).unwrap_or_else(|d| panic!("{}", d.render(&base.path, &base.text)));
     let (dt_auto, limit) = (auto.dt, auto.dt_limit);
     drop(auto);
     let blows_up = |k: f64| -> bool {
