@@ -3,6 +3,7 @@
 
 pub mod bad_input;
 pub mod docs;
+pub mod fuzz;
 pub mod script;
 pub mod stability;
 
