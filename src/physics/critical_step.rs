@@ -10,8 +10,10 @@
 //! it.
 //!
 //! `omega_max^2` comes from a Lanczos iteration on the symmetric
-//! `M^-1/2 K M^-1/2`, applied contact by contact in list order (so the
-//! same on any thread count), from a fixed pseudo-random start. The Ritz
+//! `M^-1/2 K M^-1/2` (run as Lanczos on `M^-1 K` in the `M` inner
+//! product: the same iteration without square roots), applied contact by
+//! contact in list order (so the same on any thread count), from a fixed
+//! pseudo-random start. The Ritz
 //! value it returns is never above the true eigenvalue, and converges to it
 //! from below; the residual bounds what is left, and the estimate is
 //! raised by it (docs/time_step.md).
@@ -68,27 +70,32 @@ impl Model<'_> {
         }
     }
 
-    /// `M^-1/2` of degree of freedom `k` (x, y, rotation of disk `k / 3`).
+    /// `M^-1` of component `c` (x, y, rotation) of disk `i`, as the
+    /// integrator uses it (0 for a fixed degree of freedom).
     #[inline]
-    fn scale(&self, k: usize) -> f64 {
-        let (d, i) = (self.disks, k / 3);
-        match k % 3 {
-            0 => d.inv_mx[i].sqrt(),
-            1 => d.inv_my[i].sqrt(),
-            _ => d.inv_i[i].sqrt(),
+    fn inv_mass(&self, c: usize, i: usize) -> f64 {
+        let d = self.disks;
+        match c {
+            0 => d.inv_mx[i],
+            1 => d.inv_my[i],
+            _ => d.inv_i[i],
         }
     }
 
-    /// `y = S K S x + c y`, with `S = M^-1/2`: in place, so that the
-    /// iteration holds two vectors (48 B a disk) and no more.
-    fn apply(&self, x: &[f64], y: &mut [f64], c: f64) {
-        // y is taken back through S first, so that the final S restores c y.
-        for (k, v) in y.iter_mut().enumerate() {
-            let s = self.scale(k);
-            *v = if s > 0.0 { c * *v / s } else { 0.0 };
+    /// `y = M^-1 K x + c y`, in place, so that the iteration holds two
+    /// vectors and no more. (Lanczos on `M^-1 K` in the `M` inner product
+    /// is Lanczos on `M^-1/2 K M^-1/2`, without a square root per use.)
+    fn apply(&self, x: &Vector, y: &mut Vector, c: f64) {
+        // y is taken back through M^-1 first, so that the final M^-1
+        // restores c y.
+        for (comp, yc) in y.iter_mut().enumerate() {
+            for (i, v) in yc.iter_mut().enumerate() {
+                let s = self.inv_mass(comp, i);
+                *v = if s > 0.0 { c * *v / s } else { 0.0 };
+            }
         }
         let (d, ct) = (self.disks, self.contacts);
-        let u = |k: usize| self.scale(k) * x[k];
+        let [ux, uy, ur] = x;
         for k in 0..ct.len() {
             let (i, j) = (ct.i[k] as usize, ct.j[k] as usize);
             let (dx, dy) = separation(self.period, d.x[j] - d.x[i], d.y[j] - d.y[i]);
@@ -100,67 +107,106 @@ impl Model<'_> {
             let t = [-n[1], n[0]];
             let s = self.springs_of(k);
             let (ri, rj) = (d.r[i], d.r[j]);
-            let du = [u(3 * j) - u(3 * i), u(3 * j + 1) - u(3 * i + 1)];
+            let du = [ux[j] - ux[i], uy[j] - uy[i]];
             let stretch = du[0] * n[0] + du[1] * n[1];
-            let slide = du[0] * t[0] + du[1] * t[1] - ri * u(3 * i + 2) - rj * u(3 * j + 2);
-            let turn = u(3 * j + 2) - u(3 * i + 2);
+            let slide = du[0] * t[0] + du[1] * t[1] - ri * ur[i] - rj * ur[j];
+            let turn = ur[j] - ur[i];
             let (fn_, fs, m) = (s.kn * stretch, s.ks * slide, s.kr * turn);
             let f = [fn_ * n[0] + fs * t[0], fn_ * n[1] + fs * t[1]];
-            y[3 * j] += f[0];
-            y[3 * j + 1] += f[1];
-            y[3 * i] -= f[0];
-            y[3 * i + 1] -= f[1];
-            y[3 * i + 2] += -ri * fs - m;
-            y[3 * j + 2] += -rj * fs + m;
+            y[0][j] += f[0];
+            y[1][j] += f[1];
+            y[0][i] -= f[0];
+            y[1][i] -= f[1];
+            y[2][i] += -ri * fs - m;
+            y[2][j] += -rj * fs + m;
         }
         for &(k, kx, ky) in self.springs {
             let k = k as usize;
-            y[3 * k] += kx * u(3 * k);
-            y[3 * k + 1] += ky * u(3 * k + 1);
+            y[0][k] += kx * ux[k];
+            y[1][k] += ky * uy[k];
         }
-        for (k, v) in y.iter_mut().enumerate() {
-            *v *= self.scale(k);
+        for (comp, yc) in y.iter_mut().enumerate() {
+            for (i, v) in yc.iter_mut().enumerate() {
+                *v *= self.inv_mass(comp, i);
+            }
         }
+    }
+
+    /// The `M` inner product of two vectors (fixed degrees of freedom,
+    /// where both are 0, left out).
+    fn dot(&self, a: &Vector, b: &Vector) -> f64 {
+        let mut sum = 0.0;
+        for comp in 0..3 {
+            for i in 0..a[comp].len() {
+                let inv = self.inv_mass(comp, i);
+                if inv > 0.0 {
+                    sum += a[comp][i] * b[comp][i] / inv;
+                }
+            }
+        }
+        sum
     }
 }
 
+/// A vector over the degrees of freedom, by component (x, y, rotation),
+/// each a disk array: the layout of the disks' own velocity and force
+/// arrays, which the caller may lend as the iteration's two vectors.
+pub type Vector = [Vec<f64>; 3];
+
 /// The critical step of `model`, or `None` when it has no stiffness at all
-/// (a step of 0 when its stiffness is not finite).
-pub fn critical_step(model: &Model) -> Option<CriticalStep> {
-    let n = 3 * model.disks.len();
+/// (a step of 0 when its stiffness is not finite). `scratch` are the two
+/// vectors the iteration works in (any contents, each component as long as
+/// the disks); they are handed back zeroed.
+pub fn critical_step(model: &Model, scratch: [Vector; 2]) -> (Option<CriticalStep>, [Vector; 2]) {
+    let [mut v, mut w] = scratch;
+    let result = iterate(model, &mut v, &mut w);
+    for comp in v.iter_mut().chain(w.iter_mut()) {
+        comp.iter_mut().for_each(|x| *x = 0.0);
+    }
+    (result, [v, w])
+}
+
+fn iterate(model: &Model, v: &mut Vector, w: &mut Vector) -> Option<CriticalStep> {
+    let n = model.disks.len();
     if n == 0 {
         return None;
     }
     // A fixed start with a part in every mode: a hash of the index.
     let start = |k: usize| ((k as u64 + 1).wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
-    let mut v: Vec<f64> = (0..n).map(|k| if model.scale(k) > 0.0 { start(k) } else { 0.0 }).collect();
-    let norm = dot(&v, &v).sqrt();
+    for (comp, vc) in v.iter_mut().enumerate() {
+        for (i, x) in vc.iter_mut().enumerate() {
+            *x = if model.inv_mass(comp, i) > 0.0 { start(3 * i + comp) } else { 0.0 };
+        }
+    }
+    let norm = model.dot(v, v).sqrt();
     if norm == 0.0 {
         return None;
     }
-    v.iter_mut().for_each(|x| *x /= norm);
+    scale_by(v, 1.0 / norm);
+    w.iter_mut().for_each(|c| c.iter_mut().for_each(|x| *x = 0.0));
     let (mut alpha, mut beta) = (Vec::with_capacity(STEPS), Vec::with_capacity(STEPS));
     // `w` holds the previous Lanczos vector, then A v - beta w - alpha v.
-    let mut w = vec![0.0; n];
     let mut evaluations = 0;
-    for step in 0..STEPS.min(n) {
+    for step in 0..STEPS.min(3 * n) {
         let b_prev = if step > 0 { beta[step - 1] } else { 0.0 };
-        model.apply(&v, &mut w, -b_prev);
+        model.apply(v, w, -b_prev);
         evaluations += 1;
-        let a = dot(&w, &v);
-        for k in 0..n {
-            w[k] -= a * v[k];
+        let a = model.dot(w, v);
+        for (wc, vc) in w.iter_mut().zip(v.iter()) {
+            for (x, y) in wc.iter_mut().zip(vc) {
+                *x -= a * y;
+            }
         }
         alpha.push(a);
-        let b = dot(&w, &w).sqrt();
+        let b = model.dot(w, w).sqrt();
         beta.push(b);
         // An invariant subspace found: T's eigenvalues are exact.
         if b.is_nan() || b <= 1e-12 * a.abs().max(f64::MIN_POSITIVE) {
             break;
         }
         // The next vector is w / b; the one before it is v.
-        std::mem::swap(&mut v, &mut w);
-        v.iter_mut().for_each(|x| *x /= b);
+        std::mem::swap(v, w);
+        scale_by(v, 1.0 / b);
     }
     let m = alpha.len();
     let (theta, last) = largest_ritz(&alpha, &beta[..m - 1]);
@@ -178,8 +224,8 @@ pub fn critical_step(model: &Model) -> Option<CriticalStep> {
     Some(CriticalStep { dt: 2.0 / omega_max, omega_max, evaluations, residual: residual / theta })
 }
 
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
+fn scale_by(v: &mut Vector, f: f64) {
+    v.iter_mut().for_each(|c| c.iter_mut().for_each(|x| *x *= f));
 }
 
 /// Largest eigenvalue of the symmetric tridiagonal matrix (diagonal `a`,
@@ -246,7 +292,7 @@ fn largest_ritz(a: &[f64], b: &[f64]) -> (f64, f64) {
         for k in (0..m - 1).rev() {
             y[k] -= c[k] * y[k + 1];
         }
-        let norm = dot(&y, &y).sqrt();
+        let norm = y.iter().map(|v| v * v).sum::<f64>().sqrt();
         if !(norm.is_finite() && norm > 0.0) {
             // Say nothing rather than something wrong: the largest bound.
             return (theta, 1.0);

@@ -327,8 +327,10 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
         });
     }
 
-    // Time step.
-    let step = super::time_step::choose(scene, &world, &boundary_stiffness, column_dt_limit)?;
+    // Time step. The world at its final size first: the estimate's two
+    // vectors (48 B a disk) come on top of it, at the compile's peak.
+    world.shrink_to_fit();
+    let step = super::time_step::choose(scene, &mut world, &boundary_stiffness, column_dt_limit)?;
     let (dt, dt_limit) = (step.dt, step.limit);
     let steps = step_count(scene, dt, dt_limit)?;
     check_history_size(scene, &monitors, steps)?;
@@ -357,7 +359,6 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
         }
     };
 
-    world.shrink_to_fit();
     Ok(Compiled { world, plan, reaction_slot, statics, monitors, dt, dt_limit, step, steps, packs: built.packs, groups, v_limit })
 }
 

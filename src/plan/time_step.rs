@@ -5,7 +5,7 @@
 use crate::lang::diag::Diag;
 use crate::model::World;
 use crate::physics::contact_law::linear_params;
-use crate::physics::critical_step::{critical_step, Model};
+use crate::physics::critical_step::{critical_step, Model, Vector};
 use crate::physics::timestep::stability_limit;
 use crate::scene::{Scene, TimeStep};
 
@@ -50,24 +50,24 @@ impl StepChoice {
 /// Chooses the step for `world`, whose boundary springs are `springs`
 /// (disk, k along x, k along y); `column` is the free-field column's own
 /// limit, by the same kind of estimate (infinite without one).
-pub fn choose(scene: &Scene, world: &World, springs: &[(u32, f64, f64)], column: f64) -> Result<StepChoice, Diag> {
-    let no_contact = || -> f64 {
-        // No contact yet: a disk against its own kind.
-        (0..world.disks.len())
-            .map(|k| {
-                let m = &scene.materials[world.disks.material[k] as usize];
-                let (kn, ks, _) = linear_params(world.disks.r[k], world.disks.r[k], m, m);
-                (world.disks.mass[k] / (4.0 * (kn + ks))).sqrt()
-            })
-            .fold(f64::INFINITY, f64::min)
-    };
-    let finite_or = |x: f64| if x.is_finite() { x } else { no_contact() };
+pub fn choose(scene: &Scene, world: &mut World, springs: &[(u32, f64, f64)], column: f64) -> Result<StepChoice, Diag> {
+    // No contact yet: a disk against its own kind.
+    let no_contact = (0..world.disks.len())
+        .map(|k| {
+            let m = &scene.materials[world.disks.material[k] as usize];
+            let (kn, ks, _) = linear_params(world.disks.r[k], world.disks.r[k], m, m);
+            (world.disks.mass[k] / (4.0 * (kn + ks))).sqrt()
+        })
+        .fold(f64::INFINITY, f64::min);
+    let finite_or = |x: f64| if x.is_finite() { x } else { no_contact };
     let bound = finite_or(stability_limit(&world.disks, &world.contacts, &world.bonds, springs).min(column));
     if let TimeStep::Bound { safety } = scene.run.dt {
         return Ok(StepChoice { dt: safety * bound, limit: bound, bound, evaluations: 0, residual: 0.0 });
     }
-    let model = Model { disks: &world.disks, contacts: &world.contacts, bonds: &world.bonds, period: world.period.as_ref(), springs };
-    let critical = critical_step(&model);
+    let critical = with_scratch(world, |world, scratch| {
+        let model = Model { disks: &world.disks, contacts: &world.contacts, bonds: &world.bonds, period: world.period.as_ref(), springs };
+        critical_step(&model, scratch)
+    });
     let limit = finite_or(critical.map(|c| c.dt).unwrap_or(f64::INFINITY).min(column));
     let evaluations = critical.map(|c| c.evaluations).unwrap_or(0);
     let residual = critical.map(|c| c.residual).unwrap_or(0.0);
@@ -85,6 +85,27 @@ pub fn choose(scene: &Scene, world: &World, springs: &[(u32, f64, f64)], column:
         }
     };
     Ok(StepChoice { dt, limit, bound, evaluations, residual })
+}
+
+/// Runs the critical-step estimate with the disks' velocity and force
+/// arrays lent as its two vectors: they are all zero when a model has just
+/// been built, so it needs no memory of its own (two new vectors would be
+/// 48 B a disk on top of the model at its peak), and they are zero again
+/// after. A model whose arrays are not all zero gets fresh ones.
+fn with_scratch<R>(world: &mut World, f: impl FnOnce(&World, [Vector; 2]) -> (R, [Vector; 2])) -> R {
+    let d = &mut world.disks;
+    let all_zero = [&d.vx, &d.vy, &d.spin, &d.fx, &d.fy, &d.torque].iter().all(|a| a.iter().all(|x| x.to_bits() == 0));
+    let n = d.len();
+    if !all_zero {
+        let fresh = || [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+        return f(world, [fresh(), fresh()]).0;
+    }
+    let take = std::mem::take;
+    let lent = [[take(&mut d.vx), take(&mut d.vy), take(&mut d.spin)], [take(&mut d.fx), take(&mut d.fy), take(&mut d.torque)]];
+    let (r, [[vx, vy, spin], [fx, fy, torque]]) = f(world, lent);
+    let d = &mut world.disks;
+    (d.vx, d.vy, d.spin, d.fx, d.fy, d.torque) = (vx, vy, spin, fx, fy, torque);
+    r
 }
 
 /// `x` rounded down to three significant figures (6.6648e-4 to 6.66e-4):
