@@ -13,10 +13,9 @@
 //! `M^-1/2 K M^-1/2` (run as Lanczos on `M^-1 K` in the `M` inner
 //! product: the same iteration without square roots), applied contact by
 //! contact in list order (so the same on any thread count), from a fixed
-//! pseudo-random start. The Ritz
-//! value it returns is never above the true eigenvalue, and converges to it
-//! from below; the residual bounds what is left, and the estimate is
-//! raised by it (docs/time_step.md).
+//! pseudo-random start. The Ritz value it returns is never above the true
+//! eigenvalue, and converges to it from below; the residual bounds what is
+//! left, and the estimate is raised by it (docs/time_step.md).
 
 use crate::model::period::separation;
 use crate::model::{Bonds, Contacts, Disks, Period};
@@ -40,7 +39,6 @@ pub struct CriticalStep {
     /// `2 / omega_max`, with `omega_max^2` the Ritz value raised by its
     /// residual bound.
     pub dt: f64,
-    pub omega_max: f64,
     /// Applications of the stiffness operator it took.
     pub evaluations: usize,
     /// Relative size of the residual bound beside the Ritz value.
@@ -215,13 +213,12 @@ fn iterate(model: &Model, v: &mut Vector, w: &mut Vector) -> Option<CriticalStep
     let lambda = theta + residual;
     if !lambda.is_finite() {
         // A stiffness or mass that overflows: no step is stable.
-        return Some(CriticalStep { dt: 0.0, omega_max: f64::INFINITY, evaluations, residual: f64::INFINITY });
+        return Some(CriticalStep { dt: 0.0, evaluations, residual: f64::INFINITY });
     }
     if lambda <= 0.0 {
         return None;
     }
-    let omega_max = lambda.sqrt();
-    Some(CriticalStep { dt: 2.0 / omega_max, omega_max, evaluations, residual: residual / theta })
+    Some(CriticalStep { dt: 2.0 / lambda.sqrt(), evaluations, residual: residual / theta })
 }
 
 fn scale_by(v: &mut Vector, f: f64) {

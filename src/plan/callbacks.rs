@@ -24,16 +24,3 @@ pub struct CallbackStages {
 pub trait CallbackBuilder {
     fn build(&self, scene: &Scene, groups: &[Vec<u32>]) -> Result<CallbackStages, Diag>;
 }
-
-/// For models whose scenes declare no callback (the free-field column,
-/// tests of the core): a scene that declares one is refused.
-pub struct NoCallbacks;
-
-impl CallbackBuilder for NoCallbacks {
-    fn build(&self, scene: &Scene, _: &[Vec<u32>]) -> Result<CallbackStages, Diag> {
-        match scene.callbacks.first() {
-            None => Ok(CallbackStages::default()),
-            Some(cb) => Err(Diag::at(cb.span, "this model is built without the scripting layer: no callbacks")),
-        }
-    }
-}

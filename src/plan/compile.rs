@@ -327,8 +327,8 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
         });
     }
 
-    // Time step. The world at its final size first: the estimate's two
-    // vectors (48 B a disk) come on top of it, at the compile's peak.
+    // Time step (the estimate works in the disks' own velocity and force
+    // arrays, so it adds nothing to the compile's peak).
     world.shrink_to_fit();
     let step = super::time_step::choose(scene, &mut world, &boundary_stiffness, column_dt_limit)?;
     let (dt, dt_limit) = (step.dt, step.limit);

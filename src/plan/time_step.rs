@@ -5,7 +5,7 @@
 use crate::lang::diag::Diag;
 use crate::model::World;
 use crate::physics::contact_law::linear_params;
-use crate::physics::critical_step::{critical_step, Model, Vector};
+use crate::physics::critical_step::{critical_step, CriticalStep, Model, Vector};
 use crate::physics::timestep::stability_limit;
 use crate::scene::{Scene, TimeStep};
 
@@ -18,10 +18,9 @@ pub struct StepChoice {
     pub limit: f64,
     /// The per-disk bound `min sqrt(m / sum k)`.
     pub bound: f64,
-    /// Stiffness applications the critical step took (0 with `dt = bound`).
-    pub evaluations: usize,
-    /// The critical step's residual bound, relative to its eigenvalue.
-    pub residual: f64,
+    /// The critical step's estimate (none with `dt = bound`, or for a
+    /// model without stiffness).
+    pub critical: Option<CriticalStep>,
 }
 
 impl StepChoice {
@@ -32,15 +31,15 @@ impl StepChoice {
             TimeStep::Bound { safety } => format!("{safety} x the per-disk bound (`dt = bound`)"),
             TimeStep::Fixed { .. } => "fixed".to_string(),
         };
-        if self.evaluations == 0 {
+        let Some(c) = self.critical else {
             return format!("dt = {:.4e} s: {how}; per-disk bound min sqrt(m / sum k) = {:.4e} s", self.dt, self.bound);
-        }
+        };
         format!(
             "dt = {:.4e} s: {how}; critical step 2 / omega_max = {:.4e} s ({} stiffness evaluations, residual {:.1e}), {:.2} x the per-disk bound {:.4e} s",
             self.dt,
             self.limit,
-            self.evaluations,
-            self.residual,
+            c.evaluations,
+            c.residual,
             self.limit / self.bound,
             self.bound
         )
@@ -51,26 +50,15 @@ impl StepChoice {
 /// (disk, k along x, k along y); `column` is the free-field column's own
 /// limit, by the same kind of estimate (infinite without one).
 pub fn choose(scene: &Scene, world: &mut World, springs: &[(u32, f64, f64)], column: f64) -> Result<StepChoice, Diag> {
-    // No contact yet: a disk against its own kind.
-    let no_contact = (0..world.disks.len())
-        .map(|k| {
-            let m = &scene.materials[world.disks.material[k] as usize];
-            let (kn, ks, _) = linear_params(world.disks.r[k], world.disks.r[k], m, m);
-            (world.disks.mass[k] / (4.0 * (kn + ks))).sqrt()
-        })
-        .fold(f64::INFINITY, f64::min);
-    let finite_or = |x: f64| if x.is_finite() { x } else { no_contact };
-    let bound = finite_or(stability_limit(&world.disks, &world.contacts, &world.bonds, springs).min(column));
+    let bound = or_no_contact(scene, world, stability_limit(&world.disks, &world.contacts, &world.bonds, springs).min(column));
     if let TimeStep::Bound { safety } = scene.run.dt {
-        return Ok(StepChoice { dt: safety * bound, limit: bound, bound, evaluations: 0, residual: 0.0 });
+        return Ok(StepChoice { dt: safety * bound, limit: bound, bound, critical: None });
     }
     let critical = with_scratch(world, |world, scratch| {
         let model = Model { disks: &world.disks, contacts: &world.contacts, bonds: &world.bonds, period: world.period.as_ref(), springs };
         critical_step(&model, scratch)
     });
-    let limit = finite_or(critical.map(|c| c.dt).unwrap_or(f64::INFINITY).min(column));
-    let evaluations = critical.map(|c| c.evaluations).unwrap_or(0);
-    let residual = critical.map(|c| c.residual).unwrap_or(0.0);
+    let limit = or_no_contact(scene, world, critical.map(|c| c.dt).unwrap_or(f64::INFINITY).min(column));
     let dt = match scene.run.dt {
         TimeStep::Auto { safety } => three_figures_down(safety * limit),
         TimeStep::Bound { .. } => unreachable!("returned above"),
@@ -84,7 +72,22 @@ pub fn choose(scene: &Scene, world: &mut World, springs: &[(u32, f64, f64)], col
             dt
         }
     };
-    Ok(StepChoice { dt, limit, bound, evaluations, residual })
+    Ok(StepChoice { dt, limit, bound, critical })
+}
+
+/// `limit` if finite; for a model with no contact yet (no stiffness at
+/// all), each disk against its own kind.
+fn or_no_contact(scene: &Scene, world: &World, limit: f64) -> f64 {
+    if limit.is_finite() {
+        return limit;
+    }
+    (0..world.disks.len())
+        .map(|k| {
+            let m = &scene.materials[world.disks.material[k] as usize];
+            let (kn, ks, _) = linear_params(world.disks.r[k], world.disks.r[k], m, m);
+            (world.disks.mass[k] / (4.0 * (kn + ks))).sqrt()
+        })
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// Runs the critical-step estimate with the disks' velocity and force
