@@ -3,9 +3,12 @@
 
 pub struct SplitMix64(u64);
 
+/// What `new` mixes into a seed (so that seed 0 is no special state).
+pub const SEED_MIX: u64 = 0x5DEE_CE66_D1CE_4E5B;
+
 impl SplitMix64 {
     pub fn new(seed: u64) -> Self {
-        SplitMix64(seed ^ 0x5DEE_CE66_D1CE_4E5B)
+        SplitMix64(seed ^ SEED_MIX)
     }
     pub fn next_u64(&mut self) -> u64 {
         self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);

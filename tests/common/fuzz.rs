@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use super::bad_input::BASE;
 use super::docs::{fenced_blocks, Block};
 use super::root;
+use demwave::build::rng::{SplitMix64, SEED_MIX as SPLITMIX_SEED_MIX};
 
 pub const SCENE: &str = "scene.dem";
 
@@ -26,21 +27,20 @@ pub const SCALED: &[(&str, &[&str])] = &[
 /// The documents whose ```dem blocks join the corpus.
 pub const DOCS: &[&str] = &["docs/language.md", "docs/boundaries.md", "docs/scripting.md"];
 
-/// splitmix64: a tiny fixed-seed generator, the same sequence everywhere.
-pub struct Rng(u64);
+/// The project's own fixed-seed generator (the packs' SplitMix64), with
+/// the draws the mutations need.
+pub struct Rng(SplitMix64);
 
 impl Rng {
-    pub fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
+    /// The generator whose state starts at `state` (SplitMix64::new mixes
+    /// its seed first; undone here so that a fuzz seed names a state).
+    pub fn new(state: u64) -> Self {
+        Rng(SplitMix64::new(state ^ SPLITMIX_SEED_MIX))
     }
 
     /// Uniform in 0..n (n > 0).
     pub fn below(&mut self, n: usize) -> usize {
-        (self.next() % n as u64) as usize
+        (self.0.next_u64() % n as u64) as usize
     }
 
     /// Uniform in 0..=n.
@@ -340,7 +340,7 @@ pub fn cases(seeds: &[Seed], mutated: usize, rng_seed: u64) -> Vec<Case> {
         out.push(Case { id: out.len(), seed: fixed, label, text, must_pass: false });
     }
     let dict = dictionary();
-    let mut rng = Rng(rng_seed);
+    let mut rng = Rng::new(rng_seed);
     for _ in 0..mutated {
         let seed = rng.below(seeds.len());
         let mut text = seeds[seed].text.clone();
