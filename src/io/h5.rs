@@ -34,12 +34,17 @@ fn err(e: hdf5_pure::Error) -> String {
     format!("HDF5: {e}")
 }
 
+/// An HDF5 error while writing `path`, naming it.
+fn write_failed(path: &Path, e: hdf5_pure::Error) -> String {
+    format!("cannot write {}: {}", path.display(), err(e))
+}
+
 const CHUNK: u64 = 1024;
 
 impl ResultFile {
     /// `columns` are the history names after `t`.
     pub fn create(target: &Path, columns: &[String], attrs: &[(String, String)]) -> Result<Self, String> {
-        let partial = target.with_extension("h5.partial");
+        let partial = super::summary::partial_name(target);
         let mut b = FileBuilder::new();
         {
             let mut g = b.create_group("histories");
@@ -52,8 +57,8 @@ impl ResultFile {
             b.set_attr(k, AttrValue::String(v.clone()));
         }
         b.set_attr("complete", AttrValue::I64(0));
-        b.write(&partial).map_err(err)?;
-        let file = File::open_rw(&partial).map_err(err)?;
+        b.write(&partial).map_err(|e| write_failed(&partial, e))?;
+        let file = File::open_rw(&partial).map_err(|e| write_failed(&partial, e))?;
         Ok(ResultFile { partial, target: target.to_path_buf(), file, columns: columns.to_vec() })
     }
 
@@ -63,7 +68,7 @@ impl ResultFile {
         if t.is_empty() {
             return Ok(());
         }
-        let err = |e| format!("cannot write {}: {}", self.partial.display(), err(e));
+        let err = |e| write_failed(&self.partial, e);
         for (name, data) in std::iter::once(("t", t)).chain(self.columns.iter().map(|c| c.as_str()).zip(cols.iter().copied())) {
             self.file
                 .dataset(&format!("histories/{name}"))
@@ -80,28 +85,28 @@ impl ResultFile {
     /// under its partial name: returns (partial, final) for the caller to
     /// rename once every output of the run is complete.
     pub fn finish(self, p: &FinalParticles, attrs: &[(String, String)]) -> Result<(PathBuf, PathBuf), String> {
+        let ResultFile { partial, target, file, .. } = self;
+        let err = |e| write_failed(&partial, e);
         let ids: Vec<i64> = (0..p.x.len() as i64).collect();
-        self.file.root().create_group_with("particles", |_| {}).map_err(err)?;
+        file.root().create_group_with("particles", |_| {}).map_err(err)?;
         for (name, data) in [("x", p.x), ("y", p.y), ("r", p.r), ("vx", p.vx), ("vy", p.vy)] {
-            self.file
-                .root()
+            file.root()
                 .create_dataset(&format!("particles/{name}"), |b| {
                     b.with_f64_data(data);
                 })
                 .map_err(err)?;
         }
-        self.file
-            .root()
+        file.root()
             .create_dataset("particles/id", |b| {
                 b.with_i64_data(&ids);
             })
             .map_err(err)?;
         for (k, v) in attrs {
-            self.file.root().set_attr(k, AttrValue::String(v.clone())).map_err(err)?;
+            file.root().set_attr(k, AttrValue::String(v.clone())).map_err(err)?;
         }
-        self.file.root().set_attr("complete", AttrValue::I64(1)).map_err(err)?;
-        self.file.close().map_err(|e| format!("cannot write {}: {}", self.partial.display(), err(e)))?;
-        Ok((self.partial, self.target))
+        file.root().set_attr("complete", AttrValue::I64(1)).map_err(err)?;
+        file.close().map_err(err)?;
+        Ok((partial, target))
     }
 }
 

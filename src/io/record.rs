@@ -65,10 +65,6 @@ pub struct Recorder {
 const FLUSH_ROWS: usize = 16384;
 const FLUSH_EVERY: Duration = Duration::from_secs(2);
 
-fn io_err(e: impl std::fmt::Display) -> StepError {
-    StepError::new(format!("cannot write output: {e}"))
-}
-
 fn write_err(path: &Path) -> impl Fn(std::io::Error) -> StepError + '_ {
     move |e| StepError::new(format!("cannot write {}: {e}", path.display()))
 }
@@ -119,7 +115,7 @@ impl Recorder {
     /// Opens `histories.csv.partial` and `result.h5.partial` in `dir`.
     pub fn open_files(&mut self, dir: &Path, attrs: &[(String, String)]) -> Result<(), String> {
         let csv_target = dir.join("histories.csv");
-        let csv_partial = dir.join("histories.csv.partial");
+        let csv_partial = super::summary::partial_name(&csv_target);
         let mut csv = BufWriter::new(File::create(&csv_partial).map_err(|e| format!("cannot create {}: {e}", csv_partial.display()))?);
         let header = std::iter::once("t".to_string()).chain(self.names.iter().cloned()).collect::<Vec<_>>().join(",");
         writeln!(csv, "{header}").map_err(|e| e.to_string())?;
@@ -212,7 +208,7 @@ impl Recorder {
         }
         s.csv.flush().map_err(write_err(&s.csv_partial))?;
         let cols: Vec<&[f64]> = self.cols.iter().map(|c| &c[a..b]).collect();
-        s.h5.append(&self.t[a..b], &cols).map_err(io_err)?;
+        s.h5.append(&self.t[a..b], &cols).map_err(StepError::new)?;
         self.flushed = b;
         Ok(())
     }
@@ -230,7 +226,7 @@ impl Recorder {
         file.sync_all().map_err(write_err(&csv_partial))?;
         let d = &w.disks;
         let p = super::h5::FinalParticles { x: &d.x, y: &d.y, r: &d.r, vx: &d.vx, vy: &d.vy };
-        let h5 = h5.finish(&p, attrs).map_err(io_err)?;
+        let h5 = h5.finish(&p, attrs).map_err(StepError::new)?;
         Ok(vec![(csv_partial, csv_target), h5])
     }
 
