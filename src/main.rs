@@ -313,15 +313,7 @@ fn script(file: &std::path::Path, args: &[String], timeout: f64) -> Result<(), F
         return Err(Failure::Input(format!("error: --timeout must be a positive number of seconds, got {timeout}\n")));
     }
     let shown = file.display().to_string();
-    let bytes = demwave::io::files::ReadAccess::anywhere()
-        .read(file, demwave::script::callback::MAX_SCRIPT_BYTES)
-        .map_err(|e| Failure::Input(format!("{shown}: cannot read the script: {e}\n")))?;
-    let text = String::from_utf8(bytes).map_err(|e| {
-        let offset = e.utf8_error().valid_up_to();
-        let lossy = String::from_utf8_lossy(e.as_bytes()).into_owned();
-        let (line, col) = demwave::lang::diag::line_col(&lossy, offset);
-        Failure::Input(format!("{shown}:{line}:{col}: this byte is not UTF-8 text; a script must be UTF-8\n"))
-    })?;
+    let text = sandbox::script_text(file, &shown).map_err(|e| Failure::Input(format!("{e}\n")))?;
     let guard = sandbox::Guard::new(timeout);
     let base = file.parent().map(|p| p.to_path_buf()).unwrap_or_default();
     let e = engine::new_engine(&engine::EngineOptions { base, out_root: PathBuf::from("out"), guard: guard.clone() });

@@ -140,3 +140,11 @@ fn flags_out_of_range_are_refused() {
     assert_bad(&cal(&["--m-in", "0"]), &["--m-in, the input's peak, must be a positive finite number"]);
     assert_bad(&cal(&["--max-iter", "0"]), &["--max-iter must be from 1 to 1000"]);
 }
+
+#[test]
+fn scripts_and_modules_that_are_not_utf8_are_located() {
+    let dir = with_script("script-utf8", "main.rhai", "import \"bad\" as m;\n");
+    std::fs::write(dir.join("bad.rhai"), b"print(1); // caf\xe9\n").unwrap();
+    assert_bad(&demwave(&["script", "bad.rhai"], &dir), &["bad.rhai:1:17: byte 0xE9 is not UTF-8 text"]);
+    assert_bad(&demwave(&["script", "main.rhai"], &dir), &["main.rhai:1:8:", "cannot import `bad`", "bad.rhai:1:17: byte 0xE9"]);
+}

@@ -100,9 +100,7 @@ pub struct LoadedScript {
 }
 
 pub fn load_script(path: &Path, out_root: &Path, timeout: f64) -> Result<Rc<LoadedScript>, String> {
-    let bytes =
-        crate::io::files::read_capped(path, MAX_SCRIPT_BYTES).map_err(|e| format!("{}: cannot read the script: {e}", path.display()))?;
-    let text = String::from_utf8(bytes).map_err(|_| format!("{}: the script is not UTF-8 text", path.display()))?;
+    let text = super::sandbox::script_text(path, &path.display().to_string())?;
     let guard = Guard::new(timeout);
     let base = path.parent().unwrap_or(Path::new("."));
     let engine = new_engine(&EngineOptions { base: base.to_path_buf(), out_root: out_root.to_path_buf(), guard: guard.clone() });
@@ -114,9 +112,6 @@ pub fn load_script(path: &Path, out_root: &Path, timeout: f64) -> Result<Rc<Load
     engine.run_ast(&ast).map_err(|e| render_eval_error(&shown, &e))?;
     Ok(Rc::new(LoadedScript { path: shown, engine, ast, guard, text }))
 }
-
-/// Largest script file read (bytes).
-pub const MAX_SCRIPT_BYTES: u64 = 4 << 20;
 
 /// `line:col` of `fn NAME(` in a script's text, 1-based.
 fn function_line(text: &str, name: &str) -> Option<(usize, usize)> {

@@ -11,6 +11,7 @@ use std::time::{Duration, Instant};
 use rhai::{Engine, EvalAltResult, Module, Position, Scope, Shared};
 
 use crate::io::files::{self, real_path, ReadAccess};
+use crate::lang::diag::line_col;
 
 pub const STDLIB: &[(&str, &str)] =
     &[("ratio_iteration", include_str!("../../stdlib/ratio_iteration.rhai")), ("post", include_str!("../../stdlib/post.rhai"))];
@@ -23,11 +24,15 @@ pub struct Sandbox {
     pub base: PathBuf,
     /// Writes allowed only below this folder.
     pub out_root: PathBuf,
+    /// What may be read (see [`Sandbox::access`]), resolved once.
+    access: ReadAccess,
 }
 
 impl Sandbox {
     pub fn new(base: &Path, out_root: &Path) -> Self {
-        Sandbox { base: real_path(base), out_root: real_path(out_root) }
+        let (base, out_root) = (real_path(base), real_path(out_root));
+        let access = ReadAccess::below(&[base.clone(), normalise(Path::new(".")), out_root.clone()]);
+        Sandbox { base, out_root, access }
     }
 
     /// A path as a script wrote it, relative to the script's folder.
@@ -40,7 +45,7 @@ impl Sandbox {
     /// root, judged by their real paths (a symlink that leads outside is
     /// refused).
     pub fn access(&self) -> ReadAccess {
-        ReadAccess::below(&[self.base.clone(), normalise(Path::new(".")), self.out_root.clone()])
+        self.access.clone()
     }
 
     /// The real path of a file a script may read.
@@ -48,7 +53,7 @@ impl Sandbox {
         if p.is_empty() {
             return Err("an empty path names no file".into());
         }
-        self.access().check(&self.resolve(p)).map_err(|e| format!("cannot read `{p}`: {e}").into())
+        self.access.check(&self.resolve(p)).map_err(|e| format!("cannot read `{p}`: {e}").into())
     }
 
     /// Where a script may write `p`: below the output root, its real path
@@ -100,14 +105,25 @@ impl SandboxResolver {
             Err(_) if !full.exists() => return Err(Box::new(EvalAltResult::ErrorModuleNotFound(path.to_string(), pos))),
             Err(e) => return Err(refuse(format!("cannot import `{path}`: {e}"))),
         };
-        let bytes = files::read_capped(&real, MAX_MODULE_BYTES).map_err(|e| refuse(format!("cannot import `{path}`: {e}")))?;
-        let text = String::from_utf8(bytes).map_err(|_| refuse(format!("cannot import `{path}`: it is not UTF-8 text")))?;
-        Ok((text, real.display().to_string()))
+        let source = real.display().to_string();
+        let text = script_text(&real, &source).map_err(|e| refuse(format!("cannot import `{path}`: {e}")))?;
+        Ok((text, source))
     }
 }
 
-/// Largest module file imported (bytes).
-const MAX_MODULE_BYTES: u64 = 4 << 20;
+/// Largest script or module file read (bytes).
+pub const MAX_SCRIPT_BYTES: u64 = 4 << 20;
+
+/// A script's or module's text: a regular file of at most
+/// [`MAX_SCRIPT_BYTES`], UTF-8. The error names the file as `shown`, and
+/// text that is not UTF-8 at its line and column.
+pub fn script_text(path: &Path, shown: &str) -> Result<String, String> {
+    let bytes = ReadAccess::anywhere().read(path, MAX_SCRIPT_BYTES).map_err(|e| format!("{shown}: cannot read the script: {e}"))?;
+    files::utf8(bytes).map_err(|e| {
+        let (line, col) = line_col(&e.lossy, e.offset);
+        format!("{shown}:{line}:{col}: byte 0x{:02X} is not UTF-8 text; a script must be UTF-8", e.byte)
+    })
+}
 
 /// Modules imported inside one another at most (a chain, not a cycle).
 const MAX_IMPORT_DEPTH: usize = 16;
