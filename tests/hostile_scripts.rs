@@ -7,7 +7,6 @@
 mod common;
 use common::script::*;
 use common::*;
-use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 const SCENE: &str = "\
@@ -105,17 +104,7 @@ fn a_callback_timeout_holds_inside_slow_built_in_calls() {
 #[test]
 fn the_repl_skips_a_line_that_is_not_utf8_and_numbers_errors_by_line() {
     let dir = with_script("repl-utf8", "unused.rhai", "");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_demwave"))
-        .args(["repl", "scene.dem"])
-        .current_dir(&dir)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    use std::io::Write;
-    child.stdin.take().unwrap().write_all(b"sim.advance(2)\n\xff\xfe\nsim.advance(-1)\n:load /dev/zero\nprint(sim.step)\n").unwrap();
-    let o = child.wait_with_output().unwrap();
+    let o = repl(&["scene.dem"], &dir, b"sim.advance(2)\n\xff\xfe\nsim.advance(-1)\n:load /dev/zero\nprint(sim.step)\n");
     let e = stderr(&o);
     assert!(e.contains("repl:2:1: this line is not UTF-8 text; skipped"), "{e}");
     assert!(e.contains("repl:3:"), "{e}");

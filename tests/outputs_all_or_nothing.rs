@@ -5,6 +5,7 @@
 //! seconds.
 
 mod common;
+use common::script::demwave;
 use common::*;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -36,11 +37,7 @@ fn a_run_whose_last_write_fails_leaves_no_final_file() {
     write_scene(&dir, "scene.dem", SHORT);
     // A folder where summary.json should go: its rename fails.
     std::fs::create_dir_all(dir.join("out/summary.json")).unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_demwave"))
-        .args(["run", "scene.dem", "--quiet", "--out", "out"])
-        .current_dir(&dir)
-        .output()
-        .unwrap();
+    let o = demwave(&["run", "scene.dem", "--quiet", "--out", "out"], &dir);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(3), "{err}");
     assert!(err.contains("summary.json"), "{err}");
@@ -50,11 +47,7 @@ fn a_run_whose_last_write_fails_leaves_no_final_file() {
     assert!(out.join("summary.json.partial").is_file(), "the summary's partial name is summary.json.partial");
     // And a run that succeeds gives all three their names, with complete = 1.
     std::fs::remove_dir_all(&out).unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_demwave"))
-        .args(["run", "scene.dem", "--quiet", "--out", "out"])
-        .current_dir(&dir)
-        .output()
-        .unwrap();
+    let o = demwave(&["run", "scene.dem", "--quiet", "--out", "out"], &dir);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     for f in ["histories.csv", "result.h5", "summary.json"] {
         assert!(out.join(f).is_file(), "{f}");
