@@ -80,7 +80,7 @@ enum Command {
         #[arg(long)]
         threads: Option<usize>,
     },
-    /// Find a viscous boundary's beta by ratio iteration (physics.md §4).
+    /// Find a viscous boundary's beta by ratio iteration (the paper's calibration; docs/scripting.md).
     Calibrate(CalibrateArgs),
     /// What accuracy costs in time: `demwave study accuracy [--quick]`;
     /// side boundaries under a vertical SV pulse: `demwave study lateral`.
