@@ -98,13 +98,17 @@ fn layout(pack: &Pack) -> PackDisks {
     let keep = |x: f64, y: f64, r: f64| -> bool {
         x >= x0 && x < x1 && y >= y0 && y < y1 && rows.iter().all(|row| row.inward(x, y, region) && !row.overlaps(x, y, r))
     };
-    let nx = ((x1 - x0) / b.width).ceil() as usize;
-    let ny = ((y1 - y0) / b.height).ceil() as usize;
-    for tj in 0..ny {
-        for ti in 0..nx {
+    // Tiles from the pack's origin (along a periodic axis, the box's
+    // corner: the period is whole bricks from there), covering the box.
+    let origin = [0, 1].map(|a| if pack.periodic[a] { region[a] } else { pack.origin[a] });
+    let first = [((x0 - origin[0]) / b.width).floor(), ((y0 - origin[1]) / b.height).floor()];
+    let nx = ((x1 - origin[0]) / b.width).ceil() - first[0];
+    let ny = ((y1 - origin[1]) / b.height).ceil() - first[1];
+    for tj in 0..ny.max(0.0) as usize {
+        for ti in 0..nx.max(0.0) as usize {
             for k in 0..b.r.len() {
-                let x = x0 + b.x[k] + ti as f64 * b.width;
-                let y = y0 + b.y[k] + tj as f64 * b.height;
+                let x = origin[0] + b.x[k] + (first[0] + ti as f64) * b.width;
+                let y = origin[1] + b.y[k] + (first[1] + tj as f64) * b.height;
                 if keep(x, y, b.r[k]) && !in_hole(pack, x, y) {
                     out.x.push(x);
                     out.y.push(y);

@@ -157,6 +157,8 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
     }
 
     let mut dashpots: Vec<ViscousBoundary> = Vec::new();
+    // Stages that act on the updated positions (an absorbing layer's).
+    let mut after_positions: Vec<Box<dyn super::Stage>> = Vec::new();
     let mut held = Vec::new();
     let mut boundary_stiffness: Vec<(u32, f64, f64)> = Vec::new();
     let mut free_field = Vec::new();
@@ -205,6 +207,12 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
                     });
                 }
                 dashpots.push(vb);
+            }
+            BoundaryKind::AbsorbingLayer => {
+                held.extend_from_slice(&disks);
+                let layer = crate::boundary::absorbing_layer::stages(b, disks, &mut world);
+                dashpots.extend(layer.dashpots);
+                after_positions.push(Box::new(layer.relaxation));
             }
             BoundaryKind::FreeField => {
                 held.extend_from_slice(&disks);
@@ -296,6 +304,9 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
             plan.timers.push(Default::default());
         }
         plan.push(PositionUpdate);
+    }
+    for s in after_positions {
+        plan.push_boxed(s);
     }
 
     let mut monitors = Vec::new();

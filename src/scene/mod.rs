@@ -128,6 +128,10 @@ pub struct Pack {
     pub lambda: f64,
     pub seed: u64,
     pub brick: [f64; 2],
+    /// Where the pbrick tiling starts (a brick's lower-left corner): the
+    /// box's lower-left corner unless given, so packs that share it are
+    /// the same disks where they overlap.
+    pub origin: [f64; 2],
     pub rows: Vec<Side>,
     pub row_radius: f64,
     pub holes: Vec<Hole>,
@@ -227,6 +231,40 @@ pub enum BoundaryKind {
     /// Viscous dashpots on the velocity relative to a free-field column,
     /// plus the force the column carries across its periodic seam.
     FreeField,
+    /// A layer of disks added outside the side, damped in proportion to
+    /// their mass by a coefficient growing from zero to a maximum, closed
+    /// by viscous dashpots at its outer edge.
+    AbsorbingLayer,
+}
+
+/// An absorbing layer's geometry and damping profile: a disk at depth `d`
+/// into the layer (from `inner`, the edge of the region of interest)
+/// carries the force `-m a(d) v`, `a(d) = damping_max (d / width)^power`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AbsorbingLayer {
+    /// The layer's width as built (Pattern A: a whole number of spacings).
+    pub width: f64,
+    /// The coordinate, along the side's normal axis, where the layer begins.
+    pub inner: f64,
+    /// Largest mass-proportional damping coefficient (1/s), at the outer edge.
+    pub damping_max: f64,
+    pub power: f64,
+}
+
+impl AbsorbingLayer {
+    /// Depth of a point into the layer of `side` (negative inside the
+    /// region of interest).
+    pub fn depth(&self, side: Side, x: f64, y: f64) -> f64 {
+        let along = [x, y][side.normal_axis()];
+        (along - self.inner) * side.normal()[side.normal_axis()]
+    }
+    /// The damping coefficient (1/s) at depth `d`.
+    pub fn damping_at(&self, d: f64) -> f64 {
+        if d <= 0.0 {
+            return 0.0;
+        }
+        self.damping_max * (d / self.width).min(1.0).powf(self.power)
+    }
 }
 
 /// The springs of a viscous-spring boundary (physics.md §6): per unit
@@ -260,6 +298,8 @@ pub struct Boundary {
     pub spring: Option<BoundarySpring>,
     /// The param `beta_p` was written as, if any (for calibration).
     pub beta_p_param: Option<String>,
+    /// An absorbing layer's profile (kind `absorbing_layer`).
+    pub layer: Option<AbsorbingLayer>,
     pub span: Span,
 }
 

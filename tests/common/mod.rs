@@ -4,6 +4,7 @@
 pub mod bad_input;
 pub mod docs;
 pub mod fuzz;
+pub mod reflection;
 pub mod script;
 pub mod stability;
 

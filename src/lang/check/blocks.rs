@@ -27,6 +27,7 @@ const BLOCK_FIELDS_PACK: &[&str] = &[
     "lambda",
     "seed",
     "brick",
+    "origin",
     "rows",
     "row_radius",
     "holes",
@@ -34,11 +35,27 @@ const BLOCK_FIELDS_PACK: &[&str] = &[
     "bonds",
     "bond_gap",
 ];
-const BLOCK_FIELDS_BOUNDARY: &[&str] =
-    &["kind", "beta_p", "beta_s", "cp", "cs", "rho", "input", "input_s", "consistent_mass", "alpha_n", "alpha_s", "L", "G"];
+const BLOCK_FIELDS_BOUNDARY: &[&str] = &[
+    "kind",
+    "beta_p",
+    "beta_s",
+    "cp",
+    "cs",
+    "rho",
+    "input",
+    "input_s",
+    "consistent_mass",
+    "alpha_n",
+    "alpha_s",
+    "L",
+    "G",
+    "width",
+    "damping_max",
+    "power",
+];
 const BLOCK_FIELDS_MONITOR: &[&str] = &["at", "group", "record", "every", "per_disk_peaks"];
 const BLOCK_FIELDS_RUN: &[&str] = &["duration", "dt", "safety", "damping", "skin", "force_dt"];
-const BOUNDARY_KINDS: &[&str] = &["free", "fixed", "viscous", "viscous_spring", "free_field"];
+const BOUNDARY_KINDS: &[&str] = &["free", "fixed", "viscous", "viscous_spring", "free_field", "absorbing_layer"];
 const SIDES: &[&str] = &["left", "right", "bottom", "top"];
 
 impl Checker {
@@ -119,7 +136,7 @@ impl Checker {
             r_min = radius;
             lambda = 1.0;
             seed = 0;
-            for k in ["r_min", "lambda", "seed", "brick", "rows", "row_radius"] {
+            for k in ["r_min", "lambda", "seed", "brick", "origin", "rows", "row_radius"] {
                 if f.has(k) {
                     // Let a scene keep its Pattern B/C params when switched to A.
                     let _ = f.value(k)?;
@@ -158,6 +175,13 @@ impl Checker {
                 [n[0], n[1]]
             }
             None => [(region[2] - region[0]).min(24.0 * mean_r), (region[3] - region[1]).min(24.0 * mean_r)],
+        };
+        let origin = match f.value("origin")? {
+            Some(v) if pattern != Pattern::A => {
+                let n = numbers(&v, 2, Dim::LENGTH, "origin (x, y)")?;
+                [n[0], n[1]]
+            }
+            _ => [region[0], region[1]],
         };
         let rows = match f.list("rows")? {
             Some(vs) => vs.iter().map(|v| keyword(v, SIDES, "side").map(|s| Side::parse(&s).unwrap())).collect::<Result<_, _>>()?,
@@ -222,6 +246,7 @@ impl Checker {
             lambda,
             seed,
             brick,
+            origin,
             rows,
             row_radius,
             holes,
@@ -381,6 +406,7 @@ impl Checker {
             "fixed" => BoundaryKind::Fixed,
             "viscous" => BoundaryKind::Viscous,
             "viscous_spring" => BoundaryKind::ViscousSpring,
+            "absorbing_layer" => BoundaryKind::AbsorbingLayer,
             _ => {
                 if side.normal_axis() != 0 {
                     return Err(Diag::at(
@@ -421,6 +447,7 @@ impl Checker {
             let _ = f.value("L")?;
             None
         };
+        let layer = super::layer::read_fields(&mut f, kind == BoundaryKind::AbsorbingLayer, cp, b.span)?;
         f.finish(BLOCK_FIELDS_BOUNDARY)?;
         let takes_input = matches!(kind, BoundaryKind::Viscous | BoundaryKind::ViscousSpring);
         if consistent_mass && !takes_input {
@@ -430,7 +457,22 @@ impl Checker {
         if !takes_input && (input_n.is_some() || input_s.is_some()) {
             return Err(Diag::at(b.span, "only a viscous or viscous_spring boundary takes an incident wave (`input`)"));
         }
-        Ok(Boundary { side, kind, beta_p, beta_s, cp, cs, rho, input_n, input_s, beta_p_param, consistent_mass, spring, span: b.span })
+        Ok(Boundary {
+            side,
+            kind,
+            beta_p,
+            beta_s,
+            cp,
+            cs,
+            rho,
+            input_n,
+            input_s,
+            beta_p_param,
+            consistent_mass,
+            spring,
+            layer,
+            span: b.span,
+        })
     }
 
     pub(super) fn monitor(&self, b: &Block, find_group: &dyn Fn(&str, Span) -> Result<usize, Diag>) -> Result<Monitor, Diag> {

@@ -14,6 +14,7 @@ use crate::io::files::{self, ReadAccess};
 use crate::scene::*;
 
 mod blocks;
+mod layer;
 
 /// `--set NAME=VALUE` overrides, in command-line order.
 pub type Overrides = [(String, String)];
@@ -283,6 +284,7 @@ impl Checker {
             }
             boundaries.push(bd);
         }
+        layer::extend_packs(&mut packs, &mut boundaries)?;
 
         let mut monitors: Vec<Monitor> = Vec::new();
         for b in get("monitor") {

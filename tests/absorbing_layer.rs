@@ -1,0 +1,72 @@
+//! The absorbing layer (issue 17): the true reflection of the raised-cosine
+//! pulse on bars of Patterns A, B and C at 40 disks per wavelength, against
+//! bars twice as long made of the same pack (tests/common/reflection.rs).
+
+mod common;
+use common::reflection::Bar;
+
+/// A layer `wavelengths` wide with the default profile.
+fn layer(wavelengths: f64) -> String {
+    format!("kind = absorbing_layer  rho = 2500  cp = 1000  width = {}", wavelengths * 20.0)
+}
+
+fn reflection(pattern: &str, lambda: f64, right: &str) -> f64 {
+    let r = Bar { pattern, lambda, disks_per_wavelength: 40.0, right }.reflection();
+    eprintln!(
+        "Pattern {pattern} lambda {lambda}, {right}: reflection {:.4} % ({} disks; reference {})",
+        100.0 * r.ratio,
+        r.disks,
+        r.reference_disks
+    );
+    r.ratio
+}
+
+#[test]
+fn a_layer_two_wavelengths_wide_reflects_under_0_3_percent_on_patterns_b_and_c() {
+    // Measured: B 1.5 0.226 %, C 1.5 0.226 % (the dashpot alone at beta 1:
+    // 15.7 % and 12.5 % at the same place, 18.5 % and 8.9 % at the box).
+    for (pattern, lambda) in [("B", 1.5), ("C", 1.5)] {
+        let with_layer = reflection(pattern, lambda, &layer(2.0));
+        assert!(with_layer < 0.003, "Pattern {pattern}: {:.3} %", 100.0 * with_layer);
+        let dashpot = reflection(pattern, lambda, "kind = viscous  rho = 2500  cp = 1000");
+        assert!(dashpot > 10.0 * with_layer, "Pattern {pattern}: the dashpot alone {:.3} %", 100.0 * dashpot);
+    }
+}
+
+#[test]
+fn a_wider_layer_reflects_less_pattern_b_lambda_2() {
+    // Measured: 0.874 % (1 wavelength), 0.436 % (2), 0.149 % (3).
+    let r: Vec<f64> = [1.0, 2.0, 3.0].iter().map(|&w| reflection("B", 2.0, &layer(w))).collect();
+    assert!(r[0] > r[1] && r[1] > r[2], "{r:?}");
+    assert!(r[2] < 0.003, "three wavelengths: {:.3} %", 100.0 * r[2]);
+}
+
+#[test]
+fn on_the_lattice_the_layer_beats_the_lumped_dashpot() {
+    // Measured: the dashpot 2.075 %, a layer of 1 wavelength 0.147 %, of 2
+    // wavelengths 0.037 %; without damping the layer is the dashpot moved
+    // out (2.080 %).
+    let dashpot = reflection("A", 1.0, "kind = viscous  rho = 2500  cp = 1000");
+    let one = reflection("A", 1.0, &layer(1.0));
+    let two = reflection("A", 1.0, &layer(2.0));
+    let undamped = reflection("A", 1.0, &format!("{}  damping_max = 0", layer(1.0)));
+    assert!((dashpot - 0.0207).abs() < 0.002, "dashpot {dashpot}");
+    assert!((undamped - dashpot).abs() < 0.1 * dashpot, "undamped layer {undamped} vs dashpot {dashpot}");
+    assert!(one < 0.1 * dashpot && two < 0.5 * one && two < 0.0006, "one {one}, two {two}");
+}
+
+/// The reflection against the layer's strength (`damping_max` times
+/// `width / cp`) and width, printed:
+/// `cargo test --release --test absorbing_layer -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn strength_sweep() {
+    for (pattern, lambda) in [("A", 1.0), ("B", 1.5), ("B", 2.0), ("C", 1.5)] {
+        for width in [0.5, 1.0, 2.0, 3.0] {
+            for strength in [1.0, 2.0, 4.0, 8.0, 16.0] {
+                let right = format!("{}  damping_max = {}", layer(width), strength * 1000.0 / (20.0 * width));
+                reflection(pattern, lambda, &right);
+            }
+        }
+    }
+}
