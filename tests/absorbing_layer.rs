@@ -24,7 +24,7 @@ fn reflection(pattern: &str, lambda: f64, right: &str) -> f64 {
 #[test]
 fn a_layer_two_wavelengths_wide_reflects_under_0_3_percent_on_patterns_b_and_c() {
     // Measured: B 1.5 0.226 %, C 1.5 0.226 % (the dashpot alone at beta 1:
-    // 15.7 % and 12.5 % at the same place, 18.5 % and 8.9 % at the box).
+    // 23.5 % and 11.9 %).
     for (pattern, lambda) in [("B", 1.5), ("C", 1.5)] {
         let with_layer = reflection(pattern, lambda, &layer(2.0));
         assert!(with_layer < 0.003, "Pattern {pattern}: {:.3} %", 100.0 * with_layer);
@@ -35,10 +35,13 @@ fn a_layer_two_wavelengths_wide_reflects_under_0_3_percent_on_patterns_b_and_c()
 
 #[test]
 fn a_wider_layer_reflects_less_pattern_b_lambda_2() {
-    // Measured: 0.874 % (1 wavelength), 0.436 % (2), 0.149 % (3).
+    // Measured: 0.874 % (1 wavelength), 0.436 % (2), 0.149 % (3); the
+    // dashpot alone at beta 1 12.7 %.
     let r: Vec<f64> = [1.0, 2.0, 3.0].iter().map(|&w| reflection("B", 2.0, &layer(w))).collect();
     assert!(r[0] > r[1] && r[1] > r[2], "{r:?}");
     assert!(r[2] < 0.003, "three wavelengths: {:.3} %", 100.0 * r[2]);
+    let dashpot = reflection("B", 2.0, "kind = viscous  rho = 2500  cp = 1000");
+    assert!(dashpot > 20.0 * r[2], "the dashpot alone {:.3} %", 100.0 * dashpot);
 }
 
 #[test]

@@ -89,6 +89,7 @@ pub fn eval(e: &Expr, env: &Env) -> Result<Value, Diag> {
             let b = eval_num(rhs, env)?;
             ValueKind::Num(binary(*op, a, b, span)?)
         }
+        Expr::Call { name, args, .. } if name == "if" => return choose(args, env, span),
         Expr::Call { name, args, .. } => {
             if MATH.contains(&name.as_str()) {
                 let qs: Vec<Quantity> = args.iter().map(|a| eval_num(a, env)).collect::<Result<_, _>>()?;
@@ -108,6 +109,27 @@ pub fn eval(e: &Expr, env: &Env) -> Result<Value, Diag> {
         _ => None,
     };
     Ok(Value { kind, span, word })
+}
+
+/// `if(condition, a, b)`: `a` when the condition is `true` or `yes` (a
+/// word, or a text param holding one) or a non-zero number, `b` when it is
+/// `false`, `no` or zero; only the branch taken is evaluated, and it keeps
+/// its own form (a bare word stays one for a keyword field).
+fn choose(args: &[Expr], env: &Env, span: Span) -> Result<Value, Diag> {
+    let [condition, a, b] = args else {
+        return Err(Diag::at(span, format!("`if` takes 3 arguments (condition, then, else), got {}", args.len())));
+    };
+    let c = eval(condition, env)?;
+    let taken = match &c.kind {
+        ValueKind::Word(w) | ValueKind::Str(w) => match w.as_str() {
+            "true" | "yes" => true,
+            "false" | "no" => false,
+            _ => return Err(Diag::at(c.span, format!("the condition of `if` is `{w}`: expected true, false, yes, no or a number"))),
+        },
+        ValueKind::Num(q) => q.v != 0.0,
+        _ => return Err(Diag::at(c.span, "the condition of `if` must be true, false, yes, no or a number")),
+    };
+    eval(if taken { a } else { b }, env)
 }
 
 pub fn eval_num(e: &Expr, env: &Env) -> Result<Quantity, Diag> {

@@ -5,6 +5,7 @@ pub mod bad_input;
 pub mod docs;
 pub mod fuzz;
 pub mod reflection;
+pub mod ring;
 pub mod script;
 pub mod stability;
 

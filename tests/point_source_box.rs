@@ -1,0 +1,73 @@
+//! The point-source box (issue 17, item 4), scaled (`half = 15 m`, 30 mean
+//! diameters per dominant wavelength): every side kind against the same
+//! pack three times as wide, with fixed sides that send nothing back to
+//! the ring within the record.
+
+mod common;
+use common::ring::deviation;
+use common::*;
+
+fn scene() -> std::path::PathBuf {
+    root().join("scripts/verify/point_source_box.dem")
+}
+
+fn figure(reference: &demwave::io::record::Recorder, sets: &[&str]) -> f64 {
+    figure_at(&["half=15"], reference, sets)
+}
+
+fn figure_at(base: &[&str], reference: &demwave::io::record::Recorder, sets: &[&str]) -> f64 {
+    let o = run_with(&scene(), base, sets);
+    let (dev, at) = deviation(&o.recorder, reference);
+    eprintln!("{sets:?}: {:.2} % at ring{at} ({} disks)", 100.0 * dev, o.world.disks.len());
+    dev
+}
+
+#[test]
+fn every_side_kind_against_the_same_pack_three_times_as_wide() {
+    let reference = run_with(&scene(), &["half=15"], &["reference=true"]).recorder;
+    // Measured: fixed 231 %, viscous 43.3 %, viscous-spring 40.5 %,
+    // absorbing layers 0.5 / 1 / 2 wavelengths wide 15.2 / 12.6 / 5.4 %.
+    // At 30 mean diameters per dominant wavelength the Ricker's upper band
+    // (14 diameters per wavelength at 2 f0) is scattered by the random
+    // pack, and what the reference's pack beyond the region of interest
+    // scatters back is in its record but cannot come from any boundary:
+    // the layers' residual is that coda, oscillating at about 2 f0 (see
+    // the next test, and docs/boundaries.md).
+    let fixed = figure(&reference, &["sides=fixed"]);
+    let viscous = figure(&reference, &["sides=viscous"]);
+    let spring = figure(&reference, &["sides=viscous_spring"]);
+    let half = figure(&reference, &["layer=0.5"]);
+    let one = figure(&reference, &["layer=1"]);
+    let two = figure(&reference, &["layer=2"]);
+    assert!(fixed > 1.5, "fixed sides {fixed}");
+    assert!((0.35..0.55).contains(&viscous) && (0.3..0.5).contains(&spring), "viscous {viscous}, viscous-spring {spring}");
+    assert!(half < 0.2 && one < 0.14 && two < 0.065, "layers {half} {one} {two}");
+    assert!(two < 0.5 * one && one < 0.35 * viscous, "a layer one wavelength wide {one} against the dashpots {viscous}");
+}
+
+#[test]
+fn at_60_diameters_per_wavelength_a_layer_one_wavelength_wide_is_within_2_percent() {
+    // f0 halved: the band the pack scatters is out of the source's
+    // spectrum. Measured 1.58 % (the dashpots 39.5 %); Pattern A at 30
+    // diameters per wavelength, which does not scatter, gives 1.48 %.
+    let base = ["half=30", "f0=33.333"];
+    let reference = run_with(&scene(), &base, &["reference=true"]).recorder;
+    let one = figure_at(&base, &reference, &["layer=1"]);
+    let viscous = figure_at(&base, &reference, &["sides=viscous"]);
+    assert!(one < 0.02, "layer {one}");
+    assert!(viscous > 10.0 * one, "dashpots {viscous}");
+}
+
+#[test]
+fn the_reference_centre_is_the_same_pack() {
+    // Disk for disk: every disk of the small box is in the wide one at the
+    // same place (the tiling starts at the same origin).
+    let small = demwave::compile(&demwave::load_scene(&scene(), &["half=15", "sides=viscous"]).unwrap()).unwrap();
+    let wide = demwave::compile(&demwave::load_scene(&scene(), &["half=15", "reference=true"]).unwrap()).unwrap();
+    let key = |x: f64, y: f64| ((x * 1e6).round() as i64, (y * 1e6).round() as i64);
+    let (s, w) = (&small.world.disks, &wide.world.disks);
+    let in_wide: std::collections::HashSet<_> = (0..w.len()).map(|k| key(w.x[k], w.y[k])).collect();
+    let missing = (0..s.len()).filter(|&k| !in_wide.contains(&key(s.x[k], s.y[k]))).count();
+    assert_eq!(missing, 0, "{missing} of {} disks of the small box are not in the reference", s.len());
+    assert!(w.len() > 8 * s.len(), "{} vs {}", w.len(), s.len());
+}
