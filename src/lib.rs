@@ -6,6 +6,7 @@ pub mod boundary;
 pub mod build;
 pub mod io;
 pub mod lang;
+pub mod measure;
 pub mod model;
 pub mod physics;
 pub mod plan;
@@ -16,14 +17,27 @@ pub mod waves;
 
 pub use plan::run::{RunError, RunOptions};
 
-/// Compiles a checked scene, its callbacks as Rhai script stages.
+/// Compiles a checked scene, its callbacks as Rhai script stages, its
+/// `measured` wave speeds measured first (`measure::resolve`; the plan
+/// prints them).
 pub fn compile(scene: &scene::Scene) -> Result<plan::compile::Compiled, lang::Diag> {
+    let (scene, notes) = measure::resolve(scene)?;
+    let mut c = plan::compile::compile(&scene, &script::callback_stages::ScriptCallbacks)?;
+    c.plan.folded.extend(notes);
+    Ok(c)
+}
+
+/// Compiles a checked scene as [`compile`] does, but with eq. 11's
+/// estimates standing in for `measured` speeds (`demwave check`: nothing
+/// is run; the speeds change no count and no time step).
+pub fn compile_unmeasured(scene: &scene::Scene) -> Result<plan::compile::Compiled, lang::Diag> {
     plan::compile::compile(scene, &script::callback_stages::ScriptCallbacks)
 }
 
-/// Compiles and runs a checked scene, its callbacks as Rhai script stages.
+/// Compiles and runs a checked scene, as [`compile`].
 pub fn run(scene: &scene::Scene, opts: &RunOptions) -> Result<plan::run::Outcome, RunError> {
-    plan::run::run(scene, opts, &script::callback_stages::ScriptCallbacks)
+    let mut c = compile(scene).map_err(RunError::Input)?;
+    plan::run::run_compiled(scene, &mut c, opts)
 }
 
 /// Loads a scene with `--set` style overrides (`"NAME=VALUE"`), for tests

@@ -55,6 +55,15 @@ enum Command {
         #[command(flatten)]
         scene: SceneArgs,
     },
+    /// Measure each pack's density and P and S wave speeds on the pack
+    /// itself, and each side's impedance.
+    Measure {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// One JSON object instead of text.
+        #[arg(long)]
+        json: bool,
+    },
     /// Run a Rhai script (scenes and runs as values, the stdlib).
     Script {
         /// The script file (.rhai).
@@ -204,7 +213,7 @@ fn parse_sets(sets: &[String]) -> Result<Vec<(String, String)>, Failure> {
 
 fn main_inner(cli: Cli) -> Result<(), Failure> {
     let threads = match &cli.command {
-        Command::Run { scene, .. } | Command::Check { scene } | Command::Plan { scene } => scene.threads,
+        Command::Run { scene, .. } | Command::Check { scene } | Command::Plan { scene } | Command::Measure { scene, .. } => scene.threads,
         Command::Calibrate(a) => a.scene.threads,
         Command::Script { threads, .. } | Command::Repl { threads, .. } => *threads,
         Command::Study { .. } => None,
@@ -231,9 +240,21 @@ fn command(command: Command) -> Result<(), Failure> {
         Command::Bench { quick, child: Some(name), threads, .. } => bench_child(quick, &name, threads),
         Command::Bench { quick, only, out, repeat, .. } => bench(quick, only, out, repeat.unwrap_or(if quick { 1 } else { 3 }).max(1)),
         Command::Study { what, quick, out, doc } => study(&what, quick, out, doc),
+        Command::Measure { scene, json } => {
+            let s = load(&scene)?;
+            let (packs, sides) = demwave::measure::report(&s).map_err(|d| input_error(&s, d))?;
+            if json {
+                println!("{}", demwave::measure::json(&packs, &sides));
+            } else {
+                print!("{}", demwave::measure::text(&packs, &sides));
+            }
+            Ok(())
+        }
         Command::Check { scene } => {
             let s = load(&scene)?;
-            let c = compile(&s).map_err(|d| input_error(&s, d))?;
+            // Nothing is run: `measured` speeds keep eq. 11's stand-ins
+            // (they change no count and no time step).
+            let c = demwave::compile_unmeasured(&s).map_err(|d| input_error(&s, d))?;
             println!(
                 "{}: ok ({} disks, {} bonds, dt = {:.4e} s, {} steps)",
                 s.path,

@@ -25,7 +25,8 @@ fn figure_at(base: &[&str], reference: &demwave::io::record::Recorder, sets: &[&
 #[test]
 fn every_side_kind_against_the_same_pack_three_times_as_wide() {
     let reference = run_with(&scene(), &["half=15"], &["reference=true"]).recorder;
-    // Measured: fixed 231 %, viscous 43.3 %, viscous-spring 40.5 %,
+    // Measured: fixed 231 %; dashpots with the measured speeds 34.6 %
+    // (consistent mass 32.4 %, viscous-spring 33.4 %), with eq. 11's 43.3 %;
     // absorbing layers 0.5 / 1 / 2 wavelengths wide 15.2 / 12.6 / 5.4 %.
     // At 30 mean diameters per dominant wavelength the Ricker's upper band
     // (14 diameters per wavelength at 2 f0) is scattered by the random
@@ -34,15 +35,20 @@ fn every_side_kind_against_the_same_pack_three_times_as_wide() {
     // the layers' residual is that coda, oscillating at about 2 f0 (see
     // the next test, and docs/boundaries.md).
     let fixed = figure(&reference, &["sides=fixed"]);
-    let viscous = figure(&reference, &["sides=viscous"]);
+    let measured = figure(&reference, &["sides=viscous"]);
+    let eq11 = figure(&reference, &["sides=viscous", "eq11=true"]);
+    let consistent = figure(&reference, &["sides=viscous", "consistent=true"]);
     let spring = figure(&reference, &["sides=viscous_spring"]);
     let half = figure(&reference, &["layer=0.5"]);
     let one = figure(&reference, &["layer=1"]);
     let two = figure(&reference, &["layer=2"]);
     assert!(fixed > 1.5, "fixed sides {fixed}");
-    assert!((0.35..0.55).contains(&viscous) && (0.3..0.5).contains(&spring), "viscous {viscous}, viscous-spring {spring}");
+    assert!(measured < 0.85 * eq11, "the measured speeds {measured} against eq. 11's {eq11}");
+    for (what, v) in [("measured", measured), ("consistent", consistent), ("viscous-spring", spring)] {
+        assert!((0.28..0.40).contains(&v), "{what} {v}");
+    }
     assert!(half < 0.2 && one < 0.14 && two < 0.065, "layers {half} {one} {two}");
-    assert!(two < 0.5 * one && one < 0.35 * viscous, "a layer one wavelength wide {one} against the dashpots {viscous}");
+    assert!(two < 0.5 * one && one < 0.4 * measured, "a layer one wavelength wide {one} against the dashpots {measured}");
 }
 
 #[test]

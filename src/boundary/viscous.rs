@@ -29,13 +29,37 @@ pub struct ViscousBoundary {
 impl ViscousBoundary {
     pub fn new(spec: &Boundary, disks: Vec<u32>, w: &World) -> Self {
         let (mut cx, mut cy) = (Vec::new(), Vec::new());
+        let share = if spec.cp_measured { length_share(spec.side, &disks, w) } else { 1.0 };
         for &k in &disks {
-            let diameter = 2.0 * w.disks.r[k as usize];
+            let diameter = 2.0 * w.disks.r[k as usize] * share;
             let [x, y] = spec.side.by_axis(spec.beta_p * spec.rho * spec.cp * diameter, spec.beta_s * spec.rho * spec.cs * diameter);
             cx.push(x);
             cy.push(y);
         }
         ViscousBoundary { side: spec.side, disks, cx, cy, beta_p: spec.beta_p, beta_s: spec.beta_s, summed: 0, handed_over: 0, label: None }
+    }
+}
+
+/// The side's length over its disks' summed diameters: with a measured
+/// impedance each disk's dashpot stands for its share of the side's length
+/// (on a random edge the diameters add up to more than the side; on a
+/// lattice they are the side, and the share is exactly 1).
+pub fn length_share(side: Side, disks: &[u32], w: &World) -> f64 {
+    let along = 1 - side.normal_axis();
+    let d = &w.disks;
+    let at = |k: u32| if along == 0 { d.x[k as usize] } else { d.y[k as usize] };
+    let (mut lo, mut hi, mut sum) = (f64::INFINITY, f64::NEG_INFINITY, 0.0);
+    for &k in disks {
+        let r = d.r[k as usize];
+        lo = lo.min(at(k) - r);
+        hi = hi.max(at(k) + r);
+        sum += 2.0 * r;
+    }
+    let share = (hi - lo) / sum;
+    if sum > 0.0 && (share - 1.0).abs() > 1e-9 {
+        share
+    } else {
+        1.0
     }
 }
 

@@ -164,9 +164,19 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
     let mut free_field = Vec::new();
     for b in &scene.boundaries {
         let g = side_group(b.side);
-        let disks = groups[g].clone();
+        let mut disks = groups[g].clone();
         if disks.is_empty() {
             return Err(Diag::at(b.span, format!("the {} side has no disks", b.side.name())));
+        }
+        if !matches!(b.kind, BoundaryKind::Free | BoundaryKind::Fixed) {
+            let (kept, loose) = crate::boundary::connected(&disks, &world);
+            if loose > 0 && !kept.is_empty() {
+                plan.folded.push(format!(
+                    "boundary {}: {loose} loose disk(s) of the side (no bond, no contact) left out of its dashpots",
+                    b.side.name()
+                ));
+                disks = kept;
+            }
         }
         match b.kind {
             BoundaryKind::Free => plan.folded.push(format!("boundary {}: free (no stage)", b.side.name())),

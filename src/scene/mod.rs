@@ -142,6 +142,24 @@ pub struct Pack {
     pub span: Span,
 }
 
+/// The pack of `packs` whose box reaches `side` along the longest stretch
+/// of it (ties: the first).
+pub fn pack_of_side(packs: &[Pack], side: Side) -> usize {
+    let axis = side.normal_axis();
+    let outward = side.normal()[axis] > 0.0;
+    let edge = |p: &Pack| if outward { p.region[axis + 2] } else { p.region[axis] };
+    let extreme = packs.iter().map(edge).fold(f64::NAN, |a, b| if outward { a.max(b) } else { a.min(b) });
+    let along = 1 - axis;
+    let mut best = 0;
+    for (k, p) in packs.iter().enumerate() {
+        let len = |p: &Pack| p.region[along + 2] - p.region[along];
+        if (edge(p) - extreme).abs() <= 1e-9 * extreme.abs().max(1.0) && (edge(&packs[best]) != extreme || len(p) > len(&packs[best])) {
+            best = k;
+        }
+    }
+    best
+}
+
 #[derive(Clone, Debug)]
 pub enum Selector {
     All,
@@ -300,6 +318,14 @@ pub struct Boundary {
     pub beta_p_param: Option<String>,
     /// An absorbing layer's profile (kind `absorbing_layer`).
     pub layer: Option<AbsorbingLayer>,
+    /// `cp` and `cs` are to be measured on the side's pack
+    /// (`demwave::measure::resolve` puts the values in before compiling;
+    /// until then `cp` and `cs` hold eq. 11's estimates). With a measured
+    /// `cp` the dashpots also share the side's length instead of each
+    /// taking its disk's diameter (on a random edge the diameters add up
+    /// to more than the side).
+    pub cp_measured: bool,
+    pub cs_measured: bool,
     pub span: Span,
 }
 
@@ -465,6 +491,12 @@ pub struct Scene {
 }
 
 impl Scene {
+    /// The pack whose box reaches `side` along the longest stretch of it
+    /// (the one the side's boundary disks mostly belong to).
+    pub fn pack_of_side(&self, side: Side) -> usize {
+        pack_of_side(&self.packs, side)
+    }
+
     pub fn group_index(&self, name: &str) -> Option<usize> {
         self.groups.iter().position(|g| g.name == name)
     }

@@ -59,7 +59,8 @@ pub fn run_scene(h: &SceneHandle, out: Option<PathBuf>) -> Fallible<RunHandle> {
     let overrides: Vec<(String, String)> = h.sets.clone();
     let scene = crate::lang::load_with(&h.path, &overrides, &h.access).map_err(|(d, text)| d.render(&h.path.to_string_lossy(), &text))?;
     let opts = RunOptions { out: out.clone(), quiet: true };
-    match crate::plan::run::run(&scene, &opts, &super::callback_stages::ScriptCallbacks) {
+    let resolved = crate::measure::resolve(&scene).map(|(s, _)| s).map_err(|d| d.render(&scene.path, &scene.text))?;
+    match crate::plan::run::run(&resolved, &opts, &super::callback_stages::ScriptCallbacks) {
         Ok(o) => Ok(RunHandle(Rc::new(RunData { recorder: o.recorder, summary: o.summary, out: out.map(|p| p.display().to_string()) }))),
         Err(RunError::Input(d)) => Err(d.render(&scene.path, &scene.text).into()),
         Err(RunError::Failed(m)) | Err(RunError::Script(m)) => Err(m.into()),

@@ -49,6 +49,7 @@ impl WorldAccess for Session {
 
 fn build(path: &Path, sets: &[(String, String)], access: &ReadAccess) -> Fallible<SessionState> {
     let scene = crate::lang::load_with(path, sets, access).map_err(|(d, text)| d.render(&path.to_string_lossy(), &text))?;
+    let (scene, _) = crate::measure::resolve(&scene).map_err(|d| d.render(&scene.path, &scene.text))?;
     let mut compiled = compile(&scene, &super::callback_stages::ScriptCallbacks).map_err(|d| d.render(&scene.path, &scene.text))?;
     crate::plan::run::start(&mut compiled).map_err(|e| e.message)?;
     let recorder = crate::plan::run::new_recorder(&compiled);

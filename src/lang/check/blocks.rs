@@ -58,6 +58,20 @@ const BLOCK_FIELDS_RUN: &[&str] = &["duration", "dt", "safety", "damping", "skin
 const BOUNDARY_KINDS: &[&str] = &["free", "fixed", "viscous", "viscous_spring", "free_field", "absorbing_layer"];
 const SIDES: &[&str] = &["left", "right", "bottom", "top"];
 
+/// A wave speed field: a velocity, or the word `measured`; left out, eq.
+/// 11's `estimate`, measured when `measured_by_default`.
+fn speed(f: &mut Fields, key: &str, estimate: f64, measured_by_default: bool) -> Result<(f64, bool), Diag> {
+    let Some(v) = f.value(key)? else { return Ok((estimate, measured_by_default)) };
+    if v.word.as_deref() == Some("measured") || matches!(&v.kind, ValueKind::Word(w) | ValueKind::Str(w) if w == "measured") {
+        return Ok((estimate, true));
+    }
+    let c = number(&v, Dim::VELOCITY, &format!("`{key}`"))?;
+    if c <= 0.0 {
+        return Err(Diag::at(v.span, format!("`{key}` must be positive, got {}", num(c))).with_help("or `measured`: measured on the pack"));
+    }
+    Ok((c, false))
+}
+
 impl Checker {
     pub(super) fn block_name(&self, b: &Block, kind: &str) -> Result<String, Diag> {
         b.name
@@ -392,7 +406,15 @@ impl Checker {
         Ok((axes, brick))
     }
 
-    pub(super) fn boundary(&self, b: &Block, mat: &Material, find_wave: &dyn Fn(&Value) -> Result<usize, Diag>) -> Result<Boundary, Diag> {
+    /// A boundary block; `mat` is the side's pack's material, `random_side`
+    /// whether that pack is a random one (Pattern B or C).
+    pub(super) fn boundary(
+        &self,
+        b: &Block,
+        mat: &Material,
+        random_side: bool,
+        find_wave: &dyn Fn(&Value) -> Result<usize, Diag>,
+    ) -> Result<Boundary, Diag> {
         let Some(side_name) = &b.name else {
             return Err(Diag::at(b.kind.span, "a boundary block names its side, e.g. `boundary right { kind = viscous }`"));
         };
@@ -426,8 +448,11 @@ impl Checker {
         };
         let (eb, kb) = mat.bond.as_ref().map(|b| (b.e_b, b.kappa)).unwrap_or((0.0, 1.0));
         let rho = f.positive("rho", Dim::DENSITY, Some(rho_default), false)?;
-        let cp = f.positive("cp", Dim::VELOCITY, Some(((mat.e_c + eb) / rho).sqrt()), false)?;
-        let cs = f.positive("cs", Dim::VELOCITY, Some(((mat.e_c / mat.kappa + eb / kb) / rho).sqrt()), false)?;
+        // `measured` (or left out where eq. 11 is only an estimate: cp on a
+        // random pack, cs on every pack): measured on the side's pack before
+        // the compile; eq. 11's value stands in until then.
+        let (cp, cp_measured) = speed(&mut f, "cp", ((mat.e_c + eb) / rho).sqrt(), random_side)?;
+        let (cs, cs_measured) = speed(&mut f, "cs", ((mat.e_c / mat.kappa + eb / kb) / rho).sqrt(), true)?;
         // The param behind beta_p, if it is one: `demwave calibrate` sets it.
         let beta_p_param = f.peek_word("beta_p").filter(|w| self.env.values.contains_key(w));
         let beta_p = f.positive("beta_p", Dim::NONE, Some(1.0), true)?;
@@ -454,6 +479,7 @@ impl Checker {
             // A free-field side disk is a whole cell: the column's seam force stands for the ground beyond it.
             return Err(Diag::at(b.span, "`consistent_mass` applies to a viscous or viscous_spring boundary"));
         }
+        let has_dashpots = !matches!(kind, BoundaryKind::Free | BoundaryKind::Fixed);
         if !takes_input && (input_n.is_some() || input_s.is_some()) {
             return Err(Diag::at(b.span, "only a viscous or viscous_spring boundary takes an incident wave (`input`)"));
         }
@@ -471,6 +497,9 @@ impl Checker {
             consistent_mass,
             spring,
             layer,
+            // Only a side with dashpots uses them.
+            cp_measured: cp_measured && has_dashpots,
+            cs_measured: cs_measured && has_dashpots,
             span: b.span,
         })
     }

@@ -271,7 +271,9 @@ impl Checker {
 
         let mut boundaries: Vec<Boundary> = Vec::new();
         for b in get("boundary") {
-            let bd = self.boundary(b, &materials[packs[0].material], &find_wave)?;
+            let side_pack = b.name.as_ref().and_then(|n| Side::parse(&n.name)).map(|s| pack_of_side(&packs, s)).unwrap_or(0);
+            let random = packs[side_pack].pattern != Pattern::A;
+            let bd = self.boundary(b, &materials[packs[0].material], random, &find_wave)?;
             let axis = bd.side.normal_axis();
             if packs[0].periodic[axis] {
                 return Err(Diag::at(
