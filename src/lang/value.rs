@@ -59,7 +59,7 @@ impl Env {
 }
 
 /// Functions evaluated right away; any other call is kept for the checker.
-const MATH: &[&str] = &["sqrt", "abs", "min", "max", "sin", "cos", "exp", "ln"];
+const MATH: &[&str] = &["sqrt", "abs", "min", "max", "sin", "cos", "exp", "ln", "round"];
 
 pub fn eval(e: &Expr, env: &Env) -> Result<Value, Diag> {
     let span = e.span();
@@ -241,6 +241,7 @@ fn math(name: &str, a: &[Quantity], span: Span) -> Result<Quantity, Diag> {
                 "sin" => x.v.sin(),
                 "cos" => x.v.cos(),
                 "exp" => x.v.exp(),
+                "round" => x.v.round(),
                 _ => {
                     if x.v <= 0.0 {
                         return Err(Diag::at(span, "logarithm of a non-positive number"));

@@ -198,7 +198,17 @@ impl Checker {
             _ => [region[0], region[1]],
         };
         let rows = match f.list("rows")? {
-            Some(vs) => vs.iter().map(|v| keyword(v, SIDES, "side").map(|s| Side::parse(&s).unwrap())).collect::<Result<_, _>>()?,
+            // A side named twice has one row (so `if(...)` can pick a side or repeat one).
+            Some(vs) => {
+                let mut rows: Vec<Side> = Vec::new();
+                for v in &vs {
+                    let side = Side::parse(&keyword(v, SIDES, "side")?).unwrap();
+                    if !rows.contains(&side) {
+                        rows.push(side);
+                    }
+                }
+                rows
+            }
             None if pattern == Pattern::C => Side::ALL.to_vec(),
             None => Vec::new(),
         };
@@ -362,7 +372,11 @@ impl Checker {
         let Some(vs) = f.list("periodic")? else { return Ok((axes, brick)) };
         let given_brick = f.has("brick");
         for v in &vs {
-            let axis = if keyword(v, &["x", "y"], "axis")? == "x" { 0 } else { 1 };
+            let axis = match keyword(v, &["x", "y", "none"], "axis")?.as_str() {
+                "x" => 0,
+                "y" => 1,
+                _ => continue, // `none`: so `if(...)` can switch a pack's period off
+            };
             axes[axis] = true;
             let side = region[axis + 2] - region[axis];
             let name = ["x", "y"][axis];

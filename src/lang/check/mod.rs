@@ -275,6 +275,11 @@ impl Checker {
             let random = packs[side_pack].pattern != Pattern::A;
             let bd = self.boundary(b, &materials[packs[0].material], random, &find_wave)?;
             let axis = bd.side.normal_axis();
+            // A free side of a periodic model is no boundary at all (allowed,
+            // so `--set` can make a scene periodic without editing it).
+            if packs[0].periodic[axis] && bd.kind == BoundaryKind::Free {
+                continue;
+            }
             if packs[0].periodic[axis] {
                 return Err(Diag::at(
                     b.name.as_ref().map(|n| n.span).unwrap_or(b.span),
