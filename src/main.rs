@@ -164,6 +164,11 @@ struct CalibrateArgs {
     /// Output folder for calibration.csv and calibration.png.
     #[arg(long)]
     out: Option<PathBuf>,
+    /// peak (the paper's: the boundary disk's peak equals the input's) or
+    /// reflection (the monitor's history against a reference with the
+    /// side out of reach; at most 4 runs, or --max-iter).
+    #[arg(long, default_value = "peak")]
+    criterion: String,
 }
 
 enum Failure {
@@ -355,8 +360,26 @@ fn script(file: &std::path::Path, args: &[String], timeout: f64) -> Result<(), F
     e.run_ast_with_scope(&mut scope, &ast).map_err(|err| Failure::Input(format!("{}\n", errors::render_eval_error(&shown, &err))))
 }
 
+fn calibrate_on_reflection(
+    scene: &SceneArgs,
+    side: demwave::scene::Side,
+    monitor: &str,
+    beta0: f64,
+    runs: usize,
+    out: &std::path::Path,
+) -> Result<(), Failure> {
+    let s = load(scene)?;
+    let c = demwave::measure::reflection::calibrate(&s, side, monitor, beta0, runs)
+        .map_err(|m| Failure::Input(format!("{}: {m}\n", s.path)))?;
+    let (text, csv) = demwave::measure::reflection::table(&c);
+    print!("{text}");
+    std::fs::create_dir_all(out).map_err(|e| Failure::Run(format!("cannot create {}: {e}", out.display())))?;
+    demwave::io::summary::write_atomic(&out.join("calibration.csv"), &csv).map_err(Failure::Run)?;
+    Ok(())
+}
+
 fn calibrate(a: CalibrateArgs) -> Result<(), Failure> {
-    let CalibrateArgs { scene, side, monitor, eps, method, beta0, max_iter, m_in, out } = a;
+    let CalibrateArgs { scene, side, monitor, eps, method, beta0, max_iter, m_in, out, criterion } = a;
     use demwave::script::calibrate::{self, Method, Request};
     let side = demwave::scene::Side::parse(&side)
         .ok_or_else(|| Failure::Input(format!("error: --side must be left, right, bottom or top, got `{side}`\n")))?;
@@ -380,6 +403,11 @@ fn calibrate(a: CalibrateArgs) -> Result<(), Failure> {
     }
     let stem = scene.scene.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     let out = out.unwrap_or_else(|| PathBuf::from("out").join(format!("{stem}_calibration")));
+    match criterion.as_str() {
+        "peak" => {}
+        "reflection" => return calibrate_on_reflection(&scene, side, &monitor, beta0, max_iter.min(4) as usize, &out),
+        c => return Err(Failure::Input(format!("error: --criterion must be peak or reflection, got `{c}`\n"))),
+    }
     let req = Request {
         scene: scene.scene.clone(),
         sets: parse_sets(&scene.sets)?,

@@ -9,5 +9,6 @@ pub mod parser;
 pub mod units;
 pub mod value;
 
+pub use check::layer::extend_packs;
 pub use check::{check, load, load_with, parse_override};
 pub use diag::Diag;

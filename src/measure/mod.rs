@@ -9,6 +9,7 @@
 //! 1000 for the lambda 2 bar), and on the lattice the shear speed is.
 
 mod cache;
+pub mod reflection;
 mod strip;
 
 pub use strip::Polarisation;

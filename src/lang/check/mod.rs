@@ -14,7 +14,7 @@ use crate::io::files::{self, ReadAccess};
 use crate::scene::*;
 
 mod blocks;
-mod layer;
+pub(crate) mod layer;
 
 /// `--set NAME=VALUE` overrides, in command-line order.
 pub type Overrides = [(String, String)];
