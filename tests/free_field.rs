@@ -85,41 +85,20 @@ fn what_a_cavity_scatters_leaves_through_free_field_sides() {
     eprintln!("cavity, 40 m model against 120 m: {line}");
 }
 
-/// The tunnel scene's ground made periodic along x (bottom and top rows
-/// only, whole 12 m bricks): laterally infinite, the reference for its
-/// side boundaries.
-fn periodic_tunnel(dir: &std::path::Path) -> std::path::PathBuf {
-    let text = std::fs::read_to_string(tunnel()).unwrap();
-    let mut out = String::new();
-    let mut edits = 0;
-    for line in text.lines() {
-        if line.starts_with("boundary left") || line.starts_with("boundary right") {
-            edits += 1;
-            continue;
-        }
-        out.push_str(line);
-        out.push('\n');
-        if line.trim_start().starts_with("holes") {
-            out.push_str("  rows = bottom, top\n  periodic = x\n  brick = (12, 12)\n");
-            edits += 1;
-        }
-    }
-    assert_eq!(edits, 3, "the tunnel scene's layout changed: update this reference");
-    write_scene(dir, "tunnel_periodic.dem", &out)
-}
-
 #[test]
 fn the_scaled_tunnel_with_free_field_sides_follows_a_laterally_infinite_ground() {
-    let dir = tmp_dir("free-field-tunnel");
-    let periodic = periodic_tunnel(&dir);
-    let small = ["height=60", "tunnel_r=5", "T=0.05", "duration=0.15", "tunnel_x=30"];
+    // The scene's own reference: the same ground periodic along x (bottom
+    // and top rows only), here 60 m and 180 m wide.
+    let small = ["height=60", "tunnel_r=5", "T=0.05", "duration=0.15", "tunnel_x=30", "width=60"];
     // The plane wave (no tunnel) and the tunnel; the references are periodic,
     // 60 m and 180 m wide (the tunnel's images then 180 m apart: what they
     // scatter arrives after the window).
-    for (hole, ref_width, limits) in [("hole_r=0.01", "width=60", [0.06, 0.06, 0.06]), ("hole_r=5", "width=180", [0.12, 0.06, 0.06])] {
-        let reference = run_with(&periodic, &small, &[hole, ref_width]);
-        let ff = run_with(&tunnel(), &small, &[hole, "width=60"]);
-        let vis = run_with(&tunnel(), &small, &[hole, "width=60", "sides=viscous"]);
+    for (hole, ref_width, limits) in
+        [("hole_r=0.01", "model_width=60", [0.06, 0.06, 0.06]), ("hole_r=5", "model_width=180", [0.12, 0.06, 0.06])]
+    {
+        let reference = run_with(&tunnel(), &small, &[hole, "reference=true", ref_width]);
+        let ff = run_with(&tunnel(), &small, &[hole]);
+        let vis = run_with(&tunnel(), &small, &[hole, "sides=viscous"]);
         let mut line = String::new();
         for (name, limit) in ["P1.vx", "P2.vx", "free_surface.vx"].into_iter().zip(limits) {
             let dev_ff = relative_deviation(&reference.recorder, &ff.recorder, name);

@@ -28,6 +28,13 @@ pub enum Bound {
     /// beta = 1, springs with the paper's 1D alpha_n = 2.5 and L the
     /// model's length (the distance the wave has come).
     ViscousSpring,
+    /// beta = 1 with the pack's measured cp and cs, the dashpots sharing
+    /// the side's length (`cp = measured`).
+    Measured,
+    /// beta by `calibrate --criterion reflection` (bar only).
+    ReflectionCalibrated,
+    /// An absorbing layer this many half wavelengths wide (bar only).
+    Layer(u8),
 }
 
 impl Bound {
@@ -38,7 +45,17 @@ impl Bound {
             Bound::Calibrated => "viscous calibrated",
             Bound::ConsistentMass => "consistent-mass viscous",
             Bound::ViscousSpring => "viscous-spring",
+            Bound::Measured => "viscous measured",
+            Bound::ReflectionCalibrated => "viscous reflection-calibrated",
+            Bound::Layer(1) => "absorbing layer 0.5 wl",
+            Bound::Layer(2) => "absorbing layer 1 wl",
+            Bound::Layer(4) => "absorbing layer 2 wl",
+            Bound::Layer(_) => "absorbing layer",
         }
+    }
+    /// Whether the plane-wave column (its base an input boundary) takes it.
+    pub fn for_plane(self) -> bool {
+        !matches!(self, Bound::ReflectionCalibrated | Bound::Layer(_))
     }
 }
 
@@ -81,9 +98,12 @@ fn scene_text(m: &Model, len: f64, duration: f64, probes: [f64; 2]) -> String {
         Bound::Fixed => ("fixed", "false"),
         Bound::ConsistentMass => ("viscous", "true"),
         Bound::ViscousSpring => ("viscous_spring", "false"),
+        Bound::Layer(_) => ("absorbing_layer", "false"),
         _ => ("viscous", "false"),
     };
-    let spring = format!("alpha_n = 2.5  L = {len}");
+    let half_wavelengths = if let Bound::Layer(h) = m.boundary { h as f64 } else { 1.0 };
+    let cp = if m.boundary == Bound::Measured { "measured".to_string() } else { format!("{CP}") };
+    let spring = format!("alpha_n = 2.5  L = {len}  width = {}", 0.5 * half_wavelengths * CP * m.t_pulse);
     let wave = if m.wave.is_empty() { format!("raised_cosine({M}, {})", m.t_pulse) } else { m.wave.to_string() };
     let (pattern, lambda, safety, beta) = (m.pattern, m.lambda, m.safety, m.beta);
     let common = format!(
@@ -106,7 +126,7 @@ fn scene_text(m: &Model, len: f64, duration: f64, probes: [f64; 2]) -> String {
     if m.case == "bar" {
         format!(
             "{common}{}fix all y\ndrive left {{ x = pulse }}\n\
-             boundary right {{ kind = {kind}  beta_p = {beta}  rho = 2500  cp = {CP}  consistent_mass = {cm}  {spring} }}\n\
+             boundary right {{ kind = {kind}  beta_p = {beta}  rho = 2500  cp = {cp}  consistent_mass = {cm}  {spring} }}\n\
              monitor A {{ at = ({}, 1)  record = vx }}\nmonitor B {{ at = ({}, 1)  record = vx }}\nmonitor C {{ at = ({len}, 1)  record = vx }}\n",
             pack(format!("(0, 0, {len}, 2)")),
             probes[0],
@@ -118,7 +138,7 @@ fn scene_text(m: &Model, len: f64, duration: f64, probes: [f64; 2]) -> String {
             // A rigid base driven with the pulse, still once it has passed.
             "drive bottom { y = pulse }".to_string()
         } else {
-            format!("boundary bottom {{ kind = {kind}  input = pulse  beta_p = {beta}  rho = 2500  cp = {CP}  consistent_mass = {cm}  {spring} }}")
+            format!("boundary bottom {{ kind = {kind}  input = pulse  beta_p = {beta}  rho = 2500  cp = {cp}  consistent_mass = {cm}  {spring} }}")
         };
         format!(
             "{common}{}fix all x\n{base}\n\
@@ -309,8 +329,28 @@ pub struct Options {
     pub quick: bool,
 }
 
-fn bound_list() -> [Bound; 5] {
-    [Bound::Fixed, Bound::Viscous, Bound::Calibrated, Bound::ConsistentMass, Bound::ViscousSpring]
+fn bound_list() -> [Bound; 10] {
+    [
+        Bound::Fixed,
+        Bound::Viscous,
+        Bound::Calibrated,
+        Bound::ConsistentMass,
+        Bound::ViscousSpring,
+        Bound::Measured,
+        Bound::ReflectionCalibrated,
+        Bound::Layer(1),
+        Bound::Layer(2),
+        Bound::Layer(4),
+    ]
+}
+
+/// beta by the true reflection at probe B (`measure::reflection`).
+fn calibrate_on_reflection(m: &Model, n_lambda: f64) -> Result<f64, String> {
+    let wavelength = n_lambda * 0.5;
+    let len = (4.0 * wavelength).max(40.0);
+    let text = scene_text(&Model { boundary: Bound::Viscous, ..m.clone() }, len, 3.0 * len / CP, [0.25 * len, 0.75 * len]);
+    let scene = lang::check("study.dem", &text, &[]).map_err(|d| d.render("study.dem", &text))?;
+    Ok(crate::measure::reflection::calibrate(&scene, crate::scene::Side::Right, "B.vx", 1.0, 4)?.best().beta)
 }
 
 /// One point of the sweep: `case` "bar" or "plane", `n` disks per
@@ -318,8 +358,15 @@ fn bound_list() -> [Bound; 5] {
 /// first where it is `Calibrated`.
 pub fn measure(case: &str, pattern: &str, lambda: f64, n: f64, safety: f64, b: Bound) -> Result<Point, String> {
     let base = Model { case, pattern, lambda, t_pulse: n * 0.5 / CP, safety, boundary: b, beta: 1.0, wave: "" };
-    let beta = if b == Bound::Calibrated { calibrate(&base, n)? } else { 1.0 };
-    Ok(point(&Model { beta, ..base }, n)?.0)
+    let beta = match b {
+        Bound::Calibrated => calibrate(&base, n)?,
+        Bound::ReflectionCalibrated => calibrate_on_reflection(&base, n)?,
+        _ => 1.0,
+    };
+    let boundary = if b == Bound::ReflectionCalibrated { Bound::Viscous } else { b };
+    let mut p = point(&Model { beta, boundary, ..base }, n)?.0;
+    p.boundary = b;
+    Ok(p)
 }
 
 /// Runs the sweep. `progress` receives one line per point.
@@ -338,7 +385,7 @@ pub fn sweep(o: &Options, progress: &mut dyn FnMut(&Point)) -> Result<Vec<Point>
                     if safety != DEFAULT_SAFETY && n != 50.0 {
                         continue;
                     }
-                    for b in bound_list() {
+                    for b in bound_list().into_iter().filter(|b| case == "bar" || b.for_plane()) {
                         let p = measure(case, pattern, lambda, n, safety, b)?;
                         progress(&p);
                         out.push(p);

@@ -239,9 +239,11 @@ pub fn write_all(points: &[Point], broadband: &[(Bound, Vec<(f64, f64)>)], dir: 
         }
     }
     crate::io::summary::write_atomic(&dir.join("broadband.csv"), &bb)?;
-    let colors = [RGBColor(30, 30, 30), RGBColor(200, 30, 30), RGBColor(30, 120, 200), RGBColor(30, 160, 60)];
-    // Reflection (log10) against disks per wavelength (log10), bar, Pattern A.
-    let per_bound: Vec<Vec<(f64, f64)>> = bound_list()
+    let colors = [RGBColor(30, 30, 30), RGBColor(200, 30, 30), RGBColor(30, 120, 200), RGBColor(30, 160, 60), RGBColor(150, 60, 170)];
+    // Reflection (log10) against disks per wavelength (log10), bar, Pattern A:
+    // fixed, viscous, calibrated, consistent mass, a layer one wavelength wide.
+    let plotted = [Bound::Fixed, Bound::Viscous, Bound::Calibrated, Bound::ConsistentMass, Bound::Layer(2)];
+    let per_bound: Vec<Vec<(f64, f64)>> = plotted
         .iter()
         .map(|&b| {
             points
