@@ -26,13 +26,22 @@
 //! leaves behind, and reflected 8-30 % of the paper's raised-cosine pulse
 //! on the bars of `tests/absorbing_layer.rs`.
 
-use super::viscous::ViscousBoundary;
+use super::dashpots::ViscousBoundary;
 use crate::lang::diag::num;
 use crate::model::contacts::BondValues;
 use crate::model::period::separation;
 use crate::model::World;
 use crate::plan::{Context, Stage, StepError};
 use crate::scene::{AbsorbingLayer, Boundary, Side};
+
+/// An absorbing layer side: its closing dashpots on the side's (outer)
+/// disks, the layer's damping and its bonds' relaxation.
+pub fn add_side(spec: &Boundary, outer: Vec<u32>, w: &mut World, out: &mut super::stages::BoundaryStages) {
+    out.held.extend_from_slice(&outer);
+    let layer = stages(spec, outer, w);
+    out.dashpots.extend(layer.dashpots);
+    out.after_positions.push(Box::new(layer.relaxation));
+}
 
 /// An absorbing layer's stages: the closing and the layer's dashpots (for
 /// the compiler's dashpot pass, which merges them with other sides' at

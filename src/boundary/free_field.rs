@@ -28,7 +28,7 @@ use crate::model::World;
 use crate::plan::{Context, Plan, Stage, StepError};
 use crate::scene::{Boundary, Pattern, Scene, Side, TimeStep};
 
-use super::viscous::ViscousBoundary;
+use super::dashpots::ViscousBoundary;
 
 /// One free-field side: the model's boundary disks and where the column
 /// gives them their free field.
@@ -161,6 +161,34 @@ pub fn column_scene(scene: &Scene) -> Scene {
         _ => TimeStep::Auto { safety: 1.0 },
     };
     s
+}
+
+/// A free-field side: its dashpots now, the column (shared by the
+/// free-field sides) once every side is in ([`column_stage`]).
+pub fn add_side(spec: &Boundary, disks: Vec<u32>, w: &World, out: &mut super::stages::BoundaryStages) {
+    out.held.extend_from_slice(&disks);
+    out.dashpots.push(ViscousBoundary::new(spec, disks.clone(), w));
+    out.free_field.push((spec.clone(), disks));
+}
+
+/// Compiles the column's scene: its model and plan, and its time-step limit.
+pub type ColumnCompiler<'a> = dyn Fn(&Scene) -> Result<(ColumnModel, f64), Diag> + 'a;
+
+/// The column stage for the free-field sides collected in `out` (none:
+/// `None`), from the column's model and plan, which `compile_column` (the
+/// compiler) builds from [`column_scene`] and hands over, with its time
+/// step limit.
+pub fn column_stage(
+    scene: &Scene,
+    w: &World,
+    sides: &[(Boundary, Vec<u32>)],
+    compile_column: &ColumnCompiler,
+) -> Result<Option<(FreeFieldColumn, f64)>, Diag> {
+    let Some((first, _)) = sides.first() else { return Ok(None) };
+    let (column, limit) = compile_column(&column_scene(scene))
+        .map_err(|d| Diag::at(first.span, format!("the free-field column cannot be built: {}", d.message)))?;
+    let refs: Vec<(&Boundary, Vec<u32>)> = sides.iter().map(|(b, d)| (b, d.clone())).collect();
+    Ok(Some((FreeFieldColumn::new(w, &refs, column)?, limit)))
 }
 
 /// The column's compiled model, as the compiler hands it to the column.

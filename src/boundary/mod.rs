@@ -1,8 +1,13 @@
-//! Artificial boundaries, one file per kind, and the static-to-dynamic switch.
-//! `fixed` folds into zero inverse masses and `free` is no stage at all.
+//! Artificial boundaries, one file per kind (each adds its stages through
+//! `sides::add_side`), and the static-to-dynamic switch. `fixed` folds
+//! into zero inverse masses and `free` is no stage at all.
 
 pub mod absorbing_layer;
+pub mod dashpots;
+pub mod fixed;
 pub mod free_field;
+pub mod sides;
+pub mod stages;
 pub mod static_switch;
 pub mod viscous;
 pub mod viscous_spring;

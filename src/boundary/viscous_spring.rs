@@ -5,7 +5,7 @@
 //! viscous boundary's stage. The spring restores the far field elastically,
 //! so a pulse that has passed leaves no permanent drift.
 
-use super::viscous::wave_at;
+use super::dashpots::wave_at;
 use crate::model::World;
 use crate::plan::{Context, Stage, StepError};
 use crate::scene::{Boundary, Side, Wave};

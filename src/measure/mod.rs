@@ -139,7 +139,7 @@ pub fn report(scene: &Scene) -> Result<(Vec<PackSpeeds>, Vec<SideImpedance>), Di
         if disks.is_empty() || scene.packs[0].periodic[side.normal_axis()] {
             continue;
         }
-        let share = crate::boundary::viscous::length_share(side, disks, &built.world);
+        let share = crate::boundary::dashpots::length_share(side, disks, &built.world);
         let p = &packs[scene.pack_of_side(side)];
         sides.push(SideImpedance {
             side: side.name(),

@@ -5,9 +5,10 @@ use super::drives::{AppliedForce, PrescribedVelocity};
 use super::engines::*;
 use super::fused::*;
 use super::Plan;
-use crate::boundary::free_field::{column_scene, ColumnModel, FreeFieldColumn};
-use crate::boundary::viscous::{merge_shared_disks, ViscousBoundary, ViscousDashpots, ViscousInput};
-use crate::boundary::viscous_spring::BoundarySprings;
+use crate::boundary::dashpots::{merge_shared_disks, ViscousDashpots};
+use crate::boundary::free_field::{column_stage, ColumnModel};
+use crate::boundary::sides::add_side;
+use crate::boundary::stages::BoundaryStages;
 use crate::build::{self, PackReport};
 use crate::io::record::{MonitorPlan, Target};
 use crate::lang::diag::Diag;
@@ -156,91 +157,28 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
         }
     }
 
-    let mut dashpots: Vec<ViscousBoundary> = Vec::new();
-    // Stages that act on the updated positions (an absorbing layer's).
-    let mut after_positions: Vec<Box<dyn super::Stage>> = Vec::new();
-    let mut held = Vec::new();
-    let mut boundary_stiffness: Vec<(u32, f64, f64)> = Vec::new();
-    let mut free_field = Vec::new();
+    // Each boundary kind's module adds its stages (boundary::sides); one
+    // free-field column serves every free-field side, its model and plan
+    // compiled here and handed to it.
+    let mut sides = BoundaryStages::default();
     for b in &scene.boundaries {
-        let g = side_group(b.side);
-        let mut disks = groups[g].clone();
+        let disks = groups[side_group(b.side)].clone();
         if disks.is_empty() {
             return Err(Diag::at(b.span, format!("the {} side has no disks", b.side.name())));
         }
-        if !matches!(b.kind, BoundaryKind::Free | BoundaryKind::Fixed) {
-            let (kept, loose) = crate::boundary::connected(&disks, &world);
-            if loose > 0 && !kept.is_empty() {
-                plan.folded.push(format!(
-                    "boundary {}: {loose} loose disk(s) of the side (no bond, no contact) left out of its dashpots",
-                    b.side.name()
-                ));
-                disks = kept;
-            }
-        }
-        match b.kind {
-            BoundaryKind::Free => plan.folded.push(format!("boundary {}: free (no stage)", b.side.name())),
-            BoundaryKind::Fixed => {
-                for &k in &disks {
-                    let k = k as usize;
-                    world.disks.inv_mx[k] = 0.0;
-                    world.disks.inv_my[k] = 0.0;
-                    world.disks.inv_i[k] = 0.0;
-                }
-                plan.folded.push(format!("boundary {}: fixed, {} disks (zero inverse mass)", b.side.name(), disks.len()));
-            }
-            BoundaryKind::Viscous | BoundaryKind::ViscousSpring => {
-                held.extend_from_slice(&disks);
-                if b.consistent_mass {
-                    for &k in &disks {
-                        let k = k as usize;
-                        if b.side.normal_axis() == 0 {
-                            world.disks.inv_mx[k] *= 2.0;
-                        } else {
-                            world.disks.inv_my[k] *= 2.0;
-                        }
-                    }
-                    plan.folded.push(format!("boundary {}: consistent mass (normal mass of {} disks halved)", b.side.name(), disks.len()));
-                }
-                let vb = ViscousBoundary::new(b, disks.clone(), &world);
-                if b.spring.is_some() {
-                    let wave = |w: Option<usize>| w.map(|w| scene.waves[w].clone());
-                    let springs = BoundarySprings::new(b, disks, &world, wave(b.input_n), wave(b.input_s));
-                    boundary_stiffness.extend(springs.stiffness());
-                    plan.push(springs);
-                }
-                if b.input_n.is_some() || b.input_s.is_some() {
-                    plan.push(ViscousInput {
-                        boundary: vb.clone(),
-                        normal: b.input_n.map(|w| scene.waves[w].clone()),
-                        shear: b.input_s.map(|w| scene.waves[w].clone()),
-                    });
-                }
-                dashpots.push(vb);
-            }
-            BoundaryKind::AbsorbingLayer => {
-                held.extend_from_slice(&disks);
-                let layer = crate::boundary::absorbing_layer::stages(b, disks, &mut world);
-                dashpots.extend(layer.dashpots);
-                after_positions.push(Box::new(layer.relaxation));
-            }
-            BoundaryKind::FreeField => {
-                held.extend_from_slice(&disks);
-                dashpots.push(ViscousBoundary::new(b, disks.clone(), &world));
-                free_field.push((b, disks));
-            }
-        }
+        add_side(b, disks, &mut world, scene, &mut sides)?;
     }
-    // One column serves both sides: its left edge twins the model's left
-    // side, its right edge the right side.
+    let compile_column = |column: &Scene| compile(column, callbacks).map(|c| (ColumnModel { world: c.world, plan: c.plan }, c.dt_limit));
+    let column = column_stage(scene, &world, &sides.free_field, &compile_column)?;
+    let BoundaryStages { mut held, mut dashpots, forces, after_positions, stiffness: boundary_stiffness, notes, .. } = sides;
+    plan.folded.extend(notes);
+    for stage in forces {
+        plan.push_boxed(stage);
+    }
     let mut column_dt_limit = f64::INFINITY;
-    if !free_field.is_empty() {
-        // The column's own model and plan, compiled here and handed over.
-        let span = free_field[0].0.span;
-        let sub = compile(&column_scene(scene), callbacks)
-            .map_err(|d| Diag::at(span, format!("the free-field column cannot be built: {}", d.message)))?;
-        column_dt_limit = sub.dt_limit;
-        plan.push(FreeFieldColumn::new(&world, &free_field, ColumnModel { world: sub.world, plan: sub.plan })?);
+    if let Some((stage, limit)) = column {
+        column_dt_limit = limit;
+        plan.push(stage);
     }
     held.sort_unstable();
     held.dedup();
