@@ -73,3 +73,30 @@ fn strength_sweep() {
         }
     }
 }
+
+#[test]
+fn the_accuracy_study_measures_the_new_boundaries() {
+    // The study's own bar (its reference twice as long), Pattern B lambda
+    // 1.5 at 40 disks per wavelength: the layer reflects least, the
+    // measured and the reflection-calibrated dashpots less than beta 1.
+    use demwave::study::{measure, Bound};
+    let point = |b: Bound| measure("bar", "B", 1.5, 40.0, 0.8, b).unwrap();
+    let (viscous, measured, by_reflection, layer) =
+        (point(Bound::Viscous), point(Bound::Measured), point(Bound::ReflectionCalibrated), point(Bound::Layer(4)));
+    eprintln!(
+        "study bar B 1.5, n 40: viscous {:.3} %, measured {:.3} %, reflection-calibrated {:.3} % (beta {:.3}), layer 2 wl {:.3} % ({:.2} s against {:.2} s)",
+        100.0 * viscous.reflection_ratio,
+        100.0 * measured.reflection_ratio,
+        100.0 * by_reflection.reflection_ratio,
+        by_reflection.beta,
+        100.0 * layer.reflection_ratio,
+        layer.wall_seconds,
+        viscous.wall_seconds
+    );
+    assert!(layer.reflection_ratio < 0.003, "layer {}", layer.reflection_ratio);
+    assert!(measured.reflection_ratio < viscous.reflection_ratio && by_reflection.reflection_ratio < viscous.reflection_ratio);
+    assert_eq!(by_reflection.boundary, Bound::ReflectionCalibrated);
+    // The plane column takes the measured dashpot at its input base.
+    let plane = measure("plane", "B", 1.5, 40.0, 0.8, Bound::Measured).unwrap();
+    assert!(plane.reflection_ratio.is_finite());
+}
