@@ -100,3 +100,33 @@ fn the_accuracy_study_measures_the_new_boundaries() {
     let plane = measure("plane", "B", 1.5, 40.0, 0.8, Bound::Measured).unwrap();
     assert!(plane.reflection_ratio.is_finite());
 }
+
+#[test]
+fn bad_layer_fields_are_located_errors_and_a_huge_damping_holds_still() {
+    use common::script::{demwave, stderr};
+    let dir = common::tmp_dir("layer-fields");
+    let scene = |right: &str, pack_extra: &str| {
+        format!(
+            "material rock {{ density = 2500 kg/m3  E_c = 1.25e9 Pa  bond {{ E_b = 1.25e9 Pa }} }}\n\
+             pack p {{ pattern = B  box = (0, 0, 20, 4)  r_min = 0.2  lambda = 1.5  seed = 1  brick = (4, 4) {pack_extra} }}\n\
+             wave pulse = raised_cosine(0.5, 0.01)\ndrive left {{ x = pulse }}\n\
+             boundary right {{ {right} }}\nmonitor m {{ at = (15, 2)  record = vx }}\nrun {{ duration = 0.03 }}\n"
+        )
+    };
+    for (right, extra, needle) in [
+        ("kind = absorbing_layer", "", "needs its `width`"),
+        ("kind = absorbing_layer  width = -2 m", "", "`width` must be positive, got -2"),
+        ("kind = absorbing_layer  width = 4  power = 9", "", "`power` (9) must be at most 8"),
+        ("kind = absorbing_layer  width = 4  damping_max = 3 m", "", "unit mismatch"),
+        ("kind = absorbing_layer  width = 1e9", "", "over a thousand times the model's size"),
+        ("kind = viscous", "origin = (1e12, 0)", "more than a thousand box sizes"),
+    ] {
+        let path = common::write_scene(&dir, "bad.dem", &scene(right, extra));
+        let o = demwave(&["check", path.to_str().unwrap()], &dir);
+        assert_eq!(o.status.code(), Some(2), "{right}: {}", stderr(&o));
+        assert!(stderr(&o).contains(needle) && stderr(&o).contains("bad.dem:"), "{right}: {}", stderr(&o));
+    }
+    let path = common::write_scene(&dir, "stiff.dem", &scene("kind = absorbing_layer  width = 4  damping_max = 1e12 Hz", ""));
+    let o = demwave(&["run", path.to_str().unwrap(), "--quiet", "--out", dir.join("out").to_str().unwrap()], &dir);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+}

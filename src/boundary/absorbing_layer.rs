@@ -137,9 +137,10 @@ impl Stage for LayerRelaxation {
         }
         for (&(b, s), start) in self.bonds.iter().zip(&self.start) {
             let b = b as usize;
-            // The trapezoid rule on dF/dt = -sigma F for the change since the start.
-            let a = 0.5 * s * dt;
-            let keep = (1.0 - a) / (1.0 + a);
+            // dF/dt = -sigma F for the change since the start, exact over
+            // the step (in (0, 1] for any sigma: a huge damping_max holds
+            // the layer still instead of flipping its forces' sign).
+            let keep = (-s * dt).exp();
             let o = overlap(b);
             let stretch = start[0] + (o - reference[b] - start[0]) * keep;
             reference[b] = o - stretch;

@@ -193,6 +193,15 @@ impl Checker {
         let origin = match f.value("origin")? {
             Some(v) if pattern != Pattern::A => {
                 let n = numbers(&v, 2, Dim::LENGTH, "origin (x, y)")?;
+                // Far away, the tiles' coordinates lose the digits that
+                // place the disks.
+                let reach = 1e3 * (region[2] - region[0]).max(region[3] - region[1]);
+                if (n[0] - region[0]).abs() > reach || (n[1] - region[1]).abs() > reach {
+                    return Err(Diag::at(
+                        v.span,
+                        format!("`origin` ({}, {}) is more than a thousand box sizes from the box", num(n[0]), num(n[1])),
+                    ));
+                }
                 [n[0], n[1]]
             }
             _ => [region[0], region[1]],
