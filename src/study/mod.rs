@@ -2,12 +2,15 @@
 //! (disks per wavelength), time-step safety, boundary and pattern on the
 //! LF-RV bar and a vertically incident plane wave; measures reflection
 //! (against a model long enough that nothing returns in the window),
-//! arrival-time and peak errors, wall time and particle-steps.
+//! arrival-time and peak errors, wall time and particle-steps; then the
+//! point-source box, Lamb's problem and the tunnel against their own
+//! references (`scenes`).
 
 use std::time::Instant;
 
 pub mod lateral;
 mod report;
+pub mod scenes;
 
 pub use report::{csv, markdown, pareto, recommended, write_all};
 
@@ -35,6 +38,8 @@ pub enum Bound {
     ReflectionCalibrated,
     /// An absorbing layer this many half wavelengths wide (bar only).
     Layer(u8),
+    /// Free-field sides (the tunnel, in the scene cases).
+    FreeField,
 }
 
 impl Bound {
@@ -51,11 +56,12 @@ impl Bound {
             Bound::Layer(2) => "absorbing layer 1 wl",
             Bound::Layer(4) => "absorbing layer 2 wl",
             Bound::Layer(_) => "absorbing layer",
+            Bound::FreeField => "free-field",
         }
     }
     /// Whether the plane-wave column (its base an input boundary) takes it.
     pub fn for_plane(self) -> bool {
-        !matches!(self, Bound::ReflectionCalibrated | Bound::Layer(_))
+        !matches!(self, Bound::ReflectionCalibrated | Bound::Layer(_) | Bound::FreeField)
     }
 }
 
@@ -394,6 +400,9 @@ pub fn sweep(o: &Options, progress: &mut dyn FnMut(&Point)) -> Result<Vec<Point>
             }
         }
     }
+    // The verification scenes (scaled with --quick): every kind against
+    // the scene's same-pack reference.
+    out.extend(scenes::sweep(o.quick, progress)?);
     Ok(out)
 }
 

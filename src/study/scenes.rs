@@ -1,0 +1,155 @@
+//! The accuracy study's verification scenes: the point-source box, Lamb's
+//! problem and the tunnel, each with every boundary kind it takes against
+//! its own same-pack reference (`reference = true`), with the wall time.
+//! The figure is the largest |v - v_ref| over the listed monitors and the
+//! record, each monitor over the reference's peak there (the reference
+//! interpolated to the run's times where its time step differs).
+
+use std::time::Instant;
+
+use super::{Bound, Point};
+use crate::io::record::Recorder;
+use crate::lang;
+use crate::physics::timestep::DEFAULT_SAFETY;
+use crate::plan::run::RunOptions;
+
+const BOX: &str = include_str!("../../scripts/verify/point_source_box.dem");
+const LAMB: &str = include_str!("../../scripts/paper/lamb.dem");
+const TUNNEL: &str = include_str!("../../scripts/paper/tunnel.dem");
+
+struct Case {
+    name: &'static str,
+    text: &'static str,
+    pattern: &'static str,
+    lambda: f64,
+    disks_per_wavelength: f64,
+    /// The size: scaled (`--quick`) or full.
+    sets: Vec<String>,
+    /// Each boundary and the sets that select it.
+    kinds: Vec<(Bound, Vec<String>)>,
+    /// Monitors and the quantities compared, each entry over its own peak
+    /// (the box's ring: vx and vy together).
+    monitors: Vec<(String, &'static [&'static str])>,
+}
+
+fn sets(items: &[&str]) -> Vec<String> {
+    items.iter().map(|s| s.to_string()).collect()
+}
+
+fn cases(quick: bool) -> Vec<Case> {
+    let rings = (0..16).map(|k| (format!("ring{k}"), &["vx", "vy"][..])).collect();
+    // Lamb: a Rayleigh wavelength is about 200 T m (0.93 of the lattice's
+    // 213 m/s shear speed); the tunnel's shear wavelength 650 T m.
+    let (lamb_t, tunnel_t) = if quick { (0.1, 0.05) } else { (0.5, 0.5) };
+    let lamb_layer = |h: f64| vec!["far=absorbing_layer".to_string(), format!("layer={}", h * 200.0 * lamb_t)];
+    vec![
+        Case {
+            name: "box",
+            text: BOX,
+            pattern: "B",
+            lambda: 1.5,
+            disks_per_wavelength: 30.0,
+            sets: if quick { sets(&["half=15"]) } else { Vec::new() },
+            kinds: vec![
+                (Bound::Fixed, sets(&["sides=fixed"])),
+                (Bound::Viscous, sets(&["sides=viscous", "eq11=true"])),
+                (Bound::Measured, sets(&["sides=viscous"])),
+                (Bound::ConsistentMass, sets(&["sides=viscous", "consistent=true"])),
+                (Bound::ViscousSpring, sets(&["sides=viscous_spring"])),
+                (Bound::Layer(1), sets(&["layer=0.5"])),
+                (Bound::Layer(2), sets(&["layer=1"])),
+                (Bound::Layer(4), sets(&["layer=2"])),
+            ],
+            monitors: rings,
+        },
+        Case {
+            name: "lamb",
+            text: LAMB,
+            pattern: "A",
+            lambda: 1.0,
+            disks_per_wavelength: 200.0 * lamb_t / 0.5,
+            sets: if quick { sets(&["size=25", "T=0.1", "monitor_x=5", "duration=0.45"]) } else { Vec::new() },
+            kinds: vec![
+                (Bound::Fixed, sets(&["far=fixed"])),
+                (Bound::Viscous, sets(&["far=viscous"])),
+                (Bound::ViscousSpring, sets(&["far=viscous_spring"])),
+                (Bound::Layer(1), lamb_layer(0.5)),
+                (Bound::Layer(2), lamb_layer(1.0)),
+            ],
+            monitors: vec![("surface".into(), &["uy"][..]), ("surface".into(), &["vy"][..])],
+        },
+        Case {
+            name: "tunnel",
+            text: TUNNEL,
+            pattern: "C",
+            lambda: 1.5,
+            disks_per_wavelength: 650.0 * tunnel_t,
+            sets: if quick { sets(&["width=60", "height=60", "tunnel_r=5", "T=0.05", "duration=0.15"]) } else { Vec::new() },
+            kinds: vec![
+                (Bound::FreeField, Vec::new()),
+                (Bound::Viscous, sets(&["sides=viscous"])),
+                (Bound::Layer(2), vec!["sides=absorbing_layer".to_string(), format!("layer={}", 650.0 * tunnel_t)]),
+            ],
+            monitors: ["P1", "P2", "free_surface"].iter().map(|m| (m.to_string(), &["vx"][..])).collect(),
+        },
+    ]
+}
+
+fn run(case: &Case, extra: &[String]) -> Result<(Recorder, f64, f64), String> {
+    let overrides: Vec<(String, String)> = case.sets.iter().chain(extra).map(|s| lang::parse_override(s)).collect::<Result<_, _>>()?;
+    let file = format!("{}.dem", case.name);
+    let scene = lang::check(&file, case.text, &overrides).map_err(|d| d.render(&file, case.text))?;
+    let start = Instant::now();
+    let o = crate::run(&scene, &RunOptions { out: None, quiet: true }).map_err(|e| format!("{e:?}"))?;
+    let steps = o.summary["particles"].as_f64().unwrap_or(0.0) * o.summary["steps"].as_f64().unwrap_or(0.0);
+    Ok((o.recorder, start.elapsed().as_secs_f64(), steps))
+}
+
+/// The figure of `run` against `reference` over the case's monitors.
+fn figure(case: &Case, run: &Recorder, reference: &Recorder) -> f64 {
+    let mut worst = 0.0f64;
+    for (monitor, quantities) in &case.monitors {
+        let (mut peak, mut dev) = (0.0f64, 0.0f64);
+        for q in *quantities {
+            let name = format!("{monitor}.{q}");
+            let (Some(a), Some(b)) = (run.column(&name), reference.column(&name)) else { continue };
+            peak = b.iter().fold(peak, |m, v| m.max(v.abs()));
+            let last = *reference.t.last().unwrap_or(&0.0);
+            for (k, &t) in run.t.iter().enumerate().filter(|(_, &t)| t <= last) {
+                dev = dev.max((a[k] - super::at_time(&reference.t, b, t)).abs());
+            }
+        }
+        if peak > 0.0 {
+            worst = worst.max(dev / peak);
+        }
+    }
+    worst
+}
+
+/// Every case's points: each boundary's figure and wall time.
+pub fn sweep(quick: bool, progress: &mut dyn FnMut(&Point)) -> Result<Vec<Point>, String> {
+    let mut out = Vec::new();
+    for case in cases(quick) {
+        let (reference, _, _) = run(&case, &sets(&["reference=true"]))?;
+        for (bound, extra) in &case.kinds {
+            let (r, wall, steps) = run(&case, extra)?;
+            let p = Point {
+                case: case.name,
+                pattern: case.pattern,
+                lambda: case.lambda,
+                disks_per_wavelength: case.disks_per_wavelength,
+                safety: DEFAULT_SAFETY,
+                boundary: *bound,
+                beta: 1.0,
+                reflection_ratio: figure(&case, &r, &reference),
+                arrival_error: 0.0,
+                peak_error: 0.0,
+                wall_seconds: wall,
+                particle_steps: steps,
+            };
+            progress(&p);
+            out.push(p);
+        }
+    }
+    Ok(out)
+}

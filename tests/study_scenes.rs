@@ -1,0 +1,27 @@
+//! The accuracy study's verification-scene cases (issue 17, item 5), at
+//! the scaled sizes of `--quick`: every kind's figure and time against the
+//! scene's own reference.
+
+use demwave::study::{scenes, Bound};
+
+#[test]
+fn the_study_ranks_the_kinds_on_the_box_lamb_and_the_tunnel() {
+    let points = scenes::sweep(true, &mut |p| eprintln!("{}", p.line())).unwrap();
+    let fig = |case: &str, b: Bound| points.iter().find(|p| p.case == case && p.boundary == b).map(|p| p.reflection_ratio).unwrap();
+    let time = |case: &str, b: Bound| points.iter().find(|p| p.case == case && p.boundary == b).map(|p| p.wall_seconds).unwrap();
+    assert_eq!(points.len(), 8 + 5 + 3);
+    // The box: as tests/point_source_box.rs (layers 15.2, 12.6, 5.4 %;
+    // dashpots 32-43 %; fixed 231 %).
+    assert!(fig("box", Bound::Layer(4)) < fig("box", Bound::Layer(2)) && fig("box", Bound::Layer(2)) < 0.4 * fig("box", Bound::Measured));
+    assert!(fig("box", Bound::Measured) < fig("box", Bound::Viscous) && fig("box", Bound::Fixed) > 1.5);
+    // Lamb (uy and vy): the layer one Rayleigh wavelength wide beats the
+    // viscous-spring sides, which beat the dashpots.
+    assert!(
+        fig("lamb", Bound::Layer(2)) < fig("lamb", Bound::ViscousSpring) && fig("lamb", Bound::ViscousSpring) < fig("lamb", Bound::Viscous)
+    );
+    // The tunnel: free-field sides within 5.5 %; a layer or dashpots absorb
+    // the free field.
+    assert!(fig("tunnel", Bound::FreeField) < 0.055 && fig("tunnel", Bound::Layer(2)) > 0.25 && fig("tunnel", Bound::Viscous) > 0.4);
+    // What the layer costs: more disks, more time.
+    assert!(time("box", Bound::Layer(2)) > time("box", Bound::Measured));
+}
