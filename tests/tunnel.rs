@@ -43,21 +43,6 @@ fn the_tunnel_stays_stable_shades_the_surface_above_it_and_swings_its_crown() {
     assert!(crown > 1.3 * free, "crown {crown}, same point without the tunnel {free}");
 }
 
-/// Largest |other - reference| of `name` (the reference interpolated to
-/// the other's times: the periodic reference's time step differs), over
-/// the reference's peak.
-fn deviation(reference: &demwave::io::record::Recorder, other: &demwave::io::record::Recorder, name: &str) -> f64 {
-    let (rt, rv, ov) = (&reference.t, col(reference, name), col(other, name));
-    let peak = rv.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let mut worst = 0.0f64;
-    for (k, &t) in other.t.iter().enumerate().filter(|(_, &t)| t <= *rt.last().unwrap()) {
-        let j = rt.partition_point(|&s| s <= t).clamp(1, rt.len() - 1);
-        let a = ((t - rt[j - 1]) / (rt[j] - rt[j - 1])).clamp(0.0, 1.0);
-        worst = worst.max((ov[k] - (rv[j - 1] * (1.0 - a) + rv[j] * a)).abs());
-    }
-    worst / peak
-}
-
 #[test]
 fn free_field_sides_against_the_same_ground_three_times_as_wide_and_periodic() {
     // `reference = true`: the same pbrick tiling and row disks, 180 m,
@@ -69,9 +54,9 @@ fn free_field_sides_against_the_same_ground_three_times_as_wide_and_periodic() {
     let mut line = String::new();
     for name in ["P1.vx", "P2.vx", "free_surface.vx"] {
         let (f, v, l) = (
-            deviation(&reference.recorder, &ff.recorder, name),
-            deviation(&reference.recorder, &vis.recorder, name),
-            deviation(&reference.recorder, &layer.recorder, name),
+            relative_deviation(&reference.recorder, &ff.recorder, name),
+            relative_deviation(&reference.recorder, &vis.recorder, name),
+            relative_deviation(&reference.recorder, &layer.recorder, name),
         );
         line += &format!("{name}: free-field {:.2} %, viscous {:.1} %, layer {:.1} %; ", 100.0 * f, 100.0 * v, 100.0 * l);
         // Measured: free-field 4.62, 4.28, 2.82 % (the 2 % is not

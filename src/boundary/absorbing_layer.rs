@@ -7,10 +7,11 @@
 //! m (d/dt + sigma) v = F,   (d/dt + sigma) F = k v_rel,
 //! ```
 //!
-//! the particle model's form of a perfectly matched layer. For a uniform
-//! `sigma` the solution is the undamped one times `e^(-sigma t)`: the
-//! impedance is unchanged at every frequency and angle, so the layer
-//! reflects only where `sigma` changes, and it grows smoothly from zero at
+//! a perfectly matched layer's time form for the particle model. For a
+//! uniform `sigma` the solution is the undamped one times `e^(-sigma t)`:
+//! the impedance is unchanged at every frequency, so the layer reflects
+//! only where `sigma` changes (more so at oblique incidence, where this
+//! unsplit form is not matched to the gradient), and it grows smoothly from zero at
 //! the region's edge to `damping_max` at the outer edge, where viscous
 //! dashpots close the layer. Three parts, each per disk or per bond, none
 //! in the contact loop:
@@ -23,8 +24,8 @@
 //!
 //! A pure mass-proportional damping (the first part alone) is not matched
 //! at low frequency: it pins the layer against the displacement a pulse
-//! leaves behind, and reflected 8-30 % of the paper's raised-cosine pulse
-//! on the bars of `tests/absorbing_layer.rs`.
+//! leaves behind, and reflected 12-25 % of the paper's raised-cosine pulse
+//! on the bars of `tests/absorbing_layer.rs` with layers one wavelength wide.
 
 use super::dashpots::ViscousBoundary;
 use crate::lang::diag::num;
@@ -34,41 +35,30 @@ use crate::model::World;
 use crate::plan::{Context, Stage, StepError};
 use crate::scene::{AbsorbingLayer, Boundary, Side};
 
-/// An absorbing layer side: its closing dashpots on the side's (outer)
-/// disks, the layer's damping and its bonds' relaxation.
+/// An absorbing layer side: the closing dashpots on the side's (outer)
+/// disks and the layer's dashpots `m sigma` (for the compiler's dashpot
+/// pass, which merges them with other sides' at shared disks), and the
+/// relaxation of the layer's bonds, after the positions are updated.
 pub fn add_side(spec: &Boundary, outer: Vec<u32>, w: &mut World, out: &mut super::stages::BoundaryStages) {
-    out.held.extend_from_slice(&outer);
-    let layer = stages(spec, outer, w);
-    out.dashpots.extend(layer.dashpots);
-    out.after_positions.push(Box::new(layer.relaxation));
-}
-
-/// An absorbing layer's stages: the closing and the layer's dashpots (for
-/// the compiler's dashpot pass, which merges them with other sides' at
-/// shared disks) and the relaxation, after the positions are updated.
-pub struct LayerStages {
-    pub dashpots: [ViscousBoundary; 2],
-    pub relaxation: LayerRelaxation,
-}
-
-pub fn stages(spec: &Boundary, outer: Vec<u32>, w: &mut World) -> LayerStages {
     let layer = spec.layer.as_ref().expect("an absorbing_layer boundary has its layer");
-    let closing = ViscousBoundary::new(spec, outer, w);
+    out.held.extend_from_slice(&outer);
+    out.dashpots.push(ViscousBoundary::new(spec, outer, w));
     let d = &w.disks;
     let sigma: Vec<f64> = (0..d.len()).map(|k| layer.damping_at(layer.depth(spec.side, d.x[k], d.y[k]))).collect();
     let disks: Vec<u32> = (0..d.len() as u32).filter(|&k| sigma[k as usize] > 0.0).collect();
     let c: Vec<f64> = disks.iter().map(|&k| d.mass[k as usize] * sigma[k as usize]).collect();
-    let damping = ViscousBoundary {
+    let label = Some((format!("absorbing layer {}", spec.side.name()), describe(spec.side, layer, disks.len())));
+    out.dashpots.push(ViscousBoundary {
         side: spec.side,
-        disks: disks.clone(),
+        disks,
         cx: c.clone(),
         cy: c,
         beta_p: 0.0,
         beta_s: 0.0,
         summed: 0,
         handed_over: 0,
-        label: Some((format!("absorbing layer {}", spec.side.name()), describe(spec.side, layer, disks.len()))),
-    };
+        label,
+    });
     let ci = &w.contacts;
     let bonds: Vec<(u32, f64)> = (0..w.bonds.state.len())
         .filter_map(|b| {
@@ -76,14 +66,13 @@ pub fn stages(spec: &Boundary, outer: Vec<u32>, w: &mut World) -> LayerStages {
             (s > 0.0).then_some((b as u32, s))
         })
         .collect();
-    let relaxation = LayerRelaxation { side: spec.side, bonds, start: Vec::new() };
-    if !relaxation.bonds.is_empty() {
+    if !bonds.is_empty() {
         // The layer's bonds creep: their reference overlaps become their own.
         if let BondValues::Uniform(r) = w.bonds.ref_overlap {
             w.bonds.ref_overlap = BondValues::PerBond(vec![r; w.bonds.state.len()]);
         }
     }
-    LayerStages { dashpots: [closing, damping], relaxation }
+    out.after_positions.push(Box::new(LayerRelaxation { side: spec.side, bonds, start: Vec::new() }));
 }
 
 fn describe(side: Side, layer: &AbsorbingLayer, disks: usize) -> String {

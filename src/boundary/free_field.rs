@@ -187,8 +187,7 @@ pub fn column_stage(
     let Some((first, _)) = sides.first() else { return Ok(None) };
     let (column, limit) = compile_column(&column_scene(scene))
         .map_err(|d| Diag::at(first.span, format!("the free-field column cannot be built: {}", d.message)))?;
-    let refs: Vec<(&Boundary, Vec<u32>)> = sides.iter().map(|(b, d)| (b, d.clone())).collect();
-    Ok(Some((FreeFieldColumn::new(w, &refs, column)?, limit)))
+    Ok(Some((FreeFieldColumn::new(w, sides, column)?, limit)))
 }
 
 /// The column's compiled model, as the compiler hands it to the column.
@@ -201,7 +200,7 @@ impl FreeFieldColumn {
     /// The column for the scene's free-field boundaries (`sides`, each with
     /// its boundary disks), from the column's model and plan, which the
     /// compiler builds from [`column_scene`] and hands over.
-    pub fn new(w: &World, sides: &[(&Boundary, Vec<u32>)], column: ColumnModel) -> Result<Self, Diag> {
+    pub fn new(w: &World, sides: &[(Boundary, Vec<u32>)], column: ColumnModel) -> Result<Self, Diag> {
         let mut couplings = Vec::new();
         for (b, disks) in sides {
             couplings.push(SideCoupling::new(b, disks, w, &column.world).map_err(|m| Diag::at(b.span, m))?);

@@ -40,18 +40,9 @@ pub fn pack_speeds(scene: &Scene, pack: usize) -> Result<PackSpeeds, String> {
     }
     let p = strip::run(scene, pack, Polarisation::P)?;
     let s = strip::run(scene, pack, Polarisation::S)?;
-    let m = &scene.materials[scene.packs[pack].material];
-    let eb = m.bond.as_ref().map(|b| b.e_b).unwrap_or(0.0);
-    let kb = m.bond.as_ref().map(|b| b.kappa).unwrap_or(1.0);
-    let out = PackSpeeds {
-        name: scene.packs[pack].name.clone(),
-        rho: p.rho,
-        cp: p.speed,
-        cs: s.speed,
-        cp_eq11: ((m.e_c + eb) / p.rho).sqrt(),
-        cs_eq11: ((m.e_c / m.kappa + eb / kb) / p.rho).sqrt(),
-        strip_disks: p.disks,
-    };
+    let (cp_eq11, cs_eq11) = scene.materials[scene.packs[pack].material].eq11_speeds(p.rho);
+    let out =
+        PackSpeeds { name: scene.packs[pack].name.clone(), rho: p.rho, cp: p.speed, cs: s.speed, cp_eq11, cs_eq11, strip_disks: p.disks };
     cache::write(&key, &out);
     Ok(out)
 }
@@ -101,12 +92,8 @@ pub fn resolve(scene: &Scene) -> Result<(Scene, Vec<String>), Diag> {
 fn estimates(scene: &Scene, pack: usize) -> PackSpeeds {
     let p = &scene.packs[pack];
     let m = &scene.materials[p.material];
-    let (eb, kb) = m.bond.as_ref().map(|b| (b.e_b, b.kappa)).unwrap_or((0.0, 1.0));
-    let rho = match m.density {
-        crate::scene::Density::Bulk(r) => r,
-        crate::scene::Density::Disk(r) => r * std::f64::consts::FRAC_PI_4,
-    };
-    let (cp, cs) = (((m.e_c + eb) / rho).sqrt(), ((m.e_c / m.kappa + eb / kb) / rho).sqrt());
+    let rho = m.nominal_density();
+    let (cp, cs) = m.eq11_speeds(rho);
     PackSpeeds { name: p.name.clone(), rho, cp, cs, cp_eq11: cp, cs_eq11: cs, strip_disks: 0 }
 }
 

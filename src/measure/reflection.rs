@@ -40,7 +40,9 @@ impl ReflectionCalibration {
 
 fn run(scene: &Scene, monitor: &str) -> Result<(Vec<f64>, Vec<f64>, usize, f64), String> {
     let start = std::time::Instant::now();
-    let o = crate::run(scene, &RunOptions { out: None, quiet: true }).map_err(|e| match e {
+    // The scenes here are resolved once, in `calibrate`: compiled as they are.
+    let mut compiled = crate::compile_unmeasured(scene).map_err(|d| d.render(&scene.path, &scene.text))?;
+    let o = crate::plan::run::run_compiled(scene, &mut compiled, &RunOptions { out: None, quiet: true }).map_err(|e| match e {
         RunError::Input(d) => d.render(&scene.path, &scene.text),
         RunError::Failed(m) | RunError::Script(m) => m,
     })?;

@@ -61,8 +61,8 @@ fn strip_scene(scene: &Scene, pack: usize, pol: Polarisation) -> (Scene, [f64; 2
         p.pattern = Pattern::B;
     }
     s.packs = vec![p];
-    let m = &s.materials[s.packs[0].material];
-    let cp_est = ((m.e_c + m.bond.as_ref().map(|b| b.e_b).unwrap_or(0.0)) / bulk(m)).sqrt();
+    let rho = s.materials[s.packs[0].material].nominal_density();
+    let cp_est = s.materials[s.packs[0].material].eq11_speeds(rho).0;
     let period = PULSE_DIAMETERS * d / cp_est;
     let span = Span::default();
     s.waves = vec![Wave { name: "pulse".into(), shape: WaveShape::RaisedCosine { peak: 1e-3, period }, delay: 0.0, span }];
@@ -95,28 +95,14 @@ fn strip_scene(scene: &Scene, pack: usize, pol: Polarisation) -> (Scene, [f64; 2
         .collect();
     // The far end absorbs (eq. 11's impedance: what it sends back arrives
     // after the pulse has passed the second slab).
-    let mut right = s.boundaries.first().cloned().unwrap_or_else(|| blank_boundary(span));
-    right.side = Side::Right;
-    right.kind = BoundaryKind::Viscous;
-    (right.beta_p, right.beta_s, right.rho, right.cp, right.cs) = (1.0, 1.0, bulk(m), cp_est, cp_est);
-    (right.input_n, right.input_s, right.spring, right.layer, right.consistent_mass) = (None, None, None, None, false);
-    (right.cp_measured, right.cs_measured) = (false, false);
-    s.boundaries = vec![right];
-    // Long enough for a shear wave at a quarter of eq. 11's P speed.
-    s.run.duration = (probes[1] - x0) / (0.25 * cp_est) + 2.0 * period;
-    s.run.damping = 0.0;
-    (s, probes, period)
-}
-
-fn blank_boundary(span: Span) -> Boundary {
-    Boundary {
+    s.boundaries = vec![Boundary {
         side: Side::Right,
         kind: BoundaryKind::Viscous,
         beta_p: 1.0,
         beta_s: 1.0,
-        cp: 1.0,
-        cs: 1.0,
-        rho: 1.0,
+        cp: cp_est,
+        cs: cp_est,
+        rho,
         input_n: None,
         input_s: None,
         consistent_mass: false,
@@ -126,14 +112,11 @@ fn blank_boundary(span: Span) -> Boundary {
         cp_measured: false,
         cs_measured: false,
         span,
-    }
-}
-
-fn bulk(m: &Material) -> f64 {
-    match m.density {
-        Density::Bulk(r) => r,
-        Density::Disk(r) => r * std::f64::consts::FRAC_PI_4,
-    }
+    }];
+    // Long enough for a shear wave at a quarter of eq. 11's P speed.
+    s.run.duration = (probes[1] - x0) / (0.25 * cp_est) + 2.0 * period;
+    s.run.damping = 0.0;
+    (s, probes, period)
 }
 
 /// Runs the strip and measures the speed of `pol`.

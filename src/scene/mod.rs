@@ -46,6 +46,24 @@ pub struct Material {
     pub span: Span,
 }
 
+impl Material {
+    /// The density a boundary takes by default: the bulk density, or a
+    /// lattice's for a disk density (`disk_density * pi / 4`).
+    pub fn nominal_density(&self) -> f64 {
+        match self.density {
+            Density::Bulk(r) => r,
+            Density::Disk(r) => r * std::f64::consts::FRAC_PI_4,
+        }
+    }
+    /// Eq. 11's P and S speeds at bulk density `rho`: `sqrt((E_c + E_b) /
+    /// rho)` and `sqrt((E_c / kappa + E_b / kappa_b) / rho)` (E_b = 0
+    /// without a bond).
+    pub fn eq11_speeds(&self, rho: f64) -> (f64, f64) {
+        let (eb, kb) = self.bond.as_ref().map(|b| (b.e_b, b.kappa)).unwrap_or((0.0, 1.0));
+        (((self.e_c + eb) / rho).sqrt(), ((self.e_c / self.kappa + eb / kb) / rho).sqrt())
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Pattern {
     A,

@@ -78,3 +78,21 @@ pub fn write_scene(dir: &Path, name: &str, text: &str) -> PathBuf {
     std::fs::write(&p, text).unwrap();
     p
 }
+
+/// Largest |other - reference| of column `name` over the other run's
+/// samples inside the reference's time span (the reference linearly
+/// interpolated: the two time steps differ), over the reference's peak.
+pub fn relative_deviation(reference: &Recorder, other: &Recorder, name: &str) -> f64 {
+    let (rt, rv) = (&reference.t, col(reference, name));
+    let peak = rv.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let mut worst = 0.0f64;
+    for (&t, &v) in other.t.iter().zip(col(other, name)) {
+        let k = rt.partition_point(|&s| s < t);
+        if k == 0 || k >= rt.len() {
+            continue;
+        }
+        let a = (t - rt[k - 1]) / (rt[k] - rt[k - 1]);
+        worst = worst.max((rv[k - 1] * (1.0 - a) + rv[k] * a - v).abs());
+    }
+    worst / peak
+}

@@ -465,17 +465,13 @@ impl Checker {
                 BoundaryKind::FreeField
             }
         };
-        let rho_default = match mat.density {
-            Density::Bulk(r) => r,
-            Density::Disk(r) => r * std::f64::consts::FRAC_PI_4,
-        };
-        let (eb, kb) = mat.bond.as_ref().map(|b| (b.e_b, b.kappa)).unwrap_or((0.0, 1.0));
-        let rho = f.positive("rho", Dim::DENSITY, Some(rho_default), false)?;
+        let rho = f.positive("rho", Dim::DENSITY, Some(mat.nominal_density()), false)?;
         // `measured` (or left out where eq. 11 is only an estimate: cp on a
         // random pack, cs on every pack): measured on the side's pack before
         // the compile; eq. 11's value stands in until then.
-        let (cp, cp_measured) = speed(&mut f, "cp", ((mat.e_c + eb) / rho).sqrt(), random_side)?;
-        let (cs, cs_measured) = speed(&mut f, "cs", ((mat.e_c / mat.kappa + eb / kb) / rho).sqrt(), true)?;
+        let (cp_eq11, cs_eq11) = mat.eq11_speeds(rho);
+        let (cp, cp_measured) = speed(&mut f, "cp", cp_eq11, random_side)?;
+        let (cs, cs_measured) = speed(&mut f, "cs", cs_eq11, true)?;
         // The param behind beta_p, if it is one: `demwave calibrate` sets it.
         let beta_p_param = f.peek_word("beta_p").filter(|w| self.env.values.contains_key(w));
         let beta_p = f.positive("beta_p", Dim::NONE, Some(1.0), true)?;
