@@ -10,8 +10,10 @@ pub mod measure;
 pub mod model;
 pub mod physics;
 pub mod plan;
+pub mod post;
 pub mod scene;
 pub mod script;
+pub mod signal;
 pub mod study;
 pub mod waves;
 

@@ -106,6 +106,12 @@ enum Command {
         #[arg(long)]
         doc: Option<PathBuf>,
     },
+    /// Engineering outputs from a run's histories: response spectra and
+    /// transfer functions (docs/site_response.md).
+    Post {
+        #[command(subcommand)]
+        what: PostCommand,
+    },
     /// Throughput and memory benchmarks on 1 and 2 threads.
     Bench {
         /// Sizes up to 160k disks and fewer steps (a few minutes).
@@ -133,6 +139,44 @@ enum Command {
         child: Option<String>,
         #[arg(long, hide = true, default_value_t = 1, requires = "child")]
         threads: usize,
+    },
+}
+
+#[derive(Subcommand)]
+enum PostCommand {
+    /// Pseudo-spectral acceleration of acceleration histories over periods
+    /// from 0.01 to 10 s (exact piecewise-linear SDOF integration):
+    /// spectra.csv and spectra.png.
+    Spectra {
+        /// The run's output folder (or its histories.csv).
+        run: PathBuf,
+        /// An acceleration history, e.g. surface.ax (repeatable).
+        #[arg(long, required = true)]
+        monitor: Vec<String>,
+        /// Damping ratio of the oscillators.
+        #[arg(long, default_value_t = 0.05)]
+        damping: f64,
+        /// Output folder (default: the run's).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Fourier amplification from one history to another, Konno-Ohmachi
+    /// smoothed: transfer.csv and transfer.png.
+    Transfer {
+        /// The run's output folder (or its histories.csv).
+        run: PathBuf,
+        /// The motion at the base, e.g. rock.ax (an outcrop monitor) or base.ax.
+        #[arg(long)]
+        from: String,
+        /// The motion at the surface, e.g. surface.ax.
+        #[arg(long)]
+        to: String,
+        /// Konno-Ohmachi bandwidth b (0: the raw ratio).
+        #[arg(long, default_value_t = 40.0)]
+        smoothing: f64,
+        /// Output folder (default: the run's).
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
 }
 
@@ -169,6 +213,10 @@ struct CalibrateArgs {
     /// side out of reach; at most 4 runs, or --max-iter).
     #[arg(long, default_value = "peak")]
     criterion: String,
+    /// normal (beta_p, against the `input` wave) or shear (beta_s, against
+    /// `input_s`).
+    #[arg(long, default_value = "normal")]
+    component: String,
 }
 
 enum Failure {
@@ -221,7 +269,7 @@ fn main_inner(cli: Cli) -> Result<(), Failure> {
         Command::Run { scene, .. } | Command::Check { scene } | Command::Plan { scene } | Command::Measure { scene, .. } => scene.threads,
         Command::Calibrate(a) => a.scene.threads,
         Command::Script { threads, .. } | Command::Repl { threads, .. } => *threads,
-        Command::Study { .. } => None,
+        Command::Study { .. } | Command::Post { .. } => None,
         // Each case makes its pool, in a process of its own.
         Command::Bench { .. } => return command(cli.command),
     };
@@ -242,6 +290,19 @@ fn command(command: Command) -> Result<(), Failure> {
             }
         }
         Command::Calibrate(a) => calibrate(a),
+        Command::Post { what } => {
+            let text = match what {
+                PostCommand::Spectra { run, monitor, damping, out } => {
+                    demwave::post::spectra_command(&run, &monitor, damping, out.as_deref())
+                }
+                PostCommand::Transfer { run, from, to, smoothing, out } => {
+                    demwave::post::transfer_command(&run, &from, &to, (smoothing != 0.0).then_some(smoothing), out.as_deref())
+                }
+            }
+            .map_err(|m| Failure::Input(format!("error: {m}\n")))?;
+            print!("{text}");
+            Ok(())
+        }
         Command::Bench { quick, child: Some(name), threads, .. } => bench_child(quick, &name, threads),
         Command::Bench { quick, only, out, repeat, .. } => bench(quick, only, out, repeat.unwrap_or(if quick { 1 } else { 3 }).max(1)),
         Command::Study { what, quick, out, doc } => study(&what, quick, out, doc),
@@ -379,8 +440,18 @@ fn calibrate_on_reflection(
 }
 
 fn calibrate(a: CalibrateArgs) -> Result<(), Failure> {
-    let CalibrateArgs { scene, side, monitor, eps, method, beta0, max_iter, m_in, out, criterion } = a;
-    use demwave::script::calibrate::{self, Method, Request};
+    let CalibrateArgs { scene, side, monitor, eps, method, beta0, max_iter, m_in, out, criterion, component } = a;
+    use demwave::script::calibrate::{self, Component, Method, Request};
+    let component = match component.as_str() {
+        "normal" => Component::Normal,
+        "shear" => Component::Shear,
+        c => {
+            return Err(Failure::Input(format!(
+                "error: --component must be normal or shear, got `{c}`
+"
+            )))
+        }
+    };
     let side = demwave::scene::Side::parse(&side)
         .ok_or_else(|| Failure::Input(format!("error: --side must be left, right, bottom or top, got `{side}`\n")))?;
     let method = match method.as_str() {
@@ -405,6 +476,11 @@ fn calibrate(a: CalibrateArgs) -> Result<(), Failure> {
     let out = out.unwrap_or_else(|| PathBuf::from("out").join(format!("{stem}_calibration")));
     match criterion.as_str() {
         "peak" => {}
+        "reflection" if component == Component::Shear => {
+            return Err(Failure::Input(
+                "error: --criterion reflection tunes beta_p (a P wave's reflection); calibrate beta_s with --criterion peak\n".into(),
+            ))
+        }
         "reflection" => return calibrate_on_reflection(&scene, side, &monitor, beta0, max_iter.min(4) as usize, &out),
         c => return Err(Failure::Input(format!("error: --criterion must be peak or reflection, got `{c}`\n"))),
     }
@@ -412,6 +488,7 @@ fn calibrate(a: CalibrateArgs) -> Result<(), Failure> {
         scene: scene.scene.clone(),
         sets: parse_sets(&scene.sets)?,
         side,
+        component,
         monitor,
         eps,
         method,

@@ -100,9 +100,15 @@ fn free_field_on_the_base() {
 }
 
 #[test]
-fn free_field_with_a_static_stage() {
-    let c = Case::new("free-field-static", &base_with("boundary right { kind = free_field }\nstatic { steps = 100 }\n"));
-    c.check(&[]).fails_with(&[&c.at("static"), "a static stage with free-field boundaries is not supported"]);
+fn gravity_without_a_static_stage() {
+    let c = Case::new("gravity-no-static", &base_with("gravity = (0, -9.81 m/s2)\n"));
+    c.check(&[]).fails_with(&[&c.at("gravity"), "gravity without a static stage", "write `static = none` if the sag is wanted"]);
+    let ok = Case::new("gravity-static-none", &base_with("gravity = (0, -9.81 m/s2)\nstatic = none\n"));
+    ok.check(&[]).succeeds();
+    let both = Case::new("gravity-both", &base_with("gravity = (0, -9.81 m/s2)\nstatic = none\nstatic { steps = 100 }\n"));
+    both.check(&[]).fails_with(&[&both.at("static {"), "a static block, but `static = none` at"]);
+    let other = Case::new("static-other", &base_with("static = some\n"));
+    other.check(&[]).fails_with(&[&other.at("static = some"), "`static = none` is the only setting of `static`"]);
 }
 
 #[test]

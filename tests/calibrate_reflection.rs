@@ -9,11 +9,12 @@ use demwave::measure::reflection;
 use demwave::scene::Side;
 
 fn peak_criterion_beta(sets: &[&str]) -> f64 {
-    use demwave::script::calibrate::{calibrate, Method, Request};
+    use demwave::script::calibrate::{calibrate, Component, Method, Request};
     let req = Request {
         scene: bar(),
         sets: sets.iter().map(|s| demwave::lang::parse_override(s).unwrap()).collect(),
         side: Side::Right,
+        component: Component::Normal,
         monitor: "P5.vx".into(),
         eps: 1e-3,
         method: Method::Secant,

@@ -98,7 +98,7 @@ fn a_disk_sticks_below_the_threshold_angle_and_slides_above_it() {
     // force oscillates about m g cos theta, 40 times over the run, and the
     // mean acceleration is g (sin - mu cos)).
     let above = (1.25 * mu).atan();
-    let path = write_scene(&dir, "slide.dem", SLIDE);
+    let path = write_scene(&dir, "slide.dem", &format!("{SLIDE}static = none\n"));
     let o = run_scene(&path, &[&format!("theta={above}"), "duration=20 ms"]);
     let r = &o.recorder;
     let a = slope(&r.t, col(r, "S.vx"));

@@ -97,21 +97,36 @@ fn report(what: &str, o: &Output) -> Option<String> {
 /// a stand-in for the repository root that leaves the real one untouched.
 #[test]
 fn every_example_in_the_scripting_reference_runs() {
+    run_doc_examples("docs/scripting.md", 6);
+}
+
+/// docs/site_response.md walks from a record to spectra and the
+/// amplification function: its commands run as written (scaled by the
+/// `--set`s it shows), and its scenes check.
+#[test]
+fn every_example_in_the_site_response_guide_runs() {
+    run_doc_examples("docs/site_response.md", 0);
+}
+
+/// Runs every ```rhai, ```dem and ```sh block of `doc_name` (at least
+/// `min_rhai` scripts), each in a folder of its own as described above.
+fn run_doc_examples(doc_name: &str, min_rhai: usize) {
     let repo = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let doc = std::fs::read_to_string(repo.join("docs/scripting.md")).expect("read docs/scripting.md");
+    let doc = std::fs::read_to_string(repo.join(doc_name)).unwrap_or_else(|e| panic!("read {doc_name}: {e}"));
     let blocks = fenced_blocks(&doc);
     let lang = |b: &Block| b.info.split_whitespace().next().unwrap_or("").to_string();
     let file_name = |b: &Block| b.info.split_once(" file=").map(|(_, n)| n.trim().to_string());
     let files: Vec<(String, &str)> = blocks.iter().filter_map(|b| file_name(b).map(|n| (n, b.text.as_str()))).collect();
     let count = |l: &str| blocks.iter().filter(|b| lang(b) == l && file_name(b).is_none()).count();
-    assert!(count("rhai") >= 6, "expected at least 6 ```rhai scripts, found {}", count("rhai"));
+    assert!(count("rhai") >= min_rhai, "expected at least {min_rhai} ```rhai scripts, found {}", count("rhai"));
 
     let bin = PathBuf::from(env!("CARGO_BIN_EXE_demwave"));
     let path = std::env::join_paths(
         std::iter::once(bin.parent().unwrap().to_path_buf()).chain(std::env::split_paths(&std::env::var_os("PATH").unwrap_or_default())),
     )
     .unwrap();
-    let root = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("doc-scripts-{}", std::process::id()));
+    let stem = doc_name.trim_start_matches("docs/").trim_end_matches(".md");
+    let root = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("doc-{stem}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&root);
     let mut failures = Vec::new();
     let mut ran = 0;
@@ -125,7 +140,7 @@ fn every_example_in_the_scripting_reference_runs() {
         for (name, text) in &files {
             std::fs::write(dir.join(name), text).unwrap();
         }
-        let here = format!("docs/scripting.md:{}", b.line);
+        let here = format!("{doc_name}:{}", b.line);
         let demwave = |args: &[&str]| Command::new(&bin).args(args).current_dir(&dir).output().expect("run demwave");
         let name = file_name(b);
         let failure = match l.as_str() {

@@ -19,6 +19,7 @@ fn request(scene: &str, side: Side, monitor: &str, method: Method, beta0: f64, e
         scene: root().join(scene),
         sets: sets(extra),
         side,
+        component: demwave::script::calibrate::Component::Normal,
         monitor: monitor.into(),
         eps: 0.001,
         method,
@@ -115,4 +116,47 @@ fn input_boundary_calibration_matches_the_input_peak() {
     // Pattern A needs no calibration: beta = 1 is already within eps.
     let a = calibrate(&request("scripts/paper/bar_input.dem", Side::Left, "P1.vx", Method::Ratio, 1.0, &["pattern=A"])).unwrap();
     assert_eq!(a.rows.len(), 1, "Pattern A input boundary needed {} runs", a.rows.len());
+}
+
+/// A Pattern B column, periodic along x, with a shear input at its base.
+const SHEAR_BASE: &str = "\
+param beta_s = 1.0
+material m {
+  density = 2000 kg/m3  E_c = 2000 * 200^2  kappa = 1  friction = 0
+  bond { E_b = 2000 * 200^2  kappa = 1  radius_mult = 1 }
+}
+pack p { pattern = B  box = (0, 0, 6.106 m, 30 m)  r_min = 0.2 m  lambda = 1.5  periodic = x }
+wave sv = raised_cosine(0.1, 0.1 s)
+boundary bottom { kind = viscous  input_s = sv  beta_s = beta_s }
+monitor B { at = (3 m, 0.2 m)  record = vx }
+monitor mid { at = (3 m, 15 m)  record = vx }
+run { duration = 0.25 s }
+";
+
+#[test]
+fn a_shear_input_base_calibrates_its_beta_s_and_refuses_a_monitor_off_the_side() {
+    let dir = tmp_dir("cal-shear");
+    let path = write_scene(&dir, "shear.dem", SHEAR_BASE);
+    let req = |monitor: &str| Request {
+        scene: path.clone(),
+        sets: Vec::new(),
+        side: Side::Bottom,
+        component: demwave::script::calibrate::Component::Shear,
+        monitor: monitor.into(),
+        eps: 0.001,
+        method: Method::Secant,
+        beta0: 1.0,
+        max_iter: 10,
+        m_in: None,
+        out: dir.join("cal"),
+    };
+    let c = calibrate(&req("B.vx")).unwrap();
+    let last = c.rows.last().unwrap();
+    eprintln!("beta_s calibration: {} runs, beta_s = {:.5}, ratio {:.6} (M_in {})", c.rows.len(), last.beta, last.ratio, last.m_in);
+    assert!(c.converged && c.param == "beta_s", "{:?}", last);
+    assert!((last.m_in - 0.1).abs() < 1e-9, "M_in is the shear input's peak: {}", last.m_in);
+    // The base disk's peak starts off the input's on a random pack.
+    assert!((c.rows[0].ratio - 1.0).abs() > 0.002, "nothing to calibrate: {:?}", c.rows[0]);
+    let off = calibrate(&req("mid.vx")).err().expect("a monitor in the middle of the model is refused");
+    assert!(off.contains("monitor `mid` is not on the bottom side"), "{off}");
 }

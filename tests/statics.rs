@@ -40,7 +40,7 @@ fn static_reactions_keep_the_column_in_equilibrium_after_release() {
     assert!(umax < 1e-4, "column settled after release: {umax} m");
 
     // Without the static stage the same column falls onto its dashpots.
-    let no_static = COLUMN.replace("static { steps = 40000  damping = 0.8  ratio = 1e-6 }", "");
+    let no_static = COLUMN.replace("static { steps = 40000  damping = 0.8  ratio = 1e-6 }", "static = none");
     let path2 = write_scene(&dir, "column_nostatic.dem", &no_static);
     let o2 = run_scene(&path2, &[]);
     let v2 = col(&o2.recorder, "top.vy").iter().map(|v| v.abs()).fold(0.0, f64::max);

@@ -32,7 +32,8 @@ impl ViscousBoundary {
         let share = if spec.cp_measured { length_share(spec.side, &disks, w) } else { 1.0 };
         for &k in &disks {
             let diameter = 2.0 * w.disks.r[k as usize] * share;
-            let [x, y] = spec.side.by_axis(spec.beta_p * spec.rho * spec.cp * diameter, spec.beta_s * spec.rho * spec.cs * diameter);
+            let (rho, cp, cs) = spec.impedance_of(w.disks.material[k as usize] as usize);
+            let [x, y] = spec.side.by_axis(spec.beta_p * rho * cp * diameter, spec.beta_s * rho * cs * diameter);
             cx.push(x);
             cy.push(y);
         }

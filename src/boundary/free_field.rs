@@ -48,6 +48,10 @@ struct SideCoupling {
     /// Per disk: the band's velocity before the column's step, and the seam force (x, y, torque).
     v_before: Vec<[f64; 2]>,
     force: Vec<[f64; 3]>,
+    /// The seam force at the dynamic start (the static stress of a column
+    /// under gravity): the model's static reactions stand for it already,
+    /// so the side gets what the column adds to it.
+    at_rest: Vec<[f64; 3]>,
 }
 
 impl SideCoupling {
@@ -87,6 +91,7 @@ impl SideCoupling {
             share,
             v_before: vec![[0.0; 2]; n],
             force: vec![[0.0; 3]; n],
+            at_rest: vec![[0.0; 3]; n],
         })
     }
 
@@ -153,7 +158,10 @@ pub fn column_scene(scene: &Scene) -> Scene {
     s.callbacks.clear();
     s.drives.clear();
     s.fixes.clear();
-    s.static_stage = None;
+    // The column keeps the model's static stage: under gravity it comes to
+    // its own equilibrium first (the compiler runs it before handing the
+    // column over), and its held base's reactions carry into its dynamic
+    // stage.
     // The model's time step serves both; the column only reports its
     // limit, by the model's own kind of estimate.
     s.run.dt = match scene.run.dt {
@@ -194,6 +202,8 @@ pub fn column_stage(
 pub struct ColumnModel {
     pub world: World,
     pub plan: Plan,
+    /// The column ran a static stage (its contact forces are its static state).
+    pub statics_ran: bool,
 }
 
 impl FreeFieldColumn {
@@ -201,6 +211,7 @@ impl FreeFieldColumn {
     /// its boundary disks), from the column's model and plan, which the
     /// compiler builds from [`column_scene`] and hands over.
     pub fn new(w: &World, sides: &[(Boundary, Vec<u32>)], column: ColumnModel) -> Result<Self, Diag> {
+        let column_static = column.statics_ran;
         let mut couplings = Vec::new();
         for (b, disks) in sides {
             couplings.push(SideCoupling::new(b, disks, w, &column.world).map_err(|m| Diag::at(b.span, m))?);
@@ -211,7 +222,7 @@ impl FreeFieldColumn {
         let reach = 5.0 * column.world.disks.r_max();
         let d = &column.world.disks;
         let seam_disks = (0..d.len()).filter(|&k| d.x[k] - x0 < reach || x0 + width - d.x[k] < reach).map(|k| k as u32).collect();
-        let stage = FreeFieldColumn {
+        let mut stage = FreeFieldColumn {
             half_width: 0.5 * width,
             width,
             seam_disks,
@@ -222,6 +233,14 @@ impl FreeFieldColumn {
             forced: couplings.iter().flat_map(|s| s.model.iter().copied()).collect(),
             sides: couplings,
         };
+        // The column's contact forces are those of its last force
+        // evaluation (zero from rest without gravity; its static state with).
+        if column_static {
+            stage.gather_seam_forces();
+            for s in &mut stage.sides {
+                s.at_rest.clone_from(&s.force);
+            }
+        }
         Ok(stage)
     }
 
@@ -302,10 +321,10 @@ impl Stage for FreeFieldColumn {
                 let m = s.model[n] as usize;
                 let v = s.band_velocity(n, &self.column.disks);
                 let v_ff = [0.5 * (s.v_before[n][0] + v[0]), 0.5 * (s.v_before[n][1] + v[1])];
-                let f = s.force[n];
-                w.disks.fx[m] += f[0] + s.cx[n] * v_ff[0];
-                w.disks.fy[m] += f[1] + s.cy[n] * v_ff[1];
-                w.disks.torque[m] += f[2];
+                let (f, r) = (s.force[n], s.at_rest[n]);
+                w.disks.fx[m] += (f[0] - r[0]) + s.cx[n] * v_ff[0];
+                w.disks.fy[m] += (f[1] - r[1]) + s.cy[n] * v_ff[1];
+                w.disks.torque[m] += f[2] - r[2];
             }
         }
         Ok(())

@@ -13,6 +13,9 @@ pub struct BoundaryStages {
     /// Dashpots, applied after the velocity update (merged where sides
     /// share disks).
     pub dashpots: Vec<ViscousBoundary>,
+    /// Stages that set their disks' velocities, after the velocity update
+    /// and the dashpots (a rigid base).
+    pub velocities: Vec<Box<dyn Stage>>,
     /// Force stages, before the velocity update, in the scenes' order.
     pub forces: Vec<Box<dyn Stage>>,
     /// Stages after the positions are updated, in order.

@@ -7,13 +7,14 @@ use crate::plan::{Context, Stage, StepError};
 
 pub struct StaticReactions {
     pub disks: Vec<u32>,
-    pub force: Vec<[f64; 2]>,
+    /// Force (x, y) and torque: a held disk's bonds carry moments too.
+    pub force: Vec<[f64; 3]>,
 }
 
 impl StaticReactions {
     /// Reactions that hold `disks` in the current force field: `-F`.
     pub fn record(w: &World, disks: Vec<u32>) -> Self {
-        let force = disks.iter().map(|&k| [-w.disks.fx[k as usize], -w.disks.fy[k as usize]]).collect();
+        let force = disks.iter().map(|&k| [-w.disks.fx[k as usize], -w.disks.fy[k as usize], -w.disks.torque[k as usize]]).collect();
         StaticReactions { disks, force }
     }
 }
@@ -23,12 +24,13 @@ impl Stage for StaticReactions {
         "static reactions".into()
     }
     fn detail(&self) -> String {
-        format!("constant F_eq from the static stage on {} boundary disks", self.disks.len())
+        format!("constant F_eq and torque from the static stage on {} boundary disks", self.disks.len())
     }
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
         for (f, &k) in self.force.iter().zip(&self.disks) {
             w.disks.fx[k as usize] += f[0];
             w.disks.fy[k as usize] += f[1];
+            w.disks.torque[k as usize] += f[2];
         }
         Ok(())
     }

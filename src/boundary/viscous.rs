@@ -8,7 +8,7 @@ use super::stages::BoundaryStages;
 use super::viscous_spring::BoundarySprings;
 use crate::model::World;
 use crate::plan::{Context, Stage, StepError};
-use crate::scene::{Boundary, Scene, Wave};
+use crate::scene::{Boundary, InputMotion, Scene, Side, Wave};
 
 /// A viscous or viscous-spring side: its dashpots (the normal mass halved
 /// first with `consistent_mass`), its springs, its incident wave.
@@ -21,8 +21,17 @@ pub fn add_side(spec: &Boundary, disks: Vec<u32>, w: &mut World, scene: &Scene, 
         }
         out.notes.push(format!("boundary {}: consistent mass (normal mass of {} disks halved)", spec.side.name(), disks.len()));
     }
+    // An outcrop motion is twice the incident wave the boundary lets in.
+    let wave = |i: Option<usize>| i.map(|i| scene.waves[i].scaled(spec.motion.incident_share()));
+    if spec.motion == InputMotion::Within {
+        out.notes.push(format!(
+            "boundary {}: a rigid base moving with the motion within the ground (no dashpots: it reflects what comes down)",
+            spec.side.name()
+        ));
+        out.velocities.push(Box::new(RigidBase { side: spec.side, disks, normal: wave(spec.input_n), shear: wave(spec.input_s) }));
+        return;
+    }
     let vb = ViscousBoundary::new(spec, disks.clone(), w);
-    let wave = |i: Option<usize>| i.map(|i| scene.waves[i].clone());
     if spec.spring.is_some() {
         let springs = BoundarySprings::new(spec, disks, w, wave(spec.input_n), wave(spec.input_s));
         out.stiffness.extend(springs.stiffness());
@@ -62,12 +71,49 @@ impl Stage for ViscousInput {
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
         let b = &self.boundary;
         // Incident velocity along the inward normal and the side's tangent.
-        let v = b.side.inward_frame(wave_at(&self.normal, w.t), wave_at(&self.shear, w.t));
+        let v = b.side.input_frame(wave_at(&self.normal, w.t), wave_at(&self.shear, w.t));
         let d = &mut w.disks;
         for (n, &k) in b.disks.iter().enumerate() {
             let k = k as usize;
             d.fx[k] += 2.0 * b.cx[n] * v[0];
             d.fy[k] += 2.0 * b.cy[n] * v[1];
+        }
+        Ok(())
+    }
+}
+
+/// `motion = within`: the side's disks move with the recorded motion (the
+/// total motion at that depth), set after the velocity update at the
+/// half step, as a drive sets its group's.
+pub struct RigidBase {
+    pub side: Side,
+    pub disks: Vec<u32>,
+    pub normal: Option<Wave>,
+    pub shear: Option<Wave>,
+}
+
+impl Stage for RigidBase {
+    fn name(&self) -> String {
+        format!("rigid base {}", self.side.name())
+    }
+    fn detail(&self) -> String {
+        let names: Vec<String> = [("normal", &self.normal), ("shear", &self.shear)]
+            .iter()
+            .filter_map(|(k, w)| w.as_ref().map(|w| format!("{k} = {}", w.name)))
+            .collect();
+        format!("{} disks moved with the motion within: {}", self.disks.len(), names.join(", "))
+    }
+    fn replaces_velocities(&self) -> Option<&[u32]> {
+        Some(&self.disks)
+    }
+    fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
+        let t = w.t + 0.5 * w.dt;
+        let v = self.side.input_frame(wave_at(&self.normal, t), wave_at(&self.shear, t));
+        let d = &mut w.disks;
+        for &k in &self.disks {
+            d.vx[k as usize] = v[0];
+            d.vy[k as usize] = v[1];
+            d.spin[k as usize] = 0.0;
         }
         Ok(())
     }

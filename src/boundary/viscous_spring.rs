@@ -96,7 +96,7 @@ impl Stage for BoundarySprings {
             self.started = true;
         }
         self.v_in_last = v_in;
-        let u = self.side.inward_frame(self.u_in[0], self.u_in[1]);
+        let u = self.side.input_frame(self.u_in[0], self.u_in[1]);
         for (n, &k) in self.disks.iter().enumerate() {
             let k = k as usize;
             d.fx[k] -= self.kx[n] * (d.x[k] - self.x_start[n] - u[0]);

@@ -14,7 +14,7 @@ use crate::model::contacts::{BondSet, BondStrengths, BondValues};
 use crate::model::period::separation;
 use crate::model::{Period, World};
 use crate::physics::contact_law::{bond_params, linear_params};
-use crate::scene::{Density, Pack, Pattern, Scene};
+use crate::scene::{BondSpec, Density, InterfaceBond, Material, Pack, Pattern, Region, Scene};
 
 /// What the build reports about one pack.
 #[derive(Clone, Debug)]
@@ -205,6 +205,18 @@ fn row_gap(pk: &Pack) -> f64 {
     }
 }
 
+/// The bond between disks of materials `a` and `b` (the same material's,
+/// or across an interface the weaker or stronger one's, by `E_b`).
+fn interface_bond<'a>(a: &'a Material, b: &'a Material, rule: InterfaceBond) -> &'a BondSpec {
+    let (sa, sb) = (a.bond.as_ref().expect("a bonded pack's materials have bonds"), b.bond.as_ref().expect("checked"));
+    let b_weaker = sb.e_b < sa.e_b;
+    match rule {
+        InterfaceBond::Weaker if b_weaker => sb,
+        InterfaceBond::Stronger if !b_weaker && sb.e_b > sa.e_b => sb,
+        _ => sa,
+    }
+}
+
 pub fn build(scene: &Scene) -> Result<Built, Diag> {
     size::check(scene, &scene.limits)?;
     let mut world = World::default();
@@ -222,20 +234,24 @@ pub fn build(scene: &Scene) -> Result<Built, Diag> {
                 format!("pack `{}` holds no disk (is the box smaller than a disk, or inside a hole?)", pack.name),
             ));
         }
-        let mat = &scene.materials[pack.material];
-        let disk_density = match mat.density {
+        // A disk's material: its pack's, or the last region's that holds
+        // its centre; its mass from that material's bulk density.
+        let disk_density = |m: usize| match scene.materials[m].density {
             Density::Bulk(rho) => rho / (1.0 - l.porosity),
             Density::Disk(rho) => rho,
         };
+        let regions: Vec<&Region> = scene.regions.iter().filter(|r| r.pack.is_none_or(|q| q == p)).collect();
         world.disks.reserve_exact(l.x.len());
         pack_of.reserve_exact(l.x.len());
         is_row.reserve_exact(l.x.len());
         for k in 0..l.x.len() {
-            let m = disk_density * std::f64::consts::PI * l.r[k] * l.r[k] * crate::physics::contact_law::THICKNESS;
-            world.disks.push(l.x[k], l.y[k], l.r[k], m, pack.material as u16);
+            let material = regions.iter().rev().find(|r| r.shape.contains(l.x[k], l.y[k])).map_or(pack.material, |r| r.material);
+            let m = disk_density(material) * std::f64::consts::PI * l.r[k] * l.r[k] * crate::physics::contact_law::THICKNESS;
+            world.disks.push(l.x[k], l.y[k], l.r[k], m, material as u16);
             pack_of.push(p);
             is_row.push(l.row[k]);
         }
+        let disk_density = disk_density(pack.material);
         reports.push(PackReport {
             name: pack.name.clone(),
             pattern: pack.pattern,
@@ -255,15 +271,13 @@ pub fn build(scene: &Scene) -> Result<Built, Diag> {
     let d = &world.disks;
     let gap = |i: usize, j: usize| -> f64 {
         let (pi, pj) = (pack_of[i], pack_of[j]);
-        if pi != pj || !scene.packs[pi].bonds {
+        if !scene.packs[pi].bonds || (pi != pj && !scene.packs[pi].bonded_to.contains(&pj)) {
             return -1.0;
         }
-        let pk = &scene.packs[pi];
-        if is_row[i] || is_row[j] {
-            row_gap(pk)
-        } else {
-            pk.bond_gap
-        }
+        // Across two packs, the wider of their gaps.
+        let of = |pk: &Pack, row: bool| if row { row_gap(pk) } else { pk.bond_gap };
+        let (a, b) = (&scene.packs[pi], &scene.packs[pj]);
+        of(a, is_row[i] || is_row[j]).max(of(b, is_row[i] || is_row[j]))
     };
     let max_gap = scene.packs.iter().map(row_gap).fold(0.0, f64::max);
     let bonded_pairs = if scene.packs.iter().any(|p| p.bonds) {
@@ -274,16 +288,16 @@ pub fn build(scene: &Scene) -> Result<Built, Diag> {
     // Strengths are kept only where a bond can break (a bonded material
     // with a finite strength); exact sizes, since the arrays are most of
     // the model's memory.
-    let can_break = scene.packs.iter().filter(|p| p.bonds).any(|p| {
-        let spec = scene.materials[p.material].bond.as_ref();
-        spec.is_some_and(|b| b.tensile_strength.is_finite() || b.shear_strength.is_finite())
-    });
+    let breakable =
+        |m: usize| scene.materials[m].bond.as_ref().is_some_and(|b| b.tensile_strength.is_finite() || b.shear_strength.is_finite());
+    let can_break =
+        scene.packs.iter().filter(|p| p.bonds).any(|p| breakable(p.material)) || scene.regions.iter().any(|r| breakable(r.material));
     // A pair's stiffness set, and what its strength test needs: area,
     // inertia, radius, tensile and shear strength.
     let set_of = |i: usize, j: usize| -> (BondSet, [f64; 5]) {
         let (mi, mj) = (&scene.materials[d.material[i] as usize], &scene.materials[d.material[j] as usize]);
         let (kn, ks, mu) = linear_params(d.r[i], d.r[j], mi, mj);
-        let spec = mi.bond.as_ref().expect("bonded pack has a bond spec");
+        let spec = interface_bond(mi, mj, scene.packs[pack_of[i]].interface);
         let [kna, ksa, kni, area, inertia, radius] = bond_params(d.r[i], d.r[j], spec);
         ([kn, ks, mu, kna, ksa, kni], [area, inertia, radius, spec.tensile_strength, spec.shear_strength])
     };

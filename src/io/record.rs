@@ -9,13 +9,33 @@ use std::time::{Duration, Instant};
 use super::h5::ResultFile;
 use crate::model::StepError;
 use crate::model::World;
-use crate::scene::Quantity;
+use crate::scene::{Quantity, Side, Wave};
 
 #[derive(Clone, Debug)]
 pub enum Target {
     Disk(usize),
     Group(Vec<u32>),
     Global,
+    /// A side's outcrop motion, evaluated at the row's time.
+    Outcrop(Box<Outcrop>),
+}
+
+/// A side's input waves (already doubled into the outcrop motion), normal
+/// and tangential.
+#[derive(Clone, Debug)]
+pub struct Outcrop {
+    pub side: Side,
+    pub normal: Option<Wave>,
+    pub shear: Option<Wave>,
+}
+
+/// An acceleration column: the target's velocity at the last step, and
+/// the change over the step just taken.
+#[derive(Clone, Debug)]
+struct Acceleration {
+    column: usize,
+    previous: f64,
+    now: f64,
 }
 
 #[derive(Clone, Debug)]
@@ -57,6 +77,8 @@ pub struct Recorder {
     peak_layout: Vec<(usize, Quantity)>,
     flushed: usize,
     last_flush: Instant,
+    /// The acceleration columns of disk and group monitors, followed every step.
+    accelerations: Vec<Acceleration>,
 }
 
 /// Rows are written to disk in batches (each HDF5 batch is one
@@ -94,7 +116,14 @@ impl Recorder {
                 }
             }
         }
+        let accelerations = layout
+            .iter()
+            .enumerate()
+            .filter(|(_, (m, q))| matches!(q, Quantity::Ax | Quantity::Ay) && !matches!(monitors[*m].target, Target::Outcrop(_)))
+            .map(|(column, _)| Acceleration { column, previous: 0.0, now: 0.0 })
+            .collect();
         Recorder {
+            accelerations,
             cols: names.iter().map(|_| Vec::with_capacity(cap)).collect(),
             names,
             t: Vec::with_capacity(cap),
@@ -131,6 +160,12 @@ impl Recorder {
     /// Records the state after the step that is ending (`w.step + 1`).
     pub fn record(&mut self, w: &World) -> Result<(), StepError> {
         let step = w.step + 1;
+        for a in &mut self.accelerations {
+            let (m, q) = self.layout[a.column];
+            let v = velocity_along(w, &self.monitors[m].target, q);
+            a.now = (v - a.previous) / w.dt;
+            a.previous = v;
+        }
         if !self.due(step) {
             return Ok(());
         }
@@ -139,6 +174,11 @@ impl Recorder {
 
     /// Records the initial state at t = 0.
     pub fn record_initial(&mut self, w: &World) -> Result<(), StepError> {
+        for a in &mut self.accelerations {
+            let (m, q) = self.layout[a.column];
+            a.previous = velocity_along(w, &self.monitors[m].target, q);
+            a.now = 0.0;
+        }
         self.push_row(w, 0, w.t)
     }
 
@@ -151,7 +191,10 @@ impl Recorder {
             let v = if !step.is_multiple_of(mon.every) {
                 f64::NAN
             } else {
-                let v = value(w, &mon.target, q, &mut energy_cache);
+                let v = match self.accelerations.iter().find(|a| a.column == c) {
+                    Some(a) => a.now,
+                    None => value(w, &mon.target, q, t, &mut energy_cache),
+                };
                 if !v.is_finite() {
                     self.t.pop();
                     for col in self.cols.iter_mut().take(c) {
@@ -173,7 +216,7 @@ impl Recorder {
         for (p, &(m, q)) in self.disk_peaks.iter_mut().zip(&self.peak_layout) {
             if step.is_multiple_of(self.monitors[m].every) {
                 for (k, &d) in p.disks.iter().enumerate() {
-                    let v = value(w, &Target::Disk(d as usize), q, &mut energy_cache).abs();
+                    let v = value(w, &Target::Disk(d as usize), q, t, &mut energy_cache).abs();
                     if v > p.peak[k] {
                         p.peak[k] = v;
                     }
@@ -246,7 +289,14 @@ impl Recorder {
     }
 }
 
-fn value(w: &World, target: &Target, q: Quantity, energy: &mut Option<(f64, f64)>) -> f64 {
+/// The velocity whose change an acceleration column records (`ax`: vx).
+fn velocity_along(w: &World, target: &Target, q: Quantity) -> f64 {
+    let along = if q == Quantity::Ax { Quantity::Vx } else { Quantity::Vy };
+    value(w, target, along, w.t, &mut None)
+}
+
+/// `q` of `target` at time `t` (the time matters to an outcrop target only).
+fn value(w: &World, target: &Target, q: Quantity, t: f64, energy: &mut Option<(f64, f64)>) -> f64 {
     let d = &w.disks;
     let one = |k: usize| match q {
         Quantity::Vx => d.vx[k],
@@ -266,6 +316,18 @@ fn value(w: &World, target: &Target, q: Quantity, energy: &mut Option<(f64, f64)
                 s
             } else {
                 s / members.len() as f64
+            }
+        }
+        Target::Outcrop(o) => {
+            let of = |f: &dyn Fn(&Wave) -> f64| {
+                let at = |w: &Option<Wave>| w.as_ref().map(f).unwrap_or(0.0);
+                o.side.input_frame(at(&o.normal), at(&o.shear))
+            };
+            match q {
+                Quantity::Vx | Quantity::Vy => of(&|w| w.value(t))[(q == Quantity::Vy) as usize],
+                Quantity::Ax | Quantity::Ay => of(&|w| w.derivative(t))[(q == Quantity::Ay) as usize],
+                Quantity::Ux | Quantity::Uy => of(&|w| w.integral(t))[(q == Quantity::Uy) as usize],
+                _ => f64::NAN,
             }
         }
         Target::Global => {

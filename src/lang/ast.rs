@@ -77,9 +77,28 @@ pub struct Block {
 
 #[derive(Clone, Debug)]
 pub enum Statement {
-    Param { name: Ident, value: Expr },
-    Definition { kind: Ident, name: Ident, value: Expr },
-    Fix { group: Ident, dofs: Vec<Ident>, span: Span },
-    Gravity { values: Vec<Expr>, span: Span },
+    Param {
+        name: Ident,
+        value: Expr,
+    },
+    Definition {
+        kind: Ident,
+        name: Ident,
+        value: Expr,
+    },
+    Fix {
+        group: Ident,
+        dofs: Vec<Ident>,
+        span: Span,
+    },
+    Gravity {
+        values: Vec<Expr>,
+        span: Span,
+    },
+    /// `static = VALUE` (only `none`: gravity without a static stage, on purpose).
+    StaticSetting {
+        values: Vec<Expr>,
+        span: Span,
+    },
     Block(Block),
 }

@@ -78,8 +78,13 @@ fn statement(p: Pair<Rule>) -> Result<Statement, Diag> {
             Statement::Fix { group, dofs: it.map(ident).collect(), span: sp }
         }
         Rule::assignment => {
-            it.next();
-            Statement::Gravity { values: value_list(it.next().unwrap())?, span: sp }
+            let key = it.next().unwrap().as_rule();
+            let values = value_list(it.next().unwrap())?;
+            if key == Rule::kw_static {
+                Statement::StaticSetting { values, span: sp }
+            } else {
+                Statement::Gravity { values, span: sp }
+            }
         }
         Rule::block => Statement::Block(block(sp, it)?),
         r => unreachable!("statement rule {r:?}"),
@@ -269,10 +274,11 @@ fn check_nesting(text: &str) -> Result<(), Diag> {
 fn rule_word(r: &Rule) -> Option<&'static str> {
     Some(match r {
         Rule::param => "`param`",
-        Rule::block | Rule::block_kind => "a block (material, pack, boundary, monitor, run, static, drive, load)",
+        Rule::block | Rule::block_kind => "a block (material, pack, region, wave, boundary, monitor, run, static, drive, load)",
         Rule::definition | Rule::definition_kind => "`group` or `wave`",
         Rule::fix | Rule::kw_fix => "`fix`",
         Rule::assignment | Rule::kw_gravity => "`gravity`",
+        Rule::kw_static => "`static`",
         Rule::kw_param => "`param`",
         Rule::EOI => "end of file",
         Rule::scene => "a statement",

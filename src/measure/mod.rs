@@ -47,6 +47,34 @@ pub fn pack_speeds(scene: &Scene, pack: usize) -> Result<PackSpeeds, String> {
     Ok(out)
 }
 
+/// The materials pack `pack` holds: its own, then its regions' (in order,
+/// each once).
+pub fn materials_of_pack(scene: &Scene, pack: usize) -> Vec<usize> {
+    let mut out = vec![scene.packs[pack].material];
+    for r in scene.regions.iter().filter(|r| r.pack.is_none_or(|p| p == pack)) {
+        if !out.contains(&r.material) {
+            out.push(r.material);
+        }
+    }
+    out
+}
+
+/// The speeds of pack `pack` made of `material` throughout (a layer of
+/// it): named `pack/material` when that is not the pack's own.
+pub fn layer_speeds(scene: &Scene, pack: usize, material: usize) -> Result<PackSpeeds, String> {
+    if material == scene.packs[pack].material && scene.regions.is_empty() {
+        return pack_speeds(scene, pack);
+    }
+    let mut s = scene.clone();
+    s.packs[pack].material = material;
+    s.regions.clear();
+    let mut m = pack_speeds(&s, pack)?;
+    if material != scene.packs[pack].material {
+        m.name = format!("{}/{}", scene.packs[pack].name, scene.materials[material].name);
+    }
+    Ok(m)
+}
+
 /// The scene with every `measured` boundary speed replaced by the
 /// measurement of the pack its side belongs to, and one line per such
 /// boundary saying what was used (for `demwave plan`).
@@ -69,6 +97,34 @@ pub fn resolve(scene: &Scene) -> Result<(Scene, Vec<String>), Diag> {
         }
         if b.cs_measured {
             b.cs = m.cs;
+        }
+        // A layered pack: each material's own impedance on its disks.
+        let materials = materials_of_pack(scene, pack);
+        if b.per_material && materials.len() > 1 {
+            for &mat in &materials {
+                let l = if b.cp_measured || b.cs_measured {
+                    layer_speeds(scene, pack, mat).map_err(|e| {
+                        Diag::at(b.span, format!("cannot measure the wave speeds of material `{}`: {e}", scene.materials[mat].name))
+                    })?
+                } else {
+                    let rho = scene.materials[mat].nominal_density();
+                    let (cp, cs) = scene.materials[mat].eq11_speeds(rho);
+                    PackSpeeds { name: scene.materials[mat].name.clone(), rho, cp, cs, cp_eq11: cp, cs_eq11: cs, strip_disks: 0 }
+                };
+                let (cp_eq11, cs_eq11) = scene.materials[mat].eq11_speeds(scene.materials[mat].nominal_density());
+                let cp = if b.cp_measured { l.cp } else { cp_eq11 };
+                let cs = if b.cs_measured { l.cs } else { cs_eq11 };
+                let rho = if b.cp_measured || b.cs_measured { l.rho } else { scene.materials[mat].nominal_density() };
+                b.by_material.push((mat, rho, cp, cs));
+                notes.push(format!(
+                    "boundary {}: on material `{}`: rho = {:.1} kg/m3, cp = {cp:.1} m/s ({}), cs = {cs:.1} m/s ({})",
+                    b.side.name(),
+                    scene.materials[mat].name,
+                    rho,
+                    if b.cp_measured { "measured" } else { "eq. 11" },
+                    if b.cs_measured { "measured" } else { "eq. 11" },
+                ));
+            }
         }
         let says = |measured: bool| if measured { "measured" } else { "given" };
         notes.push(format!(
@@ -116,7 +172,10 @@ pub fn report(scene: &Scene) -> Result<(Vec<PackSpeeds>, Vec<SideImpedance>), Di
     let mut packs = Vec::new();
     for k in 0..scene.packs.len() {
         let name = &scene.packs[k].name;
-        packs.push(pack_speeds(scene, k).map_err(|e| Diag::at(scene.packs[k].span, format!("cannot measure pack `{name}`: {e}")))?);
+        // A layered pack: one line a layer (material), the pack's own first.
+        for m in materials_of_pack(scene, k) {
+            packs.push(layer_speeds(scene, k, m).map_err(|e| Diag::at(scene.packs[k].span, format!("cannot measure pack `{name}`: {e}")))?);
+        }
     }
     let built = crate::build::build(scene)?;
     let mut sides = Vec::new();
@@ -127,7 +186,8 @@ pub fn report(scene: &Scene) -> Result<(Vec<PackSpeeds>, Vec<SideImpedance>), Di
             continue;
         }
         let share = crate::boundary::dashpots::length_share(side, disks, &built.world);
-        let p = &packs[scene.pack_of_side(side)];
+        let own = &scene.packs[scene.pack_of_side(side)].name;
+        let p = packs.iter().find(|p| &p.name == own).expect("every pack is measured");
         sides.push(SideImpedance {
             side: side.name(),
             disks: disks.len(),

@@ -57,6 +57,9 @@ fn strip_scene(scene: &Scene, pack: usize, pol: Polarisation) -> (Scene, [f64; 2
     p.periodic = [false, true];
     p.holes.clear();
     p.rows.clear();
+    // One material: a layer's is measured by giving the pack its material.
+    p.bonded_to.clear();
+    s.regions.clear();
     if p.pattern == Pattern::C {
         p.pattern = Pattern::B;
     }
@@ -105,12 +108,16 @@ fn strip_scene(scene: &Scene, pack: usize, pol: Polarisation) -> (Scene, [f64; 2
         rho,
         input_n: None,
         input_s: None,
+        motion: InputMotion::Incident,
         consistent_mass: false,
         spring: None,
         beta_p_param: None,
+        beta_s_param: None,
         layer: None,
         cp_measured: false,
         cs_measured: false,
+        per_material: false,
+        by_material: Vec::new(),
         span,
     }];
     // Long enough for a shear wave at a quarter of eq. 11's P speed.

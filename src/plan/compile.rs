@@ -4,13 +4,14 @@ use super::callbacks::CallbackBuilder;
 use super::drives::{AppliedForce, PrescribedVelocity};
 use super::engines::*;
 use super::fused::*;
+use super::statics::StaticSetup;
 use super::Plan;
 use crate::boundary::dashpots::{merge_shared_disks, ViscousDashpots};
 use crate::boundary::free_field::{column_stage, ColumnModel};
 use crate::boundary::sides::add_side;
 use crate::boundary::stages::BoundaryStages;
 use crate::build::{self, PackReport};
-use crate::io::record::{MonitorPlan, Target};
+use crate::io::record::{MonitorPlan, Outcrop, Target};
 use crate::lang::diag::Diag;
 use crate::model::World;
 use crate::physics::neighbours::NeighbourGrid;
@@ -49,12 +50,6 @@ impl Compiled {
             }
         }
     }
-}
-
-pub struct StaticSetup {
-    pub plan: Plan,
-    pub held: Vec<u32>,
-    pub spec: StaticStage,
 }
 
 fn bulk_density(m: &Material) -> f64 {
@@ -168,10 +163,25 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
         }
         add_side(b, disks, &mut world, scene, &mut sides)?;
     }
-    let compile_column = |column: &Scene| compile(column, callbacks).map(|c| (ColumnModel { world: c.world, plan: c.plan }, c.dt_limit));
+    // The column's static stage (under gravity) runs here, before the
+    // model's: its state at rest is what the sides are coupled to.
+    let compile_column = |column: &Scene| {
+        let mut c = compile(column, callbacks)?;
+        let statics_ran = c.statics.is_some();
+        if let Some(st) = c.statics.as_mut() {
+            super::statics::settle(&mut c.world, st, &mut c.plan, c.reaction_slot)
+                .map_err(|e| Diag::bare(format!("its static stage failed: {}", e.message)))?;
+        }
+        Ok((ColumnModel { world: c.world, plan: c.plan, statics_ran }, c.dt_limit))
+    };
     let column = column_stage(scene, &world, &sides.free_field, &compile_column)?;
-    let BoundaryStages { mut held, mut dashpots, forces, after_positions, stiffness: boundary_stiffness, notes, .. } = sides;
+    let BoundaryStages { mut held, mut dashpots, forces, velocities, after_positions, stiffness: boundary_stiffness, notes, .. } = sides;
     plan.folded.extend(notes);
+    for w in &scene.waves {
+        if let WaveShape::Motion(m) = &w.shape {
+            plan.folded.push(format!("wave {}: {}", w.name, m.note));
+        }
+    }
     for stage in forces {
         plan.push_boxed(stage);
     }
@@ -197,7 +207,7 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
     }
     merge_shared_disks(&mut dashpots);
     let dashpots = dashpots.into_iter().map(|vb| Box::new(ViscousDashpots(vb)) as Box<dyn super::Stage>);
-    let between: Vec<Box<dyn super::Stage>> = script_dashpots.into_iter().chain(dashpots).chain(after_velocity).collect();
+    let between: Vec<Box<dyn super::Stage>> = script_dashpots.into_iter().chain(dashpots).chain(velocities).chain(after_velocity).collect();
     let replaced: Option<Vec<u32>> =
         between.iter().map(|s| s.replaces_velocities().map(|d| d.to_vec())).collect::<Option<Vec<_>>>().map(|v| v.concat());
     // Nothing adds forces after the gather but stages that add to their
@@ -276,6 +286,7 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
             }
             MonitorTarget::Group(g) => Target::Group(group_disks(*g, m.span)?),
             MonitorTarget::Global => Target::Global,
+            MonitorTarget::Outcrop(side) => outcrop_target(scene, *side, m)?,
         };
         monitors.push(MonitorPlan {
             name: m.name.clone(),
@@ -319,6 +330,25 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
     };
 
     Ok(Compiled { world, plan, reaction_slot, statics, monitors, dt, dt_limit, step, steps, packs: built.packs, groups, v_limit })
+}
+
+/// An outcrop monitor's motion: twice the incident wave of the side's input.
+fn outcrop_target(scene: &Scene, side: Side, m: &Monitor) -> Result<Target, Diag> {
+    let b = scene.boundaries.iter().find(|b| b.side == side && (b.input_n.is_some() || b.input_s.is_some())).ok_or_else(|| {
+        Diag::at(m.span, format!("monitor `{}`: the {} side has no input wave, so it has no outcrop motion", m.name, side.name()))
+    })?;
+    if b.motion == InputMotion::Within {
+        return Err(Diag::at(
+            m.span,
+            format!(
+                "monitor `{}`: the {} side's input is the motion within the ground (`motion = within`), not an outcrop motion",
+                m.name,
+                side.name()
+            ),
+        ));
+    }
+    let outcrop = |w: Option<usize>| w.map(|w| scene.waves[w].scaled(2.0 * b.motion.incident_share()));
+    Ok(Target::Outcrop(Box::new(Outcrop { side, normal: outcrop(b.input_n), shear: outcrop(b.input_s) })))
 }
 
 /// Holds disks still during the static stage.

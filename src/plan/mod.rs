@@ -9,6 +9,7 @@ pub mod engines;
 pub mod fused;
 pub mod keep_warm;
 pub mod run;
+pub mod statics;
 pub mod time_step;
 
 use std::time::{Duration, Instant};

@@ -8,7 +8,6 @@ use std::time::Instant;
 use super::callbacks::CallbackBuilder;
 use super::compile::{compile, Compiled};
 use super::{Context, StepError};
-use crate::boundary::static_switch::StaticReactions;
 use crate::io::record::Recorder;
 use crate::io::summary;
 use crate::lang::diag::Diag;
@@ -55,74 +54,11 @@ fn attrs(scene: &Scene, c: &Compiled, steps: u64) -> Vec<(String, String)> {
     ]
 }
 
-/// Static stage: held boundary disks, damped cycling until the unbalanced
-/// force ratio falls below the tolerance; then reactions and a fresh start.
-fn run_static(c: &mut Compiled) -> Result<(u64, f64), StepError> {
-    let Some(st) = c.statics.as_mut() else {
-        return Ok((0, 0.0));
-    };
-    let mut ctx = Context::new(None);
-    let w = &mut c.world;
-    let mut ratio = f64::INFINITY;
-    let mut steps = 0;
-    let warm = super::keep_warm::KeepWarm::start();
-    while steps < st.spec.max_steps {
-        st.plan.step(w, &mut ctx)?;
-        steps += 1;
-        if steps.is_multiple_of(100) {
-            ratio = unbalanced_ratio(w, &st.held);
-            if ratio < st.spec.ratio {
-                break;
-            }
-        }
-    }
-    drop(warm);
-    // One more force evaluation (without moving) for the reactions.
-    let n_force = st.plan.stages.iter().position(|s| s.name() == "local damping").unwrap_or(st.plan.stages.len());
-    for s in st.plan.stages.iter_mut().take(n_force) {
-        s.apply(w, &mut ctx)?;
-    }
-    let reactions = StaticReactions::record(w, st.held.clone());
-    let d = &mut w.disks;
-    for k in 0..d.len() {
-        d.vx[k] = 0.0;
-        d.vy[k] = 0.0;
-        d.spin[k] = 0.0;
-        d.x0[k] = d.x[k];
-        d.y0[k] = d.y[k];
-    }
-    w.t = 0.0;
-    w.step = 0;
-    if !reactions.disks.is_empty() {
-        c.plan.stages.insert(c.reaction_slot, Box::new(reactions));
-        c.plan.timers.insert(c.reaction_slot, Default::default());
-    }
-    Ok((steps, ratio))
-}
-
-/// Largest unbalanced force over the mean contact force, excluding held disks.
-fn unbalanced_ratio(w: &World, held: &[u32]) -> f64 {
-    let d = &w.disks;
-    let mut max_unbalanced: f64 = 0.0;
-    for k in 0..d.len() {
-        if held.binary_search(&(k as u32)).is_ok() {
-            continue;
-        }
-        let fx = if d.inv_mx[k] == 0.0 { 0.0 } else { d.fx[k] };
-        let fy = if d.inv_my[k] == 0.0 { 0.0 } else { d.fy[k] };
-        max_unbalanced = max_unbalanced.max((fx * fx + fy * fy).sqrt());
-    }
-    let c = &w.contacts;
-    let forces = c.bonded_out.iter().map(|o| [o[0], o[1]]).chain(c.free_out.iter().map(|o| [o[0], o[1]]));
-    let mean: f64 = forces.map(|[fx, fy]| (fx * fx + fy * fy).sqrt()).sum::<f64>() / c.len().max(1) as f64;
-    if mean == 0.0 {
-        if max_unbalanced == 0.0 {
-            0.0
-        } else {
-            f64::INFINITY
-        }
-    } else {
-        max_unbalanced / mean
+/// The static stage (if declared): `statics::settle` on the compiled model.
+pub fn run_static(c: &mut Compiled) -> Result<(u64, f64), StepError> {
+    match c.statics.as_mut() {
+        None => Ok((0, 0.0)),
+        Some(st) => super::statics::settle(&mut c.world, st, &mut c.plan, c.reaction_slot),
     }
 }
 

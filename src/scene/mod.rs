@@ -3,6 +3,9 @@
 
 use crate::lang::diag::Span;
 
+mod motion;
+pub use motion::Motion;
+
 #[derive(Clone, Debug, PartialEq)]
 pub enum ParamValue {
     Number(f64),
@@ -108,11 +111,13 @@ impl Side {
             Side::Bottom | Side::Top => 1,
         }
     }
-    /// A vector given by its components along the inward normal and the
-    /// side's tangent (the inward normal turned a quarter counter-clockwise), in x, y.
-    pub fn inward_frame(self, normal: f64, tangential: f64) -> [f64; 2] {
+    /// An input's vector from its components along the inward normal and
+    /// along the side: the tangential direction is +x on the bottom and
+    /// top sides and +y on the left and right, so a positive shear input
+    /// moves the ground the same way whichever side carries it.
+    pub fn input_frame(self, normal: f64, tangential: f64) -> [f64; 2] {
         let inward = self.normal().map(|c| -c);
-        let tangent = [-inward[1], inward[0]];
+        let tangent = if self.normal_axis() == 1 { [1.0, 0.0] } else { [0.0, 1.0] };
         [normal * inward[0] + tangential * tangent[0], normal * inward[1] + tangential * tangent[1]]
     }
     /// A per-axis coefficient (x, y) from its normal and tangential values.
@@ -157,6 +162,10 @@ pub struct Pack {
     pub periodic: [bool; 2],
     pub bonds: bool,
     pub bond_gap: f64,
+    /// The bond across an interface between two of its materials.
+    pub interface: InterfaceBond,
+    /// Packs (by index) this one is bonded to where their disks touch.
+    pub bonded_to: Vec<usize>,
     pub span: Span,
 }
 
@@ -176,6 +185,60 @@ pub fn pack_of_side(packs: &[Pack], side: Side) -> usize {
         }
     }
     best
+}
+
+/// Where a region's material applies: disk centres inside a box, or
+/// below or above a polyline (x increasing; beyond its ends it extends
+/// level).
+#[derive(Clone, Debug, PartialEq)]
+pub enum RegionShape {
+    Box([f64; 4]),
+    Below(Vec<[f64; 2]>),
+    Above(Vec<[f64; 2]>),
+}
+
+impl RegionShape {
+    pub fn contains(&self, x: f64, y: f64) -> bool {
+        match self {
+            RegionShape::Box(b) => x >= b[0] && x <= b[2] && y >= b[1] && y <= b[3],
+            RegionShape::Below(line) => y < polyline_at(line, x),
+            RegionShape::Above(line) => y > polyline_at(line, x),
+        }
+    }
+}
+
+/// The polyline's height at `x` (linear between its points, level beyond).
+fn polyline_at(line: &[[f64; 2]], x: f64) -> f64 {
+    let k = line.partition_point(|p| p[0] < x);
+    if k == 0 {
+        return line[0][1];
+    }
+    if k == line.len() {
+        return line[k - 1][1];
+    }
+    let (a, b) = (line[k - 1], line[k]);
+    a[1] + (b[1] - a[1]) * (x - a[0]) / (b[0] - a[0])
+}
+
+/// A material assigned to the disks of a pack (or of every pack) whose
+/// centres lie in `shape`: layers, lenses, a weathered zone. Later regions
+/// win where regions overlap.
+#[derive(Clone, Debug)]
+pub struct Region {
+    pub name: String,
+    pub material: usize,
+    pub shape: RegionShape,
+    /// The pack it applies to (`None`: every pack).
+    pub pack: Option<usize>,
+    pub span: Span,
+}
+
+/// Which bond joins two disks of different materials (a layer interface).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum InterfaceBond {
+    /// The bond of the material with the lower bond modulus (E_b).
+    Weaker,
+    Stronger,
 }
 
 #[derive(Clone, Debug)]
@@ -217,6 +280,9 @@ pub enum WaveShape {
         peak: f64,
         frequency: f64,
     },
+    /// A ground motion given as data (`record(...)`, or a `wave` block's
+    /// `data`): its velocity is the wave.
+    Motion(Motion),
 }
 
 #[derive(Clone, Debug)]
@@ -327,6 +393,10 @@ pub struct Boundary {
     /// Incident velocity waves, normal and tangential (an input boundary).
     pub input_n: Option<usize>,
     pub input_s: Option<usize>,
+    /// What the input waves are: the incident wave, an outcrop motion
+    /// (twice the incident wave) or the motion within the ground at the
+    /// boundary (a rigid base that moves with it).
+    pub motion: InputMotion,
     /// The boundary disks' translational mass normal to the boundary counts
     /// half (a half cell of the continuum): cuts the reflection of the
     /// lumped boundary disk at finite frequency.
@@ -334,6 +404,8 @@ pub struct Boundary {
     pub spring: Option<BoundarySpring>,
     /// The param `beta_p` was written as, if any (for calibration).
     pub beta_p_param: Option<String>,
+    /// The param `beta_s` was written as, if any (`calibrate --component shear`).
+    pub beta_s_param: Option<String>,
     /// An absorbing layer's profile (kind `absorbing_layer`).
     pub layer: Option<AbsorbingLayer>,
     /// `cp` and `cs` are to be measured on the side's pack
@@ -344,7 +416,49 @@ pub struct Boundary {
     /// to more than the side).
     pub cp_measured: bool,
     pub cs_measured: bool,
+    /// No `rho`, `cp` or `cs` number is written: on a layered pack each
+    /// disk's dashpot takes its own material's (`by_material`).
+    pub per_material: bool,
+    /// (material, rho, cp, cs) of each material the side's pack holds,
+    /// put in by `demwave::measure::resolve` when `per_material` and the
+    /// pack is layered; a disk of a material not listed takes `rho`, `cp`, `cs`.
+    pub by_material: Vec<(usize, f64, f64, f64)>,
     pub span: Span,
+}
+
+impl Boundary {
+    /// The density and speeds a disk of `material` is given.
+    pub fn impedance_of(&self, material: usize) -> (f64, f64, f64) {
+        self.by_material.iter().find(|e| e.0 == material).map_or((self.rho, self.cp, self.cs), |e| (e.1, e.2, e.3))
+    }
+}
+
+/// What an input boundary's waves are (`motion = ...`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum InputMotion {
+    /// The wave coming in: the boundary lets in `2 c v_in` and absorbs
+    /// what comes back.
+    Incident,
+    /// A motion recorded on rock outcrop, twice the incident wave (the
+    /// free surface doubles it): halved into the incident wave.
+    Outcrop,
+    /// The total motion at the boundary's depth: the boundary disks are
+    /// moved with it (a rigid base, which reflects what comes down).
+    Within,
+}
+
+impl InputMotion {
+    pub const NAMES: &'static [&'static str] = &["incident", "outcrop", "within"];
+    pub fn name(self) -> &'static str {
+        Self::NAMES[self as usize]
+    }
+    /// The incident wave's share of the input.
+    pub fn incident_share(self) -> f64 {
+        match self {
+            InputMotion::Outcrop => 0.5,
+            _ => 1.0,
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -359,10 +473,14 @@ pub enum Quantity {
     Kinetic,
     Strain,
     Energy,
+    /// Acceleration: the velocity's change over the step just taken (the
+    /// integrator's own update, every force and dashpot in it).
+    Ax,
+    Ay,
 }
 
 impl Quantity {
-    pub const NAMES: &'static [&'static str] = &["vx", "vy", "ux", "uy", "fx", "fy", "spin", "kinetic", "strain", "energy"];
+    pub const NAMES: &'static [&'static str] = &["vx", "vy", "ux", "uy", "fx", "fy", "spin", "kinetic", "strain", "energy", "ax", "ay"];
     pub fn parse(s: &str) -> Option<Quantity> {
         use Quantity::*;
         Some(match s {
@@ -376,6 +494,8 @@ impl Quantity {
             "kinetic" => Kinetic,
             "strain" => Strain,
             "energy" => Energy,
+            "ax" => Ax,
+            "ay" => Ay,
             _ => return None,
         })
     }
@@ -392,6 +512,10 @@ pub enum MonitorTarget {
     Point([f64; 2]),
     Group(usize),
     Global,
+    /// The outcrop motion of a side's input (twice its incident wave):
+    /// what the input would do to the ground's free surface, the
+    /// reference of a site's amplification.
+    Outcrop(Side),
 }
 
 #[derive(Clone, Debug)]
@@ -493,6 +617,8 @@ pub struct Scene {
     pub params: Vec<(String, ParamValue)>,
     pub materials: Vec<Material>,
     pub packs: Vec<Pack>,
+    /// Materials by region inside the packs, in declaration order.
+    pub regions: Vec<Region>,
     pub groups: Vec<Group>,
     pub waves: Vec<Wave>,
     pub fixes: Vec<Fix>,

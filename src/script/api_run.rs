@@ -31,6 +31,15 @@ pub struct RunData {
 #[derive(Clone)]
 pub struct RunHandle(pub Rc<RunData>);
 
+/// The named columns of a run's histories, for the post calculations.
+fn histories_of(rec: &Recorder, names: &[&str]) -> Result<crate::post::Histories, String> {
+    let mut cols = Vec::new();
+    for n in names {
+        cols.push(rec.column(n).ok_or_else(|| format!("unknown monitor quantity `{n}`"))?.to_vec());
+    }
+    Ok(crate::post::Histories { t: rec.t.clone(), names: names.iter().map(|n| n.to_string()).collect(), cols })
+}
+
 pub fn value_text(v: &Dynamic) -> String {
     if let Ok(f) = v.as_float() {
         format!("{f}")
@@ -119,6 +128,24 @@ pub fn register_run_api(engine: &mut Engine, sandbox: Sandbox, guard: Rc<Guard>)
     engine.register_fn("history", |r: &mut RunHandle, name: &str| -> Fallible<Array> {
         Ok(to_array(column(Some(&r.0.recorder), name)?.iter().copied()))
     });
+    // The engineer's outputs on a run value: #{period: [...], psa: [...]}
+    // and #{frequency: [...], amplification: [...]} (docs/site_response.md).
+    engine.register_fn("spectrum", |r: &mut RunHandle, name: &str, damping: f64| -> Fallible<Map> {
+        let h = histories_of(&r.0.recorder, &[name])?;
+        let s = crate::post::spectrum(&h, name, damping, &crate::signal::spectra::default_periods())?;
+        Ok(Map::from_iter([
+            ("period".into(), Dynamic::from_array(to_array(s.period))),
+            ("psa".into(), Dynamic::from_array(to_array(s.psa))),
+        ]))
+    });
+    engine.register_fn("transfer", |r: &mut RunHandle, from: &str, to: &str, smoothing: f64| -> Fallible<Map> {
+        let h = histories_of(&r.0.recorder, &[from, to])?;
+        let t = crate::post::amplification(&h, from, to, (smoothing != 0.0).then_some(smoothing))?;
+        Ok(Map::from_iter([
+            ("frequency".into(), Dynamic::from_array(to_array(t.frequency))),
+            ("amplification".into(), Dynamic::from_array(to_array(t.amplification))),
+        ]))
+    });
     engine.register_get("t", |r: &mut RunHandle| to_array(r.0.recorder.t.iter().copied()));
     engine.register_get("names", |r: &mut RunHandle| -> Array { r.0.recorder.names.iter().map(|n| Dynamic::from(n.clone())).collect() });
     engine.register_fn("disk_peaks", |r: &mut RunHandle, name: &str| -> Fallible<Dynamic> {
@@ -132,6 +159,14 @@ pub fn register_run_api(engine: &mut Engine, sandbox: Sandbox, guard: Rc<Guard>)
     engine.register_get("steps", |r: &mut RunHandle| r.0.summary["steps"].as_i64().unwrap_or(0));
     engine.register_get("dt", |r: &mut RunHandle| r.0.summary["dt"].as_f64().unwrap_or(0.0));
     engine.register_get("out", |r: &mut RunHandle| r.0.out.clone().map(Dynamic::from).unwrap_or(Dynamic::UNIT));
+    let sb = sandbox.clone();
+    engine.register_fn("save_text", move |path: &str, text: &str| -> Fallible<()> {
+        let p = sb.writable(path)?;
+        if let Some(dir) = p.parent() {
+            std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
+        }
+        crate::io::summary::write_atomic(&p, text).map_err(|e| e.into())
+    });
     let sb = sandbox;
     engine.register_fn("save_csv", move |path: &str, header: Array, rows: Array| -> Fallible<()> {
         let p = sb.writable(path)?;

@@ -8,7 +8,7 @@ use rhai::{Dynamic, Map, Scope};
 use super::engine::{new_engine, EngineOptions};
 use super::errors::render_eval_error;
 use super::sandbox::Guard;
-use crate::scene::{BoundaryKind, Scene, Side};
+use crate::scene::{BoundaryKind, MonitorTarget, Scene, Selector, Side};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Method {
@@ -18,10 +18,20 @@ pub enum Method {
     Secant,
 }
 
+/// Which dashpot a calibration tunes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Component {
+    /// beta_p, against a normal input (`input`).
+    Normal,
+    /// beta_s, against a shear input (`input_s`).
+    Shear,
+}
+
 pub struct Request {
     pub scene: PathBuf,
     pub sets: Vec<(String, String)>,
     pub side: Side,
+    pub component: Component,
     pub monitor: String,
     pub eps: f64,
     pub method: Method,
@@ -54,6 +64,37 @@ fn wave_peak(scene: &Scene, w: usize) -> f64 {
     (0..=n).map(|k| scene.waves[w].value(scene.run.duration * k as f64 / n as f64).abs()).fold(0.0, f64::max)
 }
 
+/// Refuses a monitor that is not on the calibrated side: the ratio
+/// compares the side's own disk with the input, and a disk elsewhere sees
+/// the wave after the ground has changed it (a layer, a cavity, spreading).
+fn monitor_on_side(scene: &Scene, side: Side, name: &str) -> Result<(), String> {
+    let monitor = name.split('.').next().unwrap_or(name);
+    let Some(m) = scene.monitors.iter().find(|m| m.name == monitor) else { return Ok(()) };
+    let axis = side.normal_axis();
+    let outward = side.normal()[axis] > 0.0;
+    let edge = scene.packs.iter().map(|p| if outward { p.region[axis + 2] } else { p.region[axis] });
+    let edge = if outward { edge.fold(f64::NEG_INFINITY, f64::max) } else { edge.fold(f64::INFINITY, f64::min) };
+    let reach = scene
+        .packs
+        .iter()
+        .map(|p| 2.0 * if p.pattern == crate::scene::Pattern::A { p.radius } else { p.r_min * p.lambda })
+        .fold(0.0, f64::max);
+    let on_side = match &m.target {
+        MonitorTarget::Point(p) => (p[axis] - edge).abs() <= reach,
+        MonitorTarget::Group(g) => matches!(&scene.groups[*g].selector, Selector::Side(s) if *s == side),
+        _ => false,
+    };
+    if on_side {
+        Ok(())
+    } else {
+        Err(format!(
+            "{}: monitor `{monitor}` is not on the {} side (a point within a disk diameter, {reach:.4} m, of the side's edge, or the side's group): the calibration compares the side's own disk with the input",
+            scene.path,
+            side.name()
+        ))
+    }
+}
+
 /// Errors are bad input (exit 2) unless a run failed.
 pub fn calibrate(req: &Request) -> Result<Calibration, String> {
     let scene = crate::lang::load(&req.scene, &req.sets).map_err(|(d, text)| d.render(&req.scene.to_string_lossy(), &text))?;
@@ -67,10 +108,15 @@ pub fn calibrate(req: &Request) -> Result<Calibration, String> {
     if !matches!(b.kind, BoundaryKind::Viscous | BoundaryKind::ViscousSpring) {
         return Err(format!("{}: the {side} boundary is not viscous (set it to viscous or viscous_spring to calibrate it)", scene.path));
     }
-    let param = b.beta_p_param.clone().ok_or_else(|| {
-        format!("{}: the {side} boundary's beta_p is not written as a param (write `beta_p = NAME` with `param NAME = ...`)", scene.path)
+    let (beta, param, input_wave) = match req.component {
+        Component::Normal => ("beta_p", b.beta_p_param.clone(), b.input_n),
+        Component::Shear => ("beta_s", b.beta_s_param.clone(), b.input_s),
+    };
+    let param = param.ok_or_else(|| {
+        format!("{}: the {side} boundary's {beta} is not written as a param (write `{beta} = NAME` with `param NAME = ...`)", scene.path)
     })?;
-    let input = b.input_n.is_some();
+    let input = input_wave.is_some();
+    monitor_on_side(&scene, req.side, &req.monitor)?;
     let names: Vec<String> = scene.monitors.iter().flat_map(|m| m.record.iter().map(move |q| format!("{}.{}", m.name, q.name()))).collect();
     if !names.contains(&req.monitor) {
         let hint = crate::lang::diag::closest(&req.monitor, names.iter().map(|s| s.as_str()))
@@ -82,7 +128,7 @@ pub fn calibrate(req: &Request) -> Result<Calibration, String> {
         Some(m) => m,
         None => {
             let waves: Vec<usize> = if input {
-                b.input_n.into_iter().collect()
+                input_wave.into_iter().collect()
             } else {
                 scene
                     .drives
@@ -165,11 +211,23 @@ pub fn write_outputs(c: &Calibration, dir: &Path) -> Result<(), String> {
     let last = peaks.last().map(|p| p.0).unwrap_or(1.0).max(first + 1.0);
     let target = [(first, m_in), (last, m_in)];
     let tmp = dir.join("calibration.partial.png");
+    let title = format!("Calibration of {}: boundary peak per run", c.param);
     crate::io::plot::line_plot(
         &tmp,
+        &crate::io::plot::Axes::new(&title, "iteration (run)", "boundary disk peak velocity (m/s)"),
         &[
-            crate::io::plot::Series { points: &peaks, color: plotters::style::RGBColor(200, 30, 30), markers: true },
-            crate::io::plot::Series { points: &target, color: plotters::style::RGBColor(60, 60, 60), markers: false },
+            crate::io::plot::Series {
+                points: &peaks,
+                color: plotters::style::RGBColor(200, 30, 30),
+                markers: true,
+                label: "M_out, boundary peak",
+            },
+            crate::io::plot::Series {
+                points: &target,
+                color: plotters::style::RGBColor(60, 60, 60),
+                markers: false,
+                label: "M_in, input peak (target)",
+            },
         ],
     )?;
     std::fs::rename(&tmp, dir.join("calibration.png")).map_err(|e| e.to_string())

@@ -232,7 +232,7 @@ pub fn markdown(points: &[Point], broadband: &[(Bound, Vec<(f64, f64)>)], comman
 
 /// Writes study.csv, broadband.csv, the plots and the markdown report.
 pub fn write_all(points: &[Point], broadband: &[(Bound, Vec<(f64, f64)>)], dir: &Path, doc: &Path, command: &str) -> Result<(), String> {
-    use crate::io::plot::{line_plot, Series};
+    use crate::io::plot::{line_plot, Axes, Series};
     use plotters::style::RGBColor;
     std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
     crate::io::summary::write_atomic(&dir.join("study.csv"), &csv(points))?;
@@ -244,7 +244,7 @@ pub fn write_all(points: &[Point], broadband: &[(Bound, Vec<(f64, f64)>)], dir: 
     }
     crate::io::summary::write_atomic(&dir.join("broadband.csv"), &bb)?;
     let colors = [RGBColor(30, 30, 30), RGBColor(200, 30, 30), RGBColor(30, 120, 200), RGBColor(30, 160, 60), RGBColor(150, 60, 170)];
-    // Reflection (log10) against disks per wavelength (log10), bar, Pattern A:
+    // Reflection against disks per wavelength (log-log), bar, Pattern A:
     // fixed, viscous, calibrated, consistent mass, a layer one wavelength wide.
     let plotted = [Bound::Fixed, Bound::Viscous, Bound::Calibrated, Bound::ConsistentMass, Bound::Layer(2)];
     let per_bound: Vec<Vec<(f64, f64)>> = plotted
@@ -253,20 +253,35 @@ pub fn write_all(points: &[Point], broadband: &[(Bound, Vec<(f64, f64)>)], dir: 
             points
                 .iter()
                 .filter(|p| p.case == "bar" && p.pattern == "A" && p.boundary == b && p.safety == DEFAULT_SAFETY)
-                .map(|p| (p.disks_per_wavelength.log10(), p.reflection_ratio.max(1e-6).log10()))
+                .map(|p| (p.disks_per_wavelength, p.reflection_ratio.max(1e-6)))
                 .collect()
         })
         .collect();
-    let series: Vec<Series> = per_bound.iter().zip(colors).map(|(p, c)| Series { points: p, color: c, markers: true }).collect();
-    line_plot(&dir.join("reflection_vs_resolution.png"), &series)?;
+    let series: Vec<Series> = per_bound
+        .iter()
+        .zip(colors)
+        .zip(plotted)
+        .map(|((p, c), b)| Series { points: p, color: c, markers: true, label: b.name() })
+        .collect();
+    let reflection = "reflected / incident peak (-)";
+    let axes = Axes {
+        x_log: true,
+        y_log: true,
+        ..Axes::new("Reflection against resolution: bar, Pattern A", "resolution (disks per wavelength)", reflection)
+    };
+    line_plot(&dir.join("reflection_vs_resolution.png"), &axes, &series)?;
     // Error against wall time, Pareto front as a line.
-    let all: Vec<(f64, f64)> = points.iter().map(|p| (p.wall_seconds.max(1e-4).log10(), p.reflection_ratio.max(1e-6).log10())).collect();
+    let all: Vec<(f64, f64)> = points.iter().map(|p| (p.wall_seconds.max(1e-4), p.reflection_ratio.max(1e-6))).collect();
     let front: Vec<(f64, f64)> = pareto(points).iter().map(|&i| all[i]).collect();
-    let cloud: Vec<Series> =
-        all.iter().map(|p| Series { points: std::slice::from_ref(p), color: RGBColor(120, 120, 120), markers: true }).collect();
+    let cloud: Vec<Series> = all
+        .iter()
+        .map(|p| Series { points: std::slice::from_ref(p), color: RGBColor(120, 120, 120), markers: true, label: "every run" })
+        .collect();
     let mut s2 = cloud;
-    s2.push(Series { points: &front, color: RGBColor(200, 30, 30), markers: true });
-    line_plot(&dir.join("error_vs_cost.png"), &s2)?;
+    s2.push(Series { points: &front, color: RGBColor(200, 30, 30), markers: true, label: "Pareto front" });
+    let axes =
+        Axes { x_log: true, y_log: true, ..Axes::new("Reflection against cost: every run of the study", "wall time (s)", reflection) };
+    line_plot(&dir.join("error_vs_cost.png"), &axes, &s2)?;
     if let Some(parent) = doc.parent() {
         std::fs::create_dir_all(parent).map_err(|e| e.to_string())?;
     }

@@ -101,6 +101,12 @@ impl Outcome<'_> {
         String::from_utf8_lossy(&self.out.stderr).into_owned()
     }
 
+    /// Exit code 0.
+    pub fn succeeds(self) {
+        assert_eq!(self.out.status.code(), Some(0), "expected success\nstderr:\n{}", self.stderr());
+        let _ = std::fs::remove_dir_all(&self.case.dir);
+    }
+
     /// Exit code 2, no panic, and every fragment in stderr.
     pub fn fails_with(self, fragments: &[&str]) {
         let stderr = self.stderr();

@@ -2,18 +2,15 @@
 //! monitor, callback, run) into their scene structures.
 
 use super::Checker;
-use crate::io::files::{self, ReadAccess};
 use crate::lang::ast::Block;
 use crate::lang::diag::{num, Diag, Span};
 use crate::lang::fields::{keyword, number, numbers, reference, Fields};
-use crate::lang::limits::MAX_TABLE_BYTES;
 use crate::lang::units::Dim;
 use crate::lang::value::{Quantity as Q, Value, ValueKind};
 use crate::scene::*;
 
 /// Seeds from 0 to 2^53 - 1: every one of them a distinct number.
 const MAX_SEED: f64 = 9_007_199_254_740_992.0;
-use std::path::Path;
 
 const BLOCK_FIELDS_MATERIAL: &[&str] = &["density", "disk_density", "E_c", "kappa", "friction"];
 const BLOCK_FIELDS_BOND: &[&str] = &["E_b", "kappa", "radius_mult", "tensile_strength", "shear_strength"];
@@ -34,6 +31,8 @@ const BLOCK_FIELDS_PACK: &[&str] = &[
     "periodic",
     "bonds",
     "bond_gap",
+    "interface",
+    "bonded_to",
 ];
 const BLOCK_FIELDS_BOUNDARY: &[&str] = &[
     "kind",
@@ -45,6 +44,7 @@ const BLOCK_FIELDS_BOUNDARY: &[&str] = &[
     "input",
     "input_s",
     "consistent_mass",
+    "motion",
     "alpha_n",
     "alpha_s",
     "L",
@@ -53,7 +53,7 @@ const BLOCK_FIELDS_BOUNDARY: &[&str] = &[
     "damping_max",
     "power",
 ];
-const BLOCK_FIELDS_MONITOR: &[&str] = &["at", "group", "record", "every", "per_disk_peaks"];
+const BLOCK_FIELDS_MONITOR: &[&str] = &["at", "group", "outcrop", "record", "every", "per_disk_peaks"];
 const BLOCK_FIELDS_RUN: &[&str] = &["duration", "dt", "safety", "damping", "skin", "force_dt"];
 const BOUNDARY_KINDS: &[&str] = &["free", "fixed", "viscous", "viscous_spring", "free_field", "absorbing_layer"];
 const SIDES: &[&str] = &["left", "right", "bottom", "top"];
@@ -112,7 +112,8 @@ impl Checker {
         Ok(Material { name, density, e_c, kappa, friction, bond, span: b.span })
     }
 
-    pub(super) fn pack(&self, b: &Block, materials: &[Material]) -> Result<Pack, Diag> {
+    /// A pack, and the names of the packs it is declared bonded to (`bonded_to`).
+    pub(super) fn pack(&self, b: &Block, materials: &[Material]) -> Result<(Pack, Vec<(String, Span)>), Diag> {
         let name = b.name.as_ref().map(|n| n.name.clone()).unwrap_or_else(|| "pack".into());
         let mut f = Fields::new(b, &self.env, format!("pack `{name}`"))?;
         let material = match f.value("material")? {
@@ -263,31 +264,53 @@ impl Checker {
             return Err(Diag::at(b.span, format!("bonds = true, but material `{}` has no bond block", materials[material].name)));
         }
         let bond_gap = f.positive("bond_gap", Dim::LENGTH, Some(0.05 * r_min), true)?;
+        let interface = match f.value("interface")? {
+            Some(v) => match keyword(&v, &["weaker", "stronger"], "interface bond")?.as_str() {
+                "stronger" => InterfaceBond::Stronger,
+                _ => InterfaceBond::Weaker,
+            },
+            None => InterfaceBond::Weaker,
+        };
+        let bonded_to = match f.list("bonded_to")? {
+            Some(list) => list.iter().map(|v| reference(v, "pack")).collect::<Result<Vec<_>, _>>()?,
+            None => Vec::new(),
+        };
+        if !bonds && !bonded_to.is_empty() {
+            return Err(Diag::at(
+                bonded_to[0].1,
+                format!("pack `{name}` has no bonds (`bonds = false` or a material without a bond block), so it bonds to no other pack"),
+            ));
+        }
         f.finish(BLOCK_FIELDS_PACK)?;
         let size = (region[2] - region[0]).min(region[3] - region[1]);
         if 2.0 * r_min * lambda > size {
             return Err(Diag::at(b.span, format!("the largest disk (diameter {}) does not fit in the box", 2.0 * r_min * lambda)));
         }
-        Ok(Pack {
-            name,
-            material,
-            pattern,
-            region,
-            radius,
-            spacing,
-            r_min,
-            lambda,
-            seed,
-            brick,
-            origin,
-            rows,
-            row_radius,
-            holes,
-            periodic,
-            bonds,
-            bond_gap,
-            span: b.span,
-        })
+        Ok((
+            Pack {
+                name,
+                material,
+                pattern,
+                region,
+                radius,
+                spacing,
+                r_min,
+                lambda,
+                seed,
+                brick,
+                origin,
+                rows,
+                row_radius,
+                holes,
+                periodic,
+                bonds,
+                bond_gap,
+                interface,
+                bonded_to: Vec::new(),
+                span: b.span,
+            },
+            bonded_to,
+        ))
     }
 
     pub(super) fn selector(&self, v: &Value) -> Result<Selector, Diag> {
@@ -309,53 +332,6 @@ impl Checker {
                     .or_help("a group is all, side(left), box(x0, y0, x1, y1) or nearest(x, y)".into())),
             },
             _ => Err(Diag::at(v.span, "expected a group selector: all, side(left), box(x0, y0, x1, y1) or nearest(x, y)")),
-        }
-    }
-
-    pub(super) fn wave(&self, v: &Value) -> Result<WaveShape, Diag> {
-        let ValueKind::Call(n, args) = &v.kind else {
-            return Err(Diag::at(v.span, "expected a waveform: raised_cosine(M, T), lamb(P0, T), table(\"file.csv\") or constant(v)"));
-        };
-        let period = |a: &Value| -> Result<f64, Diag> {
-            let t = number(a, Dim::TIME, "the period T")?;
-            if t <= 0.0 {
-                return Err(Diag::at(a.span, "the period T must be positive"));
-            }
-            Ok(t)
-        };
-        let amp = |a: &Value| -> Result<f64, Diag> {
-            match &a.kind {
-                ValueKind::Num(q) => Ok(q.v),
-                _ => Err(Diag::at(a.span, "expected a number for the amplitude")),
-            }
-        };
-        match (n.as_str(), args.len()) {
-            ("raised_cosine", 2) => Ok(WaveShape::RaisedCosine { peak: amp(&args[0])?, period: period(&args[1])? }),
-            ("lamb", 2) => Ok(WaveShape::Lamb { amplitude: amp(&args[0])?, period: period(&args[1])? }),
-            ("constant", 1) => Ok(WaveShape::Constant(amp(&args[0])?)),
-            ("ricker", 2) => {
-                let f0 = number(&args[1], Dim::FREQUENCY, "the peak frequency")?;
-                if f0 <= 0.0 {
-                    return Err(Diag::at(args[1].span, "the peak frequency must be positive"));
-                }
-                Ok(WaveShape::Ricker { peak: amp(&args[0])?, frequency: f0 })
-            }
-            ("table", 1) | ("table", 2) => {
-                let (file, span) = match &args[0].kind {
-                    ValueKind::Str(s) => (s.clone(), args[0].span),
-                    _ => return Err(Diag::at(args[0].span, "table takes a file name in quotes, e.g. table(\"input.csv\")")),
-                };
-                let scale = if args.len() == 2 { amp(&args[1])? } else { 1.0 };
-                let (t, mut vals) =
-                    read_table(&self.access, &self.dir.join(&file)).map_err(|m| Diag::at(span, format!("table `{file}`: {m}")))?;
-                vals.iter_mut().for_each(|x| *x *= scale);
-                Ok(WaveShape::Table { t, v: vals })
-            }
-            _ => Err(Diag::at(v.span, format!("unknown waveform `{n}` with {} argument(s)", args.len()))
-                .suggest(n, ["raised_cosine", "lamb", "table", "constant", "ricker"])
-                .or_help(
-                    "waveforms: raised_cosine(M, T), lamb(P0, T), ricker(peak, f0), table(\"file.csv\"[, scale]), constant(v)".into(),
-                )),
         }
     }
 
@@ -465,6 +441,8 @@ impl Checker {
                 BoundaryKind::FreeField
             }
         };
+        let written = |f: &Fields, key: &str| f.has(key) && f.peek_word(key).as_deref() != Some("measured");
+        let per_material = !written(&f, "rho") && !written(&f, "cp") && !written(&f, "cs");
         let rho = f.positive("rho", Dim::DENSITY, Some(mat.nominal_density()), false)?;
         // `measured` (or left out where eq. 11 is only an estimate: cp on a
         // random pack, cs on every pack): measured on the side's pack before
@@ -474,10 +452,22 @@ impl Checker {
         let (cs, cs_measured) = speed(&mut f, "cs", cs_eq11, true)?;
         // The param behind beta_p, if it is one: `demwave calibrate` sets it.
         let beta_p_param = f.peek_word("beta_p").filter(|w| self.env.values.contains_key(w));
+        let beta_s_param = f.peek_word("beta_s").filter(|w| self.env.values.contains_key(w));
         let beta_p = f.positive("beta_p", Dim::NONE, Some(1.0), true)?;
         let beta_s = f.positive("beta_s", Dim::NONE, Some(1.0), true)?;
         let input_n = f.value("input")?.map(|v| find_wave(&v)).transpose()?;
         let input_s = f.value("input_s")?.map(|v| find_wave(&v)).transpose()?;
+        let motion = match f.value("motion")? {
+            Some(v) if input_n.is_none() && input_s.is_none() => {
+                return Err(Diag::at(v.span, "`motion` says what the boundary's input is: give an `input` or `input_s` wave"))
+            }
+            Some(v) => match keyword(&v, InputMotion::NAMES, "input motion")?.as_str() {
+                "outcrop" => InputMotion::Outcrop,
+                "within" => InputMotion::Within,
+                _ => InputMotion::Incident,
+            },
+            None => InputMotion::Incident,
+        };
         let consistent_mass = f.boolean("consistent_mass", false)?;
         // Spring fields are read on every kind (and used by viscous_spring
         // only), so `--set` can switch a scene's boundary kind.
@@ -512,13 +502,17 @@ impl Checker {
             rho,
             input_n,
             input_s,
+            motion,
             beta_p_param,
+            beta_s_param,
             consistent_mass,
             spring,
             layer,
             // Only a side with dashpots uses them.
             cp_measured: cp_measured && has_dashpots,
             cs_measured: cs_measured && has_dashpots,
+            per_material,
+            by_material: Vec::new(),
             span: b.span,
         })
     }
@@ -526,8 +520,16 @@ impl Checker {
     pub(super) fn monitor(&self, b: &Block, find_group: &dyn Fn(&str, Span) -> Result<usize, Diag>) -> Result<Monitor, Diag> {
         let name = self.block_name(b, "monitor")?;
         let mut f = Fields::new(b, &self.env, format!("monitor `{name}`"))?;
+        let outcrop = f.value("outcrop")?;
         let target = match (f.value("at")?, f.value("group")?) {
             (Some(_), Some(g)) => return Err(Diag::at(g.span, "a monitor takes `at` or `group`, not both")),
+            (a, g) if outcrop.is_some() && (a.is_some() || g.is_some()) => {
+                return Err(Diag::at(a.or(g).unwrap().span, "a monitor takes `outcrop`, `at` or `group`, one of them"))
+            }
+            (None, None) if outcrop.is_some() => {
+                let v = outcrop.unwrap();
+                MonitorTarget::Outcrop(Side::parse(&keyword(&v, SIDES, "side")?).unwrap())
+            }
             (Some(at), None) => {
                 let p = numbers(&at, 2, Dim::LENGTH, "at (x, y)")?;
                 MonitorTarget::Point([p[0], p[1]])
@@ -546,6 +548,14 @@ impl Checker {
         for v in &rec {
             let q = Quantity::parse(&keyword(v, Quantity::NAMES, "monitor quantity")?).unwrap();
             let global = matches!(target, MonitorTarget::Global);
+            if matches!(target, MonitorTarget::Outcrop(_))
+                && !matches!(q, Quantity::Vx | Quantity::Vy | Quantity::Ux | Quantity::Uy | Quantity::Ax | Quantity::Ay)
+            {
+                return Err(Diag::at(
+                    v.span,
+                    format!("an outcrop monitor records the input's motion (vx, vy, ux, uy, ax, ay), not `{}`", q.name()),
+                ));
+            }
             if q.is_energy() != global {
                 let m = if global {
                     format!("`{}` needs a disk: give `at = (x, y)` or `group = NAME`", q.name())
@@ -647,44 +657,4 @@ impl Checker {
         f.finish(BLOCK_FIELDS_RUN)?;
         Ok(Run { duration, dt, damping, skin, span: b.span })
     }
-}
-
-/// A two-column CSV (t, value), optional header line, t increasing.
-fn read_table(access: &ReadAccess, path: &Path) -> Result<(Vec<f64>, Vec<f64>), String> {
-    let bytes = access.read(path, MAX_TABLE_BYTES).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    let text = files::utf8(bytes).map_err(|e| {
-        let (line, col) = crate::lang::diag::line_col(&e.lossy, e.offset);
-        format!("line {line}, column {col}: byte 0x{:02X} is not UTF-8 text", e.byte)
-    })?;
-    let mut t = Vec::new();
-    let mut v = Vec::new();
-    for (i, line) in text.lines().enumerate() {
-        let line = line.trim();
-        if line.is_empty() || line.starts_with('#') {
-            continue;
-        }
-        let cols: Vec<&str> = line.split([',', ';', '\t']).map(|c| c.trim()).collect();
-        let parsed: Option<Vec<f64>> = cols.iter().map(|c| c.parse::<f64>().ok()).collect();
-        match parsed {
-            None if t.is_empty() && i == 0 => continue, // header
-            None => return Err(format!("line {}: `{line}` is not two numbers", i + 1)),
-            Some(p) if p.len() != 2 => return Err(format!("line {}: expected 2 columns (t, value), found {}", i + 1, p.len())),
-            Some(p) => {
-                if !p[0].is_finite() || !p[1].is_finite() {
-                    return Err(format!("line {}: NaN or infinity", i + 1));
-                }
-                if let Some(&last) = t.last() {
-                    if p[0] <= last {
-                        return Err(format!("line {}: time must increase", i + 1));
-                    }
-                }
-                t.push(p[0]);
-                v.push(p[1]);
-            }
-        }
-    }
-    if t.len() < 2 {
-        return Err("needs at least two rows".into());
-    }
-    Ok((t, v))
 }

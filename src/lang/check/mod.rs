@@ -15,6 +15,8 @@ use crate::scene::*;
 
 mod blocks;
 pub(crate) mod layer;
+mod region;
+mod wave;
 
 /// `--set NAME=VALUE` overrides, in command-line order.
 pub type Overrides = [(String, String)];
@@ -55,7 +57,7 @@ pub fn check(path: &str, text: &str, overrides: &Overrides) -> Result<Scene, Dia
 fn check_with(path: &str, text: &str, overrides: &Overrides, access: &ReadAccess) -> Result<Scene, Diag> {
     let statements = parse_scene(text)?;
     let dir = Path::new(path).parent().map(|p| p.to_path_buf()).unwrap_or_default();
-    let mut c = Checker { env: Env::default(), dir, scene_path: path.to_string(), access: access.clone() };
+    let mut c = Checker { env: Env::default(), dir, scene_path: path.to_string(), access: access.clone(), text: text.to_string() };
     let params = c.params(&statements, overrides)?;
     c.rest(&statements, params, text)
 }
@@ -66,6 +68,8 @@ struct Checker {
     scene_path: String,
     /// What the scene's own file references (tables, scripts) may read.
     access: ReadAccess,
+    /// The scene's text, for messages that point at a second place.
+    text: String,
 }
 
 fn duplicate(kind: &str, name: &str, span: Span) -> Diag {
@@ -118,7 +122,14 @@ impl Checker {
 
     fn apply_override(&self, name: &str, default: &Value, text: &str) -> Result<Value, Diag> {
         let err = |m: String| Diag::bare(format!("--set {name}={text}: {m}"));
-        let expr = parse_expression(text).map_err(err)?;
+        // A text param takes text that is no expression as it is (a file
+        // name: `--set record_file=../records/rec.AT2`).
+        let expr = match (parse_expression(text), &default.kind) {
+            (Err(_), ValueKind::Str(_)) => {
+                return Ok(Value { kind: ValueKind::Str(text.to_string()), span: default.span, word: None });
+            }
+            (parsed, _) => parsed.map_err(err)?,
+        };
         let mut v = eval(&expr, &self.env).map_err(|d| err(d.message))?;
         v.span = default.span;
         match (&default.kind, &mut v.kind) {
@@ -184,6 +195,13 @@ impl Checker {
                 }
             }
         }
+        for b in get("wave") {
+            let w = self.wave_block(b)?;
+            if waves.iter().any(|x| x.name == w.name) {
+                return Err(duplicate("wave", &w.name, w.span));
+            }
+            waves.push(w);
+        }
         let find_group = |name: &str, span: Span| -> Result<usize, Diag> {
             groups
                 .iter()
@@ -199,13 +217,18 @@ impl Checker {
         };
 
         let mut packs = Vec::new();
+        let mut bonded_names = Vec::new();
         for b in get("pack") {
-            let p = self.pack(b, &materials)?;
+            let (p, names) = self.pack(b, &materials)?;
             if packs.iter().any(|x: &Pack| x.name == p.name) {
                 return Err(duplicate("pack", &p.name, b.name.as_ref().map(|n| n.span).unwrap_or(b.span)));
             }
             packs.push(p);
+            bonded_names.push(names);
         }
+        region::bond_packs(&mut packs, &bonded_names)?;
+        let regions = get("region").into_iter().map(|b| self.region(b, &materials, &packs)).collect::<Result<Vec<_>, _>>()?;
+        region::check_bonds(&regions, &materials, &packs)?;
         if packs.len() > 1 && packs.iter().any(|p| p.periodic.contains(&true)) {
             return Err(Diag::at(packs[1].span, "a periodic pack must be the scene's only pack (the period is the pack's)"));
         }
@@ -216,6 +239,8 @@ impl Checker {
 
         let mut fixes = Vec::new();
         let mut gravity = None;
+        let mut gravity_span = Span::default();
+        let mut no_static: Option<Span> = None;
         for s in statements {
             match s {
                 Statement::Fix { group, dofs, span } => {
@@ -240,6 +265,20 @@ impl Checker {
                     }
                     let g = numbers(&vals[0], 2, Dim::ACCEL, "gravity")?;
                     gravity = Some([g[0], g[1]]);
+                    gravity_span = *span;
+                }
+                Statement::StaticSetting { values, span } => {
+                    let vals: Vec<Value> = values.iter().map(|e| eval(e, &self.env)).collect::<Result<_, _>>()?;
+                    if vals.len() != 1 || vals[0].word.as_deref() != Some("none") {
+                        return Err(Diag::at(
+                            *span,
+                            "`static = none` is the only setting of `static`; a static stage is a block: `static { steps = 20000 }`",
+                        ));
+                    }
+                    if no_static.is_some() {
+                        return Err(Diag::at(*span, "`static = none` is given twice"));
+                    }
+                    no_static = Some(*span);
                 }
                 _ => {}
             }
@@ -322,6 +361,20 @@ impl Checker {
             }
             [_, b, ..] => return Err(Diag::at(b.span, "only one static block is allowed")),
         };
+        match (&static_stage, no_static, gravity) {
+            (Some(st), Some(none), _) => {
+                let (line, col) = super::diag::line_col(text, none.start);
+                return Err(Diag::at(st.span, format!("a static block, but `static = none` at {line}:{col}: give one of them")));
+            }
+            (None, None, Some(g)) if g != [0.0, 0.0] => {
+                return Err(Diag::at(
+                    gravity_span,
+                    "gravity without a static stage: the ground would start unstressed and sag under its own weight during the dynamic stage, a motion no input caused",
+                )
+                .with_help("add `static { }` to bring the model to equilibrium under gravity first, or write `static = none` if the sag is wanted"));
+            }
+            _ => {}
+        }
 
         let run = match get("run").as_slice() {
             [] => return Err(Diag::bare("the scene has no run block").with_help("add e.g. `run { duration = 1 s }`")),
@@ -345,10 +398,6 @@ impl Checker {
                     "a free-field boundary builds its column from the model's pack: the scene must have one pack",
                 ));
             }
-            if let Some(st) = &static_stage {
-                return Err(Diag::at(st.span, "a static stage with free-field boundaries is not supported in this version")
-                    .with_help("the free-field column would need its own static stage and reactions; run the dynamic stage from rest"));
-            }
         }
 
         Ok(Scene {
@@ -357,6 +406,7 @@ impl Checker {
             params,
             materials,
             packs,
+            regions,
             groups,
             waves,
             fixes,

@@ -1,5 +1,8 @@
 //! Input waveforms: the paper's raised-cosine pulse (eq. 12), the Lamb pulse
-//! (eq. 19) and tables.
+//! (eq. 19), the Ricker wavelet, tables, and ground motions given as data
+//! (`record`: read, converted, filtered, integrated and baseline-corrected).
+
+pub mod record;
 
 use crate::scene::{Wave, WaveShape};
 
@@ -55,6 +58,51 @@ impl Wave {
             WaveShape::Table { t: ts, v } => table(t, ts, v),
             WaveShape::Constant(c) => *c,
             WaveShape::Ricker { peak, frequency } => ricker(t, *peak, *frequency),
+            WaveShape::Motion(m) => m.velocity(t),
+        }
+    }
+
+    /// The wave times `k` (an outcrop motion's incident half).
+    pub fn scaled(&self, k: f64) -> Wave {
+        let mut w = self.clone();
+        if k == 1.0 {
+            return w;
+        }
+        match &mut w.shape {
+            WaveShape::RaisedCosine { peak, .. } | WaveShape::Ricker { peak, .. } => *peak *= k,
+            WaveShape::Lamb { amplitude, .. } => *amplitude *= k,
+            WaveShape::Constant(c) => *c *= k,
+            WaveShape::Table { v, .. } => v.iter_mut().for_each(|x| *x *= k),
+            WaveShape::Motion(m) => {
+                for x in m.acc.iter_mut().chain(m.vel.iter_mut()).chain(m.disp.iter_mut()) {
+                    *x *= k;
+                }
+            }
+        }
+        w
+    }
+
+    /// Time derivative at `t` (the acceleration of a velocity wave): exact
+    /// for a ground motion, a central difference otherwise.
+    pub fn derivative(&self, t: f64) -> f64 {
+        match &self.shape {
+            WaveShape::Motion(m) => m.acceleration(t - self.delay),
+            WaveShape::Constant(_) => 0.0,
+            _ => {
+                let h = 1e-6 * self.time_scale();
+                (self.value(t + h) - self.value(t - h)) / (2.0 * h)
+            }
+        }
+    }
+
+    /// A time over which the wave changes (for difference steps).
+    fn time_scale(&self) -> f64 {
+        match &self.shape {
+            WaveShape::RaisedCosine { period, .. } | WaveShape::Lamb { period, .. } => *period,
+            WaveShape::Ricker { frequency, .. } => 1.0 / frequency,
+            WaveShape::Table { t, .. } => t.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min),
+            WaveShape::Motion(m) => m.h,
+            WaveShape::Constant(_) => 1.0,
         }
     }
 
@@ -62,6 +110,7 @@ impl Wave {
     pub fn integral(&self, t: f64) -> f64 {
         match &self.shape {
             WaveShape::RaisedCosine { peak, period } => raised_cosine_integral(t - self.delay, *peak, *period),
+            WaveShape::Motion(m) => m.displacement(t - self.delay),
             _ => {
                 // Trapezoid on a fine grid: used only where an exact form is missing.
                 let n = 2000;

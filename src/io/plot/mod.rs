@@ -1,0 +1,366 @@
+//! PNG line plots (plotters, bitmap backend). The machine has no font
+//! guaranteed, so every piece of text (title, axis titles, tick labels,
+//! legend) is drawn with the built-in bitmap font of `font.rs`.
+
+mod font;
+mod ticks;
+
+use std::path::{Path, PathBuf};
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+pub use font::text_width;
+use font::GLYPH_H;
+use ticks::{Scale, Ticks};
+
+/// Image size in pixels.
+pub const WIDTH: u32 = 800;
+pub const HEIGHT: u32 = 500;
+
+/// Scale of tick labels, axis titles and legend text (10x14 pixel capitals).
+const TEXT: i32 = 2;
+/// Scale of the title, drawn bold.
+const TITLE: i32 = 2;
+const TICK: i32 = 6;
+const MINOR_TICK: i32 = 3;
+const INK: RGBColor = RGBColor(20, 20, 20);
+const GRID: RGBColor = RGBColor(228, 228, 228);
+
+pub struct Series<'a> {
+    pub points: &'a [(f64, f64)],
+    pub color: RGBColor,
+    pub markers: bool,
+    /// The legend's text; empty keeps the series out of the legend. Series
+    /// with the same label and colour share one entry.
+    pub label: &'a str,
+}
+
+/// Titles and scales. `Axes { y_log: true, ..Axes::new(..) }` for a log axis.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Axes<'a> {
+    pub title: &'a str,
+    pub x_label: &'a str,
+    pub y_label: &'a str,
+    pub x_log: bool,
+    pub y_log: bool,
+}
+
+impl<'a> Axes<'a> {
+    /// Linear axes with these titles.
+    pub fn new(title: &'a str, x_label: &'a str, y_label: &'a str) -> Self {
+        Axes { title, x_label, y_label, x_log: false, y_log: false }
+    }
+}
+
+type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
+
+fn err<E: std::fmt::Display>(e: E) -> String {
+    e.to_string()
+}
+
+/// How text is drawn: left to right, the same in bold (each pixel one
+/// wider), or turned 90 degrees counter-clockwise to read bottom to top.
+#[derive(Clone, Copy, PartialEq)]
+enum Pen {
+    Plain,
+    Bold,
+    Up,
+}
+
+/// Draws `s` with the top-left corner of its box at `(x, y)`.
+fn text(area: &Area, s: &str, x: i32, y: i32, scale: i32, pen: Pen) -> Result<(), String> {
+    let w = text_width(s, scale);
+    let wide = if pen == Pen::Bold { scale + 1 } else { scale };
+    for (px, py) in font::pixels(s) {
+        let (x0, y0) = if pen == Pen::Up { (x + py * scale, y + w - (px + 1) * scale) } else { (x + px * scale, y + py * scale) };
+        for dy in 0..scale {
+            for dx in 0..wide {
+                area.draw_pixel((x0 + dx, y0 + dy), &INK).map_err(err)?;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The largest scale (at most `max`, at least 1) at which `s` fits in `room`.
+fn fit_scale(s: &str, max: i32, room: i32) -> i32 {
+    (1..=max).rev().find(|&k| text_width(s, k) <= room).unwrap_or(1)
+}
+
+/// Every `k`-th label, the smallest `k` for which neighbours keep `gap`
+/// pixels apart; `spans` are the labels' (start, end) along the axis.
+fn label_stride(spans: &[(i32, i32)], gap: i32) -> usize {
+    (1..=spans.len().max(1))
+        .find(|&k| {
+            let kept: Vec<&(i32, i32)> = spans.iter().step_by(k).collect();
+            kept.windows(2).all(|w| w[1].0 - w[0].1 >= gap || w[0].0 - w[1].1 >= gap)
+        })
+        .unwrap_or(1)
+}
+
+/// Pixel frame of the data: left, right, top, bottom.
+#[derive(Clone, Copy)]
+struct Frame {
+    l: i32,
+    r: i32,
+    t: i32,
+    b: i32,
+}
+
+impl Frame {
+    fn px(&self, xs: &Scale, v: f64) -> i32 {
+        (self.l as f64 + xs.frac(v) * (self.r - self.l) as f64).round() as i32
+    }
+    fn py(&self, ys: &Scale, v: f64) -> i32 {
+        (self.b as f64 - ys.frac(v) * (self.b - self.t) as f64).round() as i32
+    }
+}
+
+/// Writes an 800x500 PNG of the series, axis ranges from the data. Points
+/// that are not finite, or not positive on a log axis, are skipped (a line
+/// breaks there). The PNG is rendered under a temporary name in the same
+/// folder and renamed over `path` once complete.
+pub fn line_plot(path: &Path, axes: &Axes, series: &[Series]) -> Result<(), String> {
+    let usable = |p: &(f64, f64)| ticks::usable(p.0, axes.x_log) && ticks::usable(p.1, axes.y_log);
+    let all: Vec<(f64, f64)> = series.iter().flat_map(|s| s.points.iter().copied()).filter(usable).collect();
+    if all.is_empty() {
+        return Err("nothing to plot".into());
+    }
+    let xs = Scale::fit(all.iter().map(|p| p.0), axes.x_log);
+    let ys = Scale::fit(all.iter().map(|p| p.1), axes.y_log);
+    let tmp = partial_path(path);
+    let done = render(&tmp, axes, series, &xs, &ys)
+        .and_then(|()| std::fs::File::open(&tmp).and_then(|f| f.sync_all()).map_err(err))
+        .and_then(|()| std::fs::rename(&tmp, path).map_err(err));
+    if let Err(e) = done {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(format!("cannot write {}: {e}", path.display()));
+    }
+    Ok(())
+}
+
+/// `.NAME.partial-PID.png` beside `path` (the encoder picks PNG by extension).
+fn partial_path(path: &Path) -> PathBuf {
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "plot".into());
+    path.with_file_name(format!(".{name}.partial-{}.png", std::process::id()))
+}
+
+/// The frame and ticks for these scales, outside in: title, axis titles,
+/// tick labels, tick marks.
+fn layout(axes: &Axes, xs: &Scale, ys: &Scale) -> (Frame, Ticks, Ticks) {
+    let (w, h) = (WIDTH as i32, HEIGHT as i32);
+    let (xt, yt) = (Ticks::of(xs), Ticks::of(ys));
+    let top = if axes.title.is_empty() { 20 } else { 14 + GLYPH_H * TITLE + 12 };
+    let y_tick_w = yt.major.iter().map(|(_, l)| text_width(l, TEXT)).max().unwrap_or(0);
+    let y_title_h = if axes.y_label.is_empty() { 0 } else { GLYPH_H * TEXT + 12 };
+    let x_title_h = if axes.x_label.is_empty() { 0 } else { GLYPH_H * TEXT + 10 };
+    let last_x_w = xt.major.last().map(|(_, l)| text_width(l, TEXT)).unwrap_or(0);
+    let f = Frame {
+        l: 10 + y_title_h + y_tick_w + 6 + TICK,
+        r: w - (last_x_w / 2 + 8).max(24),
+        t: top,
+        b: h - (10 + x_title_h + 7 * TEXT + 5 + TICK),
+    };
+    (f, xt, yt)
+}
+
+/// Pixels the data covers: markers, and points every few pixels along lines.
+fn ink(series: &[Series], f: Frame, xs: &Scale, ys: &Scale) -> Vec<(i32, i32)> {
+    let mut ink = Vec::new();
+    for s in series {
+        for run in runs(s, xs, ys) {
+            let pts: Vec<(i32, i32)> = run.iter().map(|p| (f.px(xs, p.0), f.py(ys, p.1))).collect();
+            ink.extend(pts.iter().copied());
+            for w in pts.windows(2) {
+                let (dx, dy) = (w[1].0 - w[0].0, w[1].1 - w[0].1);
+                let n = (dx.abs().max(dy.abs()) / 4).max(1);
+                ink.extend((1..n).map(|k| (w[0].0 + dx * k / n, w[0].1 + dy * k / n)));
+            }
+        }
+    }
+    ink
+}
+
+/// The series' stretches of usable points (a line breaks at the others).
+fn runs<'s>(s: &'s Series, xs: &Scale, ys: &Scale) -> impl Iterator<Item = &'s [(f64, f64)]> {
+    let (xl, yl) = (xs.log, ys.log);
+    s.points.split(move |p| !(ticks::usable(p.0, xl) && ticks::usable(p.1, yl))).filter(|r| !r.is_empty())
+}
+
+fn render(tmp: &Path, axes: &Axes, series: &[Series], xs: &Scale, ys: &Scale) -> Result<(), String> {
+    let (w, h) = (WIDTH as i32, HEIGHT as i32);
+    let legend = Legend::new(series);
+    let mut ys = *ys;
+    let (mut f, mut xt, mut yt) = layout(axes, xs, &ys);
+    // A legend that would hide data in every corner gets room above the data.
+    if let Some(lg) = &legend {
+        let room = (lg.h + 2 * INSET + 6) as f64 / (f.b - f.t) as f64;
+        if lg.place(f, &ink(series, f, xs, &ys)).1 > 0 && room < 0.5 {
+            ys.hi = ys.lo + (ys.hi - ys.lo) / (1.0 - room);
+            (f, xt, yt) = layout(axes, xs, &ys);
+        }
+    }
+    let ys = &ys;
+
+    let root = BitMapBackend::new(tmp, (WIDTH, HEIGHT)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let line = |pts: Vec<(i32, i32)>, c: RGBColor, width: u32| root.draw(&PathElement::new(pts, c.stroke_width(width))).map_err(err);
+    for &(v, _) in &xt.major {
+        let x = f.px(xs, v);
+        if x > f.l && x < f.r {
+            line(vec![(x, f.t), (x, f.b)], GRID, 1)?;
+        }
+    }
+    for &(v, _) in &yt.major {
+        let y = f.py(ys, v);
+        if y > f.t && y < f.b {
+            line(vec![(f.l, y), (f.r, y)], GRID, 1)?;
+        }
+    }
+
+    // Data: lines, then markers on top.
+    let to_px = |p: &(f64, f64)| (f.px(xs, p.0), f.py(ys, p.1));
+    for s in series {
+        for run in runs(s, xs, ys).filter(|r| r.len() > 1) {
+            line(run.iter().map(to_px).collect(), s.color, 2)?;
+        }
+    }
+    for s in series.iter().filter(|s| s.markers) {
+        for p in runs(s, xs, ys).flatten() {
+            root.draw(&Circle::new(to_px(p), 4, s.color.filled())).map_err(err)?;
+        }
+    }
+
+    // Frame, ticks and tick labels (thinned out if they would touch).
+    root.draw(&Rectangle::new([(f.l, f.t), (f.r, f.b)], INK.stroke_width(1))).map_err(err)?;
+    for &v in &xt.minor {
+        let x = f.px(xs, v);
+        line(vec![(x, f.b), (x, f.b + MINOR_TICK)], INK, 1)?;
+    }
+    for &v in &yt.minor {
+        let y = f.py(ys, v);
+        line(vec![(f.l - MINOR_TICK, y), (f.l, y)], INK, 1)?;
+    }
+    let x_spans: Vec<(i32, i32)> = xt
+        .major
+        .iter()
+        .map(|(v, l)| {
+            let x = f.px(xs, *v) - text_width(l, TEXT) / 2;
+            (x, x + text_width(l, TEXT))
+        })
+        .collect();
+    let x_stride = label_stride(&x_spans, 10);
+    for (k, ((v, l), span)) in xt.major.iter().zip(&x_spans).enumerate() {
+        let x = f.px(xs, *v);
+        line(vec![(x, f.b), (x, f.b + TICK)], INK, 1)?;
+        if k % x_stride == 0 {
+            text(&root, l, span.0, f.b + TICK + 5, TEXT, Pen::Plain)?;
+        }
+    }
+    let cap = 7 * TEXT;
+    let y_spans: Vec<(i32, i32)> = yt.major.iter().map(|(v, _)| (f.py(ys, *v) - cap / 2, f.py(ys, *v) - cap / 2 + cap)).collect();
+    let y_stride = label_stride(&y_spans, 6);
+    for (k, (v, l)) in yt.major.iter().enumerate() {
+        let y = f.py(ys, *v);
+        line(vec![(f.l - TICK, y), (f.l, y)], INK, 1)?;
+        if k % y_stride == 0 {
+            text(&root, l, f.l - TICK - 6 - text_width(l, TEXT), y - cap / 2, TEXT, Pen::Plain)?;
+        }
+    }
+
+    // Titles: centred on the frame, kept inside the image; long ones smaller.
+    let centred = |width: i32, mid: i32, room: i32| (mid - width / 2).clamp(8, (room - 8 - width).max(8));
+    if !axes.title.is_empty() {
+        let s = fit_scale(axes.title, TITLE, w - 20);
+        let tw = text_width(axes.title, s) + 1;
+        text(&root, axes.title, centred(tw, (f.l + f.r) / 2, w), 14 + (TITLE - s) * GLYPH_H / 2, s, Pen::Bold)?;
+    }
+    if !axes.x_label.is_empty() {
+        let s = fit_scale(axes.x_label, TEXT, w - 16);
+        let tw = text_width(axes.x_label, s);
+        text(&root, axes.x_label, centred(tw, (f.l + f.r) / 2, w), h - 10 - GLYPH_H * TEXT, s, Pen::Plain)?;
+    }
+    if !axes.y_label.is_empty() {
+        let s = fit_scale(axes.y_label, TEXT, f.b - f.t + 40);
+        let tw = text_width(axes.y_label, s);
+        text(&root, axes.y_label, 10, centred(tw, (f.t + f.b) / 2, h), s, Pen::Up)?;
+    }
+    if let Some(lg) = &legend {
+        let ((x, y), _) = lg.place(f, &ink(series, f, xs, ys));
+        lg.draw(&root, x, y)?;
+    }
+    root.present().map_err(err)
+}
+
+/// Gap between the legend and the frame.
+const INSET: i32 = 8;
+
+/// One entry per distinct (label, colour).
+struct Legend<'a> {
+    entries: Vec<&'a Series<'a>>,
+    scale: i32,
+    w: i32,
+    h: i32,
+}
+
+impl<'a> Legend<'a> {
+    const PAD: i32 = 8;
+    const SAMPLE: i32 = 30;
+    const GAP: i32 = 4;
+
+    fn new(series: &'a [Series<'a>]) -> Option<Legend<'a>> {
+        let mut entries: Vec<&Series> = Vec::new();
+        for s in series.iter().filter(|s| !s.label.is_empty()) {
+            if !entries.iter().any(|e| e.label == s.label && e.color == s.color) {
+                entries.push(s);
+            }
+        }
+        let n = entries.len() as i32;
+        let size = |scale: i32| {
+            let label_w = entries.iter().map(|e| text_width(e.label, scale)).max().unwrap_or(0);
+            (2 * Self::PAD + Self::SAMPLE + 8 + label_w, 2 * Self::PAD + n * GLYPH_H * scale + (n - 1) * Self::GAP)
+        };
+        // Too wide or too tall at the normal size: the small one.
+        let scale = if size(TEXT).0 <= WIDTH as i32 / 2 && size(TEXT).1 <= HEIGHT as i32 / 2 { TEXT } else { 1 };
+        let (w, h) = size(scale);
+        (n > 0).then_some(Legend { entries, scale, w, h })
+    }
+
+    /// The frame's corner hiding the fewest data pixels (top right first,
+    /// then top left, bottom right, bottom left), and how many it hides.
+    fn place(&self, f: Frame, ink: &[(i32, i32)]) -> ((i32, i32), usize) {
+        let (w, h) = (self.w, self.h);
+        let corners = [
+            (f.r - INSET - w, f.t + INSET),
+            (f.l + INSET, f.t + INSET),
+            (f.r - INSET - w, f.b - INSET - h),
+            (f.l + INSET, f.b - INSET - h),
+        ];
+        let hidden =
+            |&(x, y): &(i32, i32)| ink.iter().filter(|p| p.0 >= x - 5 && p.0 <= x + w + 5 && p.1 >= y - 5 && p.1 <= y + h + 5).count();
+        corners.iter().map(|c| (*c, hidden(c))).min_by_key(|c| c.1).unwrap_or((corners[0], 0))
+    }
+
+    fn draw(&self, root: &Area, x: i32, y: i32) -> Result<(), String> {
+        root.draw(&Rectangle::new([(x, y), (x + self.w, y + self.h)], WHITE.filled())).map_err(err)?;
+        root.draw(&Rectangle::new([(x, y), (x + self.w, y + self.h)], RGBColor(150, 150, 150).stroke_width(1))).map_err(err)?;
+        for (k, e) in self.entries.iter().enumerate() {
+            let row = y + Self::PAD + k as i32 * (GLYPH_H * self.scale + Self::GAP);
+            let mid = row + 7 * self.scale / 2;
+            let (x0, x1) = (x + Self::PAD, x + Self::PAD + Self::SAMPLE);
+            // A lone point (a scatter drawn point by point) shows no line.
+            if e.points.len() > 1 || !e.markers {
+                root.draw(&PathElement::new(vec![(x0, mid), (x1, mid)], e.color.stroke_width(2))).map_err(err)?;
+            }
+            if e.markers {
+                root.draw(&Circle::new(((x0 + x1) / 2, mid), 4, e.color.filled())).map_err(err)?;
+            }
+            text(root, e.label, x1 + 8, row, self.scale, Pen::Plain)?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests;

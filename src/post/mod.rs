@@ -1,0 +1,153 @@
+//! The engineer's outputs from a run's histories: response spectra
+//! (`demwave post spectra`) and Fourier amplification, the transfer
+//! function between two motions (`demwave post transfer`), as CSV and a
+//! labelled PNG. The same calculations serve the Rhai `run` value
+//! (`r.spectra(...)`, `r.transfer(...)`).
+
+pub mod histories;
+
+use std::path::Path;
+
+use crate::io::plot::{line_plot, Axes, Series};
+use crate::io::summary::write_atomic;
+use crate::signal::{spectra, transfer};
+
+pub use histories::Histories;
+
+/// A response spectrum: pseudo-spectral acceleration (m/s2) per period (s).
+#[derive(Clone, Debug)]
+pub struct Spectrum {
+    pub name: String,
+    pub period: Vec<f64>,
+    pub psa: Vec<f64>,
+}
+
+/// The damped response spectrum of the acceleration history `name`.
+pub fn spectrum(h: &Histories, name: &str, damping: f64, periods: &[f64]) -> Result<Spectrum, String> {
+    if !(0.0..1.0).contains(&damping) {
+        return Err(format!("the damping ratio must be from 0 to below 1, got {damping}"));
+    }
+    let (dt, acc) = h.uniform(name)?;
+    Ok(Spectrum { name: name.to_string(), period: periods.to_vec(), psa: spectra::psa(&acc, dt, periods, damping) })
+}
+
+/// The Fourier amplification from history `from` to history `to`,
+/// Konno-Ohmachi smoothed with bandwidth `b` (None: raw ratio).
+pub fn amplification(h: &Histories, from: &str, to: &str, b: Option<f64>) -> Result<transfer::Transfer, String> {
+    let (dt_a, a) = h.uniform(from)?;
+    let (dt_b, c) = h.uniform(to)?;
+    if (dt_a - dt_b).abs() > 1e-9 * dt_a {
+        return Err(format!(
+            "`{from}` and `{to}` are recorded at different intervals ({dt_a:e} s and {dt_b:e} s): record them with the same `every`"
+        ));
+    }
+    Ok(transfer::amplification_above(&a, &c, dt_a, b, INPUT_FLOOR))
+}
+
+/// The amplification is given where the base motion's Fourier amplitude is
+/// within 60 dB of its peak; elsewhere (beyond a record's band) the ratio
+/// would divide the model's noise by nothing, and is left empty.
+pub const INPUT_FLOOR: f64 = 1e-3;
+
+/// `spectra.csv` (`period` in s, then one PSA column in m/s2 per history)
+/// and `spectra.png`, in `dir`.
+pub fn write_spectra(dir: &Path, spectra: &[Spectrum], damping: f64) -> Result<(), String> {
+    let mut csv = String::from("period");
+    for s in spectra {
+        csv.push(',');
+        csv.push_str(&s.name);
+    }
+    csv.push('\n');
+    for k in 0..spectra[0].period.len() {
+        csv.push_str(&format!("{:e}", spectra[0].period[k]));
+        for s in spectra {
+            csv.push_str(&format!(",{:e}", s.psa[k]));
+        }
+        csv.push('\n');
+    }
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    write_atomic(&dir.join("spectra.csv"), &csv)?;
+    let points: Vec<Vec<(f64, f64)>> = spectra.iter().map(|s| s.period.iter().copied().zip(s.psa.iter().copied()).collect()).collect();
+    let series: Vec<Series> = points
+        .iter()
+        .zip(spectra)
+        .enumerate()
+        .map(|(k, (p, s))| Series { points: p, color: color(k), markers: false, label: &s.name })
+        .collect();
+    let title = format!("Pseudo-spectral acceleration, {} % damping", damping * 100.0);
+    let axes = Axes { title: &title, x_label: "period (s)", y_label: "PSA (m/s2)", x_log: true, y_log: false };
+    line_plot(&dir.join("spectra.png"), &axes, &series)
+}
+
+/// `transfer.csv` (`frequency` in Hz, `amplification`) and `transfer.png`, in `dir`.
+pub fn write_transfer(dir: &Path, t: &transfer::Transfer, from: &str, to: &str, b: Option<f64>) -> Result<(), String> {
+    let mut csv = String::from("frequency,amplification\n");
+    for (f, a) in t.frequency.iter().zip(&t.amplification) {
+        if a.is_finite() {
+            csv.push_str(&format!("{f:e},{a:e}\n"));
+        } else {
+            csv.push_str(&format!("{f:e},\n"));
+        }
+    }
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    write_atomic(&dir.join("transfer.csv"), &csv)?;
+    // Left empty where the input has no energy: the line breaks there.
+    let points: Vec<(f64, f64)> = t.frequency.iter().copied().zip(t.amplification.iter().copied()).collect();
+    let label = format!("{to} / {from}");
+    let title = match b {
+        Some(b) => format!("Fourier amplification, Konno-Ohmachi b = {b}"),
+        None => "Fourier amplification (unsmoothed)".to_string(),
+    };
+    let axes = Axes { title: &title, x_label: "frequency (Hz)", y_label: "amplification (-)", x_log: true, y_log: false };
+    line_plot(&dir.join("transfer.png"), &axes, &[Series { points: &points, color: color(0), markers: false, label: &label }])
+}
+
+fn color(k: usize) -> plotters::style::RGBColor {
+    const COLORS: [(u8, u8, u8); 6] = [(200, 30, 30), (30, 90, 200), (20, 140, 60), (150, 60, 170), (230, 130, 0), (60, 60, 60)];
+    let (r, g, b) = COLORS[k % COLORS.len()];
+    plotters::style::RGBColor(r, g, b)
+}
+
+/// `demwave post spectra RUN --monitor NAME ...`: the spectra of the
+/// named acceleration histories into `out` (default: the run folder);
+/// returns what to print.
+pub fn spectra_command(run: &Path, names: &[String], damping: f64, out: Option<&Path>) -> Result<String, String> {
+    let h = Histories::read(run)?;
+    let periods = spectra::default_periods();
+    let all: Vec<Spectrum> = names.iter().map(|n| spectrum(&h, n, damping, &periods)).collect::<Result<_, _>>()?;
+    let dir = out.map(Path::to_path_buf).unwrap_or_else(|| run_folder(run));
+    write_spectra(&dir, &all, damping)?;
+    let mut text = String::new();
+    for s in &all {
+        let (k, peak) = s.psa.iter().enumerate().fold((0, 0.0), |b, (k, &v)| if v > b.1 { (k, v) } else { b });
+        text.push_str(&format!("{}: peak PSA {peak:.4e} m/s2 at T = {:.4} s\n", s.name, s.period[k]));
+    }
+    text.push_str(&format!("spectra.csv and spectra.png in {}\n", dir.display()));
+    Ok(text)
+}
+
+/// `demwave post transfer RUN --from A --to B`.
+pub fn transfer_command(run: &Path, from: &str, to: &str, b: Option<f64>, out: Option<&Path>) -> Result<String, String> {
+    if let Some(b) = b.filter(|b| !(b.is_finite() && *b > 0.0)) {
+        return Err(format!("the Konno-Ohmachi bandwidth must be positive, got {b} (0 leaves the ratio unsmoothed)"));
+    }
+    let h = Histories::read(run)?;
+    let t = amplification(&h, from, to, b)?;
+    let dir = out.map(Path::to_path_buf).unwrap_or_else(|| run_folder(run));
+    write_transfer(&dir, &t, from, to, b)?;
+    let best = t
+        .frequency
+        .iter()
+        .zip(&t.amplification)
+        .filter(|p| p.1.is_finite())
+        .fold((0.0, 0.0), |m, (f, a)| if *a > m.1 { (*f, *a) } else { m });
+    Ok(format!("largest amplification {:.4} at {:.4} Hz; transfer.csv and transfer.png in {}\n", best.1, best.0, dir.display()))
+}
+
+fn run_folder(run: &Path) -> std::path::PathBuf {
+    if run.is_dir() {
+        run.to_path_buf()
+    } else {
+        run.parent().map(Path::to_path_buf).unwrap_or_default()
+    }
+}
