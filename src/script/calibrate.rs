@@ -135,7 +135,7 @@ pub fn calibrate(req: &Request) -> Result<Calibration, String> {
                     .iter()
                     .filter(|d| d.kind == crate::scene::DriveKind::Velocity)
                     .flat_map(|d| d.waves.iter().flatten().copied())
-                    .chain(scene.boundaries.iter().filter_map(|o| o.input_n))
+                    .chain(scene.boundaries.iter().filter_map(|o| if req.component == Component::Shear { o.input_s } else { o.input_n }))
                     .collect()
             };
             let m = waves.iter().map(|&w| wave_peak(&scene, w)).fold(0.0, f64::max);
