@@ -102,7 +102,8 @@ enum Command {
         /// Output folder (default out/study).
         #[arg(long)]
         out: Option<PathBuf>,
-        /// The markdown report (default docs/accuracy.md, docs/lateral.md).
+        /// The markdown report (default OUT/accuracy.md, OUT/lateral.md; the
+        /// tracked docs/accuracy.md and docs/lateral.md only when named here).
         #[arg(long)]
         doc: Option<PathBuf>,
     },
@@ -111,6 +112,17 @@ enum Command {
     Post {
         #[command(subcommand)]
         what: PostCommand,
+    },
+    /// Plot histories of a run against time as a PNG.
+    Plot {
+        /// The run's output folder (or its histories.csv).
+        run: PathBuf,
+        /// Histories to plot, e.g. P5.vx P4.vx.
+        #[arg(required = true)]
+        names: Vec<String>,
+        /// The PNG to write (default: RUN/plot.png).
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// Throughput and memory benchmarks on 1 and 2 threads.
     Bench {
@@ -222,6 +234,8 @@ struct CalibrateArgs {
 enum Failure {
     Input(String),
     Run(String),
+    /// SIGINT or SIGTERM stopped the run (exit 130, as a shell reports Ctrl-C).
+    Interrupted(String),
 }
 
 fn load(args: &SceneArgs) -> Result<Scene, Failure> {
@@ -269,7 +283,7 @@ fn main_inner(cli: Cli) -> Result<(), Failure> {
         Command::Run { scene, .. } | Command::Check { scene } | Command::Plan { scene } | Command::Measure { scene, .. } => scene.threads,
         Command::Calibrate(a) => a.scene.threads,
         Command::Script { threads, .. } | Command::Repl { threads, .. } => *threads,
-        Command::Study { .. } | Command::Post { .. } => None,
+        Command::Study { .. } | Command::Post { .. } | Command::Plot { .. } => None,
         // Each case makes its pool, in a process of its own.
         Command::Bench { .. } => return command(cli.command),
     };
@@ -290,6 +304,10 @@ fn command(command: Command) -> Result<(), Failure> {
             }
         }
         Command::Calibrate(a) => calibrate(a),
+        Command::Plot { run, names, out } => {
+            print!("{}", demwave::post::plot_command(&run, &names, out.as_deref()).map_err(|m| Failure::Input(format!("error: {m}\n")))?);
+            Ok(())
+        }
         Command::Post { what } => {
             let text = match what {
                 PostCommand::Spectra { run, monitor, damping, out } => {
@@ -370,6 +388,8 @@ fn command(command: Command) -> Result<(), Failure> {
             let s = load(&scene)?;
             let out = out.unwrap_or_else(|| default_out_dir(&s));
             let opts = RunOptions { out: Some(out.clone()), quiet };
+            // Ctrl-C and SIGTERM end the run at the end of a step, with its files.
+            demwave::io::interrupt::catch_signals().map_err(Failure::Run)?;
             let result = compile(&s).map_err(RunError::Input).and_then(|mut c| run_compiled(&s, &mut c, &opts));
             match result {
                 Ok(o) => {
@@ -389,6 +409,7 @@ fn command(command: Command) -> Result<(), Failure> {
                 Err(RunError::Input(d)) => Err(input_error(&s, d)),
                 Err(RunError::Failed(m)) => Err(Failure::Run(m)),
                 Err(RunError::Script(m)) => Err(Failure::Input(format!("{m}\n"))),
+                Err(RunError::Interrupted(m)) => Err(Failure::Interrupted(m)),
             }
         }
     }
@@ -516,30 +537,35 @@ fn calibrate(a: CalibrateArgs) -> Result<(), Failure> {
 
 fn study(what: &str, quick: bool, out: Option<PathBuf>, doc: Option<PathBuf>) -> Result<(), Failure> {
     use demwave::study::{self, lateral, Bound, Options};
+    // How the report says it was made (the command that remakes it).
+    let said = |base: &str| {
+        let quick = if quick { " --quick" } else { "" };
+        let doc = doc.as_ref().map(|d| format!(" --doc {}", d.display())).unwrap_or_default();
+        format!("{base}{quick}{doc}")
+    };
     let out = out.unwrap_or_else(|| PathBuf::from("out/study"));
     let start = std::time::Instant::now();
     let written = |n: usize, csv: &str, doc: &std::path::Path| {
         println!("{n} points in {:.0} s; {} and {} written", start.elapsed().as_secs_f64(), out.join(csv).display(), doc.display());
     };
     if what == "lateral" {
-        let doc = doc.unwrap_or_else(|| PathBuf::from("docs/lateral.md"));
+        // The tracked report only when asked for (`--doc docs/lateral.md`).
+        let doc = doc.clone().unwrap_or_else(|| out.join("lateral.md"));
         let points = lateral::sweep(quick, &mut |p| eprintln!("{}", p.line())).map_err(Failure::Run)?;
-        let command = if quick { "demwave study lateral --quick" } else { "demwave study lateral" };
-        lateral::write_all(&points, &out, &doc, command).map_err(Failure::Run)?;
+        lateral::write_all(&points, &out, &doc, &said("demwave study lateral")).map_err(Failure::Run)?;
         written(points.len(), "lateral.csv", &doc);
         return Ok(());
     }
     if what != "accuracy" {
         return Err(Failure::Input(format!("error: unknown study `{what}` (available: accuracy, lateral)\n")));
     }
-    let doc = doc.unwrap_or_else(|| PathBuf::from("docs/accuracy.md"));
+    let doc = doc.clone().unwrap_or_else(|| out.join("accuracy.md"));
     let points = study::sweep(&Options { quick }, &mut |p| eprintln!("{}", p.line())).map_err(Failure::Run)?;
     let mut bb = Vec::new();
     for b in [Bound::Viscous, Bound::Calibrated, Bound::ConsistentMass, Bound::ViscousSpring] {
         bb.push((b, study::broadband(b).map_err(Failure::Run)?));
     }
-    let command = if quick { "demwave study accuracy --quick" } else { "demwave study accuracy" };
-    study::write_all(&points, &bb, &out, &doc, command).map_err(Failure::Run)?;
+    study::write_all(&points, &bb, &out, &doc, &said("demwave study accuracy")).map_err(Failure::Run)?;
     written(points.len(), "study.csv", &doc);
     Ok(())
 }
@@ -687,6 +713,10 @@ fn main() -> ExitCode {
         Err(Failure::Run(m)) => {
             eprintln!("error: {m}");
             ExitCode::from(3)
+        }
+        Err(Failure::Interrupted(m)) => {
+            eprintln!("{m}");
+            ExitCode::from(130)
         }
     }
 }

@@ -21,7 +21,7 @@ fn scene(text: &str, tag: &str) -> demwave::scene::Scene {
 fn a_region_gives_its_material_to_the_disks_inside_and_bonds_across_with_the_weaker_bond() {
     for (pattern, interface, weaker) in [("A", "", true), ("B", "", true), ("A", "interface = stronger", false)] {
         let text = format!(
-            "{TWO_MATERIALS}pack g {{ material = rock  pattern = {pattern}  box = (0, 0, 10 m, 10 m)  radius = 0.25 m  r_min = 0.2 m  {interface} }}\n\
+            "{TWO_MATERIALS}pack g {{ material = rock  pattern = {pattern}  box = (0, 0, 10 m, 10 m)  radius = 0.25 m  r_min = 0.2 m  lambda = 1.5  seed = 1  {interface} }}\n\
              region soil_layer {{ material = soil  above = ((0, 6 m), (10 m, 6 m)) }}\n\
              run {{ duration = 0.01 s }}\n"
         );

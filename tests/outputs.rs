@@ -42,8 +42,14 @@ fn run_writes_csv_hdf5_and_summary_that_agree() {
     assert_eq!(x.len(), 4000);
     let scene_attr = h5::read_attr(&h5_path, "scene").unwrap().unwrap();
     assert!(scene_attr.contains("raised_cosine"));
-    let params = h5::read_attr(&h5_path, "params").unwrap().unwrap();
-    assert!(params.contains("length = 200"), "{params}");
+    // Typed attributes: numbers as numbers, each param in /params with its unit.
+    use demwave::io::h5::{read_group_attr, Attr};
+    assert!(matches!(read_group_attr(&h5_path, "", "dt").unwrap(), Some(Attr::Number(dt)) if dt > 0.0));
+    assert!(matches!(read_group_attr(&h5_path, "", "steps").unwrap(), Some(Attr::Integer(n)) if n > 0));
+    assert_eq!(read_group_attr(&h5_path, "params", "length").unwrap(), Some(Attr::Number(200.0)));
+    assert_eq!(read_group_attr(&h5_path, "params", "length.unit").unwrap(), Some(Attr::Text("m".into())));
+    assert_eq!(read_group_attr(&h5_path, "params", "cp.unit").unwrap(), Some(Attr::Text("m/s".into())));
+    assert_eq!(read_group_attr(&h5_path, "params", "right").unwrap(), Some(Attr::Text("viscous".into())));
 
     let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["particles"], 4000);
@@ -56,7 +62,10 @@ fn run_writes_csv_hdf5_and_summary_that_agree() {
     let py = std::process::Command::new("python3")
         .args([
             "-c",
-            &format!("import h5py; f = h5py.File('{}'); print(len(f['histories/P5.vx']), f['particles/x'].shape[0])", h5_path.display()),
+            &format!(
+                "import h5py; f = h5py.File('{}'); assert f.attrs['dt'] * 2 == 2 * float(f.attrs['dt']); assert f['params'].attrs['length'] == 200.0; print(len(f['histories/P5.vx']), f['particles/x'].shape[0])",
+                h5_path.display()
+            ),
         ])
         .output();
     if let Ok(py) = py {

@@ -125,7 +125,7 @@ material m {
   density = 2000 kg/m3  E_c = 2000 * 200^2  kappa = 1  friction = 0
   bond { E_b = 2000 * 200^2  kappa = 1  radius_mult = 1 }
 }
-pack p { pattern = B  box = (0, 0, 6.106 m, 30 m)  r_min = 0.2 m  lambda = 1.5  periodic = x }
+pack p { pattern = B  box = (0, 0, 6 m, 30 m)  r_min = 0.2 m  lambda = 1.5  seed = 1  periodic = x }
 wave sv = raised_cosine(0.1, 0.1 s)
 boundary bottom { kind = viscous  input_s = sv  beta_s = beta_s }
 monitor B { at = (3 m, 0.2 m)  record = vx }

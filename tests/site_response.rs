@@ -135,6 +135,15 @@ fn spectra_are_written_as_csv_with_a_period_column_and_a_labelled_png() {
     let at = |t: f64| rows.iter().min_by(|a, b| (a[0] - t).abs().total_cmp(&(b[0] - t).abs())).unwrap();
     assert!(at(0.2)[1] > 2.0 * at(0.2)[2], "surface {} rock {}", at(0.2)[1], at(0.2)[2]);
     assert!(std::fs::read(dir.join("spectra.png")).unwrap().starts_with(b"\x89PNG"));
+    // `demwave plot`: histories against time.
+    let png = dir.join("acc.png");
+    let (said, _) = demwave(&["plot", out, "surface.ax", "rock.ax", "--out", png.to_str().unwrap()]);
+    assert!(said.contains("acc.png written"), "{said}");
+    assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"));
+    let bad = Command::new(env!("CARGO_BIN_EXE_demwave")).args(["plot", out, "surface.axx"]).output().unwrap();
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert_eq!(bad.status.code(), Some(2), "{err}");
+    assert!(err.contains("no history `surface.axx`") && err.contains("did you mean `surface.ax`?"), "{err}");
 }
 
 #[test]

@@ -3,8 +3,9 @@
 //!
 //! Layout: `/histories/t` and one 1-D dataset per monitor quantity
 //! (chunked, unlimited, appended as the run goes); `/particles/{x,y,r,vx,vy,id}`
-//! at the end; root attributes with the scene text, params, dt, steps and
-//! the demwave version. The file is written under a `.partial` name and
+//! at the end; `/params` with one attribute a param (and its unit); root
+//! attributes, typed, with the scene text, dt, steps, t_end and the
+//! demwave version. The file is written under a `.partial` name and
 //! renamed only when complete (by the caller, together with the run's
 //! other outputs). While partial it stays self-consistent: each batch of
 //! rows goes into every history dataset in one atomic commit, so a kill at
@@ -14,6 +15,35 @@
 use std::path::{Path, PathBuf};
 
 use hdf5_pure::{AttrValue, File, FileBuilder, MaxExtent};
+
+/// A root attribute's value, typed as its readers expect it (h5py gives a
+/// number for a number: `f.attrs["dt"] * 2` is a product).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Attr {
+    Text(String),
+    Number(f64),
+    Integer(i64),
+}
+
+impl Attr {
+    fn value(&self) -> AttrValue {
+        match self {
+            Attr::Text(s) => AttrValue::String(s.clone()),
+            Attr::Number(v) => AttrValue::F64(*v),
+            Attr::Integer(i) => AttrValue::I64(*i),
+        }
+    }
+}
+
+/// A param as the file keeps it: in the group `/params`, one attribute a
+/// param (a number in SI, or its text), and `NAME.unit` beside a number
+/// (its SI unit; empty for a pure number).
+#[derive(Clone, Debug)]
+pub struct ParamAttr {
+    pub name: String,
+    pub value: Attr,
+    pub unit: String,
+}
 
 pub struct ResultFile {
     partial: PathBuf,
@@ -43,7 +73,7 @@ const CHUNK: u64 = 1024;
 
 impl ResultFile {
     /// `columns` are the history names after `t`.
-    pub fn create(target: &Path, columns: &[String], attrs: &[(String, String)]) -> Result<Self, String> {
+    pub fn create(target: &Path, columns: &[String], attrs: &[(String, Attr)], params: &[ParamAttr]) -> Result<Self, String> {
         let partial = super::summary::partial_name(target);
         let mut b = FileBuilder::new();
         {
@@ -53,8 +83,18 @@ impl ResultFile {
             }
             b.add_group(g.finish());
         }
+        {
+            let mut g = b.create_group("params");
+            for p in params {
+                g.set_attr(&p.name, p.value.value());
+                if matches!(p.value, Attr::Number(_)) {
+                    g.set_attr(&format!("{}.unit", p.name), AttrValue::String(p.unit.clone()));
+                }
+            }
+            b.add_group(g.finish());
+        }
         for (k, v) in attrs {
-            b.set_attr(k, AttrValue::String(v.clone()));
+            b.set_attr(k, v.value());
         }
         b.set_attr("complete", AttrValue::I64(0));
         b.write(&partial).map_err(|e| write_failed(&partial, e))?;
@@ -84,7 +124,7 @@ impl ResultFile {
     /// Writes the final particles and attributes and closes the file, still
     /// under its partial name: returns (partial, final) for the caller to
     /// rename once every output of the run is complete.
-    pub fn finish(self, p: &FinalParticles, attrs: &[(String, String)]) -> Result<(PathBuf, PathBuf), String> {
+    pub fn finish(self, p: &FinalParticles, attrs: &[(String, Attr)], complete: bool) -> Result<(PathBuf, PathBuf), String> {
         let ResultFile { partial, target, file, .. } = self;
         let err = |e| write_failed(&partial, e);
         let ids: Vec<i64> = (0..p.x.len() as i64).collect();
@@ -102,9 +142,9 @@ impl ResultFile {
             })
             .map_err(err)?;
         for (k, v) in attrs {
-            file.root().set_attr(k, AttrValue::String(v.clone())).map_err(err)?;
+            file.root().set_attr(k, v.value()).map_err(err)?;
         }
-        file.root().set_attr("complete", AttrValue::I64(1)).map_err(err)?;
+        file.root().set_attr("complete", AttrValue::I64(complete as i64)).map_err(err)?;
         file.close().map_err(err)?;
         Ok((partial, target))
     }
@@ -116,14 +156,30 @@ pub fn read_f64(path: &Path, dataset: &str) -> Result<Vec<f64>, String> {
     f.dataset(dataset).map_err(err)?.read_f64().map_err(err)
 }
 
+/// A root attribute as text (a number in its shortest form).
 pub fn read_attr(path: &Path, name: &str) -> Result<Option<String>, String> {
+    read_group_attr(path, "", name).map(|a| a.map(|a| attr_text(&a)))
+}
+
+/// An attribute of the root (`group` empty) or of a group, typed.
+pub fn read_group_attr(path: &Path, group: &str, name: &str) -> Result<Option<Attr>, String> {
     let f = File::open(path).map_err(err)?;
-    let attrs = f.root().attrs().map_err(err)?;
+    let g = if group.is_empty() { f.root() } else { f.group(group).map_err(err)? };
+    let attrs = g.attrs().map_err(err)?;
     Ok(attrs.get(name).map(|v| match v {
-        AttrValue::String(s) | AttrValue::AsciiString(s) => s.clone(),
-        AttrValue::I64(i) => i.to_string(),
-        other => format!("{other:?}"),
+        AttrValue::String(s) | AttrValue::AsciiString(s) => Attr::Text(s.clone()),
+        AttrValue::I64(i) => Attr::Integer(*i),
+        AttrValue::F64(x) => Attr::Number(*x),
+        other => Attr::Text(format!("{other:?}")),
     }))
+}
+
+fn attr_text(a: &Attr) -> String {
+    match a {
+        Attr::Text(s) => s.clone(),
+        Attr::Number(v) => format!("{v}"),
+        Attr::Integer(i) => i.to_string(),
+    }
 }
 
 #[cfg(test)]
@@ -135,18 +191,27 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         let target = dir.join("result.h5");
         let cols = vec!["P1.vx".to_string()];
-        let mut f = ResultFile::create(&target, &cols, &[("scene".into(), "text".into())]).unwrap();
+        let params = [
+            ParamAttr { name: "cp".into(), value: Attr::Number(400.0), unit: "m/s".into() },
+            ParamAttr { name: "kind".into(), value: Attr::Text("viscous".into()), unit: String::new() },
+        ];
+        let mut f = ResultFile::create(&target, &cols, &[("scene".into(), Attr::Text("text".into()))], &params).unwrap();
         f.append(&[0.0, 1.0], &[&[5.0, 6.0]]).unwrap();
         f.append(&[2.0], &[&[7.0]]).unwrap();
         assert!(!target.exists());
         let p = FinalParticles { x: &[1.0], y: &[2.0], r: &[0.5], vx: &[0.0], vy: &[0.0] };
-        let (partial, done) = f.finish(&p, &[("steps".into(), "3".into())]).unwrap();
+        let (partial, done) = f.finish(&p, &[("steps".into(), Attr::Integer(3)), ("dt".into(), Attr::Number(2.5e-4))], true).unwrap();
         assert!(!target.exists());
         std::fs::rename(partial, done).unwrap();
         assert_eq!(read_f64(&target, "histories/P1.vx").unwrap(), vec![5.0, 6.0, 7.0]);
         assert_eq!(read_f64(&target, "histories/t").unwrap(), vec![0.0, 1.0, 2.0]);
         assert_eq!(read_f64(&target, "particles/r").unwrap(), vec![0.5]);
         assert_eq!(read_attr(&target, "scene").unwrap().as_deref(), Some("text"));
+        assert_eq!(read_group_attr(&target, "", "steps").unwrap(), Some(Attr::Integer(3)));
+        assert_eq!(read_group_attr(&target, "", "dt").unwrap(), Some(Attr::Number(2.5e-4)));
+        assert_eq!(read_group_attr(&target, "params", "cp").unwrap(), Some(Attr::Number(400.0)));
+        assert_eq!(read_group_attr(&target, "params", "cp.unit").unwrap(), Some(Attr::Text("m/s".into())));
+        assert_eq!(read_group_attr(&target, "params", "kind").unwrap(), Some(Attr::Text("viscous".into())));
         assert_eq!(read_attr(&target, "steps").unwrap().as_deref(), Some("3"));
         std::fs::remove_dir_all(&dir).ok();
     }

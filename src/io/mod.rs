@@ -2,6 +2,7 @@
 
 pub mod files;
 pub mod h5;
+pub mod interrupt;
 pub mod plot;
 pub mod record;
 pub mod summary;

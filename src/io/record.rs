@@ -6,7 +6,7 @@ use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use super::h5::ResultFile;
+use super::h5::{Attr, ParamAttr, ResultFile};
 use crate::model::StepError;
 use crate::model::World;
 use crate::scene::{Quantity, Side, Wave};
@@ -142,13 +142,13 @@ impl Recorder {
     }
 
     /// Opens `histories.csv.partial` and `result.h5.partial` in `dir`.
-    pub fn open_files(&mut self, dir: &Path, attrs: &[(String, String)]) -> Result<(), String> {
+    pub fn open_files(&mut self, dir: &Path, attrs: &[(String, Attr)], params: &[ParamAttr]) -> Result<(), String> {
         let csv_target = dir.join("histories.csv");
         let csv_partial = super::summary::partial_name(&csv_target);
         let mut csv = BufWriter::new(File::create(&csv_partial).map_err(|e| format!("cannot create {}: {e}", csv_partial.display()))?);
         let header = std::iter::once("t".to_string()).chain(self.names.iter().cloned()).collect::<Vec<_>>().join(",");
         writeln!(csv, "{header}").map_err(|e| e.to_string())?;
-        let h5 = ResultFile::create(&dir.join("result.h5"), &self.names, attrs)?;
+        let h5 = ResultFile::create(&dir.join("result.h5"), &self.names, attrs, params)?;
         self.sinks = Some(Sinks { csv, csv_partial, csv_target, h5 });
         Ok(())
     }
@@ -259,7 +259,7 @@ impl Recorder {
     /// Completes the files (final particles into HDF5), still under their
     /// partial names: returns the (partial, final) pairs, for the run to
     /// rename once all its outputs are complete (io::commit_outputs).
-    pub fn finish(&mut self, w: &World, attrs: &[(String, String)]) -> Result<Vec<(PathBuf, PathBuf)>, StepError> {
+    pub fn finish(&mut self, w: &World, attrs: &[(String, Attr)], complete: bool) -> Result<Vec<(PathBuf, PathBuf)>, StepError> {
         self.flush()?;
         let Some(s) = self.sinks.take() else {
             return Ok(Vec::new());
@@ -269,7 +269,7 @@ impl Recorder {
         file.sync_all().map_err(write_err(&csv_partial))?;
         let d = &w.disks;
         let p = super::h5::FinalParticles { x: &d.x, y: &d.y, r: &d.r, vx: &d.vx, vy: &d.vy };
-        let h5 = h5.finish(&p, attrs).map_err(StepError::new)?;
+        let h5 = h5.finish(&p, attrs, complete).map_err(StepError::new)?;
         Ok(vec![(csv_partial, csv_target), h5])
     }
 

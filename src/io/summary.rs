@@ -18,7 +18,11 @@ pub struct RunFacts<'a> {
     /// The critical step, and the per-disk bound beside it.
     pub dt_limit: f64,
     pub dt_bound: f64,
+    /// Steps taken (fewer than planned when interrupted).
     pub steps: u64,
+    /// False when a signal stopped the run; `t_end` is where it stopped.
+    pub complete: bool,
+    pub t_end: f64,
     pub stage_seconds: Vec<(String, f64)>,
     pub neighbour_rebuilds: u64,
     pub static_steps: u64,
@@ -67,6 +71,8 @@ pub fn summary(scene: &Scene, c: &RunFacts, rec: &Recorder) -> Value {
         "dt_limit": c.dt_limit,
         "dt_bound": c.dt_bound,
         "steps": c.steps,
+        "complete": c.complete,
+        "t_end": c.t_end,
         "static_steps": static_steps,
         "static_unbalanced_ratio": if static_ratio.is_finite() { json!(static_ratio) } else { json!(null) },
         "threads": rayon::current_num_threads(),

@@ -36,6 +36,24 @@ impl Dim {
             None
         }
     }
+    /// The SI unit, as a file writes it: `m/s`, `kg/m3`, `Pa`; empty for a
+    /// pure number; kg, m, s powers otherwise.
+    pub fn si_unit(self) -> String {
+        let known = [
+            (Dim::NONE, ""),
+            (Dim::LENGTH, "m"),
+            (Dim::TIME, "s"),
+            (Dim::MASS, "kg"),
+            (Dim::VELOCITY, "m/s"),
+            (Dim::ACCEL, "m/s2"),
+            (Dim::DENSITY, "kg/m3"),
+            (Dim::PRESSURE, "Pa"),
+            (Dim::FORCE, "N"),
+            (Dim::FREQUENCY, "Hz"),
+        ];
+        known.iter().find(|(d, _)| *d == self).map(|(_, u)| u.to_string()).unwrap_or_else(|| self.to_string())
+    }
+
     pub fn name(self) -> String {
         let known = [
             (Dim::NONE, "dimensionless"),

@@ -131,7 +131,7 @@ pub fn run(scene: &Scene, pack: usize, pol: Polarisation) -> Result<Measured, St
     let (strip, probes, period) = strip_scene(scene, pack, pol);
     let o = crate::plan::run::run(&strip, &RunOptions { out: None, quiet: true }, &NoCallbacks).map_err(|e| match e {
         crate::plan::run::RunError::Input(d) => d.message,
-        crate::plan::run::RunError::Failed(m) | crate::plan::run::RunError::Script(m) => m,
+        crate::plan::run::RunError::Failed(m) | crate::plan::run::RunError::Script(m) | crate::plan::run::RunError::Interrupted(m) => m,
     })?;
     let r = &o.recorder;
     let (a, b) = (&r.cols[0], &r.cols[1]);

@@ -8,6 +8,8 @@ use std::time::Instant;
 use super::callbacks::CallbackBuilder;
 use super::compile::{compile, Compiled};
 use super::{Context, StepError};
+use crate::io::h5::{Attr, ParamAttr};
+use crate::io::interrupt;
 use crate::io::record::Recorder;
 use crate::io::summary;
 use crate::lang::diag::Diag;
@@ -29,6 +31,10 @@ pub enum RunError {
     Failed(String),
     /// A script callback failed (exit 2); the message has the script's line.
     Script(String),
+    /// SIGINT or SIGTERM stopped the run at the end of a step (exit 130):
+    /// what was recorded is written, marked incomplete; the message says
+    /// where it stopped and where the files are.
+    Interrupted(String),
 }
 
 pub struct Outcome {
@@ -42,16 +48,32 @@ pub fn default_out_dir(scene: &Scene) -> PathBuf {
     Path::new("out").join(scene.stem())
 }
 
-fn attrs(scene: &Scene, c: &Compiled, steps: u64) -> Vec<(String, String)> {
-    let params = scene.params.iter().map(|(k, v)| format!("{k} = {v}")).collect::<Vec<_>>().join("\n");
+fn attrs(scene: &Scene, c: &Compiled, steps: u64, t_end: f64) -> Vec<(String, Attr)> {
     vec![
-        ("scene".into(), scene.text.clone()),
-        ("scene_path".into(), scene.path.clone()),
-        ("params".into(), params),
-        ("dt".into(), format!("{:e}", c.dt)),
-        ("steps".into(), steps.to_string()),
-        ("demwave_version".into(), env!("CARGO_PKG_VERSION").to_string()),
+        ("scene".into(), Attr::Text(scene.text.clone())),
+        ("scene_path".into(), Attr::Text(scene.path.clone())),
+        ("dt".into(), Attr::Number(c.dt)),
+        ("steps".into(), Attr::Integer(steps as i64)),
+        ("t_end".into(), Attr::Number(t_end)),
+        ("demwave_version".into(), Attr::Text(env!("CARGO_PKG_VERSION").to_string())),
     ]
+}
+
+/// The params as `/params` holds them: numbers in SI with their unit, text as text.
+fn param_attrs(scene: &Scene) -> Vec<ParamAttr> {
+    scene
+        .params
+        .iter()
+        .enumerate()
+        .map(|(k, (name, v))| ParamAttr {
+            name: name.clone(),
+            value: match v {
+                crate::scene::ParamValue::Number(x) => Attr::Number(*x),
+                crate::scene::ParamValue::Text(t) => Attr::Text(t.clone()),
+            },
+            unit: scene.param_units.get(k).cloned().unwrap_or_default(),
+        })
+        .collect()
 }
 
 /// The static stage (if declared): `statics::settle` on the compiled model.
@@ -96,22 +118,28 @@ pub fn run_compiled(scene: &Scene, c: &mut Compiled, opts: &RunOptions) -> Resul
         for stale in ["histories.csv", "result.h5", "summary.json"] {
             let _ = std::fs::remove_file(dir.join(stale));
         }
-        recorder.open_files(dir, &attrs(scene, c, steps)).map_err(RunError::Failed)?;
+        recorder.open_files(dir, &attrs(scene, c, steps, scene.run.duration), &param_attrs(scene)).map_err(RunError::Failed)?;
     }
     if !c.monitors.is_empty() {
         recorder.record_initial(&c.world).map_err(failed)?;
     }
     let mut ctx = Context::new(Some(recorder));
-    let show = !opts.quiet && std::io::stderr().is_terminal();
-    let mut progress = Progress::new(show, steps);
+    let mut progress = Progress::new(!opts.quiet, std::io::stderr().is_terminal(), steps);
     let dyn_start = Instant::now();
     let warm = super::keep_warm::KeepWarm::start();
-    for s in 0..steps {
+    // A signal stops the run at the end of a step; no step is cut short.
+    let mut done = if interrupt::requested() { 0 } else { steps };
+    for s in 0..done {
         // Only the last step's records are read (the final world's forces).
         ctx.keep_records = s + 1 == steps;
         c.plan.step(&mut c.world, &mut ctx).map_err(failed)?;
         progress.tick(s + 1, c.world.t);
+        if interrupt::requested() {
+            done = s + 1;
+            break;
+        }
     }
+    let complete = done == steps;
     ctx.keep_records = true;
     drop(warm);
     progress.done();
@@ -120,14 +148,16 @@ pub fn run_compiled(scene: &Scene, c: &mut Compiled, opts: &RunOptions) -> Resul
     }
     let wall = dyn_start.elapsed().as_secs_f64();
     let mut recorder = ctx.recorder.take().unwrap();
-    let mut outputs = recorder.finish(&c.world, &attrs(scene, c, steps)).map_err(failed)?;
+    let mut outputs = recorder.finish(&c.world, &attrs(scene, c, done, c.world.t), complete).map_err(failed)?;
     let facts = summary::RunFacts {
         world: &c.world,
         packs: &c.packs,
         dt: c.dt,
         dt_limit: c.dt_limit,
         dt_bound: c.step.bound,
-        steps: c.steps,
+        steps: done,
+        complete,
+        t_end: c.world.t,
         stage_seconds: c.plan.stage_seconds(),
         neighbour_rebuilds: c.plan.counter("rebuilds"),
         static_steps,
@@ -143,40 +173,67 @@ pub fn run_compiled(scene: &Scene, c: &mut Compiled, opts: &RunOptions) -> Resul
         summary::commit_outputs(&outputs).map_err(RunError::Failed)?;
     }
     c.refresh_forces();
+    if !complete {
+        let at = format!("t = {:.6e} s, step {done} of {steps}", c.world.t);
+        return Err(RunError::Interrupted(match &opts.out {
+            Some(dir) => format!("interrupted at {at}: what was recorded is in {}, marked \"complete\": false", dir.display()),
+            None => format!("interrupted at {at}"),
+        }));
+    }
     // Moved, not copied: a copy would double the model's memory at the end.
     Ok(Outcome { recorder, world: std::mem::take(&mut c.world), summary, out: opts.out.clone() })
 }
 
+/// Progress on stderr: a bar redrawn on a terminal; off one (a log, a
+/// pipe), a line 2 s in and then every `LINE_EVERY`; nothing with `--quiet`.
 struct Progress {
-    show: bool,
+    bar: bool,
+    lines: bool,
     steps: u64,
     start: Instant,
     last: Instant,
     drawn: bool,
 }
 
+const LINE_EVERY: std::time::Duration = std::time::Duration::from_secs(10);
+
 impl Progress {
-    fn new(show: bool, steps: u64) -> Self {
-        Progress { show, steps, start: Instant::now(), last: Instant::now(), drawn: false }
+    fn new(show: bool, terminal: bool, steps: u64) -> Self {
+        Progress { bar: show && terminal, lines: show && !terminal, steps, start: Instant::now(), last: Instant::now(), drawn: false }
     }
     fn tick(&mut self, step: u64, t: f64) {
-        if !self.show || !step.is_multiple_of(64) {
+        if !(self.bar || self.lines) || !step.is_multiple_of(64) {
+            return;
+        }
+        let el = self.start.elapsed().as_secs_f64();
+        let frac = step as f64 / self.steps as f64;
+        let eta = el / frac.max(1e-9) - el;
+        if self.lines {
+            // The first line early (2 s in), then every LINE_EVERY.
+            let due = if self.drawn { LINE_EVERY } else { std::time::Duration::from_secs(2) };
+            if self.last.elapsed() >= due {
+                self.drawn = true;
+                self.last = Instant::now();
+                eprintln!(
+                    "progress: {:5.1} %, t = {t:.4e} s, step {step} of {}, {:.0} steps/s, eta {eta:.0} s",
+                    100.0 * frac,
+                    self.steps,
+                    step as f64 / el
+                );
+            }
             return;
         }
         // Only runs longer than a second get a bar.
-        if self.start.elapsed().as_secs_f64() < 1.0 || self.last.elapsed().as_millis() < 200 {
+        if el < 1.0 || self.last.elapsed().as_millis() < 200 {
             return;
         }
         self.last = Instant::now();
-        let frac = step as f64 / self.steps as f64;
-        let el = self.start.elapsed().as_secs_f64();
-        let eta = el / frac.max(1e-9) - el;
         let n = (frac * 30.0) as usize;
         eprint!("\r[{}{}] {:5.1}%  t = {:.4e} s  eta {:.0} s ", "#".repeat(n), " ".repeat(30 - n), 100.0 * frac, t, eta);
         self.drawn = true;
     }
     fn done(&self) {
-        if self.drawn {
+        if self.drawn && self.bar {
             eprintln!();
         }
     }

@@ -151,3 +151,40 @@ fn run_folder(run: &Path) -> std::path::PathBuf {
         run.parent().map(Path::to_path_buf).unwrap_or_default()
     }
 }
+
+/// The axis title of a history's quantity (the part after the dot).
+fn quantity_axis(name: &str) -> &'static str {
+    match name.rsplit('.').next().unwrap_or("") {
+        "vx" | "vy" => "velocity (m/s)",
+        "ux" | "uy" => "displacement (m)",
+        "ax" | "ay" => "acceleration (m/s2)",
+        "fx" | "fy" => "force (N)",
+        "spin" => "angular velocity (rad/s)",
+        "kinetic" | "strain" | "energy" => "energy (J)",
+        _ => "value (SI)",
+    }
+}
+
+/// `demwave plot RUN NAME...`: the histories against time, as a PNG
+/// (default `RUN/plot.png`).
+pub fn plot_command(run: &Path, names: &[String], out: Option<&Path>) -> Result<String, String> {
+    let h = Histories::read(run)?;
+    let mut points = Vec::new();
+    for n in names {
+        let col = h.column(n)?;
+        // Unrecorded rows (NaN) break the line.
+        points.push(h.t.iter().copied().zip(col.iter().copied()).collect::<Vec<_>>());
+    }
+    let axes_of: Vec<&str> = names.iter().map(|n| quantity_axis(n)).collect();
+    let y_label = if axes_of.iter().all(|a| *a == axes_of[0]) { axes_of[0] } else { "value (SI units of each history)" };
+    let target = out.map(Path::to_path_buf).unwrap_or_else(|| run_folder(run).join("plot.png"));
+    let folder = run_folder(run);
+    let title = format!(
+        "Histories of {}",
+        folder.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| folder.display().to_string())
+    );
+    let series: Vec<Series> =
+        points.iter().zip(names).enumerate().map(|(k, (p, n))| Series { points: p, color: color(k), markers: false, label: n }).collect();
+    line_plot(&target, &Axes { title: &title, x_label: "time (s)", y_label, x_log: false, y_log: false }, &series)?;
+    Ok(format!("{} written\n", target.display()))
+}

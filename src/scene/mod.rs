@@ -615,6 +615,8 @@ pub struct Scene {
     pub path: String,
     pub text: String,
     pub params: Vec<(String, ParamValue)>,
+    /// Each param's SI unit (`m/s`), empty for a pure number or text.
+    pub param_units: Vec<String>,
     pub materials: Vec<Material>,
     pub packs: Vec<Pack>,
     /// Materials by region inside the packs, in declaration order.

@@ -72,7 +72,7 @@ pub fn run_scene(h: &SceneHandle, out: Option<PathBuf>) -> Fallible<RunHandle> {
     match crate::plan::run::run(&resolved, &opts, &super::callback_stages::ScriptCallbacks) {
         Ok(o) => Ok(RunHandle(Rc::new(RunData { recorder: o.recorder, summary: o.summary, out: out.map(|p| p.display().to_string()) }))),
         Err(RunError::Input(d)) => Err(d.render(&scene.path, &scene.text).into()),
-        Err(RunError::Failed(m)) | Err(RunError::Script(m)) => Err(m.into()),
+        Err(RunError::Failed(m)) | Err(RunError::Script(m)) | Err(RunError::Interrupted(m)) => Err(m.into()),
     }
 }
 

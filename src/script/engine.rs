@@ -34,6 +34,9 @@ pub fn new_engine(o: &EngineOptions) -> Engine {
     e.on_progress(move |_ops| {
         if guard.exceeded_now() {
             Some(format!("wall-clock limit of {} s exceeded (an endless loop?)", guard.limit.get()).into())
+        } else if crate::io::interrupt::take_for_script() {
+            // Ctrl-C in the REPL: stop the command, not the session.
+            Some("interrupted (Ctrl-C)".into())
         } else {
             None
         }

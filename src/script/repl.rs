@@ -105,6 +105,13 @@ fn advance(s: &Session, n: u64) -> Fallible<()> {
         let stepped = st.compiled.plan.step(&mut st.compiled.world, &mut st.ctx);
         st.ctx.keep_records = true;
         stepped.map_err(|e| e.message)?;
+        // Ctrl-C: stop at the end of this step, the model intact.
+        if crate::io::interrupt::requested() {
+            crate::io::interrupt::clear();
+            st.compiled.refresh_forces();
+            let t = st.compiled.world.t;
+            return Err(format!("interrupted after {} of {n} steps, at t = {t:e} s; the model is as it stands (sim.t)", k + 1).into());
+        }
     }
     st.compiled.refresh_forces();
     Ok(())
@@ -292,7 +299,18 @@ impl Repl {
 
 /// Completion of API names, commands, and the loaded scene's params and groups.
 struct Completer {
+    /// Top-level words: commands, functions, params, groups.
     words: Rc<RefCell<Vec<String>>>,
+}
+
+/// What a session value (`sim.`) has: the model queries of callbacks and
+/// the session's own calls. A run value's (`peak`, `names`, ...) are not
+/// a session's.
+const SESSION_METHODS: &[&str] = &["advance", "run_to", "set", "reset", "params", "plan", "save"];
+
+fn session_methods() -> impl Iterator<Item = &'static str> {
+    let world = super::api_world::API_NAMES.iter().take_while(|n| **n != "scene").copied();
+    world.chain(SESSION_METHODS.iter().copied())
 }
 
 impl rustyline::completion::Completer for Completer {
@@ -300,7 +318,14 @@ impl rustyline::completion::Completer for Completer {
     fn complete(&self, line: &str, pos: usize, _: &rustyline::Context<'_>) -> rustyline::Result<(usize, Vec<String>)> {
         let start = line[..pos].rfind(|c: char| !(c.is_alphanumeric() || c == '_' || c == ':')).map(|i| i + 1).unwrap_or(0);
         let word = &line[start..pos];
-        let hits = self.words.borrow().iter().filter(|w| w.starts_with(word)).cloned().collect();
+        // After `NAME.`: the methods of a session; elsewhere the top-level words.
+        let mut hits: Vec<String> = if line[..start].ends_with('.') {
+            session_methods().filter(|w| w.starts_with(word)).map(str::to_string).collect()
+        } else {
+            self.words.borrow().iter().filter(|w| w.starts_with(word)).cloned().collect()
+        };
+        hits.sort();
+        hits.dedup();
         Ok((start, hits))
     }
 }
@@ -322,8 +347,8 @@ pub fn repl(scene: Option<&Path>, sets: &[(String, String)]) -> Result<usize, St
     }
     let words = Rc::new(RefCell::new(Vec::new()));
     let refresh_words = |r: &Repl, words: &Rc<RefCell<Vec<String>>>| {
-        let mut w: Vec<String> = super::api_world::API_NAMES.iter().map(|s| s.to_string()).collect();
-        w.extend([":help", ":load", ":params", ":plan", ":groups", ":quit", "sim", "advance", "load"].iter().map(|s| s.to_string()));
+        let mut w: Vec<String> = ["scene", "run", "load", "print", "save_csv", "save_text"].iter().map(|s| s.to_string()).collect();
+        w.extend([":help", ":load", ":params", ":plan", ":groups", ":quit", "sim"].iter().map(|s| s.to_string()));
         if let Ok(s) = r.session() {
             let st = s.0.borrow();
             w.extend(st.scene.params.iter().map(|(k, _)| k.clone()));
@@ -333,6 +358,10 @@ pub fn repl(scene: Option<&Path>, sets: &[(String, String)]) -> Result<usize, St
     };
     refresh_words(&r, &words);
     let interactive = std::io::stdin().is_terminal();
+    // Ctrl-C (SIGINT) during an advance stops it and returns to the prompt
+    // (at the prompt the line editor takes it and clears the line).
+    crate::io::interrupt::catch_signals()?;
+    crate::io::interrupt::stop_scripts_too();
     if !interactive {
         // Piped input: lines read as bytes, so that one that is not UTF-8
         // is reported by its number and skipped, not the end of the session.
@@ -358,7 +387,10 @@ pub fn repl(scene: Option<&Path>, sets: &[(String, String)]) -> Result<usize, St
         }
         return Ok(r.errors);
     }
-    let mut ed: rustyline::Editor<Completer, rustyline::history::DefaultHistory> = rustyline::Editor::new().map_err(|e| e.to_string())?;
+    // Tab lists every candidate (a unique one is inserted).
+    let config = rustyline::Config::builder().completion_type(rustyline::CompletionType::List).build();
+    let mut ed: rustyline::Editor<Completer, rustyline::history::DefaultHistory> =
+        rustyline::Editor::with_config(config).map_err(|e| e.to_string())?;
     ed.set_helper(Some(Completer { words: words.clone() }));
     let history = std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".demwave_history"));
     if let Some(h) = &history {

@@ -33,6 +33,7 @@ pub fn run_scene(path: &Path, sets: &[&str]) -> Outcome {
         Err(RunError::Input(d)) => panic!("input error: {}", d.render(&scene.path, &scene.text)),
         Err(RunError::Failed(m)) => panic!("run failed: {m}"),
         Err(RunError::Script(m)) => panic!("script failed: {m}"),
+        Err(RunError::Interrupted(m)) => panic!("{m}"),
     }
 }
 

@@ -166,7 +166,7 @@ pub fn blow_up(path: &std::path::Path, sets: &[&str], duration: f64) -> BlowUp {
                 true
             }
             Err(demwave::RunError::Input(d)) => panic!("{}", d.render(&s.path, &s.text)),
-            Err(demwave::RunError::Script(m)) => panic!("{m}"),
+            Err(demwave::RunError::Script(m)) | Err(demwave::RunError::Interrupted(m)) => panic!("{m}"),
         }
     };
     let (mut lo, mut hi) = (0.5, 4.0);

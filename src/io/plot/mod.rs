@@ -188,6 +188,47 @@ fn runs<'s>(s: &'s Series, xs: &Scale, ys: &Scale) -> impl Iterator<Item = &'s [
     s.points.split(move |p| !(ticks::usable(p.0, xl) && ticks::usable(p.1, yl))).filter(|r| !r.is_empty())
 }
 
+/// A dense line reduced to what a pixel column shows: per column the
+/// first, lowest, highest and last point, in that order (a history of
+/// 100 000 samples on 700 columns; a thick polyline through thousands of
+/// coincident pixels leaves stray dots at its joins).
+fn per_column(px: impl Iterator<Item = (i32, i32)>) -> Vec<(i32, i32)> {
+    /// One pixel column's points: its x, the first point, the lowest and
+    /// highest y, the last y.
+    #[derive(Clone, Copy)]
+    struct Column {
+        x: i32,
+        first: (i32, i32),
+        lo: i32,
+        hi: i32,
+        last: i32,
+    }
+    let mut out: Vec<(i32, i32)> = Vec::new();
+    let flush = |out: &mut Vec<(i32, i32)>, c: Column| {
+        for p in [c.first, (c.x, c.lo), (c.x, c.hi), (c.x, c.last)] {
+            if out.last() != Some(&p) {
+                out.push(p);
+            }
+        }
+    };
+    let mut column: Option<Column> = None;
+    for (x, y) in px {
+        column = match column {
+            Some(c) if c.x == x => Some(Column { lo: c.lo.min(y), hi: c.hi.max(y), last: y, ..c }),
+            other => {
+                if let Some(c) = other {
+                    flush(&mut out, c);
+                }
+                Some(Column { x, first: (x, y), lo: y, hi: y, last: y })
+            }
+        };
+    }
+    if let Some(c) = column {
+        flush(&mut out, c);
+    }
+    out
+}
+
 fn render(tmp: &Path, axes: &Axes, series: &[Series], xs: &Scale, ys: &Scale) -> Result<(), String> {
     let (w, h) = (WIDTH as i32, HEIGHT as i32);
     let legend = Legend::new(series);
@@ -223,7 +264,10 @@ fn render(tmp: &Path, axes: &Axes, series: &[Series], xs: &Scale, ys: &Scale) ->
     let to_px = |p: &(f64, f64)| (f.px(xs, p.0), f.py(ys, p.1));
     for s in series {
         for run in runs(s, xs, ys).filter(|r| r.len() > 1) {
-            line(run.iter().map(to_px).collect(), s.color, 2)?;
+            // A dense history is drawn one pixel wide: a thick polyline
+            // doubling back in every column leaves stray dots at its joins.
+            let width = if run.len() > (f.r - f.l) as usize { 1 } else { 2 };
+            line(per_column(run.iter().map(to_px)), s.color, width)?;
         }
     }
     for s in series.iter().filter(|s| s.markers) {

@@ -57,7 +57,14 @@ pub fn check(path: &str, text: &str, overrides: &Overrides) -> Result<Scene, Dia
 fn check_with(path: &str, text: &str, overrides: &Overrides, access: &ReadAccess) -> Result<Scene, Diag> {
     let statements = parse_scene(text)?;
     let dir = Path::new(path).parent().map(|p| p.to_path_buf()).unwrap_or_default();
-    let mut c = Checker { env: Env::default(), dir, scene_path: path.to_string(), access: access.clone(), text: text.to_string() };
+    let mut c = Checker {
+        env: Env::default(),
+        dir,
+        scene_path: path.to_string(),
+        access: access.clone(),
+        text: text.to_string(),
+        param_units: Vec::new(),
+    };
     let params = c.params(&statements, overrides)?;
     c.rest(&statements, params, text)
 }
@@ -70,6 +77,8 @@ struct Checker {
     access: ReadAccess,
     /// The scene's text, for messages that point at a second place.
     text: String,
+    /// Each param's SI unit, in declaration order (empty: a pure number or text).
+    param_units: Vec<String>,
 }
 
 fn duplicate(kind: &str, name: &str, span: Span) -> Diag {
@@ -109,6 +118,13 @@ impl Checker {
             if let Some((_, text)) = overrides.iter().rev().find(|(k, _)| *k == name.name) {
                 v = self.apply_override(&name.name, &v, text)?;
             }
+            self.param_units.push(match &v.kind {
+                ValueKind::Num(q) => match q.dim {
+                    DimState::Known(d) => d.si_unit(),
+                    _ => String::new(),
+                },
+                _ => String::new(),
+            });
             let pv = match &v.kind {
                 ValueKind::Num(q) => ParamValue::Number(q.v),
                 ValueKind::Str(s) => ParamValue::Text(s.clone()),
@@ -404,6 +420,7 @@ impl Checker {
             path: self.scene_path.clone(),
             text: text.to_string(),
             params,
+            param_units: std::mem::take(&mut self.param_units),
             materials,
             packs,
             regions,
