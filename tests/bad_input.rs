@@ -298,3 +298,14 @@ fn periodic_axis_misspelt() {
     let c = Case::new("periodic-axis", &BASE.replace("radius  = 0.25", "radius  = 0.25\n  periodic = z"));
     c.check(&[]).fails_with(&[&c.within("periodic = z", "z"), "expected one of x, y"]);
 }
+
+#[test]
+fn a_unit_mismatch_names_the_declaration_it_comes_from() {
+    let scene = "param cp = 400 m\nmaterial rock { density = 2000 kg/m3  E_c = 2000 kg/m3 * cp^2 }\npack p { box = (0, 0, 10, 2)  radius = 0.25 m }\nrun { duration = 0.01 s }\n";
+    let c = Case::new("unit-cause", scene);
+    c.check(&[]).fails_with(&[
+        &c.at("2000 kg/m3 * cp^2"),
+        "unit mismatch: `E_c` is a stress (Pa), but this is a kg m^-1",
+        &format!("note: {} its unit comes from this declaration", c.at("400 m")),
+    ]);
+}

@@ -155,6 +155,7 @@ pub fn column_scene(scene: &Scene) -> Scene {
     pack.rows.retain(|r| r.normal_axis() == 1);
     s.boundaries.retain(|b| b.side.normal_axis() == 1);
     s.monitors.clear();
+    s.snapshot = None;
     s.callbacks.clear();
     s.drives.clear();
     s.fixes.clear();

@@ -121,6 +121,27 @@ impl ResultFile {
         self.file.commit().map_err(err)
     }
 
+    /// Adds snapshot `k` (time `t`): `/snapshots/NNNN/{x,y,r,FIELD...}`,
+    /// attribute `t`, in one commit.
+    pub fn snapshot(&mut self, k: usize, t: f64, arrays: &[(&str, &[f64])]) -> Result<(), String> {
+        let err = |e| write_failed(&self.partial, e);
+        if k == 0 {
+            self.file.root().create_group_with("snapshots", |_| {}).map_err(err)?;
+        }
+        let group = format!("snapshots/{k:04}");
+        self.file.root().create_group_with(&group, |_| {}).map_err(err)?;
+        for (name, data) in arrays {
+            self.file
+                .root()
+                .create_dataset(&format!("{group}/{name}"), |b| {
+                    b.with_f64_data(data);
+                })
+                .map_err(err)?;
+        }
+        self.file.group(&group).map_err(err)?.set_attr("t", AttrValue::F64(t)).map_err(err)?;
+        self.file.commit().map_err(err)
+    }
+
     /// Writes the final particles and attributes and closes the file, still
     /// under its partial name: returns (partial, final) for the caller to
     /// rename once every output of the run is complete.

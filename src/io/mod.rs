@@ -5,4 +5,5 @@ pub mod h5;
 pub mod interrupt;
 pub mod plot;
 pub mod record;
+pub mod snapshot;
 pub mod summary;

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use super::h5::{Attr, ParamAttr, ResultFile};
+use super::snapshot::SnapshotWriter;
 use crate::model::StepError;
 use crate::model::World;
 use crate::scene::{Quantity, Side, Wave};
@@ -79,6 +80,8 @@ pub struct Recorder {
     last_flush: Instant,
     /// The acceleration columns of disk and group monitors, followed every step.
     accelerations: Vec<Acceleration>,
+    /// Field snapshots (a scene's `snapshot` block).
+    pub snapshots: Option<SnapshotWriter>,
 }
 
 /// Rows are written to disk in batches (each HDF5 batch is one
@@ -123,6 +126,7 @@ impl Recorder {
             .map(|(column, _)| Acceleration { column, previous: 0.0, now: 0.0 })
             .collect();
         Recorder {
+            snapshots: None,
             accelerations,
             cols: names.iter().map(|_| Vec::with_capacity(cap)).collect(),
             names,
@@ -150,6 +154,26 @@ impl Recorder {
         writeln!(csv, "{header}").map_err(|e| e.to_string())?;
         let h5 = ResultFile::create(&dir.join("result.h5"), &self.names, attrs, params)?;
         self.sinks = Some(Sinks { csv, csv_partial, csv_target, h5 });
+        if let Some(s) = &mut self.snapshots {
+            s.open(dir)?;
+        }
+        Ok(())
+    }
+
+    /// Takes a snapshot if one is due at the state's time `t`.
+    pub fn snapshot(&mut self, w: &World, t: f64) -> Result<(), StepError> {
+        let Some(s) = &mut self.snapshots else { return Ok(()) };
+        if !s.due(t, w.dt) {
+            return Ok(());
+        }
+        let k = s.write(w, t).map_err(StepError::new)?;
+        if let Some(sinks) = &mut self.sinks {
+            let fields: Vec<(Quantity, Vec<f64>)> = s.plan.fields.iter().map(|&q| (q, super::snapshot::field(w, q))).collect();
+            let d = &w.disks;
+            let mut arrays: Vec<(&str, &[f64])> = vec![("x", &d.x), ("y", &d.y), ("r", &d.r)];
+            arrays.extend(fields.iter().map(|(q, v)| (q.name(), v.as_slice())));
+            sinks.h5.snapshot(k, t, &arrays).map_err(StepError::new)?;
+        }
         Ok(())
     }
 
@@ -261,6 +285,7 @@ impl Recorder {
     /// rename once all its outputs are complete (io::commit_outputs).
     pub fn finish(&mut self, w: &World, attrs: &[(String, Attr)], complete: bool) -> Result<Vec<(PathBuf, PathBuf)>, StepError> {
         self.flush()?;
+        let pvd = self.snapshots.as_ref().and_then(|s| s.outputs());
         let Some(s) = self.sinks.take() else {
             return Ok(Vec::new());
         };
@@ -270,7 +295,7 @@ impl Recorder {
         let d = &w.disks;
         let p = super::h5::FinalParticles { x: &d.x, y: &d.y, r: &d.r, vx: &d.vx, vy: &d.vy };
         let h5 = h5.finish(&p, attrs, complete).map_err(StepError::new)?;
-        Ok(vec![(csv_partial, csv_target), h5])
+        Ok([(csv_partial, csv_target), h5].into_iter().chain(pvd).collect())
     }
 
     pub fn column(&self, name: &str) -> Option<&[f64]> {

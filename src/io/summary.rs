@@ -90,7 +90,12 @@ pub fn summary(scene: &Scene, c: &RunFacts, rec: &Recorder) -> Value {
 /// Writes via a temporary name and a rename, so a crash never leaves a
 /// half-written file under the final name.
 pub fn write_atomic(path: &Path, text: &str) -> Result<(), String> {
-    let tmp = write_partial(path, text)?;
+    write_atomic_bytes(path, text.as_bytes())
+}
+
+/// [`write_atomic`] for bytes.
+pub fn write_atomic_bytes(path: &Path, bytes: &[u8]) -> Result<(), String> {
+    let tmp = write_partial_bytes(path, bytes)?;
     commit_outputs(&[(tmp, path.to_path_buf())])
 }
 
@@ -103,10 +108,14 @@ pub fn partial_name(path: &Path) -> PathBuf {
 
 /// Writes `text` whole under `path`'s partial name and returns that name.
 pub fn write_partial(path: &Path, text: &str) -> Result<PathBuf, String> {
+    write_partial_bytes(path, text.as_bytes())
+}
+
+fn write_partial_bytes(path: &Path, bytes: &[u8]) -> Result<PathBuf, String> {
     let tmp = partial_name(path);
     let write = || -> std::io::Result<()> {
         let mut f = std::fs::File::create(&tmp)?;
-        std::io::Write::write_all(&mut f, text.as_bytes())?;
+        std::io::Write::write_all(&mut f, bytes)?;
         f.sync_all()
     };
     write().map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;

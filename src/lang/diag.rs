@@ -24,17 +24,25 @@ pub struct Diag {
     pub help: Option<String>,
     /// The message already names its own file and place (a script error).
     pub external: bool,
+    /// Places that caused it (a param declaration whose unit is wrong),
+    /// shown after the error with their lines.
+    /// (Boxed: a diagnostic travels in every `Result` of the checker.)
+    pub causes: Option<Box<Vec<(Span, String)>>>,
 }
 
 impl Diag {
     pub fn at(span: Span, message: impl Into<String>) -> Self {
-        Diag { span: Some(span), message: message.into(), help: None, external: false }
+        Diag { span: Some(span), message: message.into(), help: None, external: false, causes: None }
     }
     pub fn bare(message: impl Into<String>) -> Self {
-        Diag { span: None, message: message.into(), help: None, external: false }
+        Diag { span: None, message: message.into(), help: None, external: false, causes: None }
     }
     pub fn external(message: String) -> Self {
-        Diag { span: None, message, help: None, external: true }
+        Diag { span: None, message, help: None, external: true, causes: None }
+    }
+    pub fn with_cause(mut self, span: Span, note: impl Into<String>) -> Self {
+        self.causes.get_or_insert_with(Default::default).push((span, note.into()));
+        self
     }
     pub fn with_help(mut self, help: impl Into<String>) -> Self {
         self.help = Some(help.into());
@@ -64,6 +72,15 @@ impl Diag {
             }
             None if self.external => out.push_str(&format!("{}\n", self.message)),
             None => out.push_str(&format!("{file}: {}\n", self.message)),
+        }
+        for (span, note) in self.causes.iter().flat_map(|c| c.iter()) {
+            let (line, col) = line_col(text, span.start);
+            out.push_str(&format!("  note: {file}:{line}:{col}: {note}\n"));
+            let (start, end) = line_bounds(text, span.start);
+            let (shown, caret_at, caret_len) =
+                shown_line(&text[start..end], span.start - start, span.end.min(end).saturating_sub(span.start));
+            out.push_str(&format!("  {line:>4} | {shown}\n"));
+            out.push_str(&format!("       | {}{}\n", " ".repeat(caret_at), "^".repeat(caret_len)));
         }
         if let Some(help) = &self.help {
             out.push_str(&format!("  help: {help}\n"));

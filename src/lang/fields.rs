@@ -12,7 +12,11 @@ pub fn number(v: &Value, dim: Dim, what: &str) -> Result<f64, Diag> {
         ValueKind::Num(q) => {
             if let DimState::Known(d) = q.dim {
                 if d != dim {
-                    return Err(Diag::at(v.span, format!("unit mismatch: {what} is a {}, but this is a {}", dim.name(), d.name())));
+                    let mut e = Diag::at(v.span, format!("unit mismatch: {what} is a {}, but this is a {}", dim.name(), d.name()));
+                    for o in q.origins.spans() {
+                        e = e.with_cause(o, "its unit comes from this declaration");
+                    }
+                    return Err(e);
                 }
             }
             if !q.v.is_finite() {

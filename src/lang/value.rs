@@ -22,6 +22,35 @@ pub enum DimState {
 pub struct Quantity {
     pub v: f64,
     pub dim: DimState,
+    /// The param declarations whose units made this number's dimension
+    /// (up to three): a unit mismatch names them as well as the use.
+    pub origins: Origins,
+}
+
+/// Declarations (their spans) a number's unit comes from.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Origins(pub [Option<Span>; 3]);
+
+impl Origins {
+    pub fn of(span: Span) -> Self {
+        Origins([Some(span), None, None])
+    }
+    /// Both sets, each declaration once, the first three.
+    pub fn merge(self, other: Origins) -> Origins {
+        let mut out = self.0;
+        for o in other.0.into_iter().flatten() {
+            if out.contains(&Some(o)) {
+                continue;
+            }
+            if let Some(slot) = out.iter_mut().find(|s| s.is_none()) {
+                *slot = Some(o);
+            }
+        }
+        Origins(out)
+    }
+    pub fn spans(&self) -> impl Iterator<Item = Span> + '_ {
+        self.0.iter().flatten().copied()
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -68,12 +97,14 @@ pub fn eval(e: &Expr, env: &Env) -> Result<Value, Diag> {
             if !value.is_finite() {
                 return Err(Diag::at(span, "number is not finite"));
             }
-            ValueKind::Num(Quantity { v: *value, dim: dim.map(DimState::Known).unwrap_or(DimState::Scalar) })
+            ValueKind::Num(Quantity { v: *value, dim: dim.map(DimState::Known).unwrap_or(DimState::Scalar), origins: Origins::default() })
         }
         Expr::Str { text, .. } => ValueKind::Str(text.clone()),
         Expr::Word { name, .. } => match env.values.get(name) {
             Some(v) => v.kind.clone(),
-            None if name == "pi" => ValueKind::Num(Quantity { v: std::f64::consts::PI, dim: DimState::Scalar }),
+            None if name == "pi" => {
+                ValueKind::Num(Quantity { v: std::f64::consts::PI, dim: DimState::Scalar, origins: Origins::default() })
+            }
             None if matches!(name.to_lowercase().as_str(), "inf" | "infinity" | "nan") => {
                 return Err(Diag::at(span, format!("`{name}`: NaN and infinity are not allowed; write a large finite number")));
             }
@@ -82,7 +113,7 @@ pub fn eval(e: &Expr, env: &Env) -> Result<Value, Diag> {
         Expr::Tuple { items, .. } => ValueKind::Tuple(items.iter().map(|i| eval(i, env)).collect::<Result<_, _>>()?),
         Expr::Neg { inner, .. } => {
             let q = eval_num(inner, env)?;
-            ValueKind::Num(Quantity { v: -q.v, dim: q.dim })
+            ValueKind::Num(Quantity { v: -q.v, dim: q.dim, origins: q.origins })
         }
         Expr::Binary { op, lhs, rhs, .. } => {
             let a = eval_num(lhs, env)?;
@@ -201,7 +232,7 @@ fn binary(op: char, a: Quantity, b: Quantity, span: Span) -> Result<Quantity, Di
         }
         _ => a.v.powf(b.v),
     };
-    Ok(Quantity { v, dim })
+    Ok(Quantity { v, dim, origins: a.origins.merge(b.origins) })
 }
 
 fn math(name: &str, a: &[Quantity], span: Span) -> Result<Quantity, Diag> {
@@ -227,13 +258,13 @@ fn math(name: &str, a: &[Quantity], span: Span) -> Result<Quantity, Diag> {
                 DimState::Known(d) => d.sqrt().map(DimState::Known).unwrap_or(DimState::Unknown),
                 s => s,
             };
-            Quantity { v: x.v.sqrt(), dim }
+            Quantity { v: x.v.sqrt(), dim, origins: x.origins }
         }
-        "abs" => Quantity { v: x.v.abs(), dim: x.dim },
+        "abs" => Quantity { v: x.v.abs(), dim: x.dim, origins: x.origins },
         "min" | "max" => {
             let y = a[1];
             let dim = binary('+', x, y, span)?.dim;
-            Quantity { v: if name == "min" { x.v.min(y.v) } else { x.v.max(y.v) }, dim }
+            Quantity { v: if name == "min" { x.v.min(y.v) } else { x.v.max(y.v) }, dim, origins: x.origins.merge(y.origins) }
         }
         _ => {
             dimless(x)?;
@@ -249,7 +280,7 @@ fn math(name: &str, a: &[Quantity], span: Span) -> Result<Quantity, Diag> {
                     x.v.ln()
                 }
             };
-            Quantity { v, dim: DimState::Scalar }
+            Quantity { v, dim: DimState::Scalar, origins: Origins::default() }
         }
     })
 }

@@ -84,6 +84,7 @@ fn strip_scene(scene: &Scene, pack: usize, pol: Polarisation) -> (Scene, [f64; 2
     s.fixes.clear();
     s.callbacks.clear();
     s.static_stage = None;
+    s.snapshot = None;
     s.gravity = None;
     let q = if pol == Polarisation::P { Quantity::Vx } else { Quantity::Vy };
     s.monitors = (0..2)

@@ -12,6 +12,7 @@ use crate::boundary::sides::add_side;
 use crate::boundary::stages::BoundaryStages;
 use crate::build::{self, PackReport};
 use crate::io::record::{MonitorPlan, Outcrop, Target};
+use crate::io::snapshot::SnapshotPlan;
 use crate::lang::diag::Diag;
 use crate::model::World;
 use crate::physics::neighbours::NeighbourGrid;
@@ -32,6 +33,8 @@ pub struct Compiled {
     pub packs: Vec<PackReport>,
     pub groups: Vec<Vec<u32>>,
     pub v_limit: f64,
+    /// The scene's snapshots, for the recorder.
+    pub snapshot: Option<SnapshotPlan>,
 }
 
 impl Compiled {
@@ -315,6 +318,20 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
     if !monitors.is_empty() {
         plan.push(Record);
     }
+    let snapshot = scene.snapshot.as_ref().map(|s| SnapshotPlan { times: s.times.clone(), fields: s.fields.clone() });
+    if let Some(s) = &scene.snapshot {
+        let when = match &s.times {
+            SnapshotTimes::Every(e) => format!("every {e} s from t = 0"),
+            SnapshotTimes::At(ts) => format!("at {} times", ts.len()),
+        };
+        let fields: Vec<&str> = s.fields.iter().map(|q| q.name()).collect();
+        plan.push(Snapshots {
+            detail: format!(
+                "{when}: positions, radius, {} of every disk to snapshots/*.vtu (with snapshots.pvd) and /snapshots in result.h5",
+                fields.join(", ")
+            ),
+        });
+    }
 
     let statics = match &scene.static_stage {
         None => None,
@@ -329,7 +346,7 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
         }
     };
 
-    Ok(Compiled { world, plan, reaction_slot, statics, monitors, dt, dt_limit, step, steps, packs: built.packs, groups, v_limit })
+    Ok(Compiled { world, plan, reaction_slot, statics, monitors, dt, dt_limit, step, steps, packs: built.packs, groups, v_limit, snapshot })
 }
 
 /// An outcrop monitor's motion: twice the incident wave of the side's input.

@@ -290,6 +290,26 @@ impl Stage for Record {
     }
 }
 
+/// The scene's snapshots, when one is due (its own stage, so its cost
+/// shows in the plan's timers).
+pub struct Snapshots {
+    pub detail: String,
+}
+impl Stage for Snapshots {
+    fn name(&self) -> String {
+        "snapshots".into()
+    }
+    fn detail(&self) -> String {
+        self.detail.clone()
+    }
+    fn apply(&mut self, w: &mut World, ctx: &mut Context) -> Result<(), StepError> {
+        match &mut ctx.recorder {
+            Some(r) => r.snapshot(w, w.t + w.dt),
+            None => Ok(()),
+        }
+    }
+}
+
 /// Stops a run that is blowing up before it writes non-finite numbers.
 pub struct StabilityWatch {
     pub every: u64,

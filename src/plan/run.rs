@@ -93,7 +93,9 @@ pub fn run(scene: &Scene, opts: &RunOptions, callbacks: &dyn CallbackBuilder) ->
 
 pub fn new_recorder(c: &Compiled) -> Recorder {
     let every_min = c.monitors.iter().map(|m| m.every).min().unwrap_or(1);
-    Recorder::new(c.monitors.clone(), (c.steps / every_min + 2) as usize)
+    let mut r = Recorder::new(c.monitors.clone(), (c.steps / every_min + 2) as usize);
+    r.snapshots = c.snapshot.clone().map(crate::io::snapshot::SnapshotWriter::new);
+    r
 }
 
 /// The static stage (if declared), then the callbacks due at start.
@@ -115,14 +117,17 @@ pub fn run_compiled(scene: &Scene, c: &mut Compiled, opts: &RunOptions) -> Resul
     let mut recorder = new_recorder(c);
     if let Some(dir) = &opts.out {
         std::fs::create_dir_all(dir).map_err(|e| RunError::Failed(format!("cannot create {}: {e}", dir.display())))?;
-        for stale in ["histories.csv", "result.h5", "summary.json"] {
+        for stale in ["histories.csv", "result.h5", "summary.json", "snapshots.pvd"] {
             let _ = std::fs::remove_file(dir.join(stale));
         }
+        // An earlier run's snapshots would mix with this one's.
+        let _ = std::fs::remove_dir_all(dir.join("snapshots"));
         recorder.open_files(dir, &attrs(scene, c, steps, scene.run.duration), &param_attrs(scene)).map_err(RunError::Failed)?;
     }
     if !c.monitors.is_empty() {
         recorder.record_initial(&c.world).map_err(failed)?;
     }
+    recorder.snapshot(&c.world, c.world.t).map_err(failed)?;
     let mut ctx = Context::new(Some(recorder));
     let mut progress = Progress::new(!opts.quiet, std::io::stderr().is_terminal(), steps);
     let dyn_start = Instant::now();

@@ -529,6 +529,23 @@ pub struct Monitor {
     pub span: Span,
 }
 
+/// When a `snapshot` block takes its snapshots.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SnapshotTimes {
+    /// At t = 0, every, 2 every, ... up to the run's end.
+    Every(f64),
+    /// At these times (increasing).
+    At(Vec<f64>),
+}
+
+/// A `snapshot` block: the disks' fields for ParaView at given times.
+#[derive(Clone, Debug)]
+pub struct Snapshot {
+    pub times: SnapshotTimes,
+    pub fields: Vec<Quantity>,
+    pub span: Span,
+}
+
 #[derive(Clone, Debug)]
 pub struct StaticStage {
     pub max_steps: u64,
@@ -629,6 +646,7 @@ pub struct Scene {
     pub monitors: Vec<Monitor>,
     pub gravity: Option<[f64; 2]>,
     pub static_stage: Option<StaticStage>,
+    pub snapshot: Option<Snapshot>,
     pub callbacks: Vec<Callback>,
     pub run: Run,
     /// How big a model may be built (`--max-disks`), checked before any

@@ -16,6 +16,7 @@ use crate::scene::*;
 mod blocks;
 pub(crate) mod layer;
 mod region;
+mod snapshot;
 mod wave;
 
 /// `--set NAME=VALUE` overrides, in command-line order.
@@ -115,8 +116,16 @@ impl Checker {
             if let ValueKind::Word(w) = &v.kind {
                 v.kind = ValueKind::Str(w.clone());
             }
-            if let Some((_, text)) = overrides.iter().rev().find(|(k, _)| *k == name.name) {
-                v = self.apply_override(&name.name, &v, text)?;
+            match overrides.iter().rev().find(|(k, _)| *k == name.name) {
+                Some((_, text)) => v = self.apply_override(&name.name, &v, text)?,
+                // A unit written here is where a mismatch at a use comes from.
+                None => {
+                    if let ValueKind::Num(q) = &mut v.kind {
+                        if matches!(q.dim, DimState::Known(d) if d != Dim::NONE) {
+                            q.origins = crate::lang::value::Origins::of(v.span);
+                        }
+                    }
+                }
             }
             self.param_units.push(match &v.kind {
                 ValueKind::Num(q) => match q.dim {
@@ -398,6 +407,12 @@ impl Checker {
             [_, b, ..] => return Err(Diag::at(b.span, "only one run block is allowed")),
         };
 
+        let snapshot = match get("snapshot").as_slice() {
+            [] => None,
+            [b] => Some(self.snapshot(b, run.duration)?),
+            [_, b, ..] => return Err(Diag::at(b.span, "only one snapshot block is allowed")),
+        };
+
         let mut callbacks: Vec<Callback> = Vec::new();
         for b in get("callback") {
             let cb = self.callback(b)?;
@@ -432,6 +447,7 @@ impl Checker {
             monitors,
             gravity,
             static_stage,
+            snapshot,
             callbacks,
             run,
             limits: Default::default(),

@@ -1,0 +1,189 @@
+//! Field snapshots for ParaView: one `.vtu` (VTK XML unstructured grid)
+//! per snapshot, the disks as points with their radius and the chosen
+//! fields as point data and their material as cell data (one vertex cell
+//! a disk), collected in a `.pvd` time series; the same fields go into
+//! `result.h5` under `/snapshots/NNNN`.
+//!
+//! Arrays are written as raw appended binary (`<AppendedData
+//! encoding="raw">`, a UInt64 byte count before each array), which
+//! ParaView's reader takes, at a fraction of ASCII's size and time. Each `.vtu`
+//! is written under a temporary name and renamed, so none is ever half
+//! there; the `.pvd` is the run's: it goes in with the run's other outputs
+//! (`snapshots.pvd.partial` until then).
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use crate::model::World;
+use crate::scene::{Quantity, SnapshotTimes};
+
+#[derive(Clone, Debug)]
+pub struct SnapshotPlan {
+    pub times: SnapshotTimes,
+    /// Point fields (vx vy ux uy fx fy spin).
+    pub fields: Vec<Quantity>,
+}
+
+impl SnapshotPlan {
+    /// The `k`-th snapshot time, if there is one.
+    pub fn time(&self, k: usize) -> Option<f64> {
+        match &self.times {
+            SnapshotTimes::Every(e) => Some(k as f64 * e),
+            SnapshotTimes::At(ts) => ts.get(k).copied(),
+        }
+    }
+}
+
+/// A field's values, disk by disk.
+pub fn field(w: &World, q: Quantity) -> Vec<f64> {
+    let d = &w.disks;
+    match q {
+        Quantity::Vx => d.vx.clone(),
+        Quantity::Vy => d.vy.clone(),
+        Quantity::Ux => d.x.iter().zip(&d.x0).map(|(x, x0)| x - x0).collect(),
+        Quantity::Uy => d.y.iter().zip(&d.y0).map(|(y, y0)| y - y0).collect(),
+        Quantity::Fx => d.fx.clone(),
+        Quantity::Fy => d.fy.clone(),
+        _ => d.spin.clone(),
+    }
+}
+
+/// Appended raw data: each array's byte count (UInt64) and its bytes,
+/// one after the other; a DataArray names its offset into it.
+#[derive(Default)]
+struct Appended {
+    bytes: Vec<u8>,
+}
+
+impl Appended {
+    /// Adds an array, returning its offset.
+    fn add<T: Copy, const N: usize>(&mut self, values: impl ExactSizeIterator<Item = T>, to_bytes: impl Fn(T) -> [u8; N]) -> usize {
+        let offset = self.bytes.len();
+        self.bytes.extend_from_slice(&((values.len() * N) as u64).to_le_bytes());
+        for v in values {
+            self.bytes.extend_from_slice(&to_bytes(v));
+        }
+        offset
+    }
+}
+
+/// The `.vtu` of the world's disks and `fields`: XML, then the arrays as
+/// raw appended binary (no base64: half the time and a quarter less size).
+pub fn vtu(w: &World, fields: &[Quantity], t: f64) -> Vec<u8> {
+    let d = &w.disks;
+    let n = d.len();
+    let mut data = Appended::default();
+    let f64s = |data: &mut Appended, v: &[f64]| data.add(v.iter().copied(), f64::to_le_bytes);
+    let points = data.add(
+        (0..3 * n).map(|i| {
+            if i % 3 == 0 {
+                d.x[i / 3]
+            } else if i % 3 == 1 {
+                d.y[i / 3]
+            } else {
+                0.0
+            }
+        }),
+        f64::to_le_bytes,
+    );
+    let radius = f64s(&mut data, &d.r);
+    let field_offsets: Vec<usize> = fields.iter().map(|&q| f64s(&mut data, &field(w, q))).collect();
+    let material = data.add(d.material.iter().map(|&m| m as i32), i32::to_le_bytes);
+    let connectivity = data.add((0..n).map(|k| k as i64), i64::to_le_bytes);
+    let offsets = data.add((0..n).map(|k| k as i64 + 1), i64::to_le_bytes);
+    let types = data.add(std::iter::repeat_n(1u8, n), |x: u8| [x]); // VTK_VERTEX
+    let mut s = String::new();
+    let _ = writeln!(s, r#"<?xml version="1.0"?>"#);
+    let _ = writeln!(s, r#"<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" header_type="UInt64">"#);
+    let _ = writeln!(s, "<UnstructuredGrid>");
+    let _ = writeln!(
+        s,
+        r#"<FieldData><DataArray type="Float64" Name="TimeValue" NumberOfTuples="1" format="ascii">{t:e}</DataArray></FieldData>"#
+    );
+    let _ = writeln!(s, r#"<Piece NumberOfPoints="{n}" NumberOfCells="{n}">"#);
+    let _ = writeln!(
+        s,
+        r#"<Points><DataArray type="Float64" Name="points" NumberOfComponents="3" format="appended" offset="{points}"/></Points>"#
+    );
+    let _ = writeln!(s, r#"<PointData Scalars="radius">"#);
+    let _ = writeln!(s, r#"<DataArray type="Float64" Name="radius" format="appended" offset="{radius}"/>"#);
+    for (&q, off) in fields.iter().zip(&field_offsets) {
+        let _ = writeln!(s, r#"<DataArray type="Float64" Name="{}" format="appended" offset="{off}"/>"#, q.name());
+    }
+    let _ = writeln!(s, "</PointData>");
+    let _ = writeln!(
+        s,
+        r#"<CellData Scalars="material"><DataArray type="Int32" Name="material" format="appended" offset="{material}"/></CellData>"#
+    );
+    let _ = writeln!(s, "<Cells>");
+    let _ = writeln!(s, r#"<DataArray type="Int64" Name="connectivity" format="appended" offset="{connectivity}"/>"#);
+    let _ = writeln!(s, r#"<DataArray type="Int64" Name="offsets" format="appended" offset="{offsets}"/>"#);
+    let _ = writeln!(s, r#"<DataArray type="UInt8" Name="types" format="appended" offset="{types}"/>"#);
+    let _ = writeln!(s, "</Cells>\n</Piece>\n</UnstructuredGrid>");
+    s.push_str("<AppendedData encoding=\"raw\">\n_");
+    let mut out = s.into_bytes();
+    out.extend_from_slice(&data.bytes);
+    out.extend_from_slice(b"\n</AppendedData>\n</VTKFile>\n");
+    out
+}
+
+/// The `.pvd` collection of snapshots `(time, file name)`.
+pub fn pvd(entries: &[(f64, String)]) -> String {
+    let mut s =
+        String::from("<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n<Collection>\n");
+    for (t, f) in entries {
+        let _ = writeln!(s, r#"<DataSet timestep="{t:e}" group="" part="0" file="{f}"/>"#);
+    }
+    s.push_str("</Collection>\n</VTKFile>\n");
+    s
+}
+
+/// Writes snapshot files into a run's folder as the run goes.
+pub struct SnapshotWriter {
+    pub plan: SnapshotPlan,
+    /// The next snapshot's number.
+    pub next: usize,
+    dir: Option<PathBuf>,
+    entries: Vec<(f64, String)>,
+}
+
+impl SnapshotWriter {
+    pub fn new(plan: SnapshotPlan) -> Self {
+        SnapshotWriter { plan, next: 0, dir: None, entries: Vec::new() }
+    }
+
+    /// Snapshots go to `dir/snapshots/`.
+    pub fn open(&mut self, dir: &Path) -> Result<(), String> {
+        let d = dir.join("snapshots");
+        std::fs::create_dir_all(&d).map_err(|e| format!("cannot create {}: {e}", d.display()))?;
+        self.dir = Some(dir.to_path_buf());
+        Ok(())
+    }
+
+    /// Whether the state at time `t` is due (the next snapshot time reached).
+    pub fn due(&self, t: f64, dt: f64) -> bool {
+        self.plan.time(self.next).is_some_and(|ts| t >= ts - 0.5 * dt)
+    }
+
+    /// Writes the `.vtu` of snapshot `self.next` (if the run has a folder)
+    /// and counts it; returns its number.
+    pub fn write(&mut self, w: &World, t: f64) -> Result<usize, String> {
+        let k = self.next;
+        self.next += 1;
+        let Some(dir) = &self.dir else { return Ok(k) };
+        let name = format!("snapshot_{k:04}.vtu");
+        let target = dir.join("snapshots").join(&name);
+        super::summary::write_atomic_bytes(&target, &vtu(w, &self.plan.fields, t))?;
+        self.entries.push((t, format!("snapshots/{name}")));
+        // The collection so far, under its partial name: it joins the run's
+        // outputs when they are committed.
+        super::summary::write_atomic(&super::summary::partial_name(&dir.join("snapshots.pvd")), &pvd(&self.entries))?;
+        Ok(k)
+    }
+
+    /// The collection's (partial, final) pair, for the run's commit.
+    pub fn outputs(&self) -> Option<(PathBuf, PathBuf)> {
+        let dir = self.dir.as_ref()?;
+        (!self.entries.is_empty()).then(|| (super::summary::partial_name(&dir.join("snapshots.pvd")), dir.join("snapshots.pvd")))
+    }
+}
