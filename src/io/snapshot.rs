@@ -173,7 +173,12 @@ impl SnapshotWriter {
         let Some(dir) = &self.dir else { return Ok(k) };
         let name = format!("snapshot_{k:04}.vtu");
         let target = dir.join("snapshots").join(&name);
-        super::summary::write_atomic_bytes(&target, &vtu(w, &self.plan.fields, t))?;
+        // Written and renamed, not synced: a snapshot is whole or absent,
+        // and the collection naming them is committed (synced) at the end;
+        // a sync per snapshot cost a 1 000 000-disk run a tenth of its time.
+        let tmp = super::summary::partial_name(&target);
+        std::fs::write(&tmp, vtu(w, &self.plan.fields, t)).map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
+        std::fs::rename(&tmp, &target).map_err(|e| format!("cannot rename {} to {}: {e}", tmp.display(), target.display()))?;
         self.entries.push((t, format!("snapshots/{name}")));
         // The collection so far, under its partial name: it joins the run's
         // outputs when they are committed.
