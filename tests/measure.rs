@@ -86,7 +86,7 @@ fn measured_speeds_reach_the_boundary_and_the_plan_says_so() {
     let o = demwave(&["plan", scene.to_str().unwrap()], &dir);
     let plan = String::from_utf8_lossy(&o.stdout);
     assert!(plan.contains("boundary right: cp = ") && plan.contains("(measured), cs = "), "{plan}");
-    assert!(plan.contains("boundary left: cp = 1000.0 m/s (given), cs = 700.0 m/s (given)"), "{plan}");
+    assert!(plan.contains("boundary left: cp = 1000.0 m/s (as written, or eq. 11), cs = 700.0 m/s (as written, or eq. 11)"), "{plan}");
     let bad = write_scene(&dir, "bad.dem", &std::fs::read_to_string(&scene).unwrap().replace("cp = 1000 m/s", "cp = -3 m/s"));
     let o = demwave(&["check", bad.to_str().unwrap()], &dir);
     assert_eq!(o.status.code(), Some(2));

@@ -39,42 +39,27 @@ impl Dim {
     /// The SI unit, as a file writes it: `m/s`, `kg/m3`, `Pa`; empty for a
     /// pure number; kg, m, s powers otherwise.
     pub fn si_unit(self) -> String {
-        let known = [
-            (Dim::NONE, ""),
-            (Dim::LENGTH, "m"),
-            (Dim::TIME, "s"),
-            (Dim::MASS, "kg"),
-            (Dim::VELOCITY, "m/s"),
-            (Dim::ACCEL, "m/s2"),
-            (Dim::DENSITY, "kg/m3"),
-            (Dim::PRESSURE, "Pa"),
-            (Dim::FORCE, "N"),
-            (Dim::FREQUENCY, "Hz"),
-        ];
-        known.iter().find(|(d, _)| *d == self).map(|(_, u)| u.to_string()).unwrap_or_else(|| self.to_string())
+        KNOWN.iter().find(|k| k.0 == self).map(|k| k.2.to_string()).unwrap_or_else(|| self.to_string())
     }
 
     pub fn name(self) -> String {
-        let known = [
-            (Dim::NONE, "dimensionless"),
-            (Dim::LENGTH, "length (m)"),
-            (Dim::TIME, "time (s)"),
-            (Dim::MASS, "mass (kg)"),
-            (Dim::VELOCITY, "velocity (m/s)"),
-            (Dim::ACCEL, "acceleration (m/s2)"),
-            (Dim::DENSITY, "density (kg/m3)"),
-            (Dim::PRESSURE, "stress (Pa)"),
-            (Dim::FORCE, "force (N)"),
-            (Dim::FREQUENCY, "frequency (Hz)"),
-        ];
-        for (d, n) in known {
-            if d == self {
-                return n.to_string();
-            }
-        }
-        self.to_string()
+        KNOWN.iter().find(|k| k.0 == self).map(|k| k.1.to_string()).unwrap_or_else(|| self.to_string())
     }
 }
+
+/// The dimensions with a name, and their name and SI unit.
+const KNOWN: [(Dim, &str, &str); 10] = [
+    (Dim::NONE, "dimensionless", ""),
+    (Dim::LENGTH, "length (m)", "m"),
+    (Dim::TIME, "time (s)", "s"),
+    (Dim::MASS, "mass (kg)", "kg"),
+    (Dim::VELOCITY, "velocity (m/s)", "m/s"),
+    (Dim::ACCEL, "acceleration (m/s2)", "m/s2"),
+    (Dim::DENSITY, "density (kg/m3)", "kg/m3"),
+    (Dim::PRESSURE, "stress (Pa)", "Pa"),
+    (Dim::FORCE, "force (N)", "N"),
+    (Dim::FREQUENCY, "frequency (Hz)", "Hz"),
+];
 
 impl fmt::Display for Dim {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {

@@ -126,7 +126,7 @@ pub fn resolve(scene: &Scene) -> Result<(Scene, Vec<String>), Diag> {
                 ));
             }
         }
-        let says = |measured: bool| if measured { "measured" } else { "given" };
+        let says = |measured: bool| if measured { "measured" } else { "as written, or eq. 11" };
         notes.push(format!(
             "boundary {}: cp = {:.1} m/s ({}), cs = {:.1} m/s ({}), rho = {} kg/m3; pack `{}` (eq. 11: cp {:.1}, cs {:.1} m/s){}",
             b.side.name(),

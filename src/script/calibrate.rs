@@ -230,5 +230,22 @@ pub fn write_outputs(c: &Calibration, dir: &Path) -> Result<(), String> {
             },
         ],
     )?;
-    std::fs::rename(&tmp, dir.join("calibration.png")).map_err(|e| e.to_string())
+    std::fs::rename(&tmp, dir.join("calibration.png")).map_err(|e| e.to_string())?;
+    // Beta and the ratio per iteration, the iteration's own course (1 = converged).
+    let beta: Vec<(f64, f64)> = c.rows.iter().map(|r| (r.iteration as f64, r.beta)).collect();
+    let ratio: Vec<(f64, f64)> = c.rows.iter().map(|r| (r.iteration as f64, r.ratio)).collect();
+    let title = format!("Calibration of {}: beta and M_out / M_in per run", c.param);
+    crate::io::plot::line_plot(
+        &dir.join("calibration_beta.png"),
+        &crate::io::plot::Axes::new(&title, "iteration (run)", "beta and ratio (-)"),
+        &[
+            crate::io::plot::Series { points: &beta, color: plotters::style::RGBColor(30, 90, 200), markers: true, label: "beta" },
+            crate::io::plot::Series {
+                points: &ratio,
+                color: plotters::style::RGBColor(200, 30, 30),
+                markers: true,
+                label: "ratio M_out / M_in",
+            },
+        ],
+    )
 }
