@@ -88,3 +88,20 @@ print(sim.peak_abs_fx(\"all\") > 0.0)
     let lines: Vec<&str> = out.lines().collect();
     assert_eq!(lines, ["true", "true"], "the force on disk 20 (or on all) is 0 after 200 steps: {out}");
 }
+
+#[test]
+fn errors_hint_at_the_fix() {
+    // No scene loaded: `sim` is not there, and the message says how to load one.
+    let (code, _, err) = session(&[], "sim.t\n");
+    assert_eq!(code, Some(2));
+    assert!(err.contains("no scene is loaded, so there is no `sim`: `:load SCENE.dem` first"), "{err}");
+    // A whole number where a float is expected.
+    let bar = common::bar();
+    let (code, _, err) =
+        session(&[bar.to_str().unwrap(), "--set", "length=200", "--set", "height=5"], "sim.run_to(1)\nsim.run_to(0.001)\n");
+    assert_eq!(code, Some(2), "one of two commands failed");
+    assert!(
+        err.contains("unknown function `run_to (Session, i64)`; a whole number where a float is expected? write `1.0`, not `1`"),
+        "{err}"
+    );
+}

@@ -37,11 +37,22 @@ pub fn render_eval_error(file: &str, e: &EvalAltResult) -> String {
         EvalAltResult::ErrorFunctionNotFound(sig, pos) => {
             let name = sig.split([' ', '(']).next().unwrap_or(sig);
             let name = name.rsplit('.').next().unwrap_or(name);
-            let hint = closest(name, API_NAMES.iter().copied())
-                .filter(|c| *c != name)
-                .map(|c| format!("; did you mean `{c}`?"))
-                .unwrap_or_default();
+            let hint = if API_NAMES.contains(&name) && sig.contains("i64") {
+                // A known function called with a whole number where it takes a float.
+                "; a whole number where a float is expected? write `1.0`, not `1`".to_string()
+            } else {
+                closest(name, API_NAMES.iter().copied())
+                    .filter(|c| *c != name)
+                    .map(|c| format!("; did you mean `{c}`?"))
+                    .unwrap_or_default()
+            };
             format!("{}: unknown function `{sig}`{hint}", at(file, *pos))
+        }
+        EvalAltResult::ErrorVariableNotFound(name, pos) if name == "sim" => {
+            format!(
+                "{}: no scene is loaded, so there is no `sim`: `:load SCENE.dem` first (or `let sim = load(\"SCENE.dem\")`)",
+                at(file, *pos)
+            )
         }
         EvalAltResult::ErrorTooManyOperations(pos) => format!(
             "{}: the script exceeded its operation limit ({} operations): an endless loop?",
