@@ -57,10 +57,3 @@ pub fn clear() {
         f.store(false, Ordering::Relaxed);
     }
 }
-
-/// Asks for a stop as a signal would (tests, and a script's own stop).
-pub fn request() {
-    if let Some(f) = FLAG.get() {
-        f.store(true, Ordering::Relaxed);
-    }
-}

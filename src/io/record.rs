@@ -166,9 +166,10 @@ impl Recorder {
         if !s.due(t, w.dt) {
             return Ok(());
         }
-        let k = s.write(w, t).map_err(StepError::new)?;
+        // Each field once, for the `.vtu` and the HDF5 copy.
+        let fields: Vec<(Quantity, Vec<f64>)> = s.plan.fields.iter().map(|&q| (q, super::snapshot::field(w, q))).collect();
+        let k = s.write(w, t, &fields).map_err(StepError::new)?;
         if let Some(sinks) = &mut self.sinks {
-            let fields: Vec<(Quantity, Vec<f64>)> = s.plan.fields.iter().map(|&q| (q, super::snapshot::field(w, q))).collect();
             let d = &w.disks;
             let mut arrays: Vec<(&str, &[f64])> = vec![("x", &d.x), ("y", &d.y), ("r", &d.r)];
             arrays.extend(fields.iter().map(|(q, v)| (q.name(), v.as_slice())));

@@ -15,24 +15,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use crate::model::World;
-use crate::scene::{Quantity, SnapshotTimes};
-
-#[derive(Clone, Debug)]
-pub struct SnapshotPlan {
-    pub times: SnapshotTimes,
-    /// Point fields (vx vy ux uy fx fy spin).
-    pub fields: Vec<Quantity>,
-}
-
-impl SnapshotPlan {
-    /// The `k`-th snapshot time, if there is one.
-    pub fn time(&self, k: usize) -> Option<f64> {
-        match &self.times {
-            SnapshotTimes::Every(e) => Some(k as f64 * e),
-            SnapshotTimes::At(ts) => ts.get(k).copied(),
-        }
-    }
-}
+use crate::scene::{Quantity, Snapshot};
 
 /// A field's values, disk by disk.
 pub fn field(w: &World, q: Quantity) -> Vec<f64> {
@@ -67,9 +50,10 @@ impl Appended {
     }
 }
 
-/// The `.vtu` of the world's disks and `fields`: XML, then the arrays as
-/// raw appended binary (no base64: half the time and a quarter less size).
-pub fn vtu(w: &World, fields: &[Quantity], t: f64) -> Vec<u8> {
+/// The `.vtu` of the world's disks and `fields` (their values, disk by
+/// disk): XML, then the arrays as raw appended binary (no base64: half the
+/// time and a quarter less size).
+pub fn vtu(w: &World, fields: &[(Quantity, Vec<f64>)], t: f64) -> Vec<u8> {
     let d = &w.disks;
     let n = d.len();
     let mut data = Appended::default();
@@ -87,7 +71,7 @@ pub fn vtu(w: &World, fields: &[Quantity], t: f64) -> Vec<u8> {
         f64::to_le_bytes,
     );
     let radius = f64s(&mut data, &d.r);
-    let field_offsets: Vec<usize> = fields.iter().map(|&q| f64s(&mut data, &field(w, q))).collect();
+    let field_offsets: Vec<usize> = fields.iter().map(|(_, v)| f64s(&mut data, v)).collect();
     let material = data.add(d.material.iter().map(|&m| m as i32), i32::to_le_bytes);
     let connectivity = data.add((0..n).map(|k| k as i64), i64::to_le_bytes);
     let offsets = data.add((0..n).map(|k| k as i64 + 1), i64::to_le_bytes);
@@ -107,7 +91,7 @@ pub fn vtu(w: &World, fields: &[Quantity], t: f64) -> Vec<u8> {
     );
     let _ = writeln!(s, r#"<PointData Scalars="radius">"#);
     let _ = writeln!(s, r#"<DataArray type="Float64" Name="radius" format="appended" offset="{radius}"/>"#);
-    for (&q, off) in fields.iter().zip(&field_offsets) {
+    for ((q, _), off) in fields.iter().zip(&field_offsets) {
         let _ = writeln!(s, r#"<DataArray type="Float64" Name="{}" format="appended" offset="{off}"/>"#, q.name());
     }
     let _ = writeln!(s, "</PointData>");
@@ -140,7 +124,7 @@ pub fn pvd(entries: &[(f64, String)]) -> String {
 
 /// Writes snapshot files into a run's folder as the run goes.
 pub struct SnapshotWriter {
-    pub plan: SnapshotPlan,
+    pub plan: Snapshot,
     /// The next snapshot's number.
     pub next: usize,
     dir: Option<PathBuf>,
@@ -148,7 +132,7 @@ pub struct SnapshotWriter {
 }
 
 impl SnapshotWriter {
-    pub fn new(plan: SnapshotPlan) -> Self {
+    pub fn new(plan: Snapshot) -> Self {
         SnapshotWriter { plan, next: 0, dir: None, entries: Vec::new() }
     }
 
@@ -162,12 +146,12 @@ impl SnapshotWriter {
 
     /// Whether the state at time `t` is due (the next snapshot time reached).
     pub fn due(&self, t: f64, dt: f64) -> bool {
-        self.plan.time(self.next).is_some_and(|ts| t >= ts - 0.5 * dt)
+        self.plan.times.time(self.next).is_some_and(|ts| t >= ts - 0.5 * dt)
     }
 
     /// Writes the `.vtu` of snapshot `self.next` (if the run has a folder)
-    /// and counts it; returns its number.
-    pub fn write(&mut self, w: &World, t: f64) -> Result<usize, String> {
+    /// with `fields` (the plan's, their values) and counts it; returns its number.
+    pub fn write(&mut self, w: &World, t: f64, fields: &[(Quantity, Vec<f64>)]) -> Result<usize, String> {
         let k = self.next;
         self.next += 1;
         let Some(dir) = &self.dir else { return Ok(k) };
@@ -177,7 +161,7 @@ impl SnapshotWriter {
         // and the collection naming them is committed (synced) at the end;
         // a sync per snapshot cost a 1 000 000-disk run a tenth of its time.
         let tmp = super::summary::partial_name(&target);
-        std::fs::write(&tmp, vtu(w, &self.plan.fields, t)).map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
+        std::fs::write(&tmp, vtu(w, fields, t)).map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
         std::fs::rename(&tmp, &target).map_err(|e| format!("cannot rename {} to {}: {e}", tmp.display(), target.display()))?;
         self.entries.push((t, format!("snapshots/{name}")));
         // The collection so far, under its partial name: it joins the run's

@@ -12,7 +12,6 @@ use crate::boundary::sides::add_side;
 use crate::boundary::stages::BoundaryStages;
 use crate::build::{self, PackReport};
 use crate::io::record::{MonitorPlan, Outcrop, Target};
-use crate::io::snapshot::SnapshotPlan;
 use crate::lang::diag::Diag;
 use crate::model::World;
 use crate::physics::neighbours::NeighbourGrid;
@@ -34,7 +33,7 @@ pub struct Compiled {
     pub groups: Vec<Vec<u32>>,
     pub v_limit: f64,
     /// The scene's snapshots, for the recorder.
-    pub snapshot: Option<SnapshotPlan>,
+    pub snapshot: Option<Snapshot>,
 }
 
 impl Compiled {
@@ -318,7 +317,7 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
     if !monitors.is_empty() {
         plan.push(Record);
     }
-    let snapshot = scene.snapshot.as_ref().map(|s| SnapshotPlan { times: s.times.clone(), fields: s.fields.clone() });
+    let snapshot = scene.snapshot.clone();
     if let Some(s) = &scene.snapshot {
         let when = match &s.times {
             SnapshotTimes::Every(e) => format!("every {e} s from t = 0"),

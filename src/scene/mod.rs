@@ -538,6 +538,16 @@ pub enum SnapshotTimes {
     At(Vec<f64>),
 }
 
+impl SnapshotTimes {
+    /// The `k`-th snapshot time, if there is one.
+    pub fn time(&self, k: usize) -> Option<f64> {
+        match self {
+            SnapshotTimes::Every(e) => Some(k as f64 * e),
+            SnapshotTimes::At(ts) => ts.get(k).copied(),
+        }
+    }
+}
+
 /// A `snapshot` block: the disks' fields for ParaView at given times.
 #[derive(Clone, Debug)]
 pub struct Snapshot {

@@ -49,6 +49,28 @@ fn table(t: f64, ts: &[f64], vs: &[f64]) -> f64 {
     vs[k - 1] * (1.0 - a) + vs[k] * a
 }
 
+impl WaveShape {
+    /// The shape times `k` (a wave block's `scale`, an outcrop's half);
+    /// unchanged, to the bit, for `k = 1`.
+    pub fn scaled(mut self, k: f64) -> WaveShape {
+        if k == 1.0 {
+            return self;
+        }
+        match &mut self {
+            WaveShape::RaisedCosine { peak, .. } | WaveShape::Ricker { peak, .. } => *peak *= k,
+            WaveShape::Lamb { amplitude, .. } => *amplitude *= k,
+            WaveShape::Constant(c) => *c *= k,
+            WaveShape::Table { v, .. } => v.iter_mut().for_each(|x| *x *= k),
+            WaveShape::Motion(m) => {
+                for x in m.acc.iter_mut().chain(m.vel.iter_mut()).chain(m.disp.iter_mut()) {
+                    *x *= k;
+                }
+            }
+        }
+        self
+    }
+}
+
 impl Wave {
     pub fn value(&self, t: f64) -> f64 {
         let t = t - self.delay;
@@ -64,22 +86,7 @@ impl Wave {
 
     /// The wave times `k` (an outcrop motion's incident half).
     pub fn scaled(&self, k: f64) -> Wave {
-        let mut w = self.clone();
-        if k == 1.0 {
-            return w;
-        }
-        match &mut w.shape {
-            WaveShape::RaisedCosine { peak, .. } | WaveShape::Ricker { peak, .. } => *peak *= k,
-            WaveShape::Lamb { amplitude, .. } => *amplitude *= k,
-            WaveShape::Constant(c) => *c *= k,
-            WaveShape::Table { v, .. } => v.iter_mut().for_each(|x| *x *= k),
-            WaveShape::Motion(m) => {
-                for x in m.acc.iter_mut().chain(m.vel.iter_mut()).chain(m.disp.iter_mut()) {
-                    *x *= k;
-                }
-            }
-        }
-        w
+        Wave { shape: self.shape.clone().scaled(k), ..self.clone() }
     }
 
     /// Time derivative at `t` (the acceleration of a velocity wave): exact

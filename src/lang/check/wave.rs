@@ -67,7 +67,7 @@ impl Checker {
                         "quantity, unit, baseline and filter apply to data read from a file (a table or a record)",
                     ));
                 }
-                shape_scaled(shape, scale, data.span)?
+                shape.scaled(scale)
             }
             Err((raw, table_scale)) => {
                 let (file_quantity, file_unit) = match &raw {
@@ -246,20 +246,6 @@ fn peer_kind(name: &str) -> Option<(DataQuantity, &'static str)> {
         "DT2" => Some((DataQuantity::Displacement, "cm")),
         _ => None,
     }
-}
-
-/// An analytic wave times `scale`.
-fn shape_scaled(shape: WaveShape, scale: f64, span: Span) -> Result<WaveShape, Diag> {
-    if scale == 1.0 {
-        return Ok(shape);
-    }
-    Ok(match shape {
-        WaveShape::RaisedCosine { peak, period } => WaveShape::RaisedCosine { peak: peak * scale, period },
-        WaveShape::Lamb { amplitude, period } => WaveShape::Lamb { amplitude: amplitude * scale, period },
-        WaveShape::Ricker { peak, frequency } => WaveShape::Ricker { peak: peak * scale, frequency },
-        WaveShape::Constant(c) => WaveShape::Constant(c * scale),
-        _ => return Err(Diag::at(span, "`scale` applies to this waveform through its own amplitude")),
-    })
 }
 
 /// `filter = (f1, f2)`: band-pass corners in Hz; 0 leaves that side open.
