@@ -42,6 +42,12 @@ pub fn run(scene: &scene::Scene, opts: &RunOptions) -> Result<plan::run::Outcome
     plan::run::run_compiled(scene, &mut c, opts)
 }
 
+/// Goes on with the stopped run whose checkpoint is in `dir`
+/// (`demwave resume`), compiling its scene as [`compile`].
+pub fn resume(dir: &std::path::Path, opts: &RunOptions) -> Result<(scene::Scene, plan::run::Outcome), RunError> {
+    plan::run::resume(dir, opts, &compile)
+}
+
 /// Loads a scene with `--set` style overrides (`"NAME=VALUE"`), for tests
 /// and embedding. Errors are rendered `file:line:col: message`.
 pub fn load_scene(path: &std::path::Path, sets: &[&str]) -> Result<scene::Scene, String> {

@@ -41,9 +41,29 @@ enum Command {
         /// Output folder (default: out/<scene-stem>/).
         #[arg(long)]
         out: Option<PathBuf>,
-        /// No progress bar.
+        /// No progress bar or progress lines.
         #[arg(long)]
         quiet: bool,
+        /// Write the run's whole state to OUT/checkpoint.bin every this much
+        /// wall time (e.g. 60s, 10min, 1h), for `demwave resume OUT`.
+        #[arg(long, value_name = "WALL_TIME", value_parser = parse_wall_time)]
+        checkpoint_every: Option<std::time::Duration>,
+    },
+    /// Go on with a stopped run from its folder's checkpoint; the outputs
+    /// are those of a run never stopped.
+    Resume {
+        /// The run's output folder (with checkpoint.bin).
+        out: PathBuf,
+        /// Worker threads (default: all cores; any count gives the same results).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// No progress bar or progress lines.
+        #[arg(long)]
+        quiet: bool,
+        /// Checkpoints every this much wall time from here on (default: as
+        /// the run was started).
+        #[arg(long, value_name = "WALL_TIME", value_parser = parse_wall_time)]
+        checkpoint_every: Option<std::time::Duration>,
     },
     /// Parse and check a scene without running it.
     Check {
@@ -283,6 +303,7 @@ fn main_inner(cli: Cli) -> Result<(), Failure> {
         Command::Run { scene, .. } | Command::Check { scene } | Command::Plan { scene } | Command::Measure { scene, .. } => scene.threads,
         Command::Calibrate(a) => a.scene.threads,
         Command::Script { threads, .. } | Command::Repl { threads, .. } => *threads,
+        Command::Resume { threads, .. } => *threads,
         Command::Study { .. } | Command::Post { .. } | Command::Plot { .. } => None,
         // Each case makes its pool, in a process of its own.
         Command::Bench { .. } => return command(cli.command),
@@ -384,35 +405,77 @@ fn command(command: Command) -> Result<(), Failure> {
             print!("{}", c.plan.describe());
             Ok(())
         }
-        Command::Run { scene, out, quiet } => {
+        Command::Run { scene, out, quiet, checkpoint_every } => {
             let s = load(&scene)?;
             let out = out.unwrap_or_else(|| default_out_dir(&s));
-            let opts = RunOptions { out: Some(out.clone()), quiet };
+            let opts = RunOptions { out: Some(out.clone()), quiet, checkpoint_wall: checkpoint_every };
             // Ctrl-C and SIGTERM end the run at the end of a step, with its files.
             demwave::io::interrupt::catch_signals().map_err(Failure::Run)?;
             let result = compile(&s).map_err(RunError::Input).and_then(|mut c| run_compiled(&s, &mut c, &opts));
-            match result {
-                Ok(o) => {
-                    let sm = &o.summary;
-                    if !quiet {
-                        eprintln!(
-                            "{} disks, {} steps in {:.2} s ({:.3e} particle-steps/s); output in {}",
-                            sm["particles"],
-                            sm["steps"],
-                            sm["wall_seconds"].as_f64().unwrap_or(0.0),
-                            sm["particle_steps_per_second"].as_f64().unwrap_or(0.0),
-                            out.display()
-                        );
-                    }
-                    Ok(())
-                }
-                Err(RunError::Input(d)) => Err(input_error(&s, d)),
-                Err(RunError::Failed(m)) => Err(Failure::Run(m)),
-                Err(RunError::Script(m)) => Err(Failure::Input(format!("{m}\n"))),
-                Err(RunError::Interrupted(m)) => Err(Failure::Interrupted(m)),
+            ran(&s, result, quiet)
+        }
+        Command::Resume { out, quiet, checkpoint_every, .. } => {
+            let opts = RunOptions { out: Some(out.clone()), quiet, checkpoint_wall: checkpoint_every };
+            demwave::io::interrupt::catch_signals().map_err(Failure::Run)?;
+            match demwave::resume(&out, &opts) {
+                Ok((s, o)) => ran(&s, Ok(o), quiet),
+                // Before a scene is at hand: the message says it all.
+                Err(RunError::Input(d)) => Err(Failure::Input(format!("error: {}\n", d.message))),
+                Err(e) => Err(run_failure(e)),
             }
         }
     }
+}
+
+/// What a run's result means for the user: a line on success, the exit
+/// code's failure otherwise.
+fn ran(s: &Scene, result: Result<demwave::plan::run::Outcome, RunError>, quiet: bool) -> Result<(), Failure> {
+    match result {
+        Ok(o) => {
+            let sm = &o.summary;
+            if !quiet {
+                eprintln!(
+                    "{} disks, {} steps in {:.2} s ({:.3e} particle-steps/s); output in {}",
+                    sm["particles"],
+                    sm["steps"],
+                    sm["wall_seconds"].as_f64().unwrap_or(0.0),
+                    sm["particle_steps_per_second"].as_f64().unwrap_or(0.0),
+                    o.out.as_ref().map(|p| p.display().to_string()).unwrap_or_default()
+                );
+            }
+            Ok(())
+        }
+        Err(RunError::Input(d)) => Err(input_error(s, d)),
+        Err(e) => Err(run_failure(e)),
+    }
+}
+
+fn run_failure(e: RunError) -> Failure {
+    match e {
+        RunError::Input(d) => Failure::Input(format!("error: {}\n", d.message)),
+        RunError::Failed(m) => Failure::Run(m),
+        RunError::Script(m) => Failure::Input(format!("{m}\n")),
+        RunError::Interrupted(m) => Failure::Interrupted(m),
+    }
+}
+
+/// A wall time: `90`, `90s`, `10min`, `1.5h` (seconds without a unit).
+fn parse_wall_time(text: &str) -> Result<std::time::Duration, String> {
+    let t = text.trim();
+    let split = t.find(|c: char| c.is_ascii_alphabetic()).unwrap_or(t.len());
+    let (number, unit) = (t[..split].trim(), t[split..].trim());
+    let scale = match unit {
+        "" | "s" => 1.0,
+        "min" | "m" => 60.0,
+        "h" => 3600.0,
+        _ => return Err(format!("`{unit}` is not a unit of wall time here (s, min, h)")),
+    };
+    let v: f64 = number.parse().map_err(|_| format!("`{number}` is not a number"))?;
+    let secs = v * scale;
+    if !(secs.is_finite() && secs > 0.0 && secs < 1e9) {
+        return Err(format!("`{text}` is not a positive wall time"));
+    }
+    Ok(std::time::Duration::from_secs_f64(secs))
 }
 
 fn script(file: &std::path::Path, args: &[String], timeout: f64) -> Result<(), Failure> {

@@ -309,3 +309,19 @@ fn a_unit_mismatch_names_the_declaration_it_comes_from() {
         &format!("note: {} its unit comes from this declaration", c.at("400 m")),
     ]);
 }
+
+// ---- checkpoint blocks --------------------------------------------------------
+
+#[test]
+fn checkpoint_blocks_need_a_positive_time_and_not_too_many() {
+    let c = Case::new("ckpt-zero", &base_with("checkpoint { every = 0 s }\n"));
+    c.check(&[]).fails_with(&[&c.at("0 s"), "`every` must be a positive time"]);
+    let c = Case::new("ckpt-unit", &base_with("checkpoint { every = 2 m }\n"));
+    c.check(&[]).fails_with(&[&c.at("2 m"), "time"]);
+    let c = Case::new("ckpt-many", &base_with("checkpoint { every = 1e-9 s }\n"));
+    c.check(&[]).fails_with(&[&c.at("1e-9 s"), "over the limit of 10000"]);
+    let c = Case::new("ckpt-none", &base_with("checkpoint { }\n"));
+    c.check(&[]).fails_with(&["needs `every = T`"]);
+    let c = Case::new("ckpt-two", &base_with("checkpoint { every = 1 ms }\ncheckpoint { every = 2 ms }\n"));
+    c.check(&[]).fails_with(&["only one checkpoint block is allowed"]);
+}

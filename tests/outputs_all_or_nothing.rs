@@ -84,6 +84,9 @@ fn a_killed_run_leaves_consistent_partial_files_flushed_within_seconds() {
         let lens: Vec<usize> = names.iter().map(|n| read_f64(&h5, &format!("histories/{n}")).unwrap().len()).collect();
         assert!(lens.iter().all(|&l| l == lens[0]), "kill {k} after {wait} s: datasets of lengths {lens:?}");
         assert!(lens[0] > 0, "kill {k}: nothing in the HDF5 file after {wait} s");
+        // In whole batches of 1024 rows (one chunk): by count, so the
+        // file's bytes do not depend on the clock.
+        assert_eq!(lens[0] % 1024, 0, "kill {k}: {} rows in the HDF5 file", lens[0]);
         assert_eq!(read_attr(&h5, "complete").unwrap().as_deref(), Some("0"));
         // The rows in the file are the run's first rows, in order.
         let t = read_f64(&h5, "histories/t").unwrap();

@@ -31,6 +31,7 @@ use super::dashpots::ViscousBoundary;
 use crate::lang::diag::num;
 use crate::model::contacts::BondValues;
 use crate::model::period::separation;
+use crate::model::state::{StateReader, StateResult, StateWriter};
 use crate::model::World;
 use crate::plan::{Context, Stage, StepError};
 use crate::scene::{AbsorbingLayer, Boundary, Side};
@@ -102,6 +103,16 @@ impl Stage for LayerRelaxation {
     }
     fn detail(&self) -> String {
         format!("stretch, shear force and moment of {} bonds with a layer disk relax at their mean sigma", self.bonds.len())
+    }
+    fn save(&self, w: &mut StateWriter) {
+        w.values(&self.start);
+    }
+    fn restore(&mut self, r: &mut StateReader) -> StateResult<()> {
+        self.start = r.values()?;
+        if !self.start.is_empty() && self.start.len() != self.bonds.len() {
+            return Err(format!("{} layer bonds saved, the layer has {}", self.start.len(), self.bonds.len()));
+        }
+        Ok(())
     }
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
         let (dt, d, c) = (w.dt, &w.disks, &w.contacts);

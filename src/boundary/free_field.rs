@@ -24,6 +24,7 @@
 
 use crate::lang::diag::Diag;
 use crate::model::contacts::J_BIT;
+use crate::model::state::{StateReader, StateResult, StateWriter};
 use crate::model::World;
 use crate::plan::{Context, Plan, Stage, StepError};
 use crate::scene::{Boundary, Pattern, Scene, Side, TimeStep};
@@ -302,6 +303,15 @@ impl Stage for FreeFieldColumn {
     /// model's state: the model's step can fuse its gather and update.
     fn adds_forces_to(&self) -> Option<&[u32]> {
         Some(&self.forced)
+    }
+    /// The column is a model of its own: its world and its plan's state.
+    fn save(&self, w: &mut StateWriter) {
+        self.column.save_state(w);
+        self.plan.save_state(w);
+    }
+    fn restore(&mut self, r: &mut StateReader) -> StateResult<()> {
+        self.column.restore_state(r).map_err(|e| format!("the free-field column: {e}"))?;
+        self.plan.restore_state(r).map_err(|e| format!("the free-field column: {e}"))
     }
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
         self.column.dt = w.dt;

@@ -2,8 +2,12 @@
 //! boundary disks; their reactions `F_eq` are then applied as constant
 //! forces so the initial stress field stays in equilibrium once released.
 
+use crate::model::state::{StateReader, StateResult, StateWriter};
 use crate::model::World;
 use crate::plan::{Context, Stage, StepError};
+
+/// The stage's name (a checkpoint tells by it that the static stage ran).
+pub const NAME: &str = "static reactions";
 
 pub struct StaticReactions {
     pub disks: Vec<u32>,
@@ -21,10 +25,17 @@ impl StaticReactions {
 
 impl Stage for StaticReactions {
     fn name(&self) -> String {
-        "static reactions".into()
+        NAME.into()
     }
     fn detail(&self) -> String {
         format!("constant F_eq and torque from the static stage on {} boundary disks", self.disks.len())
+    }
+    fn save(&self, w: &mut StateWriter) {
+        w.values(&self.force);
+    }
+    fn restore(&mut self, r: &mut StateReader) -> StateResult<()> {
+        self.force = r.values_of(self.disks.len(), "static reactions")?;
+        Ok(())
     }
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
         for (f, &k) in self.force.iter().zip(&self.disks) {

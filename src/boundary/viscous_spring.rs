@@ -6,6 +6,7 @@
 //! so a pulse that has passed leaves no permanent drift.
 
 use super::dashpots::wave_at;
+use crate::model::state::{StateReader, StateResult, StateWriter};
 use crate::model::World;
 use crate::plan::{Context, Stage, StepError};
 use crate::scene::{Boundary, Side, Wave};
@@ -79,6 +80,21 @@ impl Stage for BoundarySprings {
     }
     fn adds_forces_to(&self) -> Option<&[u32]> {
         Some(&self.disks)
+    }
+    fn save(&self, w: &mut StateWriter) {
+        w.value(self.started);
+        w.values(&self.x_start);
+        w.values(&self.y_start);
+        w.value(self.u_in);
+        w.value(self.v_in_last);
+    }
+    fn restore(&mut self, r: &mut StateReader) -> StateResult<()> {
+        self.started = r.value()?;
+        r.fill(&mut self.x_start, "spring start positions")?;
+        r.fill(&mut self.y_start, "spring start positions")?;
+        self.u_in = r.value()?;
+        self.v_in_last = r.value()?;
+        Ok(())
     }
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
         let d = &mut w.disks;

@@ -14,7 +14,7 @@
 
 use std::path::{Path, PathBuf};
 
-use hdf5_pure::{AttrValue, File, FileBuilder, MaxExtent};
+use hdf5_pure::{AttrValue, File, FileBuilder, FileSpaceStrategy, MaxExtent};
 
 /// A root attribute's value, typed as its readers expect it (h5py gives a
 /// number for a number: `f.attrs["dt"] * 2` is a product).
@@ -76,6 +76,10 @@ impl ResultFile {
     pub fn create(target: &Path, columns: &[String], attrs: &[(String, Attr)], params: &[ParamAttr]) -> Result<Self, String> {
         let partial = super::summary::partial_name(target);
         let mut b = FileBuilder::new();
+        // Freed space is kept in the file, not in the writing session: a
+        // session opened again on the file (a resumed run) then places what
+        // it adds where the first would have, to the byte.
+        b.with_file_space_strategy(FileSpaceStrategy::FsmAggr, true, 1);
         {
             let mut g = b.create_group("histories");
             for name in std::iter::once("t").chain(columns.iter().map(|s| s.as_str())) {
@@ -100,6 +104,19 @@ impl ResultFile {
         b.write(&partial).map_err(|e| write_failed(&partial, e))?;
         let file = File::open_rw(&partial).map_err(|e| write_failed(&partial, e))?;
         Ok(ResultFile { partial, target: target.to_path_buf(), file, columns: columns.to_vec() })
+    }
+
+    /// The partial file as a checkpoint saved it, written back and opened
+    /// to go on appending.
+    pub fn reopen(target: &Path, columns: &[String], bytes: &[u8]) -> Result<Self, String> {
+        let partial = super::summary::partial_name(target);
+        std::fs::write(&partial, bytes).map_err(|e| format!("cannot write {}: {e}", partial.display()))?;
+        let file = File::open_rw(&partial).map_err(|e| write_failed(&partial, e))?;
+        Ok(ResultFile { partial, target: target.to_path_buf(), file, columns: columns.to_vec() })
+    }
+
+    pub fn partial(&self) -> &Path {
+        &self.partial
     }
 
     /// Appends rows: `t` and one slice per column, equal lengths, all in

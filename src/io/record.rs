@@ -8,6 +8,7 @@ use std::time::{Duration, Instant};
 
 use super::h5::{Attr, ParamAttr, ResultFile};
 use super::snapshot::SnapshotWriter;
+use crate::model::state::{StateReader, StateWriter};
 use crate::model::StepError;
 use crate::model::World;
 use crate::scene::{Quantity, Side, Wave};
@@ -76,7 +77,9 @@ pub struct Recorder {
     pub disk_peaks: Vec<DiskPeaks>,
     /// (monitor, quantity) of each disk-peak table.
     peak_layout: Vec<(usize, Quantity)>,
-    flushed: usize,
+    /// Rows in `histories.csv` so far, and in `result.h5`.
+    csv_rows: usize,
+    h5_rows: usize,
     last_flush: Instant,
     /// The acceleration columns of disk and group monitors, followed every step.
     accelerations: Vec<Acceleration>,
@@ -84,11 +87,16 @@ pub struct Recorder {
     pub snapshots: Option<SnapshotWriter>,
 }
 
-/// Rows are written to disk in batches (each HDF5 batch is one
-/// crash-atomic commit): at most this many rows or this long after the
-/// last batch, so what a run has recorded is on disk within seconds.
+/// Rows go to `histories.csv` at most this many rows or this long after
+/// the last batch, so what a run has recorded is on disk within seconds.
 const FLUSH_ROWS: usize = 16384;
 const FLUSH_EVERY: Duration = Duration::from_secs(2);
+/// Rows go to `result.h5` in batches of this many (one chunk of its
+/// datasets, each batch one crash-atomic commit), and the rest at the
+/// end: by count, never by the clock, so that the file's bytes are the
+/// same from run to run (its layout follows its batches) and a resumed
+/// run's are those of a run never stopped.
+const H5_BATCH: usize = 1024;
 
 fn write_err(path: &Path) -> impl Fn(std::io::Error) -> StepError + '_ {
     move |e| StepError::new(format!("cannot write {}: {e}", path.display()))
@@ -136,7 +144,8 @@ impl Recorder {
             sinks: None,
             disk_peaks,
             peak_layout,
-            flushed: 0,
+            csv_rows: 0,
+            h5_rows: 0,
             last_flush: Instant::now(),
         }
     }
@@ -150,8 +159,7 @@ impl Recorder {
         let csv_target = dir.join("histories.csv");
         let csv_partial = super::summary::partial_name(&csv_target);
         let mut csv = BufWriter::new(File::create(&csv_partial).map_err(|e| format!("cannot create {}: {e}", csv_partial.display()))?);
-        let header = std::iter::once("t".to_string()).chain(self.names.iter().cloned()).collect::<Vec<_>>().join(",");
-        writeln!(csv, "{header}").map_err(|e| e.to_string())?;
+        writeln!(csv, "{}", self.csv_header()).map_err(|e| e.to_string())?;
         let h5 = ResultFile::create(&dir.join("result.h5"), &self.names, attrs, params)?;
         self.sinks = Some(Sinks { csv, csv_partial, csv_target, h5 });
         if let Some(s) = &mut self.snapshots {
@@ -248,37 +256,41 @@ impl Recorder {
                 }
             }
         }
-        if self.t.len() - self.flushed >= FLUSH_ROWS || self.last_flush.elapsed() > FLUSH_EVERY {
-            self.flush()?;
+        if self.t.len() - self.csv_rows >= FLUSH_ROWS || self.last_flush.elapsed() > FLUSH_EVERY {
+            self.flush_csv()?;
+        }
+        if self.t.len() - self.h5_rows >= H5_BATCH {
+            self.flush_h5(self.h5_rows + H5_BATCH)?;
         }
         Ok(())
     }
 
-    /// Writes every row not yet on disk (CSV flushed, HDF5 appended).
-    pub fn flush(&mut self) -> Result<(), StepError> {
+    /// Writes every row not yet in `histories.csv` and flushes it.
+    pub fn flush_csv(&mut self) -> Result<(), StepError> {
         self.last_flush = Instant::now();
         let Some(s) = &mut self.sinks else {
-            self.flushed = self.t.len();
+            self.csv_rows = self.t.len();
             return Ok(());
         };
-        let (a, b) = (self.flushed, self.t.len());
-        let mut line = String::new();
-        for row in a..b {
-            line.clear();
-            line.push_str(&format!("{:.9e}", self.t[row]));
-            for c in &self.cols {
-                line.push(',');
-                if c[row].is_finite() {
-                    line.push_str(&format!("{:.9e}", c[row]));
-                }
-            }
-            writeln!(s.csv, "{line}").map_err(write_err(&s.csv_partial))?;
-        }
+        write_rows(&mut s.csv, &self.t, &self.cols, self.csv_rows..self.t.len()).map_err(write_err(&s.csv_partial))?;
         s.csv.flush().map_err(write_err(&s.csv_partial))?;
-        let cols: Vec<&[f64]> = self.cols.iter().map(|c| &c[a..b]).collect();
-        s.h5.append(&self.t[a..b], &cols).map_err(StepError::new)?;
-        self.flushed = b;
+        self.csv_rows = self.t.len();
         Ok(())
+    }
+
+    /// Appends the rows up to `end` to `result.h5` in one commit.
+    fn flush_h5(&mut self, end: usize) -> Result<(), StepError> {
+        let a = self.h5_rows;
+        self.h5_rows = end;
+        let Some(s) = &mut self.sinks else { return Ok(()) };
+        let cols: Vec<&[f64]> = self.cols.iter().map(|c| &c[a..end]).collect();
+        s.h5.append(&self.t[a..end], &cols).map_err(StepError::new)
+    }
+
+    /// Writes every row not yet on disk (CSV flushed, HDF5 appended).
+    pub fn flush(&mut self) -> Result<(), StepError> {
+        self.flush_csv()?;
+        self.flush_h5(self.t.len())
     }
 
     /// Completes the files (final particles into HDF5), still under their
@@ -299,6 +311,89 @@ impl Recorder {
         Ok([(csv_partial, csv_target), h5].into_iter().chain(pvd).collect())
     }
 
+    /// The recorder's state for a checkpoint: its rows, peaks, the
+    /// acceleration columns' last velocities and the snapshots taken; the
+    /// HDF5 file as it is on disk (each commit leaves it whole) comes too,
+    /// since the rows not yet in it are in memory.
+    pub fn save_state(&mut self, w: &mut StateWriter) -> Result<(), String> {
+        w.section("recorder");
+        w.values(&self.t);
+        w.value(self.cols.len() as u64);
+        for c in &self.cols {
+            w.values(c);
+        }
+        for p in &self.disk_peaks {
+            w.values(&p.peak);
+        }
+        for a in &self.accelerations {
+            w.value(a.previous);
+            w.value(a.now);
+        }
+        w.value(self.h5_rows as u64);
+        match &self.snapshots {
+            Some(s) => s.save_state(w),
+            None => w.value(0u64),
+        }
+        match &self.sinks {
+            Some(s) => w.values(&std::fs::read(s.h5.partial()).map_err(|e| format!("cannot read {}: {e}", s.h5.partial().display()))?),
+            None => w.values::<u8>(&[]),
+        }
+        Ok(())
+    }
+
+    /// Reads a state saved by `save_state` and, with a folder, puts the
+    /// partial files back as they were then: `histories.csv.partial` made
+    /// again from the rows, `result.h5.partial` from the saved bytes.
+    pub fn restore_state(&mut self, r: &mut StateReader, dir: Option<&Path>) -> Result<(), String> {
+        r.section("recorder")?;
+        self.t = r.values()?;
+        let n = r.value::<u64>()?;
+        if n != self.cols.len() as u64 {
+            return Err(format!("{n} history columns saved, the scene has {}", self.cols.len()));
+        }
+        for c in self.cols.iter_mut() {
+            *c = r.values_of(self.t.len(), "a history column")?;
+        }
+        for p in self.disk_peaks.iter_mut() {
+            r.fill(&mut p.peak, "per-disk peaks")?;
+        }
+        for a in self.accelerations.iter_mut() {
+            a.previous = r.value()?;
+            a.now = r.value()?;
+        }
+        self.h5_rows = r.value::<u64>()? as usize;
+        if self.h5_rows > self.t.len() {
+            return Err(format!("{} rows in result.h5 of {} recorded", self.h5_rows, self.t.len()));
+        }
+        match &mut self.snapshots {
+            Some(s) => s.restore_state(r)?,
+            None => {
+                if r.value::<u64>()? != 0 {
+                    return Err("snapshots saved for a scene without a snapshot block".into());
+                }
+            }
+        }
+        let h5: Vec<u8> = r.values()?;
+        let Some(dir) = dir else { return Ok(()) };
+        let csv_target = dir.join("histories.csv");
+        let csv_partial = super::summary::partial_name(&csv_target);
+        let mut csv = BufWriter::new(File::create(&csv_partial).map_err(|e| format!("cannot create {}: {e}", csv_partial.display()))?);
+        writeln!(csv, "{}", self.csv_header()).map_err(|e| e.to_string())?;
+        write_rows(&mut csv, &self.t, &self.cols, 0..self.t.len()).map_err(|e| format!("cannot write {}: {e}", csv_partial.display()))?;
+        csv.flush().map_err(|e| format!("cannot write {}: {e}", csv_partial.display()))?;
+        self.csv_rows = self.t.len();
+        let h5 = ResultFile::reopen(&dir.join("result.h5"), &self.names, &h5)?;
+        self.sinks = Some(Sinks { csv, csv_partial, csv_target, h5 });
+        if let Some(s) = &mut self.snapshots {
+            s.reopen(dir)?;
+        }
+        Ok(())
+    }
+
+    fn csv_header(&self) -> String {
+        std::iter::once("t".to_string()).chain(self.names.iter().cloned()).collect::<Vec<_>>().join(",")
+    }
+
     pub fn column(&self, name: &str) -> Option<&[f64]> {
         self.names.iter().position(|n| n == name).map(|k| self.cols[k].as_slice())
     }
@@ -313,6 +408,23 @@ impl Recorder {
         }
         best
     }
+}
+
+/// Rows `rows` as CSV lines (a value not recorded in a row is left empty).
+fn write_rows(out: &mut impl Write, t: &[f64], cols: &[Vec<f64>], rows: std::ops::Range<usize>) -> std::io::Result<()> {
+    let mut line = String::new();
+    for row in rows {
+        line.clear();
+        line.push_str(&format!("{:.9e}", t[row]));
+        for c in cols {
+            line.push(',');
+            if c[row].is_finite() {
+                line.push_str(&format!("{:.9e}", c[row]));
+            }
+        }
+        writeln!(out, "{line}")?;
+    }
+    Ok(())
 }
 
 /// The velocity whose change an acceleration column records (`ax`: vx).

@@ -170,6 +170,36 @@ impl SnapshotWriter {
         Ok(k)
     }
 
+    /// The snapshots taken (checkpoints).
+    pub fn save_state(&self, w: &mut crate::model::state::StateWriter) {
+        w.value(self.next as u64);
+        w.value(self.entries.len() as u64);
+        for (t, name) in &self.entries {
+            w.value(*t);
+            w.text(name);
+        }
+    }
+    pub fn restore_state(&mut self, r: &mut crate::model::state::StateReader) -> Result<(), String> {
+        self.next = r.value::<u64>()? as usize;
+        let n = r.value::<u64>()?;
+        if n > self.next as u64 {
+            return Err(format!("{n} snapshot files of {} snapshots", self.next));
+        }
+        self.entries = (0..n).map(|_| Ok((r.value()?, r.text()?))).collect::<Result<_, String>>()?;
+        Ok(())
+    }
+
+    /// Back in a run's folder at resume: the files of snapshots taken
+    /// after the checkpoint (by the run that went on) are taken again,
+    /// and the collection is the checkpoint's.
+    pub fn reopen(&mut self, dir: &Path) -> Result<(), String> {
+        self.open(dir)?;
+        if !self.entries.is_empty() {
+            super::summary::write_atomic(&super::summary::partial_name(&dir.join("snapshots.pvd")), &pvd(&self.entries))?;
+        }
+        Ok(())
+    }
+
     /// The collection's (partial, final) pair, for the run's commit.
     pub fn outputs(&self) -> Option<(PathBuf, PathBuf)> {
         let dir = self.dir.as_ref()?;

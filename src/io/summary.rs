@@ -20,6 +20,9 @@ pub struct RunFacts<'a> {
     pub dt_bound: f64,
     /// Steps taken (fewer than planned when interrupted).
     pub steps: u64,
+    /// The step this process started from: 0, or a checkpoint's when
+    /// resumed (the wall times and the rate are of the steps after it).
+    pub first_step: u64,
     /// False when a signal stopped the run; `t_end` is where it stopped.
     pub complete: bool,
     pub t_end: f64,
@@ -78,7 +81,8 @@ pub fn summary(scene: &Scene, c: &RunFacts, rec: &Recorder) -> Value {
         "threads": rayon::current_num_threads(),
         "wall_seconds": wall,
         "wall_seconds_total": total_wall,
-        "particle_steps_per_second": (n as f64 * c.steps as f64) / wall.max(1e-12),
+        "particle_steps_per_second": (n as f64 * (c.steps - c.first_step) as f64) / wall.max(1e-12),
+        "resumed_from_step": if c.first_step > 0 { json!(c.first_step) } else { json!(null) },
         "stage_seconds": stages,
         "neighbour_rebuilds": c.neighbour_rebuilds,
         "packs": packs,

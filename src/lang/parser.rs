@@ -274,7 +274,9 @@ fn check_nesting(text: &str) -> Result<(), Diag> {
 fn rule_word(r: &Rule) -> Option<&'static str> {
     Some(match r {
         Rule::param => "`param`",
-        Rule::block | Rule::block_kind => "a block (material, pack, region, wave, boundary, monitor, snapshot, run, static, drive, load)",
+        Rule::block | Rule::block_kind => {
+            "a block (material, pack, region, wave, boundary, monitor, snapshot, checkpoint, run, static, drive, load, callback)"
+        }
         Rule::definition | Rule::definition_kind => "`group` or `wave`",
         Rule::fix | Rule::kw_fix => "`fix`",
         Rule::assignment | Rule::kw_gravity => "`gravity`",

@@ -42,10 +42,12 @@ fn run(scene: &Scene, monitor: &str) -> Result<(Vec<f64>, Vec<f64>, usize, f64),
     let start = std::time::Instant::now();
     // The scenes here are resolved once, in `calibrate`: compiled as they are.
     let mut compiled = crate::compile_unmeasured(scene).map_err(|d| d.render(&scene.path, &scene.text))?;
-    let o = crate::plan::run::run_compiled(scene, &mut compiled, &RunOptions { out: None, quiet: true }).map_err(|e| match e {
-        RunError::Input(d) => d.render(&scene.path, &scene.text),
-        RunError::Failed(m) | RunError::Script(m) | RunError::Interrupted(m) => m,
-    })?;
+    let o = crate::plan::run::run_compiled(scene, &mut compiled, &RunOptions { out: None, quiet: true, ..Default::default() }).map_err(
+        |e| match e {
+            RunError::Input(d) => d.render(&scene.path, &scene.text),
+            RunError::Failed(m) | RunError::Script(m) | RunError::Interrupted(m) => m,
+        },
+    )?;
     let v = o.recorder.column(monitor).ok_or_else(|| format!("no monitor quantity `{monitor}`"))?.to_vec();
     Ok((o.recorder.t.clone(), v, o.world.disks.len(), start.elapsed().as_secs_f64()))
 }

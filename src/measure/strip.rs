@@ -130,10 +130,11 @@ fn strip_scene(scene: &Scene, pack: usize, pol: Polarisation) -> (Scene, [f64; 2
 /// Runs the strip and measures the speed of `pol`.
 pub fn run(scene: &Scene, pack: usize, pol: Polarisation) -> Result<Measured, String> {
     let (strip, probes, period) = strip_scene(scene, pack, pol);
-    let o = crate::plan::run::run(&strip, &RunOptions { out: None, quiet: true }, &NoCallbacks).map_err(|e| match e {
-        crate::plan::run::RunError::Input(d) => d.message,
-        crate::plan::run::RunError::Failed(m) | crate::plan::run::RunError::Script(m) | crate::plan::run::RunError::Interrupted(m) => m,
-    })?;
+    let o =
+        crate::plan::run::run(&strip, &RunOptions { out: None, quiet: true, ..Default::default() }, &NoCallbacks).map_err(|e| match e {
+            crate::plan::run::RunError::Input(d) => d.message,
+            crate::plan::run::RunError::Failed(m) | crate::plan::run::RunError::Script(m) | crate::plan::run::RunError::Interrupted(m) => m,
+        })?;
     let r = &o.recorder;
     let (a, b) = (&r.cols[0], &r.cols[1]);
     let dt = r.t[1] - r.t[0];

@@ -3,8 +3,10 @@
 pub mod contacts;
 pub mod disks;
 pub mod period;
+pub mod state;
 pub mod step_error;
 pub mod world;
+mod world_state;
 
 pub use contacts::{Bonds, Contacts};
 pub use disks::Disks;

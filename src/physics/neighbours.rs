@@ -2,6 +2,7 @@
 //! list holds every pair closer than `r_i + r_j + skin`, rebuilt only when a
 //! disk has moved more than half the skin since the last build.
 
+use crate::model::state::{StateReader, StateResult, StateWriter};
 use rayon::prelude::*;
 
 use super::cell_grid::CellGrid;
@@ -77,6 +78,25 @@ impl NeighbourGrid {
             old: Vec::new(),
             found: Vec::new(),
         }
+    }
+
+    /// The grid's reference positions and travel bound (checkpoints).
+    pub fn save_state(&self, w: &mut StateWriter) {
+        w.value(self.rebuilds);
+        w.value(self.measurements);
+        w.value(self.measured);
+        w.value(self.travel_then);
+        w.values(&self.x_ref);
+        w.values(&self.y_ref);
+    }
+    pub fn restore_state(&mut self, r: &mut StateReader) -> StateResult<()> {
+        self.rebuilds = r.value()?;
+        self.measurements = r.value()?;
+        self.measured = r.value()?;
+        self.travel_then = r.value()?;
+        self.x_ref = r.values()?;
+        self.y_ref = r.values_of(self.x_ref.len(), "the grid's reference positions")?;
+        Ok(())
     }
 
     /// True when some disk moved more than half the skin since the last

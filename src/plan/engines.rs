@@ -6,6 +6,7 @@ use std::rc::Rc;
 
 use super::{Context, Stage, StepError};
 use crate::model::contacts::UnbondedLaw;
+use crate::model::state::{StateReader, StateResult, StateWriter};
 use crate::model::step_error::{fastest_disk, unstable};
 use crate::model::{Disks, World};
 use crate::physics::contact_law::linear_params;
@@ -66,6 +67,12 @@ impl Stage for NeighbourUpdate {
             "measurements" => Some(self.grid.measurements),
             _ => None,
         }
+    }
+    fn save(&self, w: &mut StateWriter) {
+        self.grid.save_state(w);
+    }
+    fn restore(&mut self, r: &mut StateReader) -> StateResult<()> {
+        self.grid.restore_state(r)
     }
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
         if self.grid.needs_rebuild(&w.disks, w.travel) {

@@ -7,6 +7,7 @@ use std::time::{Duration, Instant};
 
 use super::engines::{disk_set, KeptPositions, SavedPerDisk};
 use super::{Context, Stage, StepError};
+use crate::model::state::{StateReader, StateResult, StateWriter};
 use crate::model::World;
 use crate::physics::blocked::{blocked_step, min_disks, BlockLayout, Blocking, InCache, MIN_DISKS};
 use crate::physics::integrator::InverseMasses;
@@ -254,6 +255,19 @@ impl Stage for LoadRedo {
     fn detail(&self) -> String {
         let what: Vec<String> = self.stages.iter().map(|s| format!("{}: {}", s.name(), s.detail())).collect();
         format!("{}; then the update of those {} disks redone with these forces", what.join("; "), self.loaded.disks.len())
+    }
+    fn save(&self, w: &mut StateWriter) {
+        for s in &self.stages {
+            w.section(&s.name());
+            s.save(w);
+        }
+    }
+    fn restore(&mut self, r: &mut StateReader) -> StateResult<()> {
+        for s in self.stages.iter_mut() {
+            r.section(&s.name())?;
+            s.restore(r)?;
+        }
+        Ok(())
     }
     fn apply(&mut self, w: &mut World, ctx: &mut Context) -> Result<(), StepError> {
         {

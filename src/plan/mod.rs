@@ -3,6 +3,7 @@
 //! nothing the scene does not declare is in the list.
 
 pub mod callbacks;
+pub mod checkpoint;
 pub mod compile;
 pub mod drives;
 pub mod engines;
@@ -15,6 +16,7 @@ pub mod time_step;
 use std::time::{Duration, Instant};
 
 use crate::io::record::Recorder;
+use crate::model::state::{StateReader, StateResult, StateWriter};
 use crate::model::World;
 
 pub use crate::model::StepError;
@@ -64,6 +66,15 @@ pub trait Stage {
         Vec::new()
     }
     fn reset_parts(&mut self) {}
+    /// For checkpoints: what the stage carries from one step to the next
+    /// that building the scene again does not give (a spring's start
+    /// positions, a column's model, a script's store). A stage that keeps
+    /// such state must write it here and read it back in `restore`;
+    /// stateless stages keep the defaults.
+    fn save(&self, _: &mut StateWriter) {}
+    fn restore(&mut self, _: &mut StateReader) -> StateResult<()> {
+        Ok(())
+    }
 }
 
 pub struct Plan {
@@ -144,6 +155,31 @@ impl Plan {
             }
         }
         out
+    }
+    /// Every stage's state, each under its name (checkpoints).
+    pub fn save_state(&self, w: &mut StateWriter) {
+        w.section("plan");
+        let all = || self.at_start.iter().chain(&self.stages).chain(&self.at_end);
+        w.value(all().count() as u64);
+        for s in all() {
+            w.section(&s.name());
+            s.save(w);
+        }
+    }
+    /// Reads a state saved by `save_state` into the plan built again from
+    /// the same scene.
+    pub fn restore_state(&mut self, r: &mut StateReader) -> StateResult<()> {
+        r.section("plan")?;
+        let n = r.value::<u64>()?;
+        let here = self.at_start.len() + self.stages.len() + self.at_end.len();
+        if n != here as u64 {
+            return Err(format!("{n} stages saved, the plan has {here}"));
+        }
+        for s in self.at_start.iter_mut().chain(self.stages.iter_mut()).chain(self.at_end.iter_mut()) {
+            r.section(&s.name())?;
+            s.restore(r)?;
+        }
+        Ok(())
     }
     /// Zeroes every stage timer (and stages' part timers).
     pub fn reset_timers(&mut self) {

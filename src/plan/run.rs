@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use super::callbacks::CallbackBuilder;
 use super::compile::{compile, Compiled};
-use super::{Context, StepError};
+use super::{checkpoint, Context, StepError};
 use crate::io::h5::{Attr, ParamAttr};
 use crate::io::interrupt;
 use crate::io::record::Recorder;
@@ -21,6 +21,8 @@ pub struct RunOptions {
     /// Output folder; `None` keeps everything in memory.
     pub out: Option<PathBuf>,
     pub quiet: bool,
+    /// `--checkpoint-every`: wall time between checkpoints (with `out`).
+    pub checkpoint_wall: Option<std::time::Duration>,
 }
 
 #[derive(Debug)]
@@ -110,36 +112,140 @@ pub fn start(c: &mut Compiled) -> Result<(u64, f64), StepError> {
 
 /// Runs a compiled scene; the outcome takes the final world (`c.world` is left empty).
 pub fn run_compiled(scene: &Scene, c: &mut Compiled, opts: &RunOptions) -> Result<Outcome, RunError> {
-    let failed = |e: StepError| if e.bad_input { RunError::Script(e.message) } else { RunError::Failed(e.message) };
     let start_time = Instant::now();
+    let fingerprint = checkpoint::fingerprint(c);
     let (static_steps, static_ratio) = start(c).map_err(failed)?;
-    let steps = c.steps;
     let mut recorder = new_recorder(c);
     if let Some(dir) = &opts.out {
         std::fs::create_dir_all(dir).map_err(|e| RunError::Failed(format!("cannot create {}: {e}", dir.display())))?;
-        for stale in ["histories.csv", "result.h5", "summary.json", "snapshots.pvd"] {
+        for stale in ["histories.csv", "result.h5", "summary.json", "snapshots.pvd", checkpoint::FILE] {
             let _ = std::fs::remove_file(dir.join(stale));
         }
         // An earlier run's snapshots would mix with this one's.
         let _ = std::fs::remove_dir_all(dir.join("snapshots"));
-        recorder.open_files(dir, &attrs(scene, c, steps, scene.run.duration), &param_attrs(scene)).map_err(RunError::Failed)?;
+        recorder.open_files(dir, &attrs(scene, c, c.steps, scene.run.duration), &param_attrs(scene)).map_err(RunError::Failed)?;
     }
     if !c.monitors.is_empty() {
         recorder.record_initial(&c.world).map_err(failed)?;
     }
     recorder.snapshot(&c.world, c.world.t).map_err(failed)?;
+    let wall_every = opts.checkpoint_wall.map(|d| d.as_secs_f64()).unwrap_or(0.0);
+    let facts = checkpoint::RunFacts { fingerprint, static_steps, static_ratio, wall_every };
+    go(scene, c, recorder, opts, facts, start_time)
+}
+
+/// Goes on with the run whose checkpoint is in `dir`: builds its scene
+/// again (from the checkpoint's text and `--set` values), reads the state
+/// into it and runs to the end, writing into `dir` as the run would have.
+/// `compile` is the one the run used (`demwave::compile`: measured speeds
+/// resolved, the scripting layer's callbacks). Returns the scene too, for
+/// the caller's messages.
+pub fn resume(dir: &Path, opts: &RunOptions, compile: &dyn Fn(&Scene) -> Result<Compiled, Diag>) -> Result<(Scene, Outcome), RunError> {
+    let start_time = Instant::now();
+    let refused = |m: String| RunError::Input(Diag::bare(format!("cannot resume: {m}")));
+    let cp = checkpoint::read(dir).map_err(refused)?;
+    let location = cp.scene_location();
+    let mut scene = crate::lang::check(&location.to_string_lossy(), &cp.scene_text, &cp.overrides)
+        .map_err(|d| refused(format!("the checkpoint's scene no longer checks: {}", d.render(&cp.scene_path, &cp.scene_text))))?;
+    // As the run named it (its outputs say so).
+    scene.path = cp.scene_path.clone();
+    scene.limits.max_disks = cp.max_disks;
+    let mut c =
+        compile(&scene).map_err(|d| refused(format!("the checkpoint's scene no longer builds: {}", d.render(&scene.path, &scene.text))))?;
+    let mut recorder = new_recorder(&c);
+    cp.restore(&mut c, &mut recorder, Some(dir)).map_err(refused)?;
+    if !opts.quiet {
+        eprintln!("resuming {} at step {} of {} (t = {:.6e} s)", dir.display(), c.world.step, c.steps, c.world.t);
+    }
+    let mut facts = cp.facts.clone();
+    if let Some(d) = opts.checkpoint_wall {
+        facts.wall_every = d.as_secs_f64();
+    }
+    let opts = RunOptions { out: Some(dir.to_path_buf()), ..opts.clone() };
+    let outcome = go(&scene, &mut c, recorder, &opts, facts, start_time)?;
+    Ok((scene, outcome))
+}
+
+fn failed(e: StepError) -> RunError {
+    if e.bad_input {
+        RunError::Script(e.message)
+    } else {
+        RunError::Failed(e.message)
+    }
+}
+
+/// When the next checkpoint is due: every `sim` of simulated time (the
+/// scene's block) and every `wall` of wall time (`--checkpoint-every`).
+struct CheckpointClock {
+    sim: Option<f64>,
+    next_sim: f64,
+    wall: Option<std::time::Duration>,
+    last: Instant,
+}
+
+impl CheckpointClock {
+    fn new(scene: &Scene, facts: &checkpoint::RunFacts, t: f64, dt: f64) -> Self {
+        let sim = scene.checkpoint_every;
+        // The first multiple of the interval after `t` (a resumed run's
+        // times are the uninterrupted run's).
+        let next_sim = sim.map(|e| ((t + 0.5 * dt) / e).floor() * e + e).unwrap_or(f64::INFINITY);
+        let wall = (facts.wall_every > 0.0).then(|| std::time::Duration::from_secs_f64(facts.wall_every));
+        CheckpointClock { sim, next_sim, wall, last: Instant::now() }
+    }
+    fn enabled(&self) -> bool {
+        self.sim.is_some() || self.wall.is_some()
+    }
+    fn due(&mut self, t: f64, dt: f64) -> bool {
+        let mut due = false;
+        if let Some(e) = self.sim {
+            while t >= self.next_sim - 0.5 * dt {
+                self.next_sim += e;
+                due = true;
+            }
+        }
+        if self.wall.is_some_and(|w| self.last.elapsed() >= w) {
+            due = true;
+        }
+        if due {
+            self.last = Instant::now();
+        }
+        due
+    }
+}
+
+/// The dynamic stage from the world's step to the end, then the outputs.
+fn go(
+    scene: &Scene,
+    c: &mut Compiled,
+    recorder: Recorder,
+    opts: &RunOptions,
+    facts: checkpoint::RunFacts,
+    start_time: Instant,
+) -> Result<Outcome, RunError> {
+    let steps = c.steps;
+    let first = c.world.step;
     let mut ctx = Context::new(Some(recorder));
-    let mut progress = Progress::new(!opts.quiet, std::io::stderr().is_terminal(), steps);
+    let mut clock = CheckpointClock::new(scene, &facts, c.world.t, c.dt);
+    let checkpoints = opts.out.as_ref().filter(|_| clock.enabled());
+    let mut progress = Progress::new(!opts.quiet, std::io::stderr().is_terminal(), steps, first);
     let dyn_start = Instant::now();
     let warm = super::keep_warm::KeepWarm::start();
     // A signal stops the run at the end of a step; no step is cut short.
-    let mut done = if interrupt::requested() { 0 } else { steps };
-    for s in 0..done {
+    let mut done = if interrupt::requested() { first } else { steps };
+    for s in first..done {
         // Only the last step's records are read (the final world's forces).
         ctx.keep_records = s + 1 == steps;
         c.plan.step(&mut c.world, &mut ctx).map_err(failed)?;
         progress.tick(s + 1, c.world.t);
-        if interrupt::requested() {
+        let stop = interrupt::requested();
+        if let Some(dir) = checkpoints {
+            // At a stop too: `demwave resume` then goes on from here.
+            if (clock.due(c.world.t, c.dt) || stop) && s + 1 < steps {
+                let recorder = ctx.recorder.as_mut().expect("the run's recorder");
+                checkpoint::write(dir, scene, c, recorder, &facts).map_err(RunError::Failed)?;
+            }
+        }
+        if stop {
             done = s + 1;
             break;
         }
@@ -154,34 +260,43 @@ pub fn run_compiled(scene: &Scene, c: &mut Compiled, opts: &RunOptions) -> Resul
     let wall = dyn_start.elapsed().as_secs_f64();
     let mut recorder = ctx.recorder.take().unwrap();
     let mut outputs = recorder.finish(&c.world, &attrs(scene, c, done, c.world.t), complete).map_err(failed)?;
-    let facts = summary::RunFacts {
+    let run_facts = summary::RunFacts {
         world: &c.world,
         packs: &c.packs,
         dt: c.dt,
         dt_limit: c.dt_limit,
         dt_bound: c.step.bound,
         steps: done,
+        first_step: first,
         complete,
         t_end: c.world.t,
         stage_seconds: c.plan.stage_seconds(),
         neighbour_rebuilds: c.plan.counter("rebuilds"),
-        static_steps,
-        static_ratio,
+        static_steps: facts.static_steps,
+        static_ratio: facts.static_ratio,
         wall,
         total_wall: start_time.elapsed().as_secs_f64(),
     };
-    let summary = summary::summary(scene, &facts, &recorder);
+    let summary = summary::summary(scene, &run_facts, &recorder);
     if let Some(dir) = &opts.out {
         let target = dir.join("summary.json");
         let partial = summary::write_partial(&target, &serde_json::to_string_pretty(&summary).unwrap()).map_err(RunError::Failed)?;
         outputs.push((partial, target));
         summary::commit_outputs(&outputs).map_err(RunError::Failed)?;
+        if complete {
+            // Its outputs are whole: nothing is left to resume.
+            let _ = std::fs::remove_file(dir.join(checkpoint::FILE));
+        }
     }
     c.refresh_forces();
     if !complete {
         let at = format!("t = {:.6e} s, step {done} of {steps}", c.world.t);
+        let resume = match checkpoints {
+            Some(dir) => format!("; `demwave resume {}` goes on from there", dir.display()),
+            None => String::new(),
+        };
         return Err(RunError::Interrupted(match &opts.out {
-            Some(dir) => format!("interrupted at {at}: what was recorded is in {}, marked \"complete\": false", dir.display()),
+            Some(dir) => format!("interrupted at {at}: what was recorded is in {}, marked \"complete\": false{resume}", dir.display()),
             None => format!("interrupted at {at}"),
         }));
     }
@@ -195,6 +310,7 @@ struct Progress {
     bar: bool,
     lines: bool,
     steps: u64,
+    first: u64,
     start: Instant,
     last: Instant,
     drawn: bool,
@@ -203,8 +319,11 @@ struct Progress {
 const LINE_EVERY: std::time::Duration = std::time::Duration::from_secs(10);
 
 impl Progress {
-    fn new(show: bool, terminal: bool, steps: u64) -> Self {
-        Progress { bar: show && terminal, lines: show && !terminal, steps, start: Instant::now(), last: Instant::now(), drawn: false }
+    /// `first`: the step the run starts from (a resumed run's rate and
+    /// ETA count its own steps).
+    fn new(show: bool, terminal: bool, steps: u64, first: u64) -> Self {
+        let start = Instant::now();
+        Progress { bar: show && terminal, lines: show && !terminal, steps, first, start, last: start, drawn: false }
     }
     fn tick(&mut self, step: u64, t: f64) {
         if !(self.bar || self.lines) || !step.is_multiple_of(64) {
@@ -212,7 +331,8 @@ impl Progress {
         }
         let el = self.start.elapsed().as_secs_f64();
         let frac = step as f64 / self.steps as f64;
-        let eta = el / frac.max(1e-9) - el;
+        let own = (step - self.first) as f64 / (self.steps - self.first).max(1) as f64;
+        let eta = el / own.max(1e-9) - el;
         if self.lines {
             // The first line early (2 s in), then every LINE_EVERY.
             let due = if self.drawn { LINE_EVERY } else { std::time::Duration::from_secs(2) };
@@ -223,7 +343,7 @@ impl Progress {
                     "progress: {:5.1} %, t = {t:.4e} s, step {step} of {}, {:.0} steps/s, eta {eta:.0} s",
                     100.0 * frac,
                     self.steps,
-                    step as f64 / el
+                    (step - self.first) as f64 / el
                 );
             }
             return;

@@ -61,6 +61,14 @@ pub fn settle(w: &mut World, st: &mut StaticSetup, dynamic: &mut Plan, reaction_
     Ok((steps, ratio))
 }
 
+/// Puts the static reactions stage where the static stage puts it, its
+/// forces to be read from a checkpoint (a resumed run does not settle again).
+pub fn insert_reactions(dynamic: &mut Plan, reaction_slot: usize, held: Vec<u32>) {
+    let force = vec![[0.0; 3]; held.len()];
+    dynamic.stages.insert(reaction_slot, Box::new(StaticReactions { disks: held, force }));
+    dynamic.timers.insert(reaction_slot, Default::default());
+}
+
 /// Largest unbalanced force over the mean contact force, excluding held disks.
 fn unbalanced_ratio(w: &World, held: &[u32]) -> f64 {
     let d = &w.disks;

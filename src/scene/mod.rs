@@ -657,6 +657,11 @@ pub struct Scene {
     pub gravity: Option<[f64; 2]>,
     pub static_stage: Option<StaticStage>,
     pub snapshot: Option<Snapshot>,
+    /// `checkpoint { every = T }`: simulated time between checkpoints.
+    pub checkpoint_every: Option<f64>,
+    /// The `--set` values the scene was checked with (a checkpoint keeps
+    /// them, to build the same scene again at resume).
+    pub overrides: Vec<(String, String)>,
     pub callbacks: Vec<Callback>,
     pub run: Run,
     /// How big a model may be built (`--max-disks`), checked before any

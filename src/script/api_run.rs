@@ -67,7 +67,7 @@ fn json_to_dynamic(v: &serde_json::Value) -> Dynamic {
 pub fn run_scene(h: &SceneHandle, out: Option<PathBuf>) -> Fallible<RunHandle> {
     let overrides: Vec<(String, String)> = h.sets.clone();
     let scene = crate::lang::load_with(&h.path, &overrides, &h.access).map_err(|(d, text)| d.render(&h.path.to_string_lossy(), &text))?;
-    let opts = RunOptions { out: out.clone(), quiet: true };
+    let opts = RunOptions { out: out.clone(), quiet: true, ..Default::default() };
     let resolved = crate::measure::resolve(&scene).map(|(s, _)| s).map_err(|d| d.render(&scene.path, &scene.text))?;
     match crate::plan::run::run(&resolved, &opts, &super::callback_stages::ScriptCallbacks) {
         Ok(o) => Ok(RunHandle(Rc::new(RunData { recorder: o.recorder, summary: o.summary, out: out.map(|p| p.display().to_string()) }))),

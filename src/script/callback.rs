@@ -13,6 +13,7 @@ use super::engine::{new_engine, EngineOptions};
 use super::errors::render_eval_error;
 use super::sandbox::Guard;
 use crate::io::record::Recorder;
+use crate::model::state::{fnv1a, StateReader, StateResult, StateWriter};
 use crate::model::World;
 use crate::physics::integrator::dashpot;
 use crate::plan::{Context, Stage, StepError};
@@ -199,6 +200,39 @@ impl Stage for ScriptCallback {
             CallbackAt::End => "at the end".into(),
         };
         format!("{}({}) in {}, {when}", self.spec.function, "sim", self.script.path)
+    }
+    /// The script's text (a changed script is refused at resume), what
+    /// the callbacks keep (`sim.put`) and the dashpots they set. Callbacks
+    /// of one scene share these: each saves them, and restoring them again
+    /// gives the same.
+    fn save(&self, w: &mut StateWriter) {
+        w.value(fnv1a(self.script.text.as_bytes()));
+        let st = self.sim.0.borrow();
+        if let Some(why) = st.store.iter().find_map(|(k, v)| super::saved_values::unsavable(v).map(|why| format!("`{k}` holds {why}"))) {
+            w.refuse(format!("the callbacks' store (sim.put) cannot be saved: {why}"));
+        }
+        super::saved_values::save_map(w, &st.store);
+        let t = &st.dashpots;
+        w.values(&t.disks);
+        w.values(&t.cx);
+        w.values(&t.cy);
+    }
+    fn restore(&mut self, r: &mut StateReader) -> StateResult<()> {
+        if r.value::<u64>()? != fnv1a(self.script.text.as_bytes()) {
+            return Err(format!("the script {} has changed since the checkpoint was taken", self.script.path));
+        }
+        let mut st = self.sim.0.borrow_mut();
+        st.store = super::saved_values::restore_map(r)?;
+        let disks: Vec<u32> = r.values()?;
+        // `set_dashpot` takes a group: its disks are some group's.
+        let members: std::collections::HashSet<u32> = st.groups.iter().flat_map(|(_, m)| m.iter().copied()).collect();
+        if disks.iter().any(|k| !members.contains(k)) {
+            return Err("a script dashpot on a disk that is in no group".into());
+        }
+        let cx = r.values_of(disks.len(), "script dashpots")?;
+        let cy = r.values_of(disks.len(), "script dashpots")?;
+        st.dashpots = ScriptDashpotTable { disks, cx, cy };
+        Ok(())
     }
     fn apply(&mut self, w: &mut World, ctx: &mut Context) -> Result<(), StepError> {
         // `sim.step` is the number of completed steps: calls at 0, N, 2N, ...

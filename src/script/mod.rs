@@ -13,6 +13,7 @@ pub mod engine;
 pub mod errors;
 pub mod repl;
 pub mod sandbox;
+mod saved_values;
 
 /// Wall-clock guard on script time per call (callbacks) or per script,
 /// excluding time spent in native calls such as `run`.

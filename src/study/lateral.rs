@@ -51,7 +51,7 @@ fn run_with(sets: &[String]) -> Result<Run, String> {
     let name = "scripts/examples/free_field_cavity.dem";
     let scene = lang::check(name, SCENE, &overrides).map_err(|d| d.render(name, SCENE))?;
     let start = Instant::now();
-    let o = run(&scene, &RunOptions { out: None, quiet: true }).map_err(|e| format!("{e:?}"))?;
+    let o = run(&scene, &RunOptions { out: None, quiet: true, ..Default::default() }).map_err(|e| format!("{e:?}"))?;
     let steps = o.summary["particles"].as_f64().unwrap_or(0.0) * o.summary["steps"].as_f64().unwrap_or(0.0);
     Ok(Run { recorder: o.recorder, wall: start.elapsed().as_secs_f64(), particle_steps: steps })
 }

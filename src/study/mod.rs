@@ -171,7 +171,7 @@ struct Run {
 fn run_text(text: &str, axis_x: bool) -> Result<Run, String> {
     let scene = lang::check("study.dem", text, &[]).map_err(|d| d.render("study.dem", text))?;
     let start = Instant::now();
-    let o = run(&scene, &RunOptions { out: None, quiet: true }).map_err(|e| format!("{e:?}"))?;
+    let o = run(&scene, &RunOptions { out: None, quiet: true, ..Default::default() }).map_err(|e| format!("{e:?}"))?;
     let wall = start.elapsed().as_secs_f64();
     let r = &o.recorder;
     let pos = |name: &str| -> f64 {

@@ -100,7 +100,7 @@ fn run(case: &Case, extra: &[String]) -> Result<(Recorder, f64, f64), String> {
     let file = format!("{}.dem", case.name);
     let scene = lang::check(&file, case.text, &overrides).map_err(|d| d.render(&file, case.text))?;
     let start = Instant::now();
-    let o = crate::run(&scene, &RunOptions { out: None, quiet: true }).map_err(|e| format!("{e:?}"))?;
+    let o = crate::run(&scene, &RunOptions { out: None, quiet: true, ..Default::default() }).map_err(|e| format!("{e:?}"))?;
     let steps = o.summary["particles"].as_f64().unwrap_or(0.0) * o.summary["steps"].as_f64().unwrap_or(0.0);
     Ok((o.recorder, start.elapsed().as_secs_f64(), steps))
 }

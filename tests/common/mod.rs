@@ -28,7 +28,7 @@ pub const SMALL_BAR: &[&str] = &["length=200", "height=5", "T=0.1", "duration=0.
 
 pub fn run_scene(path: &Path, sets: &[&str]) -> Outcome {
     let scene = demwave::load_scene(path, sets).unwrap_or_else(|e| panic!("{e}"));
-    match demwave::run(&scene, &RunOptions { out: None, quiet: true }) {
+    match demwave::run(&scene, &RunOptions { out: None, quiet: true, ..Default::default() }) {
         Ok(o) => o,
         Err(RunError::Input(d)) => panic!("input error: {}", d.render(&scene.path, &scene.text)),
         Err(RunError::Failed(m)) => panic!("run failed: {m}"),

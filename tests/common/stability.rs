@@ -156,7 +156,7 @@ pub fn blow_up(path: &std::path::Path, sets: &[&str], duration: f64) -> BlowUp {
         let mut s = base.clone();
         s.run.dt = TimeStep::Fixed { dt: k * limit, force: true };
         s.run.duration = duration;
-        match demwave::run(&s, &demwave::RunOptions { out: None, quiet: true }) {
+        match demwave::run(&s, &demwave::RunOptions { out: None, quiet: true, ..Default::default() }) {
             Ok(o) => {
                 let d = &o.world.disks;
                 (0..d.len()).any(|i| !(d.vx[i].is_finite() && d.vy[i].is_finite() && d.spin[i].is_finite()))

@@ -14,6 +14,7 @@ use crate::io::files::{self, ReadAccess};
 use crate::scene::*;
 
 mod blocks;
+mod checkpoint;
 pub(crate) mod layer;
 mod region;
 mod snapshot;
@@ -67,7 +68,9 @@ fn check_with(path: &str, text: &str, overrides: &Overrides, access: &ReadAccess
         param_units: Vec::new(),
     };
     let params = c.params(&statements, overrides)?;
-    c.rest(&statements, params, text)
+    let mut scene = c.rest(&statements, params, text)?;
+    scene.overrides = overrides.to_vec();
+    Ok(scene)
 }
 
 struct Checker {
@@ -413,6 +416,12 @@ impl Checker {
             [_, b, ..] => return Err(Diag::at(b.span, "only one snapshot block is allowed")),
         };
 
+        let checkpoint_every = match get("checkpoint").as_slice() {
+            [] => None,
+            [b] => Some(self.checkpoint(b, run.duration)?),
+            [_, b, ..] => return Err(Diag::at(b.span, "only one checkpoint block is allowed")),
+        };
+
         let mut callbacks: Vec<Callback> = Vec::new();
         for b in get("callback") {
             let cb = self.callback(b)?;
@@ -448,6 +457,8 @@ impl Checker {
             gravity,
             static_stage,
             snapshot,
+            checkpoint_every,
+            overrides: Vec::new(),
             callbacks,
             run,
             limits: Default::default(),
