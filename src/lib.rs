@@ -22,9 +22,13 @@ pub use plan::run::{RunError, RunOptions};
 /// Compiles a checked scene, its callbacks as Rhai script stages, its
 /// `measured` wave speeds measured first (`measure::resolve`; the plan
 /// prints them).
+/// A scene's callbacks as Rhai stages, run with the whole API.
+const SCRIPT_CALLBACKS: script::callback_stages::ScriptCallbacks =
+    script::callback_stages::ScriptCallbacks { make_engine: script::full_engine::new_engine };
+
 pub fn compile(scene: &scene::Scene) -> Result<plan::compile::Compiled, lang::Diag> {
     let (scene, notes) = measure::resolve(scene)?;
-    let mut c = plan::compile::compile(&scene, &script::callback_stages::ScriptCallbacks)?;
+    let mut c = plan::compile::compile(&scene, &SCRIPT_CALLBACKS)?;
     c.plan.folded.extend(notes);
     Ok(c)
 }
@@ -33,7 +37,7 @@ pub fn compile(scene: &scene::Scene) -> Result<plan::compile::Compiled, lang::Di
 /// estimates standing in for `measured` speeds (`demwave check`: nothing
 /// is run; the speeds change no count and no time step).
 pub fn compile_unmeasured(scene: &scene::Scene) -> Result<plan::compile::Compiled, lang::Diag> {
-    plan::compile::compile(scene, &script::callback_stages::ScriptCallbacks)
+    plan::compile::compile(scene, &SCRIPT_CALLBACKS)
 }
 
 /// Compiles and runs a checked scene, as [`compile`].

@@ -487,7 +487,7 @@ fn script(file: &std::path::Path, args: &[String], timeout: f64) -> Result<(), F
     let text = sandbox::script_text(file, &shown).map_err(|e| Failure::Input(format!("{e}\n")))?;
     let guard = sandbox::Guard::new(timeout);
     let base = file.parent().map(|p| p.to_path_buf()).unwrap_or_default();
-    let e = engine::new_engine(&engine::EngineOptions { base, out_root: PathBuf::from("out"), guard: guard.clone() });
+    let e = demwave::script::full_engine::new_engine(&engine::EngineOptions { base, out_root: PathBuf::from("out"), guard: guard.clone() });
     let mut ast = e.compile(&text).map_err(|err| Failure::Input(format!("{}\n", errors::render_parse_error(&shown, &err))))?;
     ast.set_source(shown.as_str());
     let mut map = rhai::Map::new();
@@ -519,7 +519,7 @@ fn calibrate_on_reflection(
     let (text, csv) = demwave::measure::reflection::table(&c);
     print!("{text}");
     std::fs::create_dir_all(out).map_err(|e| Failure::Run(format!("cannot create {}: {e}", out.display())))?;
-    demwave::io::summary::write_atomic(&out.join("calibration.csv"), &csv).map_err(Failure::Run)?;
+    demwave::io::commit::write_atomic(&out.join("calibration.csv"), &csv).map_err(Failure::Run)?;
     Ok(())
 }
 
@@ -740,7 +740,7 @@ fn bench(quick: bool, only: Option<String>, out: Option<PathBuf>, repeat: usize)
         "speedups": json(speedups.iter().map(|s| s.to_json()).collect()),
         "targets": json(targets.iter().map(|t| t.to_json()).collect()),
     });
-    demwave::io::summary::write_atomic(&out.join("bench.json"), &serde_json::to_string_pretty(&doc).unwrap()).map_err(Failure::Run)?;
+    demwave::io::commit::write_atomic(&out.join("bench.json"), &serde_json::to_string_pretty(&doc).unwrap()).map_err(Failure::Run)?;
     println!("written {}", out.join("bench.json").display());
     Ok(())
 }

@@ -74,7 +74,7 @@ const CHUNK: u64 = 1024;
 impl ResultFile {
     /// `columns` are the history names after `t`.
     pub fn create(target: &Path, columns: &[String], attrs: &[(String, Attr)], params: &[ParamAttr]) -> Result<Self, String> {
-        let partial = super::summary::partial_name(target);
+        let partial = super::commit::partial_name(target);
         let mut b = FileBuilder::new();
         // Freed space is kept in the file, not in the writing session: a
         // session opened again on the file (a resumed run) then places what
@@ -109,7 +109,7 @@ impl ResultFile {
     /// The partial file as a checkpoint saved it, written back and opened
     /// to go on appending.
     pub fn reopen(target: &Path, columns: &[String], bytes: &[u8]) -> Result<Self, String> {
-        let partial = super::summary::partial_name(target);
+        let partial = super::commit::partial_name(target);
         std::fs::write(&partial, bytes).map_err(|e| format!("cannot write {}: {e}", partial.display()))?;
         let file = File::open_rw(&partial).map_err(|e| write_failed(&partial, e))?;
         Ok(ResultFile { partial, target: target.to_path_buf(), file, columns: columns.to_vec() })

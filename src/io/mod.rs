@@ -1,5 +1,6 @@
 //! Output: histories (CSV and HDF5), final particles, summary.
 
+pub mod commit;
 pub mod files;
 pub mod h5;
 pub mod interrupt;

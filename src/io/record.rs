@@ -157,7 +157,7 @@ impl Recorder {
     /// Opens `histories.csv.partial` and `result.h5.partial` in `dir`.
     pub fn open_files(&mut self, dir: &Path, attrs: &[(String, Attr)], params: &[ParamAttr]) -> Result<(), String> {
         let csv_target = dir.join("histories.csv");
-        let csv_partial = super::summary::partial_name(&csv_target);
+        let csv_partial = super::commit::partial_name(&csv_target);
         let mut csv = BufWriter::new(File::create(&csv_partial).map_err(|e| format!("cannot create {}: {e}", csv_partial.display()))?);
         writeln!(csv, "{}", self.csv_header()).map_err(|e| e.to_string())?;
         let h5 = ResultFile::create(&dir.join("result.h5"), &self.names, attrs, params)?;
@@ -376,7 +376,7 @@ impl Recorder {
         let h5: Vec<u8> = r.values()?;
         let Some(dir) = dir else { return Ok(()) };
         let csv_target = dir.join("histories.csv");
-        let csv_partial = super::summary::partial_name(&csv_target);
+        let csv_partial = super::commit::partial_name(&csv_target);
         let mut csv = BufWriter::new(File::create(&csv_partial).map_err(|e| format!("cannot create {}: {e}", csv_partial.display()))?);
         writeln!(csv, "{}", self.csv_header()).map_err(|e| e.to_string())?;
         write_rows(&mut csv, &self.t, &self.cols, 0..self.t.len()).map_err(|e| format!("cannot write {}: {e}", csv_partial.display()))?;
@@ -392,6 +392,14 @@ impl Recorder {
 
     fn csv_header(&self) -> String {
         std::iter::once("t".to_string()).chain(self.names.iter().cloned()).collect::<Vec<_>>().join(",")
+    }
+
+    /// Each column's peak and the per-disk peak tables, for the summary.
+    pub fn peaks(&self) -> super::summary::Peaks<'_> {
+        super::summary::Peaks {
+            columns: self.names.iter().enumerate().map(|(k, n)| (n.as_str(), self.peak(k).0, self.peak(k).1)).collect(),
+            disks: self.disk_peaks.iter().map(|p| (p.name.as_str(), p.disks.as_slice(), p.peak.as_slice())).collect(),
+        }
     }
 
     pub fn column(&self, name: &str) -> Option<&[f64]> {

@@ -160,13 +160,13 @@ impl SnapshotWriter {
         // Written and renamed, not synced: a snapshot is whole or absent,
         // and the collection naming them is committed (synced) at the end;
         // a sync per snapshot cost a 1 000 000-disk run a tenth of its time.
-        let tmp = super::summary::partial_name(&target);
+        let tmp = super::commit::partial_name(&target);
         std::fs::write(&tmp, vtu(w, fields, t)).map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
         std::fs::rename(&tmp, &target).map_err(|e| format!("cannot rename {} to {}: {e}", tmp.display(), target.display()))?;
         self.entries.push((t, format!("snapshots/{name}")));
         // The collection so far, under its partial name: it joins the run's
         // outputs when they are committed.
-        super::summary::write_atomic(&super::summary::partial_name(&dir.join("snapshots.pvd")), &pvd(&self.entries))?;
+        super::commit::write_atomic(&super::commit::partial_name(&dir.join("snapshots.pvd")), &pvd(&self.entries))?;
         Ok(k)
     }
 
@@ -195,7 +195,7 @@ impl SnapshotWriter {
     pub fn reopen(&mut self, dir: &Path) -> Result<(), String> {
         self.open(dir)?;
         if !self.entries.is_empty() {
-            super::summary::write_atomic(&super::summary::partial_name(&dir.join("snapshots.pvd")), &pvd(&self.entries))?;
+            super::commit::write_atomic(&super::commit::partial_name(&dir.join("snapshots.pvd")), &pvd(&self.entries))?;
         }
         Ok(())
     }
@@ -203,6 +203,6 @@ impl SnapshotWriter {
     /// The collection's (partial, final) pair, for the run's commit.
     pub fn outputs(&self) -> Option<(PathBuf, PathBuf)> {
         let dir = self.dir.as_ref()?;
-        (!self.entries.is_empty()).then(|| (super::summary::partial_name(&dir.join("snapshots.pvd")), dir.join("snapshots.pvd")))
+        (!self.entries.is_empty()).then(|| (super::commit::partial_name(&dir.join("snapshots.pvd")), dir.join("snapshots.pvd")))
     }
 }

@@ -1,11 +1,8 @@
 //! `summary.json`: counts, time step, wall time per stage, throughput, and
 //! each monitor quantity's peak.
 
-use std::path::{Path, PathBuf};
-
 use serde_json::{json, Map, Value};
 
-use super::record::Recorder;
 use crate::build::PackReport;
 use crate::model::World;
 use crate::scene::Scene;
@@ -35,19 +32,26 @@ pub struct RunFacts<'a> {
     pub total_wall: f64,
 }
 
-pub fn summary(scene: &Scene, c: &RunFacts, rec: &Recorder) -> Value {
+/// Each history's peak |value| and its time, and the per-disk peak
+/// tables (`monitor.quantity`, its disks, their peaks): what the recorder
+/// found, as plain values.
+pub struct Peaks<'a> {
+    pub columns: Vec<(&'a str, f64, f64)>,
+    pub disks: Vec<(&'a str, &'a [u32], &'a [f64])>,
+}
+
+pub fn summary(scene: &Scene, c: &RunFacts, rec: &Peaks) -> Value {
     let (wall, total_wall, static_steps, static_ratio) = (c.wall, c.total_wall, c.static_steps, c.static_ratio);
     let n = c.world.disks.len();
     let mut peaks = Map::new();
-    for (k, name) in rec.names.iter().enumerate() {
-        let (p, t) = rec.peak(k);
-        peaks.insert(name.clone(), json!({ "peak_abs": p, "time_of_peak": t }));
+    for &(name, p, t) in &rec.columns {
+        peaks.insert(name.to_string(), json!({ "peak_abs": p, "time_of_peak": t }));
     }
     let mut disk_peaks = Map::new();
     let d = &c.world.disks;
-    for p in &rec.disk_peaks {
-        let pick = |a: &[f64]| p.disks.iter().map(|&k| a[k as usize]).collect::<Vec<f64>>();
-        disk_peaks.insert(p.name.clone(), json!({ "x": pick(&d.x0), "y": pick(&d.y0), "r": pick(&d.r), "peak_abs": p.peak }));
+    for &(name, disks, peak) in &rec.disks {
+        let pick = |a: &[f64]| disks.iter().map(|&k| a[k as usize]).collect::<Vec<f64>>();
+        disk_peaks.insert(name.to_string(), json!({ "x": pick(&d.x0), "y": pick(&d.y0), "r": pick(&d.r), "peak_abs": peak }));
     }
     let stages: Vec<Value> = c.stage_seconds.iter().map(|(s, t)| json!({ "stage": s, "seconds": t })).collect();
     let packs: Vec<Value> = c
@@ -89,55 +93,4 @@ pub fn summary(scene: &Scene, c: &RunFacts, rec: &Recorder) -> Value {
         "peaks": peaks,
         "disk_peaks": disk_peaks,
     })
-}
-
-/// Writes via a temporary name and a rename, so a crash never leaves a
-/// half-written file under the final name.
-pub fn write_atomic(path: &Path, text: &str) -> Result<(), String> {
-    write_atomic_bytes(path, text.as_bytes())
-}
-
-/// [`write_atomic`] for bytes.
-pub fn write_atomic_bytes(path: &Path, bytes: &[u8]) -> Result<(), String> {
-    let tmp = write_partial_bytes(path, bytes)?;
-    commit_outputs(&[(tmp, path.to_path_buf())])
-}
-
-/// `path` with `.partial` after its whole name (`summary.json.partial`).
-pub fn partial_name(path: &Path) -> PathBuf {
-    let mut name = path.file_name().unwrap_or_default().to_os_string();
-    name.push(".partial");
-    path.with_file_name(name)
-}
-
-/// Writes `text` whole under `path`'s partial name and returns that name.
-pub fn write_partial(path: &Path, text: &str) -> Result<PathBuf, String> {
-    write_partial_bytes(path, text.as_bytes())
-}
-
-fn write_partial_bytes(path: &Path, bytes: &[u8]) -> Result<PathBuf, String> {
-    let tmp = partial_name(path);
-    let write = || -> std::io::Result<()> {
-        let mut f = std::fs::File::create(&tmp)?;
-        std::io::Write::write_all(&mut f, bytes)?;
-        f.sync_all()
-    };
-    write().map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
-    Ok(tmp)
-}
-
-/// Gives complete outputs their final names, all of them in one go once
-/// every one is written: a run that fails before this leaves none of them
-/// under a final name.
-pub fn commit_outputs(files: &[(PathBuf, PathBuf)]) -> Result<(), String> {
-    for (k, (partial, target)) in files.iter().enumerate() {
-        if let Err(e) = std::fs::rename(partial, target) {
-            // Those already renamed go back to their partial names.
-            for (p, t) in files[..k].iter().rev() {
-                let _ = std::fs::rename(t, p);
-            }
-            return Err(format!("cannot rename {} to {}: {e}", partial.display(), target.display()));
-        }
-    }
-    Ok(())
 }

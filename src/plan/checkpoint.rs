@@ -103,7 +103,7 @@ pub fn write(dir: &Path, scene: &Scene, c: &Compiled, recorder: &mut Recorder, f
     let sum = fnv1a(&bytes);
     bytes.extend_from_slice(&sum.to_le_bytes());
     let path = dir.join(FILE);
-    crate::io::summary::write_atomic_bytes(&path, &bytes)?;
+    crate::io::commit::write_atomic_bytes(&path, &bytes)?;
     Ok(path)
 }
 

@@ -81,7 +81,7 @@ fn core_engines(plan: &mut Plan, world: &World, scene: &Scene, grid: NeighbourGr
 }
 
 /// Compiles `scene`; `callbacks` builds the stages of its callback blocks
-/// (the scripting layer's `script::ScriptCallbacks`; `demwave::compile`
+/// (the scripting layer's `script::callback_stages::ScriptCallbacks`; `demwave::compile`
 /// passes it).
 pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compiled, Diag> {
     let built = build::build(scene)?;

@@ -11,7 +11,7 @@ use super::{checkpoint, Context, StepError};
 use crate::io::h5::{Attr, ParamAttr};
 use crate::io::interrupt;
 use crate::io::record::Recorder;
-use crate::io::summary;
+use crate::io::{commit, summary};
 use crate::lang::diag::Diag;
 use crate::model::World;
 use crate::scene::Scene;
@@ -277,12 +277,12 @@ fn go(
         wall,
         total_wall: start_time.elapsed().as_secs_f64(),
     };
-    let summary = summary::summary(scene, &run_facts, &recorder);
+    let summary = summary::summary(scene, &run_facts, &recorder.peaks());
     if let Some(dir) = &opts.out {
         let target = dir.join("summary.json");
-        let partial = summary::write_partial(&target, &serde_json::to_string_pretty(&summary).unwrap()).map_err(RunError::Failed)?;
+        let partial = commit::write_partial(&target, &serde_json::to_string_pretty(&summary).unwrap()).map_err(RunError::Failed)?;
         outputs.push((partial, target));
-        summary::commit_outputs(&outputs).map_err(RunError::Failed)?;
+        commit::commit_outputs(&outputs).map_err(RunError::Failed)?;
         if complete {
             // Its outputs are whole: nothing is left to resume.
             let _ = std::fs::remove_file(dir.join(checkpoint::FILE));

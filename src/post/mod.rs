@@ -8,8 +8,8 @@ pub mod histories;
 
 use std::path::Path;
 
+use crate::io::commit::write_atomic;
 use crate::io::plot::{line_plot, Axes, Series};
-use crate::io::summary::write_atomic;
 use crate::signal::{spectra, transfer};
 
 pub use histories::Histories;

@@ -7,6 +7,7 @@ use std::time::Instant;
 use rhai::{Array, Dynamic, Engine, Map};
 
 use super::api_world::{column, to_array, Fallible};
+use super::engine::MakeEngine;
 use super::sandbox::{Guard, Sandbox};
 use crate::io::files::ReadAccess;
 use crate::io::record::Recorder;
@@ -64,19 +65,19 @@ fn json_to_dynamic(v: &serde_json::Value) -> Dynamic {
     }
 }
 
-pub fn run_scene(h: &SceneHandle, out: Option<PathBuf>) -> Fallible<RunHandle> {
+pub fn run_scene(h: &SceneHandle, out: Option<PathBuf>, make_engine: MakeEngine) -> Fallible<RunHandle> {
     let overrides: Vec<(String, String)> = h.sets.clone();
     let scene = crate::lang::load_with(&h.path, &overrides, &h.access).map_err(|(d, text)| d.render(&h.path.to_string_lossy(), &text))?;
     let opts = RunOptions { out: out.clone(), quiet: true, ..Default::default() };
     let resolved = crate::measure::resolve(&scene).map(|(s, _)| s).map_err(|d| d.render(&scene.path, &scene.text))?;
-    match crate::plan::run::run(&resolved, &opts, &super::callback_stages::ScriptCallbacks) {
+    match crate::plan::run::run(&resolved, &opts, &super::callback_stages::ScriptCallbacks { make_engine }) {
         Ok(o) => Ok(RunHandle(Rc::new(RunData { recorder: o.recorder, summary: o.summary, out: out.map(|p| p.display().to_string()) }))),
         Err(RunError::Input(d)) => Err(d.render(&scene.path, &scene.text).into()),
         Err(RunError::Failed(m)) | Err(RunError::Script(m)) | Err(RunError::Interrupted(m)) => Err(m.into()),
     }
 }
 
-pub fn register_run_api(engine: &mut Engine, sandbox: Sandbox, guard: Rc<Guard>) {
+pub fn register_run_api(engine: &mut Engine, sandbox: Sandbox, guard: Rc<Guard>, make_engine: MakeEngine) {
     engine.register_type_with_name::<SceneHandle>("Scene");
     engine.register_type_with_name::<RunHandle>("RunResult");
     let sb = sandbox.clone();
@@ -100,7 +101,7 @@ pub fn register_run_api(engine: &mut Engine, sandbox: Sandbox, guard: Rc<Guard>)
     let g = guard.clone();
     engine.register_fn("run", move |s: SceneHandle| -> Fallible<RunHandle> {
         let start = Instant::now();
-        let r = run_scene(&s, None);
+        let r = run_scene(&s, None, make_engine);
         g.add_native(start.elapsed());
         r
     });
@@ -109,7 +110,7 @@ pub fn register_run_api(engine: &mut Engine, sandbox: Sandbox, guard: Rc<Guard>)
     engine.register_fn("run", move |s: SceneHandle, out: &str| -> Fallible<RunHandle> {
         let dir = sb.writable(out)?;
         let start = Instant::now();
-        let r = run_scene(&s, Some(dir));
+        let r = run_scene(&s, Some(dir), make_engine);
         g.add_native(start.elapsed());
         r
     });
@@ -165,7 +166,7 @@ pub fn register_run_api(engine: &mut Engine, sandbox: Sandbox, guard: Rc<Guard>)
         if let Some(dir) = p.parent() {
             std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
         }
-        crate::io::summary::write_atomic(&p, text).map_err(|e| e.into())
+        crate::io::commit::write_atomic(&p, text).map_err(|e| e.into())
     });
     let sb = sandbox;
     engine.register_fn("save_csv", move |path: &str, header: Array, rows: Array| -> Fallible<()> {
@@ -180,6 +181,6 @@ pub fn register_run_api(engine: &mut Engine, sandbox: Sandbox, guard: Rc<Guard>)
             text.push_str(&row.iter().map(value_text).collect::<Vec<_>>().join(","));
             text.push('\n');
         }
-        crate::io::summary::write_atomic(&p, &text).map_err(|e| e.into())
+        crate::io::commit::write_atomic(&p, &text).map_err(|e| e.into())
     });
 }

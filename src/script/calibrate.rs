@@ -5,8 +5,9 @@ use std::rc::Rc;
 
 use rhai::{Dynamic, Map, Scope};
 
-use super::engine::{new_engine, EngineOptions};
+use super::engine::EngineOptions;
 use super::errors::render_eval_error;
+use super::full_engine::new_engine;
 use super::sandbox::Guard;
 use crate::scene::{BoundaryKind, MonitorTarget, Scene, Selector, Side};
 
@@ -204,7 +205,7 @@ pub fn write_outputs(c: &Calibration, dir: &Path) -> Result<(), String> {
     for r in &c.rows {
         csv.push_str(&format!("{},{},{},{},{},{}\n", r.iteration, r.beta, r.m_out, r.m_in, r.ratio, r.seconds));
     }
-    crate::io::summary::write_atomic(&dir.join("calibration.csv"), &csv)?;
+    crate::io::commit::write_atomic(&dir.join("calibration.csv"), &csv)?;
     let peaks: Vec<(f64, f64)> = c.rows.iter().map(|r| (r.iteration as f64, r.m_out)).collect();
     let m_in = c.rows.first().map(|r| r.m_in).unwrap_or(0.0);
     let first = peaks.first().map(|p| p.0).unwrap_or(1.0);

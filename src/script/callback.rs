@@ -9,7 +9,7 @@ use std::rc::Rc;
 use rhai::{CallFnOptions, Dynamic, Engine, Map, Scope, AST};
 
 use super::api_world::{members, per_disk, Fallible, WorldAccess, WorldView};
-use super::engine::{new_engine, EngineOptions};
+use super::engine::{EngineOptions, MakeEngine};
 use super::errors::render_eval_error;
 use super::sandbox::Guard;
 use crate::io::record::Recorder;
@@ -100,7 +100,7 @@ pub struct LoadedScript {
     pub text: String,
 }
 
-pub fn load_script(path: &Path, out_root: &Path, timeout: f64) -> Result<Rc<LoadedScript>, String> {
+pub fn load_script(path: &Path, out_root: &Path, timeout: f64, new_engine: MakeEngine) -> Result<Rc<LoadedScript>, String> {
     let text = super::sandbox::script_text(path, &path.display().to_string())?;
     let guard = Guard::new(timeout);
     let base = path.parent().unwrap_or(Path::new("."));

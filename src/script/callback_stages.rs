@@ -13,8 +13,11 @@ use crate::plan::callbacks::{CallbackBuilder, CallbackStages};
 use crate::plan::Stage;
 use crate::scene::{CallbackAt, Scene};
 
-/// Callbacks as Rhai script stages.
-pub struct ScriptCallbacks;
+/// Callbacks as Rhai script stages, their scripts run by engines made
+/// with `make_engine` (`full_engine::new_engine`).
+pub struct ScriptCallbacks {
+    pub make_engine: super::engine::MakeEngine,
+}
 
 impl CallbackBuilder for ScriptCallbacks {
     /// The scene's callbacks as stages, one script loaded once however many
@@ -42,7 +45,7 @@ impl CallbackBuilder for ScriptCallbacks {
             let script = match loaded.iter().find(|(p, _)| *p == cb.script) {
                 Some((_, s)) => s.clone(),
                 None => {
-                    let s = load_script(&cb.script, Path::new("out"), cb.timeout).map_err(Diag::external)?;
+                    let s = load_script(&cb.script, Path::new("out"), cb.timeout, self.make_engine).map_err(Diag::external)?;
                     loaded.push((cb.script.clone(), s.clone()));
                     s
                 }

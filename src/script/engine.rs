@@ -1,5 +1,8 @@
-//! The Rhai engine as demwave configures it: limits, the wall-clock guard,
-//! the sandboxed module resolver and the whole API.
+//! The Rhai engine as demwave configures it: limits, the wall-clock guard
+//! and the sandboxed module resolver. The API is registered on it by
+//! `full_engine`; the parts that build engines of their own (a scene's
+//! callbacks, a session's scene) are handed `full_engine::new_engine` as a
+//! `MakeEngine`, so they need not import what imports them.
 
 use std::path::PathBuf;
 use std::rc::Rc;
@@ -18,7 +21,11 @@ pub struct EngineOptions {
     pub guard: Rc<Guard>,
 }
 
-pub fn new_engine(o: &EngineOptions) -> Engine {
+/// Makes an engine with the whole API (`full_engine::new_engine`).
+pub type MakeEngine = fn(&EngineOptions) -> Engine;
+
+/// The engine without its API, and the sandbox its API is to use.
+pub fn base_engine(o: &EngineOptions) -> (Engine, Sandbox) {
     let mut e = Engine::new();
     e.set_max_operations(DEFAULT_MAX_OPERATIONS);
     e.set_max_call_levels(MAX_CALL_LEVELS);
@@ -43,8 +50,5 @@ pub fn new_engine(o: &EngineOptions) -> Engine {
     });
     let sandbox = Sandbox::new(&o.base, &o.out_root);
     e.set_module_resolver(SandboxResolver::new(sandbox.clone()));
-    super::callback::register_sim_api(&mut e);
-    super::repl::register_session_api(&mut e, sandbox.clone(), o.guard.clone());
-    super::api_run::register_run_api(&mut e, sandbox, o.guard.clone());
-    e
+    (e, sandbox)
 }

@@ -11,9 +11,11 @@ pub mod callback;
 pub mod callback_stages;
 pub mod engine;
 pub mod errors;
+pub mod full_engine;
 pub mod repl;
 pub mod sandbox;
 mod saved_values;
+pub mod session;
 
 /// Wall-clock guard on script time per call (callbacks) or per script,
 /// excluding time spent in native calls such as `run`.

@@ -7,199 +7,15 @@ use std::io::{BufRead, IsTerminal};
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
 
-use rhai::{Dynamic, Engine, Map, Scope, AST};
+use rhai::{Dynamic, Engine, Scope, AST};
 
-use super::api_world::{Fallible, WorldAccess, WorldView};
-use super::engine::{new_engine, EngineOptions};
+use super::api_world::WorldAccess;
+use super::engine::EngineOptions;
 use super::errors::{render_eval_error, render_parse_error};
-use super::sandbox::{Guard, Sandbox};
+use super::full_engine::new_engine;
+use super::sandbox::Guard;
+use super::session::{load_session, Session};
 use crate::io::files::ReadAccess;
-use crate::plan::compile::{compile, Compiled};
-use crate::plan::Context;
-use crate::scene::{Scene, MAX_STEPS};
-
-pub struct SessionState {
-    pub path: PathBuf,
-    pub sets: Vec<(String, String)>,
-    pub access: ReadAccess,
-    pub scene: Scene,
-    pub compiled: Compiled,
-    pub ctx: Context,
-    pub groups: Vec<(String, Vec<u32>)>,
-}
-
-/// A loaded scene that can be stepped from a script.
-#[derive(Clone)]
-pub struct Session(pub Rc<RefCell<SessionState>>);
-
-impl WorldAccess for Session {
-    fn with<R>(&self, f: impl FnOnce(&mut WorldView) -> Fallible<R>) -> Fallible<R> {
-        let mut st = self.0.borrow_mut();
-        let st = &mut *st;
-        let mut v = WorldView {
-            world: &mut st.compiled.world,
-            groups: &st.groups,
-            waves: &st.scene.waves,
-            params: &st.scene.params,
-            recorder: st.ctx.recorder.as_ref(),
-        };
-        f(&mut v)
-    }
-}
-
-fn build(path: &Path, sets: &[(String, String)], access: &ReadAccess) -> Fallible<SessionState> {
-    let scene = crate::lang::load_with(path, sets, access).map_err(|(d, text)| d.render(&path.to_string_lossy(), &text))?;
-    let (scene, _) = crate::measure::resolve(&scene).map_err(|d| d.render(&scene.path, &scene.text))?;
-    let mut compiled = compile(&scene, &super::callback_stages::ScriptCallbacks).map_err(|d| d.render(&scene.path, &scene.text))?;
-    crate::plan::run::start(&mut compiled).map_err(|e| e.message)?;
-    let recorder = crate::plan::run::new_recorder(&compiled);
-    let mut ctx = Context::new(Some(recorder));
-    if let Some(r) = ctx.recorder.as_mut() {
-        if !r.names.is_empty() {
-            r.record_initial(&compiled.world).map_err(|e| e.message)?;
-        }
-    }
-    let groups = scene.groups.iter().zip(&compiled.groups).map(|(g, m)| (g.name.clone(), m.clone())).collect();
-    Ok(SessionState { path: path.to_path_buf(), sets: sets.to_vec(), access: access.clone(), scene, compiled, ctx, groups })
-}
-
-/// A session on the scene at `path`, which reads its files through `access`.
-pub fn load_session(path: &Path, sets: &[(String, String)], access: &ReadAccess) -> Fallible<Session> {
-    Ok(Session(Rc::new(RefCell::new(build(path, sets, access)?))))
-}
-
-/// Steps to take for `n` asked of `advance`: refused below zero and past
-/// the step limit (`advance(i64::MAX)` would never end).
-fn step_request(n: i64) -> Fallible<u64> {
-    if n < 0 {
-        return Err(format!("advance({n}): the number of steps cannot be negative").into());
-    }
-    if n as f64 > MAX_STEPS {
-        return Err(format!("advance({n}): over the limit of {MAX_STEPS:e} steps").into());
-    }
-    Ok(n as u64)
-}
-
-/// Steps from `now` to `t` at `dt`: refused for a time that is not finite
-/// or past the step limit; a time already passed takes none.
-fn steps_to(t: f64, now: f64, dt: f64) -> Fallible<u64> {
-    let n = ((t - now) / dt).ceil();
-    if !t.is_finite() || n.is_nan() || n > MAX_STEPS {
-        return Err(format!(
-            "run_to({}): from t = {} s at dt = {dt:e} s that is over the limit of {MAX_STEPS:e} steps",
-            crate::lang::diag::num(t),
-            crate::lang::diag::num(now)
-        )
-        .into());
-    }
-    Ok(n.max(0.0) as u64)
-}
-
-fn advance(s: &Session, n: u64) -> Fallible<()> {
-    let mut st = s.0.borrow_mut();
-    let st = &mut *st;
-    let _warm = crate::plan::keep_warm::KeepWarm::start();
-    for k in 0..n {
-        // The session reads the records after the last step only.
-        st.ctx.keep_records = k + 1 == n;
-        let stepped = st.compiled.plan.step(&mut st.compiled.world, &mut st.ctx);
-        st.ctx.keep_records = true;
-        stepped.map_err(|e| e.message)?;
-        // Ctrl-C: stop at the end of this step, the model intact.
-        if crate::io::interrupt::requested() {
-            crate::io::interrupt::clear();
-            st.compiled.refresh_forces();
-            let t = st.compiled.world.t;
-            return Err(format!("interrupted after {} of {n} steps, at t = {t:e} s; the model is as it stands (sim.t)", k + 1).into());
-        }
-    }
-    st.compiled.refresh_forces();
-    Ok(())
-}
-
-/// Runs native work (building, stepping) outside the script's wall-clock
-/// budget, as `run` does.
-fn native<R>(guard: &Guard, f: impl FnOnce() -> R) -> R {
-    let start = std::time::Instant::now();
-    let r = f();
-    guard.add_native(start.elapsed());
-    r
-}
-
-/// The session API. Scene paths go through the sandbox like `scene(path)`
-/// (relative to the script's folder), and `save` writes below the output
-/// root like `save_csv`.
-pub fn register_session_api(engine: &mut Engine, sandbox: Sandbox, guard: Rc<Guard>) {
-    engine.register_type_with_name::<Session>("Session");
-    super::api_world::register_world_api::<Session>(engine);
-    let (sb, g) = (sandbox.clone(), guard.clone());
-    engine.register_fn("load", move |path: &str| {
-        let p = sb.readable(path)?;
-        native(&g, || load_session(&p, &[], &sb.access()))
-    });
-    let (sb, g) = (sandbox.clone(), guard.clone());
-    engine.register_fn("load", move |path: &str, params: Map| {
-        let sets: Vec<(String, String)> = params.iter().map(|(k, v)| (k.to_string(), super::api_run::value_text(v))).collect();
-        let p = sb.readable(path)?;
-        native(&g, || load_session(&p, &sets, &sb.access()))
-    });
-    let g = guard.clone();
-    engine.register_fn("advance", move |s: &mut Session, n: i64| {
-        let n = step_request(n)?;
-        native(&g, || advance(s, n))
-    });
-    let g = guard.clone();
-    engine.register_fn("run_to", move |s: &mut Session, t: f64| {
-        let (now, dt) = s.with(|v| Ok((v.world.t, v.world.dt)))?;
-        let n = steps_to(t, now, dt)?;
-        native(&g, || advance(s, n))
-    });
-    let g = guard.clone();
-    engine.register_fn("set", move |s: &mut Session, name: &str, v: Dynamic| -> Fallible<()> {
-        let (path, mut sets, access) = {
-            let st = s.0.borrow();
-            (st.path.clone(), st.sets.clone(), st.access.clone())
-        };
-        sets.retain(|(k, _)| k != name);
-        sets.push((name.to_string(), super::api_run::value_text(&v)));
-        let fresh = native(&g, || build(&path, &sets, &access))?;
-        *s.0.borrow_mut() = fresh;
-        Ok(())
-    });
-    let g = guard;
-    engine.register_fn("reset", move |s: &mut Session| -> Fallible<()> {
-        let (path, sets, access) = {
-            let st = s.0.borrow();
-            (st.path.clone(), st.sets.clone(), st.access.clone())
-        };
-        let fresh = native(&g, || build(&path, &sets, &access))?;
-        *s.0.borrow_mut() = fresh;
-        Ok(())
-    });
-    engine.register_get("params", |s: &mut Session| -> Map {
-        s.0.borrow().scene.params.iter().map(|(k, v)| (k.as_str().into(), Dynamic::from(v.to_string()))).collect()
-    });
-    engine.register_fn("plan", |s: &mut Session| s.0.borrow().compiled.plan.describe());
-    let sb = sandbox;
-    engine.register_fn("save", move |s: &mut Session, dir: &str| -> Fallible<String> {
-        let dir = sb.writable(dir)?;
-        let st = s.0.borrow();
-        let rec = st.ctx.recorder.as_ref().ok_or("no histories")?;
-        std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
-        let mut text = std::iter::once("t".to_string()).chain(rec.names.iter().cloned()).collect::<Vec<_>>().join(",");
-        text.push('\n');
-        for (k, t) in rec.t.iter().enumerate() {
-            text.push_str(&format!("{t:.9e}"));
-            for c in &rec.cols {
-                text.push_str(&format!(",{:.9e}", c[k]));
-            }
-            text.push('\n');
-        }
-        let p = dir.join("histories.csv");
-        crate::io::summary::write_atomic(&p, &text)?;
-        Ok(p.display().to_string())
-    });
-}
 
 const HELP: &str = "\
 demwave repl: Rhai against a loaded scene (the variable `sim`).
@@ -229,7 +45,7 @@ impl Repl {
         let file = parts.next().ok_or(":load needs a scene file")?;
         let sets: Vec<(String, String)> = parts.map(crate::lang::parse_override).collect::<Result<_, _>>()?;
         // The error is a rendered diagnostic that names the file already.
-        let s = load_session(Path::new(file), &sets, &ReadAccess::anywhere()).map_err(|e| match *e {
+        let s = load_session(Path::new(file), &sets, &ReadAccess::anywhere(), new_engine).map_err(|e| match *e {
             rhai::EvalAltResult::ErrorRuntime(m, _) => m.to_string().trim_end().to_string(),
             other => render_eval_error(file, &other),
         })?;
@@ -342,7 +158,7 @@ pub fn repl(scene: Option<&Path>, sets: &[(String, String)]) -> Result<usize, St
     let engine = new_engine(&EngineOptions { base: PathBuf::from("."), out_root: PathBuf::from("out"), guard });
     let mut r = Repl { engine, scope: Scope::new(), functions: AST::empty(), errors: 0, line_no: 0 };
     if let Some(p) = scene {
-        let s = load_session(p, sets, &ReadAccess::anywhere()).map_err(|e| render_eval_error(&p.display().to_string(), &e))?;
+        let s = load_session(p, sets, &ReadAccess::anywhere(), new_engine).map_err(|e| render_eval_error(&p.display().to_string(), &e))?;
         r.scope.set_value("sim", s);
     }
     let words = Rc::new(RefCell::new(Vec::new()));

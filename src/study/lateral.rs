@@ -187,11 +187,11 @@ pub fn markdown(points: &[LateralPoint], command: &str) -> String {
 
 pub fn write_all(points: &[LateralPoint], dir: &Path, doc: &Path, command: &str) -> Result<(), String> {
     std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
-    crate::io::summary::write_atomic(&dir.join("lateral.csv"), &csv(points))?;
+    crate::io::commit::write_atomic(&dir.join("lateral.csv"), &csv(points))?;
     if let Some(parent) = doc.parent() {
         std::fs::create_dir_all(parent).map_err(|e| e.to_string())?;
     }
-    crate::io::summary::write_atomic(doc, &markdown(points, command))
+    crate::io::commit::write_atomic(doc, &markdown(points, command))
 }
 
 /// What the rows say, computed from them: each kind of side's deviation

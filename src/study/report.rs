@@ -235,14 +235,14 @@ pub fn write_all(points: &[Point], broadband: &[(Bound, Vec<(f64, f64)>)], dir: 
     use crate::io::plot::{line_plot, Axes, Series};
     use plotters::style::RGBColor;
     std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
-    crate::io::summary::write_atomic(&dir.join("study.csv"), &csv(points))?;
+    crate::io::commit::write_atomic(&dir.join("study.csv"), &csv(points))?;
     let mut bb = String::from("boundary,frequency_hz,reflection\n");
     for (b, v) in broadband {
         for (f, r) in v {
             let _ = writeln!(bb, "{},{f},{r}", b.name());
         }
     }
-    crate::io::summary::write_atomic(&dir.join("broadband.csv"), &bb)?;
+    crate::io::commit::write_atomic(&dir.join("broadband.csv"), &bb)?;
     let colors = [RGBColor(30, 30, 30), RGBColor(200, 30, 30), RGBColor(30, 120, 200), RGBColor(30, 160, 60), RGBColor(150, 60, 170)];
     // Reflection against disks per wavelength (log-log), bar, Pattern A:
     // fixed, viscous, calibrated, consistent mass, a layer one wavelength wide.
@@ -285,5 +285,5 @@ pub fn write_all(points: &[Point], broadband: &[(Bound, Vec<(f64, f64)>)], dir: 
     if let Some(parent) = doc.parent() {
         std::fs::create_dir_all(parent).map_err(|e| e.to_string())?;
     }
-    crate::io::summary::write_atomic(doc, &markdown(points, broadband, command))
+    crate::io::commit::write_atomic(doc, &markdown(points, broadband, command))
 }

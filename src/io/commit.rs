@@ -1,0 +1,57 @@
+//! Outputs all or nothing: files are written whole under a partial name
+//! (`summary.json.partial`) and given their final names together once
+//! every one is complete, so a run that fails or is killed never leaves a
+//! file that looks finished.
+
+use std::path::{Path, PathBuf};
+
+/// Writes via a temporary name and a rename, so a crash never leaves a
+/// half-written file under the final name.
+pub fn write_atomic(path: &Path, text: &str) -> Result<(), String> {
+    write_atomic_bytes(path, text.as_bytes())
+}
+
+/// [`write_atomic`] for bytes.
+pub fn write_atomic_bytes(path: &Path, bytes: &[u8]) -> Result<(), String> {
+    let tmp = write_partial_bytes(path, bytes)?;
+    commit_outputs(&[(tmp, path.to_path_buf())])
+}
+
+/// `path` with `.partial` after its whole name (`summary.json.partial`).
+pub fn partial_name(path: &Path) -> PathBuf {
+    let mut name = path.file_name().unwrap_or_default().to_os_string();
+    name.push(".partial");
+    path.with_file_name(name)
+}
+
+/// Writes `text` whole under `path`'s partial name and returns that name.
+pub fn write_partial(path: &Path, text: &str) -> Result<PathBuf, String> {
+    write_partial_bytes(path, text.as_bytes())
+}
+
+fn write_partial_bytes(path: &Path, bytes: &[u8]) -> Result<PathBuf, String> {
+    let tmp = partial_name(path);
+    let write = || -> std::io::Result<()> {
+        let mut f = std::fs::File::create(&tmp)?;
+        std::io::Write::write_all(&mut f, bytes)?;
+        f.sync_all()
+    };
+    write().map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
+    Ok(tmp)
+}
+
+/// Gives complete outputs their final names, all of them in one go once
+/// every one is written: a run that fails before this leaves none of them
+/// under a final name.
+pub fn commit_outputs(files: &[(PathBuf, PathBuf)]) -> Result<(), String> {
+    for (k, (partial, target)) in files.iter().enumerate() {
+        if let Err(e) = std::fs::rename(partial, target) {
+            // Those already renamed go back to their partial names.
+            for (p, t) in files[..k].iter().rev() {
+                let _ = std::fs::rename(t, p);
+            }
+            return Err(format!("cannot rename {} to {}: {e}", partial.display(), target.display()));
+        }
+    }
+    Ok(())
+}
