@@ -224,3 +224,21 @@ fn a_closed_stdout_ends_quietly() {
     assert!(!stderr.contains("panicked"), "stderr: {stderr}");
     assert_eq!(out.status.signal(), Some(13), "status {:?}, stderr: {stderr}", out.status);
 }
+
+#[test]
+fn set_errors_point_at_the_command_line_and_a_unit_given_there_is_named_at_its_use() {
+    let c = Case::new("set-caret", &with_params());
+    c.check(&["--set", "height=3 +"]).fails_with(&["  command line | --set height=3 +\n               |              ^^^\n"]);
+    let c = Case::new("set-caret-name", &with_params());
+    c.check(&["--set", "heigth=3"])
+        .fails_with(&["  command line | --set heigth=3\n               |       ^^^^^^\n", "did you mean `height`?"]);
+    // A pure-number param given a unit on the command line: the mismatch
+    // is found at the use, and the note points at the --set value.
+    let text = format!("param mult = 1\n{}", BASE.replacen("E_c     = 1e9 Pa", "E_c     = 1e9 Pa\n  kappa   = mult", 1));
+    let c = Case::new("set-cause", &text);
+    c.check(&["--set", "mult=2 m"]).fails_with(&[
+        &c.within("kappa   = mult", "mult"),
+        "unit mismatch",
+        "  note: command line: its unit comes from this --set value\n       | --set mult=2 m\n       |            ^^^\n",
+    ]);
+}

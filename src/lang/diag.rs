@@ -28,17 +28,68 @@ pub struct Diag {
     /// shown after the error with their lines.
     /// (Boxed: a diagnostic travels in every `Result` of the checker.)
     pub causes: Option<Box<Vec<(Span, String)>>>,
+    /// Places on the command line: where the error is when it is in a
+    /// `--set` value (`note` empty), and `--set` values that caused it.
+    pub command_line: Option<Box<Vec<ArgPlace>>>,
 }
+
+/// A stretch of one command-line argument (`--set NAME=VALUE`).
+#[derive(Clone, Debug)]
+pub struct ArgPlace {
+    pub arg: String,
+    pub at: usize,
+    pub len: usize,
+    /// Empty for the error's own place; else what it says of the place.
+    pub note: String,
+}
+
+/// The first span number that stands for a `--set` value instead of a
+/// place in the scene: `OVERRIDE_SPAN + k` is the `k`-th override (a
+/// scene's text is never this long; the checker turns such causes into
+/// command-line notes).
+pub const OVERRIDE_SPAN: usize = usize::MAX / 2;
 
 impl Diag {
     pub fn at(span: Span, message: impl Into<String>) -> Self {
-        Diag { span: Some(span), message: message.into(), help: None, external: false, causes: None }
+        Diag { span: Some(span), message: message.into(), help: None, external: false, causes: None, command_line: None }
     }
     pub fn bare(message: impl Into<String>) -> Self {
-        Diag { span: None, message: message.into(), help: None, external: false, causes: None }
+        Diag { span: None, message: message.into(), help: None, external: false, causes: None, command_line: None }
     }
     pub fn external(message: String) -> Self {
-        Diag { span: None, message, help: None, external: true, causes: None }
+        Diag { span: None, message, help: None, external: true, causes: None, command_line: None }
+    }
+    /// An error in the value of `--set name=value` (the caret under the value).
+    pub fn in_override(name: &str, value: &str, message: impl Into<String>) -> Self {
+        let arg = format!("--set {name}={value}");
+        let at = arg.len() - value.len();
+        Diag::on_argument(arg, at, value.len(), message)
+    }
+    /// An error at bytes `at..at + len` of the command-line argument `arg`.
+    pub fn on_argument(arg: String, at: usize, len: usize, message: impl Into<String>) -> Self {
+        let mut d = Diag::bare(message);
+        d.command_line = Some(Box::new(vec![ArgPlace { arg, at, len: len.max(1), note: String::new() }]));
+        d
+    }
+    /// Causes that stand for `--set` values (`OVERRIDE_SPAN + k`) made into
+    /// command-line notes, with the overrides' text.
+    pub fn place_overrides(mut self, overrides: &[(String, String)]) -> Self {
+        let Some(causes) = self.causes.as_mut() else { return self };
+        let mut cli = Vec::new();
+        causes.retain(|(span, note)| {
+            if span.start < OVERRIDE_SPAN {
+                return true;
+            }
+            if let Some((name, value)) = overrides.get(span.start - OVERRIDE_SPAN) {
+                let arg = format!("--set {name}={value}");
+                cli.push(ArgPlace { at: arg.len() - value.len(), len: value.len().max(1), arg, note: note.clone() });
+            }
+            false
+        });
+        if !cli.is_empty() {
+            self.command_line.get_or_insert_with(Default::default).extend(cli);
+        }
+        self
     }
     pub fn with_cause(mut self, span: Span, note: impl Into<String>) -> Self {
         self.causes.get_or_insert_with(Default::default).push((span, note.into()));
@@ -73,7 +124,15 @@ impl Diag {
             None if self.external => out.push_str(&format!("{}\n", self.message)),
             None => out.push_str(&format!("{file}: {}\n", self.message)),
         }
+        let places = self.command_line.iter().flat_map(|c| c.iter());
+        for p in places.clone().filter(|p| p.note.is_empty()) {
+            out.push_str(&format!("  command line | {}\n", p.arg));
+            out.push_str(&format!("               | {}{}\n", " ".repeat(p.at), "^".repeat(p.len)));
+        }
         for (span, note) in self.causes.iter().flat_map(|c| c.iter()) {
+            if span.start > text.len() {
+                continue; // an override's, not placed: nothing in the text to show
+            }
             let (line, col) = line_col(text, span.start);
             out.push_str(&format!("  note: {file}:{line}:{col}: {note}\n"));
             let (start, end) = line_bounds(text, span.start);
@@ -81,6 +140,11 @@ impl Diag {
                 shown_line(&text[start..end], span.start - start, span.end.min(end).saturating_sub(span.start));
             out.push_str(&format!("  {line:>4} | {shown}\n"));
             out.push_str(&format!("       | {}{}\n", " ".repeat(caret_at), "^".repeat(caret_len)));
+        }
+        for p in places.filter(|p| !p.note.is_empty()) {
+            out.push_str(&format!("  note: command line: {}\n", p.note));
+            out.push_str(&format!("       | {}\n", p.arg));
+            out.push_str(&format!("       | {}{}\n", " ".repeat(p.at), "^".repeat(p.len)));
         }
         if let Some(help) = &self.help {
             out.push_str(&format!("  help: {help}\n"));
@@ -202,17 +266,24 @@ pub fn closest<'a>(got: &str, candidates: impl IntoIterator<Item = &'a str>) -> 
         .map(|(_, c)| c)
 }
 
+/// Edits between `a` and `b`: insertions, deletions, substitutions, and a
+/// swap of two neighbours (`heigth` is one edit from `height`, two from
+/// `length`).
 pub fn edit_distance(a: &str, b: &str) -> usize {
     let a: Vec<char> = a.chars().collect();
     let b: Vec<char> = b.chars().collect();
+    let mut before: Vec<usize> = vec![0; b.len() + 1];
     let mut prev: Vec<usize> = (0..=b.len()).collect();
     for i in 1..=a.len() {
         let mut cur = vec![i; b.len() + 1];
         for j in 1..=b.len() {
             let cost = usize::from(a[i - 1] != b[j - 1]);
             cur[j] = (prev[j] + 1).min(cur[j - 1] + 1).min(prev[j - 1] + cost);
+            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                cur[j] = cur[j].min(before[j - 2] + 1);
+            }
         }
-        prev = cur;
+        before = std::mem::replace(&mut prev, cur);
     }
     prev[b.len()]
 }
@@ -223,6 +294,8 @@ mod tests {
     #[test]
     fn suggests_near_names_only() {
         assert_eq!(closest("radus", ["radius", "lambda"]), Some("radius"));
+        assert_eq!(closest("heigth", ["length", "height"]), Some("height"));
+        assert_eq!(edit_distance("heigth", "height"), 1);
         assert_eq!(closest("zzzzzz", ["radius", "lambda"]), None);
         assert_eq!(line_col("ab\ncd", 4), (2, 2));
         assert_eq!(line_col("ab\r\ncd", 5), (2, 2));

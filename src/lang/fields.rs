@@ -2,7 +2,7 @@
 //! unused fields reported.
 
 use super::ast::{Block, Field};
-use super::diag::{closest, Diag, Span};
+use super::diag::{closest, Diag, Span, OVERRIDE_SPAN};
 use super::units::Dim;
 use super::value::{eval, DimState, Env, Value, ValueKind};
 
@@ -14,7 +14,8 @@ pub fn number(v: &Value, dim: Dim, what: &str) -> Result<f64, Diag> {
                 if d != dim {
                     let mut e = Diag::at(v.span, format!("unit mismatch: {what} is a {}, but this is a {}", dim.name(), d.name()));
                     for o in q.origins.spans() {
-                        e = e.with_cause(o, "its unit comes from this declaration");
+                        let from = if o.start >= OVERRIDE_SPAN { "this --set value" } else { "this declaration" };
+                        e = e.with_cause(o, format!("its unit comes from {from}"));
                     }
                     return Err(e);
                 }

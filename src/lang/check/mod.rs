@@ -4,7 +4,7 @@ use std::collections::HashMap;
 use std::path::Path;
 
 use super::ast::{Block, Statement};
-use super::diag::{Diag, Span};
+use super::diag::{Diag, Span, OVERRIDE_SPAN};
 use super::fields::{numbers, reference, Fields};
 use super::limits::MAX_SCENE_BYTES;
 use super::parser::{parse_expression, parse_scene};
@@ -67,8 +67,8 @@ fn check_with(path: &str, text: &str, overrides: &Overrides, access: &ReadAccess
         text: text.to_string(),
         param_units: Vec::new(),
     };
-    let params = c.params(&statements, overrides)?;
-    let mut scene = c.rest(&statements, params, text)?;
+    let params = c.params(&statements, overrides).map_err(|d| d.place_overrides(overrides))?;
+    let mut scene = c.rest(&statements, params, text).map_err(|d| d.place_overrides(overrides))?;
     scene.overrides = overrides.to_vec();
     Ok(scene)
 }
@@ -100,9 +100,9 @@ impl Checker {
                 _ => None,
             })
             .collect();
-        for (k, _) in overrides {
+        for (k, v) in overrides {
             if !declared.contains(&k.as_str()) {
-                return Err(Diag::bare(format!("--set {k}: the scene has no param `{k}`"))
+                return Err(Diag::on_argument(format!("--set {k}={v}"), 6, k.len(), format!("--set {k}: the scene has no param `{k}`"))
                     .suggest(k, declared.iter().copied())
                     .or_help(format!("params of this scene: {}", declared.join(", "))));
             }
@@ -119,8 +119,16 @@ impl Checker {
             if let ValueKind::Word(w) = &v.kind {
                 v.kind = ValueKind::Str(w.clone());
             }
-            match overrides.iter().rev().find(|(k, _)| *k == name.name) {
-                Some((_, text)) => v = self.apply_override(&name.name, &v, text)?,
+            match overrides.iter().rposition(|(k, _)| *k == name.name) {
+                Some(k) => {
+                    v = self.apply_override(&name.name, &v, &overrides[k].1)?;
+                    // A unit given on the command line is where a mismatch at a use comes from.
+                    if let ValueKind::Num(q) = &mut v.kind {
+                        if matches!(q.dim, DimState::Known(d) if d != Dim::NONE) {
+                            q.origins = crate::lang::value::Origins::of(Span::new(OVERRIDE_SPAN + k, OVERRIDE_SPAN + k));
+                        }
+                    }
+                }
                 // A unit written here is where a mismatch at a use comes from.
                 None => {
                     if let ValueKind::Num(q) = &mut v.kind {
@@ -149,7 +157,7 @@ impl Checker {
     }
 
     fn apply_override(&self, name: &str, default: &Value, text: &str) -> Result<Value, Diag> {
-        let err = |m: String| Diag::bare(format!("--set {name}={text}: {m}"));
+        let err = |m: String| Diag::in_override(name, text, format!("--set {name}={text}: {m}"));
         // A text param takes text that is no expression as it is (a file
         // name: `--set record_file=../records/rec.AT2`).
         let expr = match (parse_expression(text), &default.kind) {
