@@ -119,3 +119,57 @@ fn monitored(vtu: &Vtu) -> usize {
     assert!(d(k) < 0.01, "the monitored disk is {} m away", d(k));
     k
 }
+
+/// `bonds = true`: each snapshot's intact bonds as lines with their force;
+/// summed per disk by this test, they give the disk force the run
+/// gathered itself (a lattice's disks touch through their bonds only),
+/// and the `pack` cell data numbers the packs in order.
+#[test]
+fn bond_snapshots_sum_to_the_disk_forces_and_packs_are_cell_data() {
+    let dir = tmp_dir("snapshots-bonds");
+    let text = SCENE
+        .replace("snapshot { every = 5 ms  fields = vx, ux, omega }", "snapshot { every = 5 ms  fields = fx, fy  bonds = true }")
+        .replace(
+            "pack bar { box = (0, 0, 20, 2)  radius = 0.25 m }",
+            "pack bar { box = (0, 0, 10, 2)  radius = 0.25 m }\npack far { box = (10, 0, 20, 2)  radius = 0.25 m  bonded_to = bar }",
+        );
+    let path = write_scene(&dir, "bonds.dem", &text);
+    let out = dir.join("out");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_demwave"))
+        .args(["run", path.to_str().unwrap(), "--quiet", "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let bonds = summary["bonds"].as_u64().unwrap() as usize;
+    let pvd = std::fs::read_to_string(out.join("bonds.pvd")).unwrap();
+    assert_eq!(pvd.matches("<DataSet").count(), 5, "{pvd}");
+    let mut worst = 0.0f64;
+    for k in 1..5 {
+        let disks = read_vtu(&out.join(format!("snapshots/snapshot_{k:04}.vtu")));
+        let lines = read_vtu(&out.join(format!("snapshots/bonds_{k:04}.vtu")));
+        let pack: Vec<i32> = array::<4>(&disks, "pack").into_iter().map(i32::from_le_bytes).collect();
+        let n = pack.len();
+        assert!(pack.windows(2).all(|w| w[0] <= w[1]) && pack[0] == 0 && pack[n - 1] == 1, "packs in build order");
+        assert_eq!(pack.iter().filter(|&&p| p == 0).count(), n / 2, "two packs of the same size");
+        let ends: Vec<i64> = array::<8>(&lines, "connectivity").into_iter().map(i64::from_le_bytes).collect();
+        let force = f64s(&lines, "force");
+        assert_eq!(ends.len(), 2 * bonds, "every bond a line");
+        let (fx, fy) = (f64s(&disks, "fx"), f64s(&disks, "fy"));
+        let (mut sx, mut sy) = (vec![0.0; n], vec![0.0; n]);
+        for b in 0..bonds {
+            let (i, j) = (ends[2 * b] as usize, ends[2 * b + 1] as usize);
+            sx[j] += force[3 * b];
+            sy[j] += force[3 * b + 1];
+            sx[i] -= force[3 * b];
+            sy[i] -= force[3 * b + 1];
+        }
+        let scale = fx.iter().map(|f| f.abs()).fold(0.0, f64::max);
+        assert!(scale > 0.0, "snapshot {k}: no force");
+        for d in 0..n {
+            worst = worst.max((sx[d] - fx[d]).abs().max((sy[d] - fy[d]).abs()) / scale);
+        }
+    }
+    eprintln!("bond forces summed per disk against the disk forces: largest difference {worst:.2e} of the peak");
+    assert!(worst < 1e-9, "{worst}");
+}

@@ -186,6 +186,12 @@ impl Recorder {
         Ok(())
     }
 
+    /// Whether the step ending at `t` must leave the contact list's force
+    /// records whole (a snapshot of the bonds reads them).
+    pub fn needs_records(&self, t: f64, dt: f64) -> bool {
+        self.snapshots.as_ref().is_some_and(|s| s.needs_records(t, dt))
+    }
+
     pub fn due(&self, step: u64) -> bool {
         self.monitors.iter().any(|m| step.is_multiple_of(m.every))
     }
@@ -298,7 +304,7 @@ impl Recorder {
     /// rename once all its outputs are complete (io::commit_outputs).
     pub fn finish(&mut self, w: &World, attrs: &[(String, Attr)], complete: bool) -> Result<Vec<(PathBuf, PathBuf)>, StepError> {
         self.flush()?;
-        let pvd = self.snapshots.as_ref().and_then(|s| s.outputs());
+        let pvd = self.snapshots.as_ref().map(|s| s.outputs()).unwrap_or_default();
         let Some(s) = self.sinks.take() else {
             return Ok(Vec::new());
         };

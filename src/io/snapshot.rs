@@ -1,8 +1,9 @@
 //! Field snapshots for ParaView: one `.vtu` (VTK XML unstructured grid)
 //! per snapshot, the disks as points with their radius and the chosen
-//! fields as point data and their material as cell data (one vertex cell
-//! a disk), collected in a `.pvd` time series; the same fields go into
-//! `result.h5` under `/snapshots/NNNN`.
+//! fields as point data and their pack and material as cell data (one
+//! vertex cell a disk), collected in a `.pvd` time series; the same fields
+//! go into `result.h5` under `/snapshots/NNNN`. With `bonds = true`, the
+//! intact bonds as lines with their force, `bonds_NNNN.vtu` in `bonds.pvd`.
 //!
 //! Arrays are written as raw appended binary (`<AppendedData
 //! encoding="raw">`, a UInt64 byte count before each array), which
@@ -53,7 +54,7 @@ impl Appended {
 /// The `.vtu` of the world's disks and `fields` (their values, disk by
 /// disk): XML, then the arrays as raw appended binary (no base64: half the
 /// time and a quarter less size).
-pub fn vtu(w: &World, fields: &[(Quantity, Vec<f64>)], t: f64) -> Vec<u8> {
+pub fn vtu(w: &World, fields: &[(Quantity, Vec<f64>)], t: f64, packs: &[usize]) -> Vec<u8> {
     let d = &w.disks;
     let n = d.len();
     let mut data = Appended::default();
@@ -73,6 +74,9 @@ pub fn vtu(w: &World, fields: &[(Quantity, Vec<f64>)], t: f64) -> Vec<u8> {
     let radius = f64s(&mut data, &d.r);
     let field_offsets: Vec<usize> = fields.iter().map(|(_, v)| f64s(&mut data, v)).collect();
     let material = data.add(d.material.iter().map(|&m| m as i32), i32::to_le_bytes);
+    // Disks are built pack by pack: pack k holds the next packs[k] of them.
+    let pack_of = packs.iter().enumerate().flat_map(|(k, &n)| std::iter::repeat_n(k as i32, n)).chain(std::iter::repeat(-1)).take(n);
+    let pack = data.add(ExactLen(pack_of, n), i32::to_le_bytes);
     let connectivity = data.add((0..n).map(|k| k as i64), i64::to_le_bytes);
     let offsets = data.add((0..n).map(|k| k as i64 + 1), i64::to_le_bytes);
     let types = data.add(std::iter::repeat_n(1u8, n), |x: u8| [x]); // VTK_VERTEX
@@ -97,8 +101,75 @@ pub fn vtu(w: &World, fields: &[(Quantity, Vec<f64>)], t: f64) -> Vec<u8> {
     let _ = writeln!(s, "</PointData>");
     let _ = writeln!(
         s,
-        r#"<CellData Scalars="material"><DataArray type="Int32" Name="material" format="appended" offset="{material}"/></CellData>"#
+        r#"<CellData Scalars="material"><DataArray type="Int32" Name="material" format="appended" offset="{material}"/><DataArray type="Int32" Name="pack" format="appended" offset="{pack}"/></CellData>"#
     );
+    let _ = writeln!(s, "<Cells>");
+    let _ = writeln!(s, r#"<DataArray type="Int64" Name="connectivity" format="appended" offset="{connectivity}"/>"#);
+    let _ = writeln!(s, r#"<DataArray type="Int64" Name="offsets" format="appended" offset="{offsets}"/>"#);
+    let _ = writeln!(s, r#"<DataArray type="UInt8" Name="types" format="appended" offset="{types}"/>"#);
+    let _ = writeln!(s, "</Cells>\n</Piece>\n</UnstructuredGrid>");
+    s.push_str("<AppendedData encoding=\"raw\">\n_");
+    let mut out = s.into_bytes();
+    out.extend_from_slice(&data.bytes);
+    out.extend_from_slice(b"\n</AppendedData>\n</VTKFile>\n");
+    out
+}
+
+/// An iterator of known length (for `Appended::add`).
+struct ExactLen<I>(I, usize);
+impl<I: Iterator> Iterator for ExactLen<I> {
+    type Item = I::Item;
+    fn next(&mut self) -> Option<I::Item> {
+        self.0.next()
+    }
+    fn size_hint(&self) -> (usize, Option<usize>) {
+        (self.1, Some(self.1))
+    }
+}
+impl<I: Iterator> ExactSizeIterator for ExactLen<I> {}
+
+/// The `.vtu` of the intact bonds: the disks' centres as points, a line
+/// cell a bond, with cell data `force` (the bond contact's force on its
+/// second disk, N) and `normal_force` (that force along the line from the
+/// first disk to the second: positive in compression). Read from the
+/// contact list's force records, which must be the step's.
+pub fn bonds_vtu(w: &World, t: f64) -> Vec<u8> {
+    let (d, c, b) = (&w.disks, &w.contacts, &w.bonds);
+    let n = d.len();
+    let intact: Vec<usize> = (0..b.len()).filter(|&k| !b.broken[k]).collect();
+    let m = intact.len();
+    let mut data = Appended::default();
+    let points = data.add((0..3 * n).map(|i| [d.x[i / 3], d.y[i / 3], 0.0][i % 3]), f64::to_le_bytes);
+    let force = data.add(ExactLen(intact.iter().flat_map(|&k| [c.bonded_out[k][0], c.bonded_out[k][1], 0.0]), 3 * m), f64::to_le_bytes);
+    let normal = data.add(
+        intact.iter().map(|&k| {
+            let (i, j) = (c.i[k] as usize, c.j[k] as usize);
+            let (dx, dy) = crate::model::period::separation(w.period.as_ref(), d.x[j] - d.x[i], d.y[j] - d.y[i]);
+            let len = dx.hypot(dy).max(f64::MIN_POSITIVE);
+            (c.bonded_out[k][0] * dx + c.bonded_out[k][1] * dy) / len
+        }),
+        f64::to_le_bytes,
+    );
+    let connectivity = data.add(ExactLen(intact.iter().flat_map(|&k| [c.i[k] as i64, c.j[k] as i64]), 2 * m), i64::to_le_bytes);
+    let offsets = data.add((0..m).map(|k| 2 * k as i64 + 2), i64::to_le_bytes);
+    let types = data.add(std::iter::repeat_n(3u8, m), |x: u8| [x]); // VTK_LINE
+    let mut s = String::new();
+    let _ = writeln!(s, r#"<?xml version="1.0"?>"#);
+    let _ = writeln!(s, r#"<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" header_type="UInt64">"#);
+    let _ = writeln!(s, "<UnstructuredGrid>");
+    let _ = writeln!(
+        s,
+        r#"<FieldData><DataArray type="Float64" Name="TimeValue" NumberOfTuples="1" format="ascii">{t:e}</DataArray></FieldData>"#
+    );
+    let _ = writeln!(s, r#"<Piece NumberOfPoints="{n}" NumberOfCells="{m}">"#);
+    let _ = writeln!(
+        s,
+        r#"<Points><DataArray type="Float64" Name="points" NumberOfComponents="3" format="appended" offset="{points}"/></Points>"#
+    );
+    let _ = writeln!(s, r#"<CellData Scalars="normal_force" Vectors="force">"#);
+    let _ = writeln!(s, r#"<DataArray type="Float64" Name="force" NumberOfComponents="3" format="appended" offset="{force}"/>"#);
+    let _ = writeln!(s, r#"<DataArray type="Float64" Name="normal_force" format="appended" offset="{normal}"/>"#);
+    let _ = writeln!(s, "</CellData>");
     let _ = writeln!(s, "<Cells>");
     let _ = writeln!(s, r#"<DataArray type="Int64" Name="connectivity" format="appended" offset="{connectivity}"/>"#);
     let _ = writeln!(s, r#"<DataArray type="Int64" Name="offsets" format="appended" offset="{offsets}"/>"#);
@@ -129,11 +200,19 @@ pub struct SnapshotWriter {
     pub next: usize,
     dir: Option<PathBuf>,
     entries: Vec<(f64, String)>,
+    /// Disks per pack, in build order (the `pack` cell data).
+    packs: Vec<usize>,
 }
 
 impl SnapshotWriter {
-    pub fn new(plan: Snapshot) -> Self {
-        SnapshotWriter { plan, next: 0, dir: None, entries: Vec::new() }
+    pub fn new(plan: Snapshot, packs: Vec<usize>) -> Self {
+        SnapshotWriter { plan, next: 0, dir: None, entries: Vec::new(), packs }
+    }
+
+    /// Whether the step ending at `t` takes a snapshot that reads the
+    /// contact list's force records (bonds), which the step must then keep.
+    pub fn needs_records(&self, t: f64, dt: f64) -> bool {
+        self.plan.bonds && self.due(t, dt)
     }
 
     /// Snapshots go to `dir/snapshots/`.
@@ -160,13 +239,14 @@ impl SnapshotWriter {
         // Written and renamed, not synced: a snapshot is whole or absent,
         // and the collection naming them is committed (synced) at the end;
         // a sync per snapshot cost a 1 000 000-disk run a tenth of its time.
-        let tmp = super::commit::partial_name(&target);
-        std::fs::write(&tmp, vtu(w, fields, t)).map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
-        std::fs::rename(&tmp, &target).map_err(|e| format!("cannot rename {} to {}: {e}", tmp.display(), target.display()))?;
+        write_renamed(&target, &vtu(w, fields, t, &self.packs))?;
         self.entries.push((t, format!("snapshots/{name}")));
-        // The collection so far, under its partial name: it joins the run's
-        // outputs when they are committed.
-        super::commit::write_atomic(&super::commit::partial_name(&dir.join("snapshots.pvd")), &pvd(&self.entries))?;
+        if self.plan.bonds {
+            write_renamed(&dir.join("snapshots").join(bonds_name(&name)), &bonds_vtu(w, t))?;
+        }
+        // The collections so far, under their partial names: they join the
+        // run's outputs when those are committed.
+        self.write_collections(dir)?;
         Ok(k)
     }
 
@@ -191,18 +271,47 @@ impl SnapshotWriter {
 
     /// Back in a run's folder at resume: the files of snapshots taken
     /// after the checkpoint (by the run that went on) are taken again,
-    /// and the collection is the checkpoint's.
+    /// and the collections are the checkpoint's.
     pub fn reopen(&mut self, dir: &Path) -> Result<(), String> {
         self.open(dir)?;
         if !self.entries.is_empty() {
-            super::commit::write_atomic(&super::commit::partial_name(&dir.join("snapshots.pvd")), &pvd(&self.entries))?;
+            self.write_collections(dir)?;
         }
         Ok(())
     }
 
-    /// The collection's (partial, final) pair, for the run's commit.
-    pub fn outputs(&self) -> Option<(PathBuf, PathBuf)> {
-        let dir = self.dir.as_ref()?;
-        (!self.entries.is_empty()).then(|| (super::commit::partial_name(&dir.join("snapshots.pvd")), dir.join("snapshots.pvd")))
+    fn collections(&self) -> Vec<(&'static str, Vec<(f64, String)>)> {
+        let mut out = vec![("snapshots.pvd", self.entries.clone())];
+        if self.plan.bonds {
+            out.push(("bonds.pvd", self.entries.iter().map(|(t, f)| (*t, bonds_name(f))).collect()));
+        }
+        out
     }
+
+    fn write_collections(&self, dir: &Path) -> Result<(), String> {
+        for (name, entries) in self.collections() {
+            super::commit::write_atomic(&super::commit::partial_name(&dir.join(name)), &pvd(&entries))?;
+        }
+        Ok(())
+    }
+
+    /// The collections' (partial, final) pairs, for the run's commit.
+    pub fn outputs(&self) -> Vec<(PathBuf, PathBuf)> {
+        let Some(dir) = self.dir.as_ref().filter(|_| !self.entries.is_empty()) else { return Vec::new() };
+        self.collections().into_iter().map(|(name, _)| (super::commit::partial_name(&dir.join(name)), dir.join(name))).collect()
+    }
+}
+
+/// `snapshot_0003.vtu` -> `bonds_0003.vtu` (in a path too).
+fn bonds_name(snapshot: &str) -> String {
+    snapshot.replace("snapshot_", "bonds_")
+}
+
+/// Written under a temporary name and renamed, not synced: a snapshot is
+/// whole or absent, and the collection naming it is committed (synced) at
+/// the end; a sync per snapshot cost a 1 000 000-disk run a tenth of its time.
+fn write_renamed(target: &Path, bytes: &[u8]) -> Result<(), String> {
+    let tmp = super::commit::partial_name(target);
+    std::fs::write(&tmp, bytes).map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
+    std::fs::rename(&tmp, target).map_err(|e| format!("cannot rename {} to {}: {e}", tmp.display(), target.display()))
 }

@@ -233,7 +233,10 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
             // for the kept and loaded disks, whose forces the stages after
             // it read (the loaded disks' are only right where `LoadRedo`
             // wrote them).
-            let store_forces = scene.monitors.iter().any(|m| m.record.iter().any(|q| matches!(q, Quantity::Fx | Quantity::Fy)));
+            // Monitors and snapshots of forces read every disk's.
+            let forces = |q: &Quantity| matches!(q, Quantity::Fx | Quantity::Fy);
+            let store_forces = scene.monitors.iter().any(|m| m.record.iter().any(forces))
+                || scene.snapshot.as_ref().is_some_and(|s| s.fields.iter().any(forces));
             plan.forces_on_demand = !store_forces;
             let loaded = (!loads.is_empty()).then(|| LoadedDisks::new(loaded.clone().unwrap_or_default()));
             plan.push(BlockedStep::new(GatherIntegrate::new(keep, store_forces, loaded.clone()), &world));

@@ -96,7 +96,8 @@ pub fn run(scene: &Scene, opts: &RunOptions, callbacks: &dyn CallbackBuilder) ->
 pub fn new_recorder(c: &Compiled) -> Recorder {
     let every_min = c.monitors.iter().map(|m| m.every).min().unwrap_or(1);
     let mut r = Recorder::new(c.monitors.clone(), (c.steps / every_min + 2) as usize);
-    r.snapshots = c.snapshot.clone().map(crate::io::snapshot::SnapshotWriter::new);
+    let packs: Vec<usize> = c.packs.iter().map(|p| p.disks).collect();
+    r.snapshots = c.snapshot.clone().map(|s| crate::io::snapshot::SnapshotWriter::new(s, packs));
     r
 }
 
@@ -233,8 +234,9 @@ fn go(
     // A signal stops the run at the end of a step; no step is cut short.
     let mut done = if interrupt::requested() { first } else { steps };
     for s in first..done {
-        // Only the last step's records are read (the final world's forces).
-        ctx.keep_records = s + 1 == steps;
+        // Only the last step's records are read (the final world's forces),
+        // and a bonds snapshot's.
+        ctx.keep_records = s + 1 == steps || ctx.recorder.as_ref().is_some_and(|r| r.needs_records(c.world.t + c.dt, c.dt));
         c.plan.step(&mut c.world, &mut ctx).map_err(failed)?;
         progress.tick(s + 1, c.world.t);
         let stop = interrupt::requested();

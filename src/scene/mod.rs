@@ -553,6 +553,8 @@ impl SnapshotTimes {
 pub struct Snapshot {
     pub times: SnapshotTimes,
     pub fields: Vec<Quantity>,
+    /// Also the intact bonds as lines with their force (`bonds = true`).
+    pub bonds: bool,
     pub span: Span,
 }
 

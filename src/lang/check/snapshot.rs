@@ -1,4 +1,4 @@
-//! `snapshot { every = T | at = (t1, t2, ...)  fields = vx, vy, ... }`:
+//! `snapshot { every = T | at = (t1, t2, ...)  fields = vx, vy, ...  bonds = true }`:
 //! the disks' fields for ParaView (`.vtu` files and a `.pvd` series in
 //! the run's folder) and under `/snapshots` in `result.h5`.
 
@@ -69,7 +69,8 @@ impl Checker {
                 out
             }
         };
-        f.finish(&["every", "at", "fields"])?;
-        Ok(Snapshot { times, fields, span: b.span })
+        let bonds = f.boolean("bonds", false)?;
+        f.finish(&["every", "at", "fields", "bonds"])?;
+        Ok(Snapshot { times, fields, bonds, span: b.span })
     }
 }
