@@ -85,8 +85,8 @@ fn snapshots_read_back_agree_with_the_histories_and_the_hdf5_copy() {
         assert_eq!((vx.len(), ux.len(), spin.len()), (160, 160, 160));
         let materials: Vec<i32> = array::<4>(&vtu, "material").into_iter().map(i32::from_le_bytes).collect();
         assert_eq!(materials, vec![0; 160]);
-        let offsets: Vec<i64> = array::<8>(&vtu, "offsets").into_iter().map(i64::from_le_bytes).collect();
-        assert_eq!(offsets, (1..=160).collect::<Vec<i64>>(), "one vertex cell a disk");
+        let offsets: Vec<i32> = array::<4>(&vtu, "offsets").into_iter().map(i32::from_le_bytes).collect();
+        assert_eq!(offsets, (1..=160).collect::<Vec<i32>>(), "one vertex cell a disk");
         assert_eq!(array::<1>(&vtu, "types"), vec![[1u8]; 160], "VTK_VERTEX");
         // The monitored disk (the lattice point (10.25, 1.25)) in the
         // snapshot equals the histories' row at the snapshot's time.
@@ -152,7 +152,7 @@ fn bond_snapshots_sum_to_the_disk_forces_and_packs_are_cell_data() {
         let n = pack.len();
         assert!(pack.windows(2).all(|w| w[0] <= w[1]) && pack[0] == 0 && pack[n - 1] == 1, "packs in build order");
         assert_eq!(pack.iter().filter(|&&p| p == 0).count(), n / 2, "two packs of the same size");
-        let ends: Vec<i64> = array::<8>(&lines, "connectivity").into_iter().map(i64::from_le_bytes).collect();
+        let ends: Vec<i32> = array::<4>(&lines, "connectivity").into_iter().map(i32::from_le_bytes).collect();
         let force = f64s(&lines, "force");
         assert_eq!(ends.len(), 2 * bonds, "every bond a line");
         let (fx, fy) = (f64s(&disks, "fx"), f64s(&disks, "fy"));

@@ -39,10 +39,16 @@ pub fn pack_disks(pack: &Pack) -> (f64, f64) {
     (interior + rows, brick)
 }
 
+/// The most disks any model may have, `--max-disks` or not.
+pub const MAX_DISKS_EVER: u64 = i32::MAX as u64;
+
 /// Refuses a scene whose packs together (or whose one pbrick) would hold
 /// more than `limits.max_disks` disks.
 pub fn check(scene: &Scene, limits: &Limits) -> Result<(), Diag> {
-    let max = limits.max_disks as f64;
+    // Disk numbers are 32-bit, and a snapshot writes them as Int32:
+    // whatever `--max-disks` says, a model stays below 2^31 disks.
+    let limit = limits.max_disks.min(MAX_DISKS_EVER);
+    let max = limit as f64;
     let mut total = 0.0;
     for pack in &scene.packs {
         let (disks, brick) = pack_disks(pack);
@@ -56,7 +62,7 @@ pub fn check(scene: &Scene, limits: &Limits) -> Result<(), Diag> {
                     "pack `{}`: {what} would hold {}{scope}, over the limit of {} disks{}",
                     pack.name,
                     count_text(n),
-                    limits.max_disks,
+                    limit,
                     gigabytes(n)
                 ),
             )

@@ -304,7 +304,10 @@ impl Recorder {
     /// rename once all its outputs are complete (io::commit_outputs).
     pub fn finish(&mut self, w: &World, attrs: &[(String, Attr)], complete: bool) -> Result<Vec<(PathBuf, PathBuf)>, StepError> {
         self.flush()?;
-        let pvd = self.snapshots.as_ref().map(|s| s.outputs()).unwrap_or_default();
+        let pvd = match &mut self.snapshots {
+            Some(s) => s.outputs().map_err(StepError::new)?,
+            None => Vec::new(),
+        };
         let Some(s) = self.sinks.take() else {
             return Ok(Vec::new());
         };
@@ -336,8 +339,12 @@ impl Recorder {
             w.value(a.now);
         }
         w.value(self.h5_rows as u64);
-        match &self.snapshots {
-            Some(s) => s.save_state(w),
+        match &mut self.snapshots {
+            Some(s) => {
+                // The checkpoint names snapshot files: they are on disk first.
+                s.wait()?;
+                s.save_state(w)
+            }
             None => w.value(0u64),
         }
         match &self.sinks {

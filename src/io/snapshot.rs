@@ -43,6 +43,9 @@ impl Appended {
     /// Adds an array, returning its offset.
     fn add<T: Copy, const N: usize>(&mut self, values: impl ExactSizeIterator<Item = T>, to_bytes: impl Fn(T) -> [u8; N]) -> usize {
         let offset = self.bytes.len();
+        // Room first: a million disks' arrays grown by doubling cost more
+        // than writing them.
+        self.bytes.reserve(8 + values.len() * N);
         self.bytes.extend_from_slice(&((values.len() * N) as u64).to_le_bytes());
         for v in values {
             self.bytes.extend_from_slice(&to_bytes(v));
@@ -77,8 +80,8 @@ pub fn vtu(w: &World, fields: &[(Quantity, Vec<f64>)], t: f64, packs: &[usize]) 
     // Disks are built pack by pack: pack k holds the next packs[k] of them.
     let pack_of = packs.iter().enumerate().flat_map(|(k, &n)| std::iter::repeat_n(k as i32, n)).chain(std::iter::repeat(-1)).take(n);
     let pack = data.add(ExactLen(pack_of, n), i32::to_le_bytes);
-    let connectivity = data.add((0..n).map(|k| k as i64), i64::to_le_bytes);
-    let offsets = data.add((0..n).map(|k| k as i64 + 1), i64::to_le_bytes);
+    let connectivity = data.add((0..n).map(|k| k as i32), i32::to_le_bytes);
+    let offsets = data.add((0..n).map(|k| k as i32 + 1), i32::to_le_bytes);
     let types = data.add(std::iter::repeat_n(1u8, n), |x: u8| [x]); // VTK_VERTEX
     let mut s = String::new();
     let _ = writeln!(s, r#"<?xml version="1.0"?>"#);
@@ -104,8 +107,8 @@ pub fn vtu(w: &World, fields: &[(Quantity, Vec<f64>)], t: f64, packs: &[usize]) 
         r#"<CellData Scalars="material"><DataArray type="Int32" Name="material" format="appended" offset="{material}"/><DataArray type="Int32" Name="pack" format="appended" offset="{pack}"/></CellData>"#
     );
     let _ = writeln!(s, "<Cells>");
-    let _ = writeln!(s, r#"<DataArray type="Int64" Name="connectivity" format="appended" offset="{connectivity}"/>"#);
-    let _ = writeln!(s, r#"<DataArray type="Int64" Name="offsets" format="appended" offset="{offsets}"/>"#);
+    let _ = writeln!(s, r#"<DataArray type="Int32" Name="connectivity" format="appended" offset="{connectivity}"/>"#);
+    let _ = writeln!(s, r#"<DataArray type="Int32" Name="offsets" format="appended" offset="{offsets}"/>"#);
     let _ = writeln!(s, r#"<DataArray type="UInt8" Name="types" format="appended" offset="{types}"/>"#);
     let _ = writeln!(s, "</Cells>\n</Piece>\n</UnstructuredGrid>");
     s.push_str("<AppendedData encoding=\"raw\">\n_");
@@ -115,7 +118,8 @@ pub fn vtu(w: &World, fields: &[(Quantity, Vec<f64>)], t: f64, packs: &[usize]) 
     out
 }
 
-/// An iterator of known length (for `Appended::add`).
+/// An iterator of known length (for `Appended::add`). (Disk numbers are
+/// written as Int32: `--max-disks` keeps a model far below 2^31 disks.)
 struct ExactLen<I>(I, usize);
 impl<I: Iterator> Iterator for ExactLen<I> {
     type Item = I::Item;
@@ -150,8 +154,8 @@ pub fn bonds_vtu(w: &World, t: f64) -> Vec<u8> {
         }),
         f64::to_le_bytes,
     );
-    let connectivity = data.add(ExactLen(intact.iter().flat_map(|&k| [c.i[k] as i64, c.j[k] as i64]), 2 * m), i64::to_le_bytes);
-    let offsets = data.add((0..m).map(|k| 2 * k as i64 + 2), i64::to_le_bytes);
+    let connectivity = data.add(ExactLen(intact.iter().flat_map(|&k| [c.i[k] as i32, c.j[k] as i32]), 2 * m), i32::to_le_bytes);
+    let offsets = data.add((0..m).map(|k| 2 * k as i32 + 2), i32::to_le_bytes);
     let types = data.add(std::iter::repeat_n(3u8, m), |x: u8| [x]); // VTK_LINE
     let mut s = String::new();
     let _ = writeln!(s, r#"<?xml version="1.0"?>"#);
@@ -171,8 +175,8 @@ pub fn bonds_vtu(w: &World, t: f64) -> Vec<u8> {
     let _ = writeln!(s, r#"<DataArray type="Float64" Name="normal_force" format="appended" offset="{normal}"/>"#);
     let _ = writeln!(s, "</CellData>");
     let _ = writeln!(s, "<Cells>");
-    let _ = writeln!(s, r#"<DataArray type="Int64" Name="connectivity" format="appended" offset="{connectivity}"/>"#);
-    let _ = writeln!(s, r#"<DataArray type="Int64" Name="offsets" format="appended" offset="{offsets}"/>"#);
+    let _ = writeln!(s, r#"<DataArray type="Int32" Name="connectivity" format="appended" offset="{connectivity}"/>"#);
+    let _ = writeln!(s, r#"<DataArray type="Int32" Name="offsets" format="appended" offset="{offsets}"/>"#);
     let _ = writeln!(s, r#"<DataArray type="UInt8" Name="types" format="appended" offset="{types}"/>"#);
     let _ = writeln!(s, "</Cells>\n</Piece>\n</UnstructuredGrid>");
     s.push_str("<AppendedData encoding=\"raw\">\n_");
@@ -202,11 +206,39 @@ pub struct SnapshotWriter {
     entries: Vec<(f64, String)>,
     /// Disks per pack, in build order (the `pack` cell data).
     packs: Vec<usize>,
+    /// Writes the files while the run goes on (a million disks' `.vtu` is
+    /// 70 MB, whose write would otherwise stall the step).
+    background: Option<Background>,
+}
+
+/// A thread writing snapshot files in order, at most one waiting: the
+/// files of a run are on disk once `wait` returns.
+struct Background {
+    jobs: std::sync::mpsc::SyncSender<(PathBuf, Vec<u8>)>,
+    thread: std::thread::JoinHandle<Result<(), String>>,
+}
+
+impl Background {
+    fn start() -> Self {
+        let (jobs, queue) = std::sync::mpsc::sync_channel::<(PathBuf, Vec<u8>)>(1);
+        let thread = std::thread::spawn(move || {
+            for (target, bytes) in queue {
+                write_renamed(&target, &bytes)?;
+            }
+            Ok(())
+        });
+        Background { jobs, thread }
+    }
+    /// Waits until every file handed over is written.
+    fn finish(self) -> Result<(), String> {
+        drop(self.jobs);
+        self.thread.join().map_err(|_| "the snapshot writer stopped".to_string())?
+    }
 }
 
 impl SnapshotWriter {
     pub fn new(plan: Snapshot, packs: Vec<usize>) -> Self {
-        SnapshotWriter { plan, next: 0, dir: None, entries: Vec::new(), packs }
+        SnapshotWriter { plan, next: 0, dir: None, entries: Vec::new(), packs, background: None }
     }
 
     /// Whether the step ending at `t` takes a snapshot that reads the
@@ -233,21 +265,38 @@ impl SnapshotWriter {
     pub fn write(&mut self, w: &World, t: f64, fields: &[(Quantity, Vec<f64>)]) -> Result<usize, String> {
         let k = self.next;
         self.next += 1;
-        let Some(dir) = &self.dir else { return Ok(k) };
+        let Some(dir) = self.dir.clone() else { return Ok(k) };
         let name = format!("snapshot_{k:04}.vtu");
-        let target = dir.join("snapshots").join(&name);
-        // Written and renamed, not synced: a snapshot is whole or absent,
-        // and the collection naming them is committed (synced) at the end;
-        // a sync per snapshot cost a 1 000 000-disk run a tenth of its time.
-        write_renamed(&target, &vtu(w, fields, t, &self.packs))?;
+        // Handed to the writer thread, which writes each under a temporary
+        // name and renames it: a snapshot is whole or absent.
+        self.hand_over(dir.join("snapshots").join(&name), vtu(w, fields, t, &self.packs))?;
         self.entries.push((t, format!("snapshots/{name}")));
         if self.plan.bonds {
-            write_renamed(&dir.join("snapshots").join(bonds_name(&name)), &bonds_vtu(w, t))?;
+            self.hand_over(dir.join("snapshots").join(bonds_name(&name)), bonds_vtu(w, t))?;
         }
         // The collections so far, under their partial names: they join the
         // run's outputs when those are committed.
-        self.write_collections(dir)?;
+        self.write_collections(&dir)?;
         Ok(k)
+    }
+
+    /// A file for the writer thread (started at the first).
+    fn hand_over(&mut self, target: PathBuf, bytes: Vec<u8>) -> Result<(), String> {
+        let b = self.background.get_or_insert_with(Background::start);
+        if b.jobs.send((target, bytes)).is_err() {
+            // The thread ended on an error: its message.
+            return self.wait();
+        }
+        Ok(())
+    }
+
+    /// Waits until every snapshot taken is on disk (before a checkpoint
+    /// and at the end); the writer's error, if it had one.
+    pub fn wait(&mut self) -> Result<(), String> {
+        match self.background.take() {
+            Some(b) => b.finish(),
+            None => Ok(()),
+        }
     }
 
     /// The snapshots taken (checkpoints).
@@ -295,10 +344,12 @@ impl SnapshotWriter {
         Ok(())
     }
 
-    /// The collections' (partial, final) pairs, for the run's commit.
-    pub fn outputs(&self) -> Vec<(PathBuf, PathBuf)> {
-        let Some(dir) = self.dir.as_ref().filter(|_| !self.entries.is_empty()) else { return Vec::new() };
-        self.collections().into_iter().map(|(name, _)| (super::commit::partial_name(&dir.join(name)), dir.join(name))).collect()
+    /// The collections' (partial, final) pairs, for the run's commit,
+    /// once every snapshot file is written.
+    pub fn outputs(&mut self) -> Result<Vec<(PathBuf, PathBuf)>, String> {
+        self.wait()?;
+        let Some(dir) = self.dir.as_ref().filter(|_| !self.entries.is_empty()) else { return Ok(Vec::new()) };
+        Ok(self.collections().into_iter().map(|(name, _)| (super::commit::partial_name(&dir.join(name)), dir.join(name))).collect())
     }
 }
 
