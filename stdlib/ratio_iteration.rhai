@@ -1,4 +1,4 @@
-// Calibration of a viscous boundary's factor beta (physics.md §4).
+// Calibration of a viscous boundary's factor beta (docs/method.md §4).
 //
 //   import "ratio_iteration" as cal;
 //   let trace = cal::ratio_iteration("bar_lf_rv.dem", #{pattern: "B"}, "beta_p",

@@ -1,4 +1,4 @@
-//! The paper's LF-RV bar, scaled down (physics.md §4; foundation issue,
+//! The paper's LF-RV bar, scaled down (docs/method.md §4; foundation issue,
 //! points 1-3 and 5).
 
 mod common;

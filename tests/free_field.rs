@@ -1,4 +1,4 @@
-//! Free-field side boundaries (physics.md §7): the sides move as the ground
+//! Free-field side boundaries (docs/method.md §7): the sides move as the ground
 //! beyond them would, and what the model scatters leaves through them.
 //! Each case runs plain viscous sides beside it as a control, and compares
 //! with a reference in which the sides are too far away to matter (a

@@ -1,4 +1,4 @@
-//! Lamb's problem, scaled (physics.md §6): a half model with absorbing
+//! Lamb's problem, scaled (docs/method.md §6): a half model with absorbing
 //! sides against the paper's "extended solution", a model three times as
 //! large with fixed sides, whose reflections come back only after the
 //! window.

@@ -1,4 +1,4 @@
-//! The tunnel scene, scaled (physics.md §7): a vertically incident SV
+//! The tunnel scene, scaled (docs/method.md §7): a vertically incident SV
 //! pulse from a viscous input base through a bonded Pattern C ground with
 //! a circular tunnel and free-field sides, against the same ground without
 //! the tunnel. (tests/free_field.rs checks the sides against a laterally

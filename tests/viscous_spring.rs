@@ -1,5 +1,5 @@
 //! The viscous-spring boundary on the paper's external-source case
-//! (physics.md §6, case 3.1), scaled: a bar fed through a viscous input
+//! (docs/method.md §6, case 3.1), scaled: a bar fed through a viscous input
 //! boundary on the left, with a viscous-spring boundary on the right.
 
 mod common;

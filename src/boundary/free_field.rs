@@ -1,4 +1,4 @@
-//! Free-field boundary (physics.md §7, paper §4; FLAC's eqs. 20-21 in disk
+//! Free-field boundary (docs/method.md §7, paper §4; FLAC's eqs. 20-21 in disk
 //! form): each left or right boundary disk of diameter `D` at height `y`
 //! feels `-beta rho c D (v - v_ff) + F_ff`.
 //!

@@ -1,4 +1,4 @@
-//! The spring half of a viscous-spring boundary (physics.md §6, paper
+//! The spring half of a viscous-spring boundary (docs/method.md §6, paper
 //! eqs. 17-18): `-Kn D u_n`, `-Ks D u_s` on each boundary disk, `u` its
 //! displacement since the dynamic stage began; on an input boundary also
 //! `+K D u_in`, the incident wave's displacement. The dashpot half is the

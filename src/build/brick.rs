@@ -1,5 +1,5 @@
 //! pbrick: a dense, stress-free random pack in a periodic rectangular cell
-//! (physics.md §5), so that tiled copies join without gaps or overlaps.
+//! (docs/method.md §5), so that tiled copies join without gaps or overlaps.
 //!
 //! Radii are drawn from [r_min, lambda r_min]; disks start at random places
 //! with shrunken radii, then the radius scale grows step by step, each step

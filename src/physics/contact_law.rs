@@ -1,4 +1,4 @@
-//! Linear contact with Coulomb friction, and the parallel bond (physics.md §2,
+//! Linear contact with Coulomb friction, and the parallel bond (docs/method.md §2,
 //! PFC deformability convention, unit thickness).
 
 use crate::model::period::Image;

@@ -373,7 +373,7 @@ pub fn local_damping(w: &mut World, alpha: f64) {
 /// Semi-implicit dashpot `F = -c v` on one degree of freedom, applied after
 /// the explicit update produced `v_explicit = v_old + dt F_other / m`:
 /// `v_new = ((1 - a) v_old + dt F_other / m) / (1 + a)`, `a = c dt / (2 m)`,
-/// stable for every `c` (physics.md §3).
+/// stable for every `c` (docs/method.md §3).
 #[inline(always)]
 pub fn dashpot(v_explicit: f64, f_other: f64, inv_m: f64, c: f64, dt: f64) -> f64 {
     let v_old = v_explicit - dt * f_other * inv_m;

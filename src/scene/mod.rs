@@ -369,7 +369,7 @@ impl AbsorbingLayer {
     }
 }
 
-/// The springs of a viscous-spring boundary (physics.md §6): per unit
+/// The springs of a viscous-spring boundary (docs/method.md §6): per unit
 /// length `Kn = alpha_n G / L`, `Ks = alpha_s G / L`, times the disk's
 /// diameter, on its displacement since the dynamic stage began.
 #[derive(Clone, Debug, PartialEq)]

@@ -137,7 +137,7 @@ mod tests {
         assert_eq!(raised_cosine(0.6, 0.5, 0.5), 0.0);
         assert!((lamb_pulse(0.25, 0.5) - 1.0).abs() < 1e-12);
         assert!(lamb_pulse(0.5, 0.5).abs() < 1e-12);
-        // Displacement after the pulse: 0.5 M T (physics.md 6).
+        // Displacement after the pulse: 0.5 M T (docs/method.md 6).
         assert!((raised_cosine_integral(1.0, 0.5, 0.5) - 0.125).abs() < 1e-15);
         let w = Wave {
             name: "t".into(),
