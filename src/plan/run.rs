@@ -229,6 +229,7 @@ fn go(
     let mut clock = CheckpointClock::new(scene, &facts, c.world.t, c.dt);
     let checkpoints = opts.out.as_ref().filter(|_| clock.enabled());
     let mut progress = Progress::new(!opts.quiet, std::io::stderr().is_terminal(), steps, first);
+    let (mut checkpoint_time, mut checkpoints_written) = (std::time::Duration::ZERO, 0u64);
     let dyn_start = Instant::now();
     let warm = super::keep_warm::KeepWarm::start();
     // A signal stops the run at the end of a step; no step is cut short.
@@ -243,8 +244,11 @@ fn go(
         if let Some(dir) = checkpoints {
             // At a stop too: `demwave resume` then goes on from here.
             if (clock.due(c.world.t, c.dt) || stop) && s + 1 < steps {
+                let began = Instant::now();
                 let recorder = ctx.recorder.as_mut().expect("the run's recorder");
                 checkpoint::write(dir, scene, c, recorder, &facts).map_err(RunError::Failed)?;
+                checkpoint_time += began.elapsed();
+                checkpoints_written += 1;
             }
         }
         if stop {
@@ -272,7 +276,14 @@ fn go(
         first_step: first,
         complete,
         t_end: c.world.t,
-        stage_seconds: c.plan.stage_seconds(),
+        stage_seconds: {
+            // Checkpoints are no stage of the step, but they cost its time.
+            let mut st = c.plan.stage_seconds();
+            if checkpoints_written > 0 {
+                st.push((format!("checkpoints ({checkpoints_written})"), checkpoint_time.as_secs_f64()));
+            }
+            st
+        },
         neighbour_rebuilds: c.plan.counter("rebuilds"),
         static_steps: facts.static_steps,
         static_ratio: facts.static_ratio,
