@@ -71,7 +71,11 @@ pub fn fingerprint(c: &Compiled) -> u64 {
 
 /// Writes `dir/checkpoint.bin` of the run as it is between two steps.
 pub fn write(dir: &Path, scene: &Scene, c: &Compiled, recorder: &mut Recorder, facts: &RunFacts) -> Result<PathBuf, String> {
+    // The magic and the format first, then the state, then the checksum,
+    // in one buffer (a checkpoint is the size of the model: no copies).
     let mut w = StateWriter::new();
+    w.bytes.extend_from_slice(MAGIC);
+    w.bytes.extend_from_slice(&FORMAT.to_le_bytes());
     w.section("header");
     w.text(env!("CARGO_PKG_VERSION"));
     w.text(&scene.path);
@@ -96,10 +100,7 @@ pub fn write(dir: &Path, scene: &Scene, c: &Compiled, recorder: &mut Recorder, f
     if let Some(why) = w.refused {
         return Err(format!("no checkpoint can be written: {why}"));
     }
-    let mut bytes = Vec::with_capacity(MAGIC.len() + 4 + w.bytes.len() + 8);
-    bytes.extend_from_slice(MAGIC);
-    bytes.extend_from_slice(&FORMAT.to_le_bytes());
-    bytes.extend_from_slice(&w.bytes);
+    let mut bytes = w.bytes;
     let sum = fnv1a(&bytes);
     bytes.extend_from_slice(&sum.to_le_bytes());
     let path = dir.join(FILE);
@@ -157,19 +158,10 @@ pub fn read(dir: &Path) -> Result<Checkpoint, String> {
         ));
     }
     let state_at = start + (body.len() - start - r.remaining());
-    Ok(Checkpoint {
-        version,
-        scene_path,
-        scene_text,
-        overrides,
-        cwd,
-        max_disks,
-        facts,
-        step,
-        static_reactions,
-        bytes: body.to_vec(),
-        state_at,
-    })
+    let body_len = body.len();
+    let mut bytes = bytes;
+    bytes.truncate(body_len);
+    Ok(Checkpoint { version, scene_path, scene_text, overrides, cwd, max_disks, facts, step, static_reactions, bytes, state_at })
 }
 
 impl Checkpoint {
