@@ -83,39 +83,57 @@ pub fn vtu(w: &World, fields: &[(Quantity, Vec<f64>)], t: f64, packs: &[usize]) 
     let connectivity = data.add((0..n).map(|k| k as i32), i32::to_le_bytes);
     let offsets = data.add((0..n).map(|k| k as i32 + 1), i32::to_le_bytes);
     let types = data.add(std::iter::repeat_n(1u8, n), |x: u8| [x]); // VTK_VERTEX
-    let mut s = String::new();
-    let _ = writeln!(s, r#"<?xml version="1.0"?>"#);
-    let _ = writeln!(s, r#"<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" header_type="UInt64">"#);
-    let _ = writeln!(s, "<UnstructuredGrid>");
-    let _ = writeln!(
-        s,
-        r#"<FieldData><DataArray type="Float64" Name="TimeValue" NumberOfTuples="1" format="ascii">{t:e}</DataArray></FieldData>"#
-    );
-    let _ = writeln!(s, r#"<Piece NumberOfPoints="{n}" NumberOfCells="{n}">"#);
-    let _ = writeln!(
-        s,
-        r#"<Points><DataArray type="Float64" Name="points" NumberOfComponents="3" format="appended" offset="{points}"/></Points>"#
-    );
-    let _ = writeln!(s, r#"<PointData Scalars="radius">"#);
-    let _ = writeln!(s, r#"<DataArray type="Float64" Name="radius" format="appended" offset="{radius}"/>"#);
+    let mut xml = String::from("<PointData Scalars=\"radius\">\n");
+    let _ = writeln!(xml, r#"<DataArray type="Float64" Name="radius" format="appended" offset="{radius}"/>"#);
     for ((q, _), off) in fields.iter().zip(&field_offsets) {
-        let _ = writeln!(s, r#"<DataArray type="Float64" Name="{}" format="appended" offset="{off}"/>"#, q.name());
+        let _ = writeln!(xml, r#"<DataArray type="Float64" Name="{}" format="appended" offset="{off}"/>"#, q.name());
     }
-    let _ = writeln!(s, "</PointData>");
+    xml.push_str("</PointData>\n");
     let _ = writeln!(
-        s,
+        xml,
         r#"<CellData Scalars="material"><DataArray type="Int32" Name="material" format="appended" offset="{material}"/><DataArray type="Int32" Name="pack" format="appended" offset="{pack}"/></CellData>"#
     );
-    let _ = writeln!(s, "<Cells>");
-    let _ = writeln!(s, r#"<DataArray type="Int32" Name="connectivity" format="appended" offset="{connectivity}"/>"#);
-    let _ = writeln!(s, r#"<DataArray type="Int32" Name="offsets" format="appended" offset="{offsets}"/>"#);
-    let _ = writeln!(s, r#"<DataArray type="UInt8" Name="types" format="appended" offset="{types}"/>"#);
-    let _ = writeln!(s, "</Cells>\n</Piece>\n</UnstructuredGrid>");
-    s.push_str("<AppendedData encoding=\"raw\">\n_");
-    let mut out = s.into_bytes();
-    out.extend_from_slice(&data.bytes);
-    out.extend_from_slice(b"\n</AppendedData>\n</VTKFile>\n");
-    out
+    let grid = Grid { t, points: (n, points), cells: (n, [connectivity, offsets, types]) };
+    grid.file(&xml, data)
+}
+
+/// An unstructured grid's `.vtu`: its time, its points (count, offset of
+/// their coordinates) and cells (count, offsets of connectivity, offsets
+/// and types) in the appended data, around the data sections' XML.
+struct Grid {
+    t: f64,
+    points: (usize, usize),
+    cells: (usize, [usize; 3]),
+}
+
+impl Grid {
+    fn file(&self, data_xml: &str, data: Appended) -> Vec<u8> {
+        let (t, (n, points), (m, [connectivity, offsets, types])) = (self.t, self.points, self.cells);
+        let mut s = String::new();
+        let _ = writeln!(s, r#"<?xml version="1.0"?>"#);
+        let _ = writeln!(s, r#"<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" header_type="UInt64">"#);
+        let _ = writeln!(s, "<UnstructuredGrid>");
+        let _ = writeln!(
+            s,
+            r#"<FieldData><DataArray type="Float64" Name="TimeValue" NumberOfTuples="1" format="ascii">{t:e}</DataArray></FieldData>"#
+        );
+        let _ = writeln!(s, r#"<Piece NumberOfPoints="{n}" NumberOfCells="{m}">"#);
+        let _ = writeln!(
+            s,
+            r#"<Points><DataArray type="Float64" Name="points" NumberOfComponents="3" format="appended" offset="{points}"/></Points>"#
+        );
+        s.push_str(data_xml);
+        let _ = writeln!(s, "<Cells>");
+        let _ = writeln!(s, r#"<DataArray type="Int32" Name="connectivity" format="appended" offset="{connectivity}"/>"#);
+        let _ = writeln!(s, r#"<DataArray type="Int32" Name="offsets" format="appended" offset="{offsets}"/>"#);
+        let _ = writeln!(s, r#"<DataArray type="UInt8" Name="types" format="appended" offset="{types}"/>"#);
+        let _ = writeln!(s, "</Cells>\n</Piece>\n</UnstructuredGrid>");
+        s.push_str("<AppendedData encoding=\"raw\">\n_");
+        let mut out = s.into_bytes();
+        out.extend_from_slice(&data.bytes);
+        out.extend_from_slice(b"\n</AppendedData>\n</VTKFile>\n");
+        out
+    }
 }
 
 /// An iterator of known length (for `Appended::add`). (Disk numbers are
@@ -157,33 +175,11 @@ pub fn bonds_vtu(w: &World, t: f64) -> Vec<u8> {
     let connectivity = data.add(ExactLen(intact.iter().flat_map(|&k| [c.i[k] as i32, c.j[k] as i32]), 2 * m), i32::to_le_bytes);
     let offsets = data.add((0..m).map(|k| 2 * k as i32 + 2), i32::to_le_bytes);
     let types = data.add(std::iter::repeat_n(3u8, m), |x: u8| [x]); // VTK_LINE
-    let mut s = String::new();
-    let _ = writeln!(s, r#"<?xml version="1.0"?>"#);
-    let _ = writeln!(s, r#"<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" header_type="UInt64">"#);
-    let _ = writeln!(s, "<UnstructuredGrid>");
-    let _ = writeln!(
-        s,
-        r#"<FieldData><DataArray type="Float64" Name="TimeValue" NumberOfTuples="1" format="ascii">{t:e}</DataArray></FieldData>"#
-    );
-    let _ = writeln!(s, r#"<Piece NumberOfPoints="{n}" NumberOfCells="{m}">"#);
-    let _ = writeln!(
-        s,
-        r#"<Points><DataArray type="Float64" Name="points" NumberOfComponents="3" format="appended" offset="{points}"/></Points>"#
-    );
-    let _ = writeln!(s, r#"<CellData Scalars="normal_force" Vectors="force">"#);
-    let _ = writeln!(s, r#"<DataArray type="Float64" Name="force" NumberOfComponents="3" format="appended" offset="{force}"/>"#);
-    let _ = writeln!(s, r#"<DataArray type="Float64" Name="normal_force" format="appended" offset="{normal}"/>"#);
-    let _ = writeln!(s, "</CellData>");
-    let _ = writeln!(s, "<Cells>");
-    let _ = writeln!(s, r#"<DataArray type="Int32" Name="connectivity" format="appended" offset="{connectivity}"/>"#);
-    let _ = writeln!(s, r#"<DataArray type="Int32" Name="offsets" format="appended" offset="{offsets}"/>"#);
-    let _ = writeln!(s, r#"<DataArray type="UInt8" Name="types" format="appended" offset="{types}"/>"#);
-    let _ = writeln!(s, "</Cells>\n</Piece>\n</UnstructuredGrid>");
-    s.push_str("<AppendedData encoding=\"raw\">\n_");
-    let mut out = s.into_bytes();
-    out.extend_from_slice(&data.bytes);
-    out.extend_from_slice(b"\n</AppendedData>\n</VTKFile>\n");
-    out
+    let mut xml = String::from("<CellData Scalars=\"normal_force\" Vectors=\"force\">\n");
+    let _ = writeln!(xml, r#"<DataArray type="Float64" Name="force" NumberOfComponents="3" format="appended" offset="{force}"/>"#);
+    let _ = writeln!(xml, r#"<DataArray type="Float64" Name="normal_force" format="appended" offset="{normal}"/>"#);
+    xml.push_str("</CellData>\n");
+    Grid { t, points: (n, points), cells: (m, [connectivity, offsets, types]) }.file(&xml, data)
 }
 
 /// The `.pvd` collection of snapshots `(time, file name)`.
