@@ -146,6 +146,8 @@ fn a_killed_site_with_statics_free_field_and_callbacks_resumes_to_the_same_bytes
         },
         &["synthetic.AT2"],
     );
+    // (The dynamic stage takes some 0.4 s alone: a checkpoint every 0.05 s
+    // of wall time comes well before its end.)
     // The dashpot on the surface grows with the calls counted in the store:
     // a resumed run that lost the count would damp otherwise.
     std::fs::write(
@@ -158,7 +160,7 @@ fn a_killed_site_with_statics_free_field_and_callbacks_resumes_to_the_same_bytes
     let sets = ["width=10", "H=10", "depth=20", "duration=1.5"];
     run_through(&scene, &sets, &dir.join("ref"));
     let cut = dir.join("cut");
-    run_and_kill(&scene, &sets, &["--checkpoint-every", "0.3s"], &cut);
+    run_and_kill(&scene, &sets, &["--checkpoint-every", "0.05s"], &cut);
     let said = resume(&cut, "2");
     let n = assert_same_outputs(&dir.join("ref"), &cut);
     eprintln!("site: {said} -> {n} files byte-identical");
@@ -236,4 +238,64 @@ fn damaged_foreign_or_stale_checkpoints_are_refused() {
 
     std::fs::remove_file(out.join("checkpoint.bin")).unwrap();
     refused("no checkpoint", &["no checkpoint here"]);
+}
+
+/// A hostile checkpoint (bytes changed anywhere, the checksum made again so
+/// that the reader sees them) ends in a message or a run, never a panic,
+/// an abort or a hang.
+#[test]
+fn mutated_checkpoints_end_in_a_message_or_a_run_never_a_panic() {
+    let dir = tmp_dir("checkpoint-fuzz");
+    let scene =
+        scene_copy(&dir, "scripts/examples/viscous_in_rhai.dem", |t| t + "\ncheckpoint { every = 0.05 s }\n", &["viscous_in_rhai.rhai"]);
+    let sets = ["length=60", "height=3", "T=0.1", "duration=0.3"];
+    let cut = dir.join("cut");
+    run_and_kill(&scene, &sets, &[], &cut);
+    let saved = std::fs::read(cut.join("checkpoint.bin")).unwrap();
+    let mut state = 0x9e37_79b9_7f4a_7c15u64;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    let (mut refused, mut ran, mut failed) = (0, 0, 0);
+    for case in 0..60 {
+        let mut bytes = saved.clone();
+        for _ in 0..1 + next() % 3 {
+            let at = 20 + (next() as usize) % (bytes.len() - 28);
+            bytes[at] = next() as u8;
+        }
+        let body = bytes.len() - 8;
+        let sum = demwave::model::state::fnv1a(&bytes[..body]);
+        bytes[body..].copy_from_slice(&sum.to_le_bytes());
+        let out = dir.join(format!("case{case}"));
+        std::fs::create_dir_all(&out).unwrap();
+        std::fs::write(out.join("checkpoint.bin"), &bytes).unwrap();
+        let mut child = Command::new(env!("CARGO_BIN_EXE_demwave"))
+            .args(["resume", out.to_str().unwrap(), "--quiet"])
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let start = Instant::now();
+        while child.try_wait().unwrap().is_none() {
+            if start.elapsed() > Duration::from_secs(30) {
+                child.kill().unwrap();
+                panic!("case {case}: no end after 30 s");
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        let o = child.wait_with_output().unwrap();
+        let e = stderr(&o);
+        assert!(!e.contains("panicked") && matches!(o.status.code(), Some(0 | 2 | 3)), "case {case}: exit {:?}: {e}", o.status);
+        match o.status.code() {
+            Some(0) => ran += 1,
+            Some(2) => refused += 1,
+            _ => failed += 1,
+        }
+        let _ = std::fs::remove_dir_all(&out);
+    }
+    eprintln!("60 mutated checkpoints: {refused} refused, {ran} ran to the end, {failed} failed runs (exit 3)");
+    assert!(refused > 0);
 }

@@ -104,7 +104,9 @@ impl World {
             && c.wrapped_from <= pairs
             && c.adj_start.windows(2).all(|s| s[0] <= s[1])
             && c.adj_start.last().is_some_and(|&e| e as usize == c.adj.len())
-            && c.adj.iter().all(|&a| ((a & !super::contacts::J_BIT) as usize) < pairs);
+            && c.adj.iter().all(|&a| ((a & !super::contacts::J_BIT) as usize) < pairs)
+            && c.kn.len() == pairs - bonds
+            && [&c.ks, &c.friction].iter().all(|v| v.len() == held_per_contact(c.law, pairs - bonds));
         if !fits {
             return Err(format!("the contact list does not fit the model ({pairs} contacts, {bonds} bonds, {n} disks)"));
         }
@@ -132,5 +134,14 @@ impl World {
         w.values(&self.contacts.i[..self.bonds.len()]);
         w.values(&self.contacts.j[..self.bonds.len()]);
         super::state::fnv1a(&w.bytes)
+    }
+}
+
+/// How many shear stiffnesses and frictions the unbonded law holds for
+/// `free` unbonded contacts: one each, or none (`ks = kn`, one friction).
+fn held_per_contact(law: super::contacts::UnbondedLaw, free: usize) -> usize {
+    match law {
+        super::contacts::UnbondedLaw::PerContact => free,
+        super::contacts::UnbondedLaw::ShearIsNormal { .. } => 0,
     }
 }

@@ -187,6 +187,9 @@ impl Checkpoint {
         }
         let mut r = StateReader::new(&self.bytes[self.state_at..]);
         c.world.restore_state(&mut r)?;
+        if c.world.step > c.steps || !c.world.t.is_finite() {
+            return Err(format!("step {} (t = {}) is not a step of this run's {}", c.world.step, c.world.t, c.steps));
+        }
         if c.world.dt.to_bits() != c.dt.to_bits() {
             return Err(format!("the checkpoint's time step {:e} s is not the scene's {:e} s", c.world.dt, c.dt));
         }
