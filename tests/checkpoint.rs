@@ -146,8 +146,8 @@ fn a_killed_site_with_statics_free_field_and_callbacks_resumes_to_the_same_bytes
         },
         &["synthetic.AT2"],
     );
-    // (The dynamic stage takes some 0.4 s alone: a checkpoint every 0.05 s
-    // of wall time comes well before its end.)
+    // (The dynamic stage takes some 0.4 s alone: a checkpoint every 0.15 s
+    // of wall time or less comes well before its end.)
     // The dashpot on the surface grows with the calls counted in the store:
     // a resumed run that lost the count would damp otherwise.
     std::fs::write(
@@ -159,11 +159,15 @@ fn a_killed_site_with_statics_free_field_and_callbacks_resumes_to_the_same_bytes
     .unwrap();
     let sets = ["width=10", "H=10", "depth=20", "duration=1.5"];
     run_through(&scene, &sets, &dir.join("ref"));
-    let cut = dir.join("cut");
-    run_and_kill(&scene, &sets, &["--checkpoint-every", "0.05s"], &cut);
-    let said = resume(&cut, "2");
-    let n = assert_same_outputs(&dir.join("ref"), &cut);
-    eprintln!("site: {said} -> {n} files byte-identical");
+    // Killed at four places (wall-clock checkpoints fall on other steps
+    // each time): each resumed run is the uninterrupted one, to the byte.
+    for every in ["0.02s", "0.05s", "0.1s", "0.15s"] {
+        let cut = dir.join(format!("cut-{every}"));
+        run_and_kill(&scene, &sets, &["--checkpoint-every", every], &cut);
+        let said = resume(&cut, "2");
+        let n = assert_same_outputs(&dir.join("ref"), &cut);
+        eprintln!("site, a checkpoint every {every}: {} -> {n} files byte-identical", said.trim());
+    }
 }
 
 /// Viscous-spring sides (their start positions and the incident

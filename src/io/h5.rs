@@ -48,7 +48,8 @@ pub struct ParamAttr {
 pub struct ResultFile {
     partial: PathBuf,
     target: PathBuf,
-    file: File,
+    /// `None` only between closing and opening again (`new_session`).
+    file: Option<File>,
     columns: Vec<String>,
 }
 
@@ -103,7 +104,7 @@ impl ResultFile {
         b.set_attr("complete", AttrValue::I64(0));
         b.write(&partial).map_err(|e| write_failed(&partial, e))?;
         let file = File::open_rw(&partial).map_err(|e| write_failed(&partial, e))?;
-        Ok(ResultFile { partial, target: target.to_path_buf(), file, columns: columns.to_vec() })
+        Ok(ResultFile { partial, target: target.to_path_buf(), file: Some(file), columns: columns.to_vec() })
     }
 
     /// The partial file as a checkpoint saved it, written back and opened
@@ -112,7 +113,11 @@ impl ResultFile {
         let partial = super::commit::partial_name(target);
         std::fs::write(&partial, bytes).map_err(|e| format!("cannot write {}: {e}", partial.display()))?;
         let file = File::open_rw(&partial).map_err(|e| write_failed(&partial, e))?;
-        Ok(ResultFile { partial, target: target.to_path_buf(), file, columns: columns.to_vec() })
+        Ok(ResultFile { partial, target: target.to_path_buf(), file: Some(file), columns: columns.to_vec() })
+    }
+
+    fn open(&self) -> Result<&File, String> {
+        self.file.as_ref().ok_or_else(|| format!("{} is not open (an earlier write failed)", self.partial.display()))
     }
 
     pub fn partial(&self) -> &Path {
@@ -127,7 +132,7 @@ impl ResultFile {
         }
         let err = |e| write_failed(&self.partial, e);
         for (name, data) in std::iter::once(("t", t)).chain(self.columns.iter().map(|c| c.as_str()).zip(cols.iter().copied())) {
-            self.file
+            self.open()?
                 .dataset(&format!("histories/{name}"))
                 .map_err(err)?
                 .append_staged(|b| {
@@ -135,7 +140,24 @@ impl ResultFile {
                 })
                 .map_err(err)?;
         }
-        self.file.commit().map_err(err)
+        self.open()?.commit().map_err(err)?;
+        self.new_session()
+    }
+
+    /// Closes the file after a commit and opens it again: every commit is
+    /// then the only one of its session. The writer keeps state of its own
+    /// between commits (where freed space went), so a file opened again
+    /// (a resumed run's) would place the next commit otherwise than a
+    /// session that went on; with a session a commit, the bytes are the
+    /// same however the run was stopped and resumed (tests/checkpoint.rs).
+    /// Opening reads the file's metadata only.
+    fn new_session(&mut self) -> Result<(), String> {
+        let err = |e| write_failed(&self.partial, e);
+        if let Some(file) = self.file.take() {
+            file.close().map_err(err)?;
+        }
+        self.file = Some(File::open_rw(&self.partial).map_err(err)?);
+        Ok(())
     }
 
     /// Adds snapshot `k` (time `t`): `/snapshots/NNNN/{x,y,r,FIELD...}`,
@@ -143,20 +165,21 @@ impl ResultFile {
     pub fn snapshot(&mut self, k: usize, t: f64, arrays: &[(&str, &[f64])]) -> Result<(), String> {
         let err = |e| write_failed(&self.partial, e);
         if k == 0 {
-            self.file.root().create_group_with("snapshots", |_| {}).map_err(err)?;
+            self.open()?.root().create_group_with("snapshots", |_| {}).map_err(err)?;
         }
         let group = format!("snapshots/{k:04}");
-        self.file.root().create_group_with(&group, |_| {}).map_err(err)?;
+        self.open()?.root().create_group_with(&group, |_| {}).map_err(err)?;
         for (name, data) in arrays {
-            self.file
+            self.open()?
                 .root()
                 .create_dataset(&format!("{group}/{name}"), |b| {
                     b.with_f64_data(data);
                 })
                 .map_err(err)?;
         }
-        self.file.group(&group).map_err(err)?.set_attr("t", AttrValue::F64(t)).map_err(err)?;
-        self.file.commit().map_err(err)
+        self.open()?.group(&group).map_err(err)?.set_attr("t", AttrValue::F64(t)).map_err(err)?;
+        self.open()?.commit().map_err(err)?;
+        self.new_session()
     }
 
     /// Writes the final particles and attributes and closes the file, still
@@ -165,6 +188,7 @@ impl ResultFile {
     pub fn finish(self, p: &FinalParticles, attrs: &[(String, Attr)], complete: bool) -> Result<(PathBuf, PathBuf), String> {
         let ResultFile { partial, target, file, .. } = self;
         let err = |e| write_failed(&partial, e);
+        let file = file.ok_or_else(|| format!("{} is not open (an earlier write failed)", partial.display()))?;
         let ids: Vec<i64> = (0..p.x.len() as i64).collect();
         file.root().create_group_with("particles", |_| {}).map_err(err)?;
         for (name, data) in [("x", p.x), ("y", p.y), ("r", p.r), ("vx", p.vx), ("vy", p.vy)] {
