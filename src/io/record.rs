@@ -176,15 +176,13 @@ impl Recorder {
         }
         // Each field once, for the `.vtu` and the HDF5 copy.
         let fields: Vec<(Quantity, Vec<f64>)> = s.plan.fields.iter().map(|&q| (q, super::snapshot::field(w, q))).collect();
-        // The HDF5 copy first: the fields then go, without a copy, to the
-        // writer thread that makes the `.vtu`.
+        let k = s.write(w, t, &fields).map_err(StepError::new)?;
         if let Some(sinks) = &mut self.sinks {
             let d = &w.disks;
             let mut arrays: Vec<(&str, &[f64])> = vec![("x", &d.x), ("y", &d.y), ("r", &d.r)];
             arrays.extend(fields.iter().map(|(q, v)| (q.name(), v.as_slice())));
-            sinks.h5.snapshot(s.next, t, &arrays).map_err(StepError::new)?;
+            sinks.h5.snapshot(k, t, &arrays).map_err(StepError::new)?;
         }
-        s.write(w, t, fields).map_err(StepError::new)?;
         Ok(())
     }
 

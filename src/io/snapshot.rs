@@ -57,27 +57,9 @@ impl Appended {
 /// The `.vtu` of the world's disks and `fields` (their values, disk by
 /// disk): XML, then the arrays as raw appended binary (no base64: half the
 /// time and a quarter less size).
-/// What a disk snapshot's `.vtu` is made of, copied out of the model so
-/// that the file can be laid out and written while the run goes on.
-pub struct DiskFrame {
-    pub t: f64,
-    pub x: Vec<f64>,
-    pub y: Vec<f64>,
-    pub r: Vec<f64>,
-    pub material: Vec<u16>,
-    pub fields: Vec<(Quantity, Vec<f64>)>,
-}
-
-impl DiskFrame {
-    pub fn of(w: &World, t: f64, fields: Vec<(Quantity, Vec<f64>)>) -> Self {
-        let d = &w.disks;
-        DiskFrame { t, x: d.x.clone(), y: d.y.clone(), r: d.r.clone(), material: d.material.clone(), fields }
-    }
-}
-
-pub fn vtu(d: &DiskFrame, packs: &[usize]) -> Vec<u8> {
-    let (fields, t) = (&d.fields, d.t);
-    let n = d.x.len();
+pub fn vtu(w: &World, fields: &[(Quantity, Vec<f64>)], t: f64, packs: &[usize]) -> Vec<u8> {
+    let d = &w.disks;
+    let n = d.len();
     let mut data = Appended::default();
     let f64s = |data: &mut Appended, v: &[f64]| data.add(v.iter().copied(), f64::to_le_bytes);
     let points = data.add(
@@ -219,34 +201,24 @@ pub struct SnapshotWriter {
     dir: Option<PathBuf>,
     entries: Vec<(f64, String)>,
     /// Disks per pack, in build order (the `pack` cell data).
-    packs: std::sync::Arc<Vec<usize>>,
+    packs: Vec<usize>,
     /// Writes the files while the run goes on (a million disks' `.vtu` is
     /// 70 MB, whose write would otherwise stall the step).
     background: Option<Background>,
 }
 
-/// A thread laying out and writing snapshot files in order, at most one
-/// waiting: the files of a run are on disk once `wait` returns.
+/// A thread writing snapshot files in order, at most one waiting: the
+/// files of a run are on disk once `wait` returns.
 struct Background {
-    jobs: std::sync::mpsc::SyncSender<(PathBuf, Job)>,
+    jobs: std::sync::mpsc::SyncSender<(PathBuf, Vec<u8>)>,
     thread: std::thread::JoinHandle<Result<(), String>>,
-}
-
-/// A file for the writer: its bytes, or the disks to make them of.
-enum Job {
-    Bytes(Vec<u8>),
-    Disks(Box<DiskFrame>, std::sync::Arc<Vec<usize>>),
 }
 
 impl Background {
     fn start() -> Self {
-        let (jobs, queue) = std::sync::mpsc::sync_channel::<(PathBuf, Job)>(1);
+        let (jobs, queue) = std::sync::mpsc::sync_channel::<(PathBuf, Vec<u8>)>(1);
         let thread = std::thread::spawn(move || {
-            for (target, job) in queue {
-                let bytes = match job {
-                    Job::Bytes(b) => b,
-                    Job::Disks(frame, packs) => vtu(&frame, &packs),
-                };
+            for (target, bytes) in queue {
                 write_renamed(&target, &bytes)?;
             }
             Ok(())
@@ -262,7 +234,7 @@ impl Background {
 
 impl SnapshotWriter {
     pub fn new(plan: Snapshot, packs: Vec<usize>) -> Self {
-        SnapshotWriter { plan, next: 0, dir: None, entries: Vec::new(), packs: std::sync::Arc::new(packs), background: None }
+        SnapshotWriter { plan, next: 0, dir: None, entries: Vec::new(), packs, background: None }
     }
 
     /// Whether the step ending at `t` takes a snapshot that reads the
@@ -286,18 +258,17 @@ impl SnapshotWriter {
 
     /// Writes the `.vtu` of snapshot `self.next` (if the run has a folder)
     /// with `fields` (the plan's, their values) and counts it; returns its number.
-    pub fn write(&mut self, w: &World, t: f64, fields: Vec<(Quantity, Vec<f64>)>) -> Result<usize, String> {
+    pub fn write(&mut self, w: &World, t: f64, fields: &[(Quantity, Vec<f64>)]) -> Result<usize, String> {
         let k = self.next;
         self.next += 1;
         let Some(dir) = self.dir.clone() else { return Ok(k) };
         let name = format!("snapshot_{k:04}.vtu");
         // Handed to the writer thread, which writes each under a temporary
         // name and renames it: a snapshot is whole or absent.
-        let frame = Box::new(DiskFrame::of(w, t, fields));
-        self.hand_over(dir.join("snapshots").join(&name), Job::Disks(frame, self.packs.clone()))?;
+        self.hand_over(dir.join("snapshots").join(&name), vtu(w, fields, t, &self.packs))?;
         self.entries.push((t, format!("snapshots/{name}")));
         if self.plan.bonds {
-            self.hand_over(dir.join("snapshots").join(bonds_name(&name)), Job::Bytes(bonds_vtu(w, t)))?;
+            self.hand_over(dir.join("snapshots").join(bonds_name(&name)), bonds_vtu(w, t))?;
         }
         // The collections so far, under their partial names: they join the
         // run's outputs when those are committed.
@@ -306,9 +277,9 @@ impl SnapshotWriter {
     }
 
     /// A file for the writer thread (started at the first).
-    fn hand_over(&mut self, target: PathBuf, job: Job) -> Result<(), String> {
+    fn hand_over(&mut self, target: PathBuf, bytes: Vec<u8>) -> Result<(), String> {
         let b = self.background.get_or_insert_with(Background::start);
-        if b.jobs.send((target, job)).is_err() {
+        if b.jobs.send((target, bytes)).is_err() {
             // The thread ended on an error: its message.
             return self.wait();
         }
