@@ -57,7 +57,7 @@ impl Appended {
 /// The `.vtu` of the world's disks and `fields` (their values, disk by
 /// disk): XML, then the arrays as raw appended binary (no base64: half the
 /// time and a quarter less size).
-pub fn vtu(w: &World, fields: &[(Quantity, Vec<f64>)], t: f64, packs: &[usize]) -> Vec<u8> {
+pub fn vtu(w: &World, fields: &[(Quantity, Vec<f64>)], t: f64, packs: &[usize]) -> VtuBytes {
     let d = &w.disks;
     let n = d.len();
     let mut data = Appended::default();
@@ -97,6 +97,16 @@ pub fn vtu(w: &World, fields: &[(Quantity, Vec<f64>)], t: f64, packs: &[usize]) 
     grid.file(&xml, data)
 }
 
+/// A `.vtu` in its parts: the XML, the appended data, and `TAIL` (written
+/// one after the other: joined, a million disks' data would be copied once
+/// more).
+pub struct VtuBytes {
+    pub head: Vec<u8>,
+    pub data: Vec<u8>,
+}
+
+const TAIL: &[u8] = b"\n</AppendedData>\n</VTKFile>\n";
+
 /// An unstructured grid's `.vtu`: its time, its points (count, offset of
 /// their coordinates) and cells (count, offsets of connectivity, offsets
 /// and types) in the appended data, around the data sections' XML.
@@ -107,7 +117,7 @@ struct Grid {
 }
 
 impl Grid {
-    fn file(&self, data_xml: &str, data: Appended) -> Vec<u8> {
+    fn file(&self, data_xml: &str, data: Appended) -> VtuBytes {
         let (t, (n, points), (m, [connectivity, offsets, types])) = (self.t, self.points, self.cells);
         let mut s = String::new();
         let _ = writeln!(s, r#"<?xml version="1.0"?>"#);
@@ -129,10 +139,7 @@ impl Grid {
         let _ = writeln!(s, r#"<DataArray type="UInt8" Name="types" format="appended" offset="{types}"/>"#);
         let _ = writeln!(s, "</Cells>\n</Piece>\n</UnstructuredGrid>");
         s.push_str("<AppendedData encoding=\"raw\">\n_");
-        let mut out = s.into_bytes();
-        out.extend_from_slice(&data.bytes);
-        out.extend_from_slice(b"\n</AppendedData>\n</VTKFile>\n");
-        out
+        VtuBytes { head: s.into_bytes(), data: data.bytes }
     }
 }
 
@@ -155,7 +162,7 @@ impl<I: Iterator> ExactSizeIterator for ExactLen<I> {}
 /// second disk, N) and `normal_force` (that force along the line from the
 /// first disk to the second: positive in compression). Read from the
 /// contact list's force records, which must be the step's.
-pub fn bonds_vtu(w: &World, t: f64) -> Vec<u8> {
+pub fn bonds_vtu(w: &World, t: f64) -> VtuBytes {
     let (d, c, b) = (&w.disks, &w.contacts, &w.bonds);
     let n = d.len();
     let intact: Vec<usize> = (0..b.len()).filter(|&k| !b.broken[k]).collect();
@@ -210,13 +217,13 @@ pub struct SnapshotWriter {
 /// A thread writing snapshot files in order, at most one waiting: the
 /// files of a run are on disk once `wait` returns.
 struct Background {
-    jobs: std::sync::mpsc::SyncSender<(PathBuf, Vec<u8>)>,
+    jobs: std::sync::mpsc::SyncSender<(PathBuf, VtuBytes)>,
     thread: std::thread::JoinHandle<Result<(), String>>,
 }
 
 impl Background {
     fn start() -> Self {
-        let (jobs, queue) = std::sync::mpsc::sync_channel::<(PathBuf, Vec<u8>)>(1);
+        let (jobs, queue) = std::sync::mpsc::sync_channel::<(PathBuf, VtuBytes)>(1);
         let thread = std::thread::spawn(move || {
             for (target, bytes) in queue {
                 write_renamed(&target, &bytes)?;
@@ -277,7 +284,7 @@ impl SnapshotWriter {
     }
 
     /// A file for the writer thread (started at the first).
-    fn hand_over(&mut self, target: PathBuf, bytes: Vec<u8>) -> Result<(), String> {
+    fn hand_over(&mut self, target: PathBuf, bytes: VtuBytes) -> Result<(), String> {
         let b = self.background.get_or_insert_with(Background::start);
         if b.jobs.send((target, bytes)).is_err() {
             // The thread ended on an error: its message.
@@ -357,8 +364,16 @@ fn bonds_name(snapshot: &str) -> String {
 /// Written under a temporary name and renamed, not synced: a snapshot is
 /// whole or absent, and the collection naming it is committed (synced) at
 /// the end; a sync per snapshot cost a 1 000 000-disk run a tenth of its time.
-fn write_renamed(target: &Path, bytes: &[u8]) -> Result<(), String> {
+fn write_renamed(target: &Path, file: &VtuBytes) -> Result<(), String> {
     let tmp = super::commit::partial_name(target);
-    std::fs::write(&tmp, bytes).map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
+    let write = || -> std::io::Result<()> {
+        use std::io::Write;
+        let mut f = std::fs::File::create(&tmp)?;
+        for part in [&file.head[..], &file.data, TAIL] {
+            f.write_all(part)?;
+        }
+        Ok(())
+    };
+    write().map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
     std::fs::rename(&tmp, target).map_err(|e| format!("cannot rename {} to {}: {e}", tmp.display(), target.display()))
 }
