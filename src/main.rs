@@ -420,7 +420,6 @@ fn command(command: Command) -> Result<(), Failure> {
             match demwave::resume(&out, &opts) {
                 Ok((s, o)) => ran(&s, Ok(o), quiet),
                 // Before a scene is at hand: the message says it all.
-                Err(RunError::Input(d)) => Err(Failure::Input(format!("error: {}\n", d.message))),
                 Err(e) => Err(run_failure(e)),
             }
         }

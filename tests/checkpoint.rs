@@ -34,13 +34,30 @@ fn scene_copy(dir: &Path, shipped: &str, edit: impl Fn(String) -> String, beside
     path
 }
 
-/// Runs `scene` into `out`, kills it with SIGKILL as soon as it has
-/// written its first checkpoint, and checks it was stopped before its end.
-fn run_and_kill(scene: &Path, sets: &[&str], extra: &[&str], out: &Path) {
+/// `demwave run SCENE --quiet --out OUT --set ...`'s arguments.
+fn run_args(scene: &Path, sets: &[&str], out: &Path) -> Vec<String> {
     let mut args = vec!["run".to_string(), scene.display().to_string(), "--quiet".into(), "--out".into(), out.display().to_string()];
     for s in sets {
         args.extend(["--set".to_string(), s.to_string()]);
     }
+    args
+}
+
+/// The script-callback example (a Rhai viscous boundary) with a checkpoint
+/// every 0.05 s, copied into `dir`, run with `sets` and killed after its
+/// first checkpoint: its output folder.
+fn killed_callback_run(dir: &Path, sets: &[&str]) -> PathBuf {
+    let scene =
+        scene_copy(dir, "scripts/examples/viscous_in_rhai.dem", |t| t + "\ncheckpoint { every = 0.05 s }\n", &["viscous_in_rhai.rhai"]);
+    let cut = dir.join("cut");
+    run_and_kill(&scene, sets, &[], &cut);
+    cut
+}
+
+/// Runs `scene` into `out`, kills it with SIGKILL as soon as it has
+/// written its first checkpoint, and checks it was stopped before its end.
+fn run_and_kill(scene: &Path, sets: &[&str], extra: &[&str], out: &Path) {
+    let mut args = run_args(scene, sets, out);
     args.extend(extra.iter().map(|s| s.to_string()));
     let mut child = Command::new(env!("CARGO_BIN_EXE_demwave")).args(&args).stdout(Stdio::null()).stderr(Stdio::null()).spawn().unwrap();
     let checkpoint = out.join("checkpoint.bin");
@@ -58,11 +75,7 @@ fn run_and_kill(scene: &Path, sets: &[&str], extra: &[&str], out: &Path) {
 
 /// The reference run, never stopped, into `out`.
 fn run_through(scene: &Path, sets: &[&str], out: &Path) {
-    let mut args = vec!["run".to_string(), scene.display().to_string(), "--quiet".into(), "--out".into(), out.display().to_string()];
-    for s in sets {
-        args.extend(["--set".to_string(), s.to_string()]);
-    }
-    let o = Command::new(env!("CARGO_BIN_EXE_demwave")).args(&args).output().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_demwave")).args(run_args(scene, sets, out)).output().unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
 }
 
@@ -195,11 +208,7 @@ fn killed_runs_with_springs_and_absorbing_layers_resume_to_the_same_bytes() {
 #[test]
 fn damaged_foreign_or_stale_checkpoints_are_refused() {
     let dir = tmp_dir("checkpoint-refused");
-    let scene =
-        scene_copy(&dir, "scripts/examples/viscous_in_rhai.dem", |t| t + "\ncheckpoint { every = 0.05 s }\n", &["viscous_in_rhai.rhai"]);
-    let sets = ["length=100", "height=5", "T=0.1", "duration=0.4"];
-    let out = dir.join("cut");
-    run_and_kill(&scene, &sets, &[], &out);
+    let out = killed_callback_run(&dir, &["length=100", "height=5", "T=0.1", "duration=0.4"]);
     let saved = std::fs::read(out.join("checkpoint.bin")).unwrap();
     let refused = |what: &str, fragments: &[&str]| {
         let o = demwave(&["resume", out.to_str().unwrap()]);
@@ -250,11 +259,7 @@ fn damaged_foreign_or_stale_checkpoints_are_refused() {
 #[test]
 fn mutated_checkpoints_end_in_a_message_or_a_run_never_a_panic() {
     let dir = tmp_dir("checkpoint-fuzz");
-    let scene =
-        scene_copy(&dir, "scripts/examples/viscous_in_rhai.dem", |t| t + "\ncheckpoint { every = 0.05 s }\n", &["viscous_in_rhai.rhai"]);
-    let sets = ["length=60", "height=3", "T=0.1", "duration=0.3"];
-    let cut = dir.join("cut");
-    run_and_kill(&scene, &sets, &[], &cut);
+    let cut = killed_callback_run(&dir, &["length=60", "height=3", "T=0.1", "duration=0.3"]);
     let saved = std::fs::read(cut.join("checkpoint.bin")).unwrap();
     let mut state = 0x9e37_79b9_7f4a_7c15u64;
     let mut next = move || {

@@ -46,16 +46,21 @@ fn f64s(v: &Vtu, name: &str) -> Vec<f64> {
     array::<8>(v, name).into_iter().map(f64::from_le_bytes).collect()
 }
 
-#[test]
-fn snapshots_read_back_agree_with_the_histories_and_the_hdf5_copy() {
-    let dir = tmp_dir("snapshots");
-    let scene = write_scene(&dir, "bar.dem", SCENE);
-    let out = dir.join("out");
+/// `demwave run SCENE --out OUT`, which must succeed; `out`.
+fn run_into(scene: &std::path::Path, out: &std::path::Path) -> std::path::PathBuf {
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_demwave"))
         .args(["run", scene.to_str().unwrap(), "--quiet", "--out", out.to_str().unwrap()])
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    out.to_path_buf()
+}
+
+#[test]
+fn snapshots_read_back_agree_with_the_histories_and_the_hdf5_copy() {
+    let dir = tmp_dir("snapshots");
+    let scene = write_scene(&dir, "bar.dem", SCENE);
+    let out = run_into(&scene, &dir.join("out"));
     // The series: snapshots at 0, 5, 10, 15 and 20 ms.
     let pvd = std::fs::read_to_string(out.join("snapshots.pvd")).unwrap();
     let files: Vec<(f64, String)> = pvd
@@ -133,13 +138,7 @@ fn bond_snapshots_sum_to_the_disk_forces_and_packs_are_cell_data() {
             "pack bar { box = (0, 0, 20, 2)  radius = 0.25 m }",
             "pack bar { box = (0, 0, 10, 2)  radius = 0.25 m }\npack far { box = (10, 0, 20, 2)  radius = 0.25 m  bonded_to = bar }",
         );
-    let path = write_scene(&dir, "bonds.dem", &text);
-    let out = dir.join("out");
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_demwave"))
-        .args(["run", path.to_str().unwrap(), "--quiet", "--out", out.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = run_into(&write_scene(&dir, "bonds.dem", &text), &dir.join("out"));
     let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     let bonds = summary["bonds"].as_u64().unwrap() as usize;
     let pvd = std::fs::read_to_string(out.join("bonds.pvd")).unwrap();

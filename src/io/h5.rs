@@ -72,6 +72,11 @@ fn write_failed(path: &Path, e: hdf5_pure::Error) -> String {
 
 const CHUNK: u64 = 1024;
 
+/// The file closed after a commit and not opened again (that open failed).
+fn not_open(partial: &Path) -> String {
+    format!("{} is not open (an earlier write failed)", partial.display())
+}
+
 impl ResultFile {
     /// `columns` are the history names after `t`.
     pub fn create(target: &Path, columns: &[String], attrs: &[(String, Attr)], params: &[ParamAttr]) -> Result<Self, String> {
@@ -117,7 +122,7 @@ impl ResultFile {
     }
 
     fn open(&self) -> Result<&File, String> {
-        self.file.as_ref().ok_or_else(|| format!("{} is not open (an earlier write failed)", self.partial.display()))
+        self.file.as_ref().ok_or_else(|| not_open(&self.partial))
     }
 
     pub fn partial(&self) -> &Path {
@@ -188,7 +193,7 @@ impl ResultFile {
     pub fn finish(self, p: &FinalParticles, attrs: &[(String, Attr)], complete: bool) -> Result<(PathBuf, PathBuf), String> {
         let ResultFile { partial, target, file, .. } = self;
         let err = |e| write_failed(&partial, e);
-        let file = file.ok_or_else(|| format!("{} is not open (an earlier write failed)", partial.display()))?;
+        let file = file.ok_or_else(|| not_open(&partial))?;
         let ids: Vec<i64> = (0..p.x.len() as i64).collect();
         file.root().create_group_with("particles", |_| {}).map_err(err)?;
         for (name, data) in [("x", p.x), ("y", p.y), ("r", p.r), ("vx", p.vx), ("vy", p.vy)] {

@@ -156,10 +156,7 @@ impl Recorder {
 
     /// Opens `histories.csv.partial` and `result.h5.partial` in `dir`.
     pub fn open_files(&mut self, dir: &Path, attrs: &[(String, Attr)], params: &[ParamAttr]) -> Result<(), String> {
-        let csv_target = dir.join("histories.csv");
-        let csv_partial = super::commit::partial_name(&csv_target);
-        let mut csv = BufWriter::new(File::create(&csv_partial).map_err(|e| format!("cannot create {}: {e}", csv_partial.display()))?);
-        writeln!(csv, "{}", self.csv_header()).map_err(|e| e.to_string())?;
+        let (csv, csv_partial, csv_target) = self.new_csv(dir)?;
         let h5 = ResultFile::create(&dir.join("result.h5"), &self.names, attrs, params)?;
         self.sinks = Some(Sinks { csv, csv_partial, csv_target, h5 });
         if let Some(s) = &mut self.snapshots {
@@ -388,10 +385,7 @@ impl Recorder {
         }
         let h5: Vec<u8> = r.values()?;
         let Some(dir) = dir else { return Ok(()) };
-        let csv_target = dir.join("histories.csv");
-        let csv_partial = super::commit::partial_name(&csv_target);
-        let mut csv = BufWriter::new(File::create(&csv_partial).map_err(|e| format!("cannot create {}: {e}", csv_partial.display()))?);
-        writeln!(csv, "{}", self.csv_header()).map_err(|e| e.to_string())?;
+        let (mut csv, csv_partial, csv_target) = self.new_csv(dir)?;
         write_rows(&mut csv, &self.t, &self.cols, 0..self.t.len()).map_err(|e| format!("cannot write {}: {e}", csv_partial.display()))?;
         csv.flush().map_err(|e| format!("cannot write {}: {e}", csv_partial.display()))?;
         self.csv_rows = self.t.len();
@@ -403,14 +397,29 @@ impl Recorder {
         Ok(())
     }
 
-    fn csv_header(&self) -> String {
-        std::iter::once("t".to_string()).chain(self.names.iter().cloned()).collect::<Vec<_>>().join(",")
+    /// `dir/histories.csv.partial` with its header: the writer, its
+    /// partial name and its final one.
+    fn new_csv(&self, dir: &Path) -> Result<(BufWriter<File>, PathBuf, PathBuf), String> {
+        let target = dir.join("histories.csv");
+        let partial = super::commit::partial_name(&target);
+        let mut csv = BufWriter::new(File::create(&partial).map_err(|e| format!("cannot create {}: {e}", partial.display()))?);
+        let header = std::iter::once("t".to_string()).chain(self.names.iter().cloned()).collect::<Vec<_>>().join(",");
+        writeln!(csv, "{header}").map_err(|e| e.to_string())?;
+        Ok((csv, partial, target))
     }
 
     /// Each column's peak and the per-disk peak tables, for the summary.
     pub fn peaks(&self) -> super::summary::Peaks<'_> {
         super::summary::Peaks {
-            columns: self.names.iter().enumerate().map(|(k, n)| (n.as_str(), self.peak(k).0, self.peak(k).1)).collect(),
+            columns: self
+                .names
+                .iter()
+                .enumerate()
+                .map(|(k, n)| {
+                    let (peak, t) = self.peak(k);
+                    (n.as_str(), peak, t)
+                })
+                .collect(),
             disks: self.disk_peaks.iter().map(|p| (p.name.as_str(), p.disks.as_slice(), p.peak.as_slice())).collect(),
         }
     }

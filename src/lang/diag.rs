@@ -43,6 +43,14 @@ pub struct ArgPlace {
     pub note: String,
 }
 
+impl ArgPlace {
+    /// The value of `--set name=value`, with `note` (empty: the error's place).
+    fn set_value(name: &str, value: &str, note: String) -> Self {
+        let arg = format!("--set {name}={value}");
+        ArgPlace { at: arg.len() - value.len(), len: value.len().max(1), arg, note }
+    }
+}
+
 /// The first span number that stands for a `--set` value instead of a
 /// place in the scene: `OVERRIDE_SPAN + k` is the `k`-th override (a
 /// scene's text is never this long; the checker turns such causes into
@@ -61,9 +69,9 @@ impl Diag {
     }
     /// An error in the value of `--set name=value` (the caret under the value).
     pub fn in_override(name: &str, value: &str, message: impl Into<String>) -> Self {
-        let arg = format!("--set {name}={value}");
-        let at = arg.len() - value.len();
-        Diag::on_argument(arg, at, value.len(), message)
+        let mut d = Diag::bare(message);
+        d.command_line = Some(Box::new(vec![ArgPlace::set_value(name, value, String::new())]));
+        d
     }
     /// An error at bytes `at..at + len` of the command-line argument `arg`.
     pub fn on_argument(arg: String, at: usize, len: usize, message: impl Into<String>) -> Self {
@@ -81,8 +89,7 @@ impl Diag {
                 return true;
             }
             if let Some((name, value)) = overrides.get(span.start - OVERRIDE_SPAN) {
-                let arg = format!("--set {name}={value}");
-                cli.push(ArgPlace { at: arg.len() - value.len(), len: value.len().max(1), arg, note: note.clone() });
+                cli.push(ArgPlace::set_value(name, value, note.clone()));
             }
             false
         });

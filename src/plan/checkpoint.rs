@@ -29,7 +29,7 @@ const FORMAT: u32 = 1;
 
 /// What a run knows of itself that its checkpoints keep.
 #[derive(Clone, Debug, Default)]
-pub struct RunFacts {
+pub struct RunStart {
     /// The model's fingerprint as built (before the static stage).
     pub fingerprint: u64,
     pub static_steps: u64,
@@ -41,7 +41,6 @@ pub struct RunFacts {
 
 /// A checkpoint read back: the scene to build and the state to read into it.
 pub struct Checkpoint {
-    pub version: String,
     pub scene_path: String,
     pub scene_text: String,
     pub overrides: Vec<(String, String)>,
@@ -49,8 +48,7 @@ pub struct Checkpoint {
     /// are relative to it).
     pub cwd: PathBuf,
     pub max_disks: u64,
-    pub facts: RunFacts,
-    pub step: u64,
+    pub start: RunStart,
     /// Whether the plan had its static reactions stage (put in by the
     /// static stage, which a resumed run does not run again).
     pub static_reactions: bool,
@@ -70,7 +68,7 @@ pub fn fingerprint(c: &Compiled) -> u64 {
 }
 
 /// Writes `dir/checkpoint.bin` of the run as it is between two steps.
-pub fn write(dir: &Path, scene: &Scene, c: &Compiled, recorder: &mut Recorder, facts: &RunFacts) -> Result<PathBuf, String> {
+pub fn write(dir: &Path, scene: &Scene, c: &Compiled, recorder: &mut Recorder, begun: &RunStart) -> Result<PathBuf, String> {
     // The magic and the format first, then the state, then the checksum,
     // in one buffer (a checkpoint is the size of the model: no copies).
     let mut w = StateWriter::new();
@@ -88,11 +86,10 @@ pub fn write(dir: &Path, scene: &Scene, c: &Compiled, recorder: &mut Recorder, f
     let cwd = std::env::current_dir().map_err(|e| format!("cannot tell the current folder: {e}"))?;
     w.text(&cwd.to_string_lossy());
     w.value(scene.limits.max_disks);
-    w.value(facts.fingerprint);
-    w.value(facts.static_steps);
-    w.value(facts.static_ratio);
-    w.value(facts.wall_every);
-    w.value(c.world.step);
+    w.value(begun.fingerprint);
+    w.value(begun.static_steps);
+    w.value(begun.static_ratio);
+    w.value(begun.wall_every);
     w.value(c.plan.stages.iter().any(|s| s.name() == crate::boundary::static_switch::NAME));
     c.world.save_state(&mut w);
     c.plan.save_state(&mut w);
@@ -144,24 +141,22 @@ pub fn read(dir: &Path) -> Result<Checkpoint, String> {
         let overrides = (0..n).map(|_| Ok((r.text()?, r.text()?))).collect::<Result<Vec<_>, String>>()?;
         let cwd = PathBuf::from(r.text()?);
         let max_disks = r.value()?;
-        let facts = RunFacts { fingerprint: r.value()?, static_steps: r.value()?, static_ratio: r.value()?, wall_every: r.value()? };
-        let step = r.value()?;
+        let run_start = RunStart { fingerprint: r.value()?, static_steps: r.value()?, static_ratio: r.value()?, wall_every: r.value()? };
         let static_reactions = r.value()?;
-        Ok((version, scene_path, scene_text, overrides, cwd, max_disks, facts, step, static_reactions))
+        Ok((version, scene_path, scene_text, overrides, cwd, max_disks, run_start, static_reactions))
     })()
     .map_err(|e| format!("{shown}: {e}"))?;
-    let (version, scene_path, scene_text, overrides, cwd, max_disks, facts, step, static_reactions) = header;
+    let (version, scene_path, scene_text, overrides, cwd, max_disks, run_start, static_reactions) = header;
     if version != env!("CARGO_PKG_VERSION") {
         return Err(format!(
             "{shown} was written by demwave {version}; this is demwave {}: run the scene again, or resume with the version that wrote it",
             env!("CARGO_PKG_VERSION")
         ));
     }
-    let state_at = start + (body.len() - start - r.remaining());
-    let body_len = body.len();
+    let state_at = body.len() - r.remaining();
     let mut bytes = bytes;
-    bytes.truncate(body_len);
-    Ok(Checkpoint { version, scene_path, scene_text, overrides, cwd, max_disks, facts, step, static_reactions, bytes, state_at })
+    bytes.truncate(bytes.len() - 8); // the checksum off
+    Ok(Checkpoint { scene_path, scene_text, overrides, cwd, max_disks, start: run_start, static_reactions, bytes, state_at })
 }
 
 impl Checkpoint {
@@ -174,7 +169,7 @@ impl Checkpoint {
     /// Reads the state into `c` (the same scene built again) and `recorder`
     /// (its new one), and puts the partial files in `dir` back as they were.
     pub fn restore(&self, c: &mut Compiled, recorder: &mut Recorder, dir: Option<&Path>) -> Result<(), String> {
-        if fingerprint(c) != self.facts.fingerprint {
+        if fingerprint(c) != self.start.fingerprint {
             return Err(
                 "the scene builds another model than the one the checkpoint was taken of (a file it reads has changed, or this demwave builds it otherwise)".into(),
             );

@@ -257,17 +257,10 @@ impl Stage for LoadRedo {
         format!("{}; then the update of those {} disks redone with these forces", what.join("; "), self.loaded.disks.len())
     }
     fn save(&self, w: &mut StateWriter) {
-        for s in &self.stages {
-            w.section(&s.name());
-            s.save(w);
-        }
+        super::save_stages(w, self.stages.iter());
     }
     fn restore(&mut self, r: &mut StateReader) -> StateResult<()> {
-        for s in self.stages.iter_mut() {
-            r.section(&s.name())?;
-            s.restore(r)?;
-        }
-        Ok(())
+        super::restore_stages(r, self.stages.iter_mut())
     }
     fn apply(&mut self, w: &mut World, ctx: &mut Context) -> Result<(), StepError> {
         {

@@ -161,10 +161,7 @@ impl Plan {
         w.section("plan");
         let all = || self.at_start.iter().chain(&self.stages).chain(&self.at_end);
         w.value(all().count() as u64);
-        for s in all() {
-            w.section(&s.name());
-            s.save(w);
-        }
+        save_stages(w, all());
     }
     /// Reads a state saved by `save_state` into the plan built again from
     /// the same scene.
@@ -175,17 +172,31 @@ impl Plan {
         if n != here as u64 {
             return Err(format!("{n} stages saved, the plan has {here}"));
         }
-        for s in self.at_start.iter_mut().chain(self.stages.iter_mut()).chain(self.at_end.iter_mut()) {
-            r.section(&s.name())?;
-            s.restore(r)?;
-        }
-        Ok(())
+        restore_stages(r, self.at_start.iter_mut().chain(self.stages.iter_mut()).chain(self.at_end.iter_mut()))
     }
     /// Zeroes every stage timer (and stages' part timers).
     pub fn reset_timers(&mut self) {
         self.timers.iter_mut().for_each(|t| *t = Duration::ZERO);
         self.stages.iter_mut().for_each(|s| s.reset_parts());
     }
+}
+
+/// Each stage's state under its name, in order (a plan's, or the stages
+/// one stage runs inside it).
+pub(crate) fn save_stages<'a>(w: &mut StateWriter, stages: impl Iterator<Item = &'a Box<dyn Stage>>) {
+    for s in stages {
+        w.section(&s.name());
+        s.save(w);
+    }
+}
+
+/// Reads what `save_stages` wrote into the same stages built again.
+pub(crate) fn restore_stages<'a>(r: &mut StateReader, stages: impl Iterator<Item = &'a mut Box<dyn Stage>>) -> StateResult<()> {
+    for s in stages {
+        r.section(&s.name())?;
+        s.restore(r)?;
+    }
+    Ok(())
 }
 
 /// Whether a stage's own time beyond its parts is worth a line (more than

@@ -131,8 +131,8 @@ pub fn run_compiled(scene: &Scene, c: &mut Compiled, opts: &RunOptions) -> Resul
     }
     recorder.snapshot(&c.world, c.world.t).map_err(failed)?;
     let wall_every = opts.checkpoint_wall.map(|d| d.as_secs_f64()).unwrap_or(0.0);
-    let facts = checkpoint::RunFacts { fingerprint, static_steps, static_ratio, wall_every };
-    go(scene, c, recorder, opts, facts, start_time)
+    let begun = checkpoint::RunStart { fingerprint, static_steps, static_ratio, wall_every };
+    go(scene, c, recorder, opts, begun, start_time)
 }
 
 /// Goes on with the run whose checkpoint is in `dir`: builds its scene
@@ -158,12 +158,12 @@ pub fn resume(dir: &Path, opts: &RunOptions, compile: &dyn Fn(&Scene) -> Result<
     if !opts.quiet {
         eprintln!("resuming {} at step {} of {} (t = {:.6e} s)", dir.display(), c.world.step, c.steps, c.world.t);
     }
-    let mut facts = cp.facts.clone();
+    let mut begun = cp.start.clone();
     if let Some(d) = opts.checkpoint_wall {
-        facts.wall_every = d.as_secs_f64();
+        begun.wall_every = d.as_secs_f64();
     }
     let opts = RunOptions { out: Some(dir.to_path_buf()), ..opts.clone() };
-    let outcome = go(&scene, &mut c, recorder, &opts, facts, start_time)?;
+    let outcome = go(&scene, &mut c, recorder, &opts, begun, start_time)?;
     Ok((scene, outcome))
 }
 
@@ -185,12 +185,12 @@ struct CheckpointClock {
 }
 
 impl CheckpointClock {
-    fn new(scene: &Scene, facts: &checkpoint::RunFacts, t: f64, dt: f64) -> Self {
+    fn new(scene: &Scene, begun: &checkpoint::RunStart, t: f64, dt: f64) -> Self {
         let sim = scene.checkpoint_every;
         // The first multiple of the interval after `t` (a resumed run's
         // times are the uninterrupted run's).
         let next_sim = sim.map(|e| ((t + 0.5 * dt) / e).floor() * e + e).unwrap_or(f64::INFINITY);
-        let wall = (facts.wall_every > 0.0).then(|| std::time::Duration::from_secs_f64(facts.wall_every));
+        let wall = (begun.wall_every > 0.0).then(|| std::time::Duration::from_secs_f64(begun.wall_every));
         CheckpointClock { sim, next_sim, wall, last: Instant::now() }
     }
     fn enabled(&self) -> bool {
@@ -220,13 +220,13 @@ fn go(
     c: &mut Compiled,
     recorder: Recorder,
     opts: &RunOptions,
-    facts: checkpoint::RunFacts,
+    begun: checkpoint::RunStart,
     start_time: Instant,
 ) -> Result<Outcome, RunError> {
     let steps = c.steps;
     let first = c.world.step;
     let mut ctx = Context::new(Some(recorder));
-    let mut clock = CheckpointClock::new(scene, &facts, c.world.t, c.dt);
+    let mut clock = CheckpointClock::new(scene, &begun, c.world.t, c.dt);
     let checkpoints = opts.out.as_ref().filter(|_| clock.enabled());
     let mut progress = Progress::new(!opts.quiet, std::io::stderr().is_terminal(), steps, first);
     let (mut checkpoint_time, mut checkpoints_written) = (std::time::Duration::ZERO, 0u64);
@@ -246,7 +246,7 @@ fn go(
             if (clock.due(c.world.t, c.dt) || stop) && s + 1 < steps {
                 let began = Instant::now();
                 let recorder = ctx.recorder.as_mut().expect("the run's recorder");
-                checkpoint::write(dir, scene, c, recorder, &facts).map_err(RunError::Failed)?;
+                checkpoint::write(dir, scene, c, recorder, &begun).map_err(RunError::Failed)?;
                 checkpoint_time += began.elapsed();
                 checkpoints_written += 1;
             }
@@ -266,7 +266,7 @@ fn go(
     let wall = dyn_start.elapsed().as_secs_f64();
     let mut recorder = ctx.recorder.take().unwrap();
     let mut outputs = recorder.finish(&c.world, &attrs(scene, c, done, c.world.t), complete).map_err(failed)?;
-    let run_facts = summary::RunFacts {
+    let facts = summary::RunFacts {
         world: &c.world,
         packs: &c.packs,
         dt: c.dt,
@@ -285,12 +285,12 @@ fn go(
             st
         },
         neighbour_rebuilds: c.plan.counter("rebuilds"),
-        static_steps: facts.static_steps,
-        static_ratio: facts.static_ratio,
+        static_steps: begun.static_steps,
+        static_ratio: begun.static_ratio,
         wall,
         total_wall: start_time.elapsed().as_secs_f64(),
     };
-    let summary = summary::summary(scene, &run_facts, &recorder.peaks());
+    let summary = summary::summary(scene, &facts, &recorder.peaks());
     if let Some(dir) = &opts.out {
         let target = dir.join("summary.json");
         let partial = commit::write_partial(&target, &serde_json::to_string_pretty(&summary).unwrap()).map_err(RunError::Failed)?;
