@@ -74,6 +74,22 @@ fn strength_sweep() {
     }
 }
 
+/// The reflection against the shift (times the default `damping_max`),
+/// printed: `cargo test --release --test absorbing_layer shift_sweep --
+/// --ignored --nocapture`.
+#[test]
+#[ignore]
+fn shift_sweep() {
+    for (pattern, lambda) in [("A", 1.0), ("B", 1.5), ("B", 2.0), ("C", 1.5)] {
+        for width in [1.0, 2.0] {
+            for factor in [0.0, 0.5, 1.0, 2.0, 4.0] {
+                let right = format!("{}  shift = {}", layer(width), factor * 8.0 * 1000.0 / (20.0 * width));
+                reflection(pattern, lambda, &right);
+            }
+        }
+    }
+}
+
 #[test]
 fn the_accuracy_study_measures_the_new_boundaries() {
     // The study's own bar (its reference twice as long), Pattern B lambda
@@ -119,6 +135,10 @@ fn bad_layer_fields_are_located_errors_and_a_huge_damping_holds_still() {
         ("kind = absorbing_layer  width = 4  power = 9", "", "`power` (9) must be at most 8"),
         ("kind = absorbing_layer  width = 4  damping_max = 3 m", "", "unit mismatch"),
         ("kind = absorbing_layer  width = 1e9", "", "over a thousand times the model's size"),
+        ("kind = absorbing_layer  width = 4  shift = 2 m", "", "unit mismatch"),
+        ("kind = absorbing_layer  width = 4  shift = -1 Hz", "", "`shift` must be zero or positive"),
+        ("kind = absorbing_layer  width = 4  closure = spring", "", "`spring` is not a valid layer closure"),
+        ("kind = absorbing_layer  width = 4  closure = viscous_spring", "", "missing the required field `L`"),
         ("kind = viscous", "origin = (1e12, 0)", "more than a thousand box sizes"),
     ] {
         let path = common::write_scene(&dir, "bad.dem", &scene(right, extra));
@@ -126,7 +146,12 @@ fn bad_layer_fields_are_located_errors_and_a_huge_damping_holds_still() {
         assert_eq!(o.status.code(), Some(2), "{right}: {}", stderr(&o));
         assert!(stderr(&o).contains(needle) && stderr(&o).contains("bad.dem:"), "{right}: {}", stderr(&o));
     }
-    let path = common::write_scene(&dir, "stiff.dem", &scene("kind = absorbing_layer  width = 4  damping_max = 1e12 Hz", ""));
-    let o = demwave(&["run", path.to_str().unwrap(), "--quiet", "--out", dir.join("out").to_str().unwrap()], &dir);
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    for right in [
+        "kind = absorbing_layer  width = 4  damping_max = 1e12 Hz",
+        "kind = absorbing_layer  width = 4  damping_max = 1e12 Hz  shift = 1e15 Hz  closure = viscous_spring  L = 1e-3",
+    ] {
+        let path = common::write_scene(&dir, "stiff.dem", &scene(right, ""));
+        let o = demwave(&["run", path.to_str().unwrap(), "--quiet", "--out", dir.join("out").to_str().unwrap()], &dir);
+        assert_eq!(o.status.code(), Some(0), "{right}: {}", stderr(&o));
+    }
 }

@@ -79,27 +79,46 @@ fn nrmse_and_max(a: &[f64], b: &[f64]) -> (f64, f64) {
 }
 
 #[test]
-fn an_absorbing_layer_follows_the_same_lattice_s_extended_solution() {
+fn a_shifted_layer_closed_by_springs_follows_the_same_lattice_s_extended_solution() {
     // `reference = true`: the same lattice, 81 m (0.6 cp duration), fixed
     // sides; the half model 25 m with layers 30 m wide on the right and
     // bottom (a Rayleigh wavelength at T = 0.1 s).
     let sets = ["size=25", "T=0.1", "monitor_x=5", "duration=0.45"];
     let reference = run_with(&lamb(), &sets, &["reference=true"]);
-    let layer = run_with(&lamb(), &sets, &["far=absorbing_layer", "layer=30"]);
+    let layer = ["far=absorbing_layer", "layer=30"];
+    let plain = run_with(&lamb(), &sets, &[&layer[..], &["shift=0", "closure=viscous"]].concat());
+    let shifted = run_with(&lamb(), &sets, &[&layer[..], &["shift=320", "closure=viscous_spring"]].concat());
     let spring = run_with(&lamb(), &sets, &["far=viscous_spring"]);
     let fig = |o: &demwave::plan::run::Outcome, q: &str| nrmse_and_max(col(&o.recorder, q), col(&reference.recorder, q));
-    let (lvy, luy, svy, suy) =
-        (fig(&layer, "surface.vy"), fig(&layer, "surface.uy"), fig(&spring, "surface.vy"), fig(&spring, "surface.uy"));
-    eprintln!(
-        "Lamb scaled, NRMSE / largest deviation of the reference's peak: layer vy {:.2} / {:.1} %, uy {:.2} / {:.1} %; viscous-spring vy {:.2} / {:.1} %, uy {:.2} / {:.1} %",
-        100.0 * lvy.0, 100.0 * lvy.1, 100.0 * luy.0, 100.0 * luy.1, 100.0 * svy.0, 100.0 * svy.1, 100.0 * suy.0, 100.0 * suy.1
-    );
-    // Measured: layer vy 1.29 / 3.1 %, uy 5.22 / 11.2 %; viscous-spring vy
-    // 4.50 / 16.6 %, uy 6.86 / 17.2 %. The issue's targets (2 % and 5 %)
-    // hold for vy with the layer; uy, and the final displacement, carry
-    // the quasi-static field, which the layer (its bonds relax) does not
-    // hold: it sinks 1.25 times further than the reference by 0.45 s.
-    assert!(lvy.0 < 0.02 && lvy.1 < 0.05, "layer vy {lvy:?}");
-    assert!(luy.0 < 0.06 && luy.1 < 0.13, "layer uy {luy:?}");
-    assert!(lvy.0 < 0.5 * svy.0 && luy.0 < suy.0, "layer {lvy:?} {luy:?} against viscous-spring {svy:?} {suy:?}");
+    let e = col(&reference.recorder, "surface.uy");
+    let peak = e.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    let last = e.len() - 1;
+    let final_error = |o: &demwave::plan::run::Outcome| (col(&o.recorder, "surface.uy")[last] - e[last]) / peak;
+    for (name, o) in [("plain layer", &plain), ("shifted layer + springs", &shifted), ("viscous-spring", &spring)] {
+        let (vy, uy) = (fig(o, "surface.vy"), fig(o, "surface.uy"));
+        eprintln!(
+            "Lamb scaled, {name}: NRMSE / largest deviation of the reference's peak: vy {:.2} / {:.2} %, uy {:.2} / {:.2} %; \
+             final uy {:.3e} m against {:.3e} m ({:+.2} % of the peak)",
+            100.0 * vy.0,
+            100.0 * vy.1,
+            100.0 * uy.0,
+            100.0 * uy.1,
+            col(&o.recorder, "surface.uy")[last],
+            e[last],
+            100.0 * final_error(o)
+        );
+    }
+    // Measured: the shifted layer closed by springs vy 0.18 / 0.59 %, uy
+    // 0.41 / 1.03 %, final uy -1.339e-4 m against -1.198e-4 m (-0.92 % of
+    // the peak); the plain layer vy 1.29 / 3.1 %, uy 5.22 / 11.2 %, final
+    // -9.8 % (it holds no static load and sinks); viscous-spring vy 4.50 /
+    // 16.6 %, uy 6.86 / 17.2 %. The issue's bounds: NRMSE 2 %, largest
+    // deviation 5 %, final displacement within 2 % (of the peak: the
+    // reference's own is a decaying tail, 8 % of it).
+    let (vy, uy) = (fig(&shifted, "surface.vy"), fig(&shifted, "surface.uy"));
+    assert!(vy.0 < 0.02 && vy.1 < 0.05 && uy.0 < 0.02 && uy.1 < 0.05, "shifted layer vy {vy:?} uy {uy:?}");
+    assert!(final_error(&shifted).abs() < 0.02, "shifted layer's final uy {}", final_error(&shifted));
+    let (pvy, puy) = (fig(&plain, "surface.vy"), fig(&plain, "surface.uy"));
+    assert!(puy.0 > 3.0 * uy.0 && final_error(&plain) < -0.05, "the plain layer uy {puy:?}, final {}", final_error(&plain));
+    assert!(pvy.0 < 0.5 * fig(&spring, "surface.vy").0, "the plain layer's vy {pvy:?} against viscous-spring's");
 }

@@ -25,8 +25,8 @@ fn figure_at(base: &[&str], reference: &demwave::io::record::Recorder, sets: &[&
 #[test]
 fn every_side_kind_against_the_same_pack_three_times_as_wide() {
     let reference = run_with(&scene(), &["half=15"], &["reference=true"]).recorder;
-    // Measured: fixed 231 %; dashpots with the measured speeds 34.6 %
-    // (consistent mass 32.4 %, viscous-spring 33.4 %), with eq. 11's 43.3 %;
+    // Measured: fixed 231 %; dashpots with the measured speeds 34.1 %
+    // (consistent mass 32.0 %, viscous-spring 33.0 %), with eq. 11's 43.3 %;
     // absorbing layers 0.5 / 1 / 2 wavelengths wide 15.2 / 12.6 / 5.4 %.
     // At 30 mean diameters per dominant wavelength the Ricker's upper band
     // (14 diameters per wavelength at 2 f0) is scattered by the random

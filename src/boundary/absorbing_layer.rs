@@ -1,10 +1,10 @@
 //! The absorbing layer: disks outside the region of interest (the packs
 //! were extended by the layer's width when the scene was checked) in which
-//! time runs "damped": with `s = d/dt + sigma` in place of `d/dt`, both
+//! time runs "damped": with `S = d/dt + sigma` in place of `d/dt`, both
 //! the motion and the contacts' forces decay at the rate `sigma`,
 //!
 //! ```text
-//! m (d/dt + sigma) v = F,   (d/dt + sigma) F = k v_rel,
+//! m S v = F,   S F = k v_rel,
 //! ```
 //!
 //! a perfectly matched layer's time form for the particle model. For a
@@ -13,14 +13,26 @@
 //! only where `sigma` changes (more so at oblique incidence, where this
 //! unsplit form is not matched to the gradient), and it grows smoothly from zero at
 //! the region's edge to `damping_max` at the outer edge, where viscous
-//! dashpots close the layer. Three parts, each per disk or per bond, none
-//! in the contact loop:
-//! - the velocity's decay: a semi-implicit dashpot `c = m sigma` on x, y;
+//! dashpots (and with `closure = viscous_spring` springs) close the layer.
+//!
+//! With a shift `alpha > 0` (the complex-frequency-shifted form) the
+//! damping acts on what changes faster than `alpha` only:
+//! `S = d/dt + sigma (d/dt) / (d/dt + alpha)`. Slow motion then sees an
+//! elastic layer keeping `alpha / (alpha + sigma)` of its stiffness, so
+//! a quasi-static field (a load's settlement, the long tail of a 2D
+//! pulse) reaches the closing springs instead of sinking into a layer that
+//! holds nothing. Parts, each per disk or per bond, none in the contact
+//! loop:
+//! - the velocity's decay: a semi-implicit dashpot `c = m sigma` on x, y,
+//!   and with a shift the force `+c w`, `w` the velocity low-passed at
+//!   `alpha` (the dashpot acts on `v - w`);
 //! - the bonds' forces' decay: each bond with a layer disk is a Maxwell
-//!   element, its reference overlap, shear force and moment relaxing at
-//!   the bond's mean `sigma` (their changes since the dynamic stage began
-//!   decay; the state it began in, a static one under gravity, is kept).
-//!   Unbonded contacts keep their forces: the layer is for bonded packs.
+//!   element (with a shift, a standard linear solid), its reference
+//!   overlap, shear force and moment relaxing at the bond's mean `sigma`
+//!   (plus `alpha`) towards their values when the dynamic stage began
+//!   (plus `alpha / (alpha + sigma)` of their elastic change since): a
+//!   static state under gravity is kept. Unbonded contacts keep their
+//!   forces: the layer is for bonded packs.
 //!
 //! A pure mass-proportional damping (the first part alone) is not matched
 //! at low frequency: it pins the layer against the displacement a pulse
@@ -28,13 +40,14 @@
 //! on the bars of `tests/absorbing_layer.rs` with layers one wavelength wide.
 
 use super::dashpots::ViscousBoundary;
+use super::viscous_spring::BoundarySprings;
 use crate::lang::diag::num;
 use crate::model::contacts::BondValues;
 use crate::model::period::separation;
 use crate::model::state::{StateReader, StateResult, StateWriter};
 use crate::model::World;
 use crate::plan::{Context, Stage, StepError};
-use crate::scene::{AbsorbingLayer, Boundary, Side};
+use crate::scene::{AbsorbingLayer, Boundary, BoundarySpring, Side};
 
 /// An absorbing layer side: the closing dashpots on the side's (outer)
 /// disks and the layer's dashpots `m sigma` (for the compiler's dashpot
@@ -43,23 +56,19 @@ use crate::scene::{AbsorbingLayer, Boundary, Side};
 pub fn add_side(spec: &Boundary, outer: Vec<u32>, w: &mut World, out: &mut super::stages::BoundaryStages) {
     let layer = spec.layer.as_ref().expect("an absorbing_layer boundary has its layer");
     out.held.extend_from_slice(&outer);
+    if let Some(springs) = &layer.springs {
+        // The closing springs stand at the layer's outer edge.
+        let at_edge = BoundarySpring { distance: springs.distance + layer.width, ..springs.clone() };
+        let closing = Boundary { spring: Some(at_edge), ..spec.clone() };
+        let springs = BoundarySprings::new(&closing, outer.clone(), w, None, None);
+        out.stiffness.extend(springs.stiffness());
+        out.forces.push(Box::new(springs));
+    }
     out.dashpots.push(ViscousBoundary::new(spec, outer, w));
     let d = &w.disks;
     let sigma: Vec<f64> = (0..d.len()).map(|k| layer.damping_at(layer.depth(spec.side, d.x[k], d.y[k]))).collect();
     let disks: Vec<u32> = (0..d.len() as u32).filter(|&k| sigma[k as usize] > 0.0).collect();
-    let c: Vec<f64> = disks.iter().map(|&k| d.mass[k as usize] * sigma[k as usize]).collect();
-    let label = Some((format!("absorbing layer {}", spec.side.name()), describe(spec.side, layer, disks.len())));
-    out.dashpots.push(ViscousBoundary {
-        side: spec.side,
-        disks,
-        cx: c.clone(),
-        cy: c,
-        beta_p: 0.0,
-        beta_s: 0.0,
-        summed: 0,
-        handed_over: 0,
-        label,
-    });
+    out.after_positions.push(Box::new(LayerDamping::new(spec.side, layer, disks.iter().map(|&k| sigma[k as usize]).collect(), disks)));
     let ci = &w.contacts;
     let bonds: Vec<(u32, f64)> = (0..w.bonds.state.len())
         .filter_map(|b| {
@@ -73,19 +82,138 @@ pub fn add_side(spec: &Boundary, outer: Vec<u32>, w: &mut World, out: &mut super
             w.bonds.ref_overlap = BondValues::PerBond(vec![r; w.bonds.state.len()]);
         }
     }
-    out.after_positions.push(Box::new(LayerRelaxation { side: spec.side, bonds, start: Vec::new() }));
+    out.after_positions.push(Box::new(LayerRelaxation {
+        side: spec.side,
+        bonds,
+        shift: layer.shift,
+        start: Vec::new(),
+        rates: Vec::new(),
+        rates_for: 0,
+    }));
 }
 
 fn describe(side: Side, layer: &AbsorbingLayer, disks: usize) -> String {
-    format!(
-        "velocity decay m sigma v on {disks} disks, sigma = {} /s (d / {} m)^{} (d from {} = {} m); closed by the dashpots of `viscous boundary {}`",
-        num(layer.damping_max),
-        num(layer.width),
+    let mut s = format!(
+        "the velocity of {disks} disks decays at sigma = {:.1} /s (d / {:.3} m)^{} (d from {} = {:.3} m), exactly over the step after the update",
+        layer.damping_max,
+        layer.width,
         num(layer.power),
         ["x", "y"][side.normal_axis()],
-        num(layer.inner),
-        side.name()
-    )
+        layer.inner,
+    );
+    if layer.shift > 0.0 {
+        s += &format!(" on the velocity above the shift alpha = {} /s", num(layer.shift));
+    }
+    s += &format!("; closed by the dashpots of `viscous boundary {}`", side.name());
+    if layer.springs.is_some() {
+        s += &format!(" and `boundary springs {}`", side.name());
+    }
+    s
+}
+
+/// After the positions: each layer disk's velocity update is made a
+/// semi-implicit dashpot `m sigma` (with a shift, on `v - w`, `w` the
+/// velocity low-passed at `alpha`), and its position moved to match. The
+/// kick `F dt / m` is what the update added to the velocity this stage
+/// left last step, so no disk's force is kept for it:
+/// `v = ((1 - a) v_last + kick + dt sigma w) / (1 + a)`, `a = sigma dt / 2`.
+pub struct LayerDamping {
+    side: Side,
+    detail: String,
+    disks: Vec<u32>,
+    sigma: Vec<f64>,
+    alpha: f64,
+    /// Per disk: its velocity as this stage left it, x and y (zero before
+    /// the first step: the dynamic stage starts at rest), and `w`.
+    last: Vec<[f64; 2]>,
+    w: Vec<[f64; 2]>,
+}
+
+impl LayerDamping {
+    fn new(side: Side, layer: &AbsorbingLayer, sigma: Vec<f64>, disks: Vec<u32>) -> Self {
+        let detail = describe(side, layer, disks.len());
+        let n = disks.len();
+        LayerDamping { side, detail, disks, sigma, alpha: layer.shift, last: vec![[0.0; 2]; n], w: vec![[0.0; 2]; n] }
+    }
+}
+
+impl Stage for LayerDamping {
+    fn name(&self) -> String {
+        format!("absorbing layer {}", self.side.name())
+    }
+    fn detail(&self) -> String {
+        self.detail.clone()
+    }
+    fn save(&self, w: &mut StateWriter) {
+        w.values(&self.last);
+        w.values(&self.w);
+    }
+    fn restore(&mut self, r: &mut StateReader) -> StateResult<()> {
+        r.fill(&mut self.last, "layer velocities")?;
+        r.fill(&mut self.w, "low-passed layer velocities")
+    }
+    fn apply(&mut self, world: &mut World, _: &mut Context) -> Result<(), StepError> {
+        let dt = world.dt;
+        let d = &mut world.disks;
+        let gain = 1.0 - (-self.alpha * dt).exp();
+        let arrays = DiskArrays { vx: &mut d.vx, vy: &mut d.vy, x: &mut d.x, y: &mut d.y };
+        let fastest2 = damp_span(&self.disks, &self.sigma, &mut self.last, &mut self.w, arrays, 0, [dt, gain]);
+        // The neighbour grid's bound on how far a disk went: these moved
+        // by their damped velocity, which the update did not count.
+        world.travel += dt * fastest2.sqrt();
+        Ok(())
+    }
+}
+
+/// The disk arrays [`damp_span`] changes, from disk `base` on.
+struct DiskArrays<'a> {
+    vx: &'a mut [f64],
+    vy: &'a mut [f64],
+    x: &'a mut [f64],
+    y: &'a mut [f64],
+}
+
+/// The damping of `disks` (ascending), halves in parallel down to a few
+/// thousand disks; returns their largest damped `|v|^2` (the same bits on
+/// any thread count). `[dt, gain]`: the step and `w`'s gain over it.
+fn damp_span(
+    disks: &[u32],
+    sigma: &[f64],
+    last: &mut [[f64; 2]],
+    w: &mut [[f64; 2]],
+    arrays: DiskArrays,
+    base: usize,
+    [dt, gain]: [f64; 2],
+) -> f64 {
+    if disks.len() > SERIAL_SPAN {
+        let mid = disks.len() / 2;
+        let cut = disks[mid] as usize - base;
+        let DiskArrays { vx, vy, x, y } = arrays;
+        let ((vx0, vx1), (vy0, vy1), (x0, x1), (y0, y1)) =
+            (vx.split_at_mut(cut), vy.split_at_mut(cut), x.split_at_mut(cut), y.split_at_mut(cut));
+        let ((l0, l1), (w0, w1)) = (last.split_at_mut(mid), w.split_at_mut(mid));
+        let (a, b) = rayon::join(
+            || damp_span(&disks[..mid], &sigma[..mid], l0, w0, DiskArrays { vx: vx0, vy: vy0, x: x0, y: y0 }, base, [dt, gain]),
+            || damp_span(&disks[mid..], &sigma[mid..], l1, w1, DiskArrays { vx: vx1, vy: vy1, x: x1, y: y1 }, base + cut, [dt, gain]),
+        );
+        return a.max(b);
+    }
+    let DiskArrays { vx, vy, x, y } = arrays;
+    let mut fastest2 = 0.0f64;
+    for (((&k, &sigma), last), w) in disks.iter().zip(sigma).zip(last).zip(w) {
+        let k = k as usize - base;
+        let a = 0.5 * sigma * dt;
+        for (n, (v, x)) in [(&mut vx[k], &mut x[k]), (&mut vy[k], &mut y[k])].into_iter().enumerate() {
+            w[n] += gain * (last[n] - w[n]);
+            let kick = *v - last[n];
+            let damped = ((1.0 - a) * last[n] + kick + dt * sigma * w[n]) / (1.0 + a);
+            *x += dt * (damped - *v);
+            *v = damped;
+            last[n] = damped;
+        }
+        fastest2 = fastest2.max(last[0] * last[0] + last[1] * last[1]);
+    }
+    fastest2
 }
 
 /// After the positions: the layer's displacements and bond forces decay.
@@ -93,16 +221,35 @@ pub struct LayerRelaxation {
     side: Side,
     /// Bonds with a layer disk, and their mean `sigma`.
     bonds: Vec<(u32, f64)>,
-    /// Their stretch, shear force and moment when the dynamic stage began.
-    start: Vec<[f64; 3]>,
+    /// The shift `alpha` (1/s), zero for none.
+    shift: f64,
+    /// Per bond, from when the dynamic stage began: its stretch, shear
+    /// force and moment then ([`START`]); the overlap then; the shear force
+    /// and moment as they would be without the decay ([`ELASTIC`]), and as
+    /// the last step left them ([`LAST`]).
+    start: Vec<[f64; 8]>,
+    /// Per bond, `[keep, kept]` for the time step `rates_for` (its bits).
+    rates: Vec<[f64; 2]>,
+    rates_for: u64,
 }
+
+/// Where [`LayerRelaxation::start`] keeps each value.
+const START: usize = 0;
+const OVERLAP: usize = 3;
+const ELASTIC: usize = 4;
+const LAST: usize = 6;
 
 impl Stage for LayerRelaxation {
     fn name(&self) -> String {
         format!("absorbing layer relaxation {}", self.side.name())
     }
     fn detail(&self) -> String {
-        format!("stretch, shear force and moment of {} bonds with a layer disk relax at their mean sigma", self.bonds.len())
+        let how = if self.shift > 0.0 {
+            format!("relax at their mean sigma + alpha ({} /s), keeping alpha / (alpha + sigma) of their elastic change", num(self.shift))
+        } else {
+            "relax at their mean sigma".to_string()
+        };
+        format!("stretch, shear force and moment of {} bonds with a layer disk {how}", self.bonds.len())
     }
     fn save(&self, w: &mut StateWriter) {
         w.values(&self.start);
@@ -131,23 +278,67 @@ impl Stage for LayerRelaxation {
                 .iter()
                 .map(|&(b, _)| {
                     let b = b as usize;
-                    [overlap(b) - reference[b], state[b][0], state[b][1]]
+                    let (o, [shear, moment]) = (overlap(b), state[b]);
+                    [o - reference[b], shear, moment, o, shear, moment, shear, moment]
                 })
                 .collect();
         }
-        for (&(b, s), start) in self.bonds.iter().zip(&self.start) {
-            let b = b as usize;
-            // dF/dt = -sigma F for the change since the start, exact over
-            // the step (in (0, 1] for any sigma: a huge damping_max holds
-            // the layer still instead of flipping its forces' sign).
-            let keep = (-s * dt).exp();
-            let o = overlap(b);
-            let stretch = start[0] + (o - reference[b] - start[0]) * keep;
-            reference[b] = o - stretch;
-            let st = &mut state[b];
-            st[0] = start[1] + (st[0] - start[1]) * keep;
-            st[1] = start[2] + (st[1] - start[2]) * keep;
+        if self.rates_for != dt.to_bits() {
+            // Each value's change since the start decays towards `kept` of
+            // its elastic change (none without a shift): dF/dt = k v_rel -
+            // (sigma + alpha) (F - kept k u), exact over the step (`keep`
+            // in (0, 1] for any sigma: a huge damping_max holds the layer
+            // still instead of flipping its forces' sign).
+            let alpha = self.shift;
+            self.rates = self.bonds.iter().map(|&(_, s)| [(-(s + alpha) * dt).exp(), alpha / (alpha + s)]).collect();
+            self.rates_for = dt.to_bits();
         }
+        // Each bond on its own, in parallel over ranges of bonds (the same
+        // bits on any thread count).
+        relax_span(&self.bonds, &mut self.start, &self.rates, reference, state, 0, &overlap);
         Ok(())
     }
 }
+
+/// The relaxation of `bonds` (ascending), whose values `reference` and
+/// `state` hold from bond `base` on: halves in parallel down to a few
+/// thousand bonds, each half with its own part of the arrays.
+fn relax_span(
+    bonds: &[(u32, f64)],
+    at: &mut [[f64; 8]],
+    rates: &[[f64; 2]],
+    reference: &mut [f64],
+    state: &mut [[f64; 2]],
+    base: usize,
+    overlap: &(impl Fn(usize) -> f64 + Sync),
+) {
+    if bonds.len() > SERIAL_SPAN {
+        let mid = bonds.len() / 2;
+        let cut = bonds[mid].0 as usize - base;
+        let (r0, r1) = reference.split_at_mut(cut);
+        let (s0, s1) = state.split_at_mut(cut);
+        let (a0, a1) = at.split_at_mut(mid);
+        rayon::join(
+            || relax_span(&bonds[..mid], a0, &rates[..mid], r0, s0, base, overlap),
+            || relax_span(&bonds[mid..], a1, &rates[mid..], r1, s1, base + cut, overlap),
+        );
+        return;
+    }
+    for ((at, &(b, _)), &[keep, kept]) in at.iter_mut().zip(bonds).zip(rates) {
+        let (b, local) = (b as usize, b as usize - base);
+        let o = overlap(b);
+        let target = at[START] + kept * (o - at[OVERLAP]);
+        let stretch = target + (o - reference[local] - target) * keep;
+        reference[local] = o - stretch;
+        let st = &mut state[local];
+        for n in 0..2 {
+            at[ELASTIC + n] += st[n] - at[LAST + n];
+            let target = at[START + 1 + n] + kept * (at[ELASTIC + n] - at[START + 1 + n]);
+            st[n] = target + (st[n] - target) * keep;
+            at[LAST + n] = st[n];
+        }
+    }
+}
+
+/// Bonds (or disks) done in one task.
+const SERIAL_SPAN: usize = 4096;

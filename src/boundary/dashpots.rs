@@ -21,9 +21,6 @@ pub struct ViscousBoundary {
     /// coefficients, and how many of this side's are in another's stage.
     pub summed: usize,
     pub handed_over: usize,
-    /// What the stage is called and says of itself in `demwave plan`, when
-    /// it is not a side's dashpots (an absorbing layer's damping).
-    pub label: Option<(String, String)>,
 }
 
 impl ViscousBoundary {
@@ -37,7 +34,7 @@ impl ViscousBoundary {
             cx.push(x);
             cy.push(y);
         }
-        ViscousBoundary { side: spec.side, disks, cx, cy, beta_p: spec.beta_p, beta_s: spec.beta_s, summed: 0, handed_over: 0, label: None }
+        ViscousBoundary { side: spec.side, disks, cx, cy, beta_p: spec.beta_p, beta_s: spec.beta_s, summed: 0, handed_over: 0 }
     }
 }
 
@@ -104,20 +101,14 @@ pub struct ViscousDashpots(pub ViscousBoundary);
 
 impl Stage for ViscousDashpots {
     fn name(&self) -> String {
-        match &self.0.label {
-            Some((name, _)) => name.clone(),
-            None => format!("viscous boundary {}", self.0.side.name()),
-        }
+        format!("viscous boundary {}", self.0.side.name())
     }
     fn replaces_velocities(&self) -> Option<&[u32]> {
         Some(&self.0.disks)
     }
     fn detail(&self) -> String {
         let b = &self.0;
-        let mut s = match &b.label {
-            Some((_, detail)) => detail.clone(),
-            None => format!("semi-implicit dashpots on {} disks, beta_p = {}, beta_s = {}", b.disks.len(), b.beta_p, b.beta_s),
-        };
+        let mut s = format!("semi-implicit dashpots on {} disks, beta_p = {}, beta_s = {}", b.disks.len(), b.beta_p, b.beta_s);
         if b.summed > 0 {
             s += &format!("; {} corner disk(s) with another side's coefficients added (one dashpot of the sum)", b.summed);
         }

@@ -351,6 +351,16 @@ pub struct AbsorbingLayer {
     /// Largest mass-proportional damping coefficient (1/s), at the outer edge.
     pub damping_max: f64,
     pub power: f64,
+    /// The complex-frequency shift `alpha` (1/s): the damping acts on what
+    /// changes faster than `alpha` and leaves the slower motion elastic
+    /// (the layer keeps `alpha / (alpha + sigma)` of its static stiffness).
+    /// Zero: the layer damps every frequency and holds no static load.
+    pub shift: f64,
+    /// Springs at the layer's outer edge beside its closing dashpots
+    /// (`closure = viscous_spring`), `distance` as written: the source's
+    /// distance to the region of interest's edge (the springs stand `width`
+    /// further out).
+    pub springs: Option<BoundarySpring>,
 }
 
 impl AbsorbingLayer {

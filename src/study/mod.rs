@@ -40,6 +40,9 @@ pub enum Bound {
     Layer(u8),
     /// Free-field sides (the tunnel, in the scene cases).
     FreeField,
+    /// A layer one wavelength wide with a shift, closed by springs (Lamb,
+    /// in the scene cases: `lamb.dem`'s default).
+    ShiftedLayer,
 }
 
 impl Bound {
@@ -57,11 +60,12 @@ impl Bound {
             Bound::Layer(4) => "absorbing layer 2 wl",
             Bound::Layer(_) => "absorbing layer",
             Bound::FreeField => "free-field",
+            Bound::ShiftedLayer => "absorbing layer 1 wl, shifted, spring-closed",
         }
     }
     /// Whether the plane-wave column (its base an input boundary) takes it.
     pub fn for_plane(self) -> bool {
-        !matches!(self, Bound::ReflectionCalibrated | Bound::Layer(_) | Bound::FreeField)
+        !matches!(self, Bound::ReflectionCalibrated | Bound::Layer(_) | Bound::FreeField | Bound::ShiftedLayer)
     }
 }
 

@@ -41,7 +41,7 @@ fn cases(quick: bool) -> Vec<Case> {
     // Lamb: a Rayleigh wavelength is about 200 T m (0.93 of the lattice's
     // 213 m/s shear speed); the tunnel's shear wavelength 650 T m.
     let (lamb_t, tunnel_t) = if quick { (0.1, 0.05) } else { (0.5, 0.5) };
-    let lamb_layer = |h: f64| vec!["far=absorbing_layer".to_string(), format!("layer={}", h * 200.0 * lamb_t)];
+    let lamb_layer = |h: f64| sets(&["far=absorbing_layer", &format!("layer={}", h * 200.0 * lamb_t), "shift=0", "closure=viscous"]);
     vec![
         Case {
             name: "box",
@@ -75,6 +75,7 @@ fn cases(quick: bool) -> Vec<Case> {
                 (Bound::ViscousSpring, sets(&["far=viscous_spring"])),
                 (Bound::Layer(1), lamb_layer(0.5)),
                 (Bound::Layer(2), lamb_layer(1.0)),
+                (Bound::ShiftedLayer, sets(&["far=absorbing_layer", &format!("layer={}", 200.0 * lamb_t)])),
             ],
             monitors: vec![("surface".into(), &["uy"][..]), ("surface".into(), &["vy"][..])],
         },

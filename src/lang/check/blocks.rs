@@ -52,6 +52,8 @@ const BLOCK_FIELDS_BOUNDARY: &[&str] = &[
     "width",
     "damping_max",
     "power",
+    "shift",
+    "closure",
 ];
 const BLOCK_FIELDS_MONITOR: &[&str] = &["at", "group", "outcrop", "record", "every", "per_disk_peaks"];
 const BLOCK_FIELDS_RUN: &[&str] = &["duration", "dt", "safety", "damping", "skin", "force_dt"];
@@ -474,14 +476,17 @@ impl Checker {
         let g = f.positive("G", Dim::PRESSURE, Some(mat.e_c / 2.0), false)?; // E = E_c, nu = 0
         let alpha_n = f.positive("alpha_n", Dim::NONE, Some(2.0), true)?;
         let alpha_s = f.positive("alpha_s", Dim::NONE, Some(1.0), true)?;
-        let spring = if kind == BoundaryKind::ViscousSpring {
+        let (mut layer, closed_by_springs) = super::layer::read_fields(&mut f, kind == BoundaryKind::AbsorbingLayer, cp, b.span)?;
+        let mut spring = if kind == BoundaryKind::ViscousSpring || closed_by_springs {
             let distance = f.positive("L", Dim::LENGTH, None, false)?;
             Some(BoundarySpring { alpha_n, alpha_s, distance, shear_modulus: g })
         } else {
             let _ = f.value("L")?;
             None
         };
-        let layer = super::layer::read_fields(&mut f, kind == BoundaryKind::AbsorbingLayer, cp, b.span)?;
+        if let Some(layer) = layer.as_mut() {
+            layer.springs = spring.take();
+        }
         f.finish(BLOCK_FIELDS_BOUNDARY)?;
         let takes_input = matches!(kind, BoundaryKind::Viscous | BoundaryKind::ViscousSpring);
         if consistent_mass && !takes_input {

@@ -3,7 +3,7 @@
 //! layer's width, so the box the scene gives stays the region of interest.
 
 use crate::lang::diag::{num, Diag, Span};
-use crate::lang::fields::Fields;
+use crate::lang::fields::{keyword, Fields};
 use crate::lang::units::Dim;
 use crate::scene::{AbsorbingLayer, Boundary, Pack, Pattern, Side};
 
@@ -16,16 +16,17 @@ pub const DEFAULT_STRENGTH: f64 = 8.0;
 /// The default profile exponent: damping grows as the depth squared.
 pub const DEFAULT_POWER: f64 = 2.0;
 
-/// Reads `width`, `damping_max` and `power`; `None` unless the kind is
-/// `absorbing_layer` (the fields are read and ignored on the other kinds,
-/// so `--set` can switch a scene's boundary kind). `inner` is set when the
-/// packs are extended ([`extend_packs`]).
-pub fn read_fields(f: &mut Fields, is_layer: bool, cp: f64, span: Span) -> Result<Option<AbsorbingLayer>, Diag> {
+/// Reads `width`, `damping_max`, `power`, `shift` and `closure`; `None`
+/// unless the kind is `absorbing_layer` (the fields are read and ignored on
+/// the other kinds, so `--set` can switch a scene's boundary kind). The
+/// flag: `closure = viscous_spring` (the caller reads the springs' fields).
+/// `inner` is set when the packs are extended ([`extend_packs`]).
+pub fn read_fields(f: &mut Fields, is_layer: bool, cp: f64, span: Span) -> Result<(Option<AbsorbingLayer>, bool), Diag> {
     if !is_layer {
-        for k in ["width", "damping_max", "power"] {
+        for k in LAYER_FIELDS {
             let _ = f.value(k)?;
         }
-        return Ok(None);
+        return Ok((None, false));
     }
     let width = match f.num("width", Dim::LENGTH)? {
         Some((w, at)) if w <= 0.0 => return Err(Diag::at(at, format!("`width` must be positive, got {}", num(w)))),
@@ -41,8 +42,16 @@ pub fn read_fields(f: &mut Fields, is_layer: bool, cp: f64, span: Span) -> Resul
         return Err(Diag::at(at, format!("`power` ({}) must be at most 8: a steeper profile is a wall", num(power))));
     }
     let damping_max = f.positive("damping_max", Dim::FREQUENCY, Some(DEFAULT_STRENGTH * cp / width), true)?;
-    Ok(Some(AbsorbingLayer { width, inner: f64::NAN, damping_max, power }))
+    let shift = f.positive("shift", Dim::FREQUENCY, Some(0.0), true)?;
+    let springs = match f.value("closure")? {
+        Some(v) => keyword(&v, &["viscous", "viscous_spring"], "layer closure")? == "viscous_spring",
+        None => false,
+    };
+    Ok((Some(AbsorbingLayer { width, inner: f64::NAN, damping_max, power, shift, springs: None }), springs))
 }
+
+/// The fields only an absorbing layer reads.
+const LAYER_FIELDS: [&str; 5] = ["width", "damping_max", "power", "shift", "closure"];
 
 /// Extends every pack that reaches a layer's side by the layer's width
 /// (Pattern A: rounded up to whole lattice spacings, so the lattice runs on
