@@ -51,19 +51,32 @@ fn free_field_sides_against_the_same_ground_three_times_as_wide_and_periodic() {
     let ff = run_with(&tunnel(), SMALL, &[]);
     let vis = run_with(&tunnel(), SMALL, &["sides=viscous"]);
     let layer = run_with(&tunnel(), SMALL, &["sides=absorbing_layer", "layer=32"]);
+    let rowless = run_with(&tunnel(), SMALL, &["side_rows=false"]);
     let mut line = String::new();
+    let mut worst = [0.0f64; 2];
     for name in ["P1.vx", "P2.vx", "free_surface.vx"] {
-        let (f, v, l) = (
+        let (f, v, l, n) = (
             relative_deviation(&reference.recorder, &ff.recorder, name),
             relative_deviation(&reference.recorder, &vis.recorder, name),
             relative_deviation(&reference.recorder, &layer.recorder, name),
+            relative_deviation(&reference.recorder, &rowless.recorder, name),
         );
-        line += &format!("{name}: free-field {:.2} %, viscous {:.1} %, layer {:.1} %; ", 100.0 * f, 100.0 * v, 100.0 * l);
+        line += &format!(
+            "{name}: free-field {:.2} % (without side rows {:.2} %), viscous {:.1} %, layer {:.1} %; ",
+            100.0 * f,
+            100.0 * n,
+            100.0 * v,
+            100.0 * l
+        );
         // Measured: free-field 4.62, 4.28, 2.82 % (the 2 % is not
-        // reached); viscous 51-89 %; a layer one shear wavelength wide
-        // 31-56 %: a layer, like a dashpot, absorbs the free field itself.
-        assert!(f < 0.055, "{name}: free-field {f}");
+        // reached); without the Pattern C rows on the sides (which the
+        // reference's ground does not have there) 2.46, 3.87, 2.05 %;
+        // viscous 51-89 %; a layer one shear wavelength wide 31-56 %: a
+        // layer, like a dashpot, absorbs the free field itself.
+        assert!(f < 0.055 && n < 0.045, "{name}: free-field {f}, without side rows {n}");
         assert!(v > 0.4 && l > 0.25, "{name}: viscous {v}, layer {l}");
+        worst = [worst[0].max(f), worst[1].max(n)];
     }
+    assert!(worst[1] < 0.9 * worst[0], "without side rows {worst:?}");
     eprintln!("tunnel scaled against reference=true: {line}");
 }
