@@ -23,7 +23,7 @@ fn reflection(pattern: &str, lambda: f64, right: &str) -> f64 {
 
 #[test]
 fn a_layer_two_wavelengths_wide_reflects_under_0_3_percent_on_patterns_b_and_c() {
-    // Measured: B 1.5 0.226 %, C 1.5 0.226 % (the dashpot alone at beta 1:
+    // Measured: B 1.5 0.229 %, C 1.5 0.227 % (the dashpot alone at beta 1:
     // 23.5 % and 11.9 %).
     for (pattern, lambda) in [("B", 1.5), ("C", 1.5)] {
         let with_layer = reflection(pattern, lambda, &layer(2.0));
@@ -35,7 +35,7 @@ fn a_layer_two_wavelengths_wide_reflects_under_0_3_percent_on_patterns_b_and_c()
 
 #[test]
 fn a_wider_layer_reflects_less_pattern_b_lambda_2() {
-    // Measured: 0.874 % (1 wavelength), 0.436 % (2), 0.149 % (3); the
+    // Measured: 0.868 % (1 wavelength), 0.429 % (2), 0.151 % (3); the
     // dashpot alone at beta 1 12.7 %.
     let r: Vec<f64> = [1.0, 2.0, 3.0].iter().map(|&w| reflection("B", 2.0, &layer(w))).collect();
     assert!(r[0] > r[1] && r[1] > r[2], "{r:?}");
@@ -46,16 +46,17 @@ fn a_wider_layer_reflects_less_pattern_b_lambda_2() {
 
 #[test]
 fn on_the_lattice_the_layer_beats_the_lumped_dashpot() {
-    // Measured: the dashpot 2.075 %, a layer of 1 wavelength 0.147 %, of 2
-    // wavelengths 0.037 %; without damping the layer is the dashpot moved
-    // out (2.080 %).
+    // Measured: the dashpot 2.070 %, a layer of 1 wavelength 0.039 %, of 2
+    // wavelengths 0.022 %; without damping the layer is the dashpot moved
+    // out (2.081 %). (Before the bonds' increments were damped at mid-step,
+    // as the velocity's are, 0.147 % and 0.037 %.)
     let dashpot = reflection("A", 1.0, "kind = viscous  rho = 2500  cp = 1000");
     let one = reflection("A", 1.0, &layer(1.0));
     let two = reflection("A", 1.0, &layer(2.0));
     let undamped = reflection("A", 1.0, &format!("{}  damping_max = 0", layer(1.0)));
     assert!((dashpot - 0.0207).abs() < 0.002, "dashpot {dashpot}");
     assert!((undamped - dashpot).abs() < 0.1 * dashpot, "undamped layer {undamped} vs dashpot {dashpot}");
-    assert!(one < 0.1 * dashpot && two < 0.5 * one && two < 0.0006, "one {one}, two {two}");
+    assert!(one < 0.03 * dashpot && two < 0.7 * one && two < 0.0003, "one {one}, two {two}");
 }
 
 /// The reflection against the layer's strength (`damping_max` times

@@ -227,9 +227,9 @@ pub struct LayerRelaxation {
     /// force and moment then ([`START`]); the overlap then; the shear force
     /// and moment as they would be without the decay ([`ELASTIC`]), and as
     /// the last step left them ([`LAST`]).
-    start: Vec<[f64; 8]>,
-    /// Per bond, `[keep, kept]` for the time step `rates_for` (its bits).
-    rates: Vec<[f64; 2]>,
+    start: Vec<[f64; 9]>,
+    /// Per bond, `[keep, kept, late]` for the time step `rates_for` (its bits).
+    rates: Vec<[f64; 3]>,
     rates_for: u64,
 }
 
@@ -238,6 +238,7 @@ const START: usize = 0;
 const OVERLAP: usize = 3;
 const ELASTIC: usize = 4;
 const LAST: usize = 6;
+const OVERLAP_LAST: usize = 8;
 
 impl Stage for LayerRelaxation {
     fn name(&self) -> String {
@@ -279,7 +280,7 @@ impl Stage for LayerRelaxation {
                 .map(|&(b, _)| {
                     let b = b as usize;
                     let (o, [shear, moment]) = (overlap(b), state[b]);
-                    [o - reference[b], shear, moment, o, shear, moment, shear, moment]
+                    [o - reference[b], shear, moment, o, shear, moment, shear, moment, o]
                 })
                 .collect();
         }
@@ -290,7 +291,14 @@ impl Stage for LayerRelaxation {
             // in (0, 1] for any sigma: a huge damping_max holds the layer
             // still instead of flipping its forces' sign).
             let alpha = self.shift;
-            self.rates = self.bonds.iter().map(|&(_, s)| [(-(s + alpha) * dt).exp(), alpha / (alpha + s)]).collect();
+            self.rates = self
+                .bonds
+                .iter()
+                .map(|&(_, s)| {
+                    let (keep, kept) = ((-(s + alpha) * dt).exp(), alpha / (alpha + s));
+                    [keep, kept, ((-0.5 * (s + alpha) * dt).exp() - keep) * (1.0 - kept)]
+                })
+                .collect();
             self.rates_for = dt.to_bits();
         }
         // Each bond on its own, in parallel over ranges of bonds (the same
@@ -305,8 +313,8 @@ impl Stage for LayerRelaxation {
 /// thousand bonds, each half with its own part of the arrays.
 fn relax_span(
     bonds: &[(u32, f64)],
-    at: &mut [[f64; 8]],
-    rates: &[[f64; 2]],
+    at: &mut [[f64; 9]],
+    rates: &[[f64; 3]],
     reference: &mut [f64],
     state: &mut [[f64; 2]],
     base: usize,
@@ -324,17 +332,19 @@ fn relax_span(
         );
         return;
     }
-    for ((at, &(b, _)), &[keep, kept]) in at.iter_mut().zip(bonds).zip(rates) {
+    for ((at, &(b, _)), &[keep, kept, late]) in at.iter_mut().zip(bonds).zip(rates) {
         let (b, local) = (b as usize, b as usize - base);
         let o = overlap(b);
         let target = at[START] + kept * (o - at[OVERLAP]);
-        let stretch = target + (o - reference[local] - target) * keep;
+        let stretch = target + (o - reference[local] - target) * keep + late * (o - at[OVERLAP_LAST]);
         reference[local] = o - stretch;
+        at[OVERLAP_LAST] = o;
         let st = &mut state[local];
         for n in 0..2 {
-            at[ELASTIC + n] += st[n] - at[LAST + n];
+            let step = st[n] - at[LAST + n];
+            at[ELASTIC + n] += step;
             let target = at[START + 1 + n] + kept * (at[ELASTIC + n] - at[START + 1 + n]);
-            st[n] = target + (st[n] - target) * keep;
+            st[n] = target + (st[n] - target) * keep + late * step;
             at[LAST + n] = st[n];
         }
     }
