@@ -94,7 +94,7 @@ pub fn add_side(spec: &Boundary, outer: Vec<u32>, w: &mut World, out: &mut super
 
 fn describe(side: Side, layer: &AbsorbingLayer, disks: usize) -> String {
     let mut s = format!(
-        "the velocity of {disks} disks decays at sigma = {:.1} /s (d / {:.3} m)^{} (d from {} = {:.3} m), exactly over the step after the update",
+        "semi-implicit dashpots m sigma on {disks} disks, made from the update's kick, sigma = {:.1} /s (d / {:.3} m)^{} (d from {} = {:.3} m)",
         layer.damping_max,
         layer.width,
         num(layer.power),
@@ -102,7 +102,7 @@ fn describe(side: Side, layer: &AbsorbingLayer, disks: usize) -> String {
         layer.inner,
     );
     if layer.shift > 0.0 {
-        s += &format!(" on the velocity above the shift alpha = {} /s", num(layer.shift));
+        s += &format!(", on v - w, w the velocity low-passed at the shift alpha = {} /s", num(layer.shift));
     }
     s += &format!("; closed by the dashpots of `viscous boundary {}`", side.name());
     if layer.springs.is_some() {
@@ -250,6 +250,7 @@ impl Stage for LayerRelaxation {
         } else {
             "relax at their mean sigma".to_string()
         };
+        let how = how + " (a step's own increment from mid-step)";
         format!("stretch, shear force and moment of {} bonds with a layer disk {how}", self.bonds.len())
     }
     fn save(&self, w: &mut StateWriter) {
