@@ -49,18 +49,16 @@ use crate::model::World;
 use crate::plan::{Context, Stage, StepError};
 use crate::scene::{AbsorbingLayer, Boundary, BoundarySpring, Side};
 
-/// An absorbing layer side: the closing dashpots on the side's (outer)
-/// disks and the layer's dashpots `m sigma` (for the compiler's dashpot
-/// pass, which merges them with other sides' at shared disks), and the
-/// relaxation of the layer's bonds, after the positions are updated.
+/// An absorbing layer side: the closing dashpots (and springs) on the
+/// side's (outer) disks, and after the positions are updated the layer's
+/// dashpots `m sigma` and the relaxation of its bonds.
 pub fn add_side(spec: &Boundary, outer: Vec<u32>, w: &mut World, out: &mut super::stages::BoundaryStages) {
     let layer = spec.layer.as_ref().expect("an absorbing_layer boundary has its layer");
     out.held.extend_from_slice(&outer);
     if let Some(springs) = &layer.springs {
         // The closing springs stand at the layer's outer edge.
         let at_edge = BoundarySpring { distance: springs.distance + layer.width, ..springs.clone() };
-        let closing = Boundary { spring: Some(at_edge), ..spec.clone() };
-        let springs = BoundarySprings::new(&closing, outer.clone(), w, None, None);
+        let springs = BoundarySprings::new(spec.side, &at_edge, outer.clone(), w, None, None);
         out.stiffness.extend(springs.stiffness());
         out.forces.push(Box::new(springs));
     }

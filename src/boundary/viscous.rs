@@ -32,8 +32,8 @@ pub fn add_side(spec: &Boundary, disks: Vec<u32>, w: &mut World, scene: &Scene, 
         return;
     }
     let vb = ViscousBoundary::new(spec, disks.clone(), w);
-    if spec.spring.is_some() {
-        let springs = BoundarySprings::new(spec, disks, w, wave(spec.input_n), wave(spec.input_s));
+    if let Some(spring) = &spec.spring {
+        let springs = BoundarySprings::new(spec.side, spring, disks, w, wave(spec.input_n), wave(spec.input_s));
         out.stiffness.extend(springs.stiffness());
         out.forces.push(Box::new(springs));
     }

@@ -9,7 +9,7 @@ use super::dashpots::wave_at;
 use crate::model::state::{StateReader, StateResult, StateWriter};
 use crate::model::World;
 use crate::plan::{Context, Stage, StepError};
-use crate::scene::{Boundary, Side, Wave};
+use crate::scene::{BoundarySpring, Side, Wave};
 
 pub struct BoundarySprings {
     side: Side,
@@ -29,10 +29,11 @@ pub struct BoundarySprings {
 }
 
 impl BoundarySprings {
-    pub fn new(spec: &Boundary, disks: Vec<u32>, w: &World, normal: Option<Wave>, shear: Option<Wave>) -> Self {
-        let s = spec.spring.as_ref().expect("a viscous_spring boundary has springs");
+    /// Springs `s` on the `side` disks `disks` (a viscous-spring side's,
+    /// or the outer disks of a layer closed by springs).
+    pub fn new(side: Side, s: &BoundarySpring, disks: Vec<u32>, w: &World, normal: Option<Wave>, shear: Option<Wave>) -> Self {
         let (kn, ks) = (s.alpha_n * s.shear_modulus / s.distance, s.alpha_s * s.shear_modulus / s.distance);
-        let [along_x, along_y] = spec.side.by_axis(kn, ks);
+        let [along_x, along_y] = side.by_axis(kn, ks);
         let (mut kx, mut ky) = (Vec::new(), Vec::new());
         for &k in &disks {
             let diameter = 2.0 * w.disks.r[k as usize];
@@ -41,7 +42,7 @@ impl BoundarySprings {
         }
         let n = disks.len();
         BoundarySprings {
-            side: spec.side,
+            side,
             disks,
             kx,
             ky,

@@ -3,8 +3,6 @@
 //! redo of the few disks that loads and boundary stages add forces to after it.
 
 use std::rc::Rc;
-
-use rayon::prelude::*;
 use std::time::{Duration, Instant};
 
 use super::engines::{disk_set, KeptPositions, SavedPerDisk};
@@ -29,8 +27,6 @@ pub struct GatherIntegrate {
     pub loaded: Option<LoadedDisks>,
     /// The kept and the loaded disks, sorted, once each.
     force_disks: Vec<u32>,
-    /// Their forces, as summed before they are written back.
-    kept: Vec<[f64; 3]>,
 }
 
 impl GatherIntegrate {
@@ -39,7 +35,7 @@ impl GatherIntegrate {
             keep.iter().map(|k| &k.disks[..]).chain(loaded.iter().map(|l| &l.disks[..])).flatten().copied().collect();
         force_disks.sort_unstable();
         force_disks.dedup();
-        GatherIntegrate { keep, store_forces, loaded, force_disks, kept: Vec::new() }
+        GatherIntegrate { keep, store_forces, loaded, force_disks }
     }
 
     fn detail(&self) -> String {
@@ -52,19 +48,12 @@ impl GatherIntegrate {
 
     /// The forces of the disks a later stage reads them of, when the update
     /// did not store every disk's.
-    fn kept_forces(&mut self, w: &mut World) {
+    fn kept_forces(&self, w: &mut World) {
         if !self.store_forces {
-            // Each disk's sum on its own (in parallel: an absorbing layer
-            // keeps tens of thousands), then written back in order.
             let (c, d) = (&w.contacts, &mut w.disks);
-            let (records, r) = (forces::ForceRecords::of(c), &d.r);
-            self.force_disks
-                .par_iter()
-                .map(|&k| forces::disk_force(&c.adj_start, &c.adj, &records, k as usize, r))
-                .collect_into_vec(&mut self.kept);
-            for (&k, f) in self.force_disks.iter().zip(&self.kept) {
+            for &k in &self.force_disks {
                 let k = k as usize;
-                [d.fx[k], d.fy[k], d.torque[k]] = *f;
+                [d.fx[k], d.fy[k], d.torque[k]] = forces::disk_force(&c.adj_start, &c.adj, &forces::ForceRecords::of(c), k, &d.r);
             }
         }
     }

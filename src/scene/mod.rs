@@ -335,7 +335,7 @@ pub enum BoundaryKind {
     FreeField,
     /// A layer of disks added outside the side, damped in proportion to
     /// their mass by a coefficient growing from zero to a maximum, closed
-    /// by viscous dashpots at its outer edge.
+    /// by viscous dashpots (and optionally springs) at its outer edge.
     AbsorbingLayer,
 }
 

@@ -472,7 +472,8 @@ impl Checker {
         };
         let consistent_mass = f.boolean("consistent_mass", false)?;
         // Spring fields are read on every kind (and used by viscous_spring
-        // only), so `--set` can switch a scene's boundary kind.
+        // and a layer closed by springs only), so `--set` can switch a
+        // scene's boundary kind.
         let g = f.positive("G", Dim::PRESSURE, Some(mat.e_c / 2.0), false)?; // E = E_c, nu = 0
         let alpha_n = f.positive("alpha_n", Dim::NONE, Some(2.0), true)?;
         let alpha_s = f.positive("alpha_s", Dim::NONE, Some(1.0), true)?;
