@@ -141,6 +141,15 @@ fn bad_layer_fields_are_located_errors_and_a_huge_damping_holds_still() {
         ("kind = absorbing_layer  width = 4  closure = spring", "", "`spring` is not a valid layer closure"),
         ("kind = absorbing_layer  width = 4  closure = viscous_spring", "", "missing the required field `L`"),
         ("kind = viscous", "origin = (1e12, 0)", "more than a thousand box sizes"),
+        ("kind = viscous", "tiled_rows = 2", "tiled_rows"),
+        // A layer closed by the free field takes its column from the one pack.
+        (
+            "kind = absorbing_layer  width = 4  closure = free_field } pack q { pattern = B  box = (0, 4, 20, 8)  r_min = 0.2  lambda = 1.5  seed = 2",
+            "",
+            "the scene must have one pack",
+        ),
+        // ... and its column is vertical.
+        ("kind = viscous } boundary bottom { kind = absorbing_layer  width = 1  closure = free_field", "", "is a left or right side"),
     ] {
         let path = common::write_scene(&dir, "bad.dem", &scene(right, extra));
         let o = demwave(&["check", path.to_str().unwrap()], &dir);

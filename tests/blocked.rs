@@ -303,9 +303,12 @@ fn point_loads_and_boundary_springs_give_the_same_bits_fused_as_apart() {
 /// the side disks, so their spin is redone too).
 #[test]
 fn incident_waves_and_the_free_field_column_give_the_same_bits_fused_as_apart() {
-    let a =
-        same_bits_fused_as_apart("tunnel.dem", &["width=60", "height=60", "tunnel_r=5", "T=0.05", "duration=0.15"], "free-field column");
+    let small = ["width=60", "height=60", "tunnel_r=5", "T=0.05", "duration=0.15"];
+    // The paper's free-field sides, and the shipped layer on the scattered
+    // field (whose column also feeds the layer's stages).
+    let a = same_bits_fused_as_apart("tunnel.dem", &[&small[..], &["sides=free_field", "tiled_rows=false"]].concat(), "free-field column");
     assert!(a.world.disks.spin.iter().any(|&s| s.abs() > 1e-9), "the model turned");
+    same_bits_fused_as_apart("tunnel.dem", &small, "free-field column");
 }
 
 #[test]

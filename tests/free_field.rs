@@ -68,10 +68,36 @@ fn what_a_cavity_scatters_leaves_through_free_field_sides() {
 }
 
 #[test]
+fn on_a_lattice_a_layer_on_the_scattered_field_does_better_than_free_field_sides() {
+    // The cavity ground (Pattern A) with layers 32 m wide (0.45 of the
+    // 70 m shear wavelength) on the scattered field, closed by free-field
+    // sides, against the same lattice 120 m wide (itself within 0.8 % of
+    // one 360 m wide): every disk and bond of the layers repeats the
+    // column's. Measured: layer 2.08, 2.58, 2.80, 2.48 %; free-field
+    // sides 5.29, 6.29, 4.63, 3.71 % (8 m layers: 4.28, 4.77, 4.72, 3.47 %).
+    let reference = run_with(&cavity(), &["width=120"], &[]);
+    let ff = run_with(&cavity(), &[], &[]);
+    let layer = run_with(&cavity(), &["sides=absorbing_layer"], &[]);
+    let scene = demwave::load_scene(&cavity(), &["sides=absorbing_layer"]).unwrap();
+    let plan = demwave::compile(&scene).unwrap().plan.describe();
+    assert!(plan.contains("layer left: 5120 of 5120 disks and 10176 of 10176 bonds"), "{plan}");
+    let mut line = String::new();
+    for name in ["P1.vx", "P2.vx", "surface.vx", "surface_off.vx"] {
+        let (f, l) =
+            (relative_deviation(&reference.recorder, &ff.recorder, name), relative_deviation(&reference.recorder, &layer.recorder, name));
+        line += &format!("{name}: free-field {f:.4}, layer {l:.4}; ");
+        assert!(l < 0.75 * f && l < 0.03, "{name}: layer {l:.4}, free-field sides {f:.4}");
+    }
+    eprintln!("cavity, layers on the scattered field against 120 m: {line}");
+}
+
+#[test]
 fn the_scaled_tunnel_with_free_field_sides_follows_a_laterally_infinite_ground() {
     // The scene's own reference: the same ground periodic along x (bottom
     // and top rows only), here 60 m and 180 m wide.
-    let small = ["height=60", "tunnel_r=5", "T=0.05", "duration=0.15", "tunnel_x=30", "width=60"];
+    // The paper's sides and rows (tunnel.dem ships a layer on the
+    // scattered field: tests/tunnel.rs).
+    let small = ["height=60", "tunnel_r=5", "T=0.05", "duration=0.15", "tunnel_x=30", "width=60", "sides=free_field", "tiled_rows=false"];
     // The plane wave (no tunnel) and the tunnel; the references are periodic,
     // 60 m and 180 m wide (the tunnel's images then 180 m apart: what they
     // scatter arrives after the window).

@@ -41,3 +41,44 @@ fn pattern_c_rows_are_bonded_into_the_pack_and_carry_the_wave() {
     // about 2 M, a row cut off from the interior almost nothing).
     assert!((p5 - 0.5).abs() < 0.15, "P5 peak {p5}");
 }
+
+#[test]
+fn tiled_rows_are_the_same_disks_in_packs_of_any_width_and_whole_on_a_period() {
+    let dir = tmp_dir("tiled-rows");
+    // Bottom-row disks (touching y = 0: interior disks stay above the row's
+    // centre line) of a pack `width` wide, by x.
+    let bottom_row = |width: f64, periodic: bool, tiled: bool| -> Vec<(f64, f64)> {
+        let text = format!(
+            "material rock {{ density = 2500 kg/m3  E_c = 1.25e9 Pa  bond {{ E_b = 1.25e9 Pa }} }}\n\
+             pack p {{ pattern = C  box = (0, 0, {width}, 6)  r_min = 0.2  lambda = 1.5  seed = 1  brick = (3, 3)  rows = bottom, top  \
+             tiled_rows = {tiled}  periodic = {} }}\nrun {{ duration = 0.001 }}\n",
+            if periodic { "x" } else { "none" }
+        );
+        let path = write_scene(&dir, "rows.dem", &text);
+        let scene = demwave::load_scene(&path, &[]).unwrap_or_else(|e| panic!("{e}"));
+        let w = demwave::compile(&scene).unwrap_or_else(|d| panic!("{}", d.message)).world;
+        let d = &w.disks;
+        let mut row: Vec<(f64, f64)> = (0..d.len()).filter(|&k| (d.y[k] - d.r[k]).abs() < 1e-12).map(|k| (d.x[k], d.r[k])).collect();
+        row.sort_by(|a, b| a.0.total_cmp(&b.0));
+        row
+    };
+    let same_disks = |a: &[(f64, f64)], b: &[(f64, f64)], upto: f64| {
+        a.iter().filter(|p| p.0 + p.1 <= upto).all(|p| b.iter().any(|q| (q.0 - p.0).abs() < 1e-9 && (q.1 - p.1).abs() < 1e-12))
+    };
+    let (narrow, wide) = (bottom_row(10.0, false, true), bottom_row(17.0, false, true));
+    // Six row disks to a brick (3.06 m as built: the default row radius
+    // 0.26 m becomes 0.255), in whole steps from x = 0 within the 10 m.
+    let r = narrow[0].1;
+    assert!(narrow.iter().all(|p| p.1 == r) && (r - 0.26).abs() < 0.01, "{narrow:?}");
+    assert_eq!(narrow.len(), (10.0 / (2.0 * r)).floor() as usize, "whole steps within 10 m: {narrow:?}");
+    assert!((narrow[0].0 - r).abs() < 1e-12, "the first row disk touches x = 0");
+    assert!(same_disks(&narrow, &wide, 10.0), "10 m and 17 m rows differ:\n{narrow:?}\n{wide:?}");
+    // Periodic, three bricks: 18 disks touching all round.
+    let period = bottom_row(9.0, true, true);
+    assert_eq!(period.len(), 18);
+    assert!(period.windows(2).all(|p| (p[1].0 - p[0].0 - 2.0 * r).abs() < 1e-9), "{period:?}");
+    assert!(same_disks(&period, &wide, 9.0), "the periodic row is not the wide pack's");
+    // Untiled rows are resized to fill each width: 10 m and 17 m differ.
+    let (narrow, wide) = (bottom_row(10.0, false, false), bottom_row(17.0, false, false));
+    assert!(!same_disks(&narrow, &wide, 10.0));
+}

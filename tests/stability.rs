@@ -109,9 +109,14 @@ fn free_field_sides_bounded_for_any_beta_near_the_limit() {
     for beta in ["0", "1", "10000"] {
         let mut t = text.clone();
         for side in ["left  ", "right "] {
-            let plain = format!("boundary {side} {{ kind = sides  cs = cs }}");
+            let plain = format!("boundary {side} {{ kind = sides  cs = cs  width = layer  closure = free_field }}");
             assert!(t.contains(&plain), "the cavity scene has no `{plain}` line to extend");
-            t = t.replace(&plain, &format!("boundary {side} {{ kind = sides  cs = cs  beta_p = {beta}  beta_s = {beta} }}"));
+            t = t.replace(
+                &plain,
+                &format!(
+                    "boundary {side} {{ kind = sides  cs = cs  width = layer  closure = free_field  beta_p = {beta}  beta_s = {beta} }}"
+                ),
+            );
         }
         t += "\nmonitor E { record = kinetic, strain, energy }\n";
         let path = write_scene(&dir, &format!("cavity_beta_{beta}.dem"), &t);

@@ -9,7 +9,7 @@ fn the_study_ranks_the_kinds_on_the_box_lamb_and_the_tunnel() {
     let points = scenes::sweep(true, &mut |p| eprintln!("{}", p.line())).unwrap();
     let fig = |case: &str, b: Bound| points.iter().find(|p| p.case == case && p.boundary == b).map(|p| p.reflection_ratio).unwrap();
     let time = |case: &str, b: Bound| points.iter().find(|p| p.case == case && p.boundary == b).map(|p| p.wall_seconds).unwrap();
-    assert_eq!(points.len(), 8 + 6 + 3);
+    assert_eq!(points.len(), 8 + 6 + 4);
     // The box: as tests/point_source_box.rs (layers 15.2, 12.6, 5.4 %;
     // dashpots 32-43 %; fixed 231 %).
     assert!(fig("box", Bound::Layer(4)) < fig("box", Bound::Layer(2)) && fig("box", Bound::Layer(2)) < 0.4 * fig("box", Bound::Measured));
@@ -23,9 +23,12 @@ fn the_study_ranks_the_kinds_on_the_box_lamb_and_the_tunnel() {
     // load's slow field too (measured 2.9 % against the plain layer's
     // 13.8 %, with layers 20 m wide).
     assert!(fig("lamb", Bound::ShiftedLayer) < 0.4 * fig("lamb", Bound::Layer(2)));
-    // The tunnel: free-field sides within 5.5 %; a layer or dashpots absorb
-    // the free field.
-    assert!(fig("tunnel", Bound::FreeField) < 0.055 && fig("tunnel", Bound::Layer(2)) > 0.25 && fig("tunnel", Bound::Viscous) > 0.4);
+    // The tunnel: its shipped layer on the scattered field within 2 %
+    // (measured 1.53 %), under half the free-field sides' (4.41 %); a layer
+    // on the whole motion or dashpots absorb the free field.
+    let (layer, ff) = (fig("tunnel", Bound::FreeFieldLayer), fig("tunnel", Bound::FreeField));
+    assert!(layer < 0.02 && layer < 0.5 * ff && ff < 0.055, "tunnel: layer {layer}, free-field sides {ff}");
+    assert!(fig("tunnel", Bound::Layer(2)) > 0.25 && fig("tunnel", Bound::Viscous) > 0.4);
     // What the layer costs: more disks, more time.
     assert!(time("box", Bound::Layer(2)) > time("box", Bound::Measured));
 }

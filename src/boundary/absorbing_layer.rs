@@ -34,11 +34,17 @@
 //!   static state under gravity is kept. Unbonded contacts keep their
 //!   forces: the layer is for bonded packs.
 //!
+//! Closed by the free field (`closure = free_field`), both parts act on
+//! the scattered field only: the dashpot on `v - v_ff`, the bonds'
+//! relaxation on their change less the change of the column bond they
+//! repeat (`column_coupling`), and a free-field side closes the layer.
+//!
 //! A pure mass-proportional damping (the first part alone) is not matched
 //! at low frequency: it pins the layer against the displacement a pulse
 //! leaves behind, and reflected 12-25 % of the paper's raised-cosine pulse
 //! on the bars of `tests/absorbing_layer.rs` with layers one wavelength wide.
 
+use super::column_coupling::{LayerRequest, SharedFreeField, NO_BOND};
 use super::dashpots::ViscousBoundary;
 use super::viscous_spring::BoundarySprings;
 use crate::lang::diag::num;
@@ -54,19 +60,26 @@ use crate::scene::{AbsorbingLayer, Boundary, BoundarySpring, Side};
 /// dashpots `m sigma` and the relaxation of its bonds.
 pub fn add_side(spec: &Boundary, outer: Vec<u32>, w: &mut World, out: &mut super::stages::BoundaryStages) {
     let layer = spec.layer.as_ref().expect("an absorbing_layer boundary has its layer");
-    out.held.extend_from_slice(&outer);
-    if let Some(springs) = &layer.springs {
-        // The closing springs stand at the layer's outer edge.
-        let at_edge = BoundarySpring { distance: springs.distance + layer.width, ..springs.clone() };
-        let springs = BoundarySprings::new(spec.side, &at_edge, outer.clone(), w, None, None);
-        out.stiffness.extend(springs.stiffness());
-        out.forces.push(Box::new(springs));
+    let free_field = layer.free_field.then(SharedFreeField::default);
+    if free_field.is_some() {
+        // The free-field side's dashpots on v - v_ff and the column's seam force.
+        super::free_field::add_side(spec, outer, w, out);
+    } else {
+        out.held.extend_from_slice(&outer);
+        if let Some(springs) = &layer.springs {
+            // The closing springs stand at the layer's outer edge.
+            let at_edge = BoundarySpring { distance: springs.distance + layer.width, ..springs.clone() };
+            let springs = BoundarySprings::new(spec.side, &at_edge, outer.clone(), w, None, None);
+            out.stiffness.extend(springs.stiffness());
+            out.forces.push(Box::new(springs));
+        }
+        out.dashpots.push(ViscousBoundary::new(spec, outer, w));
     }
-    out.dashpots.push(ViscousBoundary::new(spec, outer, w));
     let d = &w.disks;
     let sigma: Vec<f64> = (0..d.len()).map(|k| layer.damping_at(layer.depth(spec.side, d.x[k], d.y[k]))).collect();
     let disks: Vec<u32> = (0..d.len() as u32).filter(|&k| sigma[k as usize] > 0.0).collect();
-    out.after_positions.push(Box::new(LayerDamping::new(spec.side, layer, disks.iter().map(|&k| sigma[k as usize]).collect(), disks)));
+    let layer_sigma = disks.iter().map(|&k| sigma[k as usize]).collect();
+    out.after_positions.push(Box::new(LayerDamping::new(spec.side, layer, layer_sigma, disks.clone(), free_field.clone())));
     let ci = &w.contacts;
     let bonds: Vec<(u32, f64)> = (0..w.bonds.state.len())
         .filter_map(|b| {
@@ -80,6 +93,10 @@ pub fn add_side(spec: &Boundary, outer: Vec<u32>, w: &mut World, out: &mut super
             w.bonds.ref_overlap = BondValues::PerBond(vec![r; w.bonds.state.len()]);
         }
     }
+    if let Some(shared) = &free_field {
+        let bonds = bonds.iter().map(|&(b, _)| b).collect();
+        out.free_field_layers.push(LayerRequest { side: spec.side, disks, bonds, shared: shared.clone() });
+    }
     out.after_positions.push(Box::new(LayerRelaxation {
         side: spec.side,
         bonds,
@@ -87,6 +104,7 @@ pub fn add_side(spec: &Boundary, outer: Vec<u32>, w: &mut World, out: &mut super
         start: Vec::new(),
         rates: Vec::new(),
         rates_for: 0,
+        free_field,
     }));
 }
 
@@ -101,6 +119,13 @@ fn describe(side: Side, layer: &AbsorbingLayer, disks: usize) -> String {
     );
     if layer.shift > 0.0 {
         s += &format!(", on v - w, w the velocity low-passed at the shift alpha = {} /s", num(layer.shift));
+    }
+    if layer.free_field {
+        s += &format!(
+            ", on v - v_ff, v_ff the free-field column's (see `free-field column`); closed by the free-field side {}",
+            side.name()
+        );
+        return s;
     }
     s += &format!("; closed by the dashpots of `viscous boundary {}`", side.name());
     if layer.springs.is_some() {
@@ -125,13 +150,16 @@ pub struct LayerDamping {
     /// the first step: the dynamic stage starts at rest), and `w`.
     last: Vec<[f64; 2]>,
     w: Vec<[f64; 2]>,
+    /// `closure = free_field`: the free field's velocity per disk, which
+    /// the dashpot leaves alone (it damps `v - v_ff`).
+    free_field: Option<SharedFreeField>,
 }
 
 impl LayerDamping {
-    fn new(side: Side, layer: &AbsorbingLayer, sigma: Vec<f64>, disks: Vec<u32>) -> Self {
+    fn new(side: Side, layer: &AbsorbingLayer, sigma: Vec<f64>, disks: Vec<u32>, free_field: Option<SharedFreeField>) -> Self {
         let detail = describe(side, layer, disks.len());
         let n = disks.len();
-        LayerDamping { side, detail, disks, sigma, alpha: layer.shift, last: vec![[0.0; 2]; n], w: vec![[0.0; 2]; n] }
+        LayerDamping { side, detail, disks, sigma, alpha: layer.shift, last: vec![[0.0; 2]; n], w: vec![[0.0; 2]; n], free_field }
     }
 }
 
@@ -155,7 +183,10 @@ impl Stage for LayerDamping {
         let d = &mut world.disks;
         let gain = 1.0 - (-self.alpha * dt).exp();
         let arrays = DiskArrays { vx: &mut d.vx, vy: &mut d.vy, x: &mut d.x, y: &mut d.y };
-        let fastest2 = damp_span(&self.disks, &self.sigma, &mut self.last, &mut self.w, arrays, 0, [dt, gain]);
+        let field = self.free_field.as_ref().map(|f| f.lock().expect("the layer's free field"));
+        let v_ff = field.as_ref().map(|f| f.velocity.as_slice());
+        let layer = LayerSpan { disks: &self.disks, sigma: &self.sigma, v_ff };
+        let fastest2 = damp_span(layer, &mut self.last, &mut self.w, arrays, 0, [dt, gain]);
         // The neighbour grid's bound on how far a disk went: these moved
         // by their damped velocity, which the update did not count.
         world.travel += dt * fastest2.sqrt();
@@ -171,40 +202,68 @@ struct DiskArrays<'a> {
     y: &'a mut [f64],
 }
 
-/// The damping of `disks` (ascending), halves in parallel down to a few
+/// The layer disks [`damp_span`] damps (ascending), their `sigma` and
+/// (closed by the free field) their free field's velocity.
+#[derive(Clone, Copy)]
+struct LayerSpan<'a> {
+    disks: &'a [u32],
+    sigma: &'a [f64],
+    v_ff: Option<&'a [[f64; 2]]>,
+}
+
+impl<'a> LayerSpan<'a> {
+    fn split_at(self, mid: usize) -> (Self, Self) {
+        let (d0, d1) = self.disks.split_at(mid);
+        let (s0, s1) = self.sigma.split_at(mid);
+        let (f0, f1) = match self.v_ff {
+            Some(f) => {
+                let (f0, f1) = f.split_at(mid);
+                (Some(f0), Some(f1))
+            }
+            None => (None, None),
+        };
+        (LayerSpan { disks: d0, sigma: s0, v_ff: f0 }, LayerSpan { disks: d1, sigma: s1, v_ff: f1 })
+    }
+}
+
+/// The damping of `layer`'s disks, halves in parallel down to a few
 /// thousand disks; returns their largest damped `|v|^2` (the same bits on
 /// any thread count). `[dt, gain]`: the step and `w`'s gain over it.
-fn damp_span(
-    disks: &[u32],
-    sigma: &[f64],
-    last: &mut [[f64; 2]],
-    w: &mut [[f64; 2]],
-    arrays: DiskArrays,
-    base: usize,
-    [dt, gain]: [f64; 2],
-) -> f64 {
-    if disks.len() > SERIAL_SPAN {
-        let mid = disks.len() / 2;
-        let cut = disks[mid] as usize - base;
+fn damp_span(layer: LayerSpan, last: &mut [[f64; 2]], w: &mut [[f64; 2]], arrays: DiskArrays, base: usize, [dt, gain]: [f64; 2]) -> f64 {
+    if layer.disks.len() > SERIAL_SPAN {
+        let mid = layer.disks.len() / 2;
+        let cut = layer.disks[mid] as usize - base;
         let DiskArrays { vx, vy, x, y } = arrays;
         let ((vx0, vx1), (vy0, vy1), (x0, x1), (y0, y1)) =
             (vx.split_at_mut(cut), vy.split_at_mut(cut), x.split_at_mut(cut), y.split_at_mut(cut));
         let ((l0, l1), (w0, w1)) = (last.split_at_mut(mid), w.split_at_mut(mid));
+        let (first, second) = layer.split_at(mid);
         let (a, b) = rayon::join(
-            || damp_span(&disks[..mid], &sigma[..mid], l0, w0, DiskArrays { vx: vx0, vy: vy0, x: x0, y: y0 }, base, [dt, gain]),
-            || damp_span(&disks[mid..], &sigma[mid..], l1, w1, DiskArrays { vx: vx1, vy: vy1, x: x1, y: y1 }, base + cut, [dt, gain]),
+            || damp_span(first, l0, w0, DiskArrays { vx: vx0, vy: vy0, x: x0, y: y0 }, base, [dt, gain]),
+            || damp_span(second, l1, w1, DiskArrays { vx: vx1, vy: vy1, x: x1, y: y1 }, base + cut, [dt, gain]),
         );
         return a.max(b);
     }
     let DiskArrays { vx, vy, x, y } = arrays;
     let mut fastest2 = 0.0f64;
-    for (((&k, &sigma), last), w) in disks.iter().zip(sigma).zip(last).zip(w) {
+    for (n_disk, (((&k, &sigma), last), w)) in layer.disks.iter().zip(layer.sigma).zip(last).zip(w).enumerate() {
         let k = k as usize - base;
         let a = 0.5 * sigma * dt;
         for (n, (v, x)) in [(&mut vx[k], &mut x[k]), (&mut vy[k], &mut y[k])].into_iter().enumerate() {
-            w[n] += gain * (last[n] - w[n]);
             let kick = *v - last[n];
-            let damped = ((1.0 - a) * last[n] + kick + dt * sigma * w[n]) / (1.0 + a);
+            let damped = match layer.v_ff {
+                None => {
+                    w[n] += gain * (last[n] - w[n]);
+                    ((1.0 - a) * last[n] + kick + dt * sigma * w[n]) / (1.0 + a)
+                }
+                Some(v_ff) => {
+                    // The dashpot on the scattered velocity `v - v_ff`
+                    // (`w` low-passes it with a shift).
+                    let v_ff = v_ff[n_disk][n];
+                    w[n] += gain * (last[n] - v_ff - w[n]);
+                    ((1.0 - a) * last[n] + kick + dt * sigma * (v_ff + w[n])) / (1.0 + a)
+                }
+            };
             *x += dt * (damped - *v);
             *v = damped;
             last[n] = damped;
@@ -229,6 +288,10 @@ pub struct LayerRelaxation {
     /// Per bond, `[keep, kept, late]` for the time step `rates_for` (its bits).
     rates: Vec<[f64; 3]>,
     rates_for: u64,
+    /// `closure = free_field`: per bond, the free field's part of its
+    /// change, which the relaxation leaves alone (bonds no column bond
+    /// repeats are not relaxed).
+    free_field: Option<SharedFreeField>,
 }
 
 /// Where [`LayerRelaxation::start`] keeps each value.
@@ -302,18 +365,27 @@ impl Stage for LayerRelaxation {
         }
         // Each bond on its own, in parallel over ranges of bonds (the same
         // bits on any thread count).
-        relax_span(&self.bonds, &mut self.start, &self.rates, reference, state, 0, &overlap);
+        let field = self.free_field.as_ref().map(|f| f.lock().expect("the layer's free field"));
+        let ff = field.as_ref().map(|f| (f.bond_change.as_slice(), f.column_bond.as_slice()));
+        relax_span(&self.bonds, &mut self.start, &self.rates, ff, reference, state, 0, &overlap);
         Ok(())
     }
 }
 
+/// Per column bond, the free field's change (stretch, shear force,
+/// moment; and this step's part of each), and per layer bond the column
+/// bond repeating it (or [`NO_BOND`]) and its moment's sign.
+type BondFreeField<'a> = Option<(&'a [[f64; 6]], &'a [(u32, f64)])>;
+
 /// The relaxation of `bonds` (ascending), whose values `reference` and
 /// `state` hold from bond `base` on: halves in parallel down to a few
 /// thousand bonds, each half with its own part of the arrays.
+#[allow(clippy::too_many_arguments)]
 fn relax_span(
     bonds: &[(u32, f64)],
     at: &mut [[f64; 9]],
     rates: &[[f64; 3]],
+    ff: BondFreeField,
     reference: &mut [f64],
     state: &mut [[f64; 2]],
     base: usize,
@@ -325,25 +397,55 @@ fn relax_span(
         let (r0, r1) = reference.split_at_mut(cut);
         let (s0, s1) = state.split_at_mut(cut);
         let (a0, a1) = at.split_at_mut(mid);
+        let (f0, f1) = match ff {
+            Some((change, repeats)) => {
+                let (p0, p1) = repeats.split_at(mid);
+                (Some((change, p0)), Some((change, p1)))
+            }
+            None => (None, None),
+        };
         rayon::join(
-            || relax_span(&bonds[..mid], a0, &rates[..mid], r0, s0, base, overlap),
-            || relax_span(&bonds[mid..], a1, &rates[mid..], r1, s1, base + cut, overlap),
+            || relax_span(&bonds[..mid], a0, &rates[..mid], f0, r0, s0, base, overlap),
+            || relax_span(&bonds[mid..], a1, &rates[mid..], f1, r1, s1, base + cut, overlap),
         );
         return;
     }
-    for ((at, &(b, _)), &[keep, kept, late]) in at.iter_mut().zip(bonds).zip(rates) {
+    for (n_bond, ((at, &(b, _)), &[keep, kept, late])) in at.iter_mut().zip(bonds).zip(rates).enumerate() {
         let (b, local) = (b as usize, b as usize - base);
         let o = overlap(b);
-        let target = at[START] + kept * (o - at[OVERLAP]);
-        let stretch = target + (o - reference[local] - target) * keep + late * (o - at[OVERLAP_LAST]);
+        let st = &mut state[local];
+        let Some((change, repeats)) = ff else {
+            let target = at[START] + kept * (o - at[OVERLAP]);
+            let stretch = target + (o - reference[local] - target) * keep + late * (o - at[OVERLAP_LAST]);
+            reference[local] = o - stretch;
+            at[OVERLAP_LAST] = o;
+            for n in 0..2 {
+                let step = st[n] - at[LAST + n];
+                at[ELASTIC + n] += step;
+                let target = at[START + 1 + n] + kept * (at[ELASTIC + n] - at[START + 1 + n]);
+                st[n] = target + (st[n] - target) * keep + late * step;
+                at[LAST + n] = st[n];
+            }
+            continue;
+        };
+        let (column_bond, sign) = repeats[n_bond];
+        if column_bond == NO_BOND {
+            continue;
+        }
+        // The scattered part (the change less the free field's) relaxes as
+        // the whole change does without a free field.
+        let c = &change[column_bond as usize];
+        let f = [c[0], c[1], sign * c[2], c[3], c[4], sign * c[5]];
+        let target = at[START] + f[0] + kept * (o - at[OVERLAP] - f[0]);
+        let stretch = target + (o - reference[local] - target) * keep + late * (o - at[OVERLAP_LAST] - f[3]);
         reference[local] = o - stretch;
         at[OVERLAP_LAST] = o;
-        let st = &mut state[local];
         for n in 0..2 {
             let step = st[n] - at[LAST + n];
             at[ELASTIC + n] += step;
-            let target = at[START + 1 + n] + kept * (at[ELASTIC + n] - at[START + 1 + n]);
-            st[n] = target + (st[n] - target) * keep + late * step;
+            let start = at[START + 1 + n];
+            let target = start + f[1 + n] + kept * (at[ELASTIC + n] - start - f[1 + n]);
+            st[n] = target + (st[n] - target) * keep + late * (step - f[4 + n]);
             at[LAST + n] = st[n];
         }
     }

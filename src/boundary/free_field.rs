@@ -29,6 +29,7 @@ use crate::model::World;
 use crate::plan::{Context, Plan, Stage, StepError};
 use crate::scene::{Boundary, Pattern, Scene, Side, TimeStep};
 
+use super::column_coupling::{Bands, LayerCoupling, LayerRequest};
 use super::dashpots::ViscousBoundary;
 
 /// One free-field side: the model's boundary disks and where the column
@@ -41,11 +42,8 @@ struct SideCoupling {
     /// Dashpot coefficients along x and y, per disk (as the side's viscous dashpots).
     cx: Vec<f64>,
     cy: Vec<f64>,
-    /// Column disks in each disk's height band: `band[band_start[n]..band_start[n + 1]]`,
-    /// with their mass shares.
-    band_start: Vec<u32>,
-    band: Vec<u32>,
-    share: Vec<f64>,
+    /// Column disks in each disk's height band.
+    bands: Bands,
     /// Per disk: the band's velocity before the column's step, and the seam force (x, y, torque).
     v_before: Vec<[f64; 2]>,
     force: Vec<[f64; 3]>,
@@ -61,24 +59,9 @@ impl SideCoupling {
         model.sort_by(|&a, &c| w.disks.y[a as usize].total_cmp(&w.disks.y[c as usize]).then(a.cmp(&c)));
         let height: Vec<f64> = model.iter().map(|&k| w.disks.y[k as usize]).collect();
         let vb = ViscousBoundary::new(b, model.clone(), w);
-        let c = &column.disks;
-        let (mut band_start, mut band, mut share) = (vec![0u32], Vec::new(), Vec::new());
+        let mut bands = Bands::default();
         for &k in &model {
-            let (y, r) = (w.disks.y[k as usize], w.disks.r[k as usize]);
-            let mut members: Vec<usize> = (0..c.len()).filter(|&t| (c.y[t] - y).abs() < r).collect();
-            if members.is_empty() {
-                // A band thinner than the column's disks: the nearest one.
-                members = (0..c.len()).min_by(|&a, &t| (c.y[a] - y).abs().total_cmp(&(c.y[t] - y).abs())).into_iter().collect();
-            }
-            let mass: f64 = members.iter().map(|&t| c.mass[t]).sum();
-            if members.is_empty() || mass <= 0.0 {
-                return Err(format!("the free-field column has no disk at height {y:.4}"));
-            }
-            for t in members {
-                band.push(t as u32);
-                share.push(c.mass[t] / mass);
-            }
-            band_start.push(band.len() as u32);
+            bands.push_band(w.disks.y[k as usize], w.disks.r[k as usize], &column.disks)?;
         }
         let n = model.len();
         Ok(SideCoupling {
@@ -87,22 +70,11 @@ impl SideCoupling {
             height,
             cx: vb.cx,
             cy: vb.cy,
-            band_start,
-            band,
-            share,
+            bands,
             v_before: vec![[0.0; 2]; n],
             force: vec![[0.0; 3]; n],
             at_rest: vec![[0.0; 3]; n],
         })
-    }
-
-    /// The band's mass-weighted velocity of boundary disk `n`.
-    fn band_velocity(&self, n: usize, d: &crate::model::Disks) -> [f64; 2] {
-        let (a, b) = (self.band_start[n] as usize, self.band_start[n + 1] as usize);
-        self.band[a..b]
-            .iter()
-            .zip(&self.share[a..b])
-            .fold([0.0; 2], |v, (&t, &s)| [v[0] + s * d.vx[t as usize], v[1] + s * d.vy[t as usize]])
     }
 
     /// The boundary disk nearest height `y` (lowest index on ties).
@@ -131,6 +103,9 @@ pub struct FreeFieldColumn {
     bonds: usize,
     /// The model disks the column's forces go to (both sides').
     forced: Vec<u32>,
+    /// Absorbing layers closed by the free field: the column's motion at
+    /// their disks and bonds.
+    layers: Vec<LayerCoupling>,
 }
 
 /// Width of the column: one repeat of the pack at its left edge.
@@ -192,12 +167,23 @@ pub fn column_stage(
     scene: &Scene,
     w: &World,
     sides: &[(Boundary, Vec<u32>)],
+    layers: &[LayerRequest],
     compile_column: &ColumnCompiler,
 ) -> Result<Option<(FreeFieldColumn, f64)>, Diag> {
     let Some((first, _)) = sides.first() else { return Ok(None) };
     let (column, limit) = compile_column(&column_scene(scene))
         .map_err(|d| Diag::at(first.span, format!("the free-field column cannot be built: {}", d.message)))?;
-    Ok(Some((FreeFieldColumn::new(w, sides, column)?, limit)))
+    let mut stage = FreeFieldColumn::new(w, sides, column)?;
+    // Where the model's repeats start along x: a pbrick pack's tiling
+    // origin; a lattice's first column, at the (extended) box's edge, as
+    // the column's.
+    let pack = &scene.packs[0];
+    let tiling = if pack.pattern == Pattern::A { pack.region[0] } else { pack.origin[0] };
+    for l in layers {
+        let coupling = LayerCoupling::new(l, w, &stage.column, tiling).map_err(|m| Diag::at(first.span, m))?;
+        stage.layers.push(coupling);
+    }
+    Ok(Some((stage, limit)))
 }
 
 /// The column's compiled model, as the compiler hands it to the column.
@@ -234,6 +220,7 @@ impl FreeFieldColumn {
             ctx: Context::new(None),
             forced: couplings.iter().flat_map(|s| s.model.iter().copied()).collect(),
             sides: couplings,
+            layers: Vec::new(),
         };
         // The column's contact forces are those of its last force
         // evaluation (zero from rest without gravity; its static state with).
@@ -290,14 +277,18 @@ impl Stage for FreeFieldColumn {
     fn detail(&self) -> String {
         let sides: Vec<String> = self.sides.iter().map(|s| format!("{} ({} disks)", s.side.name(), s.model.len())).collect();
         let stages: Vec<String> = self.plan.stages.iter().map(|s| s.name()).collect();
-        format!(
+        let mut s = format!(
             "periodic column {:.4} m wide, {} disks, {} bonds, one step per step [{}]; on {}: c v_ff + the column's force across its seam",
             self.width,
             self.column.disks.len(),
             self.bonds,
             stages.join(", "),
             sides.join(", ")
-        )
+        );
+        for l in &self.layers {
+            s += &format!("; the free field of {}", l.describe());
+        }
+        s
     }
     /// Its forces depend on the column alone (and the time), never on the
     /// model's state: the model's step can fuse its gather and update.
@@ -308,10 +299,17 @@ impl Stage for FreeFieldColumn {
     fn save(&self, w: &mut StateWriter) {
         self.column.save_state(w);
         self.plan.save_state(w);
+        for l in &self.layers {
+            l.save(w);
+        }
     }
     fn restore(&mut self, r: &mut StateReader) -> StateResult<()> {
         self.column.restore_state(r).map_err(|e| format!("the free-field column: {e}"))?;
-        self.plan.restore_state(r).map_err(|e| format!("the free-field column: {e}"))
+        self.plan.restore_state(r).map_err(|e| format!("the free-field column: {e}"))?;
+        for l in &mut self.layers {
+            l.restore(r).map_err(|e| format!("the free-field column's layer: {e}"))?;
+        }
+        Ok(())
     }
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
         self.column.dt = w.dt;
@@ -319,18 +317,24 @@ impl Stage for FreeFieldColumn {
         self.column.step = w.step;
         for s in &mut self.sides {
             for n in 0..s.model.len() {
-                s.v_before[n] = s.band_velocity(n, &self.column.disks);
+                s.v_before[n] = s.bands.velocity(n, &self.column.disks);
             }
+        }
+        for l in &mut self.layers {
+            l.before_step(&self.column.disks);
         }
         self.plan
             .step(&mut self.column, &mut self.ctx)
             .map_err(|e| StepError { message: format!("in the free-field column: {}", e.message), bad_input: e.bad_input })?;
         // The column's contact forces are those of the step just taken (at t).
         self.gather_seam_forces();
+        for l in &mut self.layers {
+            l.after_step(&self.column);
+        }
         for s in &self.sides {
             for n in 0..s.model.len() {
                 let m = s.model[n] as usize;
-                let v = s.band_velocity(n, &self.column.disks);
+                let v = s.bands.velocity(n, &self.column.disks);
                 let v_ff = [0.5 * (s.v_before[n][0] + v[0]), 0.5 * (s.v_before[n][1] + v[1])];
                 let (f, r) = (s.force[n], s.at_rest[n]);
                 w.disks.fx[m] += (f[0] - r[0]) + s.cx[n] * v_ff[0];

@@ -3,6 +3,7 @@
 //! into zero inverse masses and `free` is no stage at all.
 
 pub mod absorbing_layer;
+pub mod column_coupling;
 pub mod dashpots;
 pub mod fixed;
 pub mod free_field;

@@ -1,6 +1,7 @@
 //! What the scene's boundaries add to the plan, as each kind's module
 //! fills it in (`sides::add_side`) and the compiler places it.
 
+use super::column_coupling::LayerRequest;
 use super::dashpots::ViscousBoundary;
 use crate::plan::Stage;
 use crate::scene::Boundary;
@@ -27,4 +28,7 @@ pub struct BoundaryStages {
     /// The free-field sides: one column serves them all, built when every
     /// side is in ([`super::free_field::column_stage`]).
     pub free_field: Vec<(Boundary, Vec<u32>)>,
+    /// Absorbing layers closed by the free field: the column gives them
+    /// their free field.
+    pub free_field_layers: Vec<LayerRequest>,
 }

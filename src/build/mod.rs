@@ -91,16 +91,16 @@ fn layout(pack: &Pack) -> PackDisks {
     }
     let region = out.region;
     let [x0, y0, x1, y1] = region;
-    let rows = if pack.pattern == Pattern::C { rows::rows(pack, region) } else { Vec::new() };
+    // Tiles from the pack's origin (along a periodic axis, the box's
+    // corner: the period is whole bricks from there), covering the box.
+    let origin = [0, 1].map(|a| if pack.periodic[a] { region[a] } else { pack.origin[a] });
+    let rows = if pack.pattern == Pattern::C { rows::rows(pack, region, [origin[0], b.width]) } else { Vec::new() };
     // Interior disks fill up to the rows: any disk that overlaps no row disk
     // and lies inward of each row's centre line stays, so the random
     // interior meets the row closely (bonds need near neighbours).
     let keep = |x: f64, y: f64, r: f64| -> bool {
         x >= x0 && x < x1 && y >= y0 && y < y1 && rows.iter().all(|row| row.inward(x, y, region) && !row.overlaps(x, y, r))
     };
-    // Tiles from the pack's origin (along a periodic axis, the box's
-    // corner: the period is whole bricks from there), covering the box.
-    let origin = [0, 1].map(|a| if pack.periodic[a] { region[a] } else { pack.origin[a] });
     let first = [((x0 - origin[0]) / b.width).floor(), ((y0 - origin[1]) / b.height).floor()];
     let nx = ((x1 - origin[0]) / b.width).ceil() - first[0];
     let ny = ((y1 - origin[1]) / b.height).ceil() - first[1];

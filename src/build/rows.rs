@@ -63,23 +63,47 @@ impl Row {
             Side::Top => y <= y1 - self.radius,
         }
     }
+
+    /// A bottom or top row in whole steps from the tiling's origin `ox`, a
+    /// whole number of steps to a brick `brick` wide: the disks whose
+    /// places lie within `x0..x1` (a non-periodic side may end in a gap
+    /// under a step, where the box is not whole steps from the origin).
+    fn tiled(side: Side, [x0, x1]: [f64; 2], y: f64, radius: f64, ox: f64, brick: f64) -> Row {
+        let per_brick = (brick / (2.0 * radius)).round().max(1.0);
+        let step = brick / per_brick;
+        let slack = 1e-9 * step;
+        let first = ((x0 - ox - slack) / step).ceil();
+        let end = ((x1 - ox + slack) / step).floor();
+        let n = (end - first).max(0.0) as usize;
+        let radius = 0.5 * step;
+        let inward = -side.normal()[1];
+        Row { side, from: [ox + first * step, y + radius * inward], dir: [1.0, 0.0], step, n, radius }
+    }
 }
 
 /// The rows of a Pattern C pack filling `region` (its box, or its whole
-/// bricks along a periodic axis).
-pub fn rows(pack: &Pack, region: [f64; 4]) -> Vec<Row> {
+/// bricks along a periodic axis); `[ox, brick]`: where its tiling starts
+/// along x, and the brick's width.
+pub fn rows(pack: &Pack, region: [f64; 4], [ox, brick]: [f64; 2]) -> Vec<Row> {
     let [x0, y0, x1, y1] = region;
     let rr = pack.row_radius;
     let has = |s: Side| pack.rows.contains(&s);
+    let along = |side: Side, y: f64| {
+        if pack.tiled_rows {
+            Row::tiled(side, [x0, x1], y, rr, ox, brick)
+        } else {
+            Row::new(side, [x0, y], [x1, y], rr)
+        }
+    };
     let mut out = Vec::new();
     let (mut yb, mut yt) = (y0, y1);
     if has(Side::Bottom) {
-        let row = Row::new(Side::Bottom, [x0, y0], [x1, y0], rr);
+        let row = along(Side::Bottom, y0);
         yb = y0 + 2.0 * row.radius;
         out.push(row);
     }
     if has(Side::Top) {
-        let row = Row::new(Side::Top, [x0, y1], [x1, y1], rr);
+        let row = along(Side::Top, y1);
         yt = y1 - 2.0 * row.radius;
         out.push(row);
     }

@@ -62,7 +62,8 @@ pub fn reference_scene(scene: &Scene, side: Side) -> Result<Scene, Diag> {
         .ok_or_else(|| Diag::bare(format!("the scene has no boundary on the {} side", side.name())))?;
     let cp = s.boundaries[k].cp;
     let reach = 0.5 * cp * s.run.duration * 1.05;
-    s.boundaries[k].layer = Some(AbsorbingLayer { width: reach, inner: f64::NAN, damping_max: 0.0, power: 1.0, shift: 0.0, springs: None });
+    s.boundaries[k].layer =
+        Some(AbsorbingLayer { width: reach, inner: f64::NAN, damping_max: 0.0, power: 1.0, shift: 0.0, springs: None, free_field: false });
     let (mut only, mut packs) = (vec![s.boundaries[k].clone()], s.packs.clone());
     crate::lang::extend_packs(&mut packs, &mut only)?;
     s.packs = packs;

@@ -176,7 +176,7 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
         }
         Ok((ColumnModel { world: c.world, plan: c.plan, statics_ran }, c.dt_limit))
     };
-    let column = column_stage(scene, &world, &sides.free_field, &compile_column)?;
+    let column = column_stage(scene, &world, &sides.free_field, &sides.free_field_layers, &compile_column)?;
     let BoundaryStages { mut held, mut dashpots, forces, velocities, after_positions, stiffness: boundary_stiffness, notes, .. } = sides;
     plan.folded.extend(notes);
     for w in &scene.waves {

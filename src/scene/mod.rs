@@ -157,6 +157,10 @@ pub struct Pack {
     pub origin: [f64; 2],
     pub rows: Vec<Side>,
     pub row_radius: f64,
+    /// Bottom and top rows laid in whole steps from the tiling's origin, a
+    /// whole number of row disks to a brick (`tiled_rows = true`): the same
+    /// row disks in every pack of the same tiling, however wide.
+    pub tiled_rows: bool,
     pub holes: Vec<Hole>,
     /// Periodic along x, y: the model repeats with the pack's period.
     pub periodic: [bool; 2],
@@ -361,6 +365,10 @@ pub struct AbsorbingLayer {
     /// distance to the region of interest's edge (the springs stand `width`
     /// further out).
     pub springs: Option<BoundarySpring>,
+    /// `closure = free_field`: the layer damps the scattered field only
+    /// (the motion less the free-field column's, disk for disk where the
+    /// layer's pack repeats the column's), and a free-field side closes it.
+    pub free_field: bool,
 }
 
 impl AbsorbingLayer {

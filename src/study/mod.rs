@@ -43,6 +43,9 @@ pub enum Bound {
     /// A layer one wavelength wide with a shift, closed by springs (Lamb,
     /// in the scene cases: `lamb.dem`'s default).
     ShiftedLayer,
+    /// A layer on the scattered field, closed by free-field sides (the
+    /// tunnel, in the scene cases: `tunnel.dem`'s default, width / 5).
+    FreeFieldLayer,
 }
 
 impl Bound {
@@ -61,11 +64,12 @@ impl Bound {
             Bound::Layer(_) => "absorbing layer",
             Bound::FreeField => "free-field",
             Bound::ShiftedLayer => "absorbing layer 1 wl, shifted, spring-closed",
+            Bound::FreeFieldLayer => "absorbing layer on the scattered field, free-field-closed",
         }
     }
     /// Whether the plane-wave column (its base an input boundary) takes it.
     pub fn for_plane(self) -> bool {
-        !matches!(self, Bound::ReflectionCalibrated | Bound::Layer(_) | Bound::FreeField | Bound::ShiftedLayer)
+        !matches!(self, Bound::ReflectionCalibrated | Bound::Layer(_) | Bound::FreeField | Bound::ShiftedLayer | Bound::FreeFieldLayer)
     }
 }
 

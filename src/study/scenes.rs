@@ -87,9 +87,10 @@ fn cases(quick: bool) -> Vec<Case> {
             disks_per_wavelength: 650.0 * tunnel_t,
             sets: if quick { sets(&["width=60", "height=60", "tunnel_r=5", "T=0.05", "duration=0.15"]) } else { Vec::new() },
             kinds: vec![
-                (Bound::FreeField, Vec::new()),
+                (Bound::FreeField, sets(&["sides=free_field"])),
                 (Bound::Viscous, sets(&["sides=viscous"])),
-                (Bound::Layer(2), vec!["sides=absorbing_layer".to_string(), format!("layer={}", 650.0 * tunnel_t)]),
+                (Bound::Layer(2), vec!["closure=viscous".to_string(), format!("layer={}", 650.0 * tunnel_t)]),
+                (Bound::FreeFieldLayer, Vec::new()),
             ],
             monitors: ["P1", "P2", "free_surface"].iter().map(|m| (m.to_string(), &["vx"][..])).collect(),
         },

@@ -27,6 +27,7 @@ const BLOCK_FIELDS_PACK: &[&str] = &[
     "origin",
     "rows",
     "row_radius",
+    "tiled_rows",
     "holes",
     "periodic",
     "bonds",
@@ -153,7 +154,7 @@ impl Checker {
             r_min = radius;
             lambda = 1.0;
             seed = 0;
-            for k in ["r_min", "lambda", "seed", "brick", "origin", "rows", "row_radius"] {
+            for k in ["r_min", "lambda", "seed", "brick", "origin", "rows", "row_radius", "tiled_rows"] {
                 if f.has(k) {
                     // Let a scene keep its Pattern B/C params when switched to A.
                     let _ = f.value(k)?;
@@ -240,6 +241,7 @@ impl Checker {
                 ),
             ));
         }
+        let tiled_rows = f.boolean("tiled_rows", false)?;
         let mut holes = Vec::new();
         if let Some(vs) = f.list("holes")? {
             for v in vs {
@@ -303,6 +305,7 @@ impl Checker {
                 origin,
                 rows,
                 row_radius,
+                tiled_rows,
                 holes,
                 periodic,
                 bonds,
@@ -477,7 +480,7 @@ impl Checker {
         let g = f.positive("G", Dim::PRESSURE, Some(mat.e_c / 2.0), false)?; // E = E_c, nu = 0
         let alpha_n = f.positive("alpha_n", Dim::NONE, Some(2.0), true)?;
         let alpha_s = f.positive("alpha_s", Dim::NONE, Some(1.0), true)?;
-        let (mut layer, closed_by_springs) = super::layer::read_fields(&mut f, kind == BoundaryKind::AbsorbingLayer, cp, b.span)?;
+        let (mut layer, closed_by_springs) = super::layer::read_fields(&mut f, side, kind == BoundaryKind::AbsorbingLayer, cp, b.span)?;
         let mut spring = if kind == BoundaryKind::ViscousSpring || closed_by_springs {
             let distance = f.positive("L", Dim::LENGTH, None, false)?;
             Some(BoundarySpring { alpha_n, alpha_s, distance, shear_modulus: g })

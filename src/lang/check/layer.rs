@@ -20,8 +20,9 @@ pub const DEFAULT_POWER: f64 = 2.0;
 /// unless the kind is `absorbing_layer` (the fields are read and ignored on
 /// the other kinds, so `--set` can switch a scene's boundary kind). The
 /// flag: `closure = viscous_spring` (the caller reads the springs' fields).
+/// `closure = free_field` is for a left or right side.
 /// `inner` is set when the packs are extended ([`extend_packs`]).
-pub fn read_fields(f: &mut Fields, is_layer: bool, cp: f64, span: Span) -> Result<(Option<AbsorbingLayer>, bool), Diag> {
+pub fn read_fields(f: &mut Fields, side: Side, is_layer: bool, cp: f64, span: Span) -> Result<(Option<AbsorbingLayer>, bool), Diag> {
     if !is_layer {
         for k in LAYER_FIELDS {
             let _ = f.value(k)?;
@@ -43,11 +44,24 @@ pub fn read_fields(f: &mut Fields, is_layer: bool, cp: f64, span: Span) -> Resul
     }
     let damping_max = f.positive("damping_max", Dim::FREQUENCY, Some(DEFAULT_STRENGTH * cp / width), true)?;
     let shift = f.positive("shift", Dim::FREQUENCY, Some(0.0), true)?;
-    let springs = match f.value("closure")? {
-        Some(v) => keyword(&v, &["viscous", "viscous_spring"], "layer closure")? == "viscous_spring",
-        None => false,
+    let closure = match f.value("closure")? {
+        Some(v) => {
+            let closure = keyword(&v, &["viscous", "viscous_spring", "free_field"], "layer closure")?;
+            if closure == "free_field" && side.normal_axis() != 0 {
+                return Err(Diag::at(
+                    v.span,
+                    format!(
+                        "a layer closed by the free field is a left or right side (its free-field column is vertical), not the {} side",
+                        side.name()
+                    ),
+                ));
+            }
+            closure
+        }
+        None => "viscous".to_string(),
     };
-    Ok((Some(AbsorbingLayer { width, inner: f64::NAN, damping_max, power, shift, springs: None }), springs))
+    let free_field = closure == "free_field";
+    Ok((Some(AbsorbingLayer { width, inner: f64::NAN, damping_max, power, shift, springs: None, free_field }), closure == "viscous_spring"))
 }
 
 /// The fields only an absorbing layer reads.

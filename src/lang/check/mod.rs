@@ -438,7 +438,7 @@ impl Checker {
             }
             callbacks.push(cb);
         }
-        if let Some(ff) = boundaries.iter().find(|b| b.kind == BoundaryKind::FreeField) {
+        if let Some(ff) = boundaries.iter().find(|b| b.kind == BoundaryKind::FreeField || b.layer.as_ref().is_some_and(|l| l.free_field)) {
             // The column is the model's own pack cut to one repeat width.
             if packs.len() > 1 {
                 return Err(Diag::at(
