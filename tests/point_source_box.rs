@@ -77,3 +77,29 @@ fn the_reference_centre_is_the_same_pack() {
     assert_eq!(missing, 0, "{missing} of {} disks of the small box are not in the reference", s.len());
     assert!(w.len() > 8 * s.len(), "{} vs {}", w.len(), s.len());
 }
+
+#[test]
+fn a_beta_calibrated_on_the_true_reflection_at_one_angle_does_not_serve_the_ring() {
+    use common::script::{demwave, stderr};
+    // `demwave calibrate --criterion reflection` on ring0.vx, the right
+    // side's normal incidence (the reference: that side out of reach).
+    let dir = tmp_dir("box-calibrate");
+    let path = scene();
+    let args = ["calibrate", path.to_str().unwrap(), "--set", "half=15", "--set", "sides=viscous"];
+    let o = demwave(&[&args[..], &["--side", "right", "--monitor", "ring0.vx", "--criterion", "reflection"]].concat(), &dir);
+    let out = String::from_utf8_lossy(&o.stdout).to_string();
+    assert_eq!(o.status.code(), Some(0), "{out}{}", stderr(&o));
+    let beta: f64 = out
+        .lines()
+        .find_map(|l| l.strip_prefix("best: beta = ").and_then(|r| r.split_whitespace().next()).and_then(|b| b.parse().ok()))
+        .unwrap_or_else(|| panic!("no best beta in {out}"));
+    let reference = run_with(&scene(), &["half=15"], &["reference=true"]).recorder;
+    let measured = figure(&reference, &["sides=viscous"]);
+    let calibrated = figure(&reference, &["sides=viscous", &format!("beta={beta}")]);
+    eprintln!("calibrated beta {beta}: the ring {:.2} % against beta 1's {:.2} %", 100.0 * calibrated, 100.0 * measured);
+    // Measured: beta 1.61 (ring0.vx's reflection 24.0 % -> 21.9 %); the
+    // ring 45.5 % against 34.1 %: the beta best at one angle is worse at
+    // the others (at full size beta 0.50, 39.7 % against 31.8 %).
+    assert!((beta - 1.0).abs() > 0.1, "calibrated beta {beta}");
+    assert!(calibrated > measured, "calibrated {calibrated}, beta 1 {measured}");
+}
