@@ -184,7 +184,8 @@ fn a_killed_site_with_statics_free_field_and_callbacks_resumes_to_the_same_bytes
 }
 
 /// Viscous-spring sides (their start positions and the incident
-/// displacement) and absorbing layers (their bonds' start state).
+/// displacement) and absorbing layers (their bonds' start state; on the
+/// scattered field, the free-field column's too).
 #[test]
 fn killed_runs_with_springs_and_absorbing_layers_resume_to_the_same_bytes() {
     let dir = tmp_dir("checkpoint-layers");
@@ -202,6 +203,15 @@ fn killed_runs_with_springs_and_absorbing_layers_resume_to_the_same_bytes() {
     run_and_kill(&boxed, &sets, &[], &dir.join("box-cut"));
     resume(&dir.join("box-cut"), "2");
     assert_same_outputs(&dir.join("box-ref"), &dir.join("box-cut"));
+
+    // The tunnel's layers on the scattered field: the column's bonds'
+    // start and last values go with the column.
+    let tunnel = scene_copy(&dir, "scripts/paper/tunnel.dem", |t| t + "\ncheckpoint { every = 0.03 s }\n", &[]);
+    let sets = ["width=60", "height=60", "tunnel_r=5", "T=0.05", "duration=0.15"];
+    run_through(&tunnel, &sets, &dir.join("tunnel-ref"));
+    run_and_kill(&tunnel, &sets, &[], &dir.join("tunnel-cut"));
+    resume(&dir.join("tunnel-cut"), "1");
+    assert_same_outputs(&dir.join("tunnel-ref"), &dir.join("tunnel-cut"));
 }
 
 /// What cannot be resumed says why and exits 2.
