@@ -210,6 +210,7 @@ pub fn markdown(points: &[Point], broadband: &[(Bound, Vec<(f64, f64)>)], comman
             p.boundary.name()
         );
     }
+    scene_fronts(&mut s, points);
     let _ = writeln!(s, "\n## Broadband input (Ricker, f0 = 4 Hz): reflection against frequency\n");
     let mut header = String::from("| f (Hz) |");
     let mut rule = String::from("|---|");
@@ -228,6 +229,23 @@ pub fn markdown(points: &[Point], broadband: &[(Bound, Vec<(f64, f64)>)], comman
         }
     }
     s
+}
+
+/// Each verification scene's own Pareto front (its figure against wall
+/// time over its kinds): the global front is all bars, faster and more
+/// accurate than any scene.
+fn scene_fronts(s: &mut String, points: &[Point]) {
+    let _ = writeln!(
+        s,
+        "\n## Each scene's Pareto front (its figure against wall time)\n\n| case | wall s | figure | boundary |\n|---|---|---|---|"
+    );
+    for case in ["box", "lamb", "tunnel"] {
+        let scene: Vec<Point> = points.iter().filter(|p| p.case == case).cloned().collect();
+        for i in pareto(&scene) {
+            let p = &scene[i];
+            let _ = writeln!(s, "| {case} | {:.3} | {:.3e} | {} |", p.wall_seconds, p.reflection_ratio, p.boundary.name());
+        }
+    }
 }
 
 /// Writes study.csv, broadband.csv, the plots and the markdown report.
@@ -286,4 +304,44 @@ pub fn write_all(points: &[Point], broadband: &[(Bound, Vec<(f64, f64)>)], dir: 
         std::fs::create_dir_all(parent).map_err(|e| e.to_string())?;
     }
     crate::io::commit::write_atomic(doc, &markdown(points, broadband, command))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn point(case: &'static str, boundary: Bound, figure: f64, wall: f64) -> Point {
+        Point {
+            case,
+            pattern: "B",
+            lambda: 1.5,
+            disks_per_wavelength: 30.0,
+            safety: 0.8,
+            boundary,
+            beta: 1.0,
+            reflection_ratio: figure,
+            arrival_error: 0.0,
+            peak_error: 0.0,
+            wall_seconds: wall,
+            particle_steps: 0.0,
+        }
+    }
+
+    #[test]
+    fn each_scene_has_its_own_front_without_the_points_it_dominates() {
+        let points = [
+            point("bar", Bound::Viscous, 1e-4, 0.01),
+            point("box", Bound::Viscous, 0.3, 2.0),
+            point("box", Bound::Fixed, 1.8, 2.5),
+            point("box", Bound::Layer(2), 0.15, 3.5),
+            point("tunnel", Bound::FreeField, 0.025, 7.7),
+        ];
+        let mut s = String::new();
+        scene_fronts(&mut s, &points);
+        assert!(
+            s.contains("| box | 2.000 | 3.000e-1 | viscous beta=1 |") && s.contains("| box | 3.500 | 1.500e-1 | absorbing layer 1 wl |")
+        );
+        assert!(!s.contains("fixed"), "a dominated point: {s}");
+        assert!(s.contains("| tunnel | 7.700 |") && !s.contains("| bar"), "{s}");
+    }
 }
