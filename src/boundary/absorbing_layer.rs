@@ -251,19 +251,11 @@ fn damp_span(layer: LayerSpan, last: &mut [[f64; 2]], w: &mut [[f64; 2]], arrays
         let a = 0.5 * sigma * dt;
         for (n, (v, x)) in [(&mut vx[k], &mut x[k]), (&mut vy[k], &mut y[k])].into_iter().enumerate() {
             let kick = *v - last[n];
-            let damped = match layer.v_ff {
-                None => {
-                    w[n] += gain * (last[n] - w[n]);
-                    ((1.0 - a) * last[n] + kick + dt * sigma * w[n]) / (1.0 + a)
-                }
-                Some(v_ff) => {
-                    // The dashpot on the scattered velocity `v - v_ff`
-                    // (`w` low-passes it with a shift).
-                    let v_ff = v_ff[n_disk][n];
-                    w[n] += gain * (last[n] - v_ff - w[n]);
-                    ((1.0 - a) * last[n] + kick + dt * sigma * (v_ff + w[n])) / (1.0 + a)
-                }
-            };
+            // The dashpot on `v - v_ff` (the scattered velocity; without a
+            // free field, `v`), `w` low-passing it with a shift.
+            let v_ff = layer.v_ff.map_or(0.0, |f| f[n_disk][n]);
+            w[n] += gain * (last[n] - v_ff - w[n]);
+            let damped = ((1.0 - a) * last[n] + kick + dt * sigma * (v_ff + w[n])) / (1.0 + a);
             *x += dt * (damped - *v);
             *v = damped;
             last[n] = damped;
@@ -413,33 +405,24 @@ fn relax_span(
     for (n_bond, ((at, &(b, _)), &[keep, kept, late])) in at.iter_mut().zip(bonds).zip(rates).enumerate() {
         let (b, local) = (b as usize, b as usize - base);
         let o = overlap(b);
-        let st = &mut state[local];
-        let Some((change, repeats)) = ff else {
-            let target = at[START] + kept * (o - at[OVERLAP]);
-            let stretch = target + (o - reference[local] - target) * keep + late * (o - at[OVERLAP_LAST]);
-            reference[local] = o - stretch;
-            at[OVERLAP_LAST] = o;
-            for n in 0..2 {
-                let step = st[n] - at[LAST + n];
-                at[ELASTIC + n] += step;
-                let target = at[START + 1 + n] + kept * (at[ELASTIC + n] - at[START + 1 + n]);
-                st[n] = target + (st[n] - target) * keep + late * step;
-                at[LAST + n] = st[n];
+        // With a free field, only the scattered part (the change less the
+        // column bond's) relaxes; without, the whole change.
+        let f = match ff {
+            None => [0.0; 6],
+            Some((change, repeats)) => {
+                let (column_bond, sign) = repeats[n_bond];
+                if column_bond == NO_BOND {
+                    continue;
+                }
+                let c = &change[column_bond as usize];
+                [c[0], c[1], sign * c[2], c[3], c[4], sign * c[5]]
             }
-            continue;
         };
-        let (column_bond, sign) = repeats[n_bond];
-        if column_bond == NO_BOND {
-            continue;
-        }
-        // The scattered part (the change less the free field's) relaxes as
-        // the whole change does without a free field.
-        let c = &change[column_bond as usize];
-        let f = [c[0], c[1], sign * c[2], c[3], c[4], sign * c[5]];
         let target = at[START] + f[0] + kept * (o - at[OVERLAP] - f[0]);
         let stretch = target + (o - reference[local] - target) * keep + late * (o - at[OVERLAP_LAST] - f[3]);
         reference[local] = o - stretch;
         at[OVERLAP_LAST] = o;
+        let st = &mut state[local];
         for n in 0..2 {
             let step = st[n] - at[LAST + n];
             at[ELASTIC + n] += step;
