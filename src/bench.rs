@@ -425,7 +425,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
 /// (after one warm-up step), and the per-step seconds of each stage.
 pub fn stage_costs(path: &std::path::Path, sets: &[&str], steps: u64) -> Result<(f64, Vec<(String, f64)>), String> {
     let scene = crate::load_scene(path, sets)?;
-    let mut c = crate::compile(&scene).map_err(|d| d.render(&scene.path, &scene.text))?;
+    let mut c = crate::compile(&scene).map_err(|d| crate::lang::provenance::render(&scene, d))?;
     crate::plan::run::start(&mut c).map_err(|e| e.message)?;
     let seconds = timed_steps(&mut c, steps)?;
     let per = |x: f64| x / steps as f64;

@@ -267,7 +267,7 @@ fn load(args: &SceneArgs) -> Result<Scene, Failure> {
 }
 
 fn input_error(scene: &Scene, d: Diag) -> Failure {
-    Failure::Input(d.render(&scene.path, &scene.text))
+    Failure::Input(lang::provenance::render(scene, d))
 }
 
 fn set_threads(threads: Option<usize>) -> Result<(), Failure> {

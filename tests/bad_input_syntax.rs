@@ -242,3 +242,24 @@ fn set_errors_point_at_the_command_line_and_a_unit_given_there_is_named_at_its_u
         "  note: command line: its unit comes from this --set value\n       | --set mult=2 m\n       |            ^^^\n",
     ]);
 }
+
+#[test]
+fn a_value_set_on_the_command_line_is_named_where_it_fails_even_through_other_params() {
+    // Directly: a word param used as a field's value.
+    let text = format!("param kind = viscous\n{}", base_with("boundary right { kind = kind }\n"));
+    let c = Case::new("set-word-use", &text);
+    c.check(&["--set", "kind=typo"]).fails_with(&[
+        &c.within("{ kind = kind }", "kind }"),
+        "  note: command line: `kind` is set here\n       | --set kind=typo\n       |            ^^^^\n",
+    ]);
+    // Through a derived param: the error is at the box, which never
+    // names `height`.
+    let text = format!("param height = 2 m\nparam top = 2 * height\n{}", BASE.replace("(0, 0, 10, 2)", "(0, 0, 10, top)"));
+    let c = Case::new("set-derived-use", &text);
+    c.check(&["--set", "height=-1"]).fails_with(&[&c.at("(0, 0, 10, top)"), "`height` is set here\n       | --set height=-1\n"]);
+    // A param the failing place does not use is not named.
+    let c = Case::new("set-unrelated", &text.replace("param top = 2 * height", "param top = -2 m"));
+    let out = c.check(&["--set", "height=5"]);
+    assert!(!out.stderr().contains("is set here"), "{}", out.stderr());
+    out.fails_with(&["box must be"]);
+}

@@ -4,7 +4,7 @@
 //! the ring within the record.
 
 mod common;
-use common::ring::deviation;
+use common::ring::{deviation, deviation_over, RINGS};
 use common::*;
 
 fn scene() -> std::path::PathBuf {
@@ -65,6 +65,31 @@ fn at_60_diameters_per_wavelength_a_layer_one_wavelength_wide_is_within_2_percen
 }
 
 #[test]
+fn under_a_free_surface_three_sides_hold_the_rayleigh_wave_as_the_four_hold_the_body_waves() {
+    // `surface = true`: the source `half` deep under the ground's free
+    // surface, the layer on the other three sides, the reference widened
+    // sideways and downwards; the figure over the ring and the two
+    // surface monitors at x = -ring and ring, where the Rayleigh wave
+    // meets the sides. Measured: dashpots 34.8 % (at surface_left);
+    // layers 0.5 / 1 / 2 wavelengths 21.7 / 14.9 / 5.7 % (at
+    // surface_right), the ring alone 16.3 / 11.0 / 5.3 %.
+    let base = ["half=15", "surface=true"];
+    let monitors: Vec<String> = (0..RINGS).map(|m| format!("ring{m}")).chain(["surface_left".into(), "surface_right".into()]).collect();
+    let reference = run_with(&scene(), &base, &["reference=true"]).recorder;
+    let figure = |sets: &[&str]| {
+        let o = run_with(&scene(), &base, sets);
+        let (dev, at) = deviation_over(&o.recorder, &reference, &monitors);
+        eprintln!("surface, {sets:?}: {:.2} % at {} ({} disks)", 100.0 * dev, monitors[at], o.world.disks.len());
+        dev
+    };
+    let viscous = figure(&["sides=viscous"]);
+    let (half, one, two) = (figure(&["layer=0.5"]), figure(&["layer=1"]), figure(&["layer=2"]));
+    assert!((0.28..0.42).contains(&viscous), "dashpots {viscous}");
+    assert!(half < 0.25 && one < 0.17 && two < 0.07, "layers {half} {one} {two}");
+    assert!(one < 0.5 * viscous && two < 0.5 * one, "layers {one} {two} against the dashpots {viscous}");
+}
+
+#[test]
 fn the_reference_centre_is_the_same_pack() {
     // Disk for disk: every disk of the small box is in the wide one at the
     // same place (the tiling starts at the same origin).
@@ -76,6 +101,15 @@ fn the_reference_centre_is_the_same_pack() {
     let missing = (0..s.len()).filter(|&k| !in_wide.contains(&key(s.x[k], s.y[k]))).count();
     assert_eq!(missing, 0, "{missing} of {} disks of the small box are not in the reference", s.len());
     assert!(w.len() > 8 * s.len(), "{} vs {}", w.len(), s.len());
+    // Under a free surface the reference keeps the surface where it is.
+    let small = demwave::compile(&demwave::load_scene(&scene(), &["half=15", "sides=viscous", "surface=true"]).unwrap()).unwrap();
+    let wide = demwave::compile(&demwave::load_scene(&scene(), &["half=15", "reference=true", "surface=true"]).unwrap()).unwrap();
+    let (s, w) = (&small.world.disks, &wide.world.disks);
+    let in_wide: std::collections::HashSet<_> = (0..w.len()).map(|k| key(w.x[k], w.y[k])).collect();
+    let missing = (0..s.len()).filter(|&k| !in_wide.contains(&key(s.x[k], s.y[k]))).count();
+    assert_eq!(missing, 0, "{missing} of {} disks of the small box under a surface are not in the reference", s.len());
+    let top = |d: &demwave::model::Disks| (0..d.len()).map(|k| d.y[k] + d.r[k]).fold(f64::MIN, f64::max);
+    assert!((top(w) - top(s)).abs() < 1e-9, "the surface at {} in the reference, {} in the box", top(w), top(s));
 }
 
 #[test]

@@ -98,6 +98,16 @@ impl Diag {
         }
         self
     }
+    /// A command-line note on `--set name=value` (none when the error
+    /// already shows that argument).
+    pub fn with_set_note(mut self, name: &str, value: &str, note: String) -> Self {
+        let place = ArgPlace::set_value(name, value, note);
+        let places = self.command_line.get_or_insert_with(Default::default);
+        if !places.iter().any(|p| p.arg == place.arg) {
+            places.push(place);
+        }
+        self
+    }
     pub fn with_cause(mut self, span: Span, note: impl Into<String>) -> Self {
         self.causes.get_or_insert_with(Default::default).push((span, note.into()));
         self

@@ -6,6 +6,7 @@ pub mod diag;
 pub mod fields;
 pub mod limits;
 pub mod parser;
+pub mod provenance;
 pub mod units;
 pub mod value;
 

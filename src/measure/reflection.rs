@@ -41,10 +41,10 @@ impl ReflectionCalibration {
 fn run(scene: &Scene, monitor: &str) -> Result<(Vec<f64>, Vec<f64>, usize, f64), String> {
     let start = std::time::Instant::now();
     // The scenes here are resolved once, in `calibrate`: compiled as they are.
-    let mut compiled = crate::compile_unmeasured(scene).map_err(|d| d.render(&scene.path, &scene.text))?;
+    let mut compiled = crate::compile_unmeasured(scene).map_err(|d| crate::lang::provenance::render(scene, d))?;
     let o = crate::plan::run::run_compiled(scene, &mut compiled, &RunOptions { out: None, quiet: true, ..Default::default() }).map_err(
         |e| match e {
-            RunError::Input(d) => d.render(&scene.path, &scene.text),
+            RunError::Input(d) => crate::lang::provenance::render(scene, d),
             RunError::Failed(m) | RunError::Script(m) | RunError::Interrupted(m) => m,
         },
     )?;
@@ -88,8 +88,8 @@ pub fn calibrate(scene: &Scene, side: Side, monitor: &str, beta0: f64, runs: usi
         return Err(format!("the {} boundary is an input boundary: calibrate it with the peak criterion (its reference would need the wave brought in another way)", side.name()));
     }
     // The measured speeds once, for every run (the reference's too).
-    let (resolved, _) = super::resolve(scene).map_err(|d| d.render(&scene.path, &scene.text))?;
-    let reference = reference_scene(&resolved, side).map_err(|d| d.render(&scene.path, &scene.text))?;
+    let (resolved, _) = super::resolve(scene).map_err(|d| crate::lang::provenance::render(scene, d))?;
+    let reference = reference_scene(&resolved, side).map_err(|d| crate::lang::provenance::render(scene, d))?;
     let (t_ref, v_ref, reference_disks, reference_seconds) = run(&reference, monitor)?;
     let dt = t_ref.get(1).copied().unwrap_or(0.0) - t_ref.first().copied().unwrap_or(0.0);
     let peak = v_ref.iter().fold(0.0f64, |m, v| m.max(v.abs()));

@@ -151,8 +151,8 @@ pub fn resume(dir: &Path, opts: &RunOptions, compile: &dyn Fn(&Scene) -> Result<
     // As the run named it (its outputs say so).
     scene.path = cp.scene_path.clone();
     scene.limits.max_disks = cp.max_disks;
-    let mut c =
-        compile(&scene).map_err(|d| refused(format!("the checkpoint's scene no longer builds: {}", d.render(&scene.path, &scene.text))))?;
+    let mut c = compile(&scene)
+        .map_err(|d| refused(format!("the checkpoint's scene no longer builds: {}", crate::lang::provenance::render(&scene, d))))?;
     let mut recorder = new_recorder(&c);
     cp.restore(&mut c, &mut recorder, Some(dir)).map_err(refused)?;
     if !opts.quiet {

@@ -69,10 +69,10 @@ pub fn run_scene(h: &SceneHandle, out: Option<PathBuf>, make_engine: MakeEngine)
     let overrides: Vec<(String, String)> = h.sets.clone();
     let scene = crate::lang::load_with(&h.path, &overrides, &h.access).map_err(|(d, text)| d.render(&h.path.to_string_lossy(), &text))?;
     let opts = RunOptions { out: out.clone(), quiet: true, ..Default::default() };
-    let resolved = crate::measure::resolve(&scene).map(|(s, _)| s).map_err(|d| d.render(&scene.path, &scene.text))?;
+    let resolved = crate::measure::resolve(&scene).map(|(s, _)| s).map_err(|d| crate::lang::provenance::render(&scene, d))?;
     match crate::plan::run::run(&resolved, &opts, &super::callback_stages::ScriptCallbacks { make_engine }) {
         Ok(o) => Ok(RunHandle(Rc::new(RunData { recorder: o.recorder, summary: o.summary, out: out.map(|p| p.display().to_string()) }))),
-        Err(RunError::Input(d)) => Err(d.render(&scene.path, &scene.text).into()),
+        Err(RunError::Input(d)) => Err(crate::lang::provenance::render(&scene, d).into()),
         Err(RunError::Failed(m)) | Err(RunError::Script(m)) | Err(RunError::Interrupted(m)) => Err(m.into()),
     }
 }

@@ -48,9 +48,9 @@ impl WorldAccess for Session {
 
 fn build(path: &Path, sets: &[(String, String)], access: &ReadAccess, make_engine: MakeEngine) -> Fallible<SessionState> {
     let scene = crate::lang::load_with(path, sets, access).map_err(|(d, text)| d.render(&path.to_string_lossy(), &text))?;
-    let (scene, _) = crate::measure::resolve(&scene).map_err(|d| d.render(&scene.path, &scene.text))?;
-    let mut compiled =
-        compile(&scene, &super::callback_stages::ScriptCallbacks { make_engine }).map_err(|d| d.render(&scene.path, &scene.text))?;
+    let (scene, _) = crate::measure::resolve(&scene).map_err(|d| crate::lang::provenance::render(&scene, d))?;
+    let mut compiled = compile(&scene, &super::callback_stages::ScriptCallbacks { make_engine })
+        .map_err(|d| crate::lang::provenance::render(&scene, d))?;
     crate::plan::run::start(&mut compiled).map_err(|e| e.message)?;
     let recorder = crate::plan::run::new_recorder(&compiled);
     let mut ctx = Context::new(Some(recorder));

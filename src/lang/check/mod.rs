@@ -67,8 +67,9 @@ fn check_with(path: &str, text: &str, overrides: &Overrides, access: &ReadAccess
         text: text.to_string(),
         param_units: Vec::new(),
     };
-    let params = c.params(&statements, overrides).map_err(|d| d.place_overrides(overrides))?;
-    let mut scene = c.rest(&statements, params, text).map_err(|d| d.place_overrides(overrides))?;
+    let explain = |d: Diag| super::provenance::trace(d.place_overrides(overrides), text, overrides);
+    let params = c.params(&statements, overrides).map_err(explain)?;
+    let mut scene = c.rest(&statements, params, text).map_err(explain)?;
     scene.overrides = overrides.to_vec();
     Ok(scene)
 }
