@@ -165,3 +165,29 @@ fn bad_layer_fields_are_located_errors_and_a_huge_damping_holds_still() {
         assert_eq!(o.status.code(), Some(0), "{right}: {}", stderr(&o));
     }
 }
+
+#[test]
+fn a_layer_on_a_pack_with_no_bond_is_refused_and_says_what_to_take() {
+    use common::script::{demwave, stderr};
+    // The layer absorbs by relaxing bonds; on an unbonded pack it would be
+    // the mass-proportional damping alone (12-25 % on these bars).
+    let dir = common::tmp_dir("layer-unbonded");
+    let scene = |right: &str| {
+        format!(
+            "material rock {{ density = 2500 kg/m3  E_c = 1e9 Pa }}\n\
+             pack p {{ pattern = A  box = (0, 0, 20, 2)  radius = 0.25 }}\n\
+             wave pulse = raised_cosine(0.001, 0.02)\ndrive left {{ x = pulse }}\n\
+             boundary right {{ {right}  cp = 600 m/s  cs = 400 m/s  rho = 2500 kg/m3 }}\nmonitor m {{ at = (10, 1)  record = vx }}\nrun {{ duration = 0.02 }}\n"
+        )
+    };
+    let path = common::write_scene(&dir, "unbonded.dem", &scene("kind = absorbing_layer  width = 4 m"));
+    let o = demwave(&["check", path.to_str().unwrap()], &dir);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    for needle in ["unbonded.dem:5:1:", "absorbing layer right: none of its", "disks is bonded", "take `kind = viscous`"] {
+        assert!(err.contains(needle), "lacks `{needle}`: {err}");
+    }
+    let path = common::write_scene(&dir, "viscous.dem", &scene("kind = viscous"));
+    let o = demwave(&["check", path.to_str().unwrap()], &dir);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+}

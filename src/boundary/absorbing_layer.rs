@@ -32,7 +32,9 @@
 //!   (plus `alpha`) towards their values when the dynamic stage began
 //!   (plus `alpha / (alpha + sigma)` of their elastic change since): a
 //!   static state under gravity is kept. Unbonded contacts keep their
-//!   forces: the layer is for bonded packs.
+//!   forces: the layer is for bonded packs, and a layer none of whose
+//!   disks is bonded is refused (it would be the mass-proportional damping
+//!   alone, below).
 //!
 //! Closed by the free field (`closure = free_field`), both parts act on
 //! the scattered field only: the dashpot on `v - v_ff`, the bonds'
@@ -47,7 +49,7 @@
 use super::column_coupling::{LayerRequest, SharedFreeField, NO_BOND};
 use super::dashpots::ViscousBoundary;
 use super::viscous_spring::BoundarySprings;
-use crate::lang::diag::num;
+use crate::lang::diag::{num, Diag};
 use crate::model::contacts::BondValues;
 use crate::model::period::separation;
 use crate::model::state::{StateReader, StateResult, StateWriter};
@@ -57,8 +59,9 @@ use crate::scene::{AbsorbingLayer, Boundary, BoundarySpring, Side};
 
 /// An absorbing layer side: the closing dashpots (and springs) on the
 /// side's (outer) disks, and after the positions are updated the layer's
-/// dashpots `m sigma` and the relaxation of its bonds.
-pub fn add_side(spec: &Boundary, outer: Vec<u32>, w: &mut World, out: &mut super::stages::BoundaryStages) {
+/// dashpots `m sigma` and the relaxation of its bonds. Refused where the
+/// layer has disks but no bond.
+pub fn add_side(spec: &Boundary, outer: Vec<u32>, w: &mut World, out: &mut super::stages::BoundaryStages) -> Result<(), Diag> {
     let layer = spec.layer.as_ref().expect("an absorbing_layer boundary has its layer");
     let free_field = layer.free_field.then(SharedFreeField::default);
     if free_field.is_some() {
@@ -87,6 +90,17 @@ pub fn add_side(spec: &Boundary, outer: Vec<u32>, w: &mut World, out: &mut super
             (s > 0.0).then_some((b as u32, s))
         })
         .collect();
+    if bonds.is_empty() && !disks.is_empty() {
+        return Err(Diag::at(
+            spec.span,
+            format!(
+                "absorbing layer {}: none of its {} disks is bonded; the layer absorbs by relaxing its bonds, and without them it is a mass-proportional damping alone, which pins the layer against a pulse's displacement (it reflected 12-25 % of one on the test bars)",
+                spec.side.name(),
+                disks.len()
+            ),
+        )
+        .with_help("bond the pack (`bond { E_b = ... }` in its material), or take `kind = viscous` on an unbonded pack"));
+    }
     if !bonds.is_empty() {
         // The layer's bonds creep: their reference overlaps become their own.
         if let BondValues::Uniform(r) = w.bonds.ref_overlap {
@@ -106,6 +120,7 @@ pub fn add_side(spec: &Boundary, outer: Vec<u32>, w: &mut World, out: &mut super
         rates_for: 0,
         free_field,
     }));
+    Ok(())
 }
 
 fn describe(side: Side, layer: &AbsorbingLayer, disks: usize) -> String {

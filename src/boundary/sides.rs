@@ -15,7 +15,7 @@ pub fn add_side(spec: &Boundary, disks: Vec<u32>, w: &mut World, scene: &Scene, 
         BoundaryKind::Free => out.notes.push(format!("boundary {}: free (no stage)", spec.side.name())),
         BoundaryKind::Fixed => super::fixed::add_side(spec, &disks, w, out),
         BoundaryKind::Viscous | BoundaryKind::ViscousSpring => super::viscous::add_side(spec, disks, w, scene, out),
-        BoundaryKind::AbsorbingLayer => super::absorbing_layer::add_side(spec, disks, w, out),
+        BoundaryKind::AbsorbingLayer => super::absorbing_layer::add_side(spec, disks, w, out)?,
         BoundaryKind::FreeField => super::free_field::add_side(spec, disks, w, out),
     }
     Ok(())
