@@ -9,11 +9,15 @@ fn the_study_ranks_the_kinds_on_the_box_lamb_and_the_tunnel() {
     let points = scenes::sweep(true, &mut |p| eprintln!("{}", p.line())).unwrap();
     let fig = |case: &str, b: Bound| points.iter().find(|p| p.case == case && p.boundary == b).map(|p| p.reflection_ratio).unwrap();
     let time = |case: &str, b: Bound| points.iter().find(|p| p.case == case && p.boundary == b).map(|p| p.wall_seconds).unwrap();
-    assert_eq!(points.len(), 8 + 6 + 4);
+    assert_eq!(points.len(), 8 + 4 + 6 + 4);
     // The box: as tests/point_source_box.rs (layers 15.2, 12.6, 5.4 %;
     // dashpots 32-43 %; fixed 231 %).
     assert!(fig("box", Bound::Layer(4)) < fig("box", Bound::Layer(2)) && fig("box", Bound::Layer(2)) < 0.4 * fig("box", Bound::Measured));
     assert!(fig("box", Bound::Measured) < fig("box", Bound::Viscous) && fig("box", Bound::Fixed) > 1.5);
+    // Under a free surface (tests/point_source_box.rs: dashpots 34.8 %,
+    // layers 21.7, 14.9, 5.7 %, over the ring and the surface monitors).
+    let surface = |b: Bound| fig("box_surface", b);
+    assert!(surface(Bound::Layer(4)) < surface(Bound::Layer(2)) && surface(Bound::Layer(2)) < 0.5 * surface(Bound::Measured));
     // Lamb (uy and vy): the layer one Rayleigh wavelength wide beats the
     // viscous-spring sides, which beat the dashpots.
     assert!(

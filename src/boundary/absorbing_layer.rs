@@ -84,12 +84,12 @@ pub fn add_side(spec: &Boundary, outer: Vec<u32>, w: &mut World, out: &mut super
     let layer_sigma = disks.iter().map(|&k| sigma[k as usize]).collect();
     out.after_positions.push(Box::new(LayerDamping::new(spec.side, layer, layer_sigma, disks.clone(), free_field.clone())));
     let ci = &w.contacts;
-    let bonds: Vec<(u32, f64)> = (0..w.bonds.state.len())
+    let (bonds, bond_sigma): (Vec<u32>, Vec<f64>) = (0..w.bonds.state.len())
         .filter_map(|b| {
             let s = 0.5 * (sigma[ci.i[b] as usize] + sigma[ci.j[b] as usize]);
             (s > 0.0).then_some((b as u32, s))
         })
-        .collect();
+        .unzip();
     if bonds.is_empty() && !disks.is_empty() {
         return Err(Diag::at(
             spec.span,
@@ -108,12 +108,12 @@ pub fn add_side(spec: &Boundary, outer: Vec<u32>, w: &mut World, out: &mut super
         }
     }
     if let Some(shared) = &free_field {
-        let bonds = bonds.iter().map(|&(b, _)| b).collect();
-        out.free_field_layers.push(LayerRequest { side: spec.side, disks, bonds, shared: shared.clone() });
+        out.free_field_layers.push(LayerRequest { side: spec.side, disks, bonds: bonds.clone(), shared: shared.clone() });
     }
     out.after_positions.push(Box::new(LayerRelaxation {
         side: spec.side,
         bonds,
+        sigma: bond_sigma,
         shift: layer.shift,
         start: Vec::new(),
         rates: Vec::new(),
@@ -283,8 +283,11 @@ fn damp_span(layer: LayerSpan, last: &mut [[f64; 2]], w: &mut [[f64; 2]], arrays
 /// After the positions: the layer's displacements and bond forces decay.
 pub struct LayerRelaxation {
     side: Side,
-    /// Bonds with a layer disk, and their mean `sigma`.
-    bonds: Vec<(u32, f64)>,
+    /// Bonds with a layer disk (ascending).
+    bonds: Vec<u32>,
+    /// Their mean `sigma`, read only when the rates are made (the step's
+    /// pass streams `bonds`, `start` and `rates`: it is bound by memory).
+    sigma: Vec<f64>,
     /// The shift `alpha` (1/s), zero for none.
     shift: f64,
     /// Per bond, from when the dynamic stage began: its stretch, shear
@@ -346,7 +349,7 @@ impl Stage for LayerRelaxation {
             self.start = self
                 .bonds
                 .iter()
-                .map(|&(b, _)| {
+                .map(|&b| {
                     let b = b as usize;
                     let (o, [shear, moment]) = (overlap(b), state[b]);
                     [o - reference[b], shear, moment, o, shear, moment, shear, moment, o]
@@ -361,9 +364,9 @@ impl Stage for LayerRelaxation {
             // still instead of flipping its forces' sign).
             let alpha = self.shift;
             self.rates = self
-                .bonds
+                .sigma
                 .iter()
-                .map(|&(_, s)| {
+                .map(|&s| {
                     let (keep, kept) = ((-(s + alpha) * dt).exp(), alpha / (alpha + s));
                     [keep, kept, ((-0.5 * (s + alpha) * dt).exp() - keep) * (1.0 - kept)]
                 })
@@ -389,7 +392,7 @@ type BondFreeField<'a> = Option<(&'a [[f64; 6]], &'a [(u32, f64)])>;
 /// thousand bonds, each half with its own part of the arrays.
 #[allow(clippy::too_many_arguments)]
 fn relax_span(
-    bonds: &[(u32, f64)],
+    bonds: &[u32],
     at: &mut [[f64; 9]],
     rates: &[[f64; 3]],
     ff: BondFreeField,
@@ -400,7 +403,7 @@ fn relax_span(
 ) {
     if bonds.len() > SERIAL_SPAN {
         let mid = bonds.len() / 2;
-        let cut = bonds[mid].0 as usize - base;
+        let cut = bonds[mid] as usize - base;
         let (r0, r1) = reference.split_at_mut(cut);
         let (s0, s1) = state.split_at_mut(cut);
         let (a0, a1) = at.split_at_mut(mid);
@@ -417,7 +420,7 @@ fn relax_span(
         );
         return;
     }
-    for (n_bond, ((at, &(b, _)), &[keep, kept, late])) in at.iter_mut().zip(bonds).zip(rates).enumerate() {
+    for (n_bond, ((at, &b), &[keep, kept, late])) in at.iter_mut().zip(bonds).zip(rates).enumerate() {
         let (b, local) = (b as usize, b as usize - base);
         let o = overlap(b);
         // With a free field, only the scattered part (the change less the

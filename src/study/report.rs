@@ -165,9 +165,10 @@ pub fn markdown(points: &[Point], broadband: &[(Bound, Vec<(f64, f64)>)], comman
          displacement by design: as the pulse passes, its spring stores K D u (u up to 0.5 M T) and pushes it back, about alpha_n lambda / (8 L) of the \
          incident peak (3.9 % at L = 4 wavelengths), whatever the resolution; it is the boundary for a near source and for the permanent drift a dashpot \
          leaves (docs/boundaries.md), not for a long pulse's far field. \
-         `box`, `lamb`, `tunnel`: the verification scenes (scripts/verify/point_source_box.dem, scripts/paper/lamb.dem, scripts/paper/tunnel.dem; \
-         scaled with --quick), each kind against the scene's own same-pack reference (`--set reference=true`); the figure in the reflection column is \
-         the largest |v - v_ref| over the monitors (the box's ring, vx and vy together; Lamb's surface uy and vy each; the tunnel's P1, P2 and surface) \
+         `box`, `box_surface`, `lamb`, `tunnel`: the verification scenes (scripts/verify/point_source_box.dem, the same with `--set surface=true`, \
+         scripts/paper/lamb.dem, scripts/paper/tunnel.dem; scaled with --quick), each kind against the scene's own same-pack reference \
+         (`--set reference=true`); the figure in the reflection column is the largest |v - v_ref| over the monitors (the box's ring, vx and vy together, \
+         and under a free surface its two surface monitors too; Lamb's surface uy and vy each; the tunnel's P1, P2 and surface) \
          and the record, over the reference's peak there; `disks/wavelength` is the dominant wavelength's (Lamb: Rayleigh; the tunnel: shear).\n"
     );
     let mut columns: Vec<(&str, f64)> = Vec::new();
@@ -211,6 +212,7 @@ pub fn markdown(points: &[Point], broadband: &[(Bound, Vec<(f64, f64)>)], comman
         );
     }
     scene_fronts(&mut s, points);
+    cost_against_dashpots(&mut s, points);
     let _ = writeln!(s, "\n## Broadband input (Ricker, f0 = 4 Hz): reflection against frequency\n");
     let mut header = String::from("| f (Hz) |");
     let mut rule = String::from("|---|");
@@ -239,11 +241,42 @@ fn scene_fronts(s: &mut String, points: &[Point]) {
         s,
         "\n## Each scene's Pareto front (its figure against wall time)\n\n| case | wall s | figure | boundary |\n|---|---|---|---|"
     );
-    for case in ["box", "lamb", "tunnel"] {
+    for case in SCENES {
         let scene: Vec<Point> = points.iter().filter(|p| p.case == case).cloned().collect();
         for i in pareto(&scene) {
             let p = &scene[i];
             let _ = writeln!(s, "| {case} | {:.3} | {:.3e} | {} |", p.wall_seconds, p.reflection_ratio, p.boundary.name());
+        }
+    }
+}
+
+/// The verification scenes, in the study's order.
+const SCENES: [&str; 4] = ["box", "box_surface", "lamb", "tunnel"];
+
+/// Each verification kind's wall time and particle-steps over those of
+/// its scene's dashpots (the measured ones where the scene has them).
+fn cost_against_dashpots(s: &mut String, points: &[Point]) {
+    let _ = writeln!(
+        s,
+        "\n## What each boundary costs against the scene's dashpots\n\n\
+         Wall time (the faster of two runs of each kind, timed one after the other) and particle-steps over the dashpot model's (measured speeds \
+         where the scene takes them, else beta 1). On this shared 2-core machine a ratio still moves by a tenth or more from one spell to another.\n\n\
+         | case | boundary | wall s | time / dashpots' | particle-steps / dashpots' | figure |\n|---|---|---|---|---|---|"
+    );
+    for case in SCENES {
+        let scene: Vec<&Point> = points.iter().filter(|p| p.case == case).collect();
+        let base = [Bound::Measured, Bound::Viscous].iter().find_map(|b| scene.iter().find(|p| p.boundary == *b));
+        let Some(base) = base else { continue };
+        for p in &scene {
+            let _ = writeln!(
+                s,
+                "| {case} | {} | {:.3} | {:.2} | {:.2} | {:.3e} |",
+                p.boundary.name(),
+                p.wall_seconds,
+                p.wall_seconds / base.wall_seconds,
+                p.particle_steps / base.particle_steps,
+                p.reflection_ratio
+            );
         }
     }
 }
@@ -323,8 +356,25 @@ mod tests {
             arrival_error: 0.0,
             peak_error: 0.0,
             wall_seconds: wall,
-            particle_steps: 0.0,
+            particle_steps: 1e6 * wall,
         }
+    }
+
+    #[test]
+    fn each_kind_s_cost_is_given_against_its_own_scene_s_dashpots() {
+        let points = [
+            point("box", Bound::Viscous, 0.5, 1.0),
+            point("box", Bound::Measured, 0.3, 2.0),
+            point("box", Bound::Layer(2), 0.15, 4.2),
+            point("lamb", Bound::Viscous, 0.2, 3.0),
+            point("lamb", Bound::Layer(2), 0.1, 4.5),
+        ];
+        let mut s = String::new();
+        cost_against_dashpots(&mut s, &points);
+        // The box against its measured dashpots, Lamb (which has none) against beta 1.
+        assert!(s.contains("| box | absorbing layer 1 wl | 4.200 | 2.10 | 2.10 | 1.500e-1 |"), "{s}");
+        assert!(s.contains("| box | viscous beta=1 | 1.000 | 0.50 |"), "{s}");
+        assert!(s.contains("| lamb | absorbing layer 1 wl | 4.500 | 1.50 |"), "{s}");
     }
 
     #[test]

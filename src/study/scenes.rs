@@ -37,7 +37,9 @@ fn sets(items: &[&str]) -> Vec<String> {
 }
 
 fn cases(quick: bool) -> Vec<Case> {
-    let rings = (0..16).map(|k| (format!("ring{k}"), &["vx", "vy"][..])).collect();
+    let rings: Vec<(String, &'static [&'static str])> = (0..16).map(|k| (format!("ring{k}"), &["vx", "vy"][..])).collect();
+    let surface_rings =
+        rings.iter().cloned().chain(["surface_left", "surface_right"].map(|m| (m.to_string(), &["vx", "vy"][..]))).collect();
     // Lamb: a Rayleigh wavelength is about 200 T m (0.93 of the lattice's
     // 213 m/s shear speed); the tunnel's shear wavelength 650 T m.
     let (lamb_t, tunnel_t) = if quick { (0.1, 0.05) } else { (0.5, 0.5) };
@@ -61,6 +63,23 @@ fn cases(quick: bool) -> Vec<Case> {
                 (Bound::Layer(4), sets(&["layer=2"])),
             ],
             monitors: rings,
+        },
+        // The same box under a free surface: the layers (or dashpots) on
+        // three sides, and the Rayleigh wave meeting two of them.
+        Case {
+            name: "box_surface",
+            text: BOX,
+            pattern: "B",
+            lambda: 1.5,
+            disks_per_wavelength: 30.0,
+            sets: if quick { sets(&["half=15", "surface=true"]) } else { sets(&["surface=true"]) },
+            kinds: vec![
+                (Bound::Measured, sets(&["sides=viscous"])),
+                (Bound::Layer(1), sets(&["layer=0.5"])),
+                (Bound::Layer(2), sets(&["layer=1"])),
+                (Bound::Layer(4), sets(&["layer=2"])),
+            ],
+            monitors: surface_rings,
         },
         Case {
             name: "lamb",
@@ -133,9 +152,10 @@ pub fn sweep(quick: bool, progress: &mut dyn FnMut(&Point)) -> Result<Vec<Point>
     let mut out = Vec::new();
     for case in cases(quick) {
         let (reference, _, _) = run(&case, &sets(&["reference=true"]))?;
+        let mut points = Vec::new();
         for (bound, extra) in &case.kinds {
             let (r, wall, steps) = run(&case, extra)?;
-            let p = Point {
+            points.push(Point {
                 case: case.name,
                 pattern: case.pattern,
                 lambda: case.lambda,
@@ -148,7 +168,18 @@ pub fn sweep(quick: bool, progress: &mut dyn FnMut(&Point)) -> Result<Vec<Point>
                 peak_error: 0.0,
                 wall_seconds: wall,
                 particle_steps: steps,
-            };
+            });
+        }
+        // The kinds are timed again, in the same order, and each keeps its
+        // faster time: on this shared machine one run's time strays by a
+        // tenth or more, and the costs are read against each other.
+        if !quick {
+            for (p, (_, extra)) in points.iter_mut().zip(&case.kinds) {
+                let (_, wall, _) = run(&case, extra)?;
+                p.wall_seconds = p.wall_seconds.min(wall);
+            }
+        }
+        for p in points {
             progress(&p);
             out.push(p);
         }
