@@ -263,3 +263,16 @@ fn a_value_set_on_the_command_line_is_named_where_it_fails_even_through_other_pa
     assert!(!out.stderr().contains("is set here"), "{}", out.stderr());
     out.fails_with(&["box must be"]);
 }
+
+#[test]
+fn a_switch_param_takes_a_number_on_the_command_line_and_refuses_other_words() {
+    let text = format!("param tall = false\n{}", BASE.replace("(0, 0, 10, 2)", "(0, 0, 10, if(tall, 4, 2))"));
+    Case::new("if-number-1", &text).check(&["--set", "tall=1"]).succeeds();
+    Case::new("if-number-0", &text).check(&["--set", "tall=0"]).succeeds();
+    let c = Case::new("if-word", &text);
+    c.check(&["--set", "tall=maybe"]).fails_with(&[
+        &c.within("if(tall, 4, 2)", "tall"),
+        "the condition of `if` is `maybe`: expected true, false, yes, no or a number",
+        "--set tall=maybe",
+    ]);
+}

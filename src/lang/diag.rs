@@ -171,12 +171,17 @@ impl Diag {
 }
 
 /// A number for a message: as written for everyday sizes, in exponent
-/// form for huge and tiny ones (`1e-300`, not three hundred zeros).
+/// form to 7 significant digits for huge and tiny ones (`1e-300`, not
+/// three hundred zeros; `1.5e10`, not a product's `1.4999999999999998e10`).
 pub fn num(x: f64) -> String {
     if x == 0.0 || (1e-4..1e7).contains(&x.abs()) {
         format!("{x}")
     } else if x.is_finite() {
-        format!("{x:e}")
+        let s = format!("{x:.6e}");
+        match s.split_once('e') {
+            Some((mantissa, exp)) if mantissa.contains('.') => format!("{}e{exp}", mantissa.trim_end_matches('0').trim_end_matches('.')),
+            _ => s,
+        }
     } else {
         format!("{x}")
     }
@@ -318,6 +323,16 @@ mod tests {
         assert_eq!(line_col("ab\r\ncd", 5), (2, 2));
         assert_eq!(line_col("ab\rcd\re", 6), (3, 1));
         assert_eq!(line_bounds("ab\rcd\re", 4), (3, 5));
+    }
+
+    #[test]
+    fn message_numbers_are_short_at_every_size() {
+        assert_eq!(num(1e-300), "1e-300");
+        assert_eq!(num(1e9 * 15.000000000000002), "1.5e10");
+        assert_eq!(num(-2.5e-7), "-2.5e-7");
+        assert_eq!(num(1e300), "1e300");
+        assert_eq!(num(12.5), "12.5");
+        assert_eq!(num(f64::INFINITY), "inf");
     }
 
     #[test]

@@ -155,7 +155,11 @@ fn choose(args: &[Expr], env: &Env, span: Span) -> Result<Value, Diag> {
         ValueKind::Word(w) | ValueKind::Str(w) => match w.as_str() {
             "true" | "yes" => true,
             "false" | "no" => false,
-            _ => return Err(Diag::at(c.span, format!("the condition of `if` is `{w}`: expected true, false, yes, no or a number"))),
+            // A text param given a number on the command line (`--set flag=1`).
+            _ => match w.trim().parse::<f64>() {
+                Ok(v) if v.is_finite() => v != 0.0,
+                _ => return Err(Diag::at(c.span, format!("the condition of `if` is `{w}`: expected true, false, yes, no or a number"))),
+            },
         },
         ValueKind::Num(q) => q.v != 0.0,
         _ => return Err(Diag::at(c.span, "the condition of `if` must be true, false, yes, no or a number")),

@@ -12,7 +12,7 @@ use crate::boundary::sides::add_side;
 use crate::boundary::stages::BoundaryStages;
 use crate::build::{self, PackReport};
 use crate::io::record::{MonitorPlan, Outcrop, Target};
-use crate::lang::diag::Diag;
+use crate::lang::diag::{num, Diag};
 use crate::model::World;
 use crate::physics::neighbours::NeighbourGrid;
 use crate::scene::*;
@@ -283,7 +283,13 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
                         m.span,
                         format!(
                             "monitor `{}` at ({}, {}) is outside the model (disk centres span x {:.4}..{:.4}, y {:.4}..{:.4})",
-                            m.name, p[0], p[1], ext[0], ext[2], ext[1], ext[3]
+                            m.name,
+                            num(p[0]),
+                            num(p[1]),
+                            ext[0],
+                            ext[2],
+                            ext[1],
+                            ext[3]
                         ),
                     ));
                 }
