@@ -52,16 +52,37 @@ fn every_side_kind_against_the_same_pack_three_times_as_wide() {
 }
 
 #[test]
-fn at_60_diameters_per_wavelength_a_layer_one_wavelength_wide_is_within_2_percent() {
+fn at_60_diameters_per_wavelength_a_layer_two_wavelengths_wide_is_within_1_percent() {
     // f0 halved: the band the pack scatters is out of the source's
-    // spectrum. Measured 1.58 % (the dashpots 39.5 %); Pattern A at 30
-    // diameters per wavelength, which does not scatter, gives 1.48 %.
+    // spectrum. Measured: one wavelength 1.58 %, two 0.32 % (the dashpots
+    // 39.5 %); Pattern A at 30 diameters per wavelength, which does not
+    // scatter, gives 1.48 % with one.
     let base = ["half=30", "f0=33.333"];
     let reference = run_with(&scene(), &base, &["reference=true"]).recorder;
     let one = figure_at(&base, &reference, &["layer=1"]);
+    let two = figure_at(&base, &reference, &["layer=2"]);
     let viscous = figure_at(&base, &reference, &["sides=viscous"]);
-    assert!(one < 0.02, "layer {one}");
+    assert!(one < 0.02 && two < 0.01, "layers {one} {two}");
     assert!(viscous > 10.0 * one, "dashpots {viscous}");
+}
+
+#[test]
+fn at_60_diameters_per_wavelength_under_a_free_surface_two_wavelengths_of_layer_hold_the_rayleigh_wave_within_1_percent() {
+    // Measured over the ring and the surface monitors: dashpots 33.7 %,
+    // layers one and two wavelengths wide 3.46 % (at ring15) and 0.61 %
+    // (at surface_right).
+    let base = ["half=30", "f0=33.333", "surface=true"];
+    let monitors: Vec<String> = (0..RINGS).map(|m| format!("ring{m}")).chain(["surface_left".into(), "surface_right".into()]).collect();
+    let reference = run_with(&scene(), &base, &["reference=true"]).recorder;
+    let figure = |sets: &[&str]| {
+        let o = run_with(&scene(), &base, sets);
+        let (dev, at) = deviation_over(&o.recorder, &reference, &monitors);
+        eprintln!("surface, 60 per wavelength, {sets:?}: {:.2} % at {}", 100.0 * dev, monitors[at]);
+        dev
+    };
+    let (viscous, one, two) = (figure(&["sides=viscous"]), figure(&["layer=1"]), figure(&["layer=2"]));
+    assert!(two < 0.01 && one < 0.045 && two < 0.3 * one, "layers {one} {two}");
+    assert!(viscous > 0.25, "dashpots {viscous}");
 }
 
 #[test]
