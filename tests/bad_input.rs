@@ -240,6 +240,15 @@ fn monitor_outside_the_model() {
     c.run().fails_with(&[&c.at("monitor"), "monitor `far` at (100, 1) is outside the model"]);
     let c = Case::new("monitor-outside-check", &base_with("monitor far { at = (100, 1)  record = vx }\n"));
     c.check(&[]).fails_with(&[&c.at("monitor"), "is outside the model"]);
+    // Found while building, from a `--set` value: the note names it; a
+    // huge coordinate is printed short.
+    let c =
+        Case::new("monitor-outside-set", &format!("param probe = 5 m\n{}", base_with("monitor far { at = (probe, 1)  record = vx }\n")));
+    c.check(&["--set", "probe=1e300"]).fails_with(&[
+        &c.at("monitor far"),
+        "monitor `far` at (1e300, 1) is outside the model",
+        "  note: command line: `probe` is set here\n       | --set probe=1e300\n",
+    ]);
 }
 
 #[test]
