@@ -386,6 +386,42 @@ pub fn in_cache_gain(pairs: usize) -> Ratios {
     })
 }
 
+/// The point-source box (scripts/verify/point_source_box.dem), for what an
+/// absorbing layer costs against dashpots on the same region.
+const POINT_SOURCE_BOX: &str = include_str!("../scripts/verify/point_source_box.dem");
+
+/// The cases of [`layer_cost`]: the full-size box under a free surface
+/// (the layer on three sides) and with four sides, each as its layer
+/// model and its dashpot model.
+pub const LAYER_CASES: [(&str, &[&str]); 2] = [("box, free surface (3 sides)", &["surface=true"]), ("box (4 sides)", &[])];
+
+/// What an absorbing layer one wavelength wide costs: each of
+/// [`LAYER_CASES`] with its layers, over the same with measured
+/// dashpots, time per step interleaved (both take the same steps), on 1
+/// and 2 threads.
+pub fn layer_cost(pairs: usize) -> Ratios {
+    let build = |sets: &[&str], sides: &str| -> Result<Compiled, String> {
+        let overrides: Vec<(String, String)> = sets.iter().chain(&[sides]).map(|s| lang::parse_override(s)).collect::<Result<_, _>>()?;
+        let file = "point_source_box.dem";
+        let scene = lang::check(file, POINT_SOURCE_BOX, &overrides).map_err(|d| d.render(file, POINT_SOURCE_BOX))?;
+        let mut c = crate::compile(&scene).map_err(|d| crate::lang::provenance::render(&scene, d))?;
+        crate::plan::run::start(&mut c).map_err(|e| e.message)?;
+        Ok(c)
+    };
+    let mut out = Vec::new();
+    for (name, sets) in LAYER_CASES {
+        for threads in [1, 2] {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| e.to_string())?;
+            let r = pool.install(|| {
+                let (mut layer, mut dashpots) = (build(sets, "sides=absorbing_layer")?, build(sets, "sides=viscous")?);
+                interleaved([&mut layer, &mut dashpots], [Side::default(); 2], pairs)
+            })?;
+            out.push((name.to_string(), threads, r));
+        }
+    }
+    Ok(out)
+}
+
 /// Peak resident memory of this process, bytes (Linux).
 pub fn peak_rss() -> Option<u64> {
     rss_field("VmHWM:")

@@ -150,10 +150,11 @@ enum Command {
         #[arg(long)]
         quick: bool,
         /// Only cases whose name contains this text; `callback`,
-        /// `keep-warm`, `blocked` and `in-cache` measure instead what script
-        /// callbacks cost, what keeping the workers polling buys, the
-        /// blocked step against separate passes, and its force records
-        /// kept in cache against written out.
+        /// `keep-warm`, `blocked`, `in-cache` and `layer` measure instead
+        /// what script callbacks cost, what keeping the workers polling
+        /// buys, the blocked step against separate passes, its force
+        /// records kept in cache against written out, and absorbing layers
+        /// against dashpots on the point-source box.
         #[arg(long)]
         only: Option<String>,
         /// Where to write bench.json (default out/bench).
@@ -679,6 +680,17 @@ fn bench(quick: bool, only: Option<String>, out: Option<PathBuf>, repeat: usize)
         for (case, [median, q1, q3]) in bench::keep_warm_gain(100).map_err(Failure::Run)? {
             println!("{case:<24} {median:.3} ({q1:.3}-{q3:.3})");
         }
+        return Ok(());
+    }
+    if only.as_deref() == Some("layer") {
+        println!(
+            "time per step with absorbing layers 1 wavelength wide / with measured dashpots (interleaved, 30 pairs): median (quartiles)"
+        );
+        let ratios = bench::layer_cost(30).map_err(Failure::Run)?;
+        for (case, threads, [median, q1, q3]) in &ratios {
+            println!("{case:<28} {threads} thread(s)  {median:.3} ({q1:.3}-{q3:.3})");
+        }
+        println!("  {}", bench::targets::layer(&ratios).line());
         return Ok(());
     }
     let comparison = match only.as_deref() {

@@ -92,6 +92,18 @@ pub fn check(rows: &[Measured], speedups: &[Speedup]) -> Vec<Target> {
     out
 }
 
+/// The absorbing layer's cost: one wavelength wide on three sides (the
+/// first of `bench::LAYER_CASES`) over the dashpots, 2 threads, from
+/// `bench::layer_cost`'s (case, threads, [median, q1, q3]) rows.
+pub fn layer(ratios: &[(String, usize, [f64; 3])]) -> Target {
+    let three = ratios.iter().find(|(case, threads, _)| *case == super::LAYER_CASES[0].0 && *threads == 2);
+    Target {
+        asks: "layer 1 wavelength, 3 sides <= 2x the dashpots",
+        measured: three.map(|(_, _, [m, q1, q3])| format!("{m:.2}x ({q1:.2}-{q3:.2}) on 2 threads")).unwrap_or_default(),
+        met: three.map(|(_, _, [m, _, _])| *m <= 2.0),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -115,6 +127,16 @@ mod tests {
             held_anon_per_disk: bytes,
             process_peak_bytes: 0.0,
         }
+    }
+
+    #[test]
+    fn the_layer_s_target_reads_the_three_sided_box_on_two_threads() {
+        let three = crate::bench::LAYER_CASES[0].0.to_string();
+        let rows = vec![(three.clone(), 1, [2.5, 2.4, 2.6]), (three, 2, [1.9, 1.8, 2.0]), ("box (4 sides)".into(), 2, [2.3, 2.2, 2.4])];
+        let t = layer(&rows);
+        assert_eq!(t.met, Some(true), "{}", t.line());
+        assert!(t.measured.starts_with("1.90x"), "{}", t.line());
+        assert_eq!(layer(&rows[..1]).met, None);
     }
 
     #[test]
