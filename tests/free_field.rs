@@ -163,3 +163,33 @@ fn the_lateral_study_ranks_the_side_boundaries_and_the_width() {
     assert!(ff.side_against_centre < 1e-8, "side against centre {:.3e}", ff.side_against_centre);
     assert!(vis.side_against_centre > 0.3, "viscous side against centre {:.3e}", vis.side_against_centre);
 }
+
+#[test]
+fn under_gravity_at_rest_the_free_field_closures_hold_still() {
+    // The scaled tunnel ground under gravity with no input wave: what the
+    // column leaves unbalanced after its static stage, the model's sides
+    // follow as a drift. The column settles to a hundredth of the model's
+    // ratio. Measured, surface |vy| over 0.2 s: free-field sides 4.4e-5
+    // m/s and the layer on the free field 2.0e-5 (at the model's own
+    // ratio 9.7e-5 and 1.5e-4); viscous sides, with no column, 2.8e-5.
+    let text = std::fs::read_to_string(tunnel())
+        .unwrap()
+        .replace("kind = viscous  input_s = sv ", "kind = viscous ")
+        .replace("(tunnel_x, height)     record = vx, ux", "(tunnel_x, height)     record = vx, vy, ux")
+        + "gravity = (0, -9.81)\nstatic { ratio = 1e-5  steps = 40000 }\n";
+    let dir = tmp_dir("free-field-gravity");
+    let path = write_scene(&dir, "tunnel_gravity.dem", &text);
+    let base = ["width=60", "height=60", "tunnel_r=5", "T=0.05", "duration=0.2"];
+    let drift = |sets: &[&str]| {
+        let o = run_with(&path, &base, sets);
+        let d = peak(&o.recorder, "free_surface.vy");
+        eprintln!("{sets:?}: surface |vy| up to {d:.2e} m/s");
+        d
+    };
+    let sides = drift(&["sides=free_field", "tiled_rows=false"]);
+    let layer = drift(&[]);
+    assert!(sides < 6e-5 && layer < 4e-5, "free-field sides {sides:.2e}, layer {layer:.2e}");
+    let scene = demwave::load_scene(&path, &base).unwrap();
+    let plan = demwave::compile(&scene).unwrap().plan.describe();
+    assert!(plan.contains("settled under gravity first"), "{plan}");
+}

@@ -106,7 +106,12 @@ pub struct FreeFieldColumn {
     /// Absorbing layers closed by the free field: the column's motion at
     /// their disks and bonds.
     layers: Vec<LayerCoupling>,
+    /// Its static stage's steps and the ratio reached, if it ran one.
+    settled: Option<(u64, f64)>,
 }
+
+/// The column's static ratio, of the model's.
+const COLUMN_RATIO: f64 = 1e-2;
 
 /// Width of the column: one repeat of the pack at its left edge.
 fn column_width(scene: &Scene) -> f64 {
@@ -138,7 +143,16 @@ pub fn column_scene(scene: &Scene) -> Scene {
     // The column keeps the model's static stage: under gravity it comes to
     // its own equilibrium first (the compiler runs it before handing the
     // column over), and its held base's reactions carry into its dynamic
-    // stage.
+    // stage. It settles to a hundredth of the model's ratio (within four
+    // times its steps; it is one repeat of the pack, so they are cheap):
+    // what it leaves unbalanced, the model's sides follow as a drift (a
+    // 60 m Pattern C ground under gravity, its surface at rest: 9.7e-5
+    // m/s with free-field sides and 1.5e-4 with the layer on the free
+    // field at the model's own ratio, 4.4e-5 and 2.0e-5 at a hundredth).
+    if let Some(st) = s.static_stage.as_mut() {
+        st.ratio *= COLUMN_RATIO;
+        st.max_steps = st.max_steps.saturating_mul(4);
+    }
     // The model's time step serves both; the column only reports its
     // limit, by the model's own kind of estimate.
     s.run.dt = match scene.run.dt {
@@ -190,8 +204,9 @@ pub fn column_stage(
 pub struct ColumnModel {
     pub world: World,
     pub plan: Plan,
-    /// The column ran a static stage (its contact forces are its static state).
-    pub statics_ran: bool,
+    /// The column ran a static stage (its contact forces are its static
+    /// state): its steps and the unbalanced force ratio it reached.
+    pub settled: Option<(u64, f64)>,
 }
 
 impl FreeFieldColumn {
@@ -199,7 +214,7 @@ impl FreeFieldColumn {
     /// its boundary disks), from the column's model and plan, which the
     /// compiler builds from [`column_scene`] and hands over.
     pub fn new(w: &World, sides: &[(Boundary, Vec<u32>)], column: ColumnModel) -> Result<Self, Diag> {
-        let column_static = column.statics_ran;
+        let settled = column.settled;
         let mut couplings = Vec::new();
         for (b, disks) in sides {
             couplings.push(SideCoupling::new(b, disks, w, &column.world).map_err(|m| Diag::at(b.span, m))?);
@@ -221,10 +236,11 @@ impl FreeFieldColumn {
             forced: couplings.iter().flat_map(|s| s.model.iter().copied()).collect(),
             sides: couplings,
             layers: Vec::new(),
+            settled,
         };
         // The column's contact forces are those of its last force
         // evaluation (zero from rest without gravity; its static state with).
-        if column_static {
+        if settled.is_some() {
             stage.gather_seam_forces();
             for s in &mut stage.sides {
                 s.at_rest.clone_from(&s.force);
@@ -285,6 +301,11 @@ impl Stage for FreeFieldColumn {
             stages.join(", "),
             sides.join(", ")
         );
+        if let Some((steps, ratio)) = self.settled {
+            s += &format!(
+                "; settled under gravity first ({steps} steps to an unbalanced ratio of {ratio:.2e}, aiming at a hundredth of the model's)"
+            );
+        }
         for l in &self.layers {
             s += &format!("; the free field of {}", l.describe());
         }

@@ -169,12 +169,14 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
     // model's: its state at rest is what the sides are coupled to.
     let compile_column = |column: &Scene| {
         let mut c = compile(column, callbacks)?;
-        let statics_ran = c.statics.is_some();
-        if let Some(st) = c.statics.as_mut() {
-            super::statics::settle(&mut c.world, st, &mut c.plan, c.reaction_slot)
-                .map_err(|e| Diag::bare(format!("its static stage failed: {}", e.message)))?;
-        }
-        Ok((ColumnModel { world: c.world, plan: c.plan, statics_ran }, c.dt_limit))
+        let settled = match c.statics.as_mut() {
+            Some(st) => Some(
+                super::statics::settle(&mut c.world, st, &mut c.plan, c.reaction_slot)
+                    .map_err(|e| Diag::bare(format!("its static stage failed: {}", e.message)))?,
+            ),
+            None => None,
+        };
+        Ok((ColumnModel { world: c.world, plan: c.plan, settled }, c.dt_limit))
     };
     let column = column_stage(scene, &world, &sides.free_field, &sides.free_field_layers, &compile_column)?;
     let BoundaryStages { mut held, mut dashpots, forces, velocities, after_positions, stiffness: boundary_stiffness, notes, .. } = sides;
