@@ -104,22 +104,83 @@ pub struct LayerRequest {
     pub shared: SharedFreeField,
 }
 
-/// One layer's coupling to the column: the work per step is the column's
-/// size (its disks' mean velocities and its bonds' changes) plus a look-up
-/// per layer disk; the layer's stages look its bonds' changes up.
+/// What every layer closed by the free field takes from the column each
+/// step, worked out once for all of them: the column disks' mean
+/// velocities over the step and its bonds' changes.
+pub struct ColumnMotion {
+    /// Per column disk: its velocity before the column's step, then the
+    /// mean over the step.
+    velocity: Vec<[f64; 2]>,
+    /// Per column bond: its overlap, shear force and moment when the
+    /// dynamic stage began, and at the last step.
+    start: Vec<[f64; 3]>,
+    last: Vec<[f64; 3]>,
+    /// Per column bond: [`LayerFreeField::bond_change`].
+    bond_change: Vec<[f64; 6]>,
+}
+
+impl ColumnMotion {
+    pub fn new(column: &World) -> Self {
+        ColumnMotion {
+            velocity: vec![[0.0; 2]; column.disks.len()],
+            start: Vec::new(),
+            last: Vec::new(),
+            bond_change: vec![[0.0; 6]; column.contacts.bonded],
+        }
+    }
+
+    /// Before the column's step: its velocities at the half step behind.
+    pub fn before_step(&mut self, column: &Disks) {
+        for (t, v) in self.velocity.iter_mut().enumerate() {
+            *v = [column.vx[t], column.vy[t]];
+        }
+    }
+
+    /// After the column's step: the mean velocities and the bonds' changes.
+    pub fn after_step(&mut self, column: &World) {
+        let c = &column.disks;
+        for (t, v) in self.velocity.iter_mut().enumerate() {
+            *v = [0.5 * (v[0] + c.vx[t]), 0.5 * (v[1] + c.vy[t])];
+        }
+        if self.start.is_empty() {
+            self.start = (0..column.contacts.bonded).map(|b| bond_values(b, column)).collect();
+            self.last.clone_from(&self.start);
+        }
+        for (b, ((out, start), last)) in self.bond_change.iter_mut().zip(&self.start).zip(&mut self.last).enumerate() {
+            let v = bond_values(b, column);
+            for n in 0..3 {
+                out[n] = v[n] - start[n];
+                out[3 + n] = v[n] - last[n];
+            }
+            *last = v;
+        }
+    }
+
+    pub fn save(&self, w: &mut StateWriter) {
+        w.values(&self.start);
+        w.values(&self.last);
+    }
+
+    pub fn restore(&mut self, r: &mut StateReader) -> StateResult<()> {
+        self.start = r.values()?;
+        self.last = r.values()?;
+        let bonds = self.bond_change.len();
+        if !self.start.is_empty() && (self.start.len() != bonds || self.last.len() != bonds) {
+            return Err(format!("{} column bonds saved for the layers, the column has {bonds}", self.start.len()));
+        }
+        Ok(())
+    }
+}
+
+/// One layer's coupling to the column: per step, a look-up per layer disk
+/// into the column's [`ColumnMotion`]; the layer's stages look its bonds'
+/// changes up.
 pub struct LayerCoupling {
     side: Side,
     bands: Bands,
     /// Layer disks that repeat a column disk (the rest take a height band).
     repeated_disks: usize,
     repeated_bonds: usize,
-    /// Per column disk: its velocity before the column's step, then the
-    /// mean over the step.
-    column_v: Vec<[f64; 2]>,
-    /// Per column bond: its overlap, shear force and moment when the
-    /// dynamic stage began, and at the last step.
-    start: Vec<[f64; 3]>,
-    last: Vec<[f64; 3]>,
     shared: SharedFreeField,
 }
 
@@ -209,16 +270,7 @@ impl LayerCoupling {
             shared.column_bond = column_bond;
             shared.bond_change = vec![[0.0; 6]; cc.bonded];
         }
-        Ok(LayerCoupling {
-            side: request.side,
-            bands,
-            repeated_disks,
-            repeated_bonds,
-            column_v: vec![[0.0; 2]; c.len()],
-            start: Vec::new(),
-            last: Vec::new(),
-            shared: request.shared.clone(),
-        })
+        Ok(LayerCoupling { side: request.side, bands, repeated_disks, repeated_bonds, shared: request.shared.clone() })
     }
 
     /// `demwave plan`'s words for it.
@@ -234,52 +286,13 @@ impl LayerCoupling {
         )
     }
 
-    /// Before the column's step: its velocities at the half step behind.
-    pub fn before_step(&mut self, column: &Disks) {
-        for (t, v) in self.column_v.iter_mut().enumerate() {
-            *v = [column.vx[t], column.vy[t]];
-        }
-    }
-
-    /// After the column's step: the free field at the layer's disks, and
-    /// the column's bonds' changes.
-    pub fn after_step(&mut self, column: &World) {
-        let c = &column.disks;
-        for (t, v) in self.column_v.iter_mut().enumerate() {
-            *v = [0.5 * (v[0] + c.vx[t]), 0.5 * (v[1] + c.vy[t])];
-        }
+    /// After the column's step: the free field at the layer's disks and
+    /// the column's bonds' changes, from `motion`.
+    pub fn hand_over(&self, motion: &ColumnMotion) {
         let mut shared = self.shared.lock().expect("the layer's free field");
-        let column_v = &self.column_v;
         for (n, out) in shared.velocity.iter_mut().enumerate() {
-            *out = self.bands.mean(n, |t| column_v[t]);
+            *out = self.bands.mean(n, |t| motion.velocity[t]);
         }
-        let bonded = column.contacts.bonded;
-        if self.start.is_empty() {
-            self.start = (0..bonded).map(|b| bond_values(b, column)).collect();
-            self.last.clone_from(&self.start);
-        }
-        for (b, ((out, start), last)) in shared.bond_change.iter_mut().zip(&self.start).zip(&mut self.last).enumerate() {
-            let v = bond_values(b, column);
-            for n in 0..3 {
-                out[n] = v[n] - start[n];
-                out[3 + n] = v[n] - last[n];
-            }
-            *last = v;
-        }
-    }
-
-    pub fn save(&self, w: &mut StateWriter) {
-        w.values(&self.start);
-        w.values(&self.last);
-    }
-
-    pub fn restore(&mut self, r: &mut StateReader) -> StateResult<()> {
-        self.start = r.values()?;
-        self.last = r.values()?;
-        let bonds = self.shared.lock().expect("the layer's free field").bond_change.len();
-        if !self.start.is_empty() && (self.start.len() != bonds || self.last.len() != bonds) {
-            return Err(format!("{} column bonds saved for the layer, the column has {bonds}", self.start.len()));
-        }
-        Ok(())
+        shared.bond_change.copy_from_slice(&motion.bond_change);
     }
 }

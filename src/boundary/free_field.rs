@@ -29,7 +29,7 @@ use crate::model::World;
 use crate::plan::{Context, Plan, Stage, StepError};
 use crate::scene::{Boundary, Pattern, Scene, Side, TimeStep};
 
-use super::column_coupling::{Bands, LayerCoupling, LayerRequest};
+use super::column_coupling::{Bands, ColumnMotion, LayerCoupling, LayerRequest};
 use super::dashpots::ViscousBoundary;
 
 /// One free-field side: the model's boundary disks and where the column
@@ -104,8 +104,9 @@ pub struct FreeFieldColumn {
     /// The model disks the column's forces go to (both sides').
     forced: Vec<u32>,
     /// Absorbing layers closed by the free field: the column's motion at
-    /// their disks and bonds.
+    /// their disks and bonds, worked out once for them all (`motion`).
     layers: Vec<LayerCoupling>,
+    motion: Option<ColumnMotion>,
     /// Its static stage's steps and the ratio reached, if it ran one.
     settled: Option<(u64, f64)>,
 }
@@ -197,6 +198,9 @@ pub fn column_stage(
         let coupling = LayerCoupling::new(l, w, &stage.column, tiling).map_err(|m| Diag::at(first.span, m))?;
         stage.layers.push(coupling);
     }
+    if !stage.layers.is_empty() {
+        stage.motion = Some(ColumnMotion::new(&stage.column));
+    }
     Ok(Some((stage, limit)))
 }
 
@@ -236,6 +240,7 @@ impl FreeFieldColumn {
             forced: couplings.iter().flat_map(|s| s.model.iter().copied()).collect(),
             sides: couplings,
             layers: Vec::new(),
+            motion: None,
             settled,
         };
         // The column's contact forces are those of its last force
@@ -320,15 +325,15 @@ impl Stage for FreeFieldColumn {
     fn save(&self, w: &mut StateWriter) {
         self.column.save_state(w);
         self.plan.save_state(w);
-        for l in &self.layers {
-            l.save(w);
+        if let Some(m) = &self.motion {
+            m.save(w);
         }
     }
     fn restore(&mut self, r: &mut StateReader) -> StateResult<()> {
         self.column.restore_state(r).map_err(|e| format!("the free-field column: {e}"))?;
         self.plan.restore_state(r).map_err(|e| format!("the free-field column: {e}"))?;
-        for l in &mut self.layers {
-            l.restore(r).map_err(|e| format!("the free-field column's layer: {e}"))?;
+        if let Some(m) = &mut self.motion {
+            m.restore(r).map_err(|e| format!("the free-field column's layers: {e}"))?;
         }
         Ok(())
     }
@@ -341,16 +346,19 @@ impl Stage for FreeFieldColumn {
                 s.v_before[n] = s.bands.velocity(n, &self.column.disks);
             }
         }
-        for l in &mut self.layers {
-            l.before_step(&self.column.disks);
+        if let Some(m) = &mut self.motion {
+            m.before_step(&self.column.disks);
         }
         self.plan
             .step(&mut self.column, &mut self.ctx)
             .map_err(|e| StepError { message: format!("in the free-field column: {}", e.message), bad_input: e.bad_input })?;
         // The column's contact forces are those of the step just taken (at t).
         self.gather_seam_forces();
-        for l in &mut self.layers {
-            l.after_step(&self.column);
+        if let Some(m) = &mut self.motion {
+            m.after_step(&self.column);
+            for l in &self.layers {
+                l.hand_over(m);
+            }
         }
         for s in &self.sides {
             for n in 0..s.model.len() {
