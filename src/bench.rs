@@ -386,11 +386,8 @@ pub fn in_cache_gain(pairs: usize) -> Ratios {
     })
 }
 
-/// The point-source box (scripts/verify/point_source_box.dem), for what an
-/// absorbing layer costs against dashpots on the same region.
-const POINT_SOURCE_BOX: &str = include_str!("../scripts/verify/point_source_box.dem");
-
-/// The cases of [`layer_cost`]: the full-size box under a free surface
+/// The cases of [`layer_cost`], on the point-source box
+/// (scripts/verify/point_source_box.dem): the full-size box under a free surface
 /// (the layer on three sides) and with four sides, each as its layer
 /// model and its dashpot model.
 pub const LAYER_CASES: [(&str, &[&str]); 2] = [("box, free surface (3 sides)", &["surface=true"]), ("box (4 sides)", &[])];
@@ -401,9 +398,7 @@ pub const LAYER_CASES: [(&str, &[&str]); 2] = [("box, free surface (3 sides)", &
 /// and 2 threads.
 pub fn layer_cost(pairs: usize) -> Ratios {
     let build = |sets: &[&str], sides: &str| -> Result<Compiled, String> {
-        let overrides: Vec<(String, String)> = sets.iter().chain(&[sides]).map(|s| lang::parse_override(s)).collect::<Result<_, _>>()?;
-        let file = "point_source_box.dem";
-        let scene = lang::check(file, POINT_SOURCE_BOX, &overrides).map_err(|d| d.render(file, POINT_SOURCE_BOX))?;
+        let scene = crate::check_scene("point_source_box.dem", crate::study::scenes::BOX, sets.iter().chain(&[sides]))?;
         let mut c = crate::compile(&scene).map_err(|d| crate::lang::provenance::render(&scene, d))?;
         crate::plan::run::start(&mut c).map_err(|e| e.message)?;
         Ok(c)

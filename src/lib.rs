@@ -55,6 +55,19 @@ pub fn resume(dir: &std::path::Path, opts: &RunOptions) -> Result<(scene::Scene,
 /// Loads a scene with `--set` style overrides (`"NAME=VALUE"`), for tests
 /// and embedding. Errors are rendered `file:line:col: message`.
 pub fn load_scene(path: &std::path::Path, sets: &[&str]) -> Result<scene::Scene, String> {
-    let overrides: Vec<(String, String)> = sets.iter().map(|s| lang::parse_override(s)).collect::<Result<_, _>>()?;
+    let overrides = parse_sets(sets)?;
     lang::load(path, &overrides).map_err(|(d, text)| d.render(&path.to_string_lossy(), &text))
+}
+
+/// A scene's text (named `name` in messages) checked with `--set` style
+/// overrides, for the study and the bench, which carry their scenes in the
+/// binary. Errors are rendered `name:line:col: message`.
+pub fn check_scene(name: &str, text: &str, sets: impl IntoIterator<Item = impl AsRef<str>>) -> Result<scene::Scene, String> {
+    let overrides = parse_sets(sets)?;
+    lang::check(name, text, &overrides).map_err(|d| d.render(name, text))
+}
+
+/// `"NAME=VALUE"` strings as overrides.
+fn parse_sets(sets: impl IntoIterator<Item = impl AsRef<str>>) -> Result<Vec<(String, String)>, String> {
+    sets.into_iter().map(|s| lang::parse_override(s.as_ref())).collect()
 }

@@ -13,7 +13,6 @@ use std::time::Instant;
 
 use super::at_time;
 use crate::io::record::Recorder;
-use crate::lang;
 use crate::plan::run::RunOptions;
 use crate::run;
 
@@ -47,9 +46,7 @@ struct Run {
 }
 
 fn run_with(sets: &[String]) -> Result<Run, String> {
-    let overrides: Vec<(String, String)> = sets.iter().map(|s| lang::parse_override(s)).collect::<Result<_, _>>()?;
-    let name = "scripts/examples/free_field_cavity.dem";
-    let scene = lang::check(name, SCENE, &overrides).map_err(|d| d.render(name, SCENE))?;
+    let scene = crate::check_scene("scripts/examples/free_field_cavity.dem", SCENE, sets)?;
     let start = Instant::now();
     let o = run(&scene, &RunOptions { out: None, quiet: true, ..Default::default() }).map_err(|e| format!("{e:?}"))?;
     let steps = o.summary["particles"].as_f64().unwrap_or(0.0) * o.summary["steps"].as_f64().unwrap_or(0.0);

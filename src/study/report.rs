@@ -241,7 +241,7 @@ fn scene_fronts(s: &mut String, points: &[Point]) {
         s,
         "\n## Each scene's Pareto front (its figure against wall time)\n\n| case | wall s | figure | boundary |\n|---|---|---|---|"
     );
-    for case in SCENES {
+    for case in super::scenes::names() {
         let scene: Vec<Point> = points.iter().filter(|p| p.case == case).cloned().collect();
         for i in pareto(&scene) {
             let p = &scene[i];
@@ -249,9 +249,6 @@ fn scene_fronts(s: &mut String, points: &[Point]) {
         }
     }
 }
-
-/// The verification scenes, in the study's order.
-const SCENES: [&str; 4] = ["box", "box_surface", "lamb", "tunnel"];
 
 /// Each verification kind's wall time and particle-steps over those of
 /// its scene's dashpots (the measured ones where the scene has them).
@@ -263,7 +260,7 @@ fn cost_against_dashpots(s: &mut String, points: &[Point]) {
          where the scene takes them, else beta 1). On this shared 2-core machine a ratio still moves by a tenth or more from one spell to another.\n\n\
          | case | boundary | wall s | time / dashpots' | particle-steps / dashpots' | figure |\n|---|---|---|---|---|---|"
     );
-    for case in SCENES {
+    for case in super::scenes::names() {
         let scene: Vec<&Point> = points.iter().filter(|p| p.case == case).collect();
         let base = [Bound::Measured, Bound::Viscous].iter().find_map(|b| scene.iter().find(|p| p.boundary == *b));
         let Some(base) = base else { continue };

@@ -9,11 +9,10 @@ use std::time::Instant;
 
 use super::{Bound, Point};
 use crate::io::record::Recorder;
-use crate::lang;
 use crate::physics::timestep::DEFAULT_SAFETY;
 use crate::plan::run::RunOptions;
 
-const BOX: &str = include_str!("../../scripts/verify/point_source_box.dem");
+pub const BOX: &str = include_str!("../../scripts/verify/point_source_box.dem");
 const LAMB: &str = include_str!("../../scripts/paper/lamb.dem");
 const TUNNEL: &str = include_str!("../../scripts/paper/tunnel.dem");
 
@@ -116,10 +115,13 @@ fn cases(quick: bool) -> Vec<Case> {
     ]
 }
 
+/// The verification scenes' names, in the study's order.
+pub fn names() -> Vec<&'static str> {
+    cases(false).into_iter().map(|c| c.name).collect()
+}
+
 fn run(case: &Case, extra: &[String]) -> Result<(Recorder, f64, f64), String> {
-    let overrides: Vec<(String, String)> = case.sets.iter().chain(extra).map(|s| lang::parse_override(s)).collect::<Result<_, _>>()?;
-    let file = format!("{}.dem", case.name);
-    let scene = lang::check(&file, case.text, &overrides).map_err(|d| d.render(&file, case.text))?;
+    let scene = crate::check_scene(&format!("{}.dem", case.name), case.text, case.sets.iter().chain(extra))?;
     let start = Instant::now();
     let o = crate::run(&scene, &RunOptions { out: None, quiet: true, ..Default::default() }).map_err(|e| format!("{e:?}"))?;
     let steps = o.summary["particles"].as_f64().unwrap_or(0.0) * o.summary["steps"].as_f64().unwrap_or(0.0);
