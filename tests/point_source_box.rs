@@ -22,6 +22,16 @@ fn figure_at(base: &[&str], reference: &demwave::io::record::Recorder, sets: &[&
     dev
 }
 
+/// Under a free surface (`surface=true` in `base`): the figure over the
+/// ring and the two surface monitors.
+fn surface_figure_at(base: &[&str], reference: &demwave::io::record::Recorder, sets: &[&str]) -> f64 {
+    let monitors: Vec<String> = (0..RINGS).map(|m| format!("ring{m}")).chain(["surface_left".into(), "surface_right".into()]).collect();
+    let o = run_with(&scene(), base, sets);
+    let (dev, at) = deviation_over(&o.recorder, reference, &monitors);
+    eprintln!("{base:?}, {sets:?}: {:.2} % at {} ({} disks)", 100.0 * dev, monitors[at], o.world.disks.len());
+    dev
+}
+
 #[test]
 fn every_side_kind_against_the_same_pack_three_times_as_wide() {
     let reference = run_with(&scene(), &["half=15"], &["reference=true"]).recorder;
@@ -54,8 +64,8 @@ fn every_side_kind_against_the_same_pack_three_times_as_wide() {
 #[test]
 fn at_60_diameters_per_wavelength_a_layer_two_wavelengths_wide_is_within_1_percent() {
     // f0 halved: the band the pack scatters is out of the source's
-    // spectrum. Measured: one wavelength 1.58 %, two 0.32 % (the dashpots
-    // 39.5 %); Pattern A at 30 diameters per wavelength, which does not
+    // spectrum. Measured: one wavelength 1.59 %, two 0.32 % (the dashpots
+    // 25.8 %); Pattern A at 30 diameters per wavelength, which does not
     // scatter, gives 1.48 % with one.
     let base = ["half=30", "f0=33.333"];
     let reference = run_with(&scene(), &base, &["reference=true"]).recorder;
@@ -72,14 +82,8 @@ fn at_60_diameters_per_wavelength_under_a_free_surface_two_wavelengths_of_layer_
     // layers one and two wavelengths wide 3.46 % (at ring15) and 0.61 %
     // (at surface_right).
     let base = ["half=30", "f0=33.333", "surface=true"];
-    let monitors: Vec<String> = (0..RINGS).map(|m| format!("ring{m}")).chain(["surface_left".into(), "surface_right".into()]).collect();
     let reference = run_with(&scene(), &base, &["reference=true"]).recorder;
-    let figure = |sets: &[&str]| {
-        let o = run_with(&scene(), &base, sets);
-        let (dev, at) = deviation_over(&o.recorder, &reference, &monitors);
-        eprintln!("surface, 60 per wavelength, {sets:?}: {:.2} % at {}", 100.0 * dev, monitors[at]);
-        dev
-    };
+    let figure = |sets: &[&str]| surface_figure_at(&base, &reference, sets);
     let (viscous, one, two) = (figure(&["sides=viscous"]), figure(&["layer=1"]), figure(&["layer=2"]));
     assert!(two < 0.01 && one < 0.045 && two < 0.3 * one, "layers {one} {two}");
     assert!(viscous > 0.25, "dashpots {viscous}");
@@ -95,14 +99,8 @@ fn under_a_free_surface_three_sides_hold_the_rayleigh_wave_as_the_four_hold_the_
     // layers 0.5 / 1 / 2 wavelengths 21.7 / 14.9 / 5.7 % (at
     // surface_right), the ring alone 16.3 / 11.0 / 5.3 %.
     let base = ["half=15", "surface=true"];
-    let monitors: Vec<String> = (0..RINGS).map(|m| format!("ring{m}")).chain(["surface_left".into(), "surface_right".into()]).collect();
     let reference = run_with(&scene(), &base, &["reference=true"]).recorder;
-    let figure = |sets: &[&str]| {
-        let o = run_with(&scene(), &base, sets);
-        let (dev, at) = deviation_over(&o.recorder, &reference, &monitors);
-        eprintln!("surface, {sets:?}: {:.2} % at {} ({} disks)", 100.0 * dev, monitors[at], o.world.disks.len());
-        dev
-    };
+    let figure = |sets: &[&str]| surface_figure_at(&base, &reference, sets);
     let viscous = figure(&["sides=viscous"]);
     let (half, one, two) = (figure(&["layer=0.5"]), figure(&["layer=1"]), figure(&["layer=2"]));
     assert!((0.28..0.42).contains(&viscous), "dashpots {viscous}");
@@ -114,23 +112,25 @@ fn under_a_free_surface_three_sides_hold_the_rayleigh_wave_as_the_four_hold_the_
 fn the_reference_centre_is_the_same_pack() {
     // Disk for disk: every disk of the small box is in the wide one at the
     // same place (the tiling starts at the same origin).
-    let small = demwave::compile(&demwave::load_scene(&scene(), &["half=15", "sides=viscous"]).unwrap()).unwrap();
-    let wide = demwave::compile(&demwave::load_scene(&scene(), &["half=15", "reference=true"]).unwrap()).unwrap();
-    let key = |x: f64, y: f64| ((x * 1e6).round() as i64, (y * 1e6).round() as i64);
-    let (s, w) = (&small.world.disks, &wide.world.disks);
-    let in_wide: std::collections::HashSet<_> = (0..w.len()).map(|k| key(w.x[k], w.y[k])).collect();
-    let missing = (0..s.len()).filter(|&k| !in_wide.contains(&key(s.x[k], s.y[k]))).count();
+    // `(box, reference, disks of the box not in the reference)`.
+    let models = |extra: &[&str]| {
+        let build =
+            |sets: &[&str]| demwave::compile(&demwave::load_scene(&scene(), &[&["half=15"], extra, sets].concat()).unwrap()).unwrap();
+        let (small, wide) = (build(&["sides=viscous"]), build(&["reference=true"]));
+        let key = |x: f64, y: f64| ((x * 1e6).round() as i64, (y * 1e6).round() as i64);
+        let (s, w) = (&small.world.disks, &wide.world.disks);
+        let in_wide: std::collections::HashSet<_> = (0..w.len()).map(|k| key(w.x[k], w.y[k])).collect();
+        let missing = (0..s.len()).filter(|&k| !in_wide.contains(&key(s.x[k], s.y[k]))).count();
+        (small.world.disks, wide.world.disks, missing)
+    };
+    let (s, w, missing) = models(&[]);
     assert_eq!(missing, 0, "{missing} of {} disks of the small box are not in the reference", s.len());
     assert!(w.len() > 8 * s.len(), "{} vs {}", w.len(), s.len());
     // Under a free surface the reference keeps the surface where it is.
-    let small = demwave::compile(&demwave::load_scene(&scene(), &["half=15", "sides=viscous", "surface=true"]).unwrap()).unwrap();
-    let wide = demwave::compile(&demwave::load_scene(&scene(), &["half=15", "reference=true", "surface=true"]).unwrap()).unwrap();
-    let (s, w) = (&small.world.disks, &wide.world.disks);
-    let in_wide: std::collections::HashSet<_> = (0..w.len()).map(|k| key(w.x[k], w.y[k])).collect();
-    let missing = (0..s.len()).filter(|&k| !in_wide.contains(&key(s.x[k], s.y[k]))).count();
+    let (s, w, missing) = models(&["surface=true"]);
     assert_eq!(missing, 0, "{missing} of {} disks of the small box under a surface are not in the reference", s.len());
     let top = |d: &demwave::model::Disks| (0..d.len()).map(|k| d.y[k] + d.r[k]).fold(f64::MIN, f64::max);
-    assert!((top(w) - top(s)).abs() < 1e-9, "the surface at {} in the reference, {} in the box", top(w), top(s));
+    assert!((top(&w) - top(&s)).abs() < 1e-9, "the surface at {} in the reference, {} in the box", top(&w), top(&s));
 }
 
 #[test]
