@@ -25,7 +25,8 @@ use crate::scene::Scene;
 
 pub const FILE: &str = "checkpoint.bin";
 const MAGIC: &[u8] = b"demwave checkpoint\n";
-const FORMAT: u32 = 1;
+/// 2: an absorbing layer without a shift keeps six values per bond, not nine.
+const FORMAT: u32 = 2;
 
 /// What a run knows of itself that its checkpoints keep.
 #[derive(Clone, Debug, Default)]
