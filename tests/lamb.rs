@@ -81,13 +81,13 @@ fn nrmse_and_max(a: &[f64], b: &[f64]) -> (f64, f64) {
 #[test]
 fn a_shifted_layer_closed_by_springs_follows_the_same_lattice_s_extended_solution() {
     // `reference = true`: the same lattice, 81 m (0.6 cp duration), fixed
-    // sides; the half model 25 m with layers 30 m wide on the right and
-    // bottom (a Rayleigh wavelength at T = 0.1 s).
+    // sides; the half model 25 m with the scene's default sides: layers
+    // 1.5 Rayleigh wavelengths wide (27.9 m at T = 0.1 s) on the right and
+    // bottom, with the shift, closed by springs. The plain layer is as wide.
     let sets = ["size=25", "T=0.1", "monitor_x=5", "duration=0.45"];
     let reference = run_with(&lamb(), &sets, &["reference=true"]);
-    let layer = ["far=absorbing_layer", "layer=30"];
-    let plain = run_with(&lamb(), &sets, &[&layer[..], &["shift=0", "closure=viscous"]].concat());
-    let shifted = run_with(&lamb(), &sets, &[&layer[..], &["shift=320", "closure=viscous_spring"]].concat());
+    let plain = run_with(&lamb(), &sets, &["shift=0", "closure=viscous"]);
+    let shifted = run_with(&lamb(), &sets, &[]);
     let spring = run_with(&lamb(), &sets, &["far=viscous_spring"]);
     let fig = |o: &demwave::plan::run::Outcome, q: &str| nrmse_and_max(col(&o.recorder, q), col(&reference.recorder, q));
     let e = col(&reference.recorder, "surface.uy");
@@ -108,10 +108,10 @@ fn a_shifted_layer_closed_by_springs_follows_the_same_lattice_s_extended_solutio
             100.0 * final_error(o)
         );
     }
-    // Measured: the shifted layer closed by springs vy 0.18 / 0.59 %, uy
-    // 0.41 / 1.03 %, final uy -1.339e-4 m against -1.198e-4 m (-0.92 % of
-    // the peak); the plain layer vy 1.29 / 3.1 %, uy 5.22 / 11.2 %, final
-    // -9.8 % (it holds no static load and sinks); viscous-spring vy 4.50 /
+    // Measured: the shifted layer closed by springs vy 0.21 / 0.63 %, uy
+    // 0.48 / 1.28 %, final uy -1.393e-4 m against -1.198e-4 m (-1.28 % of
+    // the peak); the plain layer vy 1.39 / 3.4 %, uy 5.46 / 11.6 %, final
+    // -9.5 % (it holds no static load and sinks); viscous-spring vy 4.50 /
     // 16.6 %, uy 6.86 / 17.2 %. The bounds: NRMSE 2 %, largest
     // deviation 5 %, final displacement within 2 % (of the peak: the
     // reference's own is a decaying tail, 8 % of it).

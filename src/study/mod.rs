@@ -40,8 +40,8 @@ pub enum Bound {
     Layer(u8),
     /// Free-field sides (the tunnel, in the scene cases).
     FreeField,
-    /// A layer one wavelength wide with a shift, closed by springs (Lamb,
-    /// in the scene cases: `lamb.dem`'s default).
+    /// A layer 1.5 Rayleigh wavelengths wide with a shift, closed by
+    /// springs (Lamb, in the scene cases: `lamb.dem`'s default).
     ShiftedLayer,
     /// A layer on the scattered field, closed by free-field sides (the
     /// tunnel, in the scene cases: `tunnel.dem`'s default, width / 5).
@@ -63,7 +63,7 @@ impl Bound {
             Bound::Layer(4) => "absorbing layer 2 wl",
             Bound::Layer(_) => "absorbing layer",
             Bound::FreeField => "free-field",
-            Bound::ShiftedLayer => "absorbing layer 1 wl, shifted, spring-closed",
+            Bound::ShiftedLayer => "absorbing layer 1.5 wl, shifted, spring-closed",
             Bound::FreeFieldLayer => "absorbing layer on the scattered field, free-field-closed",
         }
     }

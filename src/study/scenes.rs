@@ -39,8 +39,10 @@ fn cases(quick: bool) -> Vec<Case> {
     let rings: Vec<(String, &'static [&'static str])> = (0..16).map(|k| (format!("ring{k}"), &["vx", "vy"][..])).collect();
     let surface_rings =
         rings.iter().cloned().chain(["surface_left", "surface_right"].map(|m| (m.to_string(), &["vx", "vy"][..]))).collect();
-    // Lamb: a Rayleigh wavelength is about 200 T m (0.93 of the lattice's
-    // 213 m/s shear speed); the tunnel's shear wavelength 650 T m.
+    // Lamb: the layers without a shift are 200 T m a wavelength (the
+    // lattice's Rayleigh speed is 186 m/s, 0.873 of its 213 m/s shear
+    // speed); the shifted one is the scene's default, 1.5 Rayleigh
+    // wavelengths. The tunnel's shear wavelength is 650 T m.
     let (lamb_t, tunnel_t) = if quick { (0.1, 0.05) } else { (0.5, 0.5) };
     let lamb_layer = |h: f64| sets(&["far=absorbing_layer", &format!("layer={}", h * 200.0 * lamb_t), "shift=0", "closure=viscous"]);
     vec![
@@ -93,7 +95,7 @@ fn cases(quick: bool) -> Vec<Case> {
                 (Bound::ViscousSpring, sets(&["far=viscous_spring"])),
                 (Bound::Layer(1), lamb_layer(0.5)),
                 (Bound::Layer(2), lamb_layer(1.0)),
-                (Bound::ShiftedLayer, sets(&["far=absorbing_layer", &format!("layer={}", 200.0 * lamb_t)])),
+                (Bound::ShiftedLayer, sets(&["far=absorbing_layer"])),
             ],
             monitors: vec![("surface".into(), &["uy"][..]), ("surface".into(), &["vy"][..])],
         },
