@@ -66,7 +66,7 @@ fn at_60_diameters_per_wavelength_a_layer_two_wavelengths_wide_is_within_1_perce
     // f0 halved: the band the pack scatters is out of the source's
     // spectrum. Measured: one wavelength 1.59 %, two 0.32 % (the dashpots
     // 25.8 %); Pattern A at 30 diameters per wavelength, which does not
-    // scatter, gives 1.48 % with one.
+    // scatter, gives 1.35 % with one (the lattice's test).
     let base = ["half=30", "f0=33.333"];
     let reference = run_with(&scene(), &base, &["reference=true"]).recorder;
     let one = figure_at(&base, &reference, &["layer=1"]);
@@ -74,6 +74,51 @@ fn at_60_diameters_per_wavelength_a_layer_two_wavelengths_wide_is_within_1_perce
     let viscous = figure_at(&base, &reference, &["sides=viscous"]);
     assert!(one < 0.02 && two < 0.01, "layers {one} {two}");
     assert!(viscous > 10.0 * one, "dashpots {viscous}");
+}
+
+/// Over all ring monitors: the least and the largest, each over the
+/// reference's peak there, of the largest `|v|` from `t0` on (after the
+/// direct waves have passed the ring: the coda).
+fn coda_after(reference: &demwave::io::record::Recorder, t0: f64) -> (f64, f64) {
+    let from = reference.t.partition_point(|&t| t < t0);
+    assert!(from < reference.t.len(), "the record ends before {t0} s");
+    let mut range = (f64::INFINITY, 0.0f64);
+    for m in 0..RINGS {
+        let cols = [format!("ring{m}.vx"), format!("ring{m}.vy")];
+        let largest =
+            |from: usize| cols.iter().map(|c| col(reference, c)[from..].iter().fold(0.0f64, |a, v| a.max(v.abs()))).fold(0.0, f64::max);
+        let share = largest(from) / largest(0);
+        range = (range.0.min(share), range.1.max(share));
+    }
+    range
+}
+
+#[test]
+fn on_a_lattice_that_does_not_scatter_a_layer_two_wavelengths_wide_is_within_1_percent_at_30_diameters_per_wavelength() {
+    // `pattern = A`: the same box on a square lattice of disks of the
+    // random pack's mean size, so the same 30 diameters per dominant
+    // wavelength. The lattice does not scatter: after the direct waves its
+    // reference's ring is still, where the random pack's rings out with
+    // what the pack scatters, from beyond the region of interest too.
+    // The lattice's P wave runs at eq. 11's cp, so the record stops at
+    // 5 half / cp, before the reference's sides can reach the ring.
+    let base = ["half=15", "pattern=A", "duration=0.075"];
+    let reference = run_with(&scene(), &base, &["reference=true"]).recorder;
+    let viscous = figure_at(&base, &reference, &["sides=viscous"]);
+    let one = figure_at(&base, &reference, &["layer=1"]);
+    let two = figure_at(&base, &reference, &["layer=2"]);
+    // Measured: dashpots 25.8 %, layers one and two wavelengths wide
+    // 1.35 % and 0.13 % (full size, half = 50 m: 24.0, 1.67 and 0.18 %).
+    assert!(two < 0.01 && two < 0.3 * one && one < 0.03, "layers {one} {two}");
+    assert!(viscous > 10.0 * one, "dashpots {viscous}");
+    // The coda from 12 m / 613 m/s (the random pack's S wave) plus 2.5
+    // periods on: measured at most 0.5 % of the peak on the lattice, at
+    // least 13.4 % (up to 29 %) on the random pack (its reference, half =
+    // 15 m).
+    let (pack, _) = coda_after(&run_with(&scene(), &["half=15"], &["reference=true"]).recorder, 0.057);
+    let (_, lattice) = coda_after(&reference, 0.057);
+    eprintln!("coda over the peak: the random pack's least {:.1} %, the lattice's largest {:.1} %", 100.0 * pack, 100.0 * lattice);
+    assert!(pack > 0.1 && lattice < 0.03, "coda: random pack {pack}, lattice {lattice}");
 }
 
 #[test]
