@@ -61,3 +61,22 @@ fn an_input_boundary_is_refused_with_a_reason() {
     let e = reflection::calibrate(&scene, Side::Left, "P2.vx", 1.0, 4).err().unwrap();
     assert!(e.contains("input boundary"), "{e}");
 }
+
+#[test]
+fn a_side_without_dashpots_is_refused_at_its_kind_with_the_set_that_made_it() {
+    // Both criteria: the error is at the side's `kind`, once with the
+    // file's name, and names the `--set` its kind comes from.
+    let scene = root().join("scripts/verify/point_source_box.dem");
+    for criterion in ["peak", "reflection"] {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_demwave"))
+            .args(["calibrate", scene.to_str().unwrap(), "--set", "half=15", "--set", "sides=fixed"])
+            .args(["--side", "right", "--monitor", "ring0.vx", "--criterion", criterion])
+            .output()
+            .unwrap();
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{criterion}: {e}");
+        assert!(e.contains("point_source_box.dem:71:26: the right boundary is fixed"), "{criterion}: {e}");
+        assert_eq!(e.matches("point_source_box.dem").count(), 1, "{criterion}: the path once: {e}");
+        assert!(e.contains("--set sides=fixed") && !e.contains("--set half=15"), "{criterion}: {e}");
+    }
+}

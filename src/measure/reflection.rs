@@ -73,6 +73,22 @@ pub fn reference_scene(scene: &Scene, side: Side) -> Result<Scene, Diag> {
     Ok(s)
 }
 
+/// The error for a calibration of a side whose dashpots it cannot tune,
+/// at the boundary's declaration (with the `--set` values its kind may come
+/// from).
+pub fn not_viscous(scene: &Scene, b: &crate::scene::Boundary) -> String {
+    let d = crate::lang::diag::Diag::at(
+        b.kind_span,
+        format!(
+            "the {} boundary is {}: a calibration tunes the beta of a viscous or viscous_spring side's dashpots",
+            b.side.name(),
+            b.kind.name()
+        ),
+    )
+    .with_help("give this side `kind = viscous` (or `viscous_spring`); where its kind is a param, `--set` that param to viscous");
+    crate::lang::provenance::render(scene, d)
+}
+
 /// Calibrates beta_p of the boundary on `side` on the reflection seen at
 /// `monitor`, in at most `runs` runs of the bounded model.
 pub fn calibrate(scene: &Scene, side: Side, monitor: &str, beta0: f64, runs: usize) -> Result<ReflectionCalibration, String> {
@@ -82,7 +98,7 @@ pub fn calibrate(scene: &Scene, side: Side, monitor: &str, beta0: f64, runs: usi
         .position(|b| b.side == side)
         .ok_or_else(|| format!("the scene has no boundary on the {} side", side.name()))?;
     if !matches!(scene.boundaries[k].kind, BoundaryKind::Viscous | BoundaryKind::ViscousSpring) {
-        return Err(format!("the {} boundary is not viscous (set it to viscous or viscous_spring to calibrate it)", side.name()));
+        return Err(not_viscous(scene, &scene.boundaries[k]));
     }
     if scene.boundaries[k].input_n.is_some() || scene.boundaries[k].input_s.is_some() {
         return Err(format!("the {} boundary is an input boundary: calibrate it with the peak criterion (its reference would need the wave brought in another way)", side.name()));

@@ -120,6 +120,7 @@ fn strip_scene(scene: &Scene, pack: usize, pol: Polarisation) -> (Scene, [f64; 2
         per_material: false,
         by_material: Vec::new(),
         span,
+        kind_span: span,
     }];
     // Long enough for a shear wave at a quarter of eq. 11's P speed.
     s.run.duration = (probes[1] - x0) / (0.25 * cp_est) + 2.0 * period;

@@ -343,6 +343,20 @@ pub enum BoundaryKind {
     AbsorbingLayer,
 }
 
+impl BoundaryKind {
+    /// The kind's word in a scene.
+    pub fn name(&self) -> &'static str {
+        match self {
+            BoundaryKind::Free => "free",
+            BoundaryKind::Fixed => "fixed",
+            BoundaryKind::Viscous => "viscous",
+            BoundaryKind::ViscousSpring => "viscous_spring",
+            BoundaryKind::FreeField => "free_field",
+            BoundaryKind::AbsorbingLayer => "absorbing_layer",
+        }
+    }
+}
+
 /// An absorbing layer's geometry and damping profile: a disk at depth `d`
 /// into the layer (from `inner`, the edge of the region of interest)
 /// carries the force `-m a(d) v`, `a(d) = damping_max (d / width)^power`.
@@ -442,6 +456,8 @@ pub struct Boundary {
     /// pack is layered; a disk of a material not listed takes `rho`, `cp`, `cs`.
     pub by_material: Vec<(usize, f64, f64, f64)>,
     pub span: Span,
+    /// Where the kind is written (its value).
+    pub kind_span: Span,
 }
 
 impl Boundary {

@@ -107,7 +107,7 @@ pub fn calibrate(req: &Request) -> Result<Calibration, String> {
         .ok_or_else(|| format!("{}: the scene has no boundary on the {side} side", scene.path))?;
     // A viscous-spring boundary's dashpots take the same beta_p.
     if !matches!(b.kind, BoundaryKind::Viscous | BoundaryKind::ViscousSpring) {
-        return Err(format!("{}: the {side} boundary is not viscous (set it to viscous or viscous_spring to calibrate it)", scene.path));
+        return Err(crate::measure::reflection::not_viscous(&scene, b));
     }
     let (beta, param, input_wave) = match req.component {
         Component::Normal => ("beta_p", b.beta_p_param.clone(), b.input_n),

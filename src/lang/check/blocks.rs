@@ -523,6 +523,7 @@ impl Checker {
             per_material,
             by_material: Vec::new(),
             span: b.span,
+            kind_span: kv.span,
         })
     }
 
