@@ -165,8 +165,8 @@ pub fn markdown(points: &[Point], broadband: &[(Bound, Vec<(f64, f64)>)], comman
          displacement by design: as the pulse passes, its spring stores K D u (u up to 0.5 M T) and pushes it back, about alpha_n lambda / (8 L) of the \
          incident peak (3.9 % at L = 4 wavelengths), whatever the resolution; it is the boundary for a near source and for the permanent drift a dashpot \
          leaves (docs/boundaries.md), not for a long pulse's far field. \
-         `box`, `box_surface`, `lamb`, `tunnel`: the verification scenes (scripts/verify/point_source_box.dem, the same with `--set surface=true`, \
-         scripts/paper/lamb.dem, scripts/paper/tunnel.dem; scaled with --quick), each kind against the scene's own same-pack reference \
+         `box`, `box_surface`, `box_lattice`, `lamb`, `tunnel`: the verification scenes (scripts/verify/point_source_box.dem, the same with \
+         `--set surface=true`, and with `--set pattern=A`, a lattice that does not scatter; scripts/paper/lamb.dem, scripts/paper/tunnel.dem; scaled with --quick), each kind against the scene's own same-pack reference \
          (`--set reference=true`); the figure in the reflection column is the largest |v - v_ref| over the monitors (the box's ring, vx and vy together, \
          and under a free surface its two surface monitors too; Lamb's surface uy and vy each; the tunnel's P1, P2 and surface) \
          and the record, over the reference's peak there; `disks/wavelength` is the dominant wavelength's (Lamb: Rayleigh; the tunnel: shear).\n"

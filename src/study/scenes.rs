@@ -63,7 +63,7 @@ fn cases(quick: bool) -> Vec<Case> {
                 (Bound::Layer(2), sets(&["layer=1"])),
                 (Bound::Layer(4), sets(&["layer=2"])),
             ],
-            monitors: rings,
+            monitors: rings.clone(),
         },
         // The same box under a free surface: the layers (or dashpots) on
         // three sides, and the Rayleigh wave meeting two of them.
@@ -81,6 +81,27 @@ fn cases(quick: bool) -> Vec<Case> {
                 (Bound::Layer(4), sets(&["layer=2"])),
             ],
             monitors: surface_rings,
+        },
+        // The same box on a square lattice of the pack's mean disks, which
+        // does not scatter: what the boundaries do where the reference's
+        // record holds only waves that crossed the model. Scaled, the
+        // record stops at 5 half / cp, before the reference's sides can
+        // reach the ring (the lattice's P wave runs at eq. 11's cp).
+        Case {
+            name: "box_lattice",
+            text: BOX,
+            pattern: "A",
+            lambda: 1.0,
+            disks_per_wavelength: 30.0,
+            sets: if quick { sets(&["half=15", "pattern=A", "duration=0.075"]) } else { sets(&["pattern=A"]) },
+            kinds: vec![
+                (Bound::Viscous, sets(&["sides=viscous", "eq11=true"])),
+                (Bound::Measured, sets(&["sides=viscous"])),
+                (Bound::Layer(1), sets(&["layer=0.5"])),
+                (Bound::Layer(2), sets(&["layer=1"])),
+                (Bound::Layer(4), sets(&["layer=2"])),
+            ],
+            monitors: rings,
         },
         Case {
             name: "lamb",
