@@ -153,6 +153,13 @@ fn under_a_free_surface_three_sides_hold_the_rayleigh_wave_as_the_four_hold_the_
     assert!(one < 0.5 * viscous && two < 0.5 * one, "layers {one} {two} against the dashpots {viscous}");
 }
 
+/// How many of `small`'s disks are not in `wide` at the same place.
+fn missing_from(small: &demwave::model::Disks, wide: &demwave::model::Disks) -> usize {
+    let key = |x: f64, y: f64| ((x * 1e6).round() as i64, (y * 1e6).round() as i64);
+    let in_wide: std::collections::HashSet<_> = (0..wide.len()).map(|k| key(wide.x[k], wide.y[k])).collect();
+    (0..small.len()).filter(|&k| !in_wide.contains(&key(small.x[k], small.y[k]))).count()
+}
+
 #[test]
 fn the_reference_centre_is_the_same_pack() {
     // Disk for disk: every disk of the small box is in the wide one at the
@@ -162,10 +169,7 @@ fn the_reference_centre_is_the_same_pack() {
         let build =
             |sets: &[&str]| demwave::compile(&demwave::load_scene(&scene(), &[&["half=15"], extra, sets].concat()).unwrap()).unwrap();
         let (small, wide) = (build(&["sides=viscous"]), build(&["reference=true"]));
-        let key = |x: f64, y: f64| ((x * 1e6).round() as i64, (y * 1e6).round() as i64);
-        let (s, w) = (&small.world.disks, &wide.world.disks);
-        let in_wide: std::collections::HashSet<_> = (0..w.len()).map(|k| key(w.x[k], w.y[k])).collect();
-        let missing = (0..s.len()).filter(|&k| !in_wide.contains(&key(s.x[k], s.y[k]))).count();
+        let missing = missing_from(&small.world.disks, &wide.world.disks);
         (small.world.disks, wide.world.disks, missing)
     };
     let (s, w, missing) = models(&[]);
@@ -176,6 +180,15 @@ fn the_reference_centre_is_the_same_pack() {
     assert_eq!(missing, 0, "{missing} of {} disks of the small box under a surface are not in the reference", s.len());
     let top = |d: &demwave::model::Disks| (0..d.len()).map(|k| d.y[k] + d.r[k]).fold(f64::MIN, f64::max);
     assert!((top(&w) - top(&s)).abs() < 1e-9, "the surface at {} in the reference, {} in the box", top(&w), top(&s));
+    // The lattice (`pattern = A`), and its layer's disks: the reference holds them too.
+    let (s, _, missing) = models(&["pattern=A"]);
+    assert_eq!(missing, 0, "{missing} of {} disks of the lattice box are not in its reference", s.len());
+    let build =
+        |sets: &[&str]| demwave::compile(&demwave::load_scene(&scene(), &[&["half=15", "pattern=A"], sets].concat()).unwrap()).unwrap();
+    let (layered, wide) = (build(&["layer=2"]), build(&["reference=true"]));
+    let (l, missing) = (&layered.world.disks, missing_from(&layered.world.disks, &wide.world.disks));
+    assert!(l.len() > 2 * s.len(), "the layers' disks: {} against {}", l.len(), s.len());
+    assert_eq!(missing, 0, "{missing} of {} disks of the lattice box with its layers are not in its reference", l.len());
 }
 
 #[test]
