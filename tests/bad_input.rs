@@ -164,6 +164,18 @@ fn missing_duration() {
 }
 
 #[test]
+fn a_param_used_above_its_declaration_says_where_it_is_declared() {
+    let c = Case::new("param-order", &format!("param d = 2 * r\nparam r = 0.25 m\n{BASE}"));
+    c.check(&[]).fails_with(&[
+        &c.within("2 * r", "r"),
+        "param `r` is declared further down; a param's value can use only the params above it",
+        &format!("note: {}", c.within("param r = 0.25 m", "r =")),
+        "declared here",
+        "help: move `param r` above this line",
+    ]);
+}
+
+#[test]
 fn duplicate_param() {
     let c = Case::new("dup-param", &format!("param r = 0.25 m\nparam r = 0.3 m\n{BASE}"));
     c.check(&[]).fails_with(&[&c.within("param r = 0.3", "r ="), "param `r` is declared twice"]);

@@ -86,6 +86,23 @@ struct Checker {
     param_units: Vec<String>,
 }
 
+/// An unknown param that the scene declares further down: says so, and
+/// where (a param's value can use only the params above it).
+fn declared_below(d: Diag, below: &[Statement]) -> Diag {
+    let Some(span) = d.span else { return d };
+    let later = below.iter().find_map(|s| match s {
+        Statement::Param { name, .. } if d.message == format!("unknown param `{}`", name.name) => Some(name),
+        _ => None,
+    });
+    let Some(name) = later else { return d };
+    let mut out =
+        Diag::at(span, format!("param `{}` is declared further down; a param's value can use only the params above it", name.name))
+            .with_cause(name.span, "declared here")
+            .with_help(format!("move `param {}` above this line", name.name));
+    out.command_line = d.command_line;
+    out
+}
+
 fn duplicate(kind: &str, name: &str, span: Span) -> Diag {
     Diag::at(span, format!("{kind} `{name}` is declared twice"))
 }
@@ -109,14 +126,14 @@ impl Checker {
             }
         }
         let mut out = Vec::new();
-        for s in statements {
+        for (at, s) in statements.iter().enumerate() {
             let Statement::Param { name, value } = s else {
                 continue;
             };
             if self.env.values.contains_key(&name.name) {
                 return Err(duplicate("param", &name.name, name.span));
             }
-            let mut v = eval(value, &self.env)?;
+            let mut v = eval(value, &self.env).map_err(|d| declared_below(d, &statements[at + 1..]))?;
             if let ValueKind::Word(w) = &v.kind {
                 v.kind = ValueKind::Str(w.clone());
             }
