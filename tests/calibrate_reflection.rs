@@ -67,6 +67,9 @@ fn a_side_without_dashpots_is_refused_at_its_kind_with_the_set_that_made_it() {
     // Both criteria: the error is at the side's `kind`, once with the
     // file's name, and names the `--set` its kind comes from.
     let scene = root().join("scripts/verify/point_source_box.dem");
+    let text = std::fs::read_to_string(&scene).unwrap();
+    let (line, row) = text.lines().enumerate().find(|(_, l)| l.starts_with("boundary right")).unwrap();
+    let place = format!("point_source_box.dem:{}:{}: the right boundary is fixed", line + 1, row.find("kind = kind").unwrap() + 8);
     for criterion in ["peak", "reflection"] {
         let o = std::process::Command::new(env!("CARGO_BIN_EXE_demwave"))
             .args(["calibrate", scene.to_str().unwrap(), "--set", "half=15", "--set", "sides=fixed"])
@@ -75,7 +78,7 @@ fn a_side_without_dashpots_is_refused_at_its_kind_with_the_set_that_made_it() {
             .unwrap();
         let e = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{criterion}: {e}");
-        assert!(e.contains("point_source_box.dem:71:26: the right boundary is fixed"), "{criterion}: {e}");
+        assert!(e.contains(&place), "{criterion}: {place} in {e}");
         assert_eq!(e.matches("point_source_box.dem").count(), 1, "{criterion}: the path once: {e}");
         assert!(e.contains("--set sides=fixed") && !e.contains("--set half=15"), "{criterion}: {e}");
     }
