@@ -8,6 +8,7 @@ use crate::model::World;
 use crate::plan::{Context, Stage, StepError};
 use crate::scene::{AbsorbingLayer, Side};
 
+/// The plan's detail of a side's layer dashpots.
 fn describe(side: Side, layer: &AbsorbingLayer, disks: usize) -> String {
     let mut s = format!(
         "semi-implicit dashpots m sigma on {disks} disks, made from the update's kick, sigma = {:.1} /s (d / {:.3} m)^{} (d from {} = {:.3} m)",
