@@ -136,6 +136,7 @@ fn bad_layer_fields_are_located_errors_and_a_huge_damping_holds_still() {
         ("kind = absorbing_layer  width = 4  power = 9", "", "`power` (9) must be at most 8"),
         ("kind = absorbing_layer  width = 4  damping_max = 3 m", "", "unit mismatch"),
         ("kind = absorbing_layer  width = 1e9", "", "over a thousand times the model's size"),
+        ("kind = absorbing_layer  width = 1e-6", "", "its width, 1e-6 m, holds no disk"),
         ("kind = absorbing_layer  width = 4  shift = 2 m", "", "unit mismatch"),
         ("kind = absorbing_layer  width = 4  shift = -1 Hz", "", "`shift` must be zero or positive"),
         ("kind = absorbing_layer  width = 4  closure = spring", "", "`spring` is not a valid layer closure"),

@@ -55,7 +55,7 @@ pub use relaxation::LayerRelaxation;
 use super::column_coupling::{LayerRequest, SharedFreeField};
 use super::dashpots::ViscousBoundary;
 use super::viscous_spring::BoundarySprings;
-use crate::lang::diag::Diag;
+use crate::lang::diag::{num, Diag};
 use crate::model::contacts::BondValues;
 use crate::model::World;
 use crate::scene::{Boundary, BoundarySpring};
@@ -84,6 +84,17 @@ pub fn add_side(spec: &Boundary, outer: Vec<u32>, w: &mut World, out: &mut super
     let d = &w.disks;
     let sigma: Vec<f64> = (0..d.len()).map(|k| layer.damping_at(layer.depth(spec.side, d.x[k], d.y[k]))).collect();
     let disks: Vec<u32> = (0..d.len() as u32).filter(|&k| sigma[k as usize] > 0.0).collect();
+    if disks.is_empty() {
+        return Err(Diag::at(
+            spec.span,
+            format!(
+                "absorbing layer {}: its width, {} m, holds no disk (a disk's centre must lie in the layer); it would be its closing boundary alone",
+                spec.side.name(),
+                num(layer.width)
+            ),
+        )
+        .with_help("make the layer a wavelength or more wide, or take `kind = viscous`"));
+    }
     let layer_sigma = disks.iter().map(|&k| sigma[k as usize]).collect();
     out.after_positions.push(Box::new(LayerDamping::new(spec.side, layer, layer_sigma, disks.clone(), free_field.clone())));
     let ci = &w.contacts;
@@ -93,7 +104,7 @@ pub fn add_side(spec: &Boundary, outer: Vec<u32>, w: &mut World, out: &mut super
             (s > 0.0).then_some((b as u32, s))
         })
         .unzip();
-    if bonds.is_empty() && !disks.is_empty() {
+    if bonds.is_empty() {
         return Err(Diag::at(
             spec.span,
             format!(
