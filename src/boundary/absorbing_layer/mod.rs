@@ -84,7 +84,7 @@ pub fn add_side(spec: &Boundary, outer: Vec<u32>, w: &mut World, out: &mut super
     let d = &w.disks;
     let sigma: Vec<f64> = (0..d.len()).map(|k| layer.damping_at(layer.depth(spec.side, d.x[k], d.y[k]))).collect();
     let disks: Vec<u32> = (0..d.len() as u32).filter(|&k| sigma[k as usize] > 0.0).collect();
-    if disks.is_empty() {
+    if !(0..d.len()).any(|k| layer.depth(spec.side, d.x[k], d.y[k]) > 0.0) {
         return Err(Diag::at(
             spec.span,
             format!(
@@ -104,7 +104,7 @@ pub fn add_side(spec: &Boundary, outer: Vec<u32>, w: &mut World, out: &mut super
             (s > 0.0).then_some((b as u32, s))
         })
         .unzip();
-    if bonds.is_empty() {
+    if bonds.is_empty() && !disks.is_empty() {
         return Err(Diag::at(
             spec.span,
             format!(
