@@ -344,8 +344,32 @@ pub enum BoundaryKind {
 }
 
 impl BoundaryKind {
+    pub const ALL: [BoundaryKind; 6] = [
+        BoundaryKind::Free,
+        BoundaryKind::Fixed,
+        BoundaryKind::Viscous,
+        BoundaryKind::ViscousSpring,
+        BoundaryKind::FreeField,
+        BoundaryKind::AbsorbingLayer,
+    ];
+    /// The kinds' words, in the order of [`BoundaryKind::ALL`].
+    pub const NAMES: [&'static str; 6] = {
+        let mut names = [""; 6];
+        let mut k = 0;
+        while k < 6 {
+            names[k] = Self::ALL[k].name();
+            k += 1;
+        }
+        names
+    };
+
+    /// The kind a scene's word names.
+    pub fn from_name(word: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|k| k.name() == word)
+    }
+
     /// The kind's word in a scene.
-    pub fn name(&self) -> &'static str {
+    pub const fn name(&self) -> &'static str {
         match self {
             BoundaryKind::Free => "free",
             BoundaryKind::Fixed => "fixed",

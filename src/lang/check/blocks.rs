@@ -58,7 +58,6 @@ const BLOCK_FIELDS_BOUNDARY: &[&str] = &[
 ];
 const BLOCK_FIELDS_MONITOR: &[&str] = &["at", "group", "outcrop", "record", "every", "per_disk_peaks"];
 const BLOCK_FIELDS_RUN: &[&str] = &["duration", "dt", "safety", "damping", "skin", "force_dt"];
-const BOUNDARY_KINDS: &[&str] = &["free", "fixed", "viscous", "viscous_spring", "free_field", "absorbing_layer"];
 const SIDES: &[&str] = &["left", "right", "bottom", "top"];
 
 /// A wave speed field: a velocity, or the word `measured`; left out, eq.
@@ -427,25 +426,14 @@ impl Checker {
         })?;
         let mut f = Fields::new(b, &self.env, format!("boundary `{}`", side.name()))?;
         let kv = f.required("kind")?;
-        let kind = match keyword(&kv, BOUNDARY_KINDS, "boundary kind")?.as_str() {
-            "free" => BoundaryKind::Free,
-            "fixed" => BoundaryKind::Fixed,
-            "viscous" => BoundaryKind::Viscous,
-            "viscous_spring" => BoundaryKind::ViscousSpring,
-            "absorbing_layer" => BoundaryKind::AbsorbingLayer,
-            _ => {
-                if side.normal_axis() != 0 {
-                    return Err(Diag::at(
-                        kv.span,
-                        format!(
-                            "a free_field boundary is a left or right side (its free-field column is vertical), not the {} side",
-                            side.name()
-                        ),
-                    ));
-                }
-                BoundaryKind::FreeField
-            }
-        };
+        let word = keyword(&kv, &BoundaryKind::NAMES, "boundary kind")?;
+        let kind = BoundaryKind::from_name(&word).expect("a word keyword() allowed");
+        if kind == BoundaryKind::FreeField && side.normal_axis() != 0 {
+            return Err(Diag::at(
+                kv.span,
+                format!("a free_field boundary is a left or right side (its free-field column is vertical), not the {} side", side.name()),
+            ));
+        }
         let written = |f: &Fields, key: &str| f.has(key) && f.peek_word(key).as_deref() != Some("measured");
         let per_material = !written(&f, "rho") && !written(&f, "cp") && !written(&f, "cs");
         let rho = f.positive("rho", Dim::DENSITY, Some(mat.nominal_density()), false)?;
