@@ -514,9 +514,7 @@ fn calibrate_on_reflection(
     out: &std::path::Path,
 ) -> Result<(), Failure> {
     let s = load(scene)?;
-    let c = demwave::measure::reflection::calibrate(&s, side, monitor, beta0, runs)
-        // Errors at a place in the scene are rendered with its path already.
-        .map_err(|m| Failure::Input(if m.starts_with(&s.path) { format!("{m}\n") } else { format!("{}: {m}\n", s.path) }))?;
+    let c = demwave::measure::reflection::calibrate(&s, side, monitor, beta0, runs).map_err(|m| Failure::Input(format!("{m}\n")))?;
     let (text, csv) = demwave::measure::reflection::table(&c);
     print!("{text}");
     std::fs::create_dir_all(out).map_err(|e| Failure::Run(format!("cannot create {}: {e}", out.display())))?;

@@ -41,14 +41,14 @@ impl ReflectionCalibration {
 fn run(scene: &Scene, monitor: &str) -> Result<(Vec<f64>, Vec<f64>, usize, f64), String> {
     let start = std::time::Instant::now();
     // The scenes here are resolved once, in `calibrate`: compiled as they are.
-    let mut compiled = crate::compile_unmeasured(scene).map_err(|d| crate::lang::provenance::render(scene, d))?;
+    let mut compiled = crate::compile_unmeasured(scene).map_err(|d| placed(scene, d))?;
     let o = crate::plan::run::run_compiled(scene, &mut compiled, &RunOptions { out: None, quiet: true, ..Default::default() }).map_err(
         |e| match e {
-            RunError::Input(d) => crate::lang::provenance::render(scene, d),
-            RunError::Failed(m) | RunError::Script(m) | RunError::Interrupted(m) => m,
+            RunError::Input(d) => placed(scene, d),
+            RunError::Failed(m) | RunError::Script(m) | RunError::Interrupted(m) => placed(scene, Diag::bare(m)),
         },
     )?;
-    let v = o.recorder.column(monitor).ok_or_else(|| format!("no monitor quantity `{monitor}`"))?.to_vec();
+    let v = o.recorder.column(monitor).ok_or_else(|| placed(scene, Diag::bare(format!("no monitor quantity `{monitor}`"))))?.to_vec();
     Ok((o.recorder.t.clone(), v, o.world.disks.len(), start.elapsed().as_secs_f64()))
 }
 
@@ -73,11 +73,18 @@ pub fn reference_scene(scene: &Scene, side: Side) -> Result<Scene, Diag> {
     Ok(s)
 }
 
+/// An error of a calibration of `scene`: `file:line:col: message` (or
+/// `file: message`), with the `--set` values its place comes from, and no
+/// newline at the end (the calibrations' messages all carry the file).
+fn placed(scene: &Scene, d: Diag) -> String {
+    crate::lang::provenance::render(scene, d).trim_end().to_string()
+}
+
 /// The error for a calibration of a side whose dashpots it cannot tune,
 /// at the boundary's declaration (with the `--set` values its kind may come
 /// from).
 pub fn not_viscous(scene: &Scene, b: &crate::scene::Boundary) -> String {
-    let d = crate::lang::diag::Diag::at(
+    let d = Diag::at(
         b.kind_span,
         format!(
             "the {} boundary is {}: a calibration tunes the beta of a viscous or viscous_spring side's dashpots",
@@ -86,7 +93,7 @@ pub fn not_viscous(scene: &Scene, b: &crate::scene::Boundary) -> String {
         ),
     )
     .with_help("give this side `kind = viscous` (or `viscous_spring`); where its kind is a param, `--set` that param to viscous");
-    crate::lang::provenance::render(scene, d)
+    placed(scene, d)
 }
 
 /// Calibrates beta_p of the boundary on `side` on the reflection seen at
@@ -96,21 +103,21 @@ pub fn calibrate(scene: &Scene, side: Side, monitor: &str, beta0: f64, runs: usi
         .boundaries
         .iter()
         .position(|b| b.side == side)
-        .ok_or_else(|| format!("the scene has no boundary on the {} side", side.name()))?;
+        .ok_or_else(|| placed(scene, Diag::bare(format!("the scene has no boundary on the {} side", side.name()))))?;
     if !matches!(scene.boundaries[k].kind, BoundaryKind::Viscous | BoundaryKind::ViscousSpring) {
         return Err(not_viscous(scene, &scene.boundaries[k]));
     }
     if scene.boundaries[k].input_n.is_some() || scene.boundaries[k].input_s.is_some() {
-        return Err(format!("the {} boundary is an input boundary: calibrate it with the peak criterion (its reference would need the wave brought in another way)", side.name()));
+        return Err(placed(scene, Diag::bare(format!("the {} boundary is an input boundary: calibrate it with the peak criterion (its reference would need the wave brought in another way)", side.name()))));
     }
     // The measured speeds once, for every run (the reference's too).
-    let (resolved, _) = super::resolve(scene).map_err(|d| crate::lang::provenance::render(scene, d))?;
-    let reference = reference_scene(&resolved, side).map_err(|d| crate::lang::provenance::render(scene, d))?;
+    let (resolved, _) = super::resolve(scene).map_err(|d| placed(scene, d))?;
+    let reference = reference_scene(&resolved, side).map_err(|d| placed(scene, d))?;
     let (t_ref, v_ref, reference_disks, reference_seconds) = run(&reference, monitor)?;
     let dt = t_ref.get(1).copied().unwrap_or(0.0) - t_ref.first().copied().unwrap_or(0.0);
     let peak = v_ref.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     if peak.is_nan() || peak <= 0.0 {
-        return Err(format!("`{monitor}` does not move in the reference: choose a monitor the wave passes"));
+        return Err(placed(scene, Diag::bare(format!("`{monitor}` does not move in the reference: choose a monitor the wave passes"))));
     }
     let incident: f64 = v_ref.iter().map(|v| v * v).sum();
     let mut rows: Vec<ReflectionRow> = Vec::new();
