@@ -167,11 +167,16 @@ fn choose(args: &[Expr], env: &Env, span: Span) -> Result<Value, Diag> {
     eval(if taken { a } else { b }, env)
 }
 
+/// The message for a word that names no param (yet).
+pub fn unknown_param(word: &str) -> String {
+    format!("unknown param `{word}`")
+}
+
 pub fn eval_num(e: &Expr, env: &Env) -> Result<Quantity, Diag> {
     let v = eval(e, env)?;
     match v.kind {
         ValueKind::Num(q) => Ok(q),
-        ValueKind::Word(w) => Err(Diag::at(v.span, format!("unknown param `{w}`")).suggest(&w, env.order.iter().map(|s| s.as_str()))),
+        ValueKind::Word(w) => Err(Diag::at(v.span, unknown_param(&w)).suggest(&w, env.order.iter().map(|s| s.as_str()))),
         _ => Err(Diag::at(v.span, "expected a number here")),
     }
 }

@@ -91,7 +91,7 @@ struct Checker {
 fn declared_below(d: Diag, below: &[Statement]) -> Diag {
     let Some(span) = d.span else { return d };
     let later = below.iter().find_map(|s| match s {
-        Statement::Param { name, .. } if d.message == format!("unknown param `{}`", name.name) => Some(name),
+        Statement::Param { name, .. } if d.message == crate::lang::value::unknown_param(&name.name) => Some(name),
         _ => None,
     });
     let Some(name) = later else { return d };
