@@ -45,64 +45,45 @@ fn cases(quick: bool) -> Vec<Case> {
     // wavelengths. The tunnel's shear wavelength is 650 T m.
     let (lamb_t, tunnel_t) = if quick { (0.1, 0.05) } else { (0.5, 0.5) };
     let lamb_layer = |h: f64| sets(&["far=absorbing_layer", &format!("layer={}", h * 200.0 * lamb_t), "shift=0", "closure=viscous"]);
+    // The point-source box's cases: `extra` sets on the box (scaled to
+    // half = 15 m, then also `quick_extra`), its dashpot kinds, then
+    // layers 0.5, 1 and 2 wavelengths wide.
+    type Kinds = Vec<(Bound, Vec<String>)>;
+    let box_case =
+        |name: &'static str, pattern: &'static str, lambda: f64, [extra, quick_extra]: [&[&str]; 2], dashpots: Kinds, monitors| {
+            let size: &[&str] = if quick { &["half=15"] } else { &[] };
+            let sizes = [size, extra, if quick { quick_extra } else { &[] }].concat();
+            let layers =
+                [(Bound::Layer(1), "layer=0.5"), (Bound::Layer(2), "layer=1"), (Bound::Layer(4), "layer=2")].map(|(b, s)| (b, sets(&[s])));
+            let kinds = dashpots.into_iter().chain(layers).collect();
+            Case { name, text: BOX, pattern, lambda, disks_per_wavelength: 30.0, sets: sets(&sizes), kinds, monitors }
+        };
+    let viscous = || (Bound::Viscous, sets(&["sides=viscous", "eq11=true"]));
+    let measured = || (Bound::Measured, sets(&["sides=viscous"]));
     vec![
-        Case {
-            name: "box",
-            text: BOX,
-            pattern: "B",
-            lambda: 1.5,
-            disks_per_wavelength: 30.0,
-            sets: if quick { sets(&["half=15"]) } else { Vec::new() },
-            kinds: vec![
+        box_case(
+            "box",
+            "B",
+            1.5,
+            [&[], &[]],
+            vec![
                 (Bound::Fixed, sets(&["sides=fixed"])),
-                (Bound::Viscous, sets(&["sides=viscous", "eq11=true"])),
-                (Bound::Measured, sets(&["sides=viscous"])),
+                viscous(),
+                measured(),
                 (Bound::ConsistentMass, sets(&["sides=viscous", "consistent=true"])),
                 (Bound::ViscousSpring, sets(&["sides=viscous_spring"])),
-                (Bound::Layer(1), sets(&["layer=0.5"])),
-                (Bound::Layer(2), sets(&["layer=1"])),
-                (Bound::Layer(4), sets(&["layer=2"])),
             ],
-            monitors: rings.clone(),
-        },
+            rings.clone(),
+        ),
         // The same box under a free surface: the layers (or dashpots) on
         // three sides, and the Rayleigh wave meeting two of them.
-        Case {
-            name: "box_surface",
-            text: BOX,
-            pattern: "B",
-            lambda: 1.5,
-            disks_per_wavelength: 30.0,
-            sets: if quick { sets(&["half=15", "surface=true"]) } else { sets(&["surface=true"]) },
-            kinds: vec![
-                (Bound::Measured, sets(&["sides=viscous"])),
-                (Bound::Layer(1), sets(&["layer=0.5"])),
-                (Bound::Layer(2), sets(&["layer=1"])),
-                (Bound::Layer(4), sets(&["layer=2"])),
-            ],
-            monitors: surface_rings,
-        },
+        box_case("box_surface", "B", 1.5, [&["surface=true"], &[]], vec![measured()], surface_rings),
         // The same box on a square lattice of the pack's mean disks, which
         // does not scatter: what the boundaries do where the reference's
         // record holds only waves that crossed the model. Scaled, the
         // record stops at 5 half / cp, before the reference's sides can
         // reach the ring (the lattice's P wave runs at eq. 11's cp).
-        Case {
-            name: "box_lattice",
-            text: BOX,
-            pattern: "A",
-            lambda: 1.0,
-            disks_per_wavelength: 30.0,
-            sets: if quick { sets(&["half=15", "pattern=A", "duration=0.075"]) } else { sets(&["pattern=A"]) },
-            kinds: vec![
-                (Bound::Viscous, sets(&["sides=viscous", "eq11=true"])),
-                (Bound::Measured, sets(&["sides=viscous"])),
-                (Bound::Layer(1), sets(&["layer=0.5"])),
-                (Bound::Layer(2), sets(&["layer=1"])),
-                (Bound::Layer(4), sets(&["layer=2"])),
-            ],
-            monitors: rings,
-        },
+        box_case("box_lattice", "A", 1.0, [&["pattern=A"], &["duration=0.075"]], vec![viscous(), measured()], rings),
         Case {
             name: "lamb",
             text: LAMB,
