@@ -398,10 +398,7 @@ pub const LAYER_CASES: [(&str, &[&str]); 2] = [("box, free surface (3 sides)", &
 /// and 2 threads.
 pub fn layer_cost(pairs: usize) -> Ratios {
     let build = |sets: &[&str], sides: &str| -> Result<Compiled, String> {
-        let scene = crate::check_scene("point_source_box.dem", crate::study::scenes::BOX, sets.iter().chain(&[sides]))?;
-        let mut c = crate::compile(&scene).map_err(|d| crate::lang::provenance::render(&scene, d))?;
-        crate::plan::run::start(&mut c).map_err(|e| e.message)?;
-        Ok(c)
+        started(&crate::check_scene("point_source_box.dem", crate::study::scenes::BOX, sets.iter().chain(&[sides]))?)
     };
     let mut out = Vec::new();
     for (name, sets) in LAYER_CASES {
@@ -452,12 +449,18 @@ pub fn cases(quick: bool) -> Vec<Case> {
     out
 }
 
+/// `scene` compiled and through its static stage, ready to step; errors
+/// rendered against its text.
+fn started(scene: &Scene) -> Result<Compiled, String> {
+    let mut c = crate::compile(scene).map_err(|d| crate::lang::provenance::render(scene, d))?;
+    crate::plan::run::start(&mut c).map_err(|e| e.message)?;
+    Ok(c)
+}
+
 /// Seconds per step of a scene file with overrides over `steps` steps
 /// (after one warm-up step), and the per-step seconds of each stage.
 pub fn stage_costs(path: &std::path::Path, sets: &[&str], steps: u64) -> Result<(f64, Vec<(String, f64)>), String> {
-    let scene = crate::load_scene(path, sets)?;
-    let mut c = crate::compile(&scene).map_err(|d| crate::lang::provenance::render(&scene, d))?;
-    crate::plan::run::start(&mut c).map_err(|e| e.message)?;
+    let mut c = started(&crate::load_scene(path, sets)?)?;
     let seconds = timed_steps(&mut c, steps)?;
     let per = |x: f64| x / steps as f64;
     Ok((per(seconds), c.plan.stage_seconds().into_iter().map(|(n, t)| (n, per(t))).collect()))

@@ -165,10 +165,9 @@ fn the_reference_centre_is_the_same_pack() {
     // Disk for disk: every disk of the small box is in the wide one at the
     // same place (the tiling starts at the same origin).
     // `(box, reference, disks of the box not in the reference)`.
+    let build = |sets: &[&str]| demwave::compile(&demwave::load_scene(&scene(), &[&["half=15"], sets].concat()).unwrap()).unwrap();
     let models = |extra: &[&str]| {
-        let build =
-            |sets: &[&str]| demwave::compile(&demwave::load_scene(&scene(), &[&["half=15"], extra, sets].concat()).unwrap()).unwrap();
-        let (small, wide) = (build(&["sides=viscous"]), build(&["reference=true"]));
+        let (small, wide) = (build(&[extra, &["sides=viscous"]].concat()), build(&[extra, &["reference=true"]].concat()));
         let missing = missing_from(&small.world.disks, &wide.world.disks);
         (small.world.disks, wide.world.disks, missing)
     };
@@ -183,9 +182,7 @@ fn the_reference_centre_is_the_same_pack() {
     // The lattice (`pattern = A`), and its layer's disks: the reference holds them too.
     let (s, _, missing) = models(&["pattern=A"]);
     assert_eq!(missing, 0, "{missing} of {} disks of the lattice box are not in its reference", s.len());
-    let build =
-        |sets: &[&str]| demwave::compile(&demwave::load_scene(&scene(), &[&["half=15", "pattern=A"], sets].concat()).unwrap()).unwrap();
-    let (layered, wide) = (build(&["layer=2"]), build(&["reference=true"]));
+    let (layered, wide) = (build(&["pattern=A", "layer=2"]), build(&["pattern=A", "reference=true"]));
     let (l, missing) = (&layered.world.disks, missing_from(&layered.world.disks, &wide.world.disks));
     assert!(l.len() > 2 * s.len(), "the layers' disks: {} against {}", l.len(), s.len());
     assert_eq!(missing, 0, "{missing} of {} disks of the lattice box with its layers are not in its reference", l.len());
