@@ -15,6 +15,7 @@ pub mod scene;
 pub mod script;
 pub mod signal;
 pub mod study;
+pub mod text;
 pub mod waves;
 
 pub use plan::run::{RunError, RunOptions};
@@ -29,6 +30,7 @@ const SCRIPT_CALLBACKS: script::callback_stages::ScriptCallbacks =
 pub fn compile(scene: &scene::Scene) -> Result<plan::compile::Compiled, lang::Diag> {
     let (scene, notes) = measure::resolve(scene)?;
     let mut c = plan::compile::compile(&scene, &SCRIPT_CALLBACKS)?;
+    regions_hold_disks(&scene, &c)?;
     c.plan.folded.extend(notes);
     Ok(c)
 }
@@ -37,7 +39,9 @@ pub fn compile(scene: &scene::Scene) -> Result<plan::compile::Compiled, lang::Di
 /// estimates standing in for `measured` speeds (`demwave check`: nothing
 /// is run; the speeds change no count and no time step).
 pub fn compile_unmeasured(scene: &scene::Scene) -> Result<plan::compile::Compiled, lang::Diag> {
-    plan::compile::compile(scene, &SCRIPT_CALLBACKS)
+    let c = plan::compile::compile(scene, &SCRIPT_CALLBACKS)?;
+    regions_hold_disks(scene, &c)?;
+    Ok(c)
 }
 
 /// Compiles and runs a checked scene, as [`compile`].
@@ -70,4 +74,31 @@ pub fn check_scene(name: &str, text: &str, sets: impl IntoIterator<Item = impl A
 /// `"NAME=VALUE"` strings as overrides.
 fn parse_sets(sets: impl IntoIterator<Item = impl AsRef<str>>) -> Result<Vec<(String, String)>, String> {
     sets.into_iter().map(|s| lang::parse_override(s.as_ref())).collect()
+}
+
+/// Every region of the model gives its material to a disk at least: one
+/// that holds none (outside its pack, or covered by a later region) is a
+/// mistake. (Checked on the model, not on the free-field column, which
+/// is a slice of the model and may miss a lens.)
+fn regions_hold_disks(scene: &scene::Scene, c: &plan::compile::Compiled) -> Result<(), lang::Diag> {
+    let Some(k) = c.region_disks.iter().position(|&n| n == 0) else { return Ok(()) };
+    let r = &scene.regions[k];
+    let d = &c.world.disks;
+    let range = |v: &[f64]| v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| (lo.min(x), hi.max(x)));
+    let ((x0, x1), (y0, y1)) = (range(&d.x), range(&d.y));
+    let shape = match &r.shape {
+        scene::RegionShape::Box(b) => format!("its box spans x {} to {} m, y {} to {} m", b[0], b[2], b[1], b[3]),
+        scene::RegionShape::Below(l) | scene::RegionShape::Above(l) => {
+            let (lo, hi) = l.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| (lo.min(p[1]), hi.max(p[1])));
+            let side = if matches!(r.shape, scene::RegionShape::Below(_)) { "below" } else { "above" };
+            format!("it is the ground {side} a line at y {lo} to {hi} m")
+        }
+    };
+    Err(lang::Diag::at(
+        r.span,
+        format!("region `{}` holds no disk: {shape}; the model's disk centres lie in x {x0} to {x1} m, y {y0} to {y1} m", r.name),
+    )
+    .with_help(
+        "a region takes the disks whose centres it holds, of its pack (or of every pack); a later region that covers it takes them instead",
+    ))
 }

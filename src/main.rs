@@ -462,7 +462,8 @@ fn run_failure(e: RunError) -> Failure {
 /// A wall time: `90`, `90s`, `10min`, `1.5h` (seconds without a unit).
 fn parse_wall_time(text: &str) -> Result<std::time::Duration, String> {
     let t = text.trim();
-    let split = t.find(|c: char| c.is_ascii_alphabetic()).unwrap_or(t.len());
+    // The unit is the trailing letters: `1e9s` is 1e9 and s.
+    let split = t.trim_end_matches(|c: char| c.is_ascii_alphabetic()).len();
     let (number, unit) = (t[..split].trim(), t[split..].trim());
     let scale = match unit {
         "" | "s" => 1.0,
@@ -473,7 +474,7 @@ fn parse_wall_time(text: &str) -> Result<std::time::Duration, String> {
     let v: f64 = number.parse().map_err(|_| format!("`{number}` is not a number"))?;
     let secs = v * scale;
     if !(secs.is_finite() && secs > 0.0 && secs < 1e9) {
-        return Err(format!("`{text}` is not a positive wall time"));
+        return Err(format!("`{text}` is not a positive wall time under 1e9 s (about 31 years)"));
     }
     Ok(std::time::Duration::from_secs_f64(secs))
 }

@@ -5,6 +5,9 @@
 //! resolution of the accuracy study's grid, against a 1D chain with a
 //! half-mass end written here (not demwave), measured the same way.
 
+// For its own, empty speeds cache (tests/common/mod.rs).
+mod common;
+
 use demwave::study::{measure, Bound};
 
 fn reflection(b: Bound) -> f64 {

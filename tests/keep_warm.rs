@@ -4,6 +4,9 @@
 //! dropped. (That the histories are the same with it is the bit-identity
 //! tests' part: they run their two-thread case on a pool worker.)
 
+// For its own, empty speeds cache (tests/common/mod.rs).
+mod common;
+
 use std::time::{Duration, Instant};
 
 use demwave::plan::keep_warm::{spinning, KeepWarm};

@@ -92,3 +92,24 @@ fn measured_speeds_reach_the_boundary_and_the_plan_says_so() {
     assert_eq!(o.status.code(), Some(2));
     assert!(script::stderr(&o).contains("`cp` must be positive, got -3"), "{}", script::stderr(&o));
 }
+
+/// The suite measures with a cache of its own, empty when the test process
+/// started, never the user's: a test of a measurement must run it. (The
+/// cache's key also holds the program's version and the measuring code,
+/// so a cache written by an older demwave is not read: src/measure/cache.rs.)
+#[test]
+fn the_tests_measure_with_a_cache_of_their_own() {
+    let own = common::own_cache_dir();
+    let set = std::env::var_os("DEMWAVE_CACHE").map(std::path::PathBuf::from);
+    assert_eq!(set.as_deref(), Some(own.as_path()), "DEMWAVE_CACHE is the process's own");
+    if let Some(home) = std::env::var_os("HOME") {
+        assert!(!own.starts_with(std::path::Path::new(&home).join(".cache")), "{}", own.display());
+    }
+    // A pack no other test measures: absent at first, measured, then there.
+    let sets = ["length=60", "height=4", "pattern=B", "seed=424242"];
+    let scene = demwave::load_scene(&bar(), &sets).unwrap();
+    let entry = own.join(format!("{}.json", demwave::measure::cache_key(&scene, 0)));
+    assert!(!entry.exists(), "{} before any measurement", entry.display());
+    let _ = speeds(&sets);
+    assert!(entry.is_file(), "the measurement was written to the test's own cache");
+}

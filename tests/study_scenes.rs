@@ -2,6 +2,9 @@
 //! the scaled sizes of `--quick`: every kind's figure and time against the
 //! scene's own reference.
 
+// For its own, empty speeds cache (tests/common/mod.rs).
+mod common;
+
 use demwave::study::{scenes, Bound};
 
 #[test]

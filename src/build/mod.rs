@@ -14,7 +14,7 @@ use crate::model::contacts::{BondSet, BondStrengths, BondValues};
 use crate::model::period::separation;
 use crate::model::{Period, World};
 use crate::physics::contact_law::{bond_params, linear_params};
-use crate::scene::{BondSpec, Density, InterfaceBond, Material, Pack, Pattern, Region, Scene};
+use crate::scene::{BondSpec, Density, InterfaceBond, Material, Pack, Pattern, Scene};
 
 /// What the build reports about one pack.
 #[derive(Clone, Debug)]
@@ -35,6 +35,9 @@ pub struct Built {
     /// Disk indices of each scene group, in scene order.
     pub groups: Vec<Vec<u32>>,
     pub packs: Vec<PackReport>,
+    /// Disks each scene region gave its material, in scene order (a region
+    /// a later one covers gives none).
+    pub region_disks: Vec<usize>,
 }
 
 struct PackDisks {
@@ -221,6 +224,7 @@ pub fn build(scene: &Scene) -> Result<Built, Diag> {
     size::check(scene, &scene.limits)?;
     let mut world = World::default();
     let mut reports = Vec::new();
+    let mut region_disks = vec![0usize; scene.regions.len()];
     let mut pack_of = Vec::new();
     let mut is_row = Vec::new();
     for (p, pack) in scene.packs.iter().enumerate() {
@@ -240,12 +244,16 @@ pub fn build(scene: &Scene) -> Result<Built, Diag> {
             Density::Bulk(rho) => rho / (1.0 - l.porosity),
             Density::Disk(rho) => rho,
         };
-        let regions: Vec<&Region> = scene.regions.iter().filter(|r| r.pack.is_none_or(|q| q == p)).collect();
+        let regions: Vec<usize> = (0..scene.regions.len()).filter(|&r| scene.regions[r].pack.is_none_or(|q| q == p)).collect();
         world.disks.reserve_exact(l.x.len());
         pack_of.reserve_exact(l.x.len());
         is_row.reserve_exact(l.x.len());
         for k in 0..l.x.len() {
-            let material = regions.iter().rev().find(|r| r.shape.contains(l.x[k], l.y[k])).map_or(pack.material, |r| r.material);
+            let region = regions.iter().rev().copied().find(|&r| scene.regions[r].shape.contains(l.x[k], l.y[k]));
+            let material = region.map_or(pack.material, |r| scene.regions[r].material);
+            if let Some(r) = region {
+                region_disks[r] += 1;
+            }
             let m = disk_density(material) * std::f64::consts::PI * l.r[k] * l.r[k] * crate::physics::contact_law::THICKNESS;
             world.disks.push(l.x[k], l.y[k], l.r[k], m, material as u16);
             pack_of.push(p);
@@ -347,7 +355,7 @@ pub fn build(scene: &Scene) -> Result<Built, Diag> {
     for g in &scene.groups {
         groups.push(groups::select(&world.disks, &g.selector));
     }
-    Ok(Built { world, groups, packs: reports })
+    Ok(Built { world, groups, packs: reports, region_disks })
 }
 
 #[cfg(test)]

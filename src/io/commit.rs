@@ -32,12 +32,28 @@ pub fn write_partial(path: &Path, text: &str) -> Result<PathBuf, String> {
 fn write_partial_bytes(path: &Path, bytes: &[u8]) -> Result<PathBuf, String> {
     let tmp = partial_name(path);
     let write = || -> std::io::Result<()> {
-        let mut f = std::fs::File::create(&tmp)?;
+        let mut f = create_fresh(&tmp)?;
         std::io::Write::write_all(&mut f, bytes)?;
         f.sync_all()
     };
     write().map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
     Ok(tmp)
+}
+
+/// A new, empty file at `path`, never through a link: whatever stands at
+/// `path` (a stale partial file, or a symlink planted there to send the
+/// output elsewhere) is removed first, and the file is created exclusively
+/// (`O_CREAT | O_EXCL`, which does not follow a symlink), so an entry that
+/// appears in between is an error rather than a redirection.
+pub fn create_fresh(path: &Path) -> std::io::Result<std::fs::File> {
+    match std::fs::symlink_metadata(path) {
+        Ok(meta) if meta.is_dir() => {
+            return Err(std::io::Error::new(std::io::ErrorKind::AlreadyExists, "a folder stands at that name"));
+        }
+        Ok(_) => std::fs::remove_file(path)?,
+        Err(_) => {}
+    }
+    std::fs::OpenOptions::new().write(true).create_new(true).open(path)
 }
 
 /// Gives complete outputs their final names, all of them in one go once

@@ -71,9 +71,19 @@ impl ReadAccess {
 }
 
 /// At most `cap` bytes of a file; a longer file is an error naming the cap.
+/// The memory for the file's size is asked for before anything is read, and
+/// a machine that cannot give it is an error, not an abort (a sparse file
+/// of a terabyte is a regular file).
 pub fn read_capped(path: &Path, cap: u64) -> Result<Vec<u8>, String> {
     let file = std::fs::File::open(path).map_err(|e| e.to_string())?;
+    let size = file.metadata().map_err(|e| e.to_string())?.len();
+    if size > cap {
+        return Err(format!("it is larger than {} (the most this reads)", bytes_text(cap)));
+    }
     let mut out = Vec::new();
+    // One byte more, so that a file that grew since is seen to be too long.
+    out.try_reserve_exact(size as usize + 1)
+        .map_err(|_| format!("it is {} and this machine cannot hold that in memory", bytes_text(size)))?;
     file.take(cap + 1).read_to_end(&mut out).map_err(|e| e.to_string())?;
     if out.len() as u64 > cap {
         return Err(format!("it is larger than {} (the most this reads)", bytes_text(cap)));

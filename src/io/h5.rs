@@ -70,6 +70,15 @@ fn write_failed(path: &Path, e: hdf5_pure::Error) -> String {
     format!("cannot write {}: {}", path.display(), err(e))
 }
 
+/// `bytes` as a new file at `path` (never through a link planted there).
+fn write_fresh(path: &Path, bytes: &[u8]) -> Result<(), String> {
+    let write = || -> std::io::Result<()> {
+        let mut f = super::commit::create_fresh(path)?;
+        std::io::Write::write_all(&mut f, bytes)
+    };
+    write().map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
 const CHUNK: u64 = 1024;
 
 /// The file closed after a commit and not opened again (that open failed).
@@ -107,7 +116,8 @@ impl ResultFile {
             b.set_attr(k, v.value());
         }
         b.set_attr("complete", AttrValue::I64(0));
-        b.write(&partial).map_err(|e| write_failed(&partial, e))?;
+        let bytes = b.finish().map_err(|e| write_failed(&partial, e))?;
+        write_fresh(&partial, &bytes)?;
         let file = File::open_rw(&partial).map_err(|e| write_failed(&partial, e))?;
         Ok(ResultFile { partial, target: target.to_path_buf(), file: Some(file), columns: columns.to_vec() })
     }
@@ -116,7 +126,7 @@ impl ResultFile {
     /// to go on appending.
     pub fn reopen(target: &Path, columns: &[String], bytes: &[u8]) -> Result<Self, String> {
         let partial = super::commit::partial_name(target);
-        std::fs::write(&partial, bytes).map_err(|e| format!("cannot write {}: {e}", partial.display()))?;
+        write_fresh(&partial, bytes)?;
         let file = File::open_rw(&partial).map_err(|e| write_failed(&partial, e))?;
         Ok(ResultFile { partial, target: target.to_path_buf(), file: Some(file), columns: columns.to_vec() })
     }

@@ -402,7 +402,8 @@ impl Recorder {
     fn new_csv(&self, dir: &Path) -> Result<(BufWriter<File>, PathBuf, PathBuf), String> {
         let target = dir.join("histories.csv");
         let partial = super::commit::partial_name(&target);
-        let mut csv = BufWriter::new(File::create(&partial).map_err(|e| format!("cannot create {}: {e}", partial.display()))?);
+        let mut csv =
+            BufWriter::new(super::commit::create_fresh(&partial).map_err(|e| format!("cannot create {}: {e}", partial.display()))?);
         let header = std::iter::once("t".to_string()).chain(self.names.iter().cloned()).collect::<Vec<_>>().join(",");
         writeln!(csv, "{header}").map_err(|e| e.to_string())?;
         Ok((csv, partial, target))

@@ -368,7 +368,7 @@ fn write_renamed(target: &Path, file: &VtuBytes) -> Result<(), String> {
     let tmp = super::commit::partial_name(target);
     let write = || -> std::io::Result<()> {
         use std::io::Write;
-        let mut f = std::fs::File::create(&tmp)?;
+        let mut f = super::commit::create_fresh(&tmp)?;
         for part in [&file.head[..], &file.data, TAIL] {
             f.write_all(part)?;
         }

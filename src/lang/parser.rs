@@ -398,9 +398,5 @@ fn pest_error(text: &str, e: pest::error::Error<Rule>) -> Diag {
 
 /// `text` for a message: the first 60 characters, with `...` if cut.
 fn shorten(text: &str) -> String {
-    let mut out: String = text.chars().take(60).collect();
-    if text.chars().nth(60).is_some() {
-        out.push_str("...");
-    }
-    out
+    crate::text::shorten(text, 60)
 }

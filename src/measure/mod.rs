@@ -12,6 +12,7 @@ mod cache;
 pub mod reflection;
 mod strip;
 
+pub use cache::key as cache_key;
 pub use strip::Polarisation;
 
 use crate::lang::diag::{num, Diag};

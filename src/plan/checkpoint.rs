@@ -106,17 +106,21 @@ pub fn write(dir: &Path, scene: &Scene, c: &Compiled, recorder: &mut Recorder, b
     Ok(path)
 }
 
+/// Largest checkpoint read: far above the state of the largest model
+/// (`--max-disks`) one machine holds.
+const MAX_BYTES: u64 = 64 << 30;
+
 /// Reads `dir/checkpoint.bin`: its header, checked whole (magic, format,
 /// checksum, this program's version).
 pub fn read(dir: &Path) -> Result<Checkpoint, String> {
     let path = dir.join(FILE);
     let shown = path.display();
-    let bytes = std::fs::read(&path).map_err(|e| match e.kind() {
-        std::io::ErrorKind::NotFound => format!(
+    if !path.exists() {
+        return Err(format!(
             "{shown}: no checkpoint here (a run writes one with `checkpoint {{ every = T }}` in its scene or `run --checkpoint-every`)"
-        ),
-        _ => format!("cannot read {shown}: {e}"),
-    })?;
+        ));
+    }
+    let bytes = crate::io::files::ReadAccess::anywhere().read(&path, MAX_BYTES).map_err(|e| format!("cannot read {shown}: {e}"))?;
     if !bytes.starts_with(MAGIC) {
         return Err(format!("{shown} is not a demwave checkpoint"));
     }

@@ -34,6 +34,8 @@ pub struct Compiled {
     pub v_limit: f64,
     /// The scene's snapshots, for the recorder.
     pub snapshot: Option<Snapshot>,
+    /// Disks each scene region gave its material ([`build::Built::region_disks`]).
+    pub region_disks: Vec<usize>,
 }
 
 impl Compiled {
@@ -356,7 +358,22 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
         }
     };
 
-    Ok(Compiled { world, plan, reaction_slot, statics, monitors, dt, dt_limit, step, steps, packs: built.packs, groups, v_limit, snapshot })
+    Ok(Compiled {
+        world,
+        plan,
+        reaction_slot,
+        statics,
+        monitors,
+        dt,
+        dt_limit,
+        step,
+        steps,
+        packs: built.packs,
+        groups,
+        v_limit,
+        snapshot,
+        region_disks: built.region_disks,
+    })
 }
 
 /// An outcrop monitor's motion: twice the incident wave of the side's input.

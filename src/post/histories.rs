@@ -3,6 +3,8 @@
 
 use std::path::Path;
 
+use crate::io::files::ReadAccess;
+
 /// Histories: the row times and one column per monitor quantity (NaN
 /// where a row does not record it).
 pub struct Histories {
@@ -16,40 +18,62 @@ pub struct Histories {
 const MAX_BYTES: u64 = 16 << 30;
 
 impl Histories {
-    /// Reads `histories.csv` in a run's output folder (or the file itself).
+    /// Reads `histories.csv` in a run's output folder (or the file itself):
+    /// a regular file only (a FIFO would block, a device never end), at
+    /// most [`MAX_BYTES`].
     pub fn read(path: &Path) -> Result<Self, String> {
         let file = if path.is_dir() { path.join("histories.csv") } else { path.to_path_buf() };
-        let size = std::fs::metadata(&file).map_err(|e| format!("cannot read {}: {e}", file.display()))?.len();
-        if size > MAX_BYTES {
-            return Err(format!("{} is {size} bytes, over the limit of {MAX_BYTES}", file.display()));
-        }
-        let text = std::fs::read_to_string(&file).map_err(|e| format!("cannot read {}: {e}", file.display()))?;
-        Self::parse(&text).map_err(|m| format!("{}: {m}", file.display()))
+        let bytes = ReadAccess::anywhere().read(&file, MAX_BYTES).map_err(|e| format!("cannot read {}: {e}", file.display()))?;
+        let text = crate::io::files::utf8(bytes).map_err(|e| {
+            let (line, col) = line_col(&e.lossy, e.offset);
+            format!("{}:{line}:{col}: byte 0x{:02x} is not UTF-8 text", file.display(), e.byte)
+        })?;
+        Self::parse(&text).map_err(|m| format!("{}:{m}", file.display()))
     }
 
+    /// The histories in `text`; an error is `LINE:COL: what is wrong`.
     pub fn parse(text: &str) -> Result<Self, String> {
         let mut lines = text.lines();
-        let header = lines.next().ok_or("empty file")?;
+        let header = lines.next().ok_or("1:1: the file is empty; a histories file starts with the header `t,...`")?;
         let mut names: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
         if names.first().map(String::as_str) != Some("t") {
-            return Err("line 1: a histories file starts with the column `t`".into());
+            return Err(format!("1:1: a histories file starts with the column `t`, not `{}`", shown(&names[0])));
         }
         names.remove(0);
-        let mut t = Vec::new();
+        let mut t: Vec<f64> = Vec::new();
         let mut cols = vec![Vec::new(); names.len()];
         for (i, line) in lines.enumerate() {
+            let row = i + 2;
             if line.trim().is_empty() {
                 continue;
             }
-            let mut fields = line.split(',');
-            let time = fields.next().and_then(|f| f.trim().parse::<f64>().ok()).ok_or_else(|| format!("line {}: no time", i + 2))?;
+            let fields: Vec<&str> = line.split(',').collect();
+            if fields.len() != names.len() + 1 {
+                return Err(format!(
+                    "{row}:1: this row has {} fields, the header {} (`t` and {} histories)",
+                    fields.len(),
+                    names.len() + 1,
+                    names.len()
+                ));
+            }
+            let col_of = |k: usize| 1 + fields[..k].iter().map(|f| f.len() + 1).sum::<usize>();
+            let time_text = fields[0].trim();
+            let time = time_text.parse::<f64>().map_err(|_| format!("{row}:1: the time `{}` is not a number", shown(time_text)))?;
+            if !time.is_finite() {
+                return Err(format!("{row}:1: the time `{}` is not finite", shown(time_text)));
+            }
+            if let Some(&last) = t.last() {
+                if time <= last {
+                    return Err(format!("{row}:1: the time {time:e} s does not follow the row before's {last:e} s (times must increase)"));
+                }
+            }
             t.push(time);
-            for col in cols.iter_mut() {
-                let f = fields.next().ok_or_else(|| format!("line {}: fewer columns than the header", i + 2))?.trim();
+            for (k, col) in cols.iter_mut().enumerate() {
+                let f = fields[k + 1].trim();
                 col.push(if f.is_empty() {
                     f64::NAN
                 } else {
-                    f.parse::<f64>().map_err(|_| format!("line {}: `{f}` is not a number", i + 2))?
+                    f.parse::<f64>().map_err(|_| format!("{row}:{}: `{}` is not a number", col_of(k + 1), shown(f)))?
                 });
             }
         }
@@ -77,6 +101,9 @@ impl Histories {
             return Err(format!("`{name}` has {} recorded samples; a spectrum needs at least 8", v.len()));
         }
         let dt = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(format!("`{name}` has no positive sample interval (its times span {:e} s)", t[t.len() - 1] - t[0]));
+        }
         if let Some(w) = t.windows(2).find(|w| ((w[1] - w[0]) - dt).abs() > 1e-6 * dt) {
             return Err(format!(
                 "`{name}` is not recorded at a uniform interval (a step of {:e} s against the mean {dt:e} s)",
@@ -85,4 +112,17 @@ impl Histories {
         }
         Ok((dt, v))
     }
+}
+
+/// A field as an error shows it: at most 40 characters of it.
+fn shown(text: &str) -> String {
+    crate::text::shorten(text, 40)
+}
+
+/// 1-based line and column of byte `offset` in `text`.
+fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, col)
 }

@@ -8,8 +8,8 @@ pub mod histories;
 
 use std::path::Path;
 
-use crate::io::commit::write_atomic;
-use crate::io::plot::{line_plot, Axes, Series};
+use crate::io::commit::{commit_outputs, write_partial};
+use crate::io::plot::{line_plot, line_plot_partial, Axes, Series};
 use crate::signal::{spectra, transfer};
 
 pub use histories::Histories;
@@ -34,6 +34,9 @@ pub fn spectrum(h: &Histories, name: &str, damping: f64, periods: &[f64]) -> Res
 /// The Fourier amplification from history `from` to history `to`,
 /// Konno-Ohmachi smoothed with bandwidth `b` (None: raw ratio).
 pub fn amplification(h: &Histories, from: &str, to: &str, b: Option<f64>) -> Result<transfer::Transfer, String> {
+    if let Some(b) = b.filter(|b| !(b.is_finite() && *b > 0.0)) {
+        return Err(format!("the Konno-Ohmachi bandwidth must be positive, got {b} (0 leaves the ratio unsmoothed)"));
+    }
     let (dt_a, a) = h.uniform(from)?;
     let (dt_b, c) = h.uniform(to)?;
     if (dt_a - dt_b).abs() > 1e-9 * dt_a {
@@ -65,8 +68,6 @@ pub fn write_spectra(dir: &Path, spectra: &[Spectrum], damping: f64) -> Result<(
         }
         csv.push('\n');
     }
-    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-    write_atomic(&dir.join("spectra.csv"), &csv)?;
     let points: Vec<Vec<(f64, f64)>> = spectra.iter().map(|s| s.period.iter().copied().zip(s.psa.iter().copied()).collect()).collect();
     let series: Vec<Series> = points
         .iter()
@@ -76,7 +77,26 @@ pub fn write_spectra(dir: &Path, spectra: &[Spectrum], damping: f64) -> Result<(
         .collect();
     let title = format!("Pseudo-spectral acceleration, {} % damping", damping * 100.0);
     let axes = Axes { title: &title, x_label: "period (s)", y_label: "PSA (m/s2)", x_log: true, y_log: false };
-    line_plot(&dir.join("spectra.png"), &axes, &series)
+    write_table_and_plot(dir, ("spectra.csv", &csv), ("spectra.png", &axes, &series))
+}
+
+/// A CSV and its plot in `dir`, both or neither: each is written whole
+/// under a partial name, and the two are renamed together once both are.
+fn write_table_and_plot(dir: &Path, csv: (&str, &str), plot: (&str, &Axes, &[Series])) -> Result<(), String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    let (csv_path, png_path) = (dir.join(csv.0), dir.join(plot.0));
+    let csv_partial = write_partial(&csv_path, csv.1)?;
+    let png_partial = match line_plot_partial(&png_path, plot.1, plot.2) {
+        Ok(p) => p,
+        Err(e) => {
+            let _ = std::fs::remove_file(&csv_partial);
+            return Err(format!("{}: {e}", png_path.display()));
+        }
+    };
+    commit_outputs(&[(csv_partial.clone(), csv_path), (png_partial.clone(), png_path)]).inspect_err(|_| {
+        let _ = std::fs::remove_file(&csv_partial);
+        let _ = std::fs::remove_file(&png_partial);
+    })
 }
 
 /// `transfer.csv` (`frequency` in Hz, `amplification`) and `transfer.png`, in `dir`.
@@ -89,8 +109,6 @@ pub fn write_transfer(dir: &Path, t: &transfer::Transfer, from: &str, to: &str, 
             csv.push_str(&format!("{f:e},\n"));
         }
     }
-    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-    write_atomic(&dir.join("transfer.csv"), &csv)?;
     // Left empty where the input has no energy: the line breaks there.
     let points: Vec<(f64, f64)> = t.frequency.iter().copied().zip(t.amplification.iter().copied()).collect();
     let label = format!("{to} / {from}");
@@ -99,7 +117,8 @@ pub fn write_transfer(dir: &Path, t: &transfer::Transfer, from: &str, to: &str, 
         None => "Fourier amplification (unsmoothed)".to_string(),
     };
     let axes = Axes { title: &title, x_label: "frequency (Hz)", y_label: "amplification (-)", x_log: true, y_log: false };
-    line_plot(&dir.join("transfer.png"), &axes, &[Series { points: &points, color: color(0), markers: false, label: &label }])
+    let series = [Series { points: &points, color: color(0), markers: false, label: &label }];
+    write_table_and_plot(dir, ("transfer.csv", &csv), ("transfer.png", &axes, &series))
 }
 
 fn color(k: usize) -> plotters::style::RGBColor {
@@ -128,9 +147,6 @@ pub fn spectra_command(run: &Path, names: &[String], damping: f64, out: Option<&
 
 /// `demwave post transfer RUN --from A --to B`.
 pub fn transfer_command(run: &Path, from: &str, to: &str, b: Option<f64>, out: Option<&Path>) -> Result<String, String> {
-    if let Some(b) = b.filter(|b| !(b.is_finite() && *b > 0.0)) {
-        return Err(format!("the Konno-Ohmachi bandwidth must be positive, got {b} (0 leaves the ratio unsmoothed)"));
-    }
     let h = Histories::read(run)?;
     let t = amplification(&h, from, to, b)?;
     let dir = out.map(Path::to_path_buf).unwrap_or_else(|| run_folder(run));

@@ -15,6 +15,27 @@ use demwave::io::record::Recorder;
 use demwave::plan::run::Outcome;
 use demwave::{RunError, RunOptions};
 
+/// Every test process measures wave speeds with a cache of its own, empty
+/// at its start, and never the user's (`~/.cache/demwave`): a test must
+/// measure what it names, not read what another build measured. This runs
+/// before `main` (an ELF initialiser, as the `ctor` crate makes), so it
+/// holds for every test in the binary and for every demwave it spawns.
+#[used]
+#[link_section = ".init_array"]
+static OWN_CACHE: extern "C" fn() = own_cache;
+
+extern "C" fn own_cache() {
+    let dir = own_cache_dir();
+    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::create_dir_all(&dir);
+    std::env::set_var("DEMWAVE_CACHE", &dir);
+}
+
+/// The test process's own speeds cache.
+pub fn own_cache_dir() -> PathBuf {
+    std::env::temp_dir().join(format!("demwave-test-cache-{}", std::process::id()))
+}
+
 pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }

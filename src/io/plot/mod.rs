@@ -122,6 +122,17 @@ impl Frame {
 /// breaks there). The PNG is rendered under a temporary name in the same
 /// folder and renamed over `path` once complete.
 pub fn line_plot(path: &Path, axes: &Axes, series: &[Series]) -> Result<(), String> {
+    let tmp = line_plot_partial(path, axes, series)?;
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        format!("cannot write {}: {e}", path.display())
+    })
+}
+
+/// [`line_plot`] up to the rename: the PNG complete under its temporary
+/// name, which is returned, for a caller that commits it with other
+/// outputs (a CSV and its plot appear together or not at all).
+pub fn line_plot_partial(path: &Path, axes: &Axes, series: &[Series]) -> Result<PathBuf, String> {
     let usable = |p: &(f64, f64)| ticks::usable(p.0, axes.x_log) && ticks::usable(p.1, axes.y_log);
     let all: Vec<(f64, f64)> = series.iter().flat_map(|s| s.points.iter().copied()).filter(usable).collect();
     if all.is_empty() {
@@ -130,14 +141,22 @@ pub fn line_plot(path: &Path, axes: &Axes, series: &[Series]) -> Result<(), Stri
     let xs = Scale::fit(all.iter().map(|p| p.0), axes.x_log);
     let ys = Scale::fit(all.iter().map(|p| p.1), axes.y_log);
     let tmp = partial_path(path);
-    let done = render(&tmp, axes, series, &xs, &ys)
-        .and_then(|()| std::fs::File::open(&tmp).and_then(|f| f.sync_all()).map_err(err))
-        .and_then(|()| std::fs::rename(&tmp, path).map_err(err));
-    if let Err(e) = done {
+    let mut pixels = vec![0u8; (WIDTH * HEIGHT * 3) as usize];
+    if let Err(e) = render(&mut pixels, axes, series, &xs, &ys).and_then(|()| write_png(&tmp, &pixels)) {
         let _ = std::fs::remove_file(&tmp);
         return Err(format!("cannot write {}: {e}", path.display()));
     }
-    Ok(())
+    Ok(tmp)
+}
+
+/// The RGB pixels as a PNG in a new file at `path` (never through a link
+/// planted there), synced.
+fn write_png(path: &Path, pixels: &[u8]) -> Result<(), String> {
+    use image::ImageEncoder;
+    let file = crate::io::commit::create_fresh(path).map_err(err)?;
+    let mut out = std::io::BufWriter::new(file);
+    image::codecs::png::PngEncoder::new(&mut out).write_image(pixels, WIDTH, HEIGHT, image::ColorType::Rgb8).map_err(err)?;
+    out.into_inner().map_err(|e| err(e.into_error()))?.sync_all().map_err(err)
 }
 
 /// `.NAME.partial-PID.png` beside `path` (the encoder picks PNG by extension).
@@ -229,7 +248,7 @@ fn per_column(px: impl Iterator<Item = (i32, i32)>) -> Vec<(i32, i32)> {
     out
 }
 
-fn render(tmp: &Path, axes: &Axes, series: &[Series], xs: &Scale, ys: &Scale) -> Result<(), String> {
+fn render(pixels: &mut [u8], axes: &Axes, series: &[Series], xs: &Scale, ys: &Scale) -> Result<(), String> {
     let (w, h) = (WIDTH as i32, HEIGHT as i32);
     let legend = Legend::new(series);
     let mut ys = *ys;
@@ -244,7 +263,7 @@ fn render(tmp: &Path, axes: &Axes, series: &[Series], xs: &Scale, ys: &Scale) ->
     }
     let ys = &ys;
 
-    let root = BitMapBackend::new(tmp, (WIDTH, HEIGHT)).into_drawing_area();
+    let root = BitMapBackend::with_buffer(pixels, (WIDTH, HEIGHT)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     let line = |pts: Vec<(i32, i32)>, c: RGBColor, width: u32| root.draw(&PathElement::new(pts, c.stroke_width(width))).map_err(err);
     for &(v, _) in &xt.major {

@@ -281,7 +281,15 @@ impl Checker {
             bonded_names.push(names);
         }
         region::bond_packs(&mut packs, &bonded_names)?;
-        let regions = get("region").into_iter().map(|b| self.region(b, &materials, &packs)).collect::<Result<Vec<_>, _>>()?;
+        let mut regions: Vec<Region> = Vec::new();
+        for b in get("region") {
+            let r = self.region(b, &materials, &packs)?;
+            if let Some(first) = regions.iter().find(|x| x.name == r.name) {
+                return Err(duplicate("region", &r.name, b.name.as_ref().map(|n| n.span).unwrap_or(b.span))
+                    .with_cause(first.span, "first declared here"));
+            }
+            regions.push(r);
+        }
         region::check_bonds(&regions, &materials, &packs)?;
         if packs.len() > 1 && packs.iter().any(|p| p.periodic.contains(&true)) {
             return Err(Diag::at(packs[1].span, "a periodic pack must be the scene's only pack (the period is the pack's)"));
