@@ -30,6 +30,10 @@ struct SceneArgs {
     /// anything is allocated; about 400 B a disk).
     #[arg(long, value_name = "N", default_value_t = demwave::scene::DEFAULT_MAX_DISKS)]
     max_disks: u64,
+    /// Most bytes the run's snapshots may write (e.g. 100GB, 2TiB; default
+    /// 16 GiB), estimated before the run from their count and the model.
+    #[arg(long, value_name = "SIZE", value_parser = demwave::io::files::parse_bytes)]
+    max_output: Option<u64>,
 }
 
 #[derive(Subcommand)]
@@ -264,6 +268,7 @@ fn load(args: &SceneArgs) -> Result<Scene, Failure> {
     let mut scene =
         lang::load(&args.scene, &overrides).map_err(|(d, text)| Failure::Input(d.render(&args.scene.to_string_lossy(), &text)))?;
     scene.limits.max_disks = args.max_disks;
+    scene.limits.max_output_bytes = args.max_output.unwrap_or(demwave::scene::DEFAULT_MAX_OUTPUT_BYTES);
     Ok(scene)
 }
 

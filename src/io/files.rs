@@ -101,6 +101,48 @@ pub fn bytes_text(n: u64) -> String {
     }
 }
 
+/// An estimate of bytes in decimal units, three digits: `2.93 GB`, `812 kB`.
+pub fn bytes_rounded(n: f64) -> String {
+    const UNITS: [&str; 6] = ["B", "kB", "MB", "GB", "TB", "PB"];
+    let mut v = n;
+    let mut k = 0;
+    while v >= 999.5 && k + 1 < UNITS.len() {
+        v /= 1000.0;
+        k += 1;
+    }
+    match (k, v) {
+        (0, _) => format!("{v:.0} B"),
+        (_, v) if v < 9.995 => format!("{v:.2} {}", UNITS[k]),
+        (_, v) if v < 99.95 => format!("{v:.1} {}", UNITS[k]),
+        _ => format!("{v:.0} {}", UNITS[k]),
+    }
+}
+
+/// A size as a user writes it: `500MB`, `16 GiB`, `1.5TB`, `2000000` (bytes).
+pub fn parse_bytes(text: &str) -> Result<u64, String> {
+    let t = text.trim();
+    let split = t.trim_end_matches(|c: char| c.is_ascii_alphabetic()).len();
+    let (number, unit) = (t[..split].trim(), t[split..].trim());
+    let scale: f64 = match unit {
+        "" | "B" => 1.0,
+        "kB" | "KB" => 1e3,
+        "MB" => 1e6,
+        "GB" => 1e9,
+        "TB" => 1e12,
+        "KiB" => 1024.0,
+        "MiB" => 1024.0 * 1024.0,
+        "GiB" => 1024.0 * 1024.0 * 1024.0,
+        "TiB" => 1024.0 * 1024.0 * 1024.0 * 1024.0,
+        _ => return Err(format!("`{unit}` is not a unit of size here (B, kB, MB, GB, TB, KiB, MiB, GiB, TiB)")),
+    };
+    let v: f64 = number.parse().map_err(|_| format!("`{number}` is not a number"))?;
+    let bytes = v * scale;
+    if !(bytes.is_finite() && bytes >= 1.0 && bytes < 1e18) {
+        return Err(format!("`{text}` is not a size from 1 B to 1e18 B"));
+    }
+    Ok(bytes as u64)
+}
+
 /// Bytes as text, or where the first invalid UTF-8 byte is.
 pub fn utf8(bytes: Vec<u8>) -> Result<String, Utf8Error> {
     String::from_utf8(bytes).map_err(|e| {
@@ -186,6 +228,21 @@ mod tests {
         assert!(ReadAccess::anywhere().read(&dir.join("inside/a.txt"), 3).unwrap_err().contains("larger than 3 bytes"));
         assert!(ReadAccess::anywhere().read(&dir.join("inside"), 3).unwrap_err().contains("not a regular file"));
         let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn sizes_parse_and_print() {
+        assert_eq!(parse_bytes("500MB"), Ok(500_000_000));
+        assert_eq!(parse_bytes("16 GiB"), Ok(16 << 30));
+        assert_eq!(parse_bytes("1e3kB"), Ok(1_000_000));
+        assert_eq!(parse_bytes("42"), Ok(42));
+        assert!(parse_bytes("5 parsecs").unwrap_err().contains("not a unit of size"));
+        assert!(parse_bytes("-5GB").unwrap_err().contains("not a size"));
+        assert_eq!(bytes_rounded(2.93e9), "2.93 GB");
+        assert_eq!(bytes_rounded(812.0), "812 B");
+        assert_eq!(bytes_rounded(1e6), "1.00 MB");
+        assert_eq!(bytes_rounded(8.12e14), "812 TB");
+        assert_eq!(bytes_rounded(45.6e3), "45.6 kB");
     }
 
     #[test]

@@ -98,6 +98,19 @@ pub fn vtu(w: &World, fields: &[(Quantity, Vec<f64>)], t: f64, packs: &[usize]) 
     grid.file(&xml, data)
 }
 
+/// Bytes one snapshot writes, the `.vtu` files and the copy in `result.h5`
+/// together, for a model of `disks` disks and `bonds` bonds with `fields`
+/// fields: per disk its point (24 B), radius, material, pack, cell (13 B)
+/// and fields in the `.vtu`, and its x, y, r and fields in the HDF5 copy;
+/// with `bonds = true` a second `.vtu` of the points and a line a bond
+/// (45 B). Each file's XML adds a few kB at most.
+pub fn snapshot_bytes(disks: usize, bonds: usize, fields: usize, with_bonds: bool) -> f64 {
+    let (n, m, f) = (disks as f64, bonds as f64, fields as f64);
+    let disk_files = n * (24.0 + 8.0 + 8.0 * f + 4.0 + 4.0 + 13.0) + n * (24.0 + 8.0 * f) + 4096.0;
+    let bond_file = if with_bonds { 24.0 * n + 45.0 * m + 4096.0 } else { 0.0 };
+    disk_files + bond_file
+}
+
 /// A `.vtu` in its parts: the XML, the appended data, and `TAIL` (written
 /// one after the other: joined, a million disks' data would be copied once
 /// more).

@@ -26,7 +26,7 @@ use crate::scene::Scene;
 pub const FILE: &str = "checkpoint.bin";
 const MAGIC: &[u8] = b"demwave checkpoint\n";
 /// 2: an absorbing layer without a shift keeps six values per bond, not nine.
-const FORMAT: u32 = 2;
+const FORMAT: u32 = 3;
 
 /// What a run knows of itself that its checkpoints keep.
 #[derive(Clone, Debug, Default)]
@@ -48,7 +48,8 @@ pub struct Checkpoint {
     /// The folder the run was started from (the scene's relative paths
     /// are relative to it).
     pub cwd: PathBuf,
-    pub max_disks: u64,
+    /// The run's `--max-disks` and `--max-output`.
+    pub limits: crate::scene::Limits,
     pub start: RunStart,
     /// Whether the plan had its static reactions stage (put in by the
     /// static stage, which a resumed run does not run again).
@@ -87,6 +88,7 @@ pub fn write(dir: &Path, scene: &Scene, c: &Compiled, recorder: &mut Recorder, b
     let cwd = std::env::current_dir().map_err(|e| format!("cannot tell the current folder: {e}"))?;
     w.text(&cwd.to_string_lossy());
     w.value(scene.limits.max_disks);
+    w.value(scene.limits.max_output_bytes);
     w.value(begun.fingerprint);
     w.value(begun.static_steps);
     w.value(begun.static_ratio);
@@ -146,12 +148,13 @@ pub fn read(dir: &Path) -> Result<Checkpoint, String> {
         let overrides = (0..n).map(|_| Ok((r.text()?, r.text()?))).collect::<Result<Vec<_>, String>>()?;
         let cwd = PathBuf::from(r.text()?);
         let max_disks = r.value()?;
+        let max_output_bytes = r.value()?;
         let run_start = RunStart { fingerprint: r.value()?, static_steps: r.value()?, static_ratio: r.value()?, wall_every: r.value()? };
         let static_reactions = r.value()?;
-        Ok((version, scene_path, scene_text, overrides, cwd, max_disks, run_start, static_reactions))
+        Ok((version, scene_path, scene_text, overrides, cwd, crate::scene::Limits { max_disks, max_output_bytes }, run_start, static_reactions))
     })()
     .map_err(|e| format!("{shown}: {e}"))?;
-    let (version, scene_path, scene_text, overrides, cwd, max_disks, run_start, static_reactions) = header;
+    let (version, scene_path, scene_text, overrides, cwd, limits, run_start, static_reactions) = header;
     if version != env!("CARGO_PKG_VERSION") {
         return Err(format!(
             "{shown} was written by demwave {version}; this is demwave {}: run the scene again, or resume with the version that wrote it",
@@ -161,7 +164,7 @@ pub fn read(dir: &Path) -> Result<Checkpoint, String> {
     let state_at = body.len() - r.remaining();
     let mut bytes = bytes;
     bytes.truncate(bytes.len() - 8); // the checksum off
-    Ok(Checkpoint { scene_path, scene_text, overrides, cwd, max_disks, start: run_start, static_reactions, bytes, state_at })
+    Ok(Checkpoint { scene_path, scene_text, overrides, cwd, limits, start: run_start, static_reactions, bytes, state_at })
 }
 
 impl Checkpoint {

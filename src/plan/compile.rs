@@ -332,6 +332,7 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
     }
     let snapshot = scene.snapshot.clone();
     if let Some(s) = &scene.snapshot {
+        snapshot_size(s, &world, steps, scene.limits.max_output_bytes)?;
         let when = match &s.times {
             SnapshotTimes::Every(e) => format!("every {e} s from t = 0"),
             SnapshotTimes::At(ts) => format!("at {} times", ts.len()),
@@ -468,4 +469,32 @@ fn check_history_size(scene: &Scene, monitors: &[MonitorPlan], steps: u64) -> Re
         ),
     )
     .with_help(format!("record less often: `every = {need}` (steps) on the monitors, or fewer quantities")))
+}
+
+/// Refuses snapshots that would write more than `limit` bytes (`--max-output`),
+/// estimated from their count (at most one a step) and their size, before
+/// anything runs.
+fn snapshot_size(s: &Snapshot, world: &World, steps: u64, limit: u64) -> Result<(), Diag> {
+    let duration = steps as f64 * world.dt;
+    let scheduled = match &s.times {
+        SnapshotTimes::Every(e) => (duration / e + 0.5 * world.dt / e).floor() + 1.0,
+        SnapshotTimes::At(ts) => ts.len() as f64,
+    };
+    let count = scheduled.min(steps as f64 + 1.0);
+    let each = crate::io::snapshot::snapshot_bytes(world.disks.len(), world.bonds.len(), s.fields.len(), s.bonds);
+    let total = count * each;
+    if total > limit as f64 {
+        return Err(Diag::at(
+            s.span,
+            format!(
+                "these snapshots would write about {} ({count:.0} snapshots of {} each, {} disks), over the limit of {} (--max-output)",
+                crate::io::files::bytes_rounded(total),
+                crate::io::files::bytes_rounded(each),
+                world.disks.len(),
+                if limit % (1 << 20) == 0 { crate::io::files::bytes_text(limit) } else { crate::io::files::bytes_rounded(limit as f64) }
+            ),
+        )
+        .with_help("take fewer snapshots (a larger `every`, fewer `at` times) or fewer fields, or raise the limit with --max-output SIZE (e.g. --max-output 100GB) if the disk has the room"));
+    }
+    Ok(())
 }

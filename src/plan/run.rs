@@ -150,7 +150,7 @@ pub fn resume(dir: &Path, opts: &RunOptions, compile: &dyn Fn(&Scene) -> Result<
         .map_err(|d| refused(format!("the checkpoint's scene no longer checks: {}", d.render(&cp.scene_path, &cp.scene_text))))?;
     // As the run named it (its outputs say so).
     scene.path = cp.scene_path.clone();
-    scene.limits.max_disks = cp.max_disks;
+    scene.limits = cp.limits;
     let mut c = compile(&scene)
         .map_err(|d| refused(format!("the checkpoint's scene no longer builds: {}", crate::lang::provenance::render(&scene, d))))?;
     let mut recorder = new_recorder(&c);

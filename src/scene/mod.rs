@@ -685,15 +685,22 @@ pub const DEFAULT_MAX_DISKS: u64 = 50_000_000;
 /// duration in ms written as s, a time step near zero).
 pub const MAX_STEPS: f64 = 1e10;
 
-/// Limits that a run may raise from the command line (`--max-disks`).
+/// Most bytes a run's snapshots may write, estimated before the run from
+/// their count, the disks, bonds and fields: 16 GiB (a 1 000 000-disk
+/// model's snapshot of two fields is about 105 MB, so about 160 of them).
+pub const DEFAULT_MAX_OUTPUT_BYTES: u64 = 16 << 30;
+
+/// Limits that a run may raise from the command line (`--max-disks`,
+/// `--max-output`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Limits {
     pub max_disks: u64,
+    pub max_output_bytes: u64,
 }
 
 impl Default for Limits {
     fn default() -> Self {
-        Limits { max_disks: DEFAULT_MAX_DISKS }
+        Limits { max_disks: DEFAULT_MAX_DISKS, max_output_bytes: DEFAULT_MAX_OUTPUT_BYTES }
     }
 }
 

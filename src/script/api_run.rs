@@ -171,16 +171,20 @@ pub fn register_run_api(engine: &mut Engine, sandbox: Sandbox, guard: Rc<Guard>,
     let sb = sandbox;
     engine.register_fn("save_csv", move |path: &str, header: Array, rows: Array| -> Fallible<()> {
         let p = sb.writable(path)?;
+        let header: Vec<String> = header.iter().map(value_text).collect();
+        let mut w = csv::WriterBuilder::new().terminator(csv::Terminator::Any(b'\n')).from_writer(Vec::new());
+        w.write_record(&header).map_err(|e| format!("save_csv: {e}"))?;
+        for (k, row) in rows.into_iter().enumerate() {
+            let row = row.into_array().map_err(|_| format!("save_csv: row {} is not an array (each row is an array of cells)", k + 1))?;
+            if row.len() != header.len() {
+                return Err(format!("save_csv: row {} has {} cells, the header {}: every row has one cell a column", k + 1, row.len(), header.len()).into());
+            }
+            w.write_record(row.iter().map(value_text)).map_err(|e| format!("save_csv: {e}"))?;
+        }
+        let bytes = w.into_inner().map_err(|e| format!("save_csv: {e}"))?;
         if let Some(dir) = p.parent() {
             std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
         }
-        let mut text = header.iter().map(|h| h.to_string()).collect::<Vec<_>>().join(",");
-        text.push('\n');
-        for row in rows {
-            let row = row.into_array().map_err(|_| "save_csv: each row must be an array")?;
-            text.push_str(&row.iter().map(value_text).collect::<Vec<_>>().join(","));
-            text.push('\n');
-        }
-        crate::io::commit::write_atomic(&p, &text).map_err(|e| e.into())
+        crate::io::commit::write_atomic_bytes(&p, &bytes).map_err(|e| e.into())
     });
 }

@@ -63,11 +63,16 @@ impl Sandbox {
             return Err("an empty path names no file or folder to write".into());
         }
         let full = normalise(&self.out_root.join(p));
-        if full.starts_with(&self.out_root) && real_path(&full).starts_with(&self.out_root) {
-            Ok(full)
-        } else {
-            Err(format!("`{p}` is outside the output folder {}", self.out_root.display()).into())
+        if !(full.starts_with(&self.out_root) && real_path(&full).starts_with(&self.out_root)) {
+            return Err(format!("`{p}` is outside the output folder {}", self.out_root.display()).into());
         }
+        if full == self.out_root {
+            return Err(format!("`{p}` is the output folder itself, not a file in it: name a file, e.g. `results.csv`").into());
+        }
+        if full.is_dir() || p.ends_with('/') {
+            return Err(format!("`{p}` is a folder, not a file: name a file in it, e.g. `{}/results.csv`", p.trim_end_matches('/')).into());
+        }
+        Ok(full)
     }
 }
 

@@ -45,6 +45,9 @@ impl Checker {
                     if t < 0.0 || ts.last().is_some_and(|&l| t <= l) {
                         return Err(Diag::at(it.span, "snapshot times are increasing and not negative"));
                     }
+                    if t > duration {
+                        return Err(Diag::at(it.span, format!("a snapshot at {t} s is after the run's end ({duration} s): it would never be taken")));
+                    }
                     ts.push(t);
                 }
                 SnapshotTimes::At(ts)
