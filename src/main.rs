@@ -332,7 +332,7 @@ fn command(command: Command) -> Result<(), Failure> {
         }
         Command::Calibrate(a) => calibrate(a),
         Command::Plot { run, names, out } => {
-            print!("{}", demwave::post::plot_command(&run, &names, out.as_deref()).map_err(|m| Failure::Input(format!("error: {m}\n")))?);
+            print!("{}", demwave::post::plot_command(&run, &names, out.as_deref()).map_err(|e| Failure::Input(format!("{e}\n")))?);
             Ok(())
         }
         Command::Post { what } => {
@@ -344,7 +344,7 @@ fn command(command: Command) -> Result<(), Failure> {
                     demwave::post::transfer_command(&run, &from, &to, (smoothing != 0.0).then_some(smoothing), out.as_deref())
                 }
             }
-            .map_err(|m| Failure::Input(format!("error: {m}\n")))?;
+            .map_err(|e| Failure::Input(format!("{e}\n")))?;
             print!("{text}");
             Ok(())
         }

@@ -21,14 +21,14 @@ impl Histories {
     /// Reads `histories.csv` in a run's output folder (or the file itself):
     /// a regular file only (a FIFO would block, a device never end), at
     /// most [`MAX_BYTES`].
-    pub fn read(path: &Path) -> Result<Self, String> {
+    pub fn read(path: &Path) -> Result<Self, PostError> {
         let file = if path.is_dir() { path.join("histories.csv") } else { path.to_path_buf() };
         let bytes = ReadAccess::anywhere().read(&file, MAX_BYTES).map_err(|e| format!("cannot read {}: {e}", file.display()))?;
         let text = crate::io::files::utf8(bytes).map_err(|e| {
             let (line, col) = line_col(&e.lossy, e.offset);
-            format!("{}:{line}:{col}: byte 0x{:02x} is not UTF-8 text", file.display(), e.byte)
+            PostError::At(format!("{}:{line}:{col}: byte 0x{:02x} is not UTF-8 text", file.display(), e.byte))
         })?;
-        Self::parse(&text).map_err(|m| format!("{}:{m}", file.display()))
+        Self::parse(&text).map_err(|m| PostError::At(format!("{}:{m}", file.display())))
     }
 
     /// The histories in `text`; an error is `LINE:COL: what is wrong`.
@@ -111,6 +111,35 @@ impl Histories {
             ));
         }
         Ok((dt, v))
+    }
+}
+
+/// What went wrong in a post-processing command: at a place in a file
+/// (`histories.csv:3:1: ...`, shown as it is) or not (shown after `error: `).
+#[derive(Debug, PartialEq)]
+pub enum PostError {
+    At(String),
+    Plain(String),
+}
+
+impl From<String> for PostError {
+    fn from(m: String) -> Self {
+        PostError::Plain(m)
+    }
+}
+
+impl From<&str> for PostError {
+    fn from(m: &str) -> Self {
+        PostError::Plain(m.to_string())
+    }
+}
+
+impl std::fmt::Display for PostError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            PostError::At(m) => write!(f, "{m}"),
+            PostError::Plain(m) => write!(f, "error: {m}"),
+        }
     }
 }
 

@@ -12,7 +12,7 @@ use crate::io::commit::{commit_outputs, write_partial};
 use crate::io::plot::{line_plot, line_plot_partial, Axes, Series};
 use crate::signal::{spectra, transfer};
 
-pub use histories::Histories;
+pub use histories::{Histories, PostError};
 
 /// A response spectrum: pseudo-spectral acceleration (m/s2) per period (s).
 #[derive(Clone, Debug)]
@@ -130,7 +130,7 @@ fn color(k: usize) -> plotters::style::RGBColor {
 /// `demwave post spectra RUN --monitor NAME ...`: the spectra of the
 /// named acceleration histories into `out` (default: the run folder);
 /// returns what to print.
-pub fn spectra_command(run: &Path, names: &[String], damping: f64, out: Option<&Path>) -> Result<String, String> {
+pub fn spectra_command(run: &Path, names: &[String], damping: f64, out: Option<&Path>) -> Result<String, PostError> {
     let h = Histories::read(run)?;
     let periods = spectra::default_periods();
     let all: Vec<Spectrum> = names.iter().map(|n| spectrum(&h, n, damping, &periods)).collect::<Result<_, _>>()?;
@@ -146,7 +146,7 @@ pub fn spectra_command(run: &Path, names: &[String], damping: f64, out: Option<&
 }
 
 /// `demwave post transfer RUN --from A --to B`.
-pub fn transfer_command(run: &Path, from: &str, to: &str, b: Option<f64>, out: Option<&Path>) -> Result<String, String> {
+pub fn transfer_command(run: &Path, from: &str, to: &str, b: Option<f64>, out: Option<&Path>) -> Result<String, PostError> {
     let h = Histories::read(run)?;
     let t = amplification(&h, from, to, b)?;
     let dir = out.map(Path::to_path_buf).unwrap_or_else(|| run_folder(run));
@@ -158,6 +158,23 @@ pub fn transfer_command(run: &Path, from: &str, to: &str, b: Option<f64>, out: O
         .filter(|p| p.1.is_finite())
         .fold((0.0, 0.0), |m, (f, a)| if *a > m.1 { (*f, *a) } else { m });
     Ok(format!("largest amplification {:.4} at {:.4} Hz; transfer.csv and transfer.png in {}\n", best.1, best.0, dir.display()))
+}
+
+/// A plot is a PNG: its name ends in `.png`, and it is not the histories it
+/// is drawn from (a PNG written over `histories.csv` would lose the run).
+fn plot_target_is_new(target: &Path, run: &Path) -> Result<(), String> {
+    if !target.extension().is_some_and(|e| e.eq_ignore_ascii_case("png")) {
+        return Err(format!("--out {}: a plot is a PNG; give a file name ending in .png", target.display()));
+    }
+    let source = if run.is_dir() { run.join("histories.csv") } else { run.to_path_buf() };
+    let same = |a: &Path, b: &Path| match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    };
+    if same(target, &source) {
+        return Err(format!("--out {}: that is the histories the plot is drawn from", target.display()));
+    }
+    Ok(())
 }
 
 fn run_folder(run: &Path) -> std::path::PathBuf {
@@ -183,7 +200,7 @@ fn quantity_axis(name: &str) -> &'static str {
 
 /// `demwave plot RUN NAME...`: the histories against time, as a PNG
 /// (default `RUN/plot.png`).
-pub fn plot_command(run: &Path, names: &[String], out: Option<&Path>) -> Result<String, String> {
+pub fn plot_command(run: &Path, names: &[String], out: Option<&Path>) -> Result<String, PostError> {
     let h = Histories::read(run)?;
     let mut points = Vec::new();
     for n in names {
@@ -194,6 +211,7 @@ pub fn plot_command(run: &Path, names: &[String], out: Option<&Path>) -> Result<
     let axes_of: Vec<&str> = names.iter().map(|n| quantity_axis(n)).collect();
     let y_label = if axes_of.iter().all(|a| *a == axes_of[0]) { axes_of[0] } else { "value (SI units of each history)" };
     let target = out.map(Path::to_path_buf).unwrap_or_else(|| run_folder(run).join("plot.png"));
+    plot_target_is_new(&target, run)?;
     let folder = run_folder(run);
     let title = format!(
         "Histories of {}",
