@@ -52,7 +52,7 @@ fn import_cycles_are_refused_with_the_cycle() {
 #[test]
 fn a_scene_that_a_script_writes_and_runs_reads_only_inside_the_sandbox() {
     let scene = "material rock { density = 2500 kg/m3  E_c = 1e9 Pa }\\npack ground { pattern = A  box = (0, 0, 10, 2)  radius = 0.25 }\\nwave w = table(\\\"/etc/passwd\\\")\\ndrive left { x = w }\\nrun { duration = 0.01 s }\\n";
-    let script = format!("save_csv(\"evil.dem\", [\"{scene}\"], []);\nrun(scene(\"out/evil.dem\"));\n");
+    let script = format!("save_text(\"evil.dem\", \"{scene}\");\nrun(scene(\"out/evil.dem\"));\n");
     let dir = with_script("evil", "s.rhai", &script);
     let o = demwave(&["script", "s.rhai"], &dir);
     assert_bad(&o, &["s.rhai:2:", "table `/etc/passwd`", "outside the folders a script may read"]);

@@ -11,7 +11,7 @@ use demwave::study::{scenes, Bound};
 fn the_study_ranks_the_kinds_on_the_box_lamb_and_the_tunnel() {
     let points = scenes::sweep(true, &mut |p| eprintln!("{}", p.line())).unwrap();
     let fig = |case: &str, b: Bound| points.iter().find(|p| p.case == case && p.boundary == b).map(|p| p.reflection_ratio).unwrap();
-    let time = |case: &str, b: Bound| points.iter().find(|p| p.case == case && p.boundary == b).map(|p| p.wall_seconds).unwrap();
+    let work = |case: &str, b: Bound| points.iter().find(|p| p.case == case && p.boundary == b).map(|p| p.particle_steps).unwrap();
     assert_eq!(points.len(), 8 + 4 + 5 + 6 + 4);
     // The box: as tests/point_source_box.rs (layers 15.2, 12.6, 5.4 %;
     // dashpots 32-43 %; fixed 231 %).
@@ -45,6 +45,9 @@ fn the_study_ranks_the_kinds_on_the_box_lamb_and_the_tunnel() {
     let (layer, ff) = (fig("tunnel", Bound::FreeFieldLayer), fig("tunnel", Bound::FreeField));
     assert!(layer < 0.02 && layer < 0.5 * ff && ff < 0.055, "tunnel: layer {layer}, free-field sides {ff}");
     assert!(fig("tunnel", Bound::Layer(2)) > 0.25 && fig("tunnel", Bound::Viscous) > 0.4);
-    // What the layer costs: more disks, more time.
-    assert!(time("box", Bound::Layer(2)) > time("box", Bound::Measured));
+    // What the layer costs: more disks, more particle-steps (the work; wall
+    // times are the study's and the bench's, not a test's: a measured
+    // side's time includes its pack's measurement, each test process
+    // having an empty speeds cache).
+    assert!(work("box", Bound::Layer(2)) > work("box", Bound::Measured));
 }

@@ -137,7 +137,7 @@ pub fn parse_bytes(text: &str) -> Result<u64, String> {
     };
     let v: f64 = number.parse().map_err(|_| format!("`{number}` is not a number"))?;
     let bytes = v * scale;
-    if !(bytes.is_finite() && bytes >= 1.0 && bytes < 1e18) {
+    if !(1.0..1e18).contains(&bytes) {
         return Err(format!("`{text}` is not a size from 1 B to 1e18 B"));
     }
     Ok(bytes as u64)

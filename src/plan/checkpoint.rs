@@ -151,7 +151,16 @@ pub fn read(dir: &Path) -> Result<Checkpoint, String> {
         let max_output_bytes = r.value()?;
         let run_start = RunStart { fingerprint: r.value()?, static_steps: r.value()?, static_ratio: r.value()?, wall_every: r.value()? };
         let static_reactions = r.value()?;
-        Ok((version, scene_path, scene_text, overrides, cwd, crate::scene::Limits { max_disks, max_output_bytes }, run_start, static_reactions))
+        Ok((
+            version,
+            scene_path,
+            scene_text,
+            overrides,
+            cwd,
+            crate::scene::Limits { max_disks, max_output_bytes },
+            run_start,
+            static_reactions,
+        ))
     })()
     .map_err(|e| format!("{shown}: {e}"))?;
     let (version, scene_path, scene_text, overrides, cwd, limits, run_start, static_reactions) = header;

@@ -326,6 +326,7 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
         .iter()
         .map(|m| ((m.e_c + m.bond.as_ref().map(|b| b.e_b).unwrap_or(0.0)) / bulk_density(m)).sqrt())
         .fold(0.0, f64::max);
+    prescribed_speeds_below(scene, v_limit)?;
     plan.push(StabilityWatch { every: 64, last: steps, v_limit });
     if !monitors.is_empty() {
         plan.push(Record);
@@ -491,10 +492,34 @@ fn snapshot_size(s: &Snapshot, world: &World, steps: u64, limit: u64) -> Result<
                 crate::io::files::bytes_rounded(total),
                 crate::io::files::bytes_rounded(each),
                 world.disks.len(),
-                if limit % (1 << 20) == 0 { crate::io::files::bytes_text(limit) } else { crate::io::files::bytes_rounded(limit as f64) }
+                if limit.is_multiple_of(1 << 20) { crate::io::files::bytes_text(limit) } else { crate::io::files::bytes_rounded(limit as f64) }
             ),
         )
         .with_help("take fewer snapshots (a larger `every`, fewer `at` times) or fewer fields, or raise the limit with --max-output SIZE (e.g. --max-output 100GB) if the disk has the room"));
+    }
+    Ok(())
+}
+
+/// A prescribed velocity (a velocity drive, an input boundary's incident
+/// wave) at or above the stability watch's limit would stop the run at its
+/// first look, blamed on the time step; it is a wrong scale or unit, and is
+/// refused at the wave.
+fn prescribed_speeds_below(scene: &Scene, v_limit: f64) -> Result<(), Diag> {
+    let velocity_drives = scene.drives.iter().filter(|d| d.kind == DriveKind::Velocity).flat_map(|d| d.waves.iter().flatten().copied());
+    let inputs = scene.boundaries.iter().flat_map(|b| [b.input_n, b.input_s].into_iter().flatten());
+    for w in velocity_drives.chain(inputs).map(|k| &scene.waves[k]) {
+        let peak = w.peak_abs();
+        // (A NaN peak is refused too.)
+        if peak.is_nan() || peak >= v_limit {
+            return Err(Diag::at(
+                w.span,
+                format!(
+                    "wave `{}` prescribes a velocity of up to {peak:.4e} m/s, at or above the model's limit of {v_limit:.4e} m/s (its stiffest material's sqrt((E_c + E_b) / density)), where the run would stop as unstable",
+                    w.name
+                ),
+            )
+            .with_help("a ground motion is a small fraction of the wave speed: check the record's unit and the wave's `scale`"));
+        }
     }
     Ok(())
 }

@@ -34,9 +34,7 @@ pub fn spectrum(h: &Histories, name: &str, damping: f64, periods: &[f64]) -> Res
 /// The Fourier amplification from history `from` to history `to`,
 /// Konno-Ohmachi smoothed with bandwidth `b` (None: raw ratio).
 pub fn amplification(h: &Histories, from: &str, to: &str, b: Option<f64>) -> Result<transfer::Transfer, String> {
-    if let Some(b) = b.filter(|b| !(b.is_finite() && *b > 0.0)) {
-        return Err(format!("the Konno-Ohmachi bandwidth must be positive, got {b} (0 leaves the ratio unsmoothed)"));
-    }
+    check_bandwidth(b)?;
     let (dt_a, a) = h.uniform(from)?;
     let (dt_b, c) = h.uniform(to)?;
     if (dt_a - dt_b).abs() > 1e-9 * dt_a {
@@ -45,6 +43,14 @@ pub fn amplification(h: &Histories, from: &str, to: &str, b: Option<f64>) -> Res
         ));
     }
     Ok(transfer::amplification_above(&a, &c, dt_a, b, INPUT_FLOOR))
+}
+
+/// A Konno-Ohmachi bandwidth is positive and finite (None: unsmoothed).
+fn check_bandwidth(b: Option<f64>) -> Result<(), String> {
+    match b.filter(|b| !(b.is_finite() && *b > 0.0)) {
+        Some(b) => Err(format!("the Konno-Ohmachi bandwidth must be positive, got {b} (0 leaves the ratio unsmoothed)")),
+        None => Ok(()),
+    }
 }
 
 /// The amplification is given where the base motion's Fourier amplitude is
@@ -147,6 +153,7 @@ pub fn spectra_command(run: &Path, names: &[String], damping: f64, out: Option<&
 
 /// `demwave post transfer RUN --from A --to B`.
 pub fn transfer_command(run: &Path, from: &str, to: &str, b: Option<f64>, out: Option<&Path>) -> Result<String, PostError> {
+    check_bandwidth(b)?;
     let h = Histories::read(run)?;
     let t = amplification(&h, from, to, b)?;
     let dir = out.map(Path::to_path_buf).unwrap_or_else(|| run_folder(run));

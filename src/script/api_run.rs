@@ -177,7 +177,13 @@ pub fn register_run_api(engine: &mut Engine, sandbox: Sandbox, guard: Rc<Guard>,
         for (k, row) in rows.into_iter().enumerate() {
             let row = row.into_array().map_err(|_| format!("save_csv: row {} is not an array (each row is an array of cells)", k + 1))?;
             if row.len() != header.len() {
-                return Err(format!("save_csv: row {} has {} cells, the header {}: every row has one cell a column", k + 1, row.len(), header.len()).into());
+                return Err(format!(
+                    "save_csv: row {} has {} cells, the header {}: every row has one cell a column",
+                    k + 1,
+                    row.len(),
+                    header.len()
+                )
+                .into());
             }
             w.write_record(row.iter().map(value_text)).map_err(|e| format!("save_csv: {e}"))?;
         }

@@ -209,7 +209,7 @@ pub fn process(data: &[f64], h: f64, p: &Processing) -> Result<Motion, String> {
         let before = peak_abs(&acc);
         acc = filter::bandpass(&acc, h, low, high, p.filter_order);
         let after = peak_abs(&acc);
-        if before > 0.0 && !(after > 1e-9 * before) {
+        if before > 0.0 && (after.is_nan() || after <= 1e-9 * before) {
             return Err(format!(
                 "the band-pass removes the record: its peak acceleration falls from {before:e} to {after:e} m/s2 (widen the band)"
             ));

@@ -46,7 +46,10 @@ impl Checker {
                         return Err(Diag::at(it.span, "snapshot times are increasing and not negative"));
                     }
                     if t > duration {
-                        return Err(Diag::at(it.span, format!("a snapshot at {t} s is after the run's end ({duration} s): it would never be taken")));
+                        return Err(Diag::at(
+                            it.span,
+                            format!("a snapshot at {t} s is after the run's end ({duration} s): it would never be taken"),
+                        ));
                     }
                     ts.push(t);
                 }
