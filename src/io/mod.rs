@@ -1,6 +1,7 @@
 //! Output: histories (CSV and HDF5), final particles, summary.
 
 pub mod commit;
+pub mod csv_text;
 pub mod files;
 pub mod h5;
 pub mod interrupt;

@@ -404,8 +404,7 @@ impl Recorder {
         let partial = super::commit::partial_name(&target);
         let mut csv =
             BufWriter::new(super::commit::create_fresh(&partial).map_err(|e| format!("cannot create {}: {e}", partial.display()))?);
-        let header = std::iter::once("t".to_string()).chain(self.names.iter().cloned()).collect::<Vec<_>>().join(",");
-        writeln!(csv, "{header}").map_err(|e| e.to_string())?;
+        super::csv_text::write_histories_header(&mut csv, &self.names).map_err(|e| e.to_string())?;
         Ok((csv, partial, target))
     }
 
@@ -443,19 +442,7 @@ impl Recorder {
 
 /// Rows `rows` as CSV lines (a value not recorded in a row is left empty).
 fn write_rows(out: &mut impl Write, t: &[f64], cols: &[Vec<f64>], rows: std::ops::Range<usize>) -> std::io::Result<()> {
-    let mut line = String::new();
-    for row in rows {
-        line.clear();
-        line.push_str(&format!("{:.9e}", t[row]));
-        for c in cols {
-            line.push(',');
-            if c[row].is_finite() {
-                line.push_str(&format!("{:.9e}", c[row]));
-            }
-        }
-        writeln!(out, "{line}")?;
-    }
-    Ok(())
+    super::csv_text::write_histories_rows(out, t, cols, rows)
 }
 
 /// The velocity whose change an acceleration column records (`ax`: vx).

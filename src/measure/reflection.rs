@@ -163,11 +163,12 @@ pub fn calibrate(scene: &Scene, side: Side, monitor: &str, beta0: f64, runs: usi
 /// The runs as a table, and as `calibration.csv`'s text.
 pub fn table(c: &ReflectionCalibration) -> (String, String) {
     let mut text = format!("{:>4} {:>14} {:>14} {:>14} {:>9}\n", "run", "beta", "reflection", "largest", "seconds");
-    let mut csv = String::from("run,beta,reflection,largest,seconds\n");
+    let mut rows = Vec::new();
     for (n, r) in c.rows.iter().enumerate() {
         text += &format!("{:>4} {:>14.8} {:>13.4}% {:>13.4}% {:>9.3}\n", n + 1, r.beta, 100.0 * r.reflection, 100.0 * r.largest, r.seconds);
-        csv += &format!("{},{},{},{},{}\n", n + 1, r.beta, r.reflection, r.largest, r.seconds);
+        rows.push(vec![(n + 1).to_string(), r.beta.to_string(), r.reflection.to_string(), r.largest.to_string(), r.seconds.to_string()]);
     }
+    let csv = crate::io::csv_text::table(&["run", "beta", "reflection", "largest", "seconds"], rows).expect("five fields a row");
     let best = c.best();
     text += &format!(
         "best: beta = {} (reflection {:.4} %, largest difference {:.4} % of the peak), in {} runs of {} disks; the reference ({} disks) took {:.2} s\n",

@@ -31,33 +31,39 @@ impl Histories {
         Self::parse(&text).map_err(|m| PostError::At(format!("{}:{m}", file.display())))
     }
 
-    /// The histories in `text`; an error is `LINE:COL: what is wrong`.
+    /// The histories in `text` (read by the `csv` crate); an error is
+    /// `LINE:COL: what is wrong`.
     pub fn parse(text: &str) -> Result<Self, String> {
-        let mut lines = text.lines();
-        let header = lines.next().ok_or("1:1: the file is empty; a histories file starts with the header `t,...`")?;
-        let mut names: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
+        let mut reader = csv::ReaderBuilder::new().has_headers(false).flexible(true).from_reader(text.as_bytes());
+        let mut records = reader.records();
+        let header = match records.next() {
+            Some(Ok(h)) => h,
+            Some(Err(e)) => return Err(csv_error(&e)),
+            None => return Err("1:1: the file is empty; a histories file starts with the header `t,...`".into()),
+        };
+        let mut names: Vec<String> = header.iter().map(|s| s.trim().to_string()).collect();
         if names.first().map(String::as_str) != Some("t") {
-            return Err(format!("1:1: a histories file starts with the column `t`, not `{}`", shown(&names[0])));
+            return Err(format!("1:1: a histories file starts with the column `t`, not `{}`", shown(names.first().map_or("", |n| n))));
         }
         names.remove(0);
         let mut t: Vec<f64> = Vec::new();
         let mut cols = vec![Vec::new(); names.len()];
-        for (i, line) in lines.enumerate() {
-            let row = i + 2;
-            if line.trim().is_empty() {
+        for record in records {
+            let record = record.map_err(|e| csv_error(&e))?;
+            let row = record.position().map_or(0, |p| p.line());
+            if record.len() == 1 && record[0].trim().is_empty() {
                 continue;
             }
-            let fields: Vec<&str> = line.split(',').collect();
-            if fields.len() != names.len() + 1 {
+            if record.len() != names.len() + 1 {
                 return Err(format!(
                     "{row}:1: this row has {} fields, the header {} (`t` and {} histories)",
-                    fields.len(),
+                    record.len(),
                     names.len() + 1,
                     names.len()
                 ));
             }
-            let col_of = |k: usize| 1 + fields[..k].iter().map(|f| f.len() + 1).sum::<usize>();
-            let time_text = fields[0].trim();
+            let col_of = |k: usize| 1 + record.range(k).map_or(0, |r| r.start);
+            let time_text = record[0].trim();
             let time = time_text.parse::<f64>().map_err(|_| format!("{row}:1: the time `{}` is not a number", shown(time_text)))?;
             if !time.is_finite() {
                 return Err(format!("{row}:1: the time `{}` is not finite", shown(time_text)));
@@ -69,7 +75,7 @@ impl Histories {
             }
             t.push(time);
             for (k, col) in cols.iter_mut().enumerate() {
-                let f = fields[k + 1].trim();
+                let f = record[k + 1].trim();
                 col.push(if f.is_empty() {
                     f64::NAN
                 } else {
@@ -141,6 +147,12 @@ impl std::fmt::Display for PostError {
             PostError::Plain(m) => write!(f, "error: {m}"),
         }
     }
+}
+
+/// A CSV syntax error at its line.
+fn csv_error(e: &csv::Error) -> String {
+    let line = e.position().map_or(1, |p| p.line());
+    format!("{line}:1: {e}")
 }
 
 /// A field as an error shows it: at most 40 characters of it.

@@ -61,19 +61,10 @@ pub const INPUT_FLOOR: f64 = 1e-3;
 /// `spectra.csv` (`period` in s, then one PSA column in m/s2 per history)
 /// and `spectra.png`, in `dir`.
 pub fn write_spectra(dir: &Path, spectra: &[Spectrum], damping: f64) -> Result<(), String> {
-    let mut csv = String::from("period");
-    for s in spectra {
-        csv.push(',');
-        csv.push_str(&s.name);
-    }
-    csv.push('\n');
-    for k in 0..spectra[0].period.len() {
-        csv.push_str(&format!("{:e}", spectra[0].period[k]));
-        for s in spectra {
-            csv.push_str(&format!(",{:e}", s.psa[k]));
-        }
-        csv.push('\n');
-    }
+    let header: Vec<&str> = std::iter::once("period").chain(spectra.iter().map(|s| s.name.as_str())).collect();
+    let rows = (0..spectra[0].period.len())
+        .map(|k| std::iter::once(format!("{:e}", spectra[0].period[k])).chain(spectra.iter().map(|s| format!("{:e}", s.psa[k]))).collect());
+    let csv = crate::io::csv_text::table(&header, rows)?;
     let points: Vec<Vec<(f64, f64)>> = spectra.iter().map(|s| s.period.iter().copied().zip(s.psa.iter().copied()).collect()).collect();
     let series: Vec<Series> = points
         .iter()
@@ -107,14 +98,9 @@ fn write_table_and_plot(dir: &Path, csv: (&str, &str), plot: (&str, &Axes, &[Ser
 
 /// `transfer.csv` (`frequency` in Hz, `amplification`) and `transfer.png`, in `dir`.
 pub fn write_transfer(dir: &Path, t: &transfer::Transfer, from: &str, to: &str, b: Option<f64>) -> Result<(), String> {
-    let mut csv = String::from("frequency,amplification\n");
-    for (f, a) in t.frequency.iter().zip(&t.amplification) {
-        if a.is_finite() {
-            csv.push_str(&format!("{f:e},{a:e}\n"));
-        } else {
-            csv.push_str(&format!("{f:e},\n"));
-        }
-    }
+    // Empty where the input has no energy.
+    let rows = t.frequency.iter().zip(&t.amplification).map(|(f, a)| vec![format!("{f:e}"), if a.is_finite() { format!("{a:e}") } else { String::new() }]);
+    let csv = crate::io::csv_text::table(&["frequency", "amplification"], rows)?;
     // Left empty where the input has no energy: the line breaks there.
     let points: Vec<(f64, f64)> = t.frequency.iter().copied().zip(t.amplification.iter().copied()).collect();
     let label = format!("{to} / {from}");

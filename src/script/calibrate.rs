@@ -201,10 +201,10 @@ pub fn table(c: &Calibration) -> String {
 /// with the input peak as a line: the paper's Figs. 6 and 13).
 pub fn write_outputs(c: &Calibration, dir: &Path) -> Result<(), String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-    let mut csv = String::from("iteration,beta,m_out,m_in,ratio,seconds\n");
-    for r in &c.rows {
-        csv.push_str(&format!("{},{},{},{},{},{}\n", r.iteration, r.beta, r.m_out, r.m_in, r.ratio, r.seconds));
-    }
+    let rows = c.rows.iter().map(|r| {
+        std::iter::once(r.iteration.to_string()).chain([r.beta, r.m_out, r.m_in, r.ratio, r.seconds].iter().map(f64::to_string)).collect()
+    });
+    let csv = crate::io::csv_text::table(&["iteration", "beta", "m_out", "m_in", "ratio", "seconds"], rows)?;
     crate::io::commit::write_atomic(&dir.join("calibration.csv"), &csv)?;
     let peaks: Vec<(f64, f64)> = c.rows.iter().map(|r| (r.iteration as f64, r.m_out)).collect();
     let m_in = c.rows.first().map(|r| r.m_in).unwrap_or(0.0);

@@ -186,17 +186,15 @@ pub fn register_session_api(engine: &mut Engine, sandbox: Sandbox, guard: Rc<Gua
         let st = s.0.borrow();
         let rec = st.ctx.recorder.as_ref().ok_or("no histories")?;
         std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
-        let mut text = std::iter::once("t".to_string()).chain(rec.names.iter().cloned()).collect::<Vec<_>>().join(",");
-        text.push('\n');
-        for (k, t) in rec.t.iter().enumerate() {
-            text.push_str(&format!("{t:.9e}"));
-            for c in &rec.cols {
-                text.push_str(&format!(",{:.9e}", c[k]));
-            }
-            text.push('\n');
-        }
+        // The same form as a run's histories.csv (unrecorded values empty).
+        let mut bytes = Vec::new();
+        let write = |out: &mut Vec<u8>| -> std::io::Result<()> {
+            crate::io::csv_text::write_histories_header(out, &rec.names)?;
+            crate::io::csv_text::write_histories_rows(out, &rec.t, &rec.cols, 0..rec.t.len())
+        };
+        write(&mut bytes).map_err(|e| e.to_string())?;
         let p = dir.join("histories.csv");
-        crate::io::commit::write_atomic(&p, &text)?;
+        crate::io::commit::write_atomic_bytes(&p, &bytes)?;
         Ok(p.display().to_string())
     });
 }

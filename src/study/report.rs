@@ -42,12 +42,11 @@ impl Point {
 const COLUMNS: &str =
     "case,pattern,lambda,disks_per_wavelength,safety,boundary,beta,reflection_ratio,arrival_error,peak_error,wall_seconds,particle_steps";
 
+/// `study.csv` (labels such as "absorbing layer 1.5 wl, shifted" hold
+/// commas: the `csv` crate quotes them).
 pub fn csv(points: &[Point]) -> String {
-    let mut s = format!("{COLUMNS}\n");
-    for p in points {
-        let _ = writeln!(s, "{}", p.fields(false).join(","));
-    }
-    s
+    let header: Vec<&str> = COLUMNS.split(',').collect();
+    crate::io::csv_text::table(&header, points.iter().map(|p| p.fields(false).to_vec())).expect("a point has a field a column")
 }
 
 /// Points not beaten in both reflection and wall time by another point.
@@ -284,12 +283,8 @@ pub fn write_all(points: &[Point], broadband: &[(Bound, Vec<(f64, f64)>)], dir: 
     use plotters::style::RGBColor;
     std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
     crate::io::commit::write_atomic(&dir.join("study.csv"), &csv(points))?;
-    let mut bb = String::from("boundary,frequency_hz,reflection\n");
-    for (b, v) in broadband {
-        for (f, r) in v {
-            let _ = writeln!(bb, "{},{f},{r}", b.name());
-        }
-    }
+    let rows = broadband.iter().flat_map(|(b, v)| v.iter().map(move |(f, r)| vec![b.name().to_string(), f.to_string(), r.to_string()]));
+    let bb = crate::io::csv_text::table(&["boundary", "frequency_hz", "reflection"], rows)?;
     crate::io::commit::write_atomic(&dir.join("broadband.csv"), &bb)?;
     let colors = [RGBColor(30, 30, 30), RGBColor(200, 30, 30), RGBColor(30, 120, 200), RGBColor(30, 160, 60), RGBColor(150, 60, 170)];
     // Reflection against disks per wavelength (log-log), bar, Pattern A:

@@ -290,7 +290,7 @@ fn read_table(access: &ReadAccess, path: &Path) -> Result<(Vec<f64>, Vec<f64>), 
         let parsed: Option<Vec<f64>> = cols.iter().map(|c| c.parse::<f64>().ok()).collect();
         match parsed {
             None if t.is_empty() && i == 0 => continue, // header
-            None => return Err(format!("line {}: `{line}` is not two numbers", i + 1)),
+            None => return Err(format!("line {}: `{}` is not two numbers", i + 1, crate::text::shorten(line, 60))),
             Some(p) if p.len() != 2 => return Err(format!("line {}: expected 2 columns (t, value), found {}", i + 1, p.len())),
             Some(p) => {
                 if !p[0].is_finite() || !p[1].is_finite() {
