@@ -32,42 +32,13 @@ mod common;
 
 use common::bad_input::BASE;
 use common::fuzz::*;
+use common::fuzz_run::*;
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 const DEFAULT_CASES: usize = 6000;
 const DEFAULT_SEED: u64 = 0x00de_3a7e_f022_2024;
 const DEFAULT_TIMEOUT_SECONDS: f64 = 20.0;
-/// The child's address-space limit, KiB (`ulimit -v`): 4 GiB.
-const MEMORY_KIB: u64 = 4 << 20;
-/// Cases run at once (the CI machine has 2 cores).
-const WORKERS: usize = 2;
-/// Failures listed in the assertion message (all are saved).
-const SHOWN_FAILURES: usize = 20;
-
-/// Text in stderr that means a crash, whatever the exit code.
-const CRASH_TEXT: &[&str] = &["panicked", "has overflowed its stack", "fatal runtime error", "memory allocation of"];
-
-enum Status {
-    Exit(i32),
-    Signal(i32),
-    Timeout,
-}
-
-struct Outcome {
-    status: Status,
-    stderr: Vec<u8>,
-    seconds: f64,
-}
-
-/// The cargo target folder (respects CARGO_TARGET_DIR).
-fn target_dir() -> PathBuf {
-    Path::new(env!("CARGO_TARGET_TMPDIR")).parent().expect("target/tmp has a parent").to_path_buf()
-}
 
 fn args(seed: &Seed) -> Vec<String> {
     let mut a = vec!["check".to_string(), SCENE.to_string()];
@@ -76,70 +47,6 @@ fn args(seed: &Seed) -> Vec<String> {
         a.push(s.clone());
     }
     a
-}
-
-/// Runs `demwave <args>` in `dir` under the memory limit, killed at the
-/// deadline.
-fn run(dir: &Path, capture: &Path, args: &[String], timeout: Duration) -> Outcome {
-    let out_path = capture.with_extension("stdout");
-    let err_path = capture.with_extension("stderr");
-    let stdout = std::fs::File::create(&out_path).unwrap();
-    let stderr = std::fs::File::create(&err_path).unwrap();
-    let start = Instant::now();
-    let mut child = Command::new("sh")
-        .arg("-c")
-        .arg(format!("ulimit -v {MEMORY_KIB} || exit 125; exec \"$0\" \"$@\""))
-        .arg(env!("CARGO_BIN_EXE_demwave"))
-        .args(args)
-        .current_dir(dir)
-        .stdin(Stdio::null())
-        .stdout(stdout)
-        .stderr(stderr)
-        .spawn()
-        .expect("start sh");
-    let status = loop {
-        if let Some(st) = child.try_wait().expect("wait for demwave") {
-            use std::os::unix::process::ExitStatusExt;
-            break match (st.code(), st.signal()) {
-                (Some(c), _) => Status::Exit(c),
-                (None, Some(s)) => Status::Signal(s),
-                (None, None) => Status::Signal(-1),
-            };
-        }
-        if start.elapsed() > timeout {
-            let _ = child.kill();
-            let _ = child.wait();
-            break Status::Timeout;
-        }
-        std::thread::sleep(Duration::from_millis(2));
-    };
-    let seconds = start.elapsed().as_secs_f64();
-    let stderr = std::fs::read(&err_path).unwrap_or_default();
-    let _ = std::fs::remove_file(&out_path);
-    let _ = std::fs::remove_file(&err_path);
-    Outcome { status, stderr, seconds }
-}
-
-/// `LINE:COL: message` (after `file:`).
-fn located(rest: &str) -> bool {
-    fn digits(s: &str) -> Option<&str> {
-        let n = s.bytes().take_while(u8::is_ascii_digit).count();
-        (n > 0).then(|| &s[n..])
-    }
-    digits(rest).and_then(|r| r.strip_prefix(':')).and_then(digits).and_then(|r| r.strip_prefix(": ")).is_some_and(|m| !m.trim().is_empty())
-}
-
-/// The first line of an exit 2's stderr is a diagnostic.
-fn well_formed(first: &str, files: &[&str]) -> bool {
-    if first.strip_prefix("error: ").is_some_and(|m| !m.trim().is_empty()) {
-        return true;
-    }
-    files.iter().any(|f| {
-        first
-            .strip_prefix(f)
-            .and_then(|r| r.strip_prefix(':'))
-            .is_some_and(|r| located(r) || r.strip_prefix(' ').is_some_and(|m| !m.trim().is_empty() && !m.starts_with(' ')))
-    })
 }
 
 /// Why an outcome fails, or None.
@@ -163,29 +70,6 @@ fn verdict(case: &Case, seed: &Seed, o: &Outcome) -> Option<String> {
     }
 }
 
-fn status_key(s: &Status) -> String {
-    match s {
-        Status::Exit(c) => format!("exit {c}"),
-        Status::Signal(s) => format!("signal {s}"),
-        Status::Timeout => "timeout".into(),
-    }
-}
-
-fn clip(s: &str, n: usize) -> String {
-    if s.chars().count() > n {
-        format!("{}...", s.chars().take(n).collect::<String>())
-    } else {
-        s.to_string()
-    }
-}
-
-fn env_or<T: std::str::FromStr>(name: &str, default: T) -> T {
-    match std::env::var(name) {
-        Ok(v) => v.trim().parse().unwrap_or_else(|_| panic!("{name}={v}: not a number")),
-        Err(_) => default,
-    }
-}
-
 #[test]
 fn mutated_scenes_check_or_fail_cleanly() {
     let mutated: usize = env_or("DEMWAVE_FUZZ_CASES", DEFAULT_CASES);
@@ -202,30 +86,25 @@ fn mutated_scenes_check_or_fail_cleanly() {
     let saved = target_dir().join("fuzz-failures");
     let _ = std::fs::remove_dir_all(&saved);
 
+    // The children's measurement cache: a fresh empty folder, never the user's.
+    let limits = Limits::new(timeout).with_env("DEMWAVE_CACHE", tmp.join("cache"));
+    std::fs::create_dir_all(tmp.join("cache")).unwrap();
+
     let start = Instant::now();
-    let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<Outcome>>> = Mutex::new((0..cases.len()).map(|_| None).collect());
-    std::thread::scope(|scope| {
-        for _ in 0..WORKERS {
-            scope.spawn(|| loop {
-                let k = next.fetch_add(1, Ordering::Relaxed);
-                let Some(case) = cases.get(k) else { break };
-                let seed = &seeds[case.seed];
-                let dir = tmp.join(format!("case-{}", case.id));
-                std::fs::create_dir_all(&dir).unwrap();
-                for (name, text) in &seed.aux {
-                    std::fs::write(dir.join(name), text).unwrap();
-                }
-                std::fs::write(dir.join(SCENE), &case.text).unwrap();
-                let o = run(&dir, &tmp.join(format!("case-{}", case.id)), &args(seed), timeout);
-                let _ = std::fs::remove_dir_all(&dir);
-                results.lock().unwrap()[k] = Some(o);
-            });
+    let results: Vec<Outcome> = in_parallel(&cases, WORKERS, |case| {
+        let seed = &seeds[case.seed];
+        let dir = tmp.join(format!("case-{}", case.id));
+        std::fs::create_dir_all(&dir).unwrap();
+        for (name, text) in &seed.aux {
+            std::fs::write(dir.join(name), text).unwrap();
         }
+        std::fs::write(dir.join(SCENE), &case.text).unwrap();
+        let o = run(&dir, &tmp.join(format!("case-{}", case.id)), &args(seed), &limits);
+        let _ = std::fs::remove_dir_all(&dir);
+        o
     });
     let wall = start.elapsed().as_secs_f64();
     let _ = std::fs::remove_dir_all(&tmp);
-    let results: Vec<Outcome> = results.into_inner().unwrap().into_iter().map(|o| o.expect("every case ran")).collect();
 
     let mut counts: BTreeMap<String, usize> = BTreeMap::new();
     let mut failures = Vec::new();
@@ -337,7 +216,7 @@ fn the_verdict_accepts_diagnostics_and_rejects_crashes() {
 
     let seed = Seed { origin: "test".into(), text: Vec::new(), sets: Vec::new(), aux: Vec::new() };
     let case = |must_pass| Case { id: 0, seed: 0, label: String::new(), text: Vec::new(), must_pass };
-    let outcome = |status, stderr: &str| Outcome { status, stderr: stderr.as_bytes().to_vec(), seconds: 0.0 };
+    let outcome = |status, stderr: &str| Outcome { status, stderr: stderr.as_bytes().to_vec(), stdout: Vec::new(), seconds: 0.0 };
     let fails = |c: &Case, o: Outcome| verdict(c, &seed, &o).is_some();
     assert!(!fails(&case(false), outcome(Status::Exit(0), "")));
     assert!(!fails(&case(false), outcome(Status::Exit(2), "scene.dem:1:1: unknown keyword `x`\n")));

@@ -4,6 +4,8 @@
 pub mod bad_input;
 pub mod docs;
 pub mod fuzz;
+pub mod fuzz_run;
+pub mod fuzz_surfaces;
 pub mod reflection;
 pub mod ring;
 pub mod script;
