@@ -30,6 +30,10 @@ struct SceneArgs {
     /// anything is allocated; about 400 B a disk).
     #[arg(long, value_name = "N", default_value_t = demwave::scene::DEFAULT_MAX_DISKS)]
     max_disks: u64,
+    /// Most bytes the run's snapshots may write (e.g. 100GB, 2TiB; default
+    /// 16 GiB), estimated before the run from their count and the model.
+    #[arg(long, value_name = "SIZE", value_parser = demwave::io::files::parse_bytes)]
+    max_output: Option<u64>,
 }
 
 #[derive(Subcommand)]
@@ -264,6 +268,7 @@ fn load(args: &SceneArgs) -> Result<Scene, Failure> {
     let mut scene =
         lang::load(&args.scene, &overrides).map_err(|(d, text)| Failure::Input(d.render(&args.scene.to_string_lossy(), &text)))?;
     scene.limits.max_disks = args.max_disks;
+    scene.limits.max_output_bytes = args.max_output.unwrap_or(demwave::scene::DEFAULT_MAX_OUTPUT_BYTES);
     Ok(scene)
 }
 
@@ -462,7 +467,8 @@ fn run_failure(e: RunError) -> Failure {
 /// A wall time: `90`, `90s`, `10min`, `1.5h` (seconds without a unit).
 fn parse_wall_time(text: &str) -> Result<std::time::Duration, String> {
     let t = text.trim();
-    let split = t.find(|c: char| c.is_ascii_alphabetic()).unwrap_or(t.len());
+    // The unit is the trailing letters: `1e9s` is 1e9 and s.
+    let split = t.trim_end_matches(|c: char| c.is_ascii_alphabetic()).len();
     let (number, unit) = (t[..split].trim(), t[split..].trim());
     let scale = match unit {
         "" | "s" => 1.0,
@@ -473,7 +479,7 @@ fn parse_wall_time(text: &str) -> Result<std::time::Duration, String> {
     let v: f64 = number.parse().map_err(|_| format!("`{number}` is not a number"))?;
     let secs = v * scale;
     if !(secs.is_finite() && secs > 0.0 && secs < 1e9) {
-        return Err(format!("`{text}` is not a positive wall time"));
+        return Err(format!("`{text}` is not a positive wall time under 1e9 s (about 31 years)"));
     }
     Ok(std::time::Duration::from_secs_f64(secs))
 }

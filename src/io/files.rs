@@ -71,9 +71,19 @@ impl ReadAccess {
 }
 
 /// At most `cap` bytes of a file; a longer file is an error naming the cap.
+/// The memory for the file's size is asked for before anything is read, and
+/// a machine that cannot give it is an error, not an abort (a sparse file
+/// of a terabyte is a regular file).
 pub fn read_capped(path: &Path, cap: u64) -> Result<Vec<u8>, String> {
     let file = std::fs::File::open(path).map_err(|e| e.to_string())?;
+    let size = file.metadata().map_err(|e| e.to_string())?.len();
+    if size > cap {
+        return Err(format!("it is larger than {} (the most this reads)", bytes_text(cap)));
+    }
     let mut out = Vec::new();
+    // One byte more, so that a file that grew since is seen to be too long.
+    out.try_reserve_exact(size as usize + 1)
+        .map_err(|_| format!("it is {} and this machine cannot hold that in memory", bytes_text(size)))?;
     file.take(cap + 1).read_to_end(&mut out).map_err(|e| e.to_string())?;
     if out.len() as u64 > cap {
         return Err(format!("it is larger than {} (the most this reads)", bytes_text(cap)));
@@ -89,6 +99,48 @@ pub fn bytes_text(n: u64) -> String {
         n if n >= 1 << 10 && n % (1 << 10) == 0 => format!("{} KiB", n >> 10),
         n => format!("{n} bytes"),
     }
+}
+
+/// An estimate of bytes in decimal units, three digits: `2.93 GB`, `812 kB`.
+pub fn bytes_rounded(n: f64) -> String {
+    const UNITS: [&str; 6] = ["B", "kB", "MB", "GB", "TB", "PB"];
+    let mut v = n;
+    let mut k = 0;
+    while v >= 999.5 && k + 1 < UNITS.len() {
+        v /= 1000.0;
+        k += 1;
+    }
+    match (k, v) {
+        (0, _) => format!("{v:.0} B"),
+        (_, v) if v < 9.995 => format!("{v:.2} {}", UNITS[k]),
+        (_, v) if v < 99.95 => format!("{v:.1} {}", UNITS[k]),
+        _ => format!("{v:.0} {}", UNITS[k]),
+    }
+}
+
+/// A size as a user writes it: `500MB`, `16 GiB`, `1.5TB`, `2000000` (bytes).
+pub fn parse_bytes(text: &str) -> Result<u64, String> {
+    let t = text.trim();
+    let split = t.trim_end_matches(|c: char| c.is_ascii_alphabetic()).len();
+    let (number, unit) = (t[..split].trim(), t[split..].trim());
+    let scale: f64 = match unit {
+        "" | "B" => 1.0,
+        "kB" | "KB" => 1e3,
+        "MB" => 1e6,
+        "GB" => 1e9,
+        "TB" => 1e12,
+        "KiB" => 1024.0,
+        "MiB" => 1024.0 * 1024.0,
+        "GiB" => 1024.0 * 1024.0 * 1024.0,
+        "TiB" => 1024.0 * 1024.0 * 1024.0 * 1024.0,
+        _ => return Err(format!("`{unit}` is not a unit of size here (B, kB, MB, GB, TB, KiB, MiB, GiB, TiB)")),
+    };
+    let v: f64 = number.parse().map_err(|_| format!("`{number}` is not a number"))?;
+    let bytes = v * scale;
+    if !(bytes.is_finite() && bytes >= 1.0 && bytes < 1e18) {
+        return Err(format!("`{text}` is not a size from 1 B to 1e18 B"));
+    }
+    Ok(bytes as u64)
 }
 
 /// Bytes as text, or where the first invalid UTF-8 byte is.
@@ -176,6 +228,21 @@ mod tests {
         assert!(ReadAccess::anywhere().read(&dir.join("inside/a.txt"), 3).unwrap_err().contains("larger than 3 bytes"));
         assert!(ReadAccess::anywhere().read(&dir.join("inside"), 3).unwrap_err().contains("not a regular file"));
         let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn sizes_parse_and_print() {
+        assert_eq!(parse_bytes("500MB"), Ok(500_000_000));
+        assert_eq!(parse_bytes("16 GiB"), Ok(16 << 30));
+        assert_eq!(parse_bytes("1e3kB"), Ok(1_000_000));
+        assert_eq!(parse_bytes("42"), Ok(42));
+        assert!(parse_bytes("5 parsecs").unwrap_err().contains("not a unit of size"));
+        assert!(parse_bytes("-5GB").unwrap_err().contains("not a size"));
+        assert_eq!(bytes_rounded(2.93e9), "2.93 GB");
+        assert_eq!(bytes_rounded(812.0), "812 B");
+        assert_eq!(bytes_rounded(1e6), "1.00 MB");
+        assert_eq!(bytes_rounded(8.12e14), "812 TB");
+        assert_eq!(bytes_rounded(45.6e3), "45.6 kB");
     }
 
     #[test]
