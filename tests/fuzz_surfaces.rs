@@ -49,7 +49,7 @@
 //! with `--nocapture`) and to `target/fuzz-surfaces-summary.txt`.
 //!
 //! Environment: DEMWAVE_FUZZ_SURFACES_CASES (mutated cases, default
-//! 2400; 20000 for a long run outside CI), DEMWAVE_FUZZ_SEED (the PRNG's
+//! 3000; 20000 for a long run outside CI), DEMWAVE_FUZZ_SEED (the PRNG's
 //! seed, shared with tests/fuzz.rs), DEMWAVE_FUZZ_TIMEOUT (seconds per
 //! command, default 20).
 
@@ -61,11 +61,16 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-const DEFAULT_CASES: usize = 2400;
+const DEFAULT_CASES: usize = 3000;
 const DEFAULT_SEED: u64 = 0x00de_3a7e_f022_2024;
 const DEFAULT_TIMEOUT_SECONDS: f64 = 20.0;
 /// Disks times steps (dynamic and static) a mutated `run` may take.
 const RUN_BUDGET: f64 = 5e6;
+/// Steps a mutated `run` of a scene that checkpoints may take: its
+/// checkpoints (at most 10 000) each write the histories so far, so their
+/// cost grows with the square of the steps (2500 checkpoints of a
+/// 31 000-step run take 9 s).
+const CHECKPOINTED_STEPS: f64 = 5000.0;
 
 /// What a path in a case folder is, to see what a command changed.
 #[derive(Clone, PartialEq, Eq, Debug)]
@@ -138,8 +143,8 @@ fn materialize(b: &Built, parent: &Path) -> PathBuf {
     work
 }
 
-/// The plan's disks times its steps (dynamic and static), if it says.
-fn plan_cost(stdout: &[u8]) -> Option<f64> {
+/// The plan's disks, dynamic steps and static steps, if it says.
+fn plan_size(stdout: &[u8]) -> Option<(f64, f64, f64)> {
     let text = String::from_utf8_lossy(stdout);
     let line = text.lines().nth(1)?;
     let number_before = |s: &str, word: &str| -> Option<f64> {
@@ -150,7 +155,15 @@ fn plan_cost(stdout: &[u8]) -> Option<f64> {
     let steps = number_before(line, " steps to t")?;
     let statics =
         text.lines().find_map(|l| l.strip_prefix("static stage (up to ").and_then(|r| r.split_whitespace().next()?.parse::<f64>().ok()));
-    Some(disks * (steps + statics.unwrap_or(0.0)))
+    Some((disks, steps, statics.unwrap_or(0.0)))
+}
+
+/// Whether a planned run is small enough to run: disks times steps within
+/// the budget, and (a checkpointing scene: each checkpoint writes all the
+/// histories so far) few steps.
+fn within_budget(stdout: &[u8], checkpointed: bool) -> bool {
+    plan_size(stdout)
+        .is_some_and(|(disks, steps, statics)| disks * (steps + statics) <= RUN_BUDGET && (!checkpointed || steps <= CHECKPOINTED_STEPS))
 }
 
 /// A command's own failure, or None.
@@ -247,7 +260,7 @@ fn run_case(case: &Case, corpus: &Corpus, tmp: &Path, default_timeout: f64, cach
             (Gate::Always, _) | (_, None) => true,
             (Gate::IfOk, Some((_, o))) => o.code() == Some(0),
             (Gate::PlanBudget, Some((_, o))) => match o.code() {
-                Some(0) => plan_cost(&o.stdout).is_some_and(|c| c <= RUN_BUDGET),
+                Some(0) => within_budget(&o.stdout, b.checkpointed),
                 Some(2) => true,
                 _ => false,
             },
@@ -421,7 +434,7 @@ fn surfaces_run_or_fail_cleanly() {
             *per_surface.entry((case.surface, status_key(&last.status))).or_default() += 1;
             if last.code() == Some(2) {
                 // The message without its place and numbers: what refused it.
-                let first = last.first_line();
+                let first = first_message(last);
                 let words: String = first.split_whitespace().skip(1).take(6).collect::<Vec<_>>().join(" ");
                 let key: String = words.chars().filter(|c| !c.is_ascii_digit()).take(60).collect();
                 *refusals.entry((case.surface, key)).or_default() += 1;
@@ -442,7 +455,7 @@ fn surfaces_run_or_fail_cleanly() {
         }
         let dir = save_failure(case, &corpus, ran, &saved);
         let b = build(case, &corpus);
-        let first = ran.steps.last().map(|(_, o)| clip(&o.first_line(), 200)).unwrap_or_default();
+        let first = ran.steps.last().map(|(_, o)| clip(&first_message(o), 200)).unwrap_or_default();
         failures.push(format!(
             "case-{} [{}: {}] {}\n    cd {} && demwave {}\n    stderr: {first}",
             case.id,
@@ -521,8 +534,11 @@ fn surfaces_run_or_fail_cleanly() {
 fn the_surface_verdict_reads_plans_csvs_and_leftovers() {
     let plan = b"scene scene.dem\n  80 disks, 136 bonds, dt = 2.2900e-4 s (limit 2.8705e-4 s), 88 steps to t = 0.02 s\n\
 static stage (up to 300 steps, damping 0.8, until unbalanced ratio < 1e-4):\n";
-    assert_eq!(plan_cost(plan), Some(80.0 * 388.0));
-    assert_eq!(plan_cost(b"scene x\n  garbage\n"), None);
+    assert_eq!(plan_size(plan), Some((80.0, 88.0, 300.0)));
+    assert_eq!(plan_size(b"scene x\n  garbage\n"), None);
+    assert!(within_budget(plan, true));
+    let long = b"scene scene.dem\n  80 disks, 0 bonds, dt = 3.25e-4 s (limit 4.07e-4 s), 30770 steps to t = 10 s\n";
+    assert!(within_budget(long, false) && !within_budget(long, true));
     assert_eq!(csv_records("a,b\n1,2\n"), vec![2, 2]);
     assert_eq!(csv_records("a,b\n\"x,y\",\"q\"\"z\"\n\"new\nline\",2\n"), vec![2, 2, 2]);
     assert_eq!(csv_records("a,b\nx,y,z\n"), vec![2, 3]);

@@ -99,6 +99,8 @@ pub struct Built {
     pub readback: bool,
     /// The known bug class this fixed case stands for (None: none known).
     pub known: Option<&'static str>,
+    /// The scene checkpoints (its `run` is held to fewer steps).
+    pub checkpointed: bool,
     /// After a non-zero exit no new final-named file may be left (not for a
     /// script of several writes: the writes before its error stand).
     pub final_rule: bool,
@@ -117,6 +119,7 @@ impl Built {
             readback: false,
             known: None,
             final_rule: true,
+            checkpointed: false,
         }
     }
 
@@ -220,7 +223,7 @@ wave quake = record(\"rec.AT2\")
 wave shaped {
   data     = record(\"rec.AT2\")
   baseline = quadratic
-  filter   = (0.5 Hz, 40 Hz)
+  filter   = (0.5 Hz, 80 Hz)
   scale    = 2
 }
 wave from_table {
@@ -723,8 +726,10 @@ fn build_run(rng: &mut Rng, unmutated: Option<usize>) -> Built {
             (format!("{name}: {ops}{}", if extra.is_empty() { String::new() } else { format!("; flags {}", extra.join(" ")) }), extra)
         }
     };
+    let checkpointed = text.windows(10).any(|w| w == b"checkpoint") || extra.iter().any(|f| f == "--checkpoint-every");
     let b = with_aux(Built::new(label)).bytes("scene.dem", text);
     let mut b = run_steps(b, &extra);
+    b.checkpointed = checkpointed;
     if unmutated.is_some() {
         b = b.check(Check::Exit(&[0]));
     }
@@ -1160,7 +1165,7 @@ boundary bottom { kind = viscous  input_s = quake  motion = outcrop }
 run { duration = 0.01 s }
 ";
 
-pub const FIXED_CASES: usize = 37;
+pub const FIXED_CASES: usize = 38;
 
 fn histories_with(rows: &str) -> Vec<u8> {
     format!("t,rock.ax,surface.ax\n{rows}").into_bytes()
@@ -1418,6 +1423,20 @@ run { duration = 1 s }
             .file("out/link", Entry::LinkOutside)
             .step(&["script", "case.rhai"], Gate::Always)
             .diag(&["case.rhai"]),
+        // Found by this fuzzer (not in the first list): a step far longer
+        // than the checkpoint interval (a density of 1e300 makes dt
+        // 4.5e144 s) loops over every checkpoint time it crosses, inside
+        // the step, where SIGTERM is not seen.
+        37 => Built::new("NEW: a checkpoint every 4 ms with a time step of 4.5e144 s (density = 1e300)")
+            .known("a step far longer than checkpoint { every } hangs the run")
+            .bytes(
+                "scene.dem",
+                FIXED_SCENE.replace("density = 2500 kg/m3", "density = 1e300 kg/m3").replace("run {", "checkpoint { every = 4 ms }\nrun {"),
+            )
+            .step(&["run", "scene.dem", "--quiet"], Gate::Always)
+            .diag(&["scene.dem"])
+            .timeout(5.0)
+            .check(Exit(&[0, 2, 3])),
         _ => panic!("no fixed case {k}"),
     };
     let surface = match b.steps[0].args[0].as_str() {
