@@ -535,6 +535,7 @@ pub fn histories_dictionary() -> Vec<Vec<u8>> {
     d.push(b"nan,1,2,3\n".to_vec());
     d.push(b"0,1,2,3\n0,1,2,3\n".to_vec());
     d.push(b"1e308,1,1,1\n".to_vec());
+    d.extend(words("1e-310 -1e-310 2.2e-308"));
     d
 }
 
@@ -1165,7 +1166,7 @@ boundary bottom { kind = viscous  input_s = quake  motion = outcrop }
 run { duration = 0.01 s }
 ";
 
-pub const FIXED_CASES: usize = 38;
+pub const FIXED_CASES: usize = 40;
 
 fn histories_with(rows: &str) -> Vec<u8> {
     format!("t,rock.ax,surface.ax\n{rows}").into_bytes()
@@ -1437,6 +1438,35 @@ run { duration = 1 s }
             .diag(&["scene.dem"])
             .timeout(5.0)
             .check(Exit(&[0, 2, 3])),
+        // Found by this fuzzer: the plot's ticks over a column of
+        // subnormal values (also reached by post transfer's plot of an
+        // amplification) ask for a vector of impossible capacity.
+        38 => post_case(
+            "NEW: plot of a column alternating 0 and 1e-310 (subnormal)",
+            "plot ticks over subnormal values panic (capacity overflow)",
+            Entry::Bytes(histories_with(
+                &(0..20).map(|k| format!("{},{},1\n", k as f64 * 1e-3, if k % 2 == 1 { "1e-310" } else { "0" })).collect::<String>(),
+            )),
+            plot,
+        )
+        .check(Exit(&[0, 2])),
+        // Found by this fuzzer: each snapshot costs more than the one
+        // before (600 snapshots of 80 disks: 18 s; 150: 1.5 s).
+        39 => Built::new("NEW: 600 snapshots of an 80-disk bar, one a step")
+            .known("snapshot cost grows with the square of their count")
+            .bytes(
+                "scene.dem",
+                "material rock { density = 2500 kg/m3  E_c = 1e9 Pa }
+pack bar { box = (0, 0, 10, 2)  radius = 0.25 m }
+snapshot { every = 1e-4 s }
+run { duration = 0.06 s  dt = 1e-4 s }
+",
+            )
+            .step(&["run", "scene.dem", "--quiet"], Gate::Always)
+            .diag(&["scene.dem"])
+            .timeout(10.0)
+            .check(Exit(&[0]))
+            .check(Within(4.0)),
         _ => panic!("no fixed case {k}"),
     };
     let surface = match b.steps[0].args[0].as_str() {
