@@ -66,6 +66,9 @@ mod tests {
         let mut out = Vec::new();
         super::write_histories_header(&mut out, &["P1.vx".into(), "P2.ux".into()]).unwrap();
         super::write_histories_rows(&mut out, &[0.0, 1e-3], &[vec![1.5, f64::NAN], vec![-2.0, 3.0]], 0..2).unwrap();
-        assert_eq!(String::from_utf8(out).unwrap(), "t,P1.vx,P2.ux\n0.000000000e0,1.500000000e0,-2.000000000e0\n1.000000000e-3,,3.000000000e0\n");
+        assert_eq!(
+            String::from_utf8(out).unwrap(),
+            "t,P1.vx,P2.ux\n0.000000000e0,1.500000000e0,-2.000000000e0\n1.000000000e-3,,3.000000000e0\n"
+        );
     }
 }

@@ -339,7 +339,7 @@ impl Recorder {
         match &mut self.snapshots {
             Some(s) => {
                 // The checkpoint names snapshot files: they are on disk first.
-                s.wait()?;
+                s.settle()?;
                 s.save_state(w)
             }
             None => w.value(0u64),

@@ -290,9 +290,10 @@ impl SnapshotWriter {
         if self.plan.bonds {
             self.hand_over(dir.join("snapshots").join(bonds_name(&name)), bonds_vtu(w, t))?;
         }
-        // The collections so far, under their partial names: they join the
-        // run's outputs when those are committed.
-        self.write_collections(&dir)?;
+        // The collections (`.pvd`) are written at the end and with each
+        // checkpoint, not here: rewritten whole and synced a snapshot, they
+        // made a run of n snapshots cost n^2 (600 snapshots of 80 disks took
+        // 18 s).
         Ok(k)
     }
 
@@ -312,6 +313,16 @@ impl SnapshotWriter {
         match self.background.take() {
             Some(b) => b.finish(),
             None => Ok(()),
+        }
+    }
+
+    /// Every snapshot taken on disk and the collections so far under their
+    /// partial names (before a checkpoint, which names them).
+    pub fn settle(&mut self) -> Result<(), String> {
+        self.wait()?;
+        match self.dir.clone() {
+            Some(dir) if !self.entries.is_empty() => self.write_collections(&dir),
+            _ => Ok(()),
         }
     }
 
@@ -363,7 +374,7 @@ impl SnapshotWriter {
     /// The collections' (partial, final) pairs, for the run's commit,
     /// once every snapshot file is written.
     pub fn outputs(&mut self) -> Result<Vec<(PathBuf, PathBuf)>, String> {
-        self.wait()?;
+        self.settle()?;
         let Some(dir) = self.dir.as_ref().filter(|_| !self.entries.is_empty()) else { return Ok(Vec::new()) };
         Ok(self.collections().into_iter().map(|(name, _)| (super::commit::partial_name(&dir.join(name)), dir.join(name))).collect())
     }

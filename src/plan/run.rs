@@ -199,9 +199,16 @@ impl CheckpointClock {
     fn due(&mut self, t: f64, dt: f64) -> bool {
         let mut due = false;
         if let Some(e) = self.sim {
-            while t >= self.next_sim - 0.5 * dt {
-                self.next_sim += e;
+            if t >= self.next_sim - 0.5 * dt {
                 due = true;
+                self.next_sim += e;
+                // A step longer than the interval passes several at once:
+                // the next is the first multiple after `t`, found at once
+                // (counting them up would take t / e additions, for ever
+                // where `e` is lost beside `t`).
+                if t >= self.next_sim - 0.5 * dt {
+                    self.next_sim = ((t + 0.5 * dt) / e).floor() * e + e;
+                }
             }
         }
         if self.wall.is_some_and(|w| self.last.elapsed() >= w) {

@@ -99,7 +99,11 @@ fn write_table_and_plot(dir: &Path, csv: (&str, &str), plot: (&str, &Axes, &[Ser
 /// `transfer.csv` (`frequency` in Hz, `amplification`) and `transfer.png`, in `dir`.
 pub fn write_transfer(dir: &Path, t: &transfer::Transfer, from: &str, to: &str, b: Option<f64>) -> Result<(), String> {
     // Empty where the input has no energy.
-    let rows = t.frequency.iter().zip(&t.amplification).map(|(f, a)| vec![format!("{f:e}"), if a.is_finite() { format!("{a:e}") } else { String::new() }]);
+    let rows = t
+        .frequency
+        .iter()
+        .zip(&t.amplification)
+        .map(|(f, a)| vec![format!("{f:e}"), if a.is_finite() { format!("{a:e}") } else { String::new() }]);
     let csv = crate::io::csv_text::table(&["frequency", "amplification"], rows)?;
     // Left empty where the input has no energy: the line breaks there.
     let points: Vec<(f64, f64)> = t.frequency.iter().copied().zip(t.amplification.iter().copied()).collect();

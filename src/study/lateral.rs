@@ -144,9 +144,12 @@ impl LateralPoint {
 pub fn csv(points: &[LateralPoint]) -> String {
     let header = ["disks_per_wavelength", "width", "sides", "deviation", "side_against_centre", "wall_seconds", "particle_steps"];
     let rows = points.iter().map(|p| {
-        [p.disks_per_wavelength, p.width].iter().map(f64::to_string).chain(std::iter::once(p.sides.to_string())).chain(
-            [p.deviation, p.side_against_centre, p.wall_seconds, p.particle_steps].iter().map(f64::to_string),
-        ).collect()
+        [p.disks_per_wavelength, p.width]
+            .iter()
+            .map(f64::to_string)
+            .chain(std::iter::once(p.sides.to_string()))
+            .chain([p.deviation, p.side_against_centre, p.wall_seconds, p.particle_steps].iter().map(f64::to_string))
+            .collect()
     });
     crate::io::csv_text::table(&header, rows).expect("a point has a field a column")
 }

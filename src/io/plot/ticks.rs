@@ -96,7 +96,14 @@ fn nice_step(span: f64) -> f64 {
 /// Ticks at multiples of a nice step, `min_step` at least.
 fn linear_ticks(lo: f64, hi: f64, min_step: f64) -> Ticks {
     let step = nice_step(hi - lo).max(min_step);
-    let (k0, k1) = ((lo / step - 1e-9).ceil() as i64, (hi / step + 1e-9).floor() as i64);
+    let (k0, k1) = ((lo / step - 1e-9).ceil(), (hi / step + 1e-9).floor());
+    // A range of subnormal numbers, or one that overflows (-1e308 to
+    // 1e308), has no step that divides it into a few ticks: its two ends
+    // are its ticks.
+    if !(step.is_normal() && k0.is_finite() && k1.is_finite() && (0.0..=1000.0).contains(&(k1 - k0))) {
+        return Ticks { major: [lo, hi].iter().map(|&v| (v, format!("{v:.2e}"))).collect(), minor: Vec::new() };
+    }
+    let (k0, k1) = (k0 as i64, k1 as i64);
     let values: Vec<f64> = (k0..=k1).map(|k| k as f64 * step).collect();
     let max_abs = values.iter().fold(0.0f64, |a, v| a.max(v.abs()));
     Ticks { major: values.iter().map(|&v| (v, linear_label(v, step, max_abs))).collect(), minor: Vec::new() }
@@ -197,6 +204,14 @@ mod tests {
         assert_eq!(labels(&lg(0.9, 2.4)), ["10", "20", "50", "100", "200"]);
         assert_eq!(labels(&lg(0.25, 0.75)), ["2", "3", "4", "5"]);
         assert_eq!(labels(&lg(20f64.log10(), 22f64.log10())), ["20.0", "20.5", "21.0", "21.5", "22.0"]);
+    }
+
+    #[test]
+    fn degenerate_ranges_get_their_ends_as_ticks() {
+        for (lo, hi) in [(0.0, 1e-310), (-1e308, 1e308), (-f64::MAX, f64::MAX)] {
+            let t = linear_ticks(lo, hi, 0.0);
+            assert!(t.major.len() <= 1001, "{lo} {hi}: {} ticks", t.major.len());
+        }
     }
 
     #[test]
