@@ -1,69 +1,45 @@
-//! Iterative radix-2 FFT and the continuous Fourier amplitude spectrum of a
-//! sampled record.
+//! The continuous Fourier amplitude spectrum of a sampled record, and the
+//! real transforms behind it and behind the band-pass filter, by the
+//! `realfft` crate (over `rustfft`): any length, planned once per length.
 
-use std::f64::consts::PI;
+use realfft::num_complex::Complex;
+use realfft::RealFftPlanner;
 
-/// The smallest power of two that is at least `n` (1 for `n = 0`).
+/// The smallest power of two that is at least `n` (1 for `n = 0`): the
+/// padded lengths the spectra and the filter use (any length would do;
+/// these keep their frequency grids what they were).
 pub fn next_pow2(n: usize) -> usize {
     n.max(1).next_power_of_two()
 }
 
-/// In-place discrete Fourier transform of the complex sequence `re + i im`.
-///
-/// Forward: `X_k = sum_j x_j exp(-2 pi i j k / n)`; inverse: the `+` sign and
-/// the `1/n` scaling, so a forward then inverse transform returns the input.
-/// Panics unless both slices have the same power-of-two length.
-pub fn fft(re: &mut [f64], im: &mut [f64], inverse: bool) {
-    let n = re.len();
-    assert_eq!(im.len(), n, "fft: real and imaginary parts differ in length");
-    assert!(n.is_power_of_two(), "fft: length {n} is not a power of two");
-    if n == 1 {
-        return;
+/// The spectrum of the real sequence `x`: `X_k = sum_j x_j exp(-2 pi i j
+/// k / n)` for `k = 0..=n/2`.
+pub fn real_forward(x: &[f64]) -> Vec<Complex<f64>> {
+    let plan = RealFftPlanner::<f64>::new().plan_fft_forward(x.len());
+    let mut input = x.to_vec();
+    let mut spectrum = plan.make_output_vec();
+    plan.process(&mut input, &mut spectrum).expect("buffers of the plan's lengths");
+    spectrum
+}
+
+/// The real sequence of length `n` whose [`real_forward`] is `spectrum`
+/// (`n / 2 + 1` values; the imaginary parts at 0 Hz and, for an even `n`,
+/// at the Nyquist frequency are taken as zero), with the `1/n` scaling.
+pub fn real_inverse(mut spectrum: Vec<Complex<f64>>, n: usize) -> Vec<f64> {
+    let plan = RealFftPlanner::<f64>::new().plan_fft_inverse(n);
+    spectrum[0].im = 0.0;
+    if n.is_multiple_of(2) {
+        spectrum[n / 2].im = 0.0;
     }
-    let shift = usize::BITS - n.trailing_zeros();
-    for i in 0..n {
-        let j = i.reverse_bits() >> shift;
-        if j > i {
-            re.swap(i, j);
-            im.swap(i, j);
-        }
-    }
-    let sign = if inverse { 1.0 } else { -1.0 };
-    // Each twiddle is evaluated directly rather than by a rotation recurrence,
-    // whose round-off grows with n and would spoil the 1e-12 round trip.
-    let twiddles: Vec<(f64, f64)> = (0..n / 2)
-        .map(|k| {
-            let phase = sign * 2.0 * PI * k as f64 / n as f64;
-            (phase.cos(), phase.sin())
-        })
-        .collect();
-    let mut half = 1;
-    while half < n {
-        let stride = n / (2 * half);
-        for (re_block, im_block) in re.chunks_exact_mut(2 * half).zip(im.chunks_exact_mut(2 * half)) {
-            let (re_lo, re_hi) = re_block.split_at_mut(half);
-            let (im_lo, im_hi) = im_block.split_at_mut(half);
-            let butterflies = re_lo.iter_mut().zip(im_lo.iter_mut()).zip(re_hi.iter_mut().zip(im_hi.iter_mut()));
-            for (k, ((a_re, a_im), (b_re, b_im))) in butterflies.enumerate() {
-                let (w_re, w_im) = twiddles[k * stride];
-                let t_re = *b_re * w_re - *b_im * w_im;
-                let t_im = *b_re * w_im + *b_im * w_re;
-                *b_re = *a_re - t_re;
-                *b_im = *a_im - t_im;
-                *a_re += t_re;
-                *a_im += t_im;
-            }
-        }
-        half *= 2;
-    }
-    if inverse {
-        let scale = 1.0 / n as f64;
-        re.iter_mut().chain(im.iter_mut()).for_each(|v| *v *= scale);
-    }
+    let mut out = plan.make_output_vec();
+    plan.process(&mut spectrum, &mut out).expect("buffers of the plan's lengths");
+    let scale = 1.0 / n as f64;
+    out.iter_mut().for_each(|v| *v *= scale);
+    out
 }
 
 /// The one-sided Fourier amplitude spectrum of `x` sampled every `dt`,
-/// zero-padded to `n_fft` samples (a power of two, at least `x.len()`).
+/// zero-padded to `n_fft` samples (at least `x.len()`).
 ///
 /// Returns `(frequencies, amplitudes)`, `n_fft / 2 + 1` values each, from 0 Hz
 /// to the Nyquist frequency `1 / (2 dt)`. The amplitude is `|X(f)| dt`, the
@@ -71,22 +47,20 @@ pub fn fft(re: &mut [f64], im: &mut [f64], inverse: bool) {
 /// (units of x times seconds), so it does not depend on the padding.
 pub fn amplitude_spectrum(x: &[f64], dt: f64, n_fft: usize) -> (Vec<f64>, Vec<f64>) {
     assert!(n_fft >= x.len(), "amplitude_spectrum: n_fft {n_fft} is shorter than the record ({})", x.len());
-    assert!(n_fft.is_power_of_two(), "amplitude_spectrum: n_fft {n_fft} is not a power of two");
     assert!(dt > 0.0, "amplitude_spectrum: dt must be positive");
-    let mut re = vec![0.0; n_fft];
-    re[..x.len()].copy_from_slice(x);
-    let mut im = vec![0.0; n_fft];
-    fft(&mut re, &mut im, false);
-    let bins = n_fft / 2 + 1;
+    let mut padded = vec![0.0; n_fft];
+    padded[..x.len()].copy_from_slice(x);
+    let spectrum = real_forward(&padded);
     let df = 1.0 / (n_fft as f64 * dt);
-    let frequencies = (0..bins).map(|k| k as f64 * df).collect();
-    let amplitudes = re.iter().zip(&im).take(bins).map(|(r, i)| r.hypot(*i) * dt).collect();
+    let frequencies = (0..spectrum.len()).map(|k| k as f64 * df).collect();
+    let amplitudes = spectrum.iter().map(|c| c.re.hypot(c.im) * dt).collect();
     (frequencies, amplitudes)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::f64::consts::PI;
 
     fn noise(n: usize, seed: u64) -> Vec<f64> {
         super::super::test_noise::uniform(n, seed)
@@ -102,35 +76,33 @@ mod tests {
 
     #[test]
     fn round_trip_restores_the_input() {
-        let n = 4096;
-        let original_re = noise(n, 1);
-        let original_im = noise(n, 2);
-        let (mut re, mut im) = (original_re.clone(), original_im.clone());
-        fft(&mut re, &mut im, false);
-        fft(&mut re, &mut im, true);
-        let err = re.iter().zip(&original_re).chain(im.iter().zip(&original_im)).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-        eprintln!("fft round trip (n = {n}): max abs err {err:.2e} (tol 1e-12)");
-        assert!(err < 1e-12);
+        for n in [4096, 1000, 999] {
+            let original = noise(n, 1);
+            let back = real_inverse(real_forward(&original), n);
+            let err = back.iter().zip(&original).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            eprintln!("fft round trip (n = {n}): max abs err {err:.2e} (tol 1e-12)");
+            assert!(err < 1e-12);
+        }
     }
 
     #[test]
     fn matches_a_direct_dft() {
-        let n = 64;
-        let x = noise(n, 3);
-        let (mut re, mut im) = (x.clone(), vec![0.0; n]);
-        fft(&mut re, &mut im, false);
-        let mut err = 0.0f64;
-        for (k, (r, i)) in re.iter().zip(&im).enumerate() {
-            let (mut dr, mut di) = (0.0, 0.0);
-            for (j, xj) in x.iter().enumerate() {
-                let phase = -2.0 * PI * (j * k) as f64 / n as f64;
-                dr += xj * phase.cos();
-                di += xj * phase.sin();
+        for n in [64, 63] {
+            let x = noise(n, 3);
+            let spectrum = real_forward(&x);
+            let mut err = 0.0f64;
+            for (k, c) in spectrum.iter().enumerate() {
+                let (mut dr, mut di) = (0.0, 0.0);
+                for (j, xj) in x.iter().enumerate() {
+                    let phase = -2.0 * PI * (j * k) as f64 / n as f64;
+                    dr += xj * phase.cos();
+                    di += xj * phase.sin();
+                }
+                err = err.max((c.re - dr).abs()).max((c.im - di).abs());
             }
-            err = err.max((r - dr).abs()).max((i - di).abs());
+            eprintln!("fft vs direct DFT (n = {n}): max abs err {err:.2e} (tol 1e-12)");
+            assert!(err < 1e-12);
         }
-        eprintln!("fft vs direct DFT (n = {n}): max abs err {err:.2e} (tol 1e-12)");
-        assert!(err < 1e-12);
     }
 
     #[test]

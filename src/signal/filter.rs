@@ -1,6 +1,6 @@
 //! Zero-phase Butterworth band-pass filtering in the frequency domain.
 
-use super::fft::{fft, next_pow2};
+use super::fft::{next_pow2, real_forward, real_inverse};
 
 /// Beyond this many record lengths of ringing the record cannot resolve the
 /// corner frequency anyway, so the padding stops growing.
@@ -56,21 +56,18 @@ pub fn bandpass(x: &[f64], dt: f64, low: Option<f64>, high: Option<f64>, order: 
         return Vec::new();
     }
     let n = padded_length(x.len(), dt, low, high, order);
-    let mut re = vec![0.0; n];
-    re[..x.len()].copy_from_slice(x);
-    let mut im = vec![0.0; n];
-    fft(&mut re, &mut im, false);
+    let mut padded = vec![0.0; n];
+    padded[..x.len()].copy_from_slice(x);
+    let mut spectrum = real_forward(&padded);
     let df = 1.0 / (n as f64 * dt);
-    for (k, (r, i)) in re.iter_mut().zip(im.iter_mut()).enumerate() {
-        // Bins above n/2 are the negative frequencies; the gain is even in f,
-        // which keeps the output real.
-        let gain = butterworth_gain(k.min(n - k) as f64 * df, low, high, order);
-        *r *= gain;
-        *i *= gain;
+    // The one-sided spectrum of a real record: the gain is even in f, so
+    // the negative frequencies take the same and the output stays real.
+    for (k, c) in spectrum.iter_mut().enumerate() {
+        *c *= butterworth_gain(k as f64 * df, low, high, order);
     }
-    fft(&mut re, &mut im, true);
-    re.truncate(x.len());
-    re
+    let mut out = real_inverse(spectrum, n);
+    out.truncate(x.len());
+    out
 }
 
 #[cfg(test)]
