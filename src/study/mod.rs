@@ -12,7 +12,7 @@ pub mod lateral;
 mod report;
 pub mod scenes;
 
-pub use report::{csv, markdown, pareto, recommended, write_all};
+pub use report::{broadband_csv, csv, markdown, pareto, recommended, write_all};
 
 use crate::lang;
 use crate::physics::timestep::DEFAULT_SAFETY;

@@ -49,6 +49,12 @@ pub fn csv(points: &[Point]) -> String {
     crate::io::csv_text::table(&header, points.iter().map(|p| p.fields(false).to_vec())).expect("a point has a field a column")
 }
 
+/// `broadband.csv`: the reflection per frequency of each boundary.
+pub fn broadband_csv(broadband: &[(Bound, Vec<(f64, f64)>)]) -> String {
+    let rows = broadband.iter().flat_map(|(b, v)| v.iter().map(move |(f, r)| vec![b.name().to_string(), f.to_string(), r.to_string()]));
+    crate::io::csv_text::table(&["boundary", "frequency_hz", "reflection"], rows).expect("three fields a row")
+}
+
 /// Points not beaten in both reflection and wall time by another point.
 pub fn pareto(points: &[Point]) -> Vec<usize> {
     let mut front: Vec<usize> = (0..points.len())
@@ -283,9 +289,7 @@ pub fn write_all(points: &[Point], broadband: &[(Bound, Vec<(f64, f64)>)], dir: 
     use plotters::style::RGBColor;
     std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
     crate::io::commit::write_atomic(&dir.join("study.csv"), &csv(points))?;
-    let rows = broadband.iter().flat_map(|(b, v)| v.iter().map(move |(f, r)| vec![b.name().to_string(), f.to_string(), r.to_string()]));
-    let bb = crate::io::csv_text::table(&["boundary", "frequency_hz", "reflection"], rows)?;
-    crate::io::commit::write_atomic(&dir.join("broadband.csv"), &bb)?;
+    crate::io::commit::write_atomic(&dir.join("broadband.csv"), &broadband_csv(broadband))?;
     let colors = [RGBColor(30, 30, 30), RGBColor(200, 30, 30), RGBColor(30, 120, 200), RGBColor(30, 160, 60), RGBColor(150, 60, 170)];
     // Reflection against disks per wavelength (log-log), bar, Pattern A:
     // fixed, viscous, calibrated, consistent mass, a layer one wavelength wide.

@@ -10,7 +10,7 @@ use crate::scene::{Limits, Pack, Pattern, Scene, Side};
 /// (measured: 310 to 375 B a disk from 40k disks up), rounded up.
 const BYTES_PER_DISK: f64 = 400.0;
 
-/// Random-close packing of the pbrick packs (build::brick's target).
+/// Random-close packing of the pbrick packs (assembly::brick's target).
 const PACKING: f64 = 0.83;
 
 /// Estimated disks of a pack: the lattice's exact count, or a random

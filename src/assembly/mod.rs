@@ -1,5 +1,6 @@
-//! Scene to solver model: packs (lattice, pbrick tiling, Pattern C rows),
-//! holes, bonds, groups.
+//! The particle assembly: the scene's packs made disks (lattice, pbrick
+//! tiling, Pattern C rows), holes, bonds and groups, with the size
+//! estimate that comes before any of it is allocated.
 
 pub mod brick;
 pub mod groups;
@@ -361,7 +362,7 @@ pub fn build(scene: &Scene) -> Result<Built, Diag> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::build::rng::SplitMix64;
+    use crate::assembly::rng::SplitMix64;
 
     fn random_disks(n: usize, region: [f64; 4], seed: u64) -> PackDisks {
         let mut rng = SplitMix64::new(seed);
