@@ -1,9 +1,9 @@
 //! demwave: 2D particle (DEM) simulation of seismic waves with dynamic
 //! artificial boundaries. See README.md and docs/.
 
+pub mod assembly;
 pub mod bench;
 pub mod boundary;
-pub mod build;
 pub mod io;
 pub mod lang;
 pub mod measure;

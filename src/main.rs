@@ -745,7 +745,7 @@ fn bench(quick: bool, only: Option<String>, out: Option<PathBuf>, repeat: usize)
         speedups.push(speedup);
     }
     let targets = bench::targets::check(&rows, &speedups);
-    println!("against the benchmark issue's targets (this bench's figures; this machine's speed drifts by up to 2x):");
+    println!("against the performance targets (docs/performance.md; this bench's figures; this machine's speed drifts by up to 2x):");
     for t in &targets {
         println!("  {}", t.line());
     }

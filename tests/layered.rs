@@ -26,7 +26,7 @@ fn a_region_gives_its_material_to_the_disks_inside_and_bonds_across_with_the_wea
              run {{ duration = 0.01 s }}\n"
         );
         let s = scene(&text, &format!("region-{pattern}-{weaker}"));
-        let built = demwave::build::build(&s).unwrap();
+        let built = demwave::assembly::build(&s).unwrap();
         let d = &built.world.disks;
         let (rock, soil) = (0u16, 1u16);
         for k in 0..d.len() {
@@ -44,7 +44,7 @@ fn a_region_gives_its_material_to_the_disks_inside_and_bonds_across_with_the_wea
             &text.replace("region soil_layer", "region unused").replace("above = ((0, 6 m), (10 m, 6 m))", "box = (100, 100, 101, 101)"),
             "single",
         );
-        let built_single = demwave::build::build(&single).unwrap();
+        let built_single = demwave::assembly::build(&single).unwrap();
         assert_eq!(built.world.bonds.len(), built_single.world.bonds.len(), "pattern {pattern}");
         // The interface bonds are the weaker (soil's) unless declared stronger.
         let c = &built.world.contacts;
@@ -74,8 +74,8 @@ fn packs_declared_bonded_bond_where_they_touch() {
              run {{ duration = 0.01 s }}\n"
         )
     };
-    let apart = demwave::build::build(&scene(&two(""), "packs-apart")).unwrap();
-    let bonded = demwave::build::build(&scene(&two("bonded_to = low"), "packs-bonded")).unwrap();
+    let apart = demwave::assembly::build(&scene(&two(""), "packs-apart")).unwrap();
+    let bonded = demwave::assembly::build(&scene(&two("bonded_to = low"), "packs-bonded")).unwrap();
     // The two lattices meet along y = 5 m: one bond per column, 20 columns.
     assert_eq!(bonded.world.bonds.len(), apart.world.bonds.len() + 20);
 }

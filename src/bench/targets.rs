@@ -1,4 +1,4 @@
-//! The benchmark issue's targets, checked against a bench's own figures,
+//! demwave's performance targets (docs/performance.md), checked against a bench's own figures,
 //! so that every `demwave bench` says which it met on this machine today.
 
 use super::{Measured, Speedup};

@@ -80,7 +80,7 @@ pub fn vtu(w: &World, fields: &[(Quantity, Vec<f64>)], t: f64, packs: &[usize]) 
     // Disks are built pack by pack: pack k holds the next packs[k] of them.
     let pack_of = packs.iter().enumerate().flat_map(|(k, &n)| std::iter::repeat_n(k as i32, n)).chain(std::iter::repeat(-1)).take(n);
     let pack = data.add(ExactLen(pack_of, n), i32::to_le_bytes);
-    // Disk numbers as Int32: a model stays below 2^31 disks (build::size).
+    // Disk numbers as Int32: a model stays below 2^31 disks (assembly::size).
     let connectivity = data.add((0..n).map(|k| k as i32), i32::to_le_bytes);
     let offsets = data.add((0..n).map(|k| k as i32 + 1), i32::to_le_bytes);
     let types = data.add(std::iter::repeat_n(1u8, n), |x: u8| [x]); // VTK_VERTEX

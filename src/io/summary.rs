@@ -3,7 +3,7 @@
 
 use serde_json::{json, Map, Value};
 
-use crate::build::PackReport;
+use crate::assembly::PackReport;
 use crate::model::World;
 use crate::scene::Scene;
 

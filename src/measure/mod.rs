@@ -178,7 +178,7 @@ pub fn report(scene: &Scene) -> Result<(Vec<PackSpeeds>, Vec<SideImpedance>), Di
             packs.push(layer_speeds(scene, k, m).map_err(|e| Diag::at(scene.packs[k].span, format!("cannot measure pack `{name}`: {e}")))?);
         }
     }
-    let built = crate::build::build(scene)?;
+    let built = crate::assembly::build(scene)?;
     let mut sides = Vec::new();
     for side in crate::scene::Side::ALL {
         let Some(g) = scene.group_index(side.name()) else { continue };

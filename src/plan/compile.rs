@@ -6,11 +6,11 @@ use super::engines::*;
 use super::fused::*;
 use super::statics::StaticSetup;
 use super::Plan;
+use crate::assembly::{self, PackReport};
 use crate::boundary::dashpots::{merge_shared_disks, ViscousDashpots};
 use crate::boundary::free_field::{column_stage, ColumnModel};
 use crate::boundary::sides::add_side;
 use crate::boundary::stages::BoundaryStages;
-use crate::build::{self, PackReport};
 use crate::io::record::{MonitorPlan, Outcrop, Target};
 use crate::lang::diag::{num, Diag};
 use crate::model::World;
@@ -34,7 +34,7 @@ pub struct Compiled {
     pub v_limit: f64,
     /// The scene's snapshots, for the recorder.
     pub snapshot: Option<Snapshot>,
-    /// Disks each scene region gave its material ([`build::Built::region_disks`]).
+    /// Disks each scene region gave its material ([`assembly::Built::region_disks`]).
     pub region_disks: Vec<usize>,
 }
 
@@ -86,7 +86,7 @@ fn core_engines(plan: &mut Plan, world: &World, scene: &Scene, grid: NeighbourGr
 /// (the scripting layer's `script::callback_stages::ScriptCallbacks`; `demwave::compile`
 /// passes it).
 pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compiled, Diag> {
-    let built = build::build(scene)?;
+    let built = assembly::build(scene)?;
     let mut world = built.world;
     let groups = built.groups;
     let r_min = world.disks.r.iter().cloned().fold(f64::INFINITY, f64::min);
@@ -297,7 +297,7 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
                         ),
                     ));
                 }
-                Target::Disk(build::groups::nearest(&world.disks, *p).unwrap())
+                Target::Disk(assembly::groups::nearest(&world.disks, *p).unwrap())
             }
             MonitorTarget::Group(g) => Target::Group(group_disks(*g, m.span)?),
             MonitorTarget::Global => Target::Global,

@@ -676,7 +676,7 @@ pub struct Callback {
 }
 
 /// The default limit: about 20 GB of model at the ~400 B a disk measured
-/// (docs/performance.md; build::size estimates it), which fits this
+/// (docs/performance.md; assembly::size estimates it), which fits this
 /// 24 GiB machine with room.
 pub const DEFAULT_MAX_DISKS: u64 = 50_000_000;
 
@@ -732,7 +732,7 @@ pub struct Scene {
     pub callbacks: Vec<Callback>,
     pub run: Run,
     /// How big a model may be built (`--max-disks`), checked before any
-    /// allocation (build::size).
+    /// allocation (assembly::size).
     pub limits: Limits,
 }
 

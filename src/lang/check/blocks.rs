@@ -370,7 +370,7 @@ impl Checker {
             let side = region[axis + 2] - region[axis];
             let name = ["x", "y"][axis];
             if pattern == Pattern::A {
-                let n = crate::build::lattice::count(side, radius, spacing);
+                let n = crate::assembly::lattice::count(side, radius, spacing);
                 if n < 3 {
                     return Err(Diag::at(
                         v.span,
