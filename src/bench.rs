@@ -314,7 +314,7 @@ fn interleaved(models: [&mut Compiled; 2], sides: [Side; 2], pairs: usize) -> Re
 
 /// A case's scene, checked; errors rendered against its text.
 fn scene_of(case: &Case) -> Result<Scene, String> {
-    lang::check("bench.dem", &case.text, &[]).map_err(|d| d.render("bench.dem", &case.text))
+    lang::check("bench.dem", &case.text, &[], crate::boundary::READERS).map_err(|d| d.render("bench.dem", &case.text))
 }
 
 fn compiled(case: &Case, scene: &Scene) -> Result<Compiled, String> {

@@ -60,7 +60,7 @@ pub fn resume(dir: &std::path::Path, opts: &RunOptions) -> Result<(scene::Scene,
 /// and embedding. Errors are rendered `file:line:col: message`.
 pub fn load_scene(path: &std::path::Path, sets: &[&str]) -> Result<scene::Scene, String> {
     let overrides = parse_sets(sets)?;
-    lang::load(path, &overrides).map_err(|(d, text)| d.render(&path.to_string_lossy(), &text))
+    lang::load(path, &overrides, boundary::READERS).map_err(|(d, text)| d.render(&path.to_string_lossy(), &text))
 }
 
 /// A scene's text (named `name` in messages) checked with `--set` style
@@ -68,7 +68,7 @@ pub fn load_scene(path: &std::path::Path, sets: &[&str]) -> Result<scene::Scene,
 /// binary. Errors are rendered `name:line:col: message`.
 pub fn check_scene(name: &str, text: &str, sets: impl IntoIterator<Item = impl AsRef<str>>) -> Result<scene::Scene, String> {
     let overrides = parse_sets(sets)?;
-    lang::check(name, text, &overrides).map_err(|d| d.render(name, text))
+    lang::check(name, text, &overrides, boundary::READERS).map_err(|d| d.render(name, text))
 }
 
 /// `"NAME=VALUE"` strings as overrides.

@@ -265,8 +265,8 @@ enum Failure {
 
 fn load(args: &SceneArgs) -> Result<Scene, Failure> {
     let overrides = parse_sets(&args.sets)?;
-    let mut scene =
-        lang::load(&args.scene, &overrides).map_err(|(d, text)| Failure::Input(d.render(&args.scene.to_string_lossy(), &text)))?;
+    let mut scene = lang::load(&args.scene, &overrides, demwave::boundary::READERS)
+        .map_err(|(d, text)| Failure::Input(d.render(&args.scene.to_string_lossy(), &text)))?;
     scene.limits.max_disks = args.max_disks;
     scene.limits.max_output_bytes = args.max_output.unwrap_or(demwave::scene::DEFAULT_MAX_OUTPUT_BYTES);
     Ok(scene)

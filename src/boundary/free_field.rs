@@ -22,15 +22,81 @@
 //! stage adds `c v_ff` (at the whole step: the mean of the column's
 //! half-step velocities) and `F_ff` before the velocity update.
 
-use crate::lang::diag::Diag;
+use crate::lang::diag::{Diag, Span};
+use crate::lang::fields::Fields;
+use crate::lang::kinds::{KindReader, SideFacts};
 use crate::model::contacts::J_BIT;
 use crate::model::state::{StateReader, StateResult, StateWriter};
 use crate::model::World;
 use crate::plan::{Context, Plan, Stage, StepError};
-use crate::scene::{Boundary, Pattern, Scene, Side, TimeStep};
+use crate::scene::{Boundary, KindSpec, Pack, Pattern, Scene, Side, TimeStep};
 
 use super::column_coupling::{Bands, ColumnMotion, LayerCoupling, LayerRequest};
 use super::dashpots::ViscousBoundary;
+use super::kind::BoundaryKind;
+use super::stages::{BoundaryStages, SubModel, SubModelCompiler};
+
+/// The kind (its line in `boundary::KINDS`).
+pub struct FreeField;
+
+impl KindReader for FreeField {
+    fn name(&self) -> &'static str {
+        "free_field"
+    }
+    fn fields(&self) -> &'static [&'static str] {
+        &[]
+    }
+    fn read(&self, _: &mut Fields, at: &SideFacts) -> Result<Box<dyn KindSpec>, Diag> {
+        if at.side.normal_axis() != 0 {
+            return Err(Diag::at(
+                at.kind_span,
+                format!(
+                    "a free_field boundary is a left or right side (its free-field column is vertical), not the {} side",
+                    at.side.name()
+                ),
+            ));
+        }
+        Ok(Box::new(FreeFieldSpec))
+    }
+}
+
+impl BoundaryKind for FreeField {
+    fn add_side(&self, b: &Boundary, disks: Vec<u32>, w: &mut World, _: &Scene, out: &mut BoundaryStages) -> Result<(), Diag> {
+        add_free_field_side(b, disks, w, out);
+        Ok(())
+    }
+    /// One column serves every free-field side (and every layer closed by
+    /// the free field), built once they are all in.
+    fn finish(&self, scene: &Scene, w: &World, out: &mut BoundaryStages, compile: &SubModelCompiler) -> Result<(), Diag> {
+        if let Some((stage, limit)) = column_stage(scene, w, &out.free_field, &out.free_field_layers, compile)? {
+            out.forces.push(Box::new(stage));
+            out.dt_limit = out.dt_limit.min(limit);
+        }
+        Ok(())
+    }
+}
+
+/// A free-field side has no fields of its own.
+#[derive(Clone, Debug)]
+pub struct FreeFieldSpec;
+
+impl KindSpec for FreeFieldSpec {
+    fn name(&self) -> &'static str {
+        "free_field"
+    }
+    fn check_packs(&self, packs: &[Pack], span: Span) -> Result<(), Diag> {
+        one_pack(packs, span)
+    }
+}
+
+/// The column is the model's own pack cut to one repeat width: refuses a
+/// scene of several packs.
+pub fn one_pack(packs: &[Pack], span: Span) -> Result<(), Diag> {
+    if packs.len() > 1 {
+        return Err(Diag::at(span, "a free-field boundary builds its column from the model's pack: the scene must have one pack"));
+    }
+    Ok(())
+}
 
 /// One free-field side: the model's boundary disks and where the column
 /// gives them their free field.
@@ -165,29 +231,26 @@ pub fn column_scene(scene: &Scene) -> Scene {
 
 /// A free-field side: its dashpots now, the column (shared by the
 /// free-field sides) once every side is in ([`column_stage`]).
-pub fn add_side(spec: &Boundary, disks: Vec<u32>, w: &World, out: &mut super::stages::BoundaryStages) {
+pub fn add_free_field_side(spec: &Boundary, disks: Vec<u32>, w: &World, out: &mut BoundaryStages) {
     out.held.extend_from_slice(&disks);
     out.dashpots.push(ViscousBoundary::new(spec, disks.clone(), w));
     out.free_field.push((spec.clone(), disks));
 }
 
-/// Compiles the column's scene: its model and plan, and its time-step limit.
-pub type ColumnCompiler<'a> = dyn Fn(&Scene) -> Result<(ColumnModel, f64), Diag> + 'a;
-
-/// The column stage for the free-field sides collected in `out` (none:
-/// `None`), from the column's model and plan, which `compile_column` (the
-/// compiler) builds from [`column_scene`] and hands over, with its time
-/// step limit.
-pub fn column_stage(
+/// The column stage for the free-field sides collected (none: `None`),
+/// from the column's model and plan, which `compile_column` (the compiler)
+/// builds from [`column_scene`] and hands over, and its time step limit.
+fn column_stage(
     scene: &Scene,
     w: &World,
     sides: &[(Boundary, Vec<u32>)],
     layers: &[LayerRequest],
-    compile_column: &ColumnCompiler,
+    compile_column: &SubModelCompiler,
 ) -> Result<Option<(FreeFieldColumn, f64)>, Diag> {
     let Some((first, _)) = sides.first() else { return Ok(None) };
-    let (column, limit) = compile_column(&column_scene(scene))
+    let column = compile_column(&column_scene(scene))
         .map_err(|d| Diag::at(first.span, format!("the free-field column cannot be built: {}", d.message)))?;
+    let limit = column.dt_limit;
     let mut stage = FreeFieldColumn::new(w, sides, column)?;
     // Where the model's repeats start along x: a pbrick pack's tiling
     // origin; a lattice's first column, at the (extended) box's edge, as
@@ -204,20 +267,11 @@ pub fn column_stage(
     Ok(Some((stage, limit)))
 }
 
-/// The column's compiled model, as the compiler hands it to the column.
-pub struct ColumnModel {
-    pub world: World,
-    pub plan: Plan,
-    /// The column ran a static stage (its contact forces are its static
-    /// state): its steps and the unbalanced force ratio it reached.
-    pub settled: Option<(u64, f64)>,
-}
-
 impl FreeFieldColumn {
     /// The column for the scene's free-field boundaries (`sides`, each with
     /// its boundary disks), from the column's model and plan, which the
     /// compiler builds from [`column_scene`] and hands over.
-    pub fn new(w: &World, sides: &[(Boundary, Vec<u32>)], column: ColumnModel) -> Result<Self, Diag> {
+    pub fn new(w: &World, sides: &[(Boundary, Vec<u32>)], column: SubModel) -> Result<Self, Diag> {
         let settled = column.settled;
         let mut couplings = Vec::new();
         for (b, disks) in sides {

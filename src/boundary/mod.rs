@@ -1,17 +1,46 @@
-//! Artificial boundaries, one file per kind (each adds its stages through
-//! `sides::add_side`), and the static-to-dynamic switch. `fixed` folds
-//! into zero inverse masses and `free` is no stage at all.
+//! Artificial boundaries, one module per kind, each registered in
+//! [`KINDS`] by one line: the module reads its fields (for the checker)
+//! and adds its stages (for the compiler); nothing else names a kind.
+//! Also the parts kinds share (dashpots, the free-field column's coupling)
+//! and the static-to-dynamic switch.
 
-pub mod absorbing_layer;
 pub mod column_coupling;
 pub mod dashpots;
-pub mod fixed;
-pub mod free_field;
+pub mod kind;
 pub mod sides;
 pub mod stages;
 pub mod static_switch;
-pub mod viscous;
-pub mod viscous_spring;
+
+pub use kind::BoundaryKind;
+
+use crate::lang::kinds::{KindReader, Kinds};
+
+/// Declares each kind's module and lists its kind in [`KINDS`] (for the
+/// compiler) and [`READERS`] (for the checker), in the order messages
+/// list them.
+macro_rules! kinds {
+    ($($module:ident :: $kind:ident),* $(,)?) => {
+        $(pub mod $module;)*
+        /// The boundary kinds.
+        pub static KINDS: &[&dyn BoundaryKind] = &[$(&$module::$kind),*];
+        /// The boundary kinds, as the checker reads them (`lang::check`).
+        pub static READERS: &Kinds = &[$(&$module::$kind as &dyn KindReader),*];
+    };
+}
+
+kinds![
+    free::Free,
+    fixed::Fixed,
+    viscous::Viscous,
+    viscous_spring::ViscousSpring,
+    free_field::FreeField,
+    absorbing_layer::AbsorbingLayerKind,
+];
+
+/// The kind a scene's word names (every checked boundary's kind is one).
+pub fn kind_named(word: &str) -> Option<&'static dyn BoundaryKind> {
+    KINDS.iter().copied().find(|k| k.name() == word)
+}
 
 use crate::model::period::separation;
 use crate::model::World;

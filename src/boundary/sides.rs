@@ -1,24 +1,38 @@
 //! What the scene's boundaries add to the plan, collected side by side:
-//! each kind's module reads its checked spec and adds its stages here
-//! (`add_side`); the compiler places them. A kind is its grammar and check
-//! entry, its module, and its line in [`add_side`].
+//! each side's kind ([`super::KINDS`]) adds its stages, then each kind
+//! finishes what its sides share; the compiler places them.
 
-use super::stages::BoundaryStages;
+use super::stages::{BoundaryStages, SubModelCompiler};
 use crate::lang::diag::Diag;
 use crate::model::World;
-use crate::scene::{Boundary, BoundaryKind, Scene};
+use crate::scene::{Boundary, Scene};
 
-/// Adds the boundary `spec` acting on `disks` (its side's).
-pub fn add_side(spec: &Boundary, disks: Vec<u32>, w: &mut World, scene: &Scene, out: &mut BoundaryStages) -> Result<(), Diag> {
-    let disks = if matches!(spec.kind, BoundaryKind::Free | BoundaryKind::Fixed) { disks } else { without_loose(spec, disks, w, out) };
-    match spec.kind {
-        BoundaryKind::Free => out.notes.push(format!("boundary {}: free (no stage)", spec.side.name())),
-        BoundaryKind::Fixed => super::fixed::add_side(spec, &disks, w, out),
-        BoundaryKind::Viscous | BoundaryKind::ViscousSpring => super::viscous::add_side(spec, disks, w, scene, out),
-        BoundaryKind::AbsorbingLayer => super::absorbing_layer::add_side(spec, disks, w, out)?,
-        BoundaryKind::FreeField => super::free_field::add_side(spec, disks, w, out),
+/// Adds every boundary of `scene`, each acting on its side's disks
+/// (`side_disks`), then lets each kind finish.
+pub fn add_sides(
+    scene: &Scene,
+    side_disks: &dyn Fn(&Boundary) -> Vec<u32>,
+    w: &mut World,
+    compile: &SubModelCompiler,
+) -> Result<BoundaryStages, Diag> {
+    let mut out = BoundaryStages::default();
+    for b in &scene.boundaries {
+        let disks = side_disks(b);
+        if disks.is_empty() {
+            return Err(Diag::at(b.span, format!("the {} side has no disks", b.side.name())));
+        }
+        let disks = if b.kind.has_dashpots() { without_loose(b, disks, w, &mut out) } else { disks };
+        kind_of(b).add_side(b, disks, w, scene, &mut out)?;
     }
-    Ok(())
+    for kind in super::KINDS {
+        kind.finish(scene, w, &mut out, compile)?;
+    }
+    Ok(out)
+}
+
+/// The registered kind of a checked boundary.
+fn kind_of(b: &Boundary) -> &'static dyn super::BoundaryKind {
+    super::kind_named(b.kind.name()).expect("a checked boundary's kind is registered")
 }
 
 /// The side's disks but the loose ones (`super::connected`), said in the plan.

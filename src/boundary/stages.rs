@@ -3,11 +3,12 @@
 
 use super::column_coupling::LayerRequest;
 use super::dashpots::ViscousBoundary;
-use crate::plan::Stage;
-use crate::scene::Boundary;
+use crate::lang::diag::Diag;
+use crate::model::World;
+use crate::plan::{Plan, Stage};
+use crate::scene::{Boundary, Scene};
 
 /// The boundaries' part of the plan.
-#[derive(Default)]
 pub struct BoundaryStages {
     /// Disks the static stage holds (the dynamic boundaries').
     pub held: Vec<u32>,
@@ -31,4 +32,39 @@ pub struct BoundaryStages {
     /// Absorbing layers closed by the free field: the column gives them
     /// their free field.
     pub free_field_layers: Vec<LayerRequest>,
+    /// The least time step limit of the models the boundaries step beside
+    /// the model's (the free-field column's).
+    pub dt_limit: f64,
 }
+
+impl Default for BoundaryStages {
+    fn default() -> Self {
+        BoundaryStages {
+            held: Vec::new(),
+            dashpots: Vec::new(),
+            velocities: Vec::new(),
+            forces: Vec::new(),
+            after_positions: Vec::new(),
+            stiffness: Vec::new(),
+            notes: Vec::new(),
+            free_field: Vec::new(),
+            free_field_layers: Vec::new(),
+            dt_limit: f64::INFINITY,
+        }
+    }
+}
+
+/// A model a boundary steps beside the scene's (the free-field column),
+/// compiled by the compiler from the scene the boundary gives it.
+pub struct SubModel {
+    pub world: World,
+    pub plan: Plan,
+    /// It ran a static stage (its contact forces are its static state):
+    /// its steps and the unbalanced force ratio it reached.
+    pub settled: Option<(u64, f64)>,
+    /// Its time step limit.
+    pub dt_limit: f64,
+}
+
+/// The compiler, as a boundary is handed it to compile a [`SubModel`].
+pub type SubModelCompiler<'a> = dyn Fn(&Scene) -> Result<SubModel, Diag> + 'a;

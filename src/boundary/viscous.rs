@@ -4,15 +4,61 @@
 //! The viscous-spring kind is this with springs (`viscous_spring`).
 
 use super::dashpots::{wave_at, ViscousBoundary};
+use super::kind::BoundaryKind;
 use super::stages::BoundaryStages;
-use super::viscous_spring::BoundarySprings;
+use super::viscous_spring::{BoundarySpring, BoundarySprings};
+use crate::lang::diag::Diag;
+use crate::lang::fields::Fields;
+use crate::lang::kinds::{KindReader, SideFacts};
 use crate::model::World;
 use crate::plan::{Context, Stage, StepError};
-use crate::scene::{Boundary, InputMotion, Scene, Side, Wave};
+use crate::scene::{Boundary, InputMotion, KindSpec, Scene, Side, Wave};
+
+/// The kind (its line in `boundary::KINDS`).
+pub struct Viscous;
+
+impl KindReader for Viscous {
+    fn name(&self) -> &'static str {
+        "viscous"
+    }
+    fn fields(&self) -> &'static [&'static str] {
+        &[]
+    }
+    fn takes_input(&self) -> bool {
+        true
+    }
+    fn read(&self, _: &mut Fields, _: &SideFacts) -> Result<Box<dyn KindSpec>, Diag> {
+        Ok(Box::new(ViscousSpec))
+    }
+}
+
+impl BoundaryKind for Viscous {
+    fn add_side(&self, b: &Boundary, disks: Vec<u32>, w: &mut World, scene: &Scene, out: &mut BoundaryStages) -> Result<(), Diag> {
+        add_dashpot_side(b, None, disks, w, scene, out);
+        Ok(())
+    }
+}
+
+/// A viscous side has no fields of its own.
+#[derive(Clone, Debug)]
+pub struct ViscousSpec;
+
+impl KindSpec for ViscousSpec {
+    fn name(&self) -> &'static str {
+        "viscous"
+    }
+}
 
 /// A viscous or viscous-spring side: its dashpots (the normal mass halved
 /// first with `consistent_mass`), its springs, its incident wave.
-pub fn add_side(spec: &Boundary, disks: Vec<u32>, w: &mut World, scene: &Scene, out: &mut BoundaryStages) {
+pub fn add_dashpot_side(
+    spec: &Boundary,
+    spring: Option<&BoundarySpring>,
+    disks: Vec<u32>,
+    w: &mut World,
+    scene: &Scene,
+    out: &mut BoundaryStages,
+) {
     out.held.extend_from_slice(&disks);
     if spec.consistent_mass {
         let inverse = if spec.side.normal_axis() == 0 { &mut w.disks.inv_mx } else { &mut w.disks.inv_my };
@@ -32,7 +78,7 @@ pub fn add_side(spec: &Boundary, disks: Vec<u32>, w: &mut World, scene: &Scene, 
         return;
     }
     let vb = ViscousBoundary::new(spec, disks.clone(), w);
-    if let Some(spring) = &spec.spring {
+    if let Some(spring) = spring {
         let springs = BoundarySprings::new(spec.side, spring, disks, w, wave(spec.input_n), wave(spec.input_s));
         out.stiffness.extend(springs.stiffness());
         out.forces.push(Box::new(springs));

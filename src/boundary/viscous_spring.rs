@@ -6,10 +6,79 @@
 //! so a pulse that has passed leaves no permanent drift.
 
 use super::dashpots::wave_at;
+use super::kind::BoundaryKind;
+use super::stages::BoundaryStages;
+use crate::lang::diag::Diag;
+use crate::lang::fields::Fields;
+use crate::lang::kinds::{KindReader, SideFacts};
+use crate::lang::units::Dim;
 use crate::model::state::{StateReader, StateResult, StateWriter};
 use crate::model::World;
 use crate::plan::{Context, Stage, StepError};
-use crate::scene::{BoundarySpring, Side, Wave};
+use crate::scene::{Boundary, KindSpec, Material, Scene, Side, Wave};
+
+/// The kind (its line in `boundary::KINDS`): a viscous side with springs.
+pub struct ViscousSpring;
+
+/// The springs' fields.
+const FIELDS: &[&str] = &["alpha_n", "alpha_s", "L", "G"];
+
+impl KindReader for ViscousSpring {
+    fn name(&self) -> &'static str {
+        "viscous_spring"
+    }
+    fn fields(&self) -> &'static [&'static str] {
+        FIELDS
+    }
+    fn takes_input(&self) -> bool {
+        true
+    }
+    fn read(&self, f: &mut Fields, at: &SideFacts) -> Result<Box<dyn KindSpec>, Diag> {
+        Ok(Box::new(ViscousSpringSpec(read_springs(f, at.material)?)))
+    }
+}
+
+impl BoundaryKind for ViscousSpring {
+    fn add_side(&self, b: &Boundary, disks: Vec<u32>, w: &mut World, scene: &Scene, out: &mut BoundaryStages) -> Result<(), Diag> {
+        let springs = &b.spec::<ViscousSpringSpec>().expect("a viscous_spring side's spec").0;
+        super::viscous::add_dashpot_side(b, Some(springs), disks, w, scene, out);
+        Ok(())
+    }
+}
+
+/// A viscous-spring side's springs.
+#[derive(Clone, Debug)]
+pub struct ViscousSpringSpec(pub BoundarySpring);
+
+impl KindSpec for ViscousSpringSpec {
+    fn name(&self) -> &'static str {
+        "viscous_spring"
+    }
+}
+
+/// Reads the springs' `G` (the side's material's `E_c / 2` by default),
+/// `alpha_n`, `alpha_s` and `L` (a viscous-spring side's, or a layer's
+/// closing springs).
+pub fn read_springs(f: &mut Fields, material: &Material) -> Result<BoundarySpring, Diag> {
+    let shear_modulus = f.positive("G", Dim::PRESSURE, Some(material.e_c / 2.0), false)?; // E = E_c, nu = 0
+    let alpha_n = f.positive("alpha_n", Dim::NONE, Some(2.0), true)?;
+    let alpha_s = f.positive("alpha_s", Dim::NONE, Some(1.0), true)?;
+    let distance = f.positive("L", Dim::LENGTH, None, false)?;
+    Ok(BoundarySpring { alpha_n, alpha_s, distance, shear_modulus })
+}
+
+/// The springs of a viscous-spring boundary (docs/method.md §6): per unit
+/// length `Kn = alpha_n G / L`, `Ks = alpha_s G / L`, times the disk's
+/// diameter, on its displacement since the dynamic stage began.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BoundarySpring {
+    pub alpha_n: f64,
+    pub alpha_s: f64,
+    /// `L`: distance from the wave source to the boundary.
+    pub distance: f64,
+    pub shear_modulus: f64,
+}
+
 
 pub struct BoundarySprings {
     side: Side,

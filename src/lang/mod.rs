@@ -4,12 +4,12 @@ pub mod ast;
 pub mod check;
 pub mod diag;
 pub mod fields;
+pub mod kinds;
 pub mod limits;
 pub mod parser;
 pub mod provenance;
 pub mod units;
 pub mod value;
 
-pub use check::layer::extend_packs;
 pub use check::{check, load, load_with, parse_override};
 pub use diag::Diag;

@@ -83,7 +83,7 @@ pub fn resolve(scene: &Scene) -> Result<(Scene, Vec<String>), Diag> {
     let mut out = scene.clone();
     let mut notes = Vec::new();
     for b in out.boundaries.iter_mut() {
-        if matches!(b.kind, crate::scene::BoundaryKind::Free | crate::scene::BoundaryKind::Fixed) {
+        if !b.kind.has_dashpots() {
             continue;
         }
         let pack = scene.pack_of_side(b.side);

@@ -9,9 +9,11 @@
 //! from the first run, then the secant, at most `runs` runs in all, all
 //! on the reference's time step.
 
+use crate::boundary::absorbing_layer::extend_packs;
+use crate::boundary::fixed::FixedSpec;
 use crate::lang::diag::Diag;
 use crate::plan::run::{RunError, RunOptions};
-use crate::scene::{AbsorbingLayer, BoundaryKind, Scene, Side, TimeStep};
+use crate::scene::{Scene, Side, TimeStep};
 
 pub struct ReflectionRow {
     pub beta: f64,
@@ -62,13 +64,11 @@ pub fn reference_scene(scene: &Scene, side: Side) -> Result<Scene, Diag> {
         .ok_or_else(|| Diag::bare(format!("the scene has no boundary on the {} side", side.name())))?;
     let cp = s.boundaries[k].cp;
     let reach = 0.5 * cp * s.run.duration * 1.05;
-    s.boundaries[k].layer =
-        Some(AbsorbingLayer { width: reach, inner: f64::NAN, damping_max: 0.0, power: 1.0, shift: 0.0, springs: None, free_field: false });
-    let (mut only, mut packs) = (vec![s.boundaries[k].clone()], s.packs.clone());
-    crate::lang::extend_packs(&mut packs, &mut only)?;
-    s.packs = packs;
+    let edge = crate::scene::side_edge(&s.packs, side);
+    let span = s.boundaries[k].span;
+    extend_packs(side, edge, reach, &mut s.packs, span)?;
     let b = &mut s.boundaries[k];
-    (b.kind, b.layer, b.input_n, b.input_s, b.spring) = (BoundaryKind::Fixed, None, None, None, None);
+    (b.kind, b.input_n, b.input_s) = (Box::new(FixedSpec), None, None);
     (b.cp_measured, b.cs_measured) = (false, false);
     Ok(s)
 }
@@ -78,6 +78,12 @@ pub fn reference_scene(scene: &Scene, side: Side) -> Result<Scene, Diag> {
 /// newline at the end (the calibrations' messages all carry the file).
 fn placed(scene: &Scene, d: Diag) -> String {
     crate::lang::provenance::render(scene, d).trim_end().to_string()
+}
+
+/// The side's kind takes an input wave and a calibration of its betas
+/// (viscous, viscous_spring).
+pub fn takes_input(b: &crate::scene::Boundary) -> bool {
+    crate::boundary::kind_named(b.kind.name()).is_some_and(|k| k.takes_input())
 }
 
 /// The error for a calibration of a side whose dashpots it cannot tune,
@@ -104,10 +110,10 @@ pub fn calibrate(scene: &Scene, side: Side, monitor: &str, beta0: f64, runs: usi
         .iter()
         .position(|b| b.side == side)
         .ok_or_else(|| placed(scene, Diag::bare(format!("the scene has no boundary on the {} side", side.name()))))?;
-    if !matches!(scene.boundaries[k].kind, BoundaryKind::Viscous | BoundaryKind::ViscousSpring) {
+    if !takes_input(&scene.boundaries[k]) {
         return Err(not_viscous(scene, &scene.boundaries[k]));
     }
-    if scene.boundaries[k].input_n.is_some() || scene.boundaries[k].input_s.is_some() {
+    if scene.boundaries[k].has_input() {
         return Err(placed(scene, Diag::bare(format!("the {} boundary is an input boundary: calibrate it with the peak criterion (its reference would need the wave brought in another way)", side.name()))));
     }
     // The measured speeds once, for every run (the reference's too).

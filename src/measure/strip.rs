@@ -101,7 +101,7 @@ fn strip_scene(scene: &Scene, pack: usize, pol: Polarisation) -> (Scene, [f64; 2
     // after the pulse has passed the second slab).
     s.boundaries = vec![Boundary {
         side: Side::Right,
-        kind: BoundaryKind::Viscous,
+        kind: Box::new(crate::boundary::viscous::ViscousSpec),
         beta_p: 1.0,
         beta_s: 1.0,
         cp: cp_est,
@@ -111,10 +111,8 @@ fn strip_scene(scene: &Scene, pack: usize, pol: Polarisation) -> (Scene, [f64; 2
         input_s: None,
         motion: InputMotion::Incident,
         consistent_mass: false,
-        spring: None,
         beta_p_param: None,
         beta_s_param: None,
-        layer: None,
         cp_measured: false,
         cs_measured: false,
         per_material: false,

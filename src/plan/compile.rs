@@ -8,9 +8,8 @@ use super::statics::StaticSetup;
 use super::Plan;
 use crate::assembly::{self, PackReport};
 use crate::boundary::dashpots::{merge_shared_disks, ViscousDashpots};
-use crate::boundary::free_field::{column_stage, ColumnModel};
-use crate::boundary::sides::add_side;
-use crate::boundary::stages::BoundaryStages;
+use crate::boundary::sides::add_sides;
+use crate::boundary::stages::{BoundaryStages, SubModel};
 use crate::io::record::{MonitorPlan, Outcrop, Target};
 use crate::lang::diag::{num, Diag};
 use crate::model::World;
@@ -156,19 +155,11 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
         }
     }
 
-    // Each boundary kind's module adds its stages (boundary::sides); one
-    // free-field column serves every free-field side, its model and plan
-    // compiled here and handed to it.
-    let mut sides = BoundaryStages::default();
-    for b in &scene.boundaries {
-        let disks = groups[side_group(b.side)].clone();
-        if disks.is_empty() {
-            return Err(Diag::at(b.span, format!("the {} side has no disks", b.side.name())));
-        }
-        add_side(b, disks, &mut world, scene, &mut sides)?;
-    }
-    // The column's static stage (under gravity) runs here, before the
-    // model's: its state at rest is what the sides are coupled to.
+    // Each side's kind adds its stages (boundary::sides); a kind whose
+    // sides step a model beside this one (the free-field column) is handed
+    // this compiler for it. The column's static stage (under gravity) runs
+    // here, before the model's: its state at rest is what the sides are
+    // coupled to.
     let compile_column = |column: &Scene| {
         let mut c = compile(column, callbacks)?;
         let settled = match c.statics.as_mut() {
@@ -178,10 +169,21 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
             ),
             None => None,
         };
-        Ok((ColumnModel { world: c.world, plan: c.plan, settled }, c.dt_limit))
+        Ok(SubModel { world: c.world, plan: c.plan, settled, dt_limit: c.dt_limit })
     };
-    let column = column_stage(scene, &world, &sides.free_field, &sides.free_field_layers, &compile_column)?;
-    let BoundaryStages { mut held, mut dashpots, forces, velocities, after_positions, stiffness: boundary_stiffness, notes, .. } = sides;
+    let side_disks = |b: &Boundary| groups[side_group(b.side)].clone();
+    let sides = add_sides(scene, &side_disks, &mut world, &compile_column)?;
+    let BoundaryStages {
+        mut held,
+        mut dashpots,
+        forces,
+        velocities,
+        after_positions,
+        stiffness: boundary_stiffness,
+        notes,
+        dt_limit: column_dt_limit,
+        ..
+    } = sides;
     plan.folded.extend(notes);
     for w in &scene.waves {
         if let WaveShape::Motion(m) = &w.shape {
@@ -190,11 +192,6 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
     }
     for stage in forces {
         plan.push_boxed(stage);
-    }
-    let mut column_dt_limit = f64::INFINITY;
-    if let Some((stage, limit)) = column {
-        column_dt_limit = limit;
-        plan.push(stage);
     }
     held.sort_unstable();
     held.dedup();
@@ -380,7 +377,7 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
 
 /// An outcrop monitor's motion: twice the incident wave of the side's input.
 fn outcrop_target(scene: &Scene, side: Side, m: &Monitor) -> Result<Target, Diag> {
-    let b = scene.boundaries.iter().find(|b| b.side == side && (b.input_n.is_some() || b.input_s.is_some())).ok_or_else(|| {
+    let b = scene.boundaries.iter().find(|b| b.side == side && b.has_input()).ok_or_else(|| {
         Diag::at(m.span, format!("monitor `{}`: the {} side has no input wave, so it has no outcrop motion", m.name, side.name()))
     })?;
     if b.motion == InputMotion::Within {

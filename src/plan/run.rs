@@ -146,7 +146,7 @@ pub fn resume(dir: &Path, opts: &RunOptions, compile: &dyn Fn(&Scene) -> Result<
     let refused = |m: String| RunError::Input(Diag::bare(format!("cannot resume: {m}")));
     let cp = checkpoint::read(dir).map_err(refused)?;
     let location = cp.scene_location();
-    let mut scene = crate::lang::check(&location.to_string_lossy(), &cp.scene_text, &cp.overrides)
+    let mut scene = crate::lang::check(&location.to_string_lossy(), &cp.scene_text, &cp.overrides, crate::boundary::READERS)
         .map_err(|d| refused(format!("the checkpoint's scene no longer checks: {}", d.render(&cp.scene_path, &cp.scene_text))))?;
     // As the run named it (its outputs say so).
     scene.path = cp.scene_path.clone();

@@ -3,7 +3,9 @@
 
 use crate::lang::diag::Span;
 
+mod boundary;
 mod motion;
+pub use boundary::{Boundary, InputMotion, KindSpec};
 pub use motion::Motion;
 
 #[derive(Clone, Debug, PartialEq)]
@@ -175,6 +177,16 @@ pub struct Pack {
 
 /// The pack of `packs` whose box reaches `side` along the longest stretch
 /// of it (ties: the first).
+/// Where the packs end on `side`: the outermost of their boxes' edges.
+pub fn side_edge(packs: &[Pack], side: Side) -> f64 {
+    let axis = side.normal_axis();
+    if side.normal()[axis] > 0.0 {
+        packs.iter().map(|p| p.region[axis + 2]).fold(f64::NEG_INFINITY, f64::max)
+    } else {
+        packs.iter().map(|p| p.region[axis]).fold(f64::INFINITY, f64::min)
+    }
+}
+
 pub fn pack_of_side(packs: &[Pack], side: Side) -> usize {
     let axis = side.normal_axis();
     let outward = side.normal()[axis] > 0.0;
@@ -326,197 +338,6 @@ pub struct Drive {
     /// Force only: split the wave's value over the group's disks.
     pub split: bool,
     pub span: Span,
-}
-
-#[derive(Clone, Debug, PartialEq)]
-pub enum BoundaryKind {
-    Free,
-    Fixed,
-    Viscous,
-    ViscousSpring,
-    /// Viscous dashpots on the velocity relative to a free-field column,
-    /// plus the force the column carries across its periodic seam.
-    FreeField,
-    /// A layer of disks added outside the side, damped in proportion to
-    /// their mass by a coefficient growing from zero to a maximum, closed
-    /// by viscous dashpots (and optionally springs) at its outer edge.
-    AbsorbingLayer,
-}
-
-impl BoundaryKind {
-    pub const ALL: [BoundaryKind; 6] = [
-        BoundaryKind::Free,
-        BoundaryKind::Fixed,
-        BoundaryKind::Viscous,
-        BoundaryKind::ViscousSpring,
-        BoundaryKind::FreeField,
-        BoundaryKind::AbsorbingLayer,
-    ];
-    /// The kinds' words, in the order of [`BoundaryKind::ALL`].
-    pub const NAMES: [&'static str; 6] = {
-        let mut names = [""; 6];
-        let mut k = 0;
-        while k < 6 {
-            names[k] = Self::ALL[k].name();
-            k += 1;
-        }
-        names
-    };
-
-    /// The kind a scene's word names.
-    pub fn from_name(word: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|k| k.name() == word)
-    }
-
-    /// The kind's word in a scene.
-    pub const fn name(&self) -> &'static str {
-        match self {
-            BoundaryKind::Free => "free",
-            BoundaryKind::Fixed => "fixed",
-            BoundaryKind::Viscous => "viscous",
-            BoundaryKind::ViscousSpring => "viscous_spring",
-            BoundaryKind::FreeField => "free_field",
-            BoundaryKind::AbsorbingLayer => "absorbing_layer",
-        }
-    }
-}
-
-/// An absorbing layer's geometry and damping profile: a disk at depth `d`
-/// into the layer (from `inner`, the edge of the region of interest)
-/// carries the force `-m a(d) v`, `a(d) = damping_max (d / width)^power`.
-#[derive(Clone, Debug, PartialEq)]
-pub struct AbsorbingLayer {
-    /// The layer's width as built (Pattern A: a whole number of spacings).
-    pub width: f64,
-    /// The coordinate, along the side's normal axis, where the layer begins.
-    pub inner: f64,
-    /// Largest mass-proportional damping coefficient (1/s), at the outer edge.
-    pub damping_max: f64,
-    pub power: f64,
-    /// The complex-frequency shift `alpha` (1/s): the damping acts on what
-    /// changes faster than `alpha` and leaves the slower motion elastic
-    /// (the layer keeps `alpha / (alpha + sigma)` of its static stiffness).
-    /// Zero: the layer damps every frequency and holds no static load.
-    pub shift: f64,
-    /// Springs at the layer's outer edge beside its closing dashpots
-    /// (`closure = viscous_spring`), `distance` as written: the source's
-    /// distance to the region of interest's edge (the springs stand `width`
-    /// further out).
-    pub springs: Option<BoundarySpring>,
-    /// `closure = free_field`: the layer damps the scattered field only
-    /// (the motion less the free-field column's, disk for disk where the
-    /// layer's pack repeats the column's), and a free-field side closes it.
-    pub free_field: bool,
-}
-
-impl AbsorbingLayer {
-    /// Depth of a point into the layer of `side` (negative inside the
-    /// region of interest).
-    pub fn depth(&self, side: Side, x: f64, y: f64) -> f64 {
-        let along = [x, y][side.normal_axis()];
-        (along - self.inner) * side.normal()[side.normal_axis()]
-    }
-    /// The damping coefficient (1/s) at depth `d`.
-    pub fn damping_at(&self, d: f64) -> f64 {
-        if d <= 0.0 {
-            return 0.0;
-        }
-        self.damping_max * (d / self.width).min(1.0).powf(self.power)
-    }
-}
-
-/// The springs of a viscous-spring boundary (docs/method.md §6): per unit
-/// length `Kn = alpha_n G / L`, `Ks = alpha_s G / L`, times the disk's
-/// diameter, on its displacement since the dynamic stage began.
-#[derive(Clone, Debug, PartialEq)]
-pub struct BoundarySpring {
-    pub alpha_n: f64,
-    pub alpha_s: f64,
-    /// `L`: distance from the wave source to the boundary.
-    pub distance: f64,
-    pub shear_modulus: f64,
-}
-
-#[derive(Clone, Debug)]
-pub struct Boundary {
-    pub side: Side,
-    pub kind: BoundaryKind,
-    pub beta_p: f64,
-    pub beta_s: f64,
-    pub cp: f64,
-    pub cs: f64,
-    pub rho: f64,
-    /// Incident velocity waves, normal and tangential (an input boundary).
-    pub input_n: Option<usize>,
-    pub input_s: Option<usize>,
-    /// What the input waves are: the incident wave, an outcrop motion
-    /// (twice the incident wave) or the motion within the ground at the
-    /// boundary (a rigid base that moves with it).
-    pub motion: InputMotion,
-    /// The boundary disks' translational mass normal to the boundary counts
-    /// half (a half cell of the continuum): cuts the reflection of the
-    /// lumped boundary disk at finite frequency.
-    pub consistent_mass: bool,
-    pub spring: Option<BoundarySpring>,
-    /// The param `beta_p` was written as, if any (for calibration).
-    pub beta_p_param: Option<String>,
-    /// The param `beta_s` was written as, if any (`calibrate --component shear`).
-    pub beta_s_param: Option<String>,
-    /// An absorbing layer's profile (kind `absorbing_layer`).
-    pub layer: Option<AbsorbingLayer>,
-    /// `cp` and `cs` are to be measured on the side's pack
-    /// (`demwave::measure::resolve` puts the values in before compiling;
-    /// until then `cp` and `cs` hold eq. 11's estimates). With a measured
-    /// `cp` the dashpots also share the side's length instead of each
-    /// taking its disk's diameter (on a random edge the diameters add up
-    /// to more than the side).
-    pub cp_measured: bool,
-    pub cs_measured: bool,
-    /// No `rho`, `cp` or `cs` number is written: on a layered pack each
-    /// disk's dashpot takes its own material's (`by_material`).
-    pub per_material: bool,
-    /// (material, rho, cp, cs) of each material the side's pack holds,
-    /// put in by `demwave::measure::resolve` when `per_material` and the
-    /// pack is layered; a disk of a material not listed takes `rho`, `cp`, `cs`.
-    pub by_material: Vec<(usize, f64, f64, f64)>,
-    pub span: Span,
-    /// Where the kind is written (its value).
-    pub kind_span: Span,
-}
-
-impl Boundary {
-    /// The density and speeds a disk of `material` is given.
-    pub fn impedance_of(&self, material: usize) -> (f64, f64, f64) {
-        self.by_material.iter().find(|e| e.0 == material).map_or((self.rho, self.cp, self.cs), |e| (e.1, e.2, e.3))
-    }
-}
-
-/// What an input boundary's waves are (`motion = ...`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum InputMotion {
-    /// The wave coming in: the boundary lets in `2 c v_in` and absorbs
-    /// what comes back.
-    Incident,
-    /// A motion recorded on rock outcrop, twice the incident wave (the
-    /// free surface doubles it): halved into the incident wave.
-    Outcrop,
-    /// The total motion at the boundary's depth: the boundary disks are
-    /// moved with it (a rigid base, which reflects what comes down).
-    Within,
-}
-
-impl InputMotion {
-    pub const NAMES: &'static [&'static str] = &["incident", "outcrop", "within"];
-    pub fn name(self) -> &'static str {
-        Self::NAMES[self as usize]
-    }
-    /// The incident wave's share of the input.
-    pub fn incident_share(self) -> f64 {
-        match self {
-            InputMotion::Outcrop => 0.5,
-            _ => 1.0,
-        }
-    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -67,7 +67,8 @@ fn json_to_dynamic(v: &serde_json::Value) -> Dynamic {
 
 pub fn run_scene(h: &SceneHandle, out: Option<PathBuf>, make_engine: MakeEngine) -> Fallible<RunHandle> {
     let overrides: Vec<(String, String)> = h.sets.clone();
-    let scene = crate::lang::load_with(&h.path, &overrides, &h.access).map_err(|(d, text)| d.render(&h.path.to_string_lossy(), &text))?;
+    let scene = crate::lang::load_with(&h.path, &overrides, &h.access, crate::boundary::READERS)
+        .map_err(|(d, text)| d.render(&h.path.to_string_lossy(), &text))?;
     let opts = RunOptions { out: out.clone(), quiet: true, ..Default::default() };
     let resolved = crate::measure::resolve(&scene).map(|(s, _)| s).map_err(|d| crate::lang::provenance::render(&scene, d))?;
     match crate::plan::run::run(&resolved, &opts, &super::callback_stages::ScriptCallbacks { make_engine }) {

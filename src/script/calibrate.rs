@@ -9,7 +9,7 @@ use super::engine::EngineOptions;
 use super::errors::render_eval_error;
 use super::full_engine::new_engine;
 use super::sandbox::Guard;
-use crate::scene::{BoundaryKind, MonitorTarget, Scene, Selector, Side};
+use crate::scene::{MonitorTarget, Scene, Selector, Side};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Method {
@@ -98,7 +98,8 @@ fn monitor_on_side(scene: &Scene, side: Side, name: &str) -> Result<(), String> 
 
 /// Errors are bad input (exit 2) unless a run failed.
 pub fn calibrate(req: &Request) -> Result<Calibration, String> {
-    let scene = crate::lang::load(&req.scene, &req.sets).map_err(|(d, text)| d.render(&req.scene.to_string_lossy(), &text))?;
+    let scene = crate::lang::load(&req.scene, &req.sets, crate::boundary::READERS)
+        .map_err(|(d, text)| d.render(&req.scene.to_string_lossy(), &text))?;
     let side = req.side.name();
     let b = scene
         .boundaries
@@ -106,7 +107,7 @@ pub fn calibrate(req: &Request) -> Result<Calibration, String> {
         .find(|b| b.side == req.side)
         .ok_or_else(|| format!("{}: the scene has no boundary on the {side} side", scene.path))?;
     // A viscous-spring boundary's dashpots take the same beta_p.
-    if !matches!(b.kind, BoundaryKind::Viscous | BoundaryKind::ViscousSpring) {
+    if !crate::measure::reflection::takes_input(b) {
         return Err(crate::measure::reflection::not_viscous(&scene, b));
     }
     let (beta, param, input_wave) = match req.component {

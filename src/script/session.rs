@@ -47,7 +47,8 @@ impl WorldAccess for Session {
 }
 
 fn build(path: &Path, sets: &[(String, String)], access: &ReadAccess, make_engine: MakeEngine) -> Fallible<SessionState> {
-    let scene = crate::lang::load_with(path, sets, access).map_err(|(d, text)| d.render(&path.to_string_lossy(), &text))?;
+    let scene = crate::lang::load_with(path, sets, access, crate::boundary::READERS)
+        .map_err(|(d, text)| d.render(&path.to_string_lossy(), &text))?;
     let (scene, _) = crate::measure::resolve(&scene).map_err(|d| crate::lang::provenance::render(&scene, d))?;
     let mut compiled = compile(&scene, &super::callback_stages::ScriptCallbacks { make_engine })
         .map_err(|d| crate::lang::provenance::render(&scene, d))?;

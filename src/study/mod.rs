@@ -177,7 +177,7 @@ struct Run {
 }
 
 fn run_text(text: &str, axis_x: bool) -> Result<Run, String> {
-    let scene = lang::check("study.dem", text, &[]).map_err(|d| d.render("study.dem", text))?;
+    let scene = lang::check("study.dem", text, &[], crate::boundary::READERS).map_err(|d| d.render("study.dem", text))?;
     let start = Instant::now();
     let o = run(&scene, &RunOptions { out: None, quiet: true, ..Default::default() }).map_err(|e| format!("{e:?}"))?;
     let wall = start.elapsed().as_secs_f64();
@@ -363,7 +363,7 @@ fn calibrate_on_reflection(m: &Model, n_lambda: f64) -> Result<f64, String> {
     let wavelength = n_lambda * 0.5;
     let len = (4.0 * wavelength).max(40.0);
     let text = scene_text(&Model { boundary: Bound::Viscous, ..m.clone() }, len, 3.0 * len / CP, [0.25 * len, 0.75 * len]);
-    let scene = lang::check("study.dem", &text, &[]).map_err(|d| d.render("study.dem", &text))?;
+    let scene = lang::check("study.dem", &text, &[], crate::boundary::READERS).map_err(|d| d.render("study.dem", &text))?;
     Ok(crate::measure::reflection::calibrate(&scene, crate::scene::Side::Right, "B.vx", 1.0, 4)?.best().beta)
 }
 

@@ -66,7 +66,8 @@ impl Bar<'_> {
 }
 
 fn run(text: &str) -> (Recorder, usize) {
-    let scene = demwave::lang::check("bar.dem", text, &[]).unwrap_or_else(|d| panic!("{}", d.render("bar.dem", text)));
+    let scene =
+        demwave::lang::check("bar.dem", text, &[], demwave::boundary::READERS).unwrap_or_else(|d| panic!("{}", d.render("bar.dem", text)));
     let o = demwave::run(&scene, &RunOptions { out: None, quiet: true, ..Default::default() }).unwrap_or_else(|e| panic!("{e:?}"));
     let n = o.world.disks.len();
     (o.recorder, n)

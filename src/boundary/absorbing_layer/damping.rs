@@ -6,7 +6,8 @@ use crate::lang::diag::num;
 use crate::model::state::{StateReader, StateResult, StateWriter};
 use crate::model::World;
 use crate::plan::{Context, Stage, StepError};
-use crate::scene::{AbsorbingLayer, Side};
+use super::AbsorbingLayer;
+use crate::scene::Side;
 
 /// The plan's detail of a side's layer dashpots.
 fn describe(side: Side, layer: &AbsorbingLayer, disks: usize) -> String {

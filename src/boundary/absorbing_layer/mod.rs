@@ -48,28 +48,38 @@
 
 mod damping;
 mod relaxation;
+mod spec;
 
 pub use damping::LayerDamping;
 pub use relaxation::LayerRelaxation;
+pub use spec::{extend_packs, AbsorbingLayer, AbsorbingLayerKind, DEFAULT_POWER, DEFAULT_STRENGTH};
 
 use super::column_coupling::{LayerRequest, SharedFreeField};
 use super::dashpots::ViscousBoundary;
-use super::viscous_spring::BoundarySprings;
+use super::kind::BoundaryKind;
+use super::stages::BoundaryStages;
+use super::viscous_spring::{BoundarySpring, BoundarySprings};
 use crate::lang::diag::{num, Diag};
 use crate::model::contacts::BondValues;
 use crate::model::World;
-use crate::scene::{Boundary, BoundarySpring};
+use crate::scene::{Boundary, Scene};
+
+impl BoundaryKind for AbsorbingLayerKind {
+    fn add_side(&self, b: &Boundary, outer: Vec<u32>, w: &mut World, _: &Scene, out: &mut BoundaryStages) -> Result<(), Diag> {
+        add_layer_side(b, outer, w, out)
+    }
+}
 
 /// An absorbing layer side: the closing dashpots (and springs) on the
 /// side's (outer) disks, and after the positions are updated the layer's
 /// dashpots `m sigma` and the relaxation of its bonds. Refused where the
 /// layer has disks but no bond.
-pub fn add_side(spec: &Boundary, outer: Vec<u32>, w: &mut World, out: &mut super::stages::BoundaryStages) -> Result<(), Diag> {
-    let layer = spec.layer.as_ref().expect("an absorbing_layer boundary has its layer");
+fn add_layer_side(spec: &Boundary, outer: Vec<u32>, w: &mut World, out: &mut BoundaryStages) -> Result<(), Diag> {
+    let layer = spec.spec::<AbsorbingLayer>().expect("an absorbing_layer side's spec");
     let free_field = layer.free_field.then(SharedFreeField::default);
     if free_field.is_some() {
         // The free-field side's dashpots on v - v_ff and the column's seam force.
-        super::free_field::add_side(spec, outer, w, out);
+        super::free_field::add_free_field_side(spec, outer, w, out);
     } else {
         out.held.extend_from_slice(&outer);
         if let Some(springs) = &layer.springs {

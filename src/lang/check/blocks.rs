@@ -5,6 +5,7 @@ use super::Checker;
 use crate::lang::ast::Block;
 use crate::lang::diag::{num, Diag, Span};
 use crate::lang::fields::{keyword, number, numbers, reference, Fields};
+use crate::lang::kinds::SideFacts;
 use crate::lang::units::Dim;
 use crate::lang::value::{Quantity as Q, Value, ValueKind};
 use crate::scene::*;
@@ -35,27 +36,8 @@ const BLOCK_FIELDS_PACK: &[&str] = &[
     "interface",
     "bonded_to",
 ];
-const BLOCK_FIELDS_BOUNDARY: &[&str] = &[
-    "kind",
-    "beta_p",
-    "beta_s",
-    "cp",
-    "cs",
-    "rho",
-    "input",
-    "input_s",
-    "consistent_mass",
-    "motion",
-    "alpha_n",
-    "alpha_s",
-    "L",
-    "G",
-    "width",
-    "damping_max",
-    "power",
-    "shift",
-    "closure",
-];
+/// The fields every boundary block has; each kind adds its own (`KindReader::fields`).
+const BOUNDARY_FIELDS_COMMON: &[&str] = &["kind", "beta_p", "beta_s", "cp", "cs", "rho", "input", "input_s", "consistent_mass", "motion"];
 const BLOCK_FIELDS_MONITOR: &[&str] = &["at", "group", "outcrop", "record", "every", "per_disk_peaks"];
 const BLOCK_FIELDS_RUN: &[&str] = &["duration", "dt", "safety", "damping", "skin", "force_dt"];
 const SIDES: &[&str] = &["left", "right", "bottom", "top"];
@@ -410,7 +392,10 @@ impl Checker {
     }
 
     /// A boundary block; `mat` is the side's pack's material, `random_side`
-    /// whether that pack is a random one (Pattern B or C).
+    /// whether that pack is a random one (Pattern B or C). The fields every
+    /// boundary has are read here, the kind's own by its reader; the other
+    /// kinds' fields are evaluated and left (so `--set` can switch a
+    /// scene's boundary kind).
     pub(super) fn boundary(
         &self,
         b: &Block,
@@ -426,14 +411,9 @@ impl Checker {
         })?;
         let mut f = Fields::new(b, &self.env, format!("boundary `{}`", side.name()))?;
         let kv = f.required("kind")?;
-        let word = keyword(&kv, &BoundaryKind::NAMES, "boundary kind")?;
-        let kind = BoundaryKind::from_name(&word).expect("a word keyword() allowed");
-        if kind == BoundaryKind::FreeField && side.normal_axis() != 0 {
-            return Err(Diag::at(
-                kv.span,
-                format!("a free_field boundary is a left or right side (its free-field column is vertical), not the {} side", side.name()),
-            ));
-        }
+        let names: Vec<&str> = self.kinds.iter().map(|k| k.name()).collect();
+        let word = keyword(&kv, &names, "boundary kind")?;
+        let reader = self.kinds.iter().find(|k| k.name() == word).expect("a word keyword() allowed");
         let written = |f: &Fields, key: &str| f.has(key) && f.peek_word(key).as_deref() != Some("measured");
         let per_material = !written(&f, "rho") && !written(&f, "cp") && !written(&f, "cs");
         let rho = f.positive("rho", Dim::DENSITY, Some(mat.nominal_density()), false)?;
@@ -462,33 +442,21 @@ impl Checker {
             None => InputMotion::Incident,
         };
         let consistent_mass = f.boolean("consistent_mass", false)?;
-        // Spring fields are read on every kind (and used by viscous_spring
-        // and a layer closed by springs only), so `--set` can switch a
-        // scene's boundary kind.
-        let g = f.positive("G", Dim::PRESSURE, Some(mat.e_c / 2.0), false)?; // E = E_c, nu = 0
-        let alpha_n = f.positive("alpha_n", Dim::NONE, Some(2.0), true)?;
-        let alpha_s = f.positive("alpha_s", Dim::NONE, Some(1.0), true)?;
-        let (mut layer, closed_by_springs) = super::layer::read_fields(&mut f, side, kind == BoundaryKind::AbsorbingLayer, cp, b.span)?;
-        let mut spring = if kind == BoundaryKind::ViscousSpring || closed_by_springs {
-            let distance = f.positive("L", Dim::LENGTH, None, false)?;
-            Some(BoundarySpring { alpha_n, alpha_s, distance, shear_modulus: g })
-        } else {
-            let _ = f.value("L")?;
-            None
-        };
-        if let Some(layer) = layer.as_mut() {
-            layer.springs = spring.take();
+        let facts = SideFacts { side, material: mat, cp, span: b.span, kind_span: kv.span };
+        let kind = reader.read(&mut f, &facts)?;
+        let known = self.boundary_fields();
+        for key in &known[BOUNDARY_FIELDS_COMMON.len()..] {
+            let _ = f.value(key)?;
         }
-        f.finish(BLOCK_FIELDS_BOUNDARY)?;
-        let takes_input = matches!(kind, BoundaryKind::Viscous | BoundaryKind::ViscousSpring);
-        if consistent_mass && !takes_input {
+        f.finish(&known)?;
+        if consistent_mass && !reader.takes_input() {
             // A free-field side disk is a whole cell: the column's seam force stands for the ground beyond it.
-            return Err(Diag::at(b.span, "`consistent_mass` applies to a viscous or viscous_spring boundary"));
+            return Err(Diag::at(b.span, format!("`consistent_mass` applies to a {} boundary", self.input_kinds())));
         }
-        let has_dashpots = !matches!(kind, BoundaryKind::Free | BoundaryKind::Fixed);
-        if !takes_input && (input_n.is_some() || input_s.is_some()) {
-            return Err(Diag::at(b.span, "only a viscous or viscous_spring boundary takes an incident wave (`input`)"));
+        if !reader.takes_input() && (input_n.is_some() || input_s.is_some()) {
+            return Err(Diag::at(b.span, format!("only a {} boundary takes an incident wave (`input`)", self.input_kinds())));
         }
+        let has_dashpots = kind.has_dashpots();
         Ok(Boundary {
             side,
             kind,
@@ -503,8 +471,6 @@ impl Checker {
             beta_p_param,
             beta_s_param,
             consistent_mass,
-            spring,
-            layer,
             // Only a side with dashpots uses them.
             cp_measured: cp_measured && has_dashpots,
             cs_measured: cs_measured && has_dashpots,
@@ -513,6 +479,28 @@ impl Checker {
             span: b.span,
             kind_span: kv.span,
         })
+    }
+
+    /// Every field a boundary block may hold: the common ones, then each
+    /// kind's, in the kinds' order.
+    fn boundary_fields(&self) -> Vec<&'static str> {
+        let mut known: Vec<&'static str> = BOUNDARY_FIELDS_COMMON.to_vec();
+        for key in self.kinds.iter().flat_map(|k| k.fields().iter().copied()) {
+            if !known.contains(&key) {
+                known.push(key);
+            }
+        }
+        known
+    }
+
+    /// The kinds that take an input wave, for messages ("viscous or viscous_spring").
+    fn input_kinds(&self) -> String {
+        let names: Vec<&str> = self.kinds.iter().filter(|k| k.takes_input()).map(|k| k.name()).collect();
+        match names.split_last() {
+            Some((last, [])) => last.to_string(),
+            Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
+            None => "(no kind)".into(),
+        }
     }
 
     pub(super) fn monitor(&self, b: &Block, find_group: &dyn Fn(&str, Span) -> Result<usize, Diag>) -> Result<Monitor, Diag> {

@@ -6,6 +6,7 @@ use std::path::Path;
 use super::ast::{Block, Statement};
 use super::diag::{Diag, Span, OVERRIDE_SPAN};
 use super::fields::{numbers, reference, Fields};
+use super::kinds::Kinds;
 use super::limits::MAX_SCENE_BYTES;
 use super::parser::{parse_expression, parse_scene};
 use super::units::Dim;
@@ -15,7 +16,6 @@ use crate::scene::*;
 
 mod blocks;
 mod checkpoint;
-pub(crate) mod layer;
 mod region;
 mod snapshot;
 mod wave;
@@ -31,13 +31,13 @@ pub fn parse_override(text: &str) -> Result<(String, String), String> {
 }
 
 /// Reads and checks a scene file given by the user: any file they can read.
-pub fn load(path: &Path, overrides: &Overrides) -> Result<Scene, (Diag, String)> {
-    load_with(path, overrides, &ReadAccess::anywhere())
+pub fn load(path: &Path, overrides: &Overrides, kinds: &'static Kinds) -> Result<Scene, (Diag, String)> {
+    load_with(path, overrides, &ReadAccess::anywhere(), kinds)
 }
 
 /// Reads and checks a scene file, reading it and every file it names
 /// (tables, callback scripts) through `access`.
-pub fn load_with(path: &Path, overrides: &Overrides, access: &ReadAccess) -> Result<Scene, (Diag, String)> {
+pub fn load_with(path: &Path, overrides: &Overrides, access: &ReadAccess, kinds: &'static Kinds) -> Result<Scene, (Diag, String)> {
     let bytes = access.read(path, MAX_SCENE_BYTES).map_err(|e| (Diag::bare(format!("cannot read the scene file: {e}")), String::new()))?;
     let text = files::utf8(bytes).map_err(|e| {
         let d = Diag::at(Span::new(e.offset, e.offset + 1), format!("byte 0x{:02X} is not UTF-8 text; a scene file must be UTF-8", e.byte))
@@ -49,14 +49,16 @@ pub fn load_with(path: &Path, overrides: &Overrides, access: &ReadAccess) -> Res
         Some(rest) => rest.to_string(),
         None => text,
     };
-    check_with(&path.to_string_lossy(), &text, overrides, access).map_err(|d| (d, text))
+    check_with(&path.to_string_lossy(), &text, overrides, access, kinds).map_err(|d| (d, text))
 }
 
-pub fn check(path: &str, text: &str, overrides: &Overrides) -> Result<Scene, Diag> {
-    check_with(path, text, overrides, &ReadAccess::anywhere())
+/// Checks a scene's text (named `path` in messages); `kinds` are the
+/// boundary kinds it may name (`demwave::boundary::KINDS`).
+pub fn check(path: &str, text: &str, overrides: &Overrides, kinds: &'static Kinds) -> Result<Scene, Diag> {
+    check_with(path, text, overrides, &ReadAccess::anywhere(), kinds)
 }
 
-fn check_with(path: &str, text: &str, overrides: &Overrides, access: &ReadAccess) -> Result<Scene, Diag> {
+fn check_with(path: &str, text: &str, overrides: &Overrides, access: &ReadAccess, kinds: &'static Kinds) -> Result<Scene, Diag> {
     let statements = parse_scene(text)?;
     let dir = Path::new(path).parent().map(|p| p.to_path_buf()).unwrap_or_default();
     let mut c = Checker {
@@ -66,6 +68,7 @@ fn check_with(path: &str, text: &str, overrides: &Overrides, access: &ReadAccess
         access: access.clone(),
         text: text.to_string(),
         param_units: Vec::new(),
+        kinds,
     };
     let explain = |d: Diag| super::provenance::trace(d.place_overrides(overrides), text, overrides);
     let params = c.params(&statements, overrides).map_err(explain)?;
@@ -84,6 +87,20 @@ struct Checker {
     text: String,
     /// Each param's SI unit, in declaration order (empty: a pure number or text).
     param_units: Vec<String>,
+    /// The boundary kinds a scene may name.
+    kinds: &'static Kinds,
+}
+
+/// Lets each boundary's kind extend the packs that reach its side (an
+/// absorbing layer's disks outside it). Every side's edge is taken before
+/// any pack moves: the layers meet the region of interest, not each
+/// other's layers.
+fn extend_packs(packs: &mut [Pack], boundaries: &mut [Boundary]) -> Result<(), Diag> {
+    let edges: Vec<f64> = boundaries.iter().map(|b| side_edge(packs, b.side)).collect();
+    for (b, edge) in boundaries.iter_mut().zip(edges) {
+        b.kind.extend_packs(b.side, edge, packs, b.span)?;
+    }
+    Ok(())
 }
 
 /// An unknown param that the scene declares further down: says so, and
@@ -378,7 +395,7 @@ impl Checker {
             let axis = bd.side.normal_axis();
             // A free side of a periodic model is no boundary at all (allowed,
             // so `--set` can make a scene periodic without editing it).
-            if packs[0].periodic[axis] && bd.kind == BoundaryKind::Free {
+            if packs[0].periodic[axis] && bd.kind.adds_nothing() {
                 continue;
             }
             if packs[0].periodic[axis] {
@@ -392,7 +409,7 @@ impl Checker {
             }
             boundaries.push(bd);
         }
-        layer::extend_packs(&mut packs, &mut boundaries)?;
+        extend_packs(&mut packs, &mut boundaries)?;
 
         let mut monitors: Vec<Monitor> = Vec::new();
         for b in get("monitor") {
@@ -464,14 +481,8 @@ impl Checker {
             }
             callbacks.push(cb);
         }
-        if let Some(ff) = boundaries.iter().find(|b| b.kind == BoundaryKind::FreeField || b.layer.as_ref().is_some_and(|l| l.free_field)) {
-            // The column is the model's own pack cut to one repeat width.
-            if packs.len() > 1 {
-                return Err(Diag::at(
-                    ff.span,
-                    "a free-field boundary builds its column from the model's pack: the scene must have one pack",
-                ));
-            }
+        for b in &boundaries {
+            b.kind.check_packs(&packs, b.span)?;
         }
 
         Ok(Scene {
