@@ -8,6 +8,7 @@ pub mod column_coupling;
 pub mod dashpots;
 pub mod kind;
 pub mod sides;
+pub mod springs;
 pub mod stages;
 pub mod static_switch;
 

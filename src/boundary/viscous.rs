@@ -6,7 +6,7 @@
 use super::dashpots::{wave_at, ViscousBoundary};
 use super::kind::BoundaryKind;
 use super::stages::BoundaryStages;
-use super::viscous_spring::{BoundarySpring, BoundarySprings};
+use super::springs::{BoundarySpring, BoundarySprings};
 use crate::lang::diag::Diag;
 use crate::lang::fields::Fields;
 use crate::lang::kinds::{KindReader, SideFacts};

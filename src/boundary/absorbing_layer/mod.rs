@@ -58,7 +58,7 @@ use super::column_coupling::{LayerRequest, SharedFreeField};
 use super::dashpots::ViscousBoundary;
 use super::kind::BoundaryKind;
 use super::stages::BoundaryStages;
-use super::viscous_spring::{BoundarySpring, BoundarySprings};
+use super::springs::{BoundarySpring, BoundarySprings};
 use crate::lang::diag::{num, Diag};
 use crate::model::contacts::BondValues;
 use crate::model::World;

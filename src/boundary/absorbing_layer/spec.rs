@@ -2,7 +2,7 @@
 //! outside its side: the packs that reach the side are extended by the
 //! layer's width, so the box the scene gives stays the region of interest.
 
-use crate::boundary::viscous_spring::{read_springs, BoundarySpring};
+use crate::boundary::springs::{read_springs, BoundarySpring};
 use crate::lang::diag::{num, Diag, Span};
 use crate::lang::fields::{keyword, Fields};
 use crate::lang::kinds::{KindReader, SideFacts};
