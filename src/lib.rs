@@ -4,6 +4,7 @@
 pub mod assembly;
 pub mod bench;
 pub mod boundary;
+pub mod diag;
 pub mod io;
 pub mod lang;
 pub mod measure;
@@ -11,9 +12,11 @@ pub mod model;
 pub mod physics;
 pub mod plan;
 pub mod post;
+pub mod rng;
 pub mod scene;
 pub mod script;
 pub mod signal;
+pub mod stage;
 pub mod study;
 pub mod text;
 pub mod waves;
@@ -27,7 +30,7 @@ pub use plan::run::{RunError, RunOptions};
 const SCRIPT_CALLBACKS: script::callback_stages::ScriptCallbacks =
     script::callback_stages::ScriptCallbacks { make_engine: script::full_engine::new_engine };
 
-pub fn compile(scene: &scene::Scene) -> Result<plan::compile::Compiled, lang::Diag> {
+pub fn compile(scene: &scene::Scene) -> Result<plan::compile::Compiled, diag::Diag> {
     let (scene, notes) = measure::resolve(scene)?;
     let mut c = plan::compile::compile(&scene, &SCRIPT_CALLBACKS)?;
     regions_hold_disks(&scene, &c)?;
@@ -38,7 +41,7 @@ pub fn compile(scene: &scene::Scene) -> Result<plan::compile::Compiled, lang::Di
 /// Compiles a checked scene as [`compile`] does, but with eq. 11's
 /// estimates standing in for `measured` speeds (`demwave check`: nothing
 /// is run; the speeds change no count and no time step).
-pub fn compile_unmeasured(scene: &scene::Scene) -> Result<plan::compile::Compiled, lang::Diag> {
+pub fn compile_unmeasured(scene: &scene::Scene) -> Result<plan::compile::Compiled, diag::Diag> {
     let c = plan::compile::compile(scene, &SCRIPT_CALLBACKS)?;
     regions_hold_disks(scene, &c)?;
     Ok(c)
@@ -80,7 +83,7 @@ fn parse_sets(sets: impl IntoIterator<Item = impl AsRef<str>>) -> Result<Vec<(St
 /// that holds none (outside its pack, or covered by a later region) is a
 /// mistake. (Checked on the model, not on the free-field column, which
 /// is a slice of the model and may miss a lens.)
-fn regions_hold_disks(scene: &scene::Scene, c: &plan::compile::Compiled) -> Result<(), lang::Diag> {
+fn regions_hold_disks(scene: &scene::Scene, c: &plan::compile::Compiled) -> Result<(), diag::Diag> {
     let Some(k) = c.region_disks.iter().position(|&n| n == 0) else { return Ok(()) };
     let r = &scene.regions[k];
     let d = &c.world.disks;
@@ -94,7 +97,7 @@ fn regions_hold_disks(scene: &scene::Scene, c: &plan::compile::Compiled) -> Resu
             format!("it is the ground {side} a line at y {lo} to {hi} m")
         }
     };
-    Err(lang::Diag::at(
+    Err(diag::Diag::at(
         r.span,
         format!("region `{}` holds no disk: {shape}; the model's disk centres lie in x {x0} to {x1} m, y {y0} to {y1} m", r.name),
     )

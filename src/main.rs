@@ -520,7 +520,8 @@ fn calibrate_on_reflection(
     out: &std::path::Path,
 ) -> Result<(), Failure> {
     let s = load(scene)?;
-    let c = demwave::measure::reflection::calibrate(&s, side, monitor, beta0, runs).map_err(|m| Failure::Input(format!("{m}\n")))?;
+    let c = demwave::measure::reflection::calibrate(&s, side, monitor, beta0, runs, &demwave::compile_unmeasured)
+        .map_err(|m| Failure::Input(format!("{m}\n")))?;
     let (text, csv) = demwave::measure::reflection::table(&c);
     print!("{text}");
     std::fs::create_dir_all(out).map_err(|e| Failure::Run(format!("cannot create {}: {e}", out.display())))?;

@@ -32,9 +32,9 @@ fn the_reflection_criterion_reflects_less_than_the_peak_criterion_on_patterns_b_
         let p = format!("pattern={pattern}");
         let sets = ["length=100", "height=5", "T=0.02", "duration=0.2", p.as_str(), "lambda=1.5", "cp=1000"];
         let scene = demwave::load_scene(&bar(), &sets).unwrap();
-        let by_reflection = reflection::calibrate(&scene, Side::Right, "P4.vx", 1.0, 4).unwrap();
+        let by_reflection = reflection::calibrate(&scene, Side::Right, "P4.vx", 1.0, 4, &demwave::compile_unmeasured).unwrap();
         let beta_peak = peak_criterion_beta(&sets);
-        let at_peak_beta = reflection::calibrate(&scene, Side::Right, "P4.vx", beta_peak, 1).unwrap();
+        let at_peak_beta = reflection::calibrate(&scene, Side::Right, "P4.vx", beta_peak, 1, &demwave::compile_unmeasured).unwrap();
         let (best, peak) = (by_reflection.best(), &at_peak_beta.rows[0]);
         eprintln!(
             "Pattern {pattern}: reflection criterion beta {:.4}, reflection {:.3} % in {} runs; peak criterion beta {beta_peak:.4}, reflection {:.3} %; beta 1: {:.3} %",
@@ -58,7 +58,7 @@ fn the_reflection_criterion_reflects_less_than_the_peak_criterion_on_patterns_b_
 fn an_input_boundary_is_refused_with_a_reason() {
     let scene =
         demwave::load_scene(&root().join("scripts/paper/bar_input.dem"), &["length=100", "height=5", "T=0.1", "duration=0.3"]).unwrap();
-    let e = reflection::calibrate(&scene, Side::Left, "P2.vx", 1.0, 4).err().unwrap();
+    let e = reflection::calibrate(&scene, Side::Left, "P2.vx", 1.0, 4, &demwave::compile_unmeasured).err().unwrap();
     assert!(e.contains("input boundary"), "{e}");
 }
 

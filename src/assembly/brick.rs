@@ -7,7 +7,7 @@
 //! is then scaled so the radii are exactly the drawn ones, and opened just
 //! enough that no pair overlaps: the brick carries no locked-in stress.
 
-use super::rng::SplitMix64;
+use crate::rng::SplitMix64;
 
 #[derive(Clone, Debug)]
 pub struct Brick {

@@ -6,11 +6,10 @@ pub mod brick;
 pub mod groups;
 pub mod lattice;
 pub mod pairs;
-pub mod rng;
 pub mod rows;
 pub mod size;
 
-use crate::lang::diag::Diag;
+use crate::diag::Diag;
 use crate::model::contacts::{BondSet, BondStrengths, BondValues};
 use crate::model::period::separation;
 use crate::model::{Period, World};
@@ -362,7 +361,7 @@ pub fn build(scene: &Scene) -> Result<Built, Diag> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::assembly::rng::SplitMix64;
+    use crate::rng::SplitMix64;
 
     fn random_disks(n: usize, region: [f64; 4], seed: u64) -> PackDisks {
         let mut rng = SplitMix64::new(seed);

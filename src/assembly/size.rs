@@ -3,7 +3,7 @@
 //! than the limit is refused at its pack, with the figures, instead of
 //! running the machine out of memory.
 
-use crate::lang::diag::Diag;
+use crate::diag::Diag;
 use crate::scene::{Limits, Pack, Pattern, Scene, Side};
 
 /// Bytes a disk takes in a running model, its contacts and bonds included

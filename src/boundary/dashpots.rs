@@ -5,8 +5,8 @@
 
 use crate::model::World;
 use crate::physics::integrator::dashpot;
-use crate::plan::{Context, Stage, StepError};
 use crate::scene::{Boundary, Side, Wave};
+use crate::stage::{Context, Fusion, Stage, StepError};
 
 /// Per-disk dashpot coefficients (N s/m) along x and y.
 #[derive(Clone)]
@@ -103,8 +103,8 @@ impl Stage for ViscousDashpots {
     fn name(&self) -> String {
         format!("viscous boundary {}", self.0.side.name())
     }
-    fn replaces_velocities(&self) -> Option<&[u32]> {
-        Some(&self.0.disks)
+    fn fusion(&self) -> Fusion<'_> {
+        Fusion::ReplacesVelocities(&self.0.disks)
     }
     fn detail(&self) -> String {
         let b = &self.0;

@@ -3,7 +3,7 @@
 
 use super::kind::BoundaryKind;
 use super::stages::BoundaryStages;
-use crate::lang::diag::Diag;
+use crate::diag::Diag;
 use crate::lang::fields::Fields;
 use crate::lang::kinds::{KindReader, SideFacts};
 use crate::model::World;

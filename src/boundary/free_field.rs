@@ -22,13 +22,13 @@
 //! stage adds `c v_ff` (at the whole step: the mean of the column's
 //! half-step velocities) and `F_ff` before the velocity update.
 
-use crate::lang::diag::{Diag, Span};
+use crate::diag::{Diag, Span};
 use crate::lang::fields::Fields;
 use crate::lang::kinds::{KindReader, SideFacts};
 use crate::model::contacts::J_BIT;
 use crate::model::state::{StateReader, StateResult, StateWriter};
 use crate::model::World;
-use crate::plan::{Context, Plan, Stage, StepError};
+use crate::stage::{Context, Fusion, Plan, Stage, StepError};
 use crate::scene::{Boundary, KindSpec, Pack, Pattern, Scene, Side, TimeStep};
 
 use super::column_coupling::{Bands, ColumnMotion, LayerCoupling, LayerRequest};
@@ -372,8 +372,8 @@ impl Stage for FreeFieldColumn {
     }
     /// Its forces depend on the column alone (and the time), never on the
     /// model's state: the model's step can fuse its gather and update.
-    fn adds_forces_to(&self) -> Option<&[u32]> {
-        Some(&self.forced)
+    fn fusion(&self) -> Fusion<'_> {
+        Fusion::AddsForcesTo(&self.forced)
     }
     /// The column is a model of its own: its world and its plan's state.
     fn save(&self, w: &mut StateWriter) {

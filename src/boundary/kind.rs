@@ -2,7 +2,7 @@
 //! fields ([`KindReader`]), and the stages it adds to its side.
 
 use super::stages::{BoundaryStages, SubModelCompiler};
-use crate::lang::diag::Diag;
+use crate::diag::Diag;
 use crate::lang::kinds::KindReader;
 use crate::model::World;
 use crate::scene::{Boundary, Scene};

@@ -3,7 +3,7 @@
 //! finishes what its sides share; the compiler places them.
 
 use super::stages::{BoundaryStages, SubModelCompiler};
-use crate::lang::diag::Diag;
+use crate::diag::Diag;
 use crate::model::World;
 use crate::scene::{Boundary, Scene};
 

@@ -7,13 +7,13 @@
 //! so a pulse that has passed leaves no permanent drift.
 
 use super::dashpots::wave_at;
-use crate::lang::diag::Diag;
+use crate::diag::Diag;
 use crate::lang::fields::Fields;
 use crate::lang::units::Dim;
 use crate::model::state::{StateReader, StateResult, StateWriter};
 use crate::model::World;
-use crate::plan::{Context, Stage, StepError};
 use crate::scene::{Material, Side, Wave};
+use crate::stage::{Context, Fusion, Stage, StepError};
 
 /// Reads the springs' `G` (the side's material's `E_c / 2` by default),
 /// `alpha_n`, `alpha_s` and `L` (a viscous-spring side's, or a layer's
@@ -106,8 +106,8 @@ impl Stage for BoundarySprings {
         }
         s
     }
-    fn adds_forces_to(&self) -> Option<&[u32]> {
-        Some(&self.disks)
+    fn fusion(&self) -> Fusion<'_> {
+        Fusion::AddsForcesTo(&self.disks)
     }
     fn save(&self, w: &mut StateWriter) {
         w.value(self.started);

@@ -3,10 +3,10 @@
 
 use super::column_coupling::LayerRequest;
 use super::dashpots::ViscousBoundary;
-use crate::lang::diag::Diag;
+use crate::diag::Diag;
 use crate::model::World;
-use crate::plan::{Plan, Stage};
 use crate::scene::{Boundary, Scene};
+use crate::stage::{Plan, Stage};
 
 /// The boundaries' part of the plan.
 pub struct BoundaryStages {

@@ -4,10 +4,7 @@
 
 use crate::model::state::{StateReader, StateResult, StateWriter};
 use crate::model::World;
-use crate::plan::{Context, Stage, StepError};
-
-/// The stage's name (a checkpoint tells by it that the static stage ran).
-pub const NAME: &str = "static reactions";
+use crate::stage::{Context, Stage, StepError};
 
 pub struct StaticReactions {
     pub disks: Vec<u32>,
@@ -25,7 +22,7 @@ impl StaticReactions {
 
 impl Stage for StaticReactions {
     fn name(&self) -> String {
-        NAME.into()
+        "static reactions".into()
     }
     fn detail(&self) -> String {
         format!("constant F_eq and torque from the static stage on {} boundary disks", self.disks.len())

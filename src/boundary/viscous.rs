@@ -7,11 +7,11 @@ use super::dashpots::{wave_at, ViscousBoundary};
 use super::kind::BoundaryKind;
 use super::stages::BoundaryStages;
 use super::springs::{BoundarySpring, BoundarySprings};
-use crate::lang::diag::Diag;
+use crate::diag::Diag;
 use crate::lang::fields::Fields;
 use crate::lang::kinds::{KindReader, SideFacts};
 use crate::model::World;
-use crate::plan::{Context, Stage, StepError};
+use crate::stage::{Context, Fusion, Stage, StepError};
 use crate::scene::{Boundary, InputMotion, KindSpec, Scene, Side, Wave};
 
 /// The kind (its line in `boundary::KINDS`).
@@ -111,8 +111,8 @@ impl Stage for ViscousInput {
         }
         s
     }
-    fn adds_forces_to(&self) -> Option<&[u32]> {
-        Some(&self.boundary.disks)
+    fn fusion(&self) -> Fusion<'_> {
+        Fusion::AddsForcesTo(&self.boundary.disks)
     }
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
         let b = &self.boundary;
@@ -149,8 +149,8 @@ impl Stage for RigidBase {
             .collect();
         format!("{} disks moved with the motion within: {}", self.disks.len(), names.join(", "))
     }
-    fn replaces_velocities(&self) -> Option<&[u32]> {
-        Some(&self.disks)
+    fn fusion(&self) -> Fusion<'_> {
+        Fusion::ReplacesVelocities(&self.disks)
     }
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
         let t = w.t + 0.5 * w.dt;

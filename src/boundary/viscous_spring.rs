@@ -5,7 +5,7 @@
 use super::kind::BoundaryKind;
 use super::springs::{read_springs, BoundarySpring};
 use super::stages::BoundaryStages;
-use crate::lang::diag::Diag;
+use crate::diag::Diag;
 use crate::lang::fields::Fields;
 use crate::lang::kinds::{KindReader, SideFacts};
 use crate::model::World;

@@ -454,16 +454,7 @@ fn velocity_along(w: &World, target: &Target, q: Quantity) -> f64 {
 /// `q` of `target` at time `t` (the time matters to an outcrop target only).
 fn value(w: &World, target: &Target, q: Quantity, t: f64, energy: &mut Option<(f64, f64)>) -> f64 {
     let d = &w.disks;
-    let one = |k: usize| match q {
-        Quantity::Vx => d.vx[k],
-        Quantity::Vy => d.vy[k],
-        Quantity::Ux => d.x[k] - d.x0[k],
-        Quantity::Uy => d.y[k] - d.y0[k],
-        Quantity::Fx => d.fx[k],
-        Quantity::Fy => d.fy[k],
-        Quantity::Spin => d.spin[k],
-        _ => f64::NAN,
-    };
+    let one = |k: usize| q.disk_field().map_or(f64::NAN, |f| d.field(f, k));
     match target {
         Target::Disk(k) => one(*k),
         Target::Group(members) => {

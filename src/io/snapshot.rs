@@ -20,16 +20,9 @@ use crate::scene::{Quantity, Snapshot};
 
 /// A field's values, disk by disk.
 pub fn field(w: &World, q: Quantity) -> Vec<f64> {
-    let d = &w.disks;
-    match q {
-        Quantity::Vx => d.vx.clone(),
-        Quantity::Vy => d.vy.clone(),
-        Quantity::Ux => d.x.iter().zip(&d.x0).map(|(x, x0)| x - x0).collect(),
-        Quantity::Uy => d.y.iter().zip(&d.y0).map(|(y, y0)| y - y0).collect(),
-        Quantity::Fx => d.fx.clone(),
-        Quantity::Fy => d.fy.clone(),
-        _ => d.spin.clone(),
-    }
+    // A snapshot's fields are per-disk quantities (the checker's rule).
+    let f = q.disk_field().unwrap_or(crate::model::DiskField::Spin);
+    (0..w.disks.len()).map(|k| w.disks.field(f, k)).collect()
 }
 
 /// Appended raw data: each array's byte count (UInt64) and its bytes,

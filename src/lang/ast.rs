@@ -1,6 +1,6 @@
 //! The scene file as written, before any meaning is checked.
 
-use super::diag::Span;
+use crate::diag::Span;
 
 #[derive(Clone, Debug)]
 pub enum Expr {

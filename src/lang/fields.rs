@@ -2,9 +2,9 @@
 //! unused fields reported.
 
 use super::ast::{Block, Field};
-use super::diag::{closest, Diag, Span, OVERRIDE_SPAN};
 use super::units::Dim;
 use super::value::{eval, DimState, Env, Value, ValueKind};
+use crate::diag::{closest, Diag, Span, OVERRIDE_SPAN};
 
 /// Converts a value to a number of the given dimension (SI).
 pub fn number(v: &Value, dim: Dim, what: &str) -> Result<f64, Diag> {
@@ -181,7 +181,7 @@ impl<'a> Fields<'a> {
         };
         if v < 0.0 || (!zero_ok && v == 0.0) {
             let need = if zero_ok { "zero or positive" } else { "positive" };
-            return Err(Diag::at(span, format!("`{key}` must be {need}, got {}", super::diag::num(v))));
+            return Err(Diag::at(span, format!("`{key}` must be {need}, got {}", crate::diag::num(v))));
         }
         Ok(v)
     }

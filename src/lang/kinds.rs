@@ -3,7 +3,7 @@
 //! modules (`boundary`); the checker is handed their list and never names
 //! one.
 
-use crate::lang::diag::{Diag, Span};
+use crate::diag::{Diag, Span};
 use crate::lang::fields::Fields;
 use crate::scene::{KindSpec, Material, Side};
 

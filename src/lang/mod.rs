@@ -2,7 +2,6 @@
 
 pub mod ast;
 pub mod check;
-pub mod diag;
 pub mod fields;
 pub mod kinds;
 pub mod limits;
@@ -11,5 +10,5 @@ pub mod provenance;
 pub mod units;
 pub mod value;
 
+pub use crate::diag::Diag;
 pub use check::{check, load, load_with, parse_override};
-pub use diag::Diag;

@@ -6,9 +6,9 @@ use pest::iterators::Pair;
 use pest::Parser;
 
 use super::ast::*;
-use super::diag::{Diag, Span};
 use super::limits::{MAX_EXPRESSION_DEPTH, MAX_PAREN_DEPTH};
 use super::units;
+use crate::diag::{Diag, Span};
 
 #[derive(pest_derive::Parser)]
 #[grammar = "grammar/dem.pest"]

@@ -7,8 +7,8 @@
 use std::collections::{BTreeSet, HashMap};
 
 use super::ast::{Block, Expr, Statement};
-use super::diag::{Diag, Span};
 use super::parser::parse_scene;
+use crate::diag::{Diag, Span};
 use crate::scene::Scene;
 
 /// `d` rendered against `scene`'s file, with the `--set` values it was

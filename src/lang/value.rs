@@ -4,8 +4,8 @@
 use std::collections::HashMap;
 
 use super::ast::Expr;
-use super::diag::{Diag, Span};
 use super::units::Dim;
+use crate::diag::{Diag, Span};
 
 /// How much is known of a number's dimension.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -15,7 +15,7 @@ mod strip;
 pub use cache::key as cache_key;
 pub use strip::Polarisation;
 
-use crate::lang::diag::{num, Diag};
+use crate::diag::{num, Diag};
 use crate::scene::Scene;
 
 /// What `demwave measure` reports of one pack.

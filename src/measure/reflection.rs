@@ -11,7 +11,7 @@
 
 use crate::boundary::absorbing_layer::extend_packs;
 use crate::boundary::fixed::FixedSpec;
-use crate::lang::diag::Diag;
+use crate::diag::Diag;
 use crate::plan::run::{RunError, RunOptions};
 use crate::scene::{Scene, Side, TimeStep};
 
@@ -40,10 +40,14 @@ impl ReflectionCalibration {
     }
 }
 
-fn run(scene: &Scene, monitor: &str) -> Result<(Vec<f64>, Vec<f64>, usize, f64), String> {
+/// The compiler a calibration is handed (`demwave::compile_unmeasured`:
+/// the scene's callbacks as script stages), its speeds already measured.
+pub type Compiler = dyn Fn(&Scene) -> Result<crate::plan::compile::Compiled, Diag>;
+
+fn run(scene: &Scene, monitor: &str, compile: &Compiler) -> Result<(Vec<f64>, Vec<f64>, usize, f64), String> {
     let start = std::time::Instant::now();
     // The scenes here are resolved once, in `calibrate`: compiled as they are.
-    let mut compiled = crate::compile_unmeasured(scene).map_err(|d| placed(scene, d))?;
+    let mut compiled = compile(scene).map_err(|d| placed(scene, d))?;
     let o = crate::plan::run::run_compiled(scene, &mut compiled, &RunOptions { out: None, quiet: true, ..Default::default() }).map_err(
         |e| match e {
             RunError::Input(d) => placed(scene, d),
@@ -104,7 +108,14 @@ pub fn not_viscous(scene: &Scene, b: &crate::scene::Boundary) -> String {
 
 /// Calibrates beta_p of the boundary on `side` on the reflection seen at
 /// `monitor`, in at most `runs` runs of the bounded model.
-pub fn calibrate(scene: &Scene, side: Side, monitor: &str, beta0: f64, runs: usize) -> Result<ReflectionCalibration, String> {
+pub fn calibrate(
+    scene: &Scene,
+    side: Side,
+    monitor: &str,
+    beta0: f64,
+    runs: usize,
+    compile: &Compiler,
+) -> Result<ReflectionCalibration, String> {
     let k = scene
         .boundaries
         .iter()
@@ -119,7 +130,7 @@ pub fn calibrate(scene: &Scene, side: Side, monitor: &str, beta0: f64, runs: usi
     // The measured speeds once, for every run (the reference's too).
     let (resolved, _) = super::resolve(scene).map_err(|d| placed(scene, d))?;
     let reference = reference_scene(&resolved, side).map_err(|d| placed(scene, d))?;
-    let (t_ref, v_ref, reference_disks, reference_seconds) = run(&reference, monitor)?;
+    let (t_ref, v_ref, reference_disks, reference_seconds) = run(&reference, monitor, compile)?;
     let dt = t_ref.get(1).copied().unwrap_or(0.0) - t_ref.first().copied().unwrap_or(0.0);
     let peak = v_ref.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     if peak.is_nan() || peak <= 0.0 {
@@ -132,7 +143,7 @@ pub fn calibrate(scene: &Scene, side: Side, monitor: &str, beta0: f64, runs: usi
         let mut s = resolved.clone();
         s.boundaries[k].beta_p = beta;
         s.run.dt = TimeStep::Fixed { dt, force: false };
-        let (t, v, n, seconds) = run(&s, monitor)?;
+        let (t, v, n, seconds) = run(&s, monitor, compile)?;
         disks = n;
         let m = t.len().min(t_ref.len());
         let reflected: f64 = (0..m).map(|i| (v[i] - v_ref[i]).powi(2)).sum();

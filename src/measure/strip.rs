@@ -1,6 +1,6 @@
 //! The strip a pack's wave speed is measured on, and the measurement.
 
-use crate::lang::diag::Span;
+use crate::diag::Span;
 use crate::plan::callbacks::{CallbackBuilder, CallbackStages};
 use crate::plan::run::RunOptions;
 use crate::scene::*;
@@ -23,7 +23,7 @@ pub struct Measured {
 struct NoCallbacks;
 
 impl CallbackBuilder for NoCallbacks {
-    fn build(&self, _: &Scene, _: &[Vec<u32>]) -> Result<CallbackStages, crate::lang::diag::Diag> {
+    fn build(&self, _: &Scene, _: &[Vec<u32>]) -> Result<CallbackStages, crate::diag::Diag> {
         Ok(CallbackStages::default())
     }
 }

@@ -2,6 +2,7 @@
 
 pub mod contacts;
 pub mod disks;
+pub mod field;
 pub mod period;
 pub mod state;
 pub mod step_error;
@@ -10,6 +11,7 @@ mod world_state;
 
 pub use contacts::{Bonds, Contacts};
 pub use disks::Disks;
+pub use field::DiskField;
 pub use period::Period;
 pub use step_error::StepError;
 pub use world::World;

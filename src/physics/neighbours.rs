@@ -275,7 +275,7 @@ struct Found {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::assembly::rng::SplitMix64;
+    use crate::rng::SplitMix64;
 
     /// Parameters that name their pair, to check they land with it.
     struct Named;

@@ -3,7 +3,7 @@
 //! (`script::callback_stages`), so the plan never names the script engine.
 
 use super::Stage;
-use crate::lang::diag::Diag;
+use crate::diag::Diag;
 use crate::scene::Scene;
 
 /// A scene's callback stages, by where they run.

@@ -93,7 +93,7 @@ pub fn write(dir: &Path, scene: &Scene, c: &Compiled, recorder: &mut Recorder, b
     w.value(begun.static_steps);
     w.value(begun.static_ratio);
     w.value(begun.wall_every);
-    w.value(c.plan.stages.iter().any(|s| s.name() == crate::boundary::static_switch::NAME));
+    w.value(c.plan.stages.iter().any(|s| super::is::<crate::boundary::static_switch::StaticReactions>(s.as_ref())));
     c.world.save_state(&mut w);
     c.plan.save_state(&mut w);
     recorder.save_state(&mut w)?;

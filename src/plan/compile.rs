@@ -10,8 +10,8 @@ use crate::assembly::{self, PackReport};
 use crate::boundary::dashpots::{merge_shared_disks, ViscousDashpots};
 use crate::boundary::sides::add_sides;
 use crate::boundary::stages::{BoundaryStages, SubModel};
+use crate::diag::{num, Diag};
 use crate::io::record::{MonitorPlan, Outcrop, Target};
-use crate::lang::diag::{num, Diag};
 use crate::model::World;
 use crate::physics::neighbours::NeighbourGrid;
 use crate::scene::*;
@@ -91,7 +91,7 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
     let r_min = world.disks.r.iter().cloned().fold(f64::INFINITY, f64::min);
     let skin = scene.run.skin.unwrap_or(0.4 * r_min);
 
-    let group_disks = |g: usize, span: crate::lang::diag::Span| -> Result<Vec<u32>, Diag> {
+    let group_disks = |g: usize, span: crate::diag::Span| -> Result<Vec<u32>, Diag> {
         if groups[g].is_empty() {
             return Err(Diag::at(span, format!("group `{}` holds no disk", scene.groups[g].name)));
         }
@@ -212,14 +212,17 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
     let dashpots = dashpots.into_iter().map(|vb| Box::new(ViscousDashpots(vb)) as Box<dyn super::Stage>);
     let between: Vec<Box<dyn super::Stage>> = script_dashpots.into_iter().chain(dashpots).chain(velocities).chain(after_velocity).collect();
     let replaced: Option<Vec<u32>> =
-        between.iter().map(|s| s.replaces_velocities().map(|d| d.to_vec())).collect::<Option<Vec<_>>>().map(|v| v.concat());
+        between.iter().map(|s| s.fusion().replaced_velocities().map(|d| d.to_vec())).collect::<Option<Vec<_>>>().map(|v| v.concat());
     // Nothing adds forces after the gather but stages that add to their
-    // own disks only (`adds_forces_to`: point loads, boundary springs,
+    // own disks only (`Fusion::AddsForcesTo`: point loads, boundary springs,
     // incident waves, the free-field column), and no static reactions will
     // be put there: the gather and the update go in one pass, and those
     // disks' update is redone after it.
-    let loaded: Option<Vec<u32>> =
-        plan.stages[reaction_slot..].iter().map(|s| s.adds_forces_to().map(|d| d.to_vec())).collect::<Option<Vec<_>>>().map(|v| v.concat());
+    let loaded: Option<Vec<u32>> = plan.stages[reaction_slot..]
+        .iter()
+        .map(|s| s.fusion().loaded_disks().map(|d| d.to_vec()))
+        .collect::<Option<Vec<_>>>()
+        .map(|v| v.concat());
     let fuse_gather = gather_last && loaded.is_some() && scene.static_stage.is_none() && replaced.is_some();
     let integrate = |plan: &mut Plan, keep: Option<KeptPositions>| {
         if fuse_gather {
@@ -433,7 +436,7 @@ fn step_count(scene: &Scene, dt: f64, dt_limit: f64) -> Result<u64, Diag> {
             scene.run.span,
             format!(
                 "duration = {} s at dt = {dt:.4e} s is {steps:.3e} steps, over the limit of {MAX_STEPS:e}",
-                crate::lang::diag::num(scene.run.duration)
+                crate::diag::num(scene.run.duration)
             ),
         )
         .with_help("a shorter duration, or a coarser model (a larger time step)"));

@@ -1,6 +1,6 @@
 //! Waveform inputs on groups: prescribed velocity and applied force.
 
-use super::{Context, Stage, StepError};
+use super::{Context, Fusion, Stage, StepError};
 use crate::model::World;
 use crate::scene::Wave;
 
@@ -19,8 +19,8 @@ impl Stage for PrescribedVelocity {
     fn detail(&self) -> String {
         format!("prescribed velocity on {} disks: {}", self.disks.len(), axes(&self.waves))
     }
-    fn replaces_velocities(&self) -> Option<&[u32]> {
-        Some(&self.disks)
+    fn fusion(&self) -> Fusion<'_> {
+        Fusion::ReplacesVelocities(&self.disks)
     }
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
         let t = w.t + 0.5 * w.dt;
@@ -57,8 +57,8 @@ impl Stage for AppliedForce {
         let how = if self.split { "total split over" } else { "on each of" };
         format!("force {how} {} disks: {}", self.disks.len(), axes(&self.waves))
     }
-    fn adds_forces_to(&self) -> Option<&[u32]> {
-        Some(&self.disks)
+    fn fusion(&self) -> Fusion<'_> {
+        Fusion::AddsForcesTo(&self.disks)
     }
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
         let share = if self.split { 1.0 / self.disks.len() as f64 } else { 1.0 };

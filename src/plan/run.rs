@@ -8,11 +8,11 @@ use std::time::Instant;
 use super::callbacks::CallbackBuilder;
 use super::compile::{compile, Compiled};
 use super::{checkpoint, Context, StepError};
+use crate::diag::Diag;
 use crate::io::h5::{Attr, ParamAttr};
 use crate::io::interrupt;
 use crate::io::record::Recorder;
 use crate::io::{commit, summary};
-use crate::lang::diag::Diag;
 use crate::model::World;
 use crate::scene::Scene;
 

@@ -38,7 +38,7 @@ pub fn settle(w: &mut World, st: &mut StaticSetup, dynamic: &mut Plan, reaction_
     }
     drop(warm);
     // One more force evaluation (without moving) for the reactions.
-    let n_force = st.plan.stages.iter().position(|s| s.name() == "local damping").unwrap_or(st.plan.stages.len());
+    let n_force = st.plan.stages.iter().position(|s| super::is::<super::engines::LocalDamping>(s.as_ref())).unwrap_or(st.plan.stages.len());
     for s in st.plan.stages.iter_mut().take(n_force) {
         s.apply(w, &mut ctx)?;
     }

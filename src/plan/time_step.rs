@@ -2,7 +2,7 @@
 //! model (`dt = auto`), the per-disk bound used before it (`dt = bound`),
 //! or a fixed step checked against the critical one.
 
-use crate::lang::diag::Diag;
+use crate::diag::Diag;
 use crate::model::World;
 use crate::physics::contact_law::linear_params;
 use crate::physics::critical_step::{critical_step, CriticalStep, Model, Vector};

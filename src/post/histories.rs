@@ -90,7 +90,7 @@ impl Histories {
         match self.names.iter().position(|n| n == name) {
             Some(k) => Ok(&self.cols[k]),
             None => {
-                let hint = crate::lang::diag::closest(name, self.names.iter().map(String::as_str))
+                let hint = crate::diag::closest(name, self.names.iter().map(String::as_str))
                     .map(|c| format!("; did you mean `{c}`?"))
                     .unwrap_or_default();
                 Err(format!("no history `{name}` (the run records {}){hint}", self.names.join(", ")))

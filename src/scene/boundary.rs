@@ -3,7 +3,7 @@
 //! module in `boundary`, which reads them and adds the kind's stages).
 
 use super::{Pack, Side};
-use crate::lang::diag::{Diag, Span};
+use crate::diag::{Diag, Span};
 use std::any::Any;
 
 /// A boundary kind's own checked fields, and what the rest of the program

@@ -1,7 +1,8 @@
 //! The checked scene: every name resolved, every number in SI and in range.
 //! Spans are kept so that errors found while building still point at the file.
 
-use crate::lang::diag::Span;
+use crate::diag::Span;
+use crate::model::DiskField;
 
 mod boundary;
 mod motion;
@@ -359,27 +360,45 @@ pub enum Quantity {
 }
 
 impl Quantity {
-    pub const NAMES: &'static [&'static str] = &["vx", "vy", "ux", "uy", "fx", "fy", "spin", "kinetic", "strain", "energy", "ax", "ay"];
-    pub fn parse(s: &str) -> Option<Quantity> {
+    pub const ALL: [Quantity; 12] = {
         use Quantity::*;
-        Some(match s {
-            "vx" => Vx,
-            "vy" => Vy,
-            "ux" => Ux,
-            "uy" => Uy,
-            "fx" => Fx,
-            "fy" => Fy,
-            "spin" => Spin,
-            "kinetic" => Kinetic,
-            "strain" => Strain,
-            "energy" => Energy,
-            "ax" => Ax,
-            "ay" => Ay,
+        [Vx, Vy, Ux, Uy, Fx, Fy, Spin, Kinetic, Strain, Energy, Ax, Ay]
+    };
+    /// The words, in the order of [`Quantity::ALL`].
+    pub const NAMES: &'static [&'static str] = &{
+        let mut names = [""; 12];
+        let mut k = 0;
+        while k < 12 {
+            names[k] = Self::ALL[k].name();
+            k += 1;
+        }
+        names
+    };
+    pub fn parse(s: &str) -> Option<Quantity> {
+        Self::ALL.into_iter().find(|q| q.name() == s)
+    }
+    /// The disk field a per-disk quantity is (its word is the field's).
+    pub const fn disk_field(self) -> Option<DiskField> {
+        Some(match self {
+            Quantity::Vx => DiskField::Vx,
+            Quantity::Vy => DiskField::Vy,
+            Quantity::Ux => DiskField::Ux,
+            Quantity::Uy => DiskField::Uy,
+            Quantity::Fx => DiskField::Fx,
+            Quantity::Fy => DiskField::Fy,
+            Quantity::Spin => DiskField::Spin,
             _ => return None,
         })
     }
-    pub fn name(self) -> &'static str {
-        Self::NAMES[self as usize]
+    pub const fn name(self) -> &'static str {
+        match (self.disk_field(), self) {
+            (Some(f), _) => f.name(),
+            (None, Quantity::Kinetic) => "kinetic",
+            (None, Quantity::Strain) => "strain",
+            (None, Quantity::Energy) => "energy",
+            (None, Quantity::Ax) => "ax",
+            (None, _) => "ay",
+        }
     }
     pub fn is_energy(self) -> bool {
         matches!(self, Quantity::Kinetic | Quantity::Strain | Quantity::Energy)
@@ -482,6 +501,10 @@ pub enum CallbackAt {
     /// Once after the last step.
     End,
 }
+
+/// A callback's wall-clock guard on script time per call, seconds, by
+/// default (and a script's, `demwave script --timeout`).
+pub const DEFAULT_TIMEOUT_SECONDS: f64 = 5.0;
 
 #[derive(Clone, Debug)]
 pub struct Callback {

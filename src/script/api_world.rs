@@ -4,9 +4,9 @@
 
 use rhai::{Array, Dynamic, Engine, EvalAltResult, Map};
 
+use crate::diag::closest;
 use crate::io::record::Recorder;
-use crate::lang::diag::closest;
-use crate::model::World;
+use crate::model::{DiskField, World};
 use crate::scene::{ParamValue, Wave};
 
 pub type Fallible<T> = Result<T, Box<EvalAltResult>>;
@@ -62,54 +62,8 @@ pub fn per_disk(d: &Dynamic, n: usize, what: &str) -> Fallible<Vec<f64>> {
     }
 }
 
-#[derive(Clone, Copy)]
-enum Field {
-    X,
-    Y,
-    R,
-    Vx,
-    Vy,
-    Ux,
-    Uy,
-    Fx,
-    Fy,
-    Spin,
-    Mass,
-}
-
-fn field(w: &World, f: Field, k: usize) -> f64 {
-    let d = &w.disks;
-    match f {
-        Field::X => d.x[k],
-        Field::Y => d.y[k],
-        Field::R => d.r[k],
-        Field::Vx => d.vx[k],
-        Field::Vy => d.vy[k],
-        Field::Ux => d.x[k] - d.x0[k],
-        Field::Uy => d.y[k] - d.y0[k],
-        Field::Fx => d.fx[k],
-        Field::Fy => d.fy[k],
-        Field::Spin => d.spin[k],
-        Field::Mass => d.mass[k],
-    }
-}
-
-const FIELDS: &[(&str, Field)] = &[
-    ("x", Field::X),
-    ("y", Field::Y),
-    ("r", Field::R),
-    ("vx", Field::Vx),
-    ("vy", Field::Vy),
-    ("ux", Field::Ux),
-    ("uy", Field::Uy),
-    ("fx", Field::Fx),
-    ("fy", Field::Fy),
-    ("spin", Field::Spin),
-    ("mass", Field::Mass),
-];
-
-/// Every name this API registers, for "did you mean" on unknown calls.
-pub const API_NAMES: &[&str] = &[
+/// The world API's names besides each field's (`x`, `mean_x`, `sum_x`, `peak_abs_x`, ...).
+const WORLD_NAMES: &[&str] = &[
     "t",
     "step",
     "dt",
@@ -117,29 +71,6 @@ pub const API_NAMES: &[&str] = &[
     "count",
     "groups",
     "indices",
-    "x",
-    "y",
-    "r",
-    "vx",
-    "vy",
-    "ux",
-    "uy",
-    "fx",
-    "fy",
-    "spin",
-    "mass",
-    "mean_vx",
-    "mean_vy",
-    "mean_ux",
-    "mean_uy",
-    "mean_fx",
-    "mean_fy",
-    "peak_abs_vx",
-    "peak_abs_vy",
-    "peak_abs_ux",
-    "peak_abs_uy",
-    "sum_fx",
-    "sum_fy",
     "add_force_x",
     "add_force_y",
     "set_vx",
@@ -156,6 +87,10 @@ pub const API_NAMES: &[&str] = &[
     "put",
     "get",
     "log",
+];
+
+/// The session's names (`demwave script`, the REPL).
+const SESSION_NAMES: &[&str] = &[
     "scene",
     "run",
     "peak",
@@ -181,6 +116,19 @@ pub const API_NAMES: &[&str] = &[
     "save_csv",
 ];
 
+/// Every name this API registers, for "did you mean" on unknown calls: the
+/// world's (each disk field's four from [`DiskField::ALL`]), then the
+/// session's, from `scene` on.
+pub static API_NAMES: std::sync::LazyLock<Vec<String>> = std::sync::LazyLock::new(|| {
+    let fields = DiskField::ALL.iter().map(|f| f.name());
+    let per_field = fields
+        .clone()
+        .map(str::to_string)
+        .chain(["mean", "sum", "peak_abs"].iter().flat_map(|p| fields.clone().map(move |f| format!("{p}_{f}"))));
+    let (head, tail) = WORLD_NAMES.split_at(7);
+    head.iter().map(|n| n.to_string()).chain(per_field).chain(tail.iter().chain(SESSION_NAMES).map(|n| n.to_string())).collect()
+});
+
 pub fn register_world_api<T: WorldAccess>(engine: &mut Engine) {
     engine.register_get("t", |s: &mut T| s.with(|v| Ok(v.world.t)));
     engine.register_get("dt", |s: &mut T| s.with(|v| Ok(v.world.dt)));
@@ -192,29 +140,30 @@ pub fn register_world_api<T: WorldAccess>(engine: &mut Engine) {
     engine.register_fn("indices", |s: &mut T, g: &str| {
         s.with(|v| Ok(members(v, g)?.iter().map(|&k| Dynamic::from_int(k as i64)).collect::<Array>()))
     });
-    for &(name, f) in FIELDS {
+    for f in DiskField::ALL {
+        let name = f.name();
         engine.register_fn(name, move |s: &mut T, g: &str| {
             s.with(|v| {
                 let m = members(v, g)?;
-                Ok(to_array(m.iter().map(|&k| field(v.world, f, k as usize))))
+                Ok(to_array(m.iter().map(|&k| v.world.disks.field(f, k as usize))))
             })
         });
         engine.register_fn(format!("mean_{name}"), move |s: &mut T, g: &str| {
             s.with(|v| {
                 let m = members(v, g)?;
-                Ok(m.iter().map(|&k| field(v.world, f, k as usize)).sum::<f64>() / m.len().max(1) as f64)
+                Ok(m.iter().map(|&k| v.world.disks.field(f, k as usize)).sum::<f64>() / m.len().max(1) as f64)
             })
         });
         engine.register_fn(format!("sum_{name}"), move |s: &mut T, g: &str| {
             s.with(|v| {
                 let m = members(v, g)?;
-                Ok(m.iter().map(|&k| field(v.world, f, k as usize)).sum::<f64>())
+                Ok(m.iter().map(|&k| v.world.disks.field(f, k as usize)).sum::<f64>())
             })
         });
         engine.register_fn(format!("peak_abs_{name}"), move |s: &mut T, g: &str| {
             s.with(|v| {
                 let m = members(v, g)?;
-                Ok(m.iter().map(|&k| field(v.world, f, k as usize).abs()).fold(0.0, f64::max))
+                Ok(m.iter().map(|&k| v.world.disks.field(f, k as usize).abs()).fold(0.0, f64::max))
             })
         });
     }
@@ -226,8 +175,9 @@ pub fn register_world_api<T: WorldAccess>(engine: &mut Engine) {
         s.with(|v| {
             let k = disk_index(v.world, i)?;
             let mut m = Map::new();
-            for &(name, f) in FIELDS {
-                m.insert(name.into(), Dynamic::from_float(field(v.world, f, k)));
+            for f in DiskField::ALL {
+                let name = f.name();
+                m.insert(name.into(), Dynamic::from_float(v.world.disks.field(f, k)));
             }
             Ok(m)
         })

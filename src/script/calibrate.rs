@@ -121,7 +121,7 @@ pub fn calibrate(req: &Request) -> Result<Calibration, String> {
     monitor_on_side(&scene, req.side, &req.monitor)?;
     let names: Vec<String> = scene.monitors.iter().flat_map(|m| m.record.iter().map(move |q| format!("{}.{}", m.name, q.name()))).collect();
     if !names.contains(&req.monitor) {
-        let hint = crate::lang::diag::closest(&req.monitor, names.iter().map(|s| s.as_str()))
+        let hint = crate::diag::closest(&req.monitor, names.iter().map(|s| s.as_str()))
             .map(|c| format!("; did you mean `{c}`?"))
             .unwrap_or_default();
         return Err(format!("{}: no monitor quantity `{}`{hint}", scene.path, req.monitor));

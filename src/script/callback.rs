@@ -139,7 +139,7 @@ impl ScriptCallback {
         let has = script.ast.iter_functions().any(|f| f.name == spec.function && f.params.len() == 1);
         if !has {
             let names: Vec<String> = script.ast.iter_functions().map(|f| f.name.to_string()).collect();
-            let hint = crate::lang::diag::closest(&spec.function, names.iter().map(|s| s.as_str()))
+            let hint = crate::diag::closest(&spec.function, names.iter().map(|s| s.as_str()))
                 .map(|c| format!("; did you mean `{c}`?"))
                 .unwrap_or_default();
             return Err(format!("script {} has no function `{}(sim)`{hint}", script.path, spec.function));

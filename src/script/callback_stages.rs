@@ -7,7 +7,7 @@ use std::path::Path;
 use std::rc::Rc;
 
 use super::callback::{load_script, LoadedScript, ScriptCallback, ScriptDashpots, Sim, SimState};
-use crate::lang::diag::Diag;
+use crate::diag::Diag;
 use crate::model::World;
 use crate::plan::callbacks::{CallbackBuilder, CallbackStages};
 use crate::plan::Stage;

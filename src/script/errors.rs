@@ -4,7 +4,7 @@
 use rhai::{EvalAltResult, ParseError, Position};
 
 use super::api_world::API_NAMES;
-use crate::lang::diag::closest;
+use crate::diag::closest;
 
 fn at(file: &str, pos: Position) -> String {
     match (pos.line(), pos.position()) {
@@ -37,11 +37,11 @@ pub fn render_eval_error(file: &str, e: &EvalAltResult) -> String {
         EvalAltResult::ErrorFunctionNotFound(sig, pos) => {
             let name = sig.split([' ', '(']).next().unwrap_or(sig);
             let name = name.rsplit('.').next().unwrap_or(name);
-            let hint = if API_NAMES.contains(&name) && sig.contains("i64") {
+            let hint = if API_NAMES.iter().any(|n| n == name) && sig.contains("i64") {
                 // A known function called with a whole number where it takes a float.
                 "; a whole number where a float is expected? write `1.0`, not `1`".to_string()
             } else {
-                closest(name, API_NAMES.iter().copied())
+                closest(name, API_NAMES.iter().map(String::as_str))
                     .filter(|c| *c != name)
                     .map(|c| format!("; did you mean `{c}`?"))
                     .unwrap_or_default()

@@ -18,8 +18,9 @@ mod saved_values;
 pub mod session;
 
 /// Wall-clock guard on script time per call (callbacks) or per script,
-/// excluding time spent in native calls such as `run`.
-pub const DEFAULT_TIMEOUT_SECONDS: f64 = 5.0;
+/// excluding time spent in native calls such as `run` (a callback block's
+/// `timeout` by default).
+pub use crate::scene::DEFAULT_TIMEOUT_SECONDS;
 /// Rhai operation limit per call.
 pub const DEFAULT_MAX_OPERATIONS: u64 = 500_000_000;
 /// Rhai call-depth limit.

@@ -125,7 +125,7 @@ struct Completer {
 const SESSION_METHODS: &[&str] = &["advance", "run_to", "set", "reset", "params", "plan", "save"];
 
 fn session_methods() -> impl Iterator<Item = &'static str> {
-    let world = super::api_world::API_NAMES.iter().take_while(|n| **n != "scene").copied();
+    let world = super::api_world::API_NAMES.iter().take_while(|n| *n != "scene").map(String::as_str);
     world.chain(SESSION_METHODS.iter().copied())
 }
 

@@ -10,8 +10,8 @@ use std::time::{Duration, Instant};
 
 use rhai::{Engine, EvalAltResult, Module, Position, Scope, Shared};
 
+use crate::diag::line_col;
 use crate::io::files::{self, real_path, ReadAccess};
-use crate::lang::diag::line_col;
 
 pub const STDLIB: &[(&str, &str)] =
     &[("ratio_iteration", include_str!("../../stdlib/ratio_iteration.rhai")), ("post", include_str!("../../stdlib/post.rhai"))];

@@ -88,8 +88,8 @@ fn steps_to(t: f64, now: f64, dt: f64) -> Fallible<u64> {
     if !t.is_finite() || n.is_nan() || n > MAX_STEPS {
         return Err(format!(
             "run_to({}): from t = {} s at dt = {dt:e} s that is over the limit of {MAX_STEPS:e} steps",
-            crate::lang::diag::num(t),
-            crate::lang::diag::num(now)
+            crate::diag::num(t),
+            crate::diag::num(now)
         )
         .into());
     }

@@ -364,7 +364,7 @@ fn calibrate_on_reflection(m: &Model, n_lambda: f64) -> Result<f64, String> {
     let len = (4.0 * wavelength).max(40.0);
     let text = scene_text(&Model { boundary: Bound::Viscous, ..m.clone() }, len, 3.0 * len / CP, [0.25 * len, 0.75 * len]);
     let scene = lang::check("study.dem", &text, &[], crate::boundary::READERS).map_err(|d| d.render("study.dem", &text))?;
-    Ok(crate::measure::reflection::calibrate(&scene, crate::scene::Side::Right, "B.vx", 1.0, 4)?.best().beta)
+    Ok(crate::measure::reflection::calibrate(&scene, crate::scene::Side::Right, "B.vx", 1.0, 4, &crate::compile_unmeasured)?.best().beta)
 }
 
 /// One point of the sweep: `case` "bar" or "plane", `n` disks per

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use super::bad_input::BASE;
 use super::docs::{fenced_blocks, Block};
 use super::root;
-use demwave::assembly::rng::{SplitMix64, SEED_MIX as SPLITMIX_SEED_MIX};
+use demwave::rng::{SplitMix64, SEED_MIX as SPLITMIX_SEED_MIX};
 
 pub const SCENE: &str = "scene.dem";
 

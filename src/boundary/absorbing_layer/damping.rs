@@ -2,10 +2,10 @@
 
 use super::SERIAL_SPAN;
 use crate::boundary::column_coupling::SharedFreeField;
-use crate::lang::diag::num;
+use crate::diag::num;
 use crate::model::state::{StateReader, StateResult, StateWriter};
 use crate::model::World;
-use crate::plan::{Context, Stage, StepError};
+use crate::stage::{Context, Stage, StepError};
 use super::AbsorbingLayer;
 use crate::scene::Side;
 

@@ -59,7 +59,7 @@ use super::dashpots::ViscousBoundary;
 use super::kind::BoundaryKind;
 use super::stages::BoundaryStages;
 use super::springs::{BoundarySpring, BoundarySprings};
-use crate::lang::diag::{num, Diag};
+use crate::diag::{num, Diag};
 use crate::model::contacts::BondValues;
 use crate::model::World;
 use crate::scene::{Boundary, Scene};

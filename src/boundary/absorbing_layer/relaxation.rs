@@ -13,12 +13,12 @@
 
 use super::SERIAL_SPAN;
 use crate::boundary::column_coupling::{SharedFreeField, NO_BOND};
-use crate::lang::diag::num;
+use crate::diag::num;
 use crate::model::contacts::BondValues;
 use crate::model::period::separation;
 use crate::model::state::{StateReader, StateResult, StateWriter};
 use crate::model::World;
-use crate::plan::{Context, Stage, StepError};
+use crate::stage::{Context, Stage, StepError};
 use crate::scene::Side;
 
 /// After the positions: the layer's displacements and bond forces decay.

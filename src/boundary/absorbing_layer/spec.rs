@@ -3,7 +3,7 @@
 //! layer's width, so the box the scene gives stays the region of interest.
 
 use crate::boundary::springs::{read_springs, BoundarySpring};
-use crate::lang::diag::{num, Diag, Span};
+use crate::diag::{num, Diag, Span};
 use crate::lang::fields::{keyword, Fields};
 use crate::lang::kinds::{KindReader, SideFacts};
 use crate::lang::units::Dim;

@@ -2,8 +2,8 @@
 //! monitor, callback, run) into their scene structures.
 
 use super::Checker;
+use crate::diag::{num, Diag, Span};
 use crate::lang::ast::Block;
-use crate::lang::diag::{num, Diag, Span};
 use crate::lang::fields::{keyword, number, numbers, reference, Fields};
 use crate::lang::kinds::SideFacts;
 use crate::lang::units::Dim;
@@ -602,7 +602,7 @@ impl Checker {
         if every.fract() != 0.0 {
             return Err(Diag::at(b.span, "`every` is a whole number of steps"));
         }
-        let timeout = f.positive("timeout", Dim::TIME, Some(crate::script::DEFAULT_TIMEOUT_SECONDS), false)?;
+        let timeout = f.positive("timeout", Dim::TIME, Some(DEFAULT_TIMEOUT_SECONDS), false)?;
         f.finish(&["script", "function", "at", "every", "timeout"])?;
         Ok(Callback { name, script, function, at, every: every as u64, timeout, span: b.span })
     }

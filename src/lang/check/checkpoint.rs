@@ -3,8 +3,8 @@
 //! `demwave resume` (`run --checkpoint-every` does it by wall time).
 
 use super::Checker;
+use crate::diag::Diag;
 use crate::lang::ast::Block;
-use crate::lang::diag::Diag;
 use crate::lang::fields::{number, Fields};
 use crate::lang::units::Dim;
 

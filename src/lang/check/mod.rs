@@ -4,13 +4,13 @@ use std::collections::HashMap;
 use std::path::Path;
 
 use super::ast::{Block, Statement};
-use super::diag::{Diag, Span, OVERRIDE_SPAN};
 use super::fields::{numbers, reference, Fields};
 use super::kinds::Kinds;
 use super::limits::MAX_SCENE_BYTES;
 use super::parser::{parse_expression, parse_scene};
 use super::units::Dim;
 use super::value::{eval, DimState, Env, Value, ValueKind};
+use crate::diag::{Diag, Span, OVERRIDE_SPAN};
 use crate::io::files::{self, ReadAccess};
 use crate::scene::*;
 
@@ -442,7 +442,7 @@ impl Checker {
         };
         match (&static_stage, no_static, gravity) {
             (Some(st), Some(none), _) => {
-                let (line, col) = super::diag::line_col(text, none.start);
+                let (line, col) = crate::diag::line_col(text, none.start);
                 return Err(Diag::at(st.span, format!("a static block, but `static = none` at {line}:{col}: give one of them")));
             }
             (None, None, Some(g)) if g != [0.0, 0.0] => {

@@ -3,8 +3,8 @@
 //! to each other where they touch (`bonded_to`).
 
 use super::Checker;
+use crate::diag::{Diag, Span};
 use crate::lang::ast::Block;
-use crate::lang::diag::{Diag, Span};
 use crate::lang::fields::{numbers, reference, tuple, Fields};
 use crate::lang::units::Dim;
 use crate::scene::*;

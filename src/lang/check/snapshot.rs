@@ -3,8 +3,8 @@
 //! the run's folder) and under `/snapshots` in `result.h5`.
 
 use super::Checker;
+use crate::diag::Diag;
 use crate::lang::ast::Block;
-use crate::lang::diag::Diag;
 use crate::lang::fields::{keyword, number, Fields};
 use crate::lang::units::Dim;
 use crate::lang::value::ValueKind;

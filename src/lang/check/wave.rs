@@ -6,9 +6,9 @@
 use std::path::Path;
 
 use super::Checker;
+use crate::diag::{line_col, Diag, Span};
 use crate::io::files::{self, ReadAccess};
 use crate::lang::ast::Block;
-use crate::lang::diag::{line_col, Diag, Span};
 use crate::lang::fields::{keyword, number, Fields};
 use crate::lang::limits::MAX_TABLE_BYTES;
 use crate::lang::units::Dim;

@@ -10,6 +10,10 @@ impl SplitMix64 {
     pub fn new(seed: u64) -> Self {
         SplitMix64(seed ^ SEED_MIX)
     }
+    /// The generator whose state is `state` as it is (no mixing).
+    pub fn from_state(state: u64) -> Self {
+        SplitMix64(state)
+    }
     pub fn next_u64(&mut self) -> u64 {
         self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
         let mut z = self.0;
