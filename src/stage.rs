@@ -135,6 +135,11 @@ impl Plan {
         self.stages.push(s);
         self.timers.push(Duration::ZERO);
     }
+    /// Puts `s` at position `at` (the static stage's reactions, after the core).
+    pub fn insert(&mut self, at: usize, s: impl Stage + 'static) {
+        self.stages.insert(at, Box::new(s));
+        self.timers.insert(at, Duration::ZERO);
+    }
     pub fn step(&mut self, w: &mut World, ctx: &mut Context) -> Result<(), StepError> {
         for (s, t) in self.stages.iter_mut().zip(self.timers.iter_mut()) {
             let start = Instant::now();

@@ -3,14 +3,14 @@
 use super::callbacks::CallbackBuilder;
 use super::drives::{AppliedForce, PrescribedVelocity};
 use super::engines::*;
-use super::fused::*;
+use super::fusion::{self, Needs, Slots};
 use super::statics::StaticSetup;
-use super::Plan;
+use super::{Plan, Stage};
 use crate::assembly::{self, PackReport};
 use crate::boundary::dashpots::{merge_shared_disks, ViscousDashpots};
 use crate::boundary::sides::add_sides;
 use crate::boundary::stages::{BoundaryStages, SubModel};
-use crate::diag::{num, Diag};
+use crate::diag::{num, Diag, Span};
 use crate::io::record::{MonitorPlan, Outcrop, Target};
 use crate::model::World;
 use crate::physics::neighbours::NeighbourGrid;
@@ -67,56 +67,133 @@ fn material_pairs(scene: &Scene) -> MaterialPairs {
 }
 
 /// Neighbour search, contact forces, gather and gravity: the start of every
-/// plan. True when the gather is the last of them.
-fn core_engines(plan: &mut Plan, world: &World, scene: &Scene, grid: NeighbourGrid) -> bool {
-    plan.push(NeighbourUpdate { grid, first: world.bonds.len(), pairs: material_pairs(scene), period: world.period });
+/// plan.
+fn core_engines(world: &World, scene: &Scene, grid: NeighbourGrid) -> Vec<Box<dyn Stage>> {
+    let mut core: Vec<Box<dyn Stage>> =
+        vec![Box::new(NeighbourUpdate { grid, first: world.bonds.len(), pairs: material_pairs(scene), period: world.period })];
     if !world.bonds.is_empty() {
-        plan.push(BondedForces);
+        core.push(Box::new(BondedForces));
     }
-    plan.push(UnbondedForces { law: world.contacts.law });
-    plan.push(Gather);
+    core.push(Box::new(UnbondedForces { law: world.contacts.law }));
+    core.push(Box::new(Gather));
     if let Some(g) = scene.gravity {
-        plan.push(Gravity(g));
+        core.push(Box::new(Gravity(g)));
     }
-    scene.gravity.is_none()
+    core
 }
 
 /// Compiles `scene`; `callbacks` builds the stages of its callback blocks
 /// (the scripting layer's `script::callback_stages::ScriptCallbacks`; `demwave::compile`
-/// passes it).
+/// passes it). The passes: the model, the stages of each effect in their
+/// slots, the fusion pass that places them, the monitors, the time step,
+/// the watch and the outputs, the static stage.
 pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compiled, Diag> {
     let built = assembly::build(scene)?;
     let mut world = built.world;
     let groups = built.groups;
+    let (grid, static_grid) = first_grids(scene, &mut world);
+    let mut plan = Plan::new();
+    let core = core_engines(&world, scene, grid);
+    let reaction_slot = core.len();
+    apply_fixes(scene, &groups, &mut world, &mut plan.folded)?;
+    let (drive_forces, drive_velocities) = drive_stages(scene, &groups)?;
+    let sides = boundary_stages(scene, &groups, &mut world, callbacks)?;
+    let BoundaryStages { mut held, mut dashpots, forces, velocities, after_positions, stiffness, notes, dt_limit: column_dt_limit, .. } =
+        sides;
+    plan.folded.extend(notes);
+    for w in &scene.waves {
+        if let WaveShape::Motion(m) = &w.shape {
+            plan.folded.push(format!("wave {}: {}", w.name, m.note));
+        }
+    }
+    held.sort_unstable();
+    held.dedup();
+    // Callback stages (only when the scene declares callbacks: otherwise
+    // the plan has no script stage and pays nothing).
+    let callback_stages = callbacks.build(scene, &groups)?;
+    plan.at_start.extend(callback_stages.at_start);
+    plan.at_end.extend(callback_stages.at_end);
+    let mut force_slot: Vec<Box<dyn Stage>> = drive_forces.into_iter().chain(forces).chain(callback_stages.step).collect();
+    if scene.run.damping > 0.0 {
+        force_slot.push(Box::new(LocalDamping(scene.run.damping)));
+    }
+    merge_shared_disks(&mut dashpots);
+    let dashpots = dashpots.into_iter().map(|vb| Box::new(ViscousDashpots(vb)) as Box<dyn Stage>);
+    let between = callback_stages.dashpots.into_iter().chain(dashpots).chain(velocities).chain(drive_velocities).collect();
+    let slots = Slots { core, forces: force_slot, between, after_positions };
+    fusion::place(&mut plan, slots, &Needs { store_forces: records_forces(scene), static_stage: scene.static_stage.is_some() }, &world);
+
+    let monitors = monitor_plans(scene, &world, &groups)?;
+    // Time step (the estimate works in the disks' own velocity and force
+    // arrays, so it adds nothing to the compile's peak).
+    world.shrink_to_fit();
+    let step = super::time_step::choose(scene, &mut world, &stiffness, column_dt_limit)?;
+    let (dt, dt_limit) = (step.dt, step.limit);
+    let steps = step_count(scene, dt, dt_limit)?;
+    check_history_size(scene, &monitors, steps)?;
+    world.dt = dt;
+    let v_limit = velocity_limit(scene);
+    prescribed_speeds_below(scene, v_limit)?;
+    watch_and_outputs(&mut plan, scene, &world, &monitors, steps, v_limit)?;
+    let statics = scene.static_stage.as_ref().map(|spec| {
+        let mut st = Plan::new();
+        for stage in core_engines(&world, scene, static_grid.expect("made when there is a static stage")) {
+            st.push_boxed(stage);
+        }
+        st.push(LocalDamping(spec.damping));
+        st.push(VelocityUpdate);
+        st.push(Hold { disks: held.clone() });
+        st.push(PositionUpdate);
+        st.push(StabilityWatch { every: 64, last: spec.max_steps, v_limit });
+        StaticSetup { plan: st, held: held.clone(), spec: spec.clone() }
+    });
+    let snapshot = scene.snapshot.clone();
+    Ok(Compiled {
+        world,
+        plan,
+        reaction_slot,
+        statics,
+        monitors,
+        dt,
+        dt_limit,
+        step,
+        steps,
+        packs: built.packs,
+        groups,
+        v_limit,
+        snapshot,
+        region_disks: built.region_disks,
+    })
+}
+
+/// The neighbour grid's first build, in place: the time step needs the
+/// contact list, and the first plan to run takes this grid, so its first
+/// step finds it built (one grid and one list at the peak, not two). With
+/// a static stage the static plan takes it, and the dynamic plan's grid
+/// starts empty: the static stage moves the disks before it runs.
+fn first_grids(scene: &Scene, world: &mut World) -> (NeighbourGrid, Option<NeighbourGrid>) {
     let r_min = world.disks.r.iter().cloned().fold(f64::INFINITY, f64::min);
     let skin = scene.run.skin.unwrap_or(0.4 * r_min);
-
-    let group_disks = |g: usize, span: crate::diag::Span| -> Result<Vec<u32>, Diag> {
-        if groups[g].is_empty() {
-            return Err(Diag::at(span, format!("group `{}` holds no disk", scene.groups[g].name)));
-        }
-        Ok(groups[g].clone())
-    };
-    let side_group = |s: Side| scene.group_index(s.name()).unwrap();
-
-    let mut plan = Plan::new();
-    let mut tmp_plan = Plan::new();
-    // The grid's first build, in place: the time step needs the contact
-    // list, and the first plan to run takes this grid, so its first step
-    // finds it built (one grid and one list at the peak, not two). With a
-    // static stage, the dynamic plan's grid starts empty: the static stage
-    // moves the disks before it runs.
     let mut grid = NeighbourGrid::new(skin, world.disks.len(), &world.contacts);
     grid.rebuild(&world.disks, world.period.as_ref(), &mut world.contacts, world.bonds.len(), &material_pairs(scene));
-    let (grid, mut static_grid) = match scene.static_stage {
+    match scene.static_stage {
         None => (grid, None),
         Some(_) => (NeighbourGrid::new(skin, world.disks.len(), &world.contacts), Some(grid)),
-    };
-    let gather_last = core_engines(&mut plan, &world, scene, grid);
-    let reaction_slot = plan.stages.len();
+    }
+}
 
+/// A group's disks; refused where it holds none.
+fn group_disks(scene: &Scene, groups: &[Vec<u32>], g: usize, span: Span) -> Result<Vec<u32>, Diag> {
+    if groups[g].is_empty() {
+        return Err(Diag::at(span, format!("group `{}` holds no disk", scene.groups[g].name)));
+    }
+    Ok(groups[g].clone())
+}
+
+/// Fixes fold into zero inverse masses (no per-step cost), said in the plan.
+fn apply_fixes(scene: &Scene, groups: &[Vec<u32>], world: &mut World, folded: &mut Vec<String>) -> Result<(), Diag> {
     for fix in &scene.fixes {
-        let disks = group_disks(fix.group, fix.span)?;
+        let disks = group_disks(scene, groups, fix.group, fix.span)?;
         for &k in &disks {
             let k = k as usize;
             for dof in &fix.dofs {
@@ -136,30 +213,40 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
                 Dof::Rotation => "rotation",
             })
             .collect();
-        plan.folded.push(format!(
+        folded.push(format!(
             "fix {} {} on {} disks (zero inverse mass: no per-step cost)",
             scene.groups[fix.group].name,
             names.join(" "),
             disks.len()
         ));
     }
+    Ok(())
+}
 
-    let mut after_velocity: Vec<Box<dyn super::Stage>> = Vec::new();
+type Stages = Vec<Box<dyn Stage>>;
+
+/// The drives' stages: applied forces (before the velocity update) and
+/// prescribed velocities (after it).
+fn drive_stages(scene: &Scene, groups: &[Vec<u32>]) -> Result<(Stages, Stages), Diag> {
+    let (mut forces, mut velocities): (Stages, Stages) = (Vec::new(), Vec::new());
     for d in &scene.drives {
-        let disks = group_disks(d.group, d.span)?;
+        let disks = group_disks(scene, groups, d.group, d.span)?;
         let waves = [d.waves[0].map(|w| scene.waves[w].clone()), d.waves[1].map(|w| scene.waves[w].clone())];
         let group = scene.groups[d.group].name.clone();
         match d.kind {
-            DriveKind::Force => plan.push(AppliedForce { group, disks, waves, split: d.split }),
-            DriveKind::Velocity => after_velocity.push(Box::new(PrescribedVelocity { group, disks, waves })),
+            DriveKind::Force => forces.push(Box::new(AppliedForce { group, disks, waves, split: d.split })),
+            DriveKind::Velocity => velocities.push(Box::new(PrescribedVelocity { group, disks, waves })),
         }
     }
+    Ok((forces, velocities))
+}
 
-    // Each side's kind adds its stages (boundary::sides); a kind whose
-    // sides step a model beside this one (the free-field column) is handed
-    // this compiler for it. The column's static stage (under gravity) runs
-    // here, before the model's: its state at rest is what the sides are
-    // coupled to.
+/// Each side's kind adds its stages (`boundary::sides`); a kind whose
+/// sides step a model beside this one (the free-field column) is handed
+/// this compiler for it. The column's static stage (under gravity) runs
+/// here, before the model's: its state at rest is what the sides are
+/// coupled to.
+fn boundary_stages(scene: &Scene, groups: &[Vec<u32>], world: &mut World, callbacks: &dyn CallbackBuilder) -> Result<BoundaryStages, Diag> {
     let compile_column = |column: &Scene| {
         let mut c = compile(column, callbacks)?;
         let settled = match c.statics.as_mut() {
@@ -171,111 +258,19 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
         };
         Ok(SubModel { world: c.world, plan: c.plan, settled, dt_limit: c.dt_limit })
     };
-    let side_disks = |b: &Boundary| groups[side_group(b.side)].clone();
-    let sides = add_sides(scene, &side_disks, &mut world, &compile_column)?;
-    let BoundaryStages {
-        mut held,
-        mut dashpots,
-        forces,
-        velocities,
-        after_positions,
-        stiffness: boundary_stiffness,
-        notes,
-        dt_limit: column_dt_limit,
-        ..
-    } = sides;
-    plan.folded.extend(notes);
-    for w in &scene.waves {
-        if let WaveShape::Motion(m) = &w.shape {
-            plan.folded.push(format!("wave {}: {}", w.name, m.note));
-        }
-    }
-    for stage in forces {
-        plan.push_boxed(stage);
-    }
-    held.sort_unstable();
-    held.dedup();
+    let side_disks = |b: &Boundary| groups[scene.group_index(b.side.name()).unwrap()].clone();
+    add_sides(scene, &side_disks, world, &compile_column)
+}
 
-    // Callback stages (only when the scene declares callbacks: otherwise
-    // the plan has no script stage and pays nothing).
-    let callback_stages = callbacks.build(scene, &groups)?;
-    for stage in callback_stages.step {
-        plan.push_boxed(stage);
-    }
-    plan.at_start.extend(callback_stages.at_start);
-    plan.at_end.extend(callback_stages.at_end);
-    let script_dashpots = callback_stages.dashpots;
-    if scene.run.damping > 0.0 {
-        plan.push(LocalDamping(scene.run.damping));
-    }
-    merge_shared_disks(&mut dashpots);
-    let dashpots = dashpots.into_iter().map(|vb| Box::new(ViscousDashpots(vb)) as Box<dyn super::Stage>);
-    let between: Vec<Box<dyn super::Stage>> = script_dashpots.into_iter().chain(dashpots).chain(velocities).chain(after_velocity).collect();
-    let replaced: Option<Vec<u32>> =
-        between.iter().map(|s| s.fusion().replaced_velocities().map(|d| d.to_vec())).collect::<Option<Vec<_>>>().map(|v| v.concat());
-    // Nothing adds forces after the gather but stages that add to their
-    // own disks only (`Fusion::AddsForcesTo`: point loads, boundary springs,
-    // incident waves, the free-field column), and no static reactions will
-    // be put there: the gather and the update go in one pass, and those
-    // disks' update is redone after it.
-    let loaded: Option<Vec<u32>> = plan.stages[reaction_slot..]
-        .iter()
-        .map(|s| s.fusion().loaded_disks().map(|d| d.to_vec()))
-        .collect::<Option<Vec<_>>>()
-        .map(|v| v.concat());
-    let fuse_gather = gather_last && loaded.is_some() && scene.static_stage.is_none() && replaced.is_some();
-    let integrate = |plan: &mut Plan, keep: Option<KeptPositions>| {
-        if fuse_gather {
-            let loads: Vec<Box<dyn super::Stage>> = plan.stages.drain(reaction_slot..).collect();
-            plan.timers.truncate(reaction_slot);
-            // The contact stages and the gather (the plan's last three, or
-            // two without bonds) go into one blocked step.
-            let fused = if world.bonds.is_empty() { 2 } else { 3 };
-            plan.stages.truncate(plan.stages.len() - fused);
-            plan.timers.truncate(plan.timers.len() - fused);
-            // No monitor records forces: the step need not store them but
-            // for the kept and loaded disks, whose forces the stages after
-            // it read (the loaded disks' are only right where `LoadRedo`
-            // wrote them).
-            // Monitors and snapshots of forces read every disk's.
-            let forces = |q: &Quantity| matches!(q, Quantity::Fx | Quantity::Fy);
-            let store_forces = scene.monitors.iter().any(|m| m.record.iter().any(forces))
-                || scene.snapshot.as_ref().is_some_and(|s| s.fields.iter().any(forces));
-            plan.forces_on_demand = !store_forces;
-            let loaded = (!loads.is_empty()).then(|| LoadedDisks::new(loaded.clone().unwrap_or_default()));
-            plan.push(BlockedStep::new(GatherIntegrate::new(keep, store_forces, loaded.clone()), &world));
-            if let Some(loaded) = loaded {
-                plan.final_forces = loaded.disks.to_vec();
-                plan.push(LoadRedo { loaded, stages: loads });
-            }
-        } else {
-            plan.push(Integrate { keep });
-        }
-    };
-    if between.is_empty() {
-        integrate(&mut plan, None);
-    } else if let Some(disks) = replaced {
-        // A few boundary disks: one pass over every disk, then those
-        // corrected, instead of two passes.
-        let keep = KeptPositions::new(disks);
-        integrate(&mut plan, Some(keep.clone()));
-        for s in between {
-            plan.stages.push(s);
-            plan.timers.push(Default::default());
-        }
-        plan.push(DriftCorrection(keep));
-    } else {
-        plan.push(VelocityUpdate);
-        for s in between {
-            plan.stages.push(s);
-            plan.timers.push(Default::default());
-        }
-        plan.push(PositionUpdate);
-    }
-    for s in after_positions {
-        plan.push_boxed(s);
-    }
+/// Monitors and snapshots of forces read every disk's force: the step
+/// must store them all.
+fn records_forces(scene: &Scene) -> bool {
+    let forces = |q: &Quantity| matches!(q, Quantity::Fx | Quantity::Fy);
+    scene.monitors.iter().any(|m| m.record.iter().any(forces)) || scene.snapshot.as_ref().is_some_and(|s| s.fields.iter().any(forces))
+}
 
+/// What each monitor records from.
+fn monitor_plans(scene: &Scene, world: &World, groups: &[Vec<u32>]) -> Result<Vec<MonitorPlan>, Diag> {
     let mut monitors = Vec::new();
     let ext = world.disks.extent();
     let pad = world.disks.r_max();
@@ -299,7 +294,7 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
                 }
                 Target::Disk(assembly::groups::nearest(&world.disks, *p).unwrap())
             }
-            MonitorTarget::Group(g) => Target::Group(group_disks(*g, m.span)?),
+            MonitorTarget::Group(g) => Target::Group(group_disks(scene, groups, *g, m.span)?),
             MonitorTarget::Global => Target::Global,
             MonitorTarget::Outcrop(side) => outcrop_target(scene, *side, m)?,
         };
@@ -311,29 +306,30 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
             per_disk_peaks: m.per_disk_peaks,
         });
     }
+    Ok(monitors)
+}
 
-    // Time step (the estimate works in the disks' own velocity and force
-    // arrays, so it adds nothing to the compile's peak).
-    world.shrink_to_fit();
-    let step = super::time_step::choose(scene, &mut world, &boundary_stiffness, column_dt_limit)?;
-    let (dt, dt_limit) = (step.dt, step.limit);
-    let steps = step_count(scene, dt, dt_limit)?;
-    check_history_size(scene, &monitors, steps)?;
-    world.dt = dt;
+/// The fastest a disk may move before the run is stopped as unstable: the
+/// stiffest material's `sqrt((E_c + E_b) / density)`.
+fn velocity_limit(scene: &Scene) -> f64 {
+    scene.materials.iter().map(|m| ((m.e_c + m.bond.as_ref().map(|b| b.e_b).unwrap_or(0.0)) / bulk_density(m)).sqrt()).fold(0.0, f64::max)
+}
 
-    let v_limit = scene
-        .materials
-        .iter()
-        .map(|m| ((m.e_c + m.bond.as_ref().map(|b| b.e_b).unwrap_or(0.0)) / bulk_density(m)).sqrt())
-        .fold(0.0, f64::max);
-    prescribed_speeds_below(scene, v_limit)?;
+/// The stability watch, the recorder and the snapshots, at the step's end.
+fn watch_and_outputs(
+    plan: &mut Plan,
+    scene: &Scene,
+    world: &World,
+    monitors: &[MonitorPlan],
+    steps: u64,
+    v_limit: f64,
+) -> Result<(), Diag> {
     plan.push(StabilityWatch { every: 64, last: steps, v_limit });
     if !monitors.is_empty() {
         plan.push(Record);
     }
-    let snapshot = scene.snapshot.clone();
     if let Some(s) = &scene.snapshot {
-        snapshot_size(s, &world, steps, scene.limits.max_output_bytes)?;
+        snapshot_size(s, world, steps, scene.limits.max_output_bytes)?;
         let when = match &s.times {
             SnapshotTimes::Every(e) => format!("every {e} s from t = 0"),
             SnapshotTimes::At(ts) => format!("at {} times", ts.len()),
@@ -346,36 +342,7 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
             ),
         });
     }
-
-    let statics = match &scene.static_stage {
-        None => None,
-        Some(spec) => {
-            core_engines(&mut tmp_plan, &world, scene, static_grid.take().expect("made when there is a static stage"));
-            tmp_plan.push(LocalDamping(spec.damping));
-            tmp_plan.push(VelocityUpdate);
-            tmp_plan.push(Hold { disks: held.clone() });
-            tmp_plan.push(PositionUpdate);
-            tmp_plan.push(StabilityWatch { every: 64, last: spec.max_steps, v_limit });
-            Some(StaticSetup { plan: tmp_plan, held: held.clone(), spec: spec.clone() })
-        }
-    };
-
-    Ok(Compiled {
-        world,
-        plan,
-        reaction_slot,
-        statics,
-        monitors,
-        dt,
-        dt_limit,
-        step,
-        steps,
-        packs: built.packs,
-        groups,
-        v_limit,
-        snapshot,
-        region_disks: built.region_disks,
-    })
+    Ok(())
 }
 
 /// An outcrop monitor's motion: twice the incident wave of the side's input.

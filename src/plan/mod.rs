@@ -9,6 +9,7 @@ pub mod compile;
 pub mod drives;
 pub mod engines;
 pub mod fused;
+pub mod fusion;
 pub mod keep_warm;
 pub mod run;
 pub mod statics;

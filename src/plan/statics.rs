@@ -55,8 +55,7 @@ pub fn settle(w: &mut World, st: &mut StaticSetup, dynamic: &mut Plan, reaction_
     w.step = 0;
     w.dt = dynamic_dt;
     if !reactions.disks.is_empty() {
-        dynamic.stages.insert(reaction_slot, Box::new(reactions));
-        dynamic.timers.insert(reaction_slot, Default::default());
+        dynamic.insert(reaction_slot, reactions);
     }
     Ok((steps, ratio))
 }
@@ -65,8 +64,7 @@ pub fn settle(w: &mut World, st: &mut StaticSetup, dynamic: &mut Plan, reaction_
 /// forces to be read from a checkpoint (a resumed run does not settle again).
 pub fn insert_reactions(dynamic: &mut Plan, reaction_slot: usize, held: Vec<u32>) {
     let force = vec![[0.0; 3]; held.len()];
-    dynamic.stages.insert(reaction_slot, Box::new(StaticReactions { disks: held, force }));
-    dynamic.timers.insert(reaction_slot, Default::default());
+    dynamic.insert(reaction_slot, StaticReactions { disks: held, force });
 }
 
 /// Largest unbalanced force over the mean contact force, excluding held disks.
