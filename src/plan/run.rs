@@ -310,18 +310,24 @@ fn go(
     }
     c.refresh_forces();
     if !complete {
-        let at = format!("t = {:.6e} s, step {done} of {steps}", c.world.t);
-        let resume = match checkpoints {
-            Some(dir) => format!("; `demwave resume {}` goes on from there", dir.display()),
-            None => String::new(),
-        };
-        return Err(RunError::Interrupted(match &opts.out {
-            Some(dir) => format!("interrupted at {at}: what was recorded is in {}, marked \"complete\": false{resume}", dir.display()),
-            None => format!("interrupted at {at}"),
-        }));
+        return Err(interrupted(c.world.t, done, steps, checkpoints, opts));
     }
     // Moved, not copied: a copy would double the model's memory at the end.
     Ok(Outcome { recorder, world: std::mem::take(&mut c.world), summary, out: opts.out.clone() })
+}
+
+/// What a run stopped by a signal at `t` (after step `done` of `steps`)
+/// says: where its outputs are, and how to go on.
+fn interrupted(t: f64, done: u64, steps: u64, checkpoints: Option<&std::path::PathBuf>, opts: &RunOptions) -> RunError {
+    let at = format!("t = {t:.6e} s, step {done} of {steps}");
+    let resume = match checkpoints {
+        Some(dir) => format!("; `demwave resume {}` goes on from there", dir.display()),
+        None => String::new(),
+    };
+    RunError::Interrupted(match &opts.out {
+        Some(dir) => format!("interrupted at {at}: what was recorded is in {}, marked \"complete\": false{resume}", dir.display()),
+        None => format!("interrupted at {at}"),
+    })
 }
 
 /// Progress on stderr: a bar redrawn on a terminal; off one (a log, a

@@ -1,10 +1,8 @@
 //! AST to checked [`Scene`]: names resolved, units and ranges checked.
 
-use std::collections::HashMap;
 use std::path::Path;
 
-use super::ast::{Block, Statement};
-use super::fields::{numbers, reference, Fields};
+use super::ast::Statement;
 use super::kinds::Kinds;
 use super::limits::MAX_SCENE_BYTES;
 use super::parser::{parse_expression, parse_scene};
@@ -16,7 +14,9 @@ use crate::scene::*;
 
 mod blocks;
 mod checkpoint;
+mod pack;
 mod region;
+mod rest;
 mod snapshot;
 mod wave;
 
@@ -120,12 +120,6 @@ fn declared_below(d: Diag, below: &[Statement]) -> Diag {
     out
 }
 
-fn duplicate(kind: &str, name: &str, span: Span) -> Diag {
-    Diag::at(span, format!("{kind} `{name}` is declared twice"))
-}
-
-const BLOCK_FIELDS_STATIC: &[&str] = &["steps", "damping", "ratio"];
-
 impl Checker {
     fn params(&mut self, statements: &[Statement], overrides: &Overrides) -> Result<Vec<(String, ParamValue)>, Diag> {
         let declared: Vec<&str> = statements
@@ -148,7 +142,7 @@ impl Checker {
                 continue;
             };
             if self.env.values.contains_key(&name.name) {
-                return Err(duplicate("param", &name.name, name.span));
+                return Err(rest::duplicate("param", &name.name, name.span));
             }
             let mut v = eval(value, &self.env).map_err(|d| declared_below(d, &statements[at + 1..]))?;
             if let ValueKind::Word(w) = &v.kind {
@@ -221,292 +215,5 @@ impl Checker {
             _ => {}
         }
         Ok(v)
-    }
-
-    fn rest(&mut self, statements: &[Statement], params: Vec<(String, ParamValue)>, text: &str) -> Result<Scene, Diag> {
-        let mut blocks: HashMap<&str, Vec<&Block>> = HashMap::new();
-        for s in statements {
-            if let Statement::Block(b) = s {
-                blocks.entry(b.kind.name.as_str()).or_default().push(b);
-            }
-        }
-        let get = |k: &str| blocks.get(k).cloned().unwrap_or_default();
-
-        let mut materials = Vec::new();
-        for b in get("material") {
-            let m = self.material(b)?;
-            if materials.iter().any(|x: &Material| x.name == m.name) {
-                return Err(duplicate("material", &m.name, b.name.as_ref().unwrap().span));
-            }
-            materials.push(m);
-        }
-        if materials.is_empty() {
-            return Err(Diag::bare("the scene declares no material")
-                .with_help("add e.g. `material rock { density = 2500 kg/m3  E_c = 1.25e9 Pa }`"));
-        }
-
-        let mut waves: Vec<Wave> = Vec::new();
-        let mut groups: Vec<Group> = vec![Group { name: "all".into(), selector: Selector::All, span: Span::default() }];
-        for side in Side::ALL {
-            groups.push(Group { name: side.name().into(), selector: Selector::Side(side), span: Span::default() });
-        }
-        for s in statements {
-            if let Statement::Definition { kind, name, value } = s {
-                let v = eval(value, &self.env)?;
-                if kind.name == "wave" {
-                    if waves.iter().any(|w| w.name == name.name) {
-                        return Err(duplicate("wave", &name.name, name.span));
-                    }
-                    waves.push(Wave { name: name.name.clone(), shape: self.wave(&v)?, delay: 0.0, span: name.span });
-                } else {
-                    if groups.iter().any(|g| g.name == name.name) {
-                        return Err(duplicate("group", &name.name, name.span));
-                    }
-                    groups.push(Group { name: name.name.clone(), selector: self.selector(&v)?, span: name.span });
-                }
-            }
-        }
-        for b in get("wave") {
-            let w = self.wave_block(b)?;
-            if waves.iter().any(|x| x.name == w.name) {
-                return Err(duplicate("wave", &w.name, w.span));
-            }
-            waves.push(w);
-        }
-        let find_group = |name: &str, span: Span| -> Result<usize, Diag> {
-            groups
-                .iter()
-                .position(|g| g.name == name)
-                .ok_or_else(|| Diag::at(span, format!("unknown group `{name}`")).suggest(name, groups.iter().map(|g| g.name.as_str())))
-        };
-        let find_wave = |v: &Value| -> Result<usize, Diag> {
-            let (name, span) = reference(v, "wave")?;
-            waves
-                .iter()
-                .position(|w| w.name == name)
-                .ok_or_else(|| Diag::at(span, format!("unknown wave `{name}`")).suggest(&name, waves.iter().map(|w| w.name.as_str())))
-        };
-
-        let mut packs = Vec::new();
-        let mut bonded_names = Vec::new();
-        for b in get("pack") {
-            let (p, names) = self.pack(b, &materials)?;
-            if packs.iter().any(|x: &Pack| x.name == p.name) {
-                return Err(duplicate("pack", &p.name, b.name.as_ref().map(|n| n.span).unwrap_or(b.span)));
-            }
-            packs.push(p);
-            bonded_names.push(names);
-        }
-        region::bond_packs(&mut packs, &bonded_names)?;
-        let mut regions: Vec<Region> = Vec::new();
-        for b in get("region") {
-            let r = self.region(b, &materials, &packs)?;
-            if let Some(first) = regions.iter().find(|x| x.name == r.name) {
-                return Err(duplicate("region", &r.name, b.name.as_ref().map(|n| n.span).unwrap_or(b.span))
-                    .with_cause(first.span, "first declared here"));
-            }
-            regions.push(r);
-        }
-        region::check_bonds(&regions, &materials, &packs)?;
-        if packs.len() > 1 && packs.iter().any(|p| p.periodic.contains(&true)) {
-            return Err(Diag::at(packs[1].span, "a periodic pack must be the scene's only pack (the period is the pack's)"));
-        }
-        if packs.is_empty() {
-            return Err(Diag::bare("the scene declares no pack")
-                .with_help("add e.g. `pack ground { pattern = A  box = (0, 0, 100, 10)  radius = 0.25 }`"));
-        }
-
-        let mut fixes = Vec::new();
-        let mut gravity = None;
-        let mut gravity_span = Span::default();
-        let mut no_static: Option<Span> = None;
-        for s in statements {
-            match s {
-                Statement::Fix { group, dofs, span } => {
-                    let g = find_group(&group.name, group.span)?;
-                    let dofs = dofs
-                        .iter()
-                        .map(|d| match d.name.as_str() {
-                            "x" => Dof::X,
-                            "y" => Dof::Y,
-                            _ => Dof::Rotation,
-                        })
-                        .collect();
-                    fixes.push(Fix { group: g, dofs, span: *span });
-                }
-                Statement::Gravity { values, span } => {
-                    if gravity.is_some() {
-                        return Err(Diag::at(*span, "gravity is given twice"));
-                    }
-                    let vals: Vec<Value> = values.iter().map(|e| eval(e, &self.env)).collect::<Result<_, _>>()?;
-                    if vals.len() != 1 {
-                        return Err(Diag::at(*span, "gravity takes one vector, e.g. gravity = (0, -9.81 m/s2)"));
-                    }
-                    let g = numbers(&vals[0], 2, Dim::ACCEL, "gravity")?;
-                    gravity = Some([g[0], g[1]]);
-                    gravity_span = *span;
-                }
-                Statement::StaticSetting { values, span } => {
-                    let vals: Vec<Value> = values.iter().map(|e| eval(e, &self.env)).collect::<Result<_, _>>()?;
-                    if vals.len() != 1 || vals[0].word.as_deref() != Some("none") {
-                        return Err(Diag::at(
-                            *span,
-                            "`static = none` is the only setting of `static`; a static stage is a block: `static { steps = 20000 }`",
-                        ));
-                    }
-                    if no_static.is_some() {
-                        return Err(Diag::at(*span, "`static = none` is given twice"));
-                    }
-                    no_static = Some(*span);
-                }
-                _ => {}
-            }
-        }
-
-        let mut drives = Vec::new();
-        for kind in ["drive", "load"] {
-            for b in get(kind) {
-                let Some(gname) = &b.name else {
-                    return Err(Diag::at(b.kind.span, format!("`{kind}` needs a group name, e.g. `{kind} left {{ x = pulse }}`")));
-                };
-                let group = find_group(&gname.name, gname.span)?;
-                let mut f = Fields::new(b, &self.env, format!("{kind} `{}`", gname.name))?;
-                let mut waves_xy = [None, None];
-                for (axis, key) in ["x", "y"].iter().enumerate() {
-                    if let Some(v) = f.value(key)? {
-                        waves_xy[axis] = Some(find_wave(&v)?);
-                    }
-                }
-                if waves_xy.iter().all(|w| w.is_none()) {
-                    return Err(Diag::at(b.span, format!("`{kind}` needs `x = WAVE` or `y = WAVE`")));
-                }
-                let split = if kind == "load" { f.boolean("split", false)? } else { false };
-                f.finish(if kind == "load" { &["x", "y", "split"] } else { &["x", "y"] })?;
-                let kind = if kind == "drive" { DriveKind::Velocity } else { DriveKind::Force };
-                drives.push(Drive { kind, group, waves: waves_xy, split, span: b.span });
-            }
-        }
-
-        let mut boundaries: Vec<Boundary> = Vec::new();
-        for b in get("boundary") {
-            let side_pack = b.name.as_ref().and_then(|n| Side::parse(&n.name)).map(|s| pack_of_side(&packs, s)).unwrap_or(0);
-            let random = packs[side_pack].pattern != Pattern::A;
-            let bd = self.boundary(b, &materials[packs[0].material], random, &find_wave)?;
-            let axis = bd.side.normal_axis();
-            // A free side of a periodic model is no boundary at all (allowed,
-            // so `--set` can make a scene periodic without editing it).
-            if packs[0].periodic[axis] && bd.kind.adds_nothing() {
-                continue;
-            }
-            if packs[0].periodic[axis] {
-                return Err(Diag::at(
-                    b.name.as_ref().map(|n| n.span).unwrap_or(b.span),
-                    format!("the model is periodic along {}: it has no {} boundary", ["x", "y"][axis], bd.side.name()),
-                ));
-            }
-            if boundaries.iter().any(|x| x.side == bd.side) {
-                return Err(Diag::at(b.span, format!("the {} side has two boundary blocks", bd.side.name())));
-            }
-            boundaries.push(bd);
-        }
-        extend_packs(&mut packs, &mut boundaries)?;
-
-        let mut monitors: Vec<Monitor> = Vec::new();
-        for b in get("monitor") {
-            let m = self.monitor(b, &find_group)?;
-            if monitors.iter().any(|x| x.name == m.name) {
-                return Err(duplicate("monitor", &m.name, b.name.as_ref().unwrap().span));
-            }
-            monitors.push(m);
-        }
-
-        let static_stage = match get("static").as_slice() {
-            [] => None,
-            [b] => {
-                let mut f = Fields::new(b, &self.env, "the static block")?;
-                let max_steps = f.positive("steps", Dim::NONE, Some(20000.0), false)?;
-                if max_steps > MAX_STEPS {
-                    let at = f.value("steps")?.map(|v| v.span).unwrap_or(b.span);
-                    return Err(Diag::at(at, format!("`steps` ({max_steps:e}) is over the limit of {MAX_STEPS:e} steps")));
-                }
-                let max_steps = max_steps as u64;
-                let damping = f.positive("damping", Dim::NONE, Some(0.7), true)?;
-                let ratio = f.positive("ratio", Dim::NONE, Some(1e-5), false)?;
-                f.finish(BLOCK_FIELDS_STATIC)?;
-                if damping >= 1.0 {
-                    return Err(Diag::at(b.span, "static damping must be below 1"));
-                }
-                Some(StaticStage { max_steps, damping, ratio, span: b.span })
-            }
-            [_, b, ..] => return Err(Diag::at(b.span, "only one static block is allowed")),
-        };
-        match (&static_stage, no_static, gravity) {
-            (Some(st), Some(none), _) => {
-                let (line, col) = crate::diag::line_col(text, none.start);
-                return Err(Diag::at(st.span, format!("a static block, but `static = none` at {line}:{col}: give one of them")));
-            }
-            (None, None, Some(g)) if g != [0.0, 0.0] => {
-                return Err(Diag::at(
-                    gravity_span,
-                    "gravity without a static stage: the ground would start unstressed and sag under its own weight during the dynamic stage, a motion no input caused",
-                )
-                .with_help("add `static { }` to bring the model to equilibrium under gravity first, or write `static = none` if the sag is wanted"));
-            }
-            _ => {}
-        }
-
-        let run = match get("run").as_slice() {
-            [] => return Err(Diag::bare("the scene has no run block").with_help("add e.g. `run { duration = 1 s }`")),
-            [b] => self.run(b)?,
-            [_, b, ..] => return Err(Diag::at(b.span, "only one run block is allowed")),
-        };
-
-        let snapshot = match get("snapshot").as_slice() {
-            [] => None,
-            [b] => Some(self.snapshot(b, run.duration)?),
-            [_, b, ..] => return Err(Diag::at(b.span, "only one snapshot block is allowed")),
-        };
-
-        let checkpoint_every = match get("checkpoint").as_slice() {
-            [] => None,
-            [b] => Some(self.checkpoint(b, run.duration)?),
-            [_, b, ..] => return Err(Diag::at(b.span, "only one checkpoint block is allowed")),
-        };
-
-        let mut callbacks: Vec<Callback> = Vec::new();
-        for b in get("callback") {
-            let cb = self.callback(b)?;
-            if callbacks.iter().any(|c| c.name == cb.name) {
-                return Err(duplicate("callback", &cb.name, b.name.as_ref().unwrap().span));
-            }
-            callbacks.push(cb);
-        }
-        for b in &boundaries {
-            b.kind.check_packs(&packs, b.span)?;
-        }
-
-        Ok(Scene {
-            path: self.scene_path.clone(),
-            text: text.to_string(),
-            params,
-            param_units: std::mem::take(&mut self.param_units),
-            materials,
-            packs,
-            regions,
-            groups,
-            waves,
-            fixes,
-            drives,
-            boundaries,
-            monitors,
-            gravity,
-            static_stage,
-            snapshot,
-            checkpoint_every,
-            overrides: Vec::new(),
-            callbacks,
-            run,
-            limits: Default::default(),
-        })
     }
 }
