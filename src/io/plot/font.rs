@@ -1,217 +1,93 @@
-//! A 5x7 pixel bitmap font for printable ASCII (32..=126), with two rows
-//! of descender below the baseline (cells are 5x9). The glyphs were drawn
-//! for this project in the style of the classic 5x7 dot-matrix LCD fonts;
-//! the author dedicates them to the public domain (CC0).
-//!
-//! The table is ASCII art, parsed at compile time: each block is one pixel
-//! row per line for 16 consecutive characters side by side, `#` lit and `.`
-//! unlit; rows 0-6 sit on the baseline, rows 7-8 are the descender.
+//! Text in the plots: DejaVu Sans (Bitstream Vera license, `fonts/LICENSE`),
+//! embedded so that a plot reads the same on every machine with no system
+//! font, and rasterised with antialiasing by ab_glyph (the rasteriser of
+//! plotters' own `ab_glyph` text). It is drawn here, not through plotters'
+//! text elements: the layout needs each string's exact box (plotters
+//! places a string's top at half its size and measures it without the
+//! kerning it draws with) and the y axis title turned upright.
 
-/// Glyph width in pixels (at scale 1).
-pub const GLYPH_W: i32 = 5;
-/// Cell height in pixels, descender included.
-pub const GLYPH_H: i32 = 9;
-/// Horizontal advance per character: the glyph and one blank column.
-pub const ADVANCE: i32 = GLYPH_W + 1;
+use ab_glyph::{point, Font, FontRef, PxScale, ScaleFont};
+use std::sync::OnceLock;
 
-const FIRST: u8 = 32;
-const COUNT: usize = 95;
-const PER_BLOCK: usize = 16;
+static DEJAVU_SANS: &[u8] = include_bytes!("fonts/DejaVuSans.ttf");
 
-const ART: [&str; 6] = [
-    // 32..=47: SP ! " # $ % & ' ( ) * + , - . /
-    r"
-    ..... ..#.. .#.#. .#.#. ..#.. ##... .##.. ..#.. ...#. .#... ..... ..... ..... ..... ..... .....
-    ..... ..#.. .#.#. .#.#. .#### ##..# #..#. ..#.. ..#.. ..#.. ..#.. ..#.. ..... ..... ..... ....#
-    ..... ..#.. .#.#. ##### #.#.. ...#. #.#.. ..#.. .#... ...#. #.#.# ..#.. ..... ..... ..... ...#.
-    ..... ..#.. ..... .#.#. .###. ..#.. .#... ..... .#... ...#. .###. ##### ..... ##### ..... ..#..
-    ..... ..#.. ..... ##### ..#.# .#... #.#.# ..... .#... ...#. #.#.# ..#.. ..... ..... ..... .#...
-    ..... ..... ..... .#.#. ####. #..## #..#. ..... ..#.. ..#.. ..#.. ..#.. .##.. ..... .##.. #....
-    ..... ..#.. ..... .#.#. ..#.. ...## .##.# ..... ...#. .#... ..... ..... ..#.. ..... .##.. .....
-    ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... .#... ..... ..... .....
-    ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... .....
-    ",
-    // 48..=63: 0 1 2 3 4 5 6 7 8 9 : ; < = > ?
-    r"
-    .###. ..#.. .###. ##### ...#. ##### ..##. ##### .###. .###. ..... ..... ...#. ..... .#... .###.
-    #...# .##.. #...# ...#. ..##. #.... .#... ....# #...# #...# .##.. .##.. ..#.. ..... ..#.. #...#
-    #..## ..#.. ....# ..#.. .#.#. ####. #.... ...#. #...# #...# .##.. .##.. .#... ##### ...#. ....#
-    #.#.# ..#.. ...#. ...#. #..#. ....# ####. ..#.. .###. .#### ..... ..... #.... ..... ....# ...#.
-    ##..# ..#.. ..#.. ....# ##### ....# #...# .#... #...# ....# .##.. .##.. .#... ##### ...#. ..#..
-    #...# ..#.. .#... #...# ...#. #...# #...# .#... #...# ...#. .##.. ..#.. ..#.. ..... ..#.. .....
-    .###. .###. ##### .###. ...#. .###. .###. .#... .###. .##.. ..... .#... ...#. ..... .#... ..#..
-    ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... .....
-    ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... .....
-    ",
-    // 64..=79: @ A B C D E F G H I J K L M N O
-    r"
-    .###. .###. ####. .###. ###.. ##### ##### .###. #...# .###. ..### #...# #.... #...# #...# .###.
-    #...# #...# #...# #...# #..#. #.... #.... #...# #...# ..#.. ...#. #..#. #.... ##.## #...# #...#
-    ....# #...# #...# #.... #...# #.... #.... #.... #...# ..#.. ...#. #.#.. #.... #.#.# ##..# #...#
-    .##.# #...# ####. #.... #...# ####. ####. #.### ##### ..#.. ...#. ##... #.... #.#.# #.#.# #...#
-    #.#.# ##### #...# #.... #...# #.... #.... #...# #...# ..#.. ...#. #.#.. #.... #...# #..## #...#
-    #.#.# #...# #...# #...# #..#. #.... #.... #...# #...# ..#.. #..#. #..#. #.... #...# #...# #...#
-    .###. #...# ####. .###. ###.. ##### #.... .#### #...# .###. .##.. #...# ##### #...# #...# .###.
-    ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... .....
-    ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... .....
-    ",
-    // 80..=95: P Q R S T U V W X Y Z [ \ ] ^ _
-    r"
-    ####. .###. ####. .#### ##### #...# #...# #...# #...# #...# ##### .###. ..... .###. ..#.. .....
-    #...# #...# #...# #.... ..#.. #...# #...# #...# #...# #...# ....# .#... #.... ...#. .#.#. .....
-    #...# #...# #...# #.... ..#.. #...# #...# #...# .#.#. #...# ...#. .#... .#... ...#. #...# .....
-    ####. #...# ####. .###. ..#.. #...# #...# #.#.# ..#.. .#.#. ..#.. .#... ..#.. ...#. ..... .....
-    #.... #.#.# #.#.. ....# ..#.. #...# #...# #.#.# .#.#. ..#.. .#... .#... ...#. ...#. ..... .....
-    #.... #..#. #..#. ....# ..#.. #...# .#.#. #.#.# #...# ..#.. #.... .#... ....# ...#. ..... .....
-    #.... .##.# #...# ####. ..#.. .###. ..#.. .#.#. #...# ..#.. ##### .###. ..... .###. ..... .....
-    ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... #####
-    ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... ..... .....
-    ",
-    // 96..=111: ` a b c d e f g h i j k l m n o
-    r"
-    .#... ..... #.... ..... ....# ..... ..##. ..... #.... ..#.. ...#. #.... .##.. ..... ..... .....
-    ..#.. ..... #.... ..... ....# ..... .#..# ..... #.... ..... ..... #.... ..#.. ..... ..... .....
-    ...#. .###. ####. .###. .#### .###. .#... .#### #.##. .##.. ..##. #..#. ..#.. ##.#. #.##. .###.
-    ..... ....# #...# #.... #...# #...# ###.. #...# ##..# ..#.. ...#. #.#.. ..#.. #.#.# ##..# #...#
-    ..... .#### #...# #.... #...# ##### .#... #...# #...# ..#.. ...#. ##... ..#.. #.#.# #...# #...#
-    ..... #...# #...# #...# #...# #.... .#... #...# #...# ..#.. ...#. #.#.. ..#.. #.#.# #...# #...#
-    ..... .#### ####. .###. .#### .###. .#... .#### #...# .###. ...#. #..#. .###. #.#.# #...# .###.
-    ..... ..... ..... ..... ..... ..... ..... ....# ..... ..... #..#. ..... ..... ..... ..... .....
-    ..... ..... ..... ..... ..... ..... ..... .###. ..... ..... .##.. ..... ..... ..... ..... .....
-    ",
-    // 112..=126: p q r s t u v w x y z { | } ~
-    r"
-    ..... ..... ..... ..... .#... ..... ..... ..... ..... ..... ..... ...#. ..#.. .#... .....
-    ..... ..... ..... ..... .#... ..... ..... ..... ..... ..... ..... ..#.. ..#.. ..#.. .....
-    ####. .#### #.##. .#### ###.. #...# #...# #...# #...# #...# ##### ..#.. ..#.. ..#.. .#...
-    #...# #...# ##..# #.... .#... #...# #...# #...# .#.#. #...# ...#. .#... ..#.. ...#. #.#.#
-    #...# #...# #.... .###. .#... #...# #...# #.#.# ..#.. #...# ..#.. ..#.. ..#.. ..#.. ...#.
-    #...# #...# #.... ....# .#..# #..## .#.#. #.#.# .#.#. #...# .#... ..#.. ..#.. ..#.. .....
-    ####. .#### #.... ####. ..##. .##.# ..#.. .#.#. #...# .#### ##### ...#. ..#.. .#... .....
-    #.... ....# ..... ..... ..... ..... ..... ..... ..... ....# ..... ..... ..#.. ..... .....
-    #.... ....# ..... ..... ..... ..... ..... ..... ..... .###. ..... ..... ..... ..... .....
-    ",
-];
-
-/// Drawn for characters outside the table: a small box.
-const BOX: [u8; 9] = [0, 0b11111, 0b10001, 0b10001, 0b10001, 0b10001, 0b11111, 0, 0];
-
-/// Rows top to bottom, bit 4 the leftmost column.
-pub const GLYPHS: [[u8; GLYPH_H as usize]; COUNT] = parse();
-
-const fn parse() -> [[u8; GLYPH_H as usize]; COUNT] {
-    let mut out = [[0u8; GLYPH_H as usize]; COUNT];
-    let mut block = 0;
-    while block < ART.len() {
-        let s = ART[block].as_bytes();
-        let first = block * PER_BLOCK;
-        let n = if COUNT - first < PER_BLOCK { COUNT - first } else { PER_BLOCK };
-        let (mut i, mut row) = (0, 0);
-        while i < s.len() {
-            // One line: tokens of five `#`/`.` separated by spaces.
-            let (mut glyph, mut col) = (0, 0);
-            while i < s.len() && s[i] != b'\n' {
-                match s[i] {
-                    b'#' | b'.' => {
-                        assert!(glyph < n && col < GLYPH_W as usize && row < GLYPH_H as usize, "font art: too many pixels");
-                        if s[i] == b'#' {
-                            out[first + glyph][row] |= 1 << (GLYPH_W as usize - 1 - col);
-                        }
-                        col += 1;
-                        if col == GLYPH_W as usize {
-                            col = 0;
-                            glyph += 1;
-                        }
-                    }
-                    b' ' => assert!(col == 0, "font art: a glyph row is not five pixels wide"),
-                    _ => panic!("font art: only `#`, `.` and spaces"),
-                }
-                i += 1;
-            }
-            if glyph > 0 {
-                assert!(glyph == n, "font art: a line has the wrong number of glyphs");
-                row += 1;
-            }
-            i += 1;
-        }
-        assert!(row == GLYPH_H as usize, "font art: a block has the wrong number of rows");
-        block += 1;
-    }
-    out
+/// A size (pixels per em) and weight of the embedded font.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Face {
+    pub size: f32,
+    /// Drawn one pixel wider (the font has one weight embedded).
+    pub bold: bool,
 }
 
-/// The glyph for `c`, or a box for characters outside printable ASCII.
-pub fn glyph(c: char) -> &'static [u8; GLYPH_H as usize] {
-    match u8::try_from(c) {
-        Ok(b) if (FIRST..FIRST + COUNT as u8).contains(&b) => &GLYPHS[(b - FIRST) as usize],
-        _ => &BOX,
-    }
+fn font() -> &'static FontRef<'static> {
+    static FONT: OnceLock<FontRef<'static>> = OnceLock::new();
+    FONT.get_or_init(|| FontRef::try_from_slice(DEJAVU_SANS).expect("the embedded DejaVu Sans parses"))
 }
 
-/// Width in pixels of `text` at `scale` (no trailing blank column).
-pub fn text_width(text: &str, scale: i32) -> i32 {
-    let n = text.chars().count() as i32;
-    if n == 0 {
-        0
-    } else {
-        (n * ADVANCE - 1) * scale
-    }
-}
-
-/// The lit pixels of `text` at scale 1, `(x, y)` from the top-left corner
-/// of the first cell.
-pub fn pixels(text: &str) -> impl Iterator<Item = (i32, i32)> + '_ {
-    text.chars().enumerate().flat_map(|(k, c)| {
-        let g = glyph(c);
-        (0..GLYPH_H).flat_map(move |row| {
-            (0..GLYPH_W)
-                .filter(move |&col| g[row as usize] & (1 << (GLYPH_W - 1 - col)) != 0)
-                .map(move |col| (k as i32 * ADVANCE + col, row))
-        })
-    })
-}
-
+/// Whether the font draws `c` (not its missing-glyph box).
 #[cfg(test)]
-mod tests {
-    use super::*;
+pub fn has_glyph(c: char) -> bool {
+    font().glyph_id(c).0 != 0
+}
 
-    #[test]
-    fn table_covers_printable_ascii() {
-        assert_eq!(GLYPHS.len(), 95);
-        for b in 32u8..=126 {
-            let g = glyph(b as char);
-            assert!(!std::ptr::eq(g, &BOX), "{:?} falls back to the box", b as char);
-            // Every glyph but the space has ink.
-            assert_eq!(g.iter().all(|&r| r == 0), b == b' ', "{:?}", b as char);
-            assert!(g.iter().all(|&r| r < 32));
+/// `s`'s glyphs: each one's id and pen position along the line.
+fn placed(s: &str, face: Face) -> (Vec<(ab_glyph::GlyphId, f32)>, f32) {
+    let f = font().as_scaled(PxScale::from(face.size));
+    let (mut x, mut prev, mut out) = (0.0f32, None, Vec::new());
+    for c in s.chars() {
+        let id = f.glyph_id(c);
+        if let Some(p) = prev {
+            x += f.kern(p, id);
         }
-        // Distinct glyphs: no two characters were pasted the same.
-        for (a, ga) in GLYPHS.iter().enumerate() {
-            for (b, gb) in GLYPHS.iter().enumerate().skip(a + 1) {
-                assert_ne!(ga, gb, "{:?} and {:?}", (a as u8 + 32) as char, (b as u8 + 32) as char);
+        out.push((id, x));
+        x += f.h_advance(id);
+        prev = Some(id);
+    }
+    (out, x)
+}
+
+/// Width of `s` in pixels (advances and kerning; bold one more).
+pub fn text_width(s: &str, face: Face) -> i32 {
+    if s.is_empty() {
+        return 0;
+    }
+    placed(s, face).1.ceil() as i32 + face.bold as i32
+}
+
+/// Height of a line's box: ascent to descent.
+pub fn text_height(face: Face) -> i32 {
+    let f = font().as_scaled(PxScale::from(face.size));
+    (f.ascent() - f.descent()).ceil() as i32
+}
+
+/// From a line box's top down to the top of its capitals, and their
+/// height (to centre a label's digits on a tick).
+pub fn cap_span(face: Face) -> (i32, i32) {
+    let f = font().as_scaled(PxScale::from(face.size));
+    let h = f.outline_glyph(f.glyph_id('H').with_scale_and_position(face.size, point(0.0, f.ascent())));
+    match h {
+        Some(o) => {
+            let b = o.px_bounds();
+            (b.min.y.round() as i32, (b.max.y - b.min.y).round() as i32)
+        }
+        None => (0, text_height(face)),
+    }
+}
+
+/// Every pixel `s` covers and its coverage (0 to 1), relative to the
+/// top-left corner of its box.
+pub fn coverage(s: &str, face: Face, mut put: impl FnMut(i32, i32, f32)) {
+    let f = font().as_scaled(PxScale::from(face.size));
+    let ascent = f.ascent();
+    for (id, x) in placed(s, face).0 {
+        let Some(o) = font().outline_glyph(id.with_scale_and_position(face.size, point(x, ascent))) else { continue };
+        let b = o.px_bounds();
+        let (x0, y0) = (b.min.x as i32, b.min.y as i32);
+        o.draw(|gx, gy, c| {
+            put(x0 + gx as i32, y0 + gy as i32, c);
+            if face.bold {
+                put(x0 + gx as i32 + 1, y0 + gy as i32, c);
             }
-        }
-    }
-
-    #[test]
-    fn spot_glyphs() {
-        assert_eq!(glyph('1'), &[0b00100, 0b01100, 0b00100, 0b00100, 0b00100, 0b00100, 0b01110, 0, 0]);
-        assert_eq!(glyph('_')[7], 0b11111);
-        assert_eq!(glyph('g')[8], 0b01110);
-        assert_eq!(glyph('\u{3b2}'), &BOX);
-        assert_eq!(glyph('\n'), &BOX);
-    }
-
-    #[test]
-    fn widths() {
-        assert_eq!(text_width("", 2), 0);
-        assert_eq!(text_width("a", 1), 5);
-        assert_eq!(text_width("0.01", 2), (4 * 6 - 1) * 2);
-        assert_eq!(text_width("wall time (s)", 3), (13 * 6 - 1) * 3);
-        // Counted in characters, not bytes.
-        assert_eq!(text_width("\u{3b2}=1", 1), text_width("b=1", 1));
-        assert_eq!(pixels("..").count(), 8);
-        assert_eq!(pixels(" ").count(), 0);
-        assert!(pixels("l").all(|(x, y)| (0..5).contains(&x) && (0..9).contains(&y)));
+        });
     }
 }

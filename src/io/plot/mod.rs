@@ -1,6 +1,6 @@
-//! PNG line plots (plotters, bitmap backend). The machine has no font
-//! guaranteed, so every piece of text (title, axis titles, tick labels,
-//! legend) is drawn with the built-in bitmap font of `font.rs`.
+//! PNG line plots (plotters, bitmap backend). Every piece of text (title,
+//! axis titles, tick labels, legend) is in the embedded DejaVu Sans
+//! (`font.rs`), so a plot needs no font on the machine.
 
 mod font;
 mod ticks;
@@ -10,18 +10,20 @@ use std::path::{Path, PathBuf};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-pub use font::text_width;
-use font::GLYPH_H;
+use font::{cap_span, text_height};
+pub use font::{text_width, Face};
 use ticks::{Scale, Ticks};
 
 /// Image size in pixels.
 pub const WIDTH: u32 = 800;
 pub const HEIGHT: u32 = 500;
 
-/// Scale of tick labels, axis titles and legend text (10x14 pixel capitals).
-const TEXT: i32 = 2;
-/// Scale of the title, drawn bold.
-const TITLE: i32 = 2;
+/// Tick labels, axis titles and legend text.
+const TEXT: Face = Face { size: 15.0, bold: false };
+/// The smaller text that long titles and large legends fall back to.
+const SMALL: Face = Face { size: 12.0, bold: false };
+/// The title, bold.
+const TITLE: Face = Face { size: 18.0, bold: true };
 const TICK: i32 = 6;
 const MINOR_TICK: i32 = 3;
 const INK: RGBColor = RGBColor(20, 20, 20);
@@ -59,34 +61,38 @@ fn err<E: std::fmt::Display>(e: E) -> String {
     e.to_string()
 }
 
-/// How text is drawn: left to right, the same in bold (each pixel one
-/// wider), or turned 90 degrees counter-clockwise to read bottom to top.
+/// How text runs: left to right, or turned 90 degrees counter-clockwise
+/// to read bottom to top.
 #[derive(Clone, Copy, PartialEq)]
 enum Pen {
-    Plain,
-    Bold,
+    Across,
     Up,
 }
 
-/// Draws `s` with the top-left corner of its box at `(x, y)`.
-fn text(area: &Area, s: &str, x: i32, y: i32, scale: i32, pen: Pen) -> Result<(), String> {
-    let w = text_width(s, scale);
-    let wide = if pen == Pen::Bold { scale + 1 } else { scale };
-    for (px, py) in font::pixels(s) {
-        let (x0, y0) = if pen == Pen::Up { (x + py * scale, y + w - (px + 1) * scale) } else { (x + px * scale, y + py * scale) };
-        for dy in 0..scale {
-            for dx in 0..wide {
-                area.draw_pixel((x0 + dx, y0 + dy), &INK).map_err(err)?;
-            }
+/// Draws `s` with the top-left corner of its box at `(x, y)`, blending the
+/// ink by the glyphs' coverage.
+fn text(area: &Area, s: &str, x: i32, y: i32, face: Face, pen: Pen) -> Result<(), String> {
+    let w = text_width(s, face);
+    let mut result = Ok(());
+    font::coverage(s, face, |px, py, c| {
+        let at = if pen == Pen::Up { (x + py, y + w - 1 - px) } else { (x + px, y + py) };
+        if result.is_ok() && c > 0.0 {
+            result = area.draw_pixel(at, &INK.mix(c.min(1.0) as f64)).map_err(err);
         }
-    }
-    Ok(())
+    });
+    result
 }
 
-/// The largest scale (at most `max`, at least 1) at which `s` fits in `room`.
-fn fit_scale(s: &str, max: i32, room: i32) -> i32 {
-    (1..=max).rev().find(|&k| text_width(s, k) <= room).unwrap_or(1)
+/// The first of `faces` (largest first) in which `s` fits in `room`; the
+/// last if none does.
+fn fit(s: &str, faces: &[Face], room: i32) -> Face {
+    faces.iter().copied().find(|&f| text_width(s, f) <= room).unwrap_or(faces[faces.len() - 1])
 }
+
+/// The title's faces, largest first.
+const TITLE_FACES: [Face; 3] = [TITLE, Face { size: 15.0, bold: true }, Face { size: 12.0, bold: true }];
+/// The axis titles' faces, largest first.
+const LABEL_FACES: [Face; 2] = [TEXT, SMALL];
 
 /// Every `k`-th label, the smallest `k` for which neighbours keep `gap`
 /// pixels apart; `spans` are the labels' (start, end) along the axis.
@@ -170,16 +176,16 @@ fn partial_path(path: &Path) -> PathBuf {
 fn layout(axes: &Axes, xs: &Scale, ys: &Scale) -> (Frame, Ticks, Ticks) {
     let (w, h) = (WIDTH as i32, HEIGHT as i32);
     let (xt, yt) = (Ticks::of(xs), Ticks::of(ys));
-    let top = if axes.title.is_empty() { 20 } else { 14 + GLYPH_H * TITLE + 12 };
+    let top = if axes.title.is_empty() { 20 } else { 14 + text_height(TITLE) + 8 };
     let y_tick_w = yt.major.iter().map(|(_, l)| text_width(l, TEXT)).max().unwrap_or(0);
-    let y_title_h = if axes.y_label.is_empty() { 0 } else { GLYPH_H * TEXT + 12 };
-    let x_title_h = if axes.x_label.is_empty() { 0 } else { GLYPH_H * TEXT + 10 };
+    let y_title_h = if axes.y_label.is_empty() { 0 } else { text_height(TEXT) + 8 };
+    let x_title_h = if axes.x_label.is_empty() { 0 } else { text_height(TEXT) + 6 };
     let last_x_w = xt.major.last().map(|(_, l)| text_width(l, TEXT)).unwrap_or(0);
     let f = Frame {
         l: 10 + y_title_h + y_tick_w + 6 + TICK,
         r: w - (last_x_w / 2 + 8).max(24),
         t: top,
-        b: h - (10 + x_title_h + 7 * TEXT + 5 + TICK),
+        b: h - (10 + x_title_h + text_height(TEXT) + 3 + TICK),
     };
     (f, xt, yt)
 }
@@ -318,36 +324,36 @@ fn render(pixels: &mut [u8], axes: &Axes, series: &[Series], xs: &Scale, ys: &Sc
         let x = f.px(xs, *v);
         line(vec![(x, f.b), (x, f.b + TICK)], INK, 1)?;
         if k % x_stride == 0 {
-            text(&root, l, span.0, f.b + TICK + 5, TEXT, Pen::Plain)?;
+            text(&root, l, span.0, f.b + TICK + 3, TEXT, Pen::Across)?;
         }
     }
-    let cap = 7 * TEXT;
+    let (cap_top, cap) = cap_span(TEXT);
     let y_spans: Vec<(i32, i32)> = yt.major.iter().map(|(v, _)| (f.py(ys, *v) - cap / 2, f.py(ys, *v) - cap / 2 + cap)).collect();
     let y_stride = label_stride(&y_spans, 6);
     for (k, (v, l)) in yt.major.iter().enumerate() {
         let y = f.py(ys, *v);
         line(vec![(f.l - TICK, y), (f.l, y)], INK, 1)?;
         if k % y_stride == 0 {
-            text(&root, l, f.l - TICK - 6 - text_width(l, TEXT), y - cap / 2, TEXT, Pen::Plain)?;
+            text(&root, l, f.l - TICK - 6 - text_width(l, TEXT), y - cap / 2 - cap_top, TEXT, Pen::Across)?;
         }
     }
 
     // Titles: centred on the frame, kept inside the image; long ones smaller.
     let centred = |width: i32, mid: i32, room: i32| (mid - width / 2).clamp(8, (room - 8 - width).max(8));
     if !axes.title.is_empty() {
-        let s = fit_scale(axes.title, TITLE, w - 20);
-        let tw = text_width(axes.title, s) + 1;
-        text(&root, axes.title, centred(tw, (f.l + f.r) / 2, w), 14 + (TITLE - s) * GLYPH_H / 2, s, Pen::Bold)?;
+        let face = fit(axes.title, &TITLE_FACES, w - 20);
+        let tw = text_width(axes.title, face);
+        text(&root, axes.title, centred(tw, (f.l + f.r) / 2, w), 14 + (text_height(TITLE) - text_height(face)) / 2, face, Pen::Across)?;
     }
     if !axes.x_label.is_empty() {
-        let s = fit_scale(axes.x_label, TEXT, w - 16);
-        let tw = text_width(axes.x_label, s);
-        text(&root, axes.x_label, centred(tw, (f.l + f.r) / 2, w), h - 10 - GLYPH_H * TEXT, s, Pen::Plain)?;
+        let face = fit(axes.x_label, &LABEL_FACES, w - 16);
+        let tw = text_width(axes.x_label, face);
+        text(&root, axes.x_label, centred(tw, (f.l + f.r) / 2, w), h - 8 - text_height(face), face, Pen::Across)?;
     }
     if !axes.y_label.is_empty() {
-        let s = fit_scale(axes.y_label, TEXT, f.b - f.t + 40);
-        let tw = text_width(axes.y_label, s);
-        text(&root, axes.y_label, 10, centred(tw, (f.t + f.b) / 2, h), s, Pen::Up)?;
+        let face = fit(axes.y_label, &LABEL_FACES, f.b - f.t + 40);
+        let tw = text_width(axes.y_label, face);
+        text(&root, axes.y_label, 10, centred(tw, (f.t + f.b) / 2, h), face, Pen::Up)?;
     }
     if let Some(lg) = &legend {
         let ((x, y), _) = lg.place(f, &ink(series, f, xs, ys));
@@ -362,7 +368,7 @@ const INSET: i32 = 8;
 /// One entry per distinct (label, colour).
 struct Legend<'a> {
     entries: Vec<&'a Series<'a>>,
-    scale: i32,
+    face: Face,
     w: i32,
     h: i32,
 }
@@ -380,14 +386,14 @@ impl<'a> Legend<'a> {
             }
         }
         let n = entries.len() as i32;
-        let size = |scale: i32| {
-            let label_w = entries.iter().map(|e| text_width(e.label, scale)).max().unwrap_or(0);
-            (2 * Self::PAD + Self::SAMPLE + 8 + label_w, 2 * Self::PAD + n * GLYPH_H * scale + (n - 1) * Self::GAP)
+        let size = |face: Face| {
+            let label_w = entries.iter().map(|e| text_width(e.label, face)).max().unwrap_or(0);
+            (2 * Self::PAD + Self::SAMPLE + 8 + label_w, 2 * Self::PAD + n * text_height(face) + (n - 1) * Self::GAP)
         };
         // Too wide or too tall at the normal size: the small one.
-        let scale = if size(TEXT).0 <= WIDTH as i32 / 2 && size(TEXT).1 <= HEIGHT as i32 / 2 { TEXT } else { 1 };
-        let (w, h) = size(scale);
-        (n > 0).then_some(Legend { entries, scale, w, h })
+        let face = if size(TEXT).0 <= WIDTH as i32 / 2 && size(TEXT).1 <= HEIGHT as i32 / 2 { TEXT } else { SMALL };
+        let (w, h) = size(face);
+        (n > 0).then_some(Legend { entries, face, w, h })
     }
 
     /// The frame's corner hiding the fewest data pixels (top right first,
@@ -409,8 +415,9 @@ impl<'a> Legend<'a> {
         root.draw(&Rectangle::new([(x, y), (x + self.w, y + self.h)], WHITE.filled())).map_err(err)?;
         root.draw(&Rectangle::new([(x, y), (x + self.w, y + self.h)], RGBColor(150, 150, 150).stroke_width(1))).map_err(err)?;
         for (k, e) in self.entries.iter().enumerate() {
-            let row = y + Self::PAD + k as i32 * (GLYPH_H * self.scale + Self::GAP);
-            let mid = row + 7 * self.scale / 2;
+            let row = y + Self::PAD + k as i32 * (text_height(self.face) + Self::GAP);
+            let (cap_top, cap) = cap_span(self.face);
+            let mid = row + cap_top + cap / 2;
             let (x0, x1) = (x + Self::PAD, x + Self::PAD + Self::SAMPLE);
             // A lone point (a scatter drawn point by point) shows no line.
             if e.points.len() > 1 || !e.markers {
@@ -419,7 +426,7 @@ impl<'a> Legend<'a> {
             if e.markers {
                 root.draw(&Circle::new(((x0 + x1) / 2, mid), 4, e.color.filled())).map_err(err)?;
             }
-            text(root, e.label, x1 + 8, row, self.scale, Pen::Plain)?;
+            text(root, e.label, x1 + 8, row, self.face, Pen::Across)?;
         }
         Ok(())
     }

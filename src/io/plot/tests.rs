@@ -69,16 +69,31 @@ fn nothing_to_plot_writes_nothing() {
 }
 
 #[test]
-fn text_widths_in_pixels() {
-    assert_eq!(text_width("", 2), 0);
-    assert_eq!(text_width("1", 1), 5);
-    assert_eq!(text_width("10", 1), 11);
-    assert_eq!(text_width("0.01", 2), 46);
-    assert_eq!(text_width("wall time (s)", 2), 154);
-    assert_eq!(fit_scale("abc", 3, 1000), 3);
-    assert_eq!(fit_scale("abc", 3, 40), 2);
-    assert_eq!(fit_scale("abc", 3, 1), 1);
-    assert_eq!(font::GLYPHS.len(), 126 - 32 + 1);
+fn text_is_measured_in_the_embedded_font() {
+    assert_eq!(text_width("", TEXT), 0);
+    // Digits are tabular in DejaVu Sans: a width per digit, 0.636 em.
+    let digit = text_width("0", TEXT);
+    assert!((9..=10).contains(&digit), "{digit}");
+    assert!((text_width("0000000000", TEXT) - 10 * digit).abs() <= 9);
+    assert!(text_width("wall time (s)", TEXT) > text_width("wall time (s)", SMALL));
+    assert_eq!(text_width("H", TITLE), text_width("H", Face { bold: false, ..TITLE }) + 1);
+    assert_eq!(fit("abc", &LABEL_FACES, 1000), TEXT);
+    assert_eq!(fit("abc", &LABEL_FACES, text_width("abc", SMALL)), SMALL);
+    assert_eq!(fit("abc", &LABEL_FACES, 1), SMALL);
+    // Capitals sit inside the line box, and the glyphs' pixels inside the text's box.
+    let (top, cap) = font::cap_span(TEXT);
+    assert!(top > 0 && cap > 8 && top + cap < text_height(TEXT), "{top} {cap} {}", text_height(TEXT));
+    let (w, h) = (text_width("Wg(s)", TEXT), text_height(TEXT));
+    let mut inked = 0;
+    font::coverage("Wg(s)", TEXT, |x, y, c| {
+        assert!((0..=w).contains(&x) && (0..=h).contains(&y), "pixel ({x}, {y}) outside {w} x {h}");
+        inked += (c > 0.5) as usize;
+    });
+    assert!(inked > 40, "{inked}");
+    // What the titles and labels use beyond ASCII.
+    for c in ['β', 'μ', '²', '°', 'ω', '–'] {
+        assert!(font::has_glyph(c), "{c}");
+    }
 }
 
 #[test]
