@@ -16,9 +16,6 @@ impl KindReader for Fixed {
     fn name(&self) -> &'static str {
         "fixed"
     }
-    fn fields(&self) -> &'static [&'static str] {
-        &[]
-    }
     fn read(&self, _: &mut Fields, _: &SideFacts) -> Result<Box<dyn KindSpec>, Diag> {
         Ok(Box::new(FixedSpec))
     }

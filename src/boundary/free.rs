@@ -15,9 +15,6 @@ impl KindReader for Free {
     fn name(&self) -> &'static str {
         "free"
     }
-    fn fields(&self) -> &'static [&'static str] {
-        &[]
-    }
     fn read(&self, _: &mut Fields, _: &SideFacts) -> Result<Box<dyn KindSpec>, Diag> {
         Ok(Box::new(FreeSpec))
     }

@@ -43,9 +43,6 @@ impl KindReader for FreeField {
     fn name(&self) -> &'static str {
         "free_field"
     }
-    fn fields(&self) -> &'static [&'static str] {
-        &[]
-    }
     fn read(&self, _: &mut Fields, at: &SideFacts) -> Result<Box<dyn KindSpec>, Diag> {
         if at.side.normal_axis() != 0 {
             return Err(Diag::at(

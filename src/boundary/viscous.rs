@@ -21,9 +21,6 @@ impl KindReader for Viscous {
     fn name(&self) -> &'static str {
         "viscous"
     }
-    fn fields(&self) -> &'static [&'static str] {
-        &[]
-    }
     fn takes_input(&self) -> bool {
         true
     }

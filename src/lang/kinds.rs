@@ -22,8 +22,10 @@ pub struct SideFacts<'a> {
 pub trait KindReader: Sync {
     /// The kind's word in a scene (`kind = WORD`).
     fn name(&self) -> &'static str;
-    /// The fields it reads beyond the ones every boundary has.
-    fn fields(&self) -> &'static [&'static str];
+    /// The fields it reads beyond the ones every boundary has (none by default).
+    fn fields(&self) -> &'static [&'static str] {
+        &[]
+    }
     /// The side takes incident waves (`input`, `input_s`, `motion`),
     /// `consistent_mass`, and a calibration of its betas.
     fn takes_input(&self) -> bool {
