@@ -9,6 +9,7 @@ use std::time::{Duration, Instant};
 use super::h5::{Attr, ParamAttr, ResultFile};
 use super::snapshot::SnapshotWriter;
 use crate::model::state::{StateReader, StateWriter};
+use crate::model::DiskField;
 use crate::model::StepError;
 use crate::model::World;
 use crate::scene::{Quantity, Side, Wave};
@@ -447,7 +448,7 @@ fn write_rows(out: &mut impl Write, t: &[f64], cols: &[Vec<f64>], rows: std::ops
 
 /// The velocity whose change an acceleration column records (`ax`: vx).
 fn velocity_along(w: &World, target: &Target, q: Quantity) -> f64 {
-    let along = if q == Quantity::Ax { Quantity::Vx } else { Quantity::Vy };
+    let along = if q == Quantity::Ax { Quantity::Disk(DiskField::Vx) } else { Quantity::Disk(DiskField::Vy) };
     value(w, target, along, w.t, &mut None)
 }
 
@@ -459,7 +460,7 @@ fn value(w: &World, target: &Target, q: Quantity, t: f64, energy: &mut Option<(f
         Target::Disk(k) => one(*k),
         Target::Group(members) => {
             let s: f64 = members.iter().map(|&k| one(k as usize)).sum();
-            if matches!(q, Quantity::Fx | Quantity::Fy) {
+            if matches!(q, Quantity::Disk(DiskField::Fx | DiskField::Fy)) {
                 s
             } else {
                 s / members.len() as f64
@@ -471,9 +472,9 @@ fn value(w: &World, target: &Target, q: Quantity, t: f64, energy: &mut Option<(f
                 o.side.input_frame(at(&o.normal), at(&o.shear))
             };
             match q {
-                Quantity::Vx | Quantity::Vy => of(&|w| w.value(t))[(q == Quantity::Vy) as usize],
+                Quantity::Disk(f @ (DiskField::Vx | DiskField::Vy)) => of(&|w| w.value(t))[(f == DiskField::Vy) as usize],
                 Quantity::Ax | Quantity::Ay => of(&|w| w.derivative(t))[(q == Quantity::Ay) as usize],
-                Quantity::Ux | Quantity::Uy => of(&|w| w.integral(t))[(q == Quantity::Uy) as usize],
+                Quantity::Disk(f @ (DiskField::Ux | DiskField::Uy)) => of(&|w| w.integral(t))[(f == DiskField::Uy) as usize],
                 _ => f64::NAN,
             }
         }

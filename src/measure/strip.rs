@@ -1,6 +1,7 @@
 //! The strip a pack's wave speed is measured on, and the measurement.
 
 use crate::diag::Span;
+use crate::model::DiskField;
 use crate::plan::callbacks::{CallbackBuilder, CallbackStages};
 use crate::plan::run::RunOptions;
 use crate::scene::*;
@@ -86,7 +87,7 @@ fn strip_scene(scene: &Scene, pack: usize, pol: Polarisation) -> (Scene, [f64; 2
     s.static_stage = None;
     s.snapshot = None;
     s.gravity = None;
-    let q = if pol == Polarisation::P { Quantity::Vx } else { Quantity::Vy };
+    let q = if pol == Polarisation::P { Quantity::Disk(DiskField::Vx) } else { Quantity::Disk(DiskField::Vy) };
     s.monitors = (0..2)
         .map(|k| Monitor {
             name: format!("slab{k}"),

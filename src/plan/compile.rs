@@ -12,6 +12,7 @@ use crate::boundary::sides::add_sides;
 use crate::boundary::stages::{BoundaryStages, SubModel};
 use crate::diag::{num, Diag, Span};
 use crate::io::record::{MonitorPlan, Outcrop, Target};
+use crate::model::DiskField;
 use crate::model::World;
 use crate::physics::neighbours::NeighbourGrid;
 use crate::scene::*;
@@ -265,7 +266,7 @@ fn boundary_stages(scene: &Scene, groups: &[Vec<u32>], world: &mut World, callba
 /// Monitors and snapshots of forces read every disk's force: the step
 /// must store them all.
 fn records_forces(scene: &Scene) -> bool {
-    let forces = |q: &Quantity| matches!(q, Quantity::Fx | Quantity::Fy);
+    let forces = |q: &Quantity| matches!(q, Quantity::Disk(DiskField::Fx | DiskField::Fy));
     scene.monitors.iter().any(|m| m.record.iter().any(forces)) || scene.snapshot.as_ref().is_some_and(|s| s.fields.iter().any(forces))
 }
 

@@ -343,13 +343,8 @@ pub struct Drive {
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Quantity {
-    Vx,
-    Vy,
-    Ux,
-    Uy,
-    Fx,
-    Fy,
-    Spin,
+    /// A disk field: `vx`, `vy`, `ux`, `uy`, `fx`, `fy` or `spin`.
+    Disk(DiskField),
     Kinetic,
     Strain,
     Energy,
@@ -361,8 +356,9 @@ pub enum Quantity {
 
 impl Quantity {
     pub const ALL: [Quantity; 12] = {
+        use DiskField::*;
         use Quantity::*;
-        [Vx, Vy, Ux, Uy, Fx, Fy, Spin, Kinetic, Strain, Energy, Ax, Ay]
+        [Disk(Vx), Disk(Vy), Disk(Ux), Disk(Uy), Disk(Fx), Disk(Fy), Disk(Spin), Kinetic, Strain, Energy, Ax, Ay]
     };
     /// The words, in the order of [`Quantity::ALL`].
     pub const NAMES: &'static [&'static str] = &{
@@ -377,27 +373,21 @@ impl Quantity {
     pub fn parse(s: &str) -> Option<Quantity> {
         Self::ALL.into_iter().find(|q| q.name() == s)
     }
-    /// The disk field a per-disk quantity is (its word is the field's).
+    /// The disk field a per-disk quantity is.
     pub const fn disk_field(self) -> Option<DiskField> {
-        Some(match self {
-            Quantity::Vx => DiskField::Vx,
-            Quantity::Vy => DiskField::Vy,
-            Quantity::Ux => DiskField::Ux,
-            Quantity::Uy => DiskField::Uy,
-            Quantity::Fx => DiskField::Fx,
-            Quantity::Fy => DiskField::Fy,
-            Quantity::Spin => DiskField::Spin,
-            _ => return None,
-        })
+        match self {
+            Quantity::Disk(f) => Some(f),
+            _ => None,
+        }
     }
     pub const fn name(self) -> &'static str {
-        match (self.disk_field(), self) {
-            (Some(f), _) => f.name(),
-            (None, Quantity::Kinetic) => "kinetic",
-            (None, Quantity::Strain) => "strain",
-            (None, Quantity::Energy) => "energy",
-            (None, Quantity::Ax) => "ax",
-            (None, _) => "ay",
+        match self {
+            Quantity::Disk(f) => f.name(),
+            Quantity::Kinetic => "kinetic",
+            Quantity::Strain => "strain",
+            Quantity::Energy => "energy",
+            Quantity::Ax => "ax",
+            Quantity::Ay => "ay",
         }
     }
     pub fn is_energy(self) -> bool {

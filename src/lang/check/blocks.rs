@@ -8,6 +8,7 @@ use crate::lang::fields::{keyword, number, numbers, reference, Fields};
 use crate::lang::kinds::SideFacts;
 use crate::lang::units::Dim;
 use crate::lang::value::{Quantity as Q, Value, ValueKind};
+use crate::model::DiskField;
 use crate::scene::*;
 
 const BLOCK_FIELDS_MATERIAL: &[&str] = &["density", "disk_density", "E_c", "kappa", "friction"];
@@ -308,7 +309,7 @@ impl Checker {
             let q = Quantity::parse(&keyword(v, Quantity::NAMES, "monitor quantity")?).unwrap();
             let global = matches!(target, MonitorTarget::Global);
             if matches!(target, MonitorTarget::Outcrop(_))
-                && !matches!(q, Quantity::Vx | Quantity::Vy | Quantity::Ux | Quantity::Uy | Quantity::Ax | Quantity::Ay)
+                && !matches!(q, Quantity::Disk(DiskField::Vx | DiskField::Vy | DiskField::Ux | DiskField::Uy) | Quantity::Ax | Quantity::Ay)
             {
                 return Err(Diag::at(
                     v.span,

@@ -8,6 +8,7 @@ use crate::lang::ast::Block;
 use crate::lang::fields::{keyword, number, Fields};
 use crate::lang::units::Dim;
 use crate::lang::value::ValueKind;
+use crate::model::DiskField;
 use crate::scene::{Quantity, Snapshot, SnapshotTimes};
 
 const FIELDS: &[&str] = &["vx", "vy", "ux", "uy", "fx", "fy", "spin", "omega"];
@@ -59,12 +60,12 @@ impl Checker {
             (None, None) => return Err(Diag::at(b.span, "a snapshot block needs `every = T` or `at = (t1, t2, ...)`")),
         };
         let fields = match f.list("fields")? {
-            None => vec![Quantity::Vx, Quantity::Vy],
+            None => vec![Quantity::Disk(DiskField::Vx), Quantity::Disk(DiskField::Vy)],
             Some(list) => {
                 let mut out = Vec::new();
                 for v in &list {
                     let q = match keyword(v, FIELDS, "snapshot field")?.as_str() {
-                        "omega" => Quantity::Spin,
+                        "omega" => Quantity::Disk(DiskField::Spin),
                         k => Quantity::parse(k).unwrap(),
                     };
                     if out.contains(&q) {
