@@ -86,9 +86,7 @@ fn parse_sets(sets: impl IntoIterator<Item = impl AsRef<str>>) -> Result<Vec<(St
 fn regions_hold_disks(scene: &scene::Scene, c: &plan::compile::Compiled) -> Result<(), diag::Diag> {
     let Some(k) = c.region_disks.iter().position(|&n| n == 0) else { return Ok(()) };
     let r = &scene.regions[k];
-    let d = &c.world.disks;
-    let range = |v: &[f64]| v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| (lo.min(x), hi.max(x)));
-    let ((x0, x1), (y0, y1)) = (range(&d.x), range(&d.y));
+    let [x0, y0, x1, y1] = c.world.disks.extent();
     let shape = match &r.shape {
         scene::RegionShape::Box(b) => format!("its box spans x {} to {} m, y {} to {} m", b[0], b[2], b[1], b[3]),
         scene::RegionShape::Below(l) | scene::RegionShape::Above(l) => {

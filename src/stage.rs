@@ -135,6 +135,12 @@ impl Plan {
         self.stages.push(s);
         self.timers.push(Duration::ZERO);
     }
+    /// Appends `stages`, in order.
+    pub fn push_all(&mut self, stages: impl IntoIterator<Item = Box<dyn Stage>>) {
+        for s in stages {
+            self.push_boxed(s);
+        }
+    }
     /// Puts `s` at position `at` (the static stage's reactions, after the core).
     pub fn insert(&mut self, at: usize, s: impl Stage + 'static) {
         self.stages.insert(at, Box::new(s));

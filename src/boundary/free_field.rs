@@ -44,15 +44,7 @@ impl KindReader for FreeField {
         "free_field"
     }
     fn read(&self, _: &mut Fields, at: &SideFacts) -> Result<Box<dyn KindSpec>, Diag> {
-        if at.side.normal_axis() != 0 {
-            return Err(Diag::at(
-                at.kind_span,
-                format!(
-                    "a free_field boundary is a left or right side (its free-field column is vertical), not the {} side",
-                    at.side.name()
-                ),
-            ));
-        }
+        left_or_right(at.side, at.kind_span, "a free_field boundary")?;
         Ok(Box::new(FreeFieldSpec))
     }
 }
@@ -84,6 +76,18 @@ impl KindSpec for FreeFieldSpec {
     fn check_packs(&self, packs: &[Pack], span: Span) -> Result<(), Diag> {
         one_pack(packs, span)
     }
+}
+
+/// The column is vertical: what takes the free field from it (`what`, as
+/// a message names it) is a left or right side.
+pub fn left_or_right(side: Side, span: Span, what: &str) -> Result<(), Diag> {
+    if side.normal_axis() != 0 {
+        return Err(Diag::at(
+            span,
+            format!("{what} is a left or right side (its free-field column is vertical), not the {} side", side.name()),
+        ));
+    }
+    Ok(())
 }
 
 /// The column is the model's own pack cut to one repeat width: refuses a

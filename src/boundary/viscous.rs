@@ -80,7 +80,7 @@ pub fn add_dashpot_side(
         out.stiffness.extend(springs.stiffness());
         out.forces.push(Box::new(springs));
     }
-    if spec.input_n.is_some() || spec.input_s.is_some() {
+    if spec.has_input() {
         out.forces.push(Box::new(ViscousInput { boundary: vb.clone(), normal: wave(spec.input_n), shear: wave(spec.input_s) }));
     }
     out.dashpots.push(vb);

@@ -31,13 +31,16 @@ pub fn write_partial(path: &Path, text: &str) -> Result<PathBuf, String> {
 
 fn write_partial_bytes(path: &Path, bytes: &[u8]) -> Result<PathBuf, String> {
     let tmp = partial_name(path);
-    let write = || -> std::io::Result<()> {
-        let mut f = create_fresh(&tmp)?;
-        std::io::Write::write_all(&mut f, bytes)?;
-        f.sync_all()
-    };
-    write().map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
+    write_fresh(&tmp, bytes).and_then(|f| f.sync_all()).map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
     Ok(tmp)
+}
+
+/// `bytes` as a new file at `path` ([`create_fresh`]: never through a
+/// link planted there), returned open (to sync it, where that is wanted).
+pub fn write_fresh(path: &Path, bytes: &[u8]) -> std::io::Result<std::fs::File> {
+    let mut f = create_fresh(path)?;
+    std::io::Write::write_all(&mut f, bytes)?;
+    Ok(f)
 }
 
 /// A new, empty file at `path`, never through a link: whatever stands at

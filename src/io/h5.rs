@@ -72,11 +72,7 @@ fn write_failed(path: &Path, e: hdf5_pure::Error) -> String {
 
 /// `bytes` as a new file at `path` (never through a link planted there).
 fn write_fresh(path: &Path, bytes: &[u8]) -> Result<(), String> {
-    let write = || -> std::io::Result<()> {
-        let mut f = super::commit::create_fresh(path)?;
-        std::io::Write::write_all(&mut f, bytes)
-    };
-    write().map_err(|e| format!("cannot write {}: {e}", path.display()))
+    super::commit::write_fresh(path, bytes).map(drop).map_err(|e| format!("cannot write {}: {e}", path.display()))
 }
 
 const CHUNK: u64 = 1024;

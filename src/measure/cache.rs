@@ -104,7 +104,7 @@ pub fn write(key: &str, s: &PackSpeeds) {
         "cp_eq11": s.cp_eq11.to_bits(), "cs_eq11": s.cs_eq11.to_bits(), "strip_disks": s.strip_disks,
     });
     let tmp = dir.join(format!("{key}.{}.partial", std::process::id()));
-    let written = crate::io::commit::create_fresh(&tmp).and_then(|mut f| std::io::Write::write_all(&mut f, v.to_string().as_bytes()));
+    let written = crate::io::commit::write_fresh(&tmp, v.to_string().as_bytes());
     if written.is_ok() && std::fs::rename(&tmp, dir.join(format!("{key}.json"))).is_err() {
         let _ = std::fs::remove_file(&tmp);
     }

@@ -138,15 +138,13 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
     watch_and_outputs(&mut plan, scene, &world, &monitors, steps, v_limit)?;
     let statics = scene.static_stage.as_ref().map(|spec| {
         let mut st = Plan::new();
-        for stage in core_engines(&world, scene, static_grid.expect("made when there is a static stage")) {
-            st.push_boxed(stage);
-        }
+        st.push_all(core_engines(&world, scene, static_grid.expect("made when there is a static stage")));
         st.push(LocalDamping(spec.damping));
         st.push(VelocityUpdate);
         st.push(Hold { disks: held.clone() });
         st.push(PositionUpdate);
         st.push(StabilityWatch { every: 64, last: spec.max_steps, v_limit });
-        StaticSetup { plan: st, held: held.clone(), spec: spec.clone() }
+        StaticSetup { plan: st, held, spec: spec.clone() }
     });
     let snapshot = scene.snapshot.clone();
     Ok(Compiled {

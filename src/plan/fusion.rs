@@ -43,17 +43,17 @@ pub fn place(plan: &mut Plan, slots: Slots, needs: &Needs, world: &World) {
     let Slots { mut core, forces, between, after_positions } = slots;
     let replaced = declared(&between, |f| f.replaced_velocities());
     let loaded = declared(&forces, |f| f.loaded_disks());
-    let contacts = contact_tail(&core);
-    let fuse_gather = contacts.is_some() && loaded.is_some() && !needs.static_stage && replaced.is_some();
+    // Where the contact stages begin, when they fuse with the gather and the update.
+    let fused_from = contact_tail(&core).filter(|_| loaded.is_some() && !needs.static_stage && replaced.is_some());
     let keep = match (&replaced, between.is_empty()) {
         // A few boundary disks: one pass over every disk, then those
         // corrected, instead of two passes.
         (Some(disks), false) => Some(KeptPositions::new(disks.clone())),
         _ => None,
     };
-    if fuse_gather {
-        core.truncate(contacts.unwrap_or(core.len()));
-        push_all(plan, core);
+    if let Some(at) = fused_from {
+        core.truncate(at);
+        plan.push_all(core);
         plan.forces_on_demand = !needs.store_forces;
         let loaded = (!forces.is_empty()).then(|| LoadedDisks::new(loaded.unwrap_or_default()));
         plan.push(BlockedStep::new(GatherIntegrate::new(keep.clone(), needs.store_forces, loaded.clone()), world));
@@ -62,27 +62,21 @@ pub fn place(plan: &mut Plan, slots: Slots, needs: &Needs, world: &World) {
             plan.push(LoadRedo { loaded, stages: forces });
         }
     } else {
-        push_all(plan, core);
-        push_all(plan, forces);
+        plan.push_all(core);
+        plan.push_all(forces);
         if replaced.is_some() {
             plan.push(Integrate { keep: keep.clone() });
         } else {
             plan.push(VelocityUpdate);
         }
     }
-    push_all(plan, between);
+    plan.push_all(between);
     match keep {
         Some(keep) => plan.push(DriftCorrection(keep)),
         None if replaced.is_none() => plan.push(PositionUpdate),
         None => {}
     }
-    push_all(plan, after_positions);
-}
-
-fn push_all(plan: &mut Plan, stages: Vec<Box<dyn Stage>>) {
-    for s in stages {
-        plan.push_boxed(s);
-    }
+    plan.push_all(after_positions);
 }
 
 /// The disks every stage of `stages` declares (`what`), if every one does.

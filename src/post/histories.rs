@@ -22,10 +22,10 @@ impl Histories {
     /// a regular file only (a FIFO would block, a device never end), at
     /// most [`MAX_BYTES`].
     pub fn read(path: &Path) -> Result<Self, PostError> {
-        let file = if path.is_dir() { path.join("histories.csv") } else { path.to_path_buf() };
+        let file = file_of(path);
         let bytes = ReadAccess::anywhere().read(&file, MAX_BYTES).map_err(|e| format!("cannot read {}: {e}", file.display()))?;
         let text = crate::io::files::utf8(bytes).map_err(|e| {
-            let (line, col) = line_col(&e.lossy, e.offset);
+            let (line, col) = crate::diag::line_col(&e.lossy, e.offset);
             PostError::At(format!("{}:{line}:{col}: byte 0x{:02x} is not UTF-8 text", file.display(), e.byte))
         })?;
         Self::parse(&text).map_err(|m| PostError::At(format!("{}:{m}", file.display())))
@@ -149,6 +149,15 @@ impl std::fmt::Display for PostError {
     }
 }
 
+/// The histories file of a run's output folder (or the file itself).
+pub fn file_of(path: &Path) -> std::path::PathBuf {
+    if path.is_dir() {
+        path.join("histories.csv")
+    } else {
+        path.to_path_buf()
+    }
+}
+
 /// A CSV syntax error at its line.
 fn csv_error(e: &csv::Error) -> String {
     let line = e.position().map_or(1, |p| p.line());
@@ -158,12 +167,4 @@ fn csv_error(e: &csv::Error) -> String {
 /// A field as an error shows it: at most 40 characters of it.
 fn shown(text: &str) -> String {
     crate::text::shorten(text, 40)
-}
-
-/// 1-based line and column of byte `offset` in `text`.
-fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-    (line, col)
 }

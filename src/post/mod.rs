@@ -163,7 +163,7 @@ fn plot_target_is_new(target: &Path, run: &Path) -> Result<(), String> {
     if !target.extension().is_some_and(|e| e.eq_ignore_ascii_case("png")) {
         return Err(format!("--out {}: a plot is a PNG; give a file name ending in .png", target.display()));
     }
-    let source = if run.is_dir() { run.join("histories.csv") } else { run.to_path_buf() };
+    let source = histories::file_of(run);
     let same = |a: &Path, b: &Path| match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
         (Ok(a), Ok(b)) => a == b,
         _ => false,

@@ -173,8 +173,7 @@ pub fn register_run_api(engine: &mut Engine, sandbox: Sandbox, guard: Rc<Guard>,
     engine.register_fn("save_csv", move |path: &str, header: Array, rows: Array| -> Fallible<()> {
         let p = sb.writable(path)?;
         let header: Vec<String> = header.iter().map(value_text).collect();
-        let mut w = csv::WriterBuilder::new().terminator(csv::Terminator::Any(b'\n')).from_writer(Vec::new());
-        w.write_record(&header).map_err(|e| format!("save_csv: {e}"))?;
+        let mut cells: Vec<Vec<String>> = Vec::with_capacity(rows.len());
         for (k, row) in rows.into_iter().enumerate() {
             let row = row.into_array().map_err(|_| format!("save_csv: row {} is not an array (each row is an array of cells)", k + 1))?;
             if row.len() != header.len() {
@@ -186,12 +185,12 @@ pub fn register_run_api(engine: &mut Engine, sandbox: Sandbox, guard: Rc<Guard>,
                 )
                 .into());
             }
-            w.write_record(row.iter().map(value_text)).map_err(|e| format!("save_csv: {e}"))?;
+            cells.push(row.iter().map(value_text).collect());
         }
-        let bytes = w.into_inner().map_err(|e| format!("save_csv: {e}"))?;
+        let text = crate::io::csv_text::table(&header, cells).map_err(|e| format!("save_csv: {e}"))?;
         if let Some(dir) = p.parent() {
             std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
         }
-        crate::io::commit::write_atomic_bytes(&p, &bytes).map_err(|e| e.into())
+        crate::io::commit::write_atomic(&p, &text).map_err(|e| e.into())
     });
 }

@@ -88,12 +88,11 @@ impl Wave {
     /// exact for the pulses, the tables and ground motions (their samples),
     /// sampled for Lamb's pulse (its shape's maximum, at 1e-4 of a period).
     pub fn peak_abs(&self) -> f64 {
-        let max_abs = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         match &self.shape {
             WaveShape::RaisedCosine { peak, .. } | WaveShape::Ricker { peak, .. } => peak.abs(),
             WaveShape::Constant(c) => c.abs(),
-            WaveShape::Table { v, .. } => max_abs(v),
-            WaveShape::Motion(m) => max_abs(&m.vel),
+            WaveShape::Table { v, .. } => record::peak_abs(v),
+            WaveShape::Motion(m) => record::peak_abs(&m.vel),
             WaveShape::Lamb { amplitude, period } => {
                 amplitude.abs() * (0..=20_000).map(|k| lamb_pulse(k as f64 * 1e-4 * period, *period).abs()).fold(0.0, f64::max)
             }

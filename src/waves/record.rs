@@ -242,7 +242,8 @@ pub fn process(data: &[f64], h: f64, p: &Processing) -> Result<Motion, String> {
     Ok(Motion { h, acc: integrated.acc, vel: integrated.vel, disp: integrated.disp, note })
 }
 
-fn peak_abs(x: &[f64]) -> f64 {
+/// The largest |value| of `x` (a NaN is passed over).
+pub(super) fn peak_abs(x: &[f64]) -> f64 {
     x.iter().fold(0.0f64, |m, v| m.max(v.abs()))
 }
 

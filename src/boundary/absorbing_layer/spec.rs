@@ -124,14 +124,8 @@ fn read_layer(f: &mut Fields, side: Side, cp: f64, span: Span) -> Result<(Absorb
     let closure = match f.value("closure")? {
         Some(v) => {
             let closure = keyword(&v, &["viscous", "viscous_spring", "free_field"], "layer closure")?;
-            if closure == "free_field" && side.normal_axis() != 0 {
-                return Err(Diag::at(
-                    v.span,
-                    format!(
-                        "a layer closed by the free field is a left or right side (its free-field column is vertical), not the {} side",
-                        side.name()
-                    ),
-                ));
+            if closure == "free_field" {
+                crate::boundary::free_field::left_or_right(side, v.span, "a layer closed by the free field")?;
             }
             closure
         }
