@@ -4,9 +4,11 @@
 pub mod assembly;
 pub mod bench;
 pub mod boundary;
+pub mod comm;
 pub mod diag;
 pub mod io;
 pub mod lang;
+pub mod localize;
 pub mod measure;
 pub mod model;
 pub mod physics;

@@ -438,7 +438,7 @@ fn ran(s: &Scene, result: Result<demwave::plan::run::Outcome, RunError>, quiet: 
     match result {
         Ok(o) => {
             let sm = &o.summary;
-            if !quiet {
+            if !quiet && demwave::comm::is_root() {
                 eprintln!(
                     "{} disks, {} steps in {:.2} s ({:.3e} particle-steps/s); output in {}",
                     sm["particles"],
@@ -784,18 +784,37 @@ fn main() -> ExitCode {
     #[cfg(unix)]
     end_quietly_on_closed_pipe();
     let cli = Cli::parse();
-    match main_inner(cli) {
+    // Under `mpirun`/`srun` (the `mpi` build): MPI until the end of main.
+    #[cfg(feature = "mpi")]
+    let _mpi = demwave::comm::mpi::start();
+    let ranks = demwave::comm::world().size();
+    let outcome = if ranks > 1 && !matches!(cli.command, Command::Run { .. } | Command::Check { .. } | Command::Plan { .. }) {
+        Err(Failure::Input(format!(
+            "error: only `run`, `check` and `plan` run on more than one rank ({ranks} here); run this command as one process (docs/parallel.md)\n"
+        )))
+    } else {
+        main_inner(cli)
+    };
+    // Every rank ends with the same code; rank 0 alone says why.
+    let root = demwave::comm::is_root();
+    match outcome {
         Ok(()) => ExitCode::SUCCESS,
         Err(Failure::Input(m)) => {
-            eprint!("{m}");
+            if root {
+                eprint!("{m}");
+            }
             ExitCode::from(2)
         }
         Err(Failure::Run(m)) => {
-            eprintln!("error: {m}");
+            if root {
+                eprintln!("error: {m}");
+            }
             ExitCode::from(3)
         }
         Err(Failure::Interrupted(m)) => {
-            eprintln!("{m}");
+            if root {
+                eprintln!("{m}");
+            }
             ExitCode::from(130)
         }
     }

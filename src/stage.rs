@@ -7,6 +7,7 @@ use std::any::Any;
 use std::time::{Duration, Instant};
 
 use crate::io::record::Recorder;
+pub use crate::localize::{Carried, Keys, Localization};
 use crate::model::state::{StateReader, StateResult, StateWriter};
 use crate::model::World;
 
@@ -59,6 +60,36 @@ pub trait Stage: Any {
     fn save(&self, _: &mut StateWriter) {}
     fn restore(&mut self, _: &mut StateReader) -> StateResult<()> {
         Ok(())
+    }
+    /// On more than one rank: the stage's twin for the rank's share of the
+    /// model (its disks those the rank owns, by `loc`), made from this one,
+    /// built for the whole model. A stage that cannot act on a share says
+    /// so, and the run is refused before it starts.
+    fn localized(&self, _loc: &Localization) -> Result<Box<dyn Stage>, String> {
+        Err(format!("`{}` does not run on more than one rank yet", self.name()))
+    }
+    /// On ranks: the state the stage carries per disk or per bond (a
+    /// stage with such state and a twin must say it here, or a rebuild
+    /// would lose it).
+    fn carried(&self) -> Option<Carried> {
+        None
+    }
+    /// The whole model's values of what [`Stage::carried`] gave (in its
+    /// keys' order), made from every rank's: the stage built for the whole
+    /// model takes them, and its next twins start from them.
+    fn set_carried(&mut self, _values: Vec<f64>, _scalars: &[f64]) {}
+    /// Whether it reads disks besides those it changes, as the stages
+    /// before it in the step left them (a bond's two disks): on ranks the
+    /// ghosts are refreshed before it.
+    fn reads_others(&self) -> bool {
+        false
+    }
+    /// Stages it runs inside it, in order (the loads past a fused update).
+    fn inner(&self) -> Vec<&dyn Stage> {
+        Vec::new()
+    }
+    fn inner_mut(&mut self) -> Vec<&mut dyn Stage> {
+        Vec::new()
     }
 }
 

@@ -3,10 +3,11 @@
 //! closing): per-disk coefficients `beta rho c D`, merged where sides
 //! share disks, integrated semi-implicitly, so any beta is stable.
 
+use crate::localize::pick;
 use crate::model::World;
 use crate::physics::integrator::dashpot;
 use crate::scene::{Boundary, Side, Wave};
-use crate::stage::{Context, Fusion, Stage, StepError};
+use crate::stage::{Context, Fusion, Localization, Stage, StepError};
 
 /// Per-disk dashpot coefficients (N s/m) along x and y.
 #[derive(Clone)]
@@ -24,6 +25,11 @@ pub struct ViscousBoundary {
 }
 
 impl ViscousBoundary {
+    /// The rank's twin: its owned disks of the side, with their coefficients.
+    pub fn localized(&self, loc: &Localization) -> Self {
+        let (disks, at) = loc.owned_of(&self.disks);
+        ViscousBoundary { disks, cx: pick(&self.cx, &at), cy: pick(&self.cy, &at), ..self.clone() }
+    }
     pub fn new(spec: &Boundary, disks: Vec<u32>, w: &World) -> Self {
         let (mut cx, mut cy) = (Vec::new(), Vec::new());
         let share = if spec.cp_measured { length_share(spec.side, &disks, w) } else { 1.0 };
@@ -105,6 +111,9 @@ impl Stage for ViscousDashpots {
     }
     fn fusion(&self) -> Fusion<'_> {
         Fusion::ReplacesVelocities(&self.0.disks)
+    }
+    fn localized(&self, loc: &Localization) -> Result<Box<dyn Stage>, String> {
+        Ok(Box::new(ViscousDashpots(self.0.localized(loc))))
     }
     fn detail(&self) -> String {
         let b = &self.0;

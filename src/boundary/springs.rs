@@ -10,6 +10,7 @@ use super::dashpots::wave_at;
 use crate::diag::Diag;
 use crate::lang::fields::Fields;
 use crate::lang::units::Dim;
+use crate::localize::{pick, Carried, Keys};
 use crate::model::state::{StateReader, StateResult, StateWriter};
 use crate::model::World;
 use crate::scene::{Material, Side, Wave};
@@ -108,6 +109,34 @@ impl Stage for BoundarySprings {
     }
     fn fusion(&self) -> Fusion<'_> {
         Fusion::AddsForcesTo(&self.disks)
+    }
+    fn localized(&self, loc: &crate::stage::Localization) -> Result<Box<dyn Stage>, String> {
+        let (disks, at) = loc.owned_of(&self.disks);
+        Ok(Box::new(BoundarySprings {
+            side: self.side,
+            kx: pick(&self.kx, &at),
+            ky: pick(&self.ky, &at),
+            x_start: pick(&self.x_start, &at),
+            y_start: pick(&self.y_start, &at),
+            disks,
+            started: self.started,
+            normal: self.normal.clone(),
+            shear: self.shear.clone(),
+            u_in: self.u_in,
+            v_in_last: self.v_in_last,
+        }))
+    }
+    fn carried(&self) -> Option<Carried> {
+        let values = self.x_start.iter().zip(&self.y_start).flat_map(|(&x, &y)| [x, y]).collect();
+        let scalars = vec![self.started as u8 as f64, self.u_in[0], self.u_in[1], self.v_in_last[0], self.v_in_last[1]];
+        Some(Carried { keys: Keys::Disks(self.disks.clone()), width: 2, values, scalars })
+    }
+    fn set_carried(&mut self, values: Vec<f64>, s: &[f64]) {
+        if values.len() == 2 * self.disks.len() {
+            self.x_start = values.iter().step_by(2).copied().collect();
+            self.y_start = values.iter().skip(1).step_by(2).copied().collect();
+        }
+        (self.started, self.u_in, self.v_in_last) = (s[0] != 0.0, [s[1], s[2]], [s[3], s[4]]);
     }
     fn save(&self, w: &mut StateWriter) {
         w.value(self.started);

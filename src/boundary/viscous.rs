@@ -111,6 +111,9 @@ impl Stage for ViscousInput {
     fn fusion(&self) -> Fusion<'_> {
         Fusion::AddsForcesTo(&self.boundary.disks)
     }
+    fn localized(&self, loc: &crate::stage::Localization) -> Result<Box<dyn Stage>, String> {
+        Ok(Box::new(ViscousInput { boundary: self.boundary.localized(loc), normal: self.normal.clone(), shear: self.shear.clone() }))
+    }
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
         let b = &self.boundary;
         // Incident velocity along the inward normal and the side's tangent.

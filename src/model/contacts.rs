@@ -236,6 +236,31 @@ impl Bonds {
         self.state.reserve_exact(n);
         self.broken.reserve_exact(n);
     }
+    /// The bonds `of` (indices into these), in that order: a rank's share.
+    pub fn subset(&self, of: &[u32]) -> Bonds {
+        fn pick<T: Copy>(v: &[T], of: &[u32]) -> Vec<T> {
+            of.iter().map(|&b| v[b as usize]).collect()
+        }
+        fn values<T: Copy>(v: &BondValues<T>, of: &[u32]) -> BondValues<T> {
+            match v {
+                BondValues::Uniform(x) => BondValues::Uniform(*x),
+                BondValues::PerBond(p) => BondValues::PerBond(pick(p, of)),
+            }
+        }
+        Bonds {
+            stiffness: values(&self.stiffness, of),
+            ref_overlap: values(&self.ref_overlap, of),
+            state: pick(&self.state, of),
+            broken: pick(&self.broken, of),
+            strength: self.strength.as_ref().map(|s| BondStrengths {
+                area: pick(&s.area, of),
+                inertia: pick(&s.inertia, of),
+                radius: pick(&s.radius, of),
+                tensile: pick(&s.tensile, of),
+                shear: pick(&s.shear, of),
+            }),
+        }
+    }
     pub fn broken_count(&self) -> usize {
         self.broken.iter().filter(|b| **b).count()
     }

@@ -44,6 +44,39 @@ impl Disks {
         self.material.reserve_exact(n);
     }
 
+    /// The disks `of` (indices into these), in that order: a rank's share.
+    pub fn subset(&self, of: &[u32]) -> Disks {
+        let pick = |v: &Vec<f64>| of.iter().map(|&k| v[k as usize]).collect::<Vec<f64>>();
+        Disks {
+            x: pick(&self.x),
+            y: pick(&self.y),
+            vx: pick(&self.vx),
+            vy: pick(&self.vy),
+            spin: pick(&self.spin),
+            fx: pick(&self.fx),
+            fy: pick(&self.fy),
+            torque: pick(&self.torque),
+            r: pick(&self.r),
+            mass: pick(&self.mass),
+            inv_mx: pick(&self.inv_mx),
+            inv_my: pick(&self.inv_my),
+            inv_i: pick(&self.inv_i),
+            x0: pick(&self.x0),
+            y0: pick(&self.y0),
+            material: of.iter().map(|&k| self.material[k as usize]).collect(),
+        }
+    }
+
+    /// The state that changes as the run goes (positions, velocities,
+    /// spin, forces) of disk `k`, as [`Disks::set_motion`] takes it.
+    pub fn motion(&self, k: usize) -> [f64; 8] {
+        [self.x[k], self.y[k], self.vx[k], self.vy[k], self.spin[k], self.fx[k], self.fy[k], self.torque[k]]
+    }
+    pub fn set_motion(&mut self, k: usize, m: &[f64]) {
+        [self.x[k], self.y[k], self.vx[k], self.vy[k], self.spin[k], self.fx[k], self.fy[k], self.torque[k]] =
+            [m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7]];
+    }
+
     pub fn push(&mut self, x: f64, y: f64, r: f64, mass: f64, material: u16) {
         let inertia = disk_inertia(mass, r);
         self.x.push(x);

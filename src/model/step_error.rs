@@ -41,9 +41,33 @@ pub fn fastest_disk(w: &World) -> Option<(usize, f64)> {
     worst.map(|k| (k, worst_v.sqrt()))
 }
 
+/// [`fastest_disk`] of the disks `of` only (a rank's own).
+pub fn fastest_of(w: &World, of: &[u32]) -> Option<(usize, f64)> {
+    let d = &w.disks;
+    let mut worst = None;
+    let mut worst_v = 0.0;
+    for &k in of {
+        let k = k as usize;
+        let v2 = d.vx[k] * d.vx[k] + d.vy[k] * d.vy[k];
+        if !v2.is_finite() || !d.x[k].is_finite() || !d.y[k].is_finite() || !d.spin[k].is_finite() {
+            return Some((k, f64::INFINITY));
+        }
+        if v2 > worst_v || worst.is_none() {
+            worst_v = v2;
+            worst = Some(k);
+        }
+    }
+    worst.map(|k| (k, worst_v.sqrt()))
+}
+
 /// The blow-up error: the step, the time and disk `k`, with `why` after
 /// its velocity.
 pub fn unstable(w: &World, k: usize, why: &str) -> StepError {
+    unstable_as(w, k, k, why)
+}
+
+/// [`unstable`] of local disk `k`, named `shown` (its global index).
+pub fn unstable_as(w: &World, k: usize, shown: usize, why: &str) -> StepError {
     let d = &w.disks;
     // Blown-up coordinates have dozens of digits: exponent form past 1e6.
     let num = |x: f64| if x.abs() < 1e6 { format!("{x:.4}") } else { format!("{x:.4e}") };
@@ -52,7 +76,7 @@ pub fn unstable(w: &World, k: usize, why: &str) -> StepError {
          The time step ({:.4e} s) is probably too large for the stiffest contact; use `dt = auto` or a smaller safety factor.",
         w.step + 1,
         w.t + w.dt,
-        k,
+        shown,
         num(d.x[k]),
         num(d.y[k]),
         d.vx[k],

@@ -143,7 +143,7 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
         st.push(VelocityUpdate);
         st.push(Hold { disks: held.clone() });
         st.push(PositionUpdate);
-        st.push(StabilityWatch { every: 64, last: spec.max_steps, v_limit });
+        st.push(StabilityWatch { every: 64, last: spec.max_steps, v_limit, share: None });
         StaticSetup { plan: st, held, spec: spec.clone() }
     });
     let snapshot = scene.snapshot.clone();
@@ -233,7 +233,7 @@ fn drive_stages(scene: &Scene, groups: &[Vec<u32>]) -> Result<(Stages, Stages), 
         let waves = [d.waves[0].map(|w| scene.waves[w].clone()), d.waves[1].map(|w| scene.waves[w].clone())];
         let group = scene.groups[d.group].name.clone();
         match d.kind {
-            DriveKind::Force => forces.push(Box::new(AppliedForce { group, disks, waves, split: d.split })),
+            DriveKind::Force => forces.push(Box::new(AppliedForce { group, split_over: disks.len(), disks, waves, split: d.split })),
             DriveKind::Velocity => velocities.push(Box::new(PrescribedVelocity { group, disks, waves })),
         }
     }
@@ -323,7 +323,7 @@ fn watch_and_outputs(
     steps: u64,
     v_limit: f64,
 ) -> Result<(), Diag> {
-    plan.push(StabilityWatch { every: 64, last: steps, v_limit });
+    plan.push(StabilityWatch { every: 64, last: steps, v_limit, share: None });
     if !monitors.is_empty() {
         plan.push(Record);
     }

@@ -1,6 +1,6 @@
 //! Waveform inputs on groups: prescribed velocity and applied force.
 
-use super::{Context, Fusion, Stage, StepError};
+use super::{Context, Fusion, Localization, Stage, StepError};
 use crate::model::World;
 use crate::scene::Wave;
 
@@ -21,6 +21,9 @@ impl Stage for PrescribedVelocity {
     }
     fn fusion(&self) -> Fusion<'_> {
         Fusion::ReplacesVelocities(&self.disks)
+    }
+    fn localized(&self, loc: &Localization) -> Result<Box<dyn Stage>, String> {
+        Ok(Box::new(PrescribedVelocity { group: self.group.clone(), disks: loc.owned_of(&self.disks).0, waves: self.waves.clone() }))
     }
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
         let t = w.t + 0.5 * w.dt;
@@ -47,6 +50,8 @@ pub struct AppliedForce {
     pub disks: Vec<u32>,
     pub waves: [Option<Wave>; 2],
     pub split: bool,
+    /// How many disks a split force is shared by (the whole group's, on a rank too).
+    pub split_over: usize,
 }
 
 impl Stage for AppliedForce {
@@ -60,8 +65,18 @@ impl Stage for AppliedForce {
     fn fusion(&self) -> Fusion<'_> {
         Fusion::AddsForcesTo(&self.disks)
     }
+    fn localized(&self, loc: &Localization) -> Result<Box<dyn Stage>, String> {
+        let disks = loc.owned_of(&self.disks).0;
+        Ok(Box::new(AppliedForce {
+            group: self.group.clone(),
+            disks,
+            waves: self.waves.clone(),
+            split: self.split,
+            split_over: self.split_over,
+        }))
+    }
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
-        let share = if self.split { 1.0 / self.disks.len() as f64 } else { 1.0 };
+        let share = if self.split { 1.0 / self.split_over as f64 } else { 1.0 };
         let d = &mut w.disks;
         if let Some(wave) = &self.waves[0] {
             let f = wave.value(w.t) * share;

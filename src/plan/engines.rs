@@ -4,7 +4,7 @@
 use std::cell::RefCell;
 use std::rc::Rc;
 
-use super::{Context, Stage, StepError};
+use super::{Context, Localization, Stage, StepError};
 use crate::model::contacts::UnbondedLaw;
 use crate::model::state::{StateReader, StateResult, StateWriter};
 use crate::model::step_error::{fastest_disk, unstable};
@@ -74,6 +74,16 @@ impl Stage for NeighbourUpdate {
     fn restore(&mut self, r: &mut StateReader) -> StateResult<()> {
         self.grid.restore_state(r)
     }
+    /// A grid of its own for the rank's disks: it rebuilds at its first step.
+    fn localized(&self, loc: &Localization) -> Result<Box<dyn Stage>, String> {
+        let w = loc.world;
+        Ok(Box::new(NeighbourUpdate {
+            grid: NeighbourGrid::new(self.grid.skin, w.disks.len(), &w.contacts),
+            first: w.bonds.len(),
+            pairs: MaterialPairs { materials: self.pairs.materials.clone() },
+            period: self.period.clone(),
+        }))
+    }
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
         if self.grid.needs_rebuild(&w.disks, w.travel) {
             self.grid.rebuild(&w.disks, w.period.as_ref(), &mut w.contacts, self.first, &self.pairs);
@@ -84,6 +94,9 @@ impl Stage for NeighbourUpdate {
 
 pub struct BondedForces;
 impl Stage for BondedForces {
+    fn localized(&self, _: &Localization) -> Result<Box<dyn Stage>, String> {
+        Ok(Box::new(BondedForces))
+    }
     fn name(&self) -> String {
         "bonded contacts".into()
     }
@@ -102,6 +115,9 @@ pub struct UnbondedForces {
     pub law: UnbondedLaw,
 }
 impl Stage for UnbondedForces {
+    fn localized(&self, _: &Localization) -> Result<Box<dyn Stage>, String> {
+        Ok(Box::new(UnbondedForces { law: self.law }))
+    }
     fn name(&self) -> String {
         "contacts".into()
     }
@@ -117,6 +133,9 @@ impl Stage for UnbondedForces {
 
 pub struct Gather;
 impl Stage for Gather {
+    fn localized(&self, _: &Localization) -> Result<Box<dyn Stage>, String> {
+        Ok(Box::new(Gather))
+    }
     fn name(&self) -> String {
         "gather forces".into()
     }
@@ -131,6 +150,9 @@ impl Stage for Gather {
 
 pub struct Gravity(pub [f64; 2]);
 impl Stage for Gravity {
+    fn localized(&self, _: &Localization) -> Result<Box<dyn Stage>, String> {
+        Ok(Box::new(Gravity(self.0)))
+    }
     fn name(&self) -> String {
         "gravity".into()
     }
@@ -149,6 +171,9 @@ impl Stage for Gravity {
 
 pub struct LocalDamping(pub f64);
 impl Stage for LocalDamping {
+    fn localized(&self, _: &Localization) -> Result<Box<dyn Stage>, String> {
+        Ok(Box::new(LocalDamping(self.0)))
+    }
     fn name(&self) -> String {
         "local damping".into()
     }
@@ -163,6 +188,9 @@ impl Stage for LocalDamping {
 
 pub struct VelocityUpdate;
 impl Stage for VelocityUpdate {
+    fn localized(&self, _: &Localization) -> Result<Box<dyn Stage>, String> {
+        Ok(Box::new(VelocityUpdate))
+    }
     fn name(&self) -> String {
         "velocity update".into()
     }
@@ -218,6 +246,11 @@ impl KeptPositions {
             }
         }
     }
+    /// The rank's twin: its owned disks of the set (one twin for the
+    /// stages that share the set).
+    pub(super) fn localized(keep: &Option<KeptPositions>, loc: &Localization) -> Option<KeptPositions> {
+        keep.as_ref().map(|k| loc.shared(Rc::as_ptr(&k.disks) as *const (), || KeptPositions::new(loc.owned_of(&k.disks).0)))
+    }
     pub(super) fn describe(keep: &Option<KeptPositions>) -> String {
         keep.as_ref()
             .map(|k| format!("; keeps the start positions of the {} disks whose velocity the stages below replace", k.disks.len()))
@@ -226,6 +259,9 @@ impl KeptPositions {
 }
 
 impl Stage for Integrate {
+    fn localized(&self, loc: &Localization) -> Result<Box<dyn Stage>, String> {
+        Ok(Box::new(Integrate { keep: KeptPositions::localized(&self.keep, loc) }))
+    }
     fn name(&self) -> String {
         "integrate".into()
     }
@@ -246,6 +282,9 @@ impl Stage for Integrate {
 pub struct DriftCorrection(pub KeptPositions);
 
 impl Stage for DriftCorrection {
+    fn localized(&self, loc: &Localization) -> Result<Box<dyn Stage>, String> {
+        Ok(Box::new(DriftCorrection(KeptPositions::localized(&Some(self.0.clone()), loc).expect("kept disks"))))
+    }
     fn name(&self) -> String {
         "drift correction".into()
     }
@@ -269,6 +308,9 @@ impl Stage for DriftCorrection {
 
 pub struct PositionUpdate;
 impl Stage for PositionUpdate {
+    fn localized(&self, _: &Localization) -> Result<Box<dyn Stage>, String> {
+        Ok(Box::new(PositionUpdate))
+    }
     fn name(&self) -> String {
         "position update".into()
     }
@@ -283,6 +325,9 @@ impl Stage for PositionUpdate {
 
 pub struct Record;
 impl Stage for Record {
+    fn localized(&self, _: &Localization) -> Result<Box<dyn Stage>, String> {
+        Ok(Box::new(Record))
+    }
     fn name(&self) -> String {
         "monitors".into()
     }
@@ -326,6 +371,9 @@ pub struct StabilityWatch {
     /// Speed no disk reaches in a sane run: the fastest wave speed of the
     /// model's materials (a strain of order one).
     pub v_limit: f64,
+    /// On a rank: the local disks it owns and every local disk's global
+    /// index (it watches its own disks and names them as one process would).
+    pub share: Option<(Vec<u32>, Vec<u32>)>,
 }
 
 impl Stage for StabilityWatch {
@@ -335,11 +383,23 @@ impl Stage for StabilityWatch {
     fn detail(&self) -> String {
         format!("every {} steps: finite, |v| < {:.4e} m/s (records are checked as written)", self.every, self.v_limit)
     }
+    fn localized(&self, loc: &Localization) -> Result<Box<dyn Stage>, String> {
+        let owned = (0..loc.gid.len() as u32).filter(|&k| loc.owned[k as usize]).collect();
+        Ok(Box::new(StabilityWatch { every: self.every, last: self.last, v_limit: self.v_limit, share: Some((owned, loc.gid.to_vec())) }))
+    }
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
         if !(w.step + 1).is_multiple_of(self.every) && w.step + 1 != self.last {
             return Ok(());
         }
-        check_stability(w, self.v_limit)
+        match &self.share {
+            None => check_stability(w, self.v_limit),
+            Some((owned, gid)) => match crate::model::step_error::fastest_of(w, owned) {
+                Some((k, v)) if v >= self.v_limit => {
+                    Err(crate::model::step_error::unstable_as(w, k, gid[k] as usize, &format!("above the limit {:.4e} m/s", self.v_limit)))
+                }
+                _ => Ok(()),
+            },
+        }
     }
 }
 

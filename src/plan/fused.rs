@@ -6,7 +6,7 @@ use std::rc::Rc;
 use std::time::{Duration, Instant};
 
 use super::engines::{disk_set, KeptPositions, SavedPerDisk};
-use super::{Context, Stage, StepError};
+use super::{Context, Localization, Stage, StepError};
 use crate::model::state::{StateReader, StateResult, StateWriter};
 use crate::model::World;
 use crate::physics::blocked::{blocked_step, min_disks, BlockLayout, Blocking, InCache, MIN_DISKS};
@@ -140,6 +140,19 @@ impl Stage for BlockedStep {
     fn reset_parts(&mut self) {
         self.pass_times = [Duration::ZERO; 3];
     }
+    /// Laid out again for the rank's contact list (its blocks by its size).
+    fn localized(&self, loc: &Localization) -> Result<Box<dyn Stage>, String> {
+        let g = &self.gather;
+        let keep = KeptPositions::localized(&g.keep, loc);
+        let loaded = g.loaded.as_ref().map(|l| l.localized(loc));
+        let mut s = BlockedStep::new(GatherIntegrate::new(keep, g.store_forces, loaded), loc.world);
+        if s.blocking != self.blocking {
+            s.blocking = self.blocking;
+            s.checked = None;
+            s.lay_out(loc.world);
+        }
+        Ok(Box::new(s))
+    }
     fn detail(&self) -> String {
         let bonded = if self.bonded { "bonded contacts (linear contact + parallel bond), " } else { "" };
         let what = format!("{bonded}contacts (linear, Coulomb friction; {})", self.law.held());
@@ -226,6 +239,10 @@ impl LoadedDisks {
         let (disks, state) = disk_set(disks);
         LoadedDisks { disks, state }
     }
+    /// The rank's twin: its owned disks of the set (one twin for the stages that share it).
+    pub fn localized(&self, loc: &Localization) -> Self {
+        loc.shared(Rc::as_ptr(&self.disks) as *const (), || LoadedDisks::new(loc.owned_of(&self.disks).0))
+    }
     fn save(&self, w: &World) {
         let d = &w.disks;
         for (s, &k) in self.state.borrow_mut().iter_mut().zip(self.disks.iter()) {
@@ -258,6 +275,16 @@ impl Stage for LoadRedo {
     }
     fn save(&self, w: &mut StateWriter) {
         super::save_stages(w, self.stages.iter());
+    }
+    fn inner(&self) -> Vec<&dyn Stage> {
+        self.stages.iter().map(|s| s.as_ref()).collect()
+    }
+    fn inner_mut(&mut self) -> Vec<&mut dyn Stage> {
+        self.stages.iter_mut().map(|s| s.as_mut() as &mut dyn Stage).collect()
+    }
+    fn localized(&self, loc: &Localization) -> Result<Box<dyn Stage>, String> {
+        let stages = self.stages.iter().map(|s| s.localized(loc)).collect::<Result<_, _>>()?;
+        Ok(Box::new(LoadRedo { loaded: self.loaded.localized(loc), stages }))
     }
     fn restore(&mut self, r: &mut StateReader) -> StateResult<()> {
         super::restore_stages(r, self.stages.iter_mut())

@@ -11,9 +11,10 @@ pub mod engines;
 pub mod fused;
 pub mod fusion;
 pub mod keep_warm;
+pub mod ranks;
 pub mod run;
 pub mod statics;
 pub mod time_step;
 
-pub use crate::stage::{is, Context, Fusion, Plan, Stage, StepError};
+pub use crate::stage::{is, Context, Fusion, Localization, Plan, Stage, StepError};
 pub(crate) use crate::stage::{restore_stages, save_stages};

@@ -50,7 +50,7 @@ pub fn default_out_dir(scene: &Scene) -> PathBuf {
     Path::new("out").join(scene.stem())
 }
 
-fn attrs(scene: &Scene, c: &Compiled, steps: u64, t_end: f64) -> Vec<(String, Attr)> {
+pub(super) fn attrs(scene: &Scene, c: &Compiled, steps: u64, t_end: f64) -> Vec<(String, Attr)> {
     vec![
         ("scene".into(), Attr::Text(scene.text.clone())),
         ("scene_path".into(), Attr::Text(scene.path.clone())),
@@ -62,7 +62,7 @@ fn attrs(scene: &Scene, c: &Compiled, steps: u64, t_end: f64) -> Vec<(String, At
 }
 
 /// The params as `/params` holds them: numbers in SI with their unit, text as text.
-fn param_attrs(scene: &Scene) -> Vec<ParamAttr> {
+pub(super) fn param_attrs(scene: &Scene) -> Vec<ParamAttr> {
     scene
         .params
         .iter()
@@ -113,6 +113,10 @@ pub fn start(c: &mut Compiled) -> Result<(u64, f64), StepError> {
 
 /// Runs a compiled scene; the outcome takes the final world (`c.world` is left empty).
 pub fn run_compiled(scene: &Scene, c: &mut Compiled, opts: &RunOptions) -> Result<Outcome, RunError> {
+    let comm = crate::comm::world();
+    if comm.size() > 1 {
+        return super::ranks::run(scene, c, opts, comm);
+    }
     let start_time = Instant::now();
     let fingerprint = checkpoint::fingerprint(c);
     let (static_steps, static_ratio) = start(c).map_err(failed)?;
@@ -167,7 +171,7 @@ pub fn resume(dir: &Path, opts: &RunOptions, compile: &dyn Fn(&Scene) -> Result<
     Ok((scene, outcome))
 }
 
-fn failed(e: StepError) -> RunError {
+pub(super) fn failed(e: StepError) -> RunError {
     if e.bad_input {
         RunError::Script(e.message)
     } else {
@@ -318,7 +322,7 @@ fn go(
 
 /// What a run stopped by a signal at `t` (after step `done` of `steps`)
 /// says: where its outputs are, and how to go on.
-fn interrupted(t: f64, done: u64, steps: u64, checkpoints: Option<&std::path::PathBuf>, opts: &RunOptions) -> RunError {
+pub(super) fn interrupted(t: f64, done: u64, steps: u64, checkpoints: Option<&std::path::PathBuf>, opts: &RunOptions) -> RunError {
     let at = format!("t = {t:.6e} s, step {done} of {steps}");
     let resume = match checkpoints {
         Some(dir) => format!("; `demwave resume {}` goes on from there", dir.display()),
@@ -332,7 +336,7 @@ fn interrupted(t: f64, done: u64, steps: u64, checkpoints: Option<&std::path::Pa
 
 /// Progress on stderr: a bar redrawn on a terminal; off one (a log, a
 /// pipe), a line 2 s in and then every `LINE_EVERY`; nothing with `--quiet`.
-struct Progress {
+pub(super) struct Progress {
     bar: bool,
     lines: bool,
     steps: u64,
@@ -347,11 +351,11 @@ const LINE_EVERY: std::time::Duration = std::time::Duration::from_secs(10);
 impl Progress {
     /// `first`: the step the run starts from (a resumed run's rate and
     /// ETA count its own steps).
-    fn new(show: bool, terminal: bool, steps: u64, first: u64) -> Self {
+    pub(super) fn new(show: bool, terminal: bool, steps: u64, first: u64) -> Self {
         let start = Instant::now();
         Progress { bar: show && terminal, lines: show && !terminal, steps, first, start, last: start, drawn: false }
     }
-    fn tick(&mut self, step: u64, t: f64) {
+    pub(super) fn tick(&mut self, step: u64, t: f64) {
         if !(self.bar || self.lines) || !step.is_multiple_of(64) {
             return;
         }
@@ -383,7 +387,7 @@ impl Progress {
         eprint!("\r[{}{}] {:5.1}%  t = {:.4e} s  eta {:.0} s ", "#".repeat(n), " ".repeat(30 - n), 100.0 * frac, t, eta);
         self.drawn = true;
     }
-    fn done(&self) {
+    pub(super) fn done(&self) {
         if self.drawn && self.bar {
             eprintln!();
         }

@@ -1,5 +1,6 @@
 //! The layer's dashpots `m sigma` on its disks (see the module's text).
 
+use crate::localize::{pick, Carried, Keys};
 use super::SERIAL_SPAN;
 use crate::boundary::column_coupling::SharedFreeField;
 use crate::diag::num;
@@ -75,6 +76,32 @@ impl Stage for LayerDamping {
     fn save(&self, w: &mut StateWriter) {
         w.values(&self.last);
         w.values(&self.w);
+    }
+    fn localized(&self, loc: &crate::stage::Localization) -> Result<Box<dyn Stage>, String> {
+        if self.free_field.is_some() {
+            return Err(format!("`{}` closed by a free field does not run on more than one rank yet", self.name()));
+        }
+        let (disks, at) = loc.owned_of(&self.disks);
+        Ok(Box::new(LayerDamping {
+            side: self.side,
+            detail: self.detail.clone(),
+            disks,
+            sigma: pick(&self.sigma, &at),
+            alpha: self.alpha,
+            last: pick(&self.last, &at),
+            w: pick(&self.w, &at),
+            free_field: None,
+        }))
+    }
+    fn carried(&self) -> Option<Carried> {
+        let values = self.last.iter().zip(&self.w).flat_map(|(l, w)| [l[0], l[1], w[0], w[1]]).collect();
+        Some(Carried { keys: Keys::Disks(self.disks.clone()), width: 4, values, scalars: Vec::new() })
+    }
+    fn set_carried(&mut self, values: Vec<f64>, _: &[f64]) {
+        if values.len() == 4 * self.disks.len() {
+            self.last = values.chunks_exact(4).map(|v| [v[0], v[1]]).collect();
+            self.w = values.chunks_exact(4).map(|v| [v[2], v[3]]).collect();
+        }
     }
     fn restore(&mut self, r: &mut StateReader) -> StateResult<()> {
         r.fill(&mut self.last, "layer velocities")?;

@@ -11,6 +11,7 @@
 //! part is taken out, are fixed when the layer is built: each case is its
 //! own compiled loop, with no work for what it does not have.
 
+use crate::localize::{Carried, Keys};
 use super::SERIAL_SPAN;
 use crate::boundary::column_coupling::{SharedFreeField, NO_BOND};
 use crate::diag::num;
@@ -119,6 +120,39 @@ impl Stage for LayerRelaxation {
     }
     fn save(&self, w: &mut StateWriter) {
         w.values(&self.start);
+    }
+    /// Its bonds that have a disk the rank owns (their values as the whole
+    /// model's, once made).
+    fn localized(&self, loc: &crate::stage::Localization) -> Result<Box<dyn Stage>, String> {
+        if self.free_field.is_some() {
+            return Err(format!("`{}` closed by a free field does not run on more than one rank yet", self.name()));
+        }
+        let Some(local_bonds) = loc.bonds else { return Err("no bond map".into()) };
+        let (mut bonds, mut sigma, mut start) = (Vec::new(), Vec::new(), Vec::new());
+        let width = self.slots();
+        for (n, b) in self.bonds.iter().enumerate() {
+            if let Ok(lb) = local_bonds.binary_search(&b.bond) {
+                let c = &loc.world.contacts;
+                bonds.push(LayerBond { bond: lb as u32, i: c.i[lb], j: c.j[lb], ..*b });
+                sigma.push(self.sigma[n]);
+                if !self.start.is_empty() {
+                    start.extend_from_slice(&self.start[n * width..(n + 1) * width]);
+                }
+            }
+        }
+        Ok(Box::new(LayerRelaxation { side: self.side, bonds, sigma, shift: self.shift, start, rates_for: 0, free_field: None }))
+    }
+    fn reads_others(&self) -> bool {
+        true
+    }
+    fn carried(&self) -> Option<Carried> {
+        let keys = Keys::Bonds(self.bonds.iter().map(|b| b.bond).collect());
+        Some(Carried { keys, width: self.slots(), values: self.start.clone(), scalars: Vec::new() })
+    }
+    fn set_carried(&mut self, values: Vec<f64>, _: &[f64]) {
+        if values.len() == self.slots() * self.bonds.len() {
+            self.start = values;
+        }
     }
     fn restore(&mut self, r: &mut StateReader) -> StateResult<()> {
         self.start = r.values()?;

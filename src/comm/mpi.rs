@@ -1,0 +1,85 @@
+//! The ranks of an MPI job (rsmpi over the system's MPI).
+
+use mpi::datatype::{Partition, PartitionMut};
+use mpi::topology::SimpleCommunicator;
+use mpi::traits::*;
+use mpi::Count;
+
+use super::Comm;
+
+pub struct Mpi {
+    world: SimpleCommunicator,
+}
+
+// SAFETY: the communicator is used from the thread that made it only (the
+// run's loop: every collective is called there, never from the pool's
+// workers); MPI is initialised with at least `Funneled`.
+unsafe impl Send for Mpi {}
+unsafe impl Sync for Mpi {}
+
+/// Starts MPI when the process was launched by `mpirun`/`srun` (an MPI
+/// launcher sets the environment this checks); the universe must live
+/// until the end of `main` (dropping it finalises MPI).
+pub fn start() -> Option<mpi::environment::Universe> {
+    let launched = ["OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK", "MPI_LOCALNRANKS", "SLURM_STEP_NUM_TASKS"]
+        .iter()
+        .any(|v| std::env::var_os(v).is_some());
+    if !launched {
+        return None;
+    }
+    let (universe, _threading) = mpi::initialize_with_threading(mpi::Threading::Funneled)?;
+    let world = universe.world();
+    super::set_world(Box::new(Mpi { world }));
+    Some(universe)
+}
+
+fn offsets(counts: &[Count]) -> Vec<Count> {
+    counts
+        .iter()
+        .scan(0, |acc, &c| {
+            let at = *acc;
+            *acc += c;
+            Some(at)
+        })
+        .collect()
+}
+
+impl Comm for Mpi {
+    fn rank(&self) -> usize {
+        self.world.rank() as usize
+    }
+    fn size(&self) -> usize {
+        self.world.size() as usize
+    }
+    fn exchange(&self, sends: &[Vec<f64>]) -> Vec<Vec<f64>> {
+        let n = self.size();
+        let send_counts: Vec<Count> = sends.iter().map(|s| s.len() as Count).collect();
+        let mut recv_counts = vec![0 as Count; n];
+        self.world.all_to_all_into(&send_counts[..], &mut recv_counts[..]);
+        let flat: Vec<f64> = sends.concat();
+        let total: usize = recv_counts.iter().map(|&c| c as usize).sum();
+        let mut got = vec![0.0f64; total];
+        {
+            let send_at = offsets(&send_counts);
+            let recv_at = offsets(&recv_counts);
+            let s = Partition::new(&flat[..], &send_counts[..], &send_at[..]);
+            let mut r = PartitionMut::new(&mut got[..], &recv_counts[..], &recv_at[..]);
+            self.world.all_to_all_varcount_into(&s, &mut r);
+        }
+        let mut out = Vec::with_capacity(n);
+        let mut at = 0;
+        for &c in &recv_counts {
+            out.push(got[at..at + c as usize].to_vec());
+            at += c as usize;
+        }
+        out
+    }
+    fn max(&self, v: &[f64]) -> Vec<f64> {
+        let mut out = vec![0.0f64; v.len()];
+        self.world.all_reduce_into(v, &mut out[..], mpi::collective::SystemOperation::max());
+        out
+    }
+    fn abort(&self, code: i32) -> ! {
+        self.world.abort(code)
+    }
+}

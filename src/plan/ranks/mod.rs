@@ -1,0 +1,214 @@
+//! One model over many ranks (MPI): each rank steps its share of the
+//! model (`share`), cut into slabs (`split`), with ghost copies of its
+//! neighbours' disks refreshed every step. Every disk's forces are summed
+//! as in one process: a contact across a seam is computed on both sides,
+//! from the same inputs, and each rank keeps only its own disks' sums; the
+//! contact list on each rank is in one process's order (its disks are in
+//! ascending global index). Rank 0 records the monitors and writes every
+//! output, the files one process writes.
+
+pub mod share;
+pub mod split;
+
+use std::io::IsTerminal;
+use std::time::Instant;
+
+use super::compile::Compiled;
+use super::engines::NeighbourUpdate;
+use super::run::{attrs, failed, interrupted, new_recorder, param_attrs, Outcome, Progress, RunError, RunOptions};
+use super::Context;
+use crate::comm::Comm;
+use crate::diag::Diag;
+use crate::io::record::{Recorder, Target};
+use crate::io::{commit, interrupt, summary};
+use crate::scene::Scene;
+use share::Share;
+
+/// Why a compiled scene cannot run on more than one rank yet (None: it can).
+pub fn refused(scene: &Scene, c: &Compiled, opts: &RunOptions) -> Option<String> {
+    let why = if c.statics.is_some() {
+        "a static stage"
+    } else if c.snapshot.is_some() {
+        "snapshots"
+    } else if scene.checkpoint_every.is_some() || opts.checkpoint_wall.is_some() {
+        "checkpoints"
+    } else if !c.plan.at_start.is_empty() || !c.plan.at_end.is_empty() {
+        "script callbacks at the start or end"
+    } else if c.monitors.iter().any(|m| matches!(m.target, Target::Global)) {
+        "a monitor of the whole model's energy"
+    } else {
+        return None;
+    };
+    Some(format!("this scene has {why}, which does not run on more than one rank yet: run it on one (docs/parallel.md)"))
+}
+
+fn skin(c: &Compiled) -> f64 {
+    c.plan.stages.iter().find_map(|s| (s.as_ref() as &dyn std::any::Any).downcast_ref::<NeighbourUpdate>()).map_or(0.0, |n| n.grid.skin)
+}
+
+/// The global indices of the disks the monitors read, ascending.
+fn monitor_disks(c: &Compiled) -> Vec<u32> {
+    let mut v: Vec<u32> = c
+        .monitors
+        .iter()
+        .flat_map(|m| match &m.target {
+            Target::Disk(k) => vec![*k as u32],
+            Target::Group(g) => g.clone(),
+            _ => Vec::new(),
+        })
+        .collect();
+    v.sort_unstable();
+    v.dedup();
+    v
+}
+
+/// Runs a compiled scene on the ranks of `comm` (more than one).
+pub fn run(scene: &Scene, c: &mut Compiled, opts: &RunOptions, comm: &'static dyn Comm) -> Result<Outcome, RunError> {
+    let start_time = Instant::now();
+    if let Some(why) = refused(scene, c, opts) {
+        return Err(RunError::Input(Diag::bare(why)));
+    }
+    let root = comm.rank() == 0;
+    let mut recorder = root.then(|| new_recorder(c));
+    if let (Some(r), Some(dir)) = (recorder.as_mut(), &opts.out) {
+        std::fs::create_dir_all(dir).map_err(|e| RunError::Failed(format!("cannot create {}: {e}", dir.display())))?;
+        for stale in ["histories.csv", "result.h5", "summary.json", "snapshots.pvd", super::checkpoint::FILE] {
+            let _ = std::fs::remove_file(dir.join(stale));
+        }
+        r.open_files(dir, &attrs(scene, c, c.steps, scene.run.duration), &param_attrs(scene)).map_err(RunError::Failed)?;
+    }
+    if let Some(r) = recorder.as_mut() {
+        if !c.monitors.is_empty() {
+            r.record_initial(&c.world).map_err(failed)?;
+        }
+    }
+    let watched = monitor_disks(c);
+    let skin = skin(c);
+    let template = std::mem::take(&mut c.plan);
+    let store = std::mem::take(&mut c.world);
+    let mut share = Share::new(comm, store, template, skin).map_err(|m| RunError::Input(Diag::bare(m)))?;
+
+    let steps = c.steps;
+    let first = share.world.step;
+    let mut progress = Progress::new(root && !opts.quiet, std::io::stderr().is_terminal(), steps, first);
+    let mut ctx = Context::new(None);
+    let dyn_start = Instant::now();
+    let mut done = steps;
+    let mut rebuild = false;
+    for s in first..steps {
+        if rebuild {
+            share.rebuild().map_err(|m| RunError::Failed(format!("rank {}: {m}", comm.rank())))?;
+        }
+        ctx.keep_records = s + 1 == steps;
+        let t_before = share.world.t;
+        let stepped = share.step(&mut ctx);
+        share.refresh_ghosts();
+        share.gather_disks(&watched);
+        let mut recorded = Ok(());
+        if let Some(r) = recorder.as_mut() {
+            share.store.t = t_before;
+            share.store.step = s;
+            recorded = r.record(&share.store);
+        }
+        let own_error = stepped.err().or(recorded.err());
+        let stop = interrupt::requested();
+        let status = comm.max(&[own_error.is_some() as u8 as f64, stop as u8 as f64, share.moved2()]);
+        if status[0] > 0.0 {
+            return Err(first_error(comm, own_error));
+        }
+        rebuild = share.rebuild_due(status[2]);
+        progress.tick(s + 1, share.world.t);
+        if status[1] > 0.0 {
+            done = s + 1;
+            break;
+        }
+    }
+    let complete = done == steps;
+    progress.done();
+    finish_forces(&mut share);
+    share.gather_store();
+    let wall = dyn_start.elapsed().as_secs_f64();
+    let per_rank = rank_facts(&share, steps - first);
+    let Some(mut recorder) = recorder else {
+        return Ok(Outcome {
+            recorder: Recorder::new(Vec::new(), 0),
+            world: Default::default(),
+            summary: serde_json::Value::Null,
+            out: None,
+        });
+    };
+    let world = std::mem::take(&mut share.store);
+    let mut outputs = recorder.finish(&world, &attrs(scene, c, done, world.t), complete).map_err(failed)?;
+    let facts = summary::RunFacts {
+        world: &world,
+        packs: &c.packs,
+        dt: c.dt,
+        dt_limit: c.dt_limit,
+        dt_bound: c.step.bound,
+        steps: done,
+        first_step: first,
+        complete,
+        t_end: world.t,
+        stage_seconds: share.plan.stage_seconds(),
+        neighbour_rebuilds: share.rebuilds,
+        static_steps: 0,
+        static_ratio: f64::NAN,
+        wall,
+        total_wall: start_time.elapsed().as_secs_f64(),
+    };
+    let mut summary = summary::summary(scene, &facts, &recorder.peaks());
+    summary["ranks"] = per_rank;
+    if let Some(dir) = &opts.out {
+        let target = dir.join("summary.json");
+        let partial = commit::write_partial(&target, &serde_json::to_string_pretty(&summary).unwrap()).map_err(RunError::Failed)?;
+        outputs.push((partial, target));
+        commit::commit_outputs(&outputs).map_err(RunError::Failed)?;
+    }
+    if !complete {
+        return Err(interrupted(world.t, done, steps, None, opts));
+    }
+    Ok(Outcome { recorder, world, summary, out: opts.out.clone() })
+}
+
+/// Where the step leaves the disk forces unwritten, each rank makes its
+/// own disks' from its contact list (the loaded disks keep theirs), as
+/// `Compiled::refresh_forces` does in one process.
+fn finish_forces(share: &mut Share) {
+    if !share.plan.forces_on_demand {
+        return;
+    }
+    let w = &mut share.world;
+    let kept: Vec<[f64; 3]> =
+        share.plan.final_forces.iter().map(|&k| [w.disks.fx[k as usize], w.disks.fy[k as usize], w.disks.torque[k as usize]]).collect();
+    crate::physics::forces::gather(w);
+    for (&k, f) in share.plan.final_forces.iter().zip(kept) {
+        [w.disks.fx[k as usize], w.disks.fy[k as usize], w.disks.torque[k as usize]] = f;
+    }
+}
+
+/// The first failing rank's message, on every rank (rank 0 prints it).
+fn first_error(comm: &dyn Comm, own: Option<crate::model::StepError>) -> RunError {
+    let text: Vec<f64> = own.as_ref().map(|e| e.message.bytes().map(f64::from).collect()).unwrap_or_default();
+    let all = comm.all_gather(&text);
+    let (rank, bytes) = all.iter().enumerate().find(|(_, m)| !m.is_empty()).map(|(r, m)| (r, m.clone())).unwrap_or((0, Vec::new()));
+    let message = String::from_utf8_lossy(&bytes.iter().map(|&b| b as u8).collect::<Vec<u8>>()).into_owned();
+    let bad_input = own.is_some_and(|e| e.bad_input);
+    failed(crate::model::StepError { message: format!("{message} (rank {rank})"), bad_input })
+}
+
+/// Per rank: disks owned and ghosts, bytes sent and time exchanging per step.
+fn rank_facts(share: &Share, steps: u64) -> serde_json::Value {
+    let (own, ghosts) = share.counts();
+    let per_step = steps.max(1) as f64;
+    let mine = [own as f64, ghosts as f64, share.bytes_sent as f64 / per_step, share.wait.as_secs_f64() / per_step];
+    let all = share.comm.all_gather(&mine);
+    let col = |k: usize| all.iter().map(|m| m[k]).collect::<Vec<f64>>();
+    serde_json::json!({
+        "count": share.comm.size(),
+        "split": share.split.describe(),
+        "disks": col(0),
+        "ghost_disks": col(1),
+        "bytes_sent_per_step": col(2),
+        "exchange_seconds_per_step": col(3),
+    })
+}
