@@ -28,7 +28,10 @@ use crate::lang::kinds::{KindReader, SideFacts};
 use crate::model::contacts::J_BIT;
 use crate::model::state::{StateReader, StateResult, StateWriter};
 use crate::model::World;
-use crate::stage::{Context, Fusion, Plan, Stage, StepError};
+use std::cell::RefCell;
+use std::rc::Rc;
+
+use crate::stage::{Context, Fusion, Localization, Plan, Stage, StepError};
 use crate::scene::{Boundary, KindSpec, Pack, Pattern, Scene, Side, TimeStep};
 
 use super::column_coupling::{Bands, ColumnMotion, LayerCoupling, LayerRequest};
@@ -157,7 +160,9 @@ impl SideCoupling {
     }
 }
 
-pub struct FreeFieldColumn {
+/// The column and what it hands the sides and layers: one per rank's
+/// process, shared by the stage built for the whole model and its twins.
+pub struct ColumnRun {
     column: World,
     plan: Plan,
     ctx: Context,
@@ -252,7 +257,7 @@ fn column_stage(
     let column = compile_column(&column_scene(scene))
         .map_err(|d| Diag::at(first.span, format!("the free-field column cannot be built: {}", d.message)))?;
     let limit = column.dt_limit;
-    let mut stage = FreeFieldColumn::new(w, sides, column)?;
+    let mut stage = ColumnRun::new(w, sides, column)?;
     // Where the model's repeats start along x: a pbrick pack's tiling
     // origin; a lattice's first column, at the (extended) box's edge, as
     // the column's.
@@ -265,10 +270,22 @@ fn column_stage(
     if !stage.layers.is_empty() {
         stage.motion = Some(ColumnMotion::new(&stage.column));
     }
-    Ok(Some((stage, limit)))
+    let forced = stage.forced.clone();
+    Ok(Some((FreeFieldColumn { run: Rc::new(RefCell::new(stage)), forced, on: None }, limit)))
 }
 
-impl FreeFieldColumn {
+/// The free-field sides' stage: steps the column and adds its forces to
+/// the side disks (on a rank, to those it owns: every rank steps the
+/// column, which depends on nothing of the model's).
+pub struct FreeFieldColumn {
+    run: Rc<RefCell<ColumnRun>>,
+    /// The model disks the column's forces go to (both sides').
+    forced: Vec<u32>,
+    /// On a rank: per side, each side disk's local index where the rank owns it.
+    on: Option<Vec<Vec<Option<u32>>>>,
+}
+
+impl ColumnRun {
     /// The column for the scene's free-field boundaries (`sides`, each with
     /// its boundary disks), from the column's model and plan, which the
     /// compiler builds from [`column_scene`] and hands over.
@@ -284,7 +301,7 @@ impl FreeFieldColumn {
         let reach = 5.0 * column.world.disks.r_max();
         let d = &column.world.disks;
         let seam_disks = (0..d.len()).filter(|&k| d.x[k] - x0 < reach || x0 + width - d.x[k] < reach).map(|k| k as u32).collect();
-        let mut stage = FreeFieldColumn {
+        let mut stage = ColumnRun {
             half_width: 0.5 * width,
             width,
             seam_disks,
@@ -346,10 +363,7 @@ impl FreeFieldColumn {
     }
 }
 
-impl Stage for FreeFieldColumn {
-    fn name(&self) -> String {
-        "free-field column".into()
-    }
+impl ColumnRun {
     fn detail(&self) -> String {
         let sides: Vec<String> = self.sides.iter().map(|s| format!("{} ({} disks)", s.side.name(), s.model.len())).collect();
         let stages: Vec<String> = self.plan.stages.iter().map(|s| s.name()).collect();
@@ -371,11 +385,6 @@ impl Stage for FreeFieldColumn {
         }
         s
     }
-    /// Its forces depend on the column alone (and the time), never on the
-    /// model's state: the model's step can fuse its gather and update.
-    fn fusion(&self) -> Fusion<'_> {
-        Fusion::AddsForcesTo(&self.forced)
-    }
     /// The column is a model of its own: its world and its plan's state.
     fn save(&self, w: &mut StateWriter) {
         self.column.save_state(w);
@@ -392,7 +401,7 @@ impl Stage for FreeFieldColumn {
         }
         Ok(())
     }
-    fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
+    fn apply(&mut self, w: &mut World, on: Option<&[Vec<Option<u32>>]>) -> Result<(), StepError> {
         self.column.dt = w.dt;
         self.column.t = w.t;
         self.column.step = w.step;
@@ -415,9 +424,15 @@ impl Stage for FreeFieldColumn {
                 l.hand_over(m);
             }
         }
-        for s in &self.sides {
+        for (side, s) in self.sides.iter().enumerate() {
             for n in 0..s.model.len() {
-                let m = s.model[n] as usize;
+                let m = match on {
+                    None => s.model[n] as usize,
+                    Some(on) => match on[side][n] {
+                        Some(k) => k as usize,
+                        None => continue,
+                    },
+                };
                 let v = s.bands.velocity(n, &self.column.disks);
                 let v_ff = [0.5 * (s.v_before[n][0] + v[0]), 0.5 * (s.v_before[n][1] + v[1])];
                 let (f, r) = (s.force[n], s.at_rest[n]);
@@ -427,5 +442,38 @@ impl Stage for FreeFieldColumn {
             }
         }
         Ok(())
+    }
+}
+
+impl Stage for FreeFieldColumn {
+    fn name(&self) -> String {
+        "free-field column".into()
+    }
+    fn detail(&self) -> String {
+        self.run.borrow().detail()
+    }
+    /// Its forces depend on the column alone (and the time), never on the
+    /// model's state: the model's step can fuse its gather and update.
+    fn fusion(&self) -> Fusion<'_> {
+        Fusion::AddsForcesTo(&self.forced)
+    }
+    /// The column is a model of its own: its world and its plan's state.
+    fn save(&self, w: &mut StateWriter) {
+        self.run.borrow().save(w)
+    }
+    fn restore(&mut self, r: &mut StateReader) -> StateResult<()> {
+        self.run.borrow_mut().restore(r)
+    }
+    /// The same column (each rank steps its own copy of it), its forces
+    /// on the side disks the rank owns.
+    fn localized(&self, loc: &Localization) -> Result<Box<dyn Stage>, String> {
+        let run = self.run.borrow();
+        let on: Vec<Vec<Option<u32>>> =
+            run.sides.iter().map(|s| s.model.iter().map(|&g| loc.local(g).filter(|&k| loc.owned[k as usize])).collect()).collect();
+        let forced = loc.owned_of(&self.forced).0;
+        Ok(Box::new(FreeFieldColumn { run: self.run.clone(), forced, on: Some(on) }))
+    }
+    fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
+        self.run.borrow_mut().apply(w, self.on.as_deref())
     }
 }

@@ -30,6 +30,10 @@ impl Stage for StaticReactions {
     fn save(&self, w: &mut StateWriter) {
         w.values(&self.force);
     }
+    fn localized(&self, loc: &crate::stage::Localization) -> Result<Box<dyn Stage>, String> {
+        let (disks, at) = loc.owned_of(&self.disks);
+        Ok(Box::new(StaticReactions { disks, force: crate::localize::pick(&self.force, &at) }))
+    }
     fn restore(&mut self, r: &mut StateReader) -> StateResult<()> {
         self.force = r.values_of(self.disks.len(), "static reactions")?;
         Ok(())

@@ -149,6 +149,10 @@ impl Stage for RigidBase {
             .collect();
         format!("{} disks moved with the motion within: {}", self.disks.len(), names.join(", "))
     }
+    fn localized(&self, loc: &crate::stage::Localization) -> Result<Box<dyn Stage>, String> {
+        let disks = loc.owned_of(&self.disks).0;
+        Ok(Box::new(RigidBase { side: self.side, disks, normal: self.normal.clone(), shear: self.shear.clone() }))
+    }
     fn fusion(&self) -> Fusion<'_> {
         Fusion::ReplacesVelocities(&self.disks)
     }

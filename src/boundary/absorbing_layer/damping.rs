@@ -56,13 +56,16 @@ pub struct LayerDamping {
     /// `closure = free_field`: the free field's velocity per disk, which
     /// the dashpot leaves alone (it damps `v - v_ff`).
     free_field: Option<SharedFreeField>,
+    /// On a rank: its disks' places in the whole layer's list (the free
+    /// field's velocities come in that list's order).
+    places: Option<Vec<usize>>,
 }
 
 impl LayerDamping {
     pub(super) fn new(side: Side, layer: &AbsorbingLayer, sigma: Vec<f64>, disks: Vec<u32>, free_field: Option<SharedFreeField>) -> Self {
         let detail = describe(side, layer, disks.len());
         let n = disks.len();
-        LayerDamping { side, detail, disks, sigma, alpha: layer.shift, last: vec![[0.0; 2]; n], w: vec![[0.0; 2]; n], free_field }
+        LayerDamping { side, detail, disks, sigma, alpha: layer.shift, last: vec![[0.0; 2]; n], w: vec![[0.0; 2]; n], free_field, places: None }
     }
 }
 
@@ -78,9 +81,6 @@ impl Stage for LayerDamping {
         w.values(&self.w);
     }
     fn localized(&self, loc: &crate::stage::Localization) -> Result<Box<dyn Stage>, String> {
-        if self.free_field.is_some() {
-            return Err(format!("`{}` closed by a free field does not run on more than one rank yet", self.name()));
-        }
         let (disks, at) = loc.owned_of(&self.disks);
         Ok(Box::new(LayerDamping {
             side: self.side,
@@ -90,7 +90,8 @@ impl Stage for LayerDamping {
             alpha: self.alpha,
             last: pick(&self.last, &at),
             w: pick(&self.w, &at),
-            free_field: None,
+            free_field: self.free_field.clone(),
+            places: Some(at),
         }))
     }
     fn carried(&self) -> Option<Carried> {
@@ -113,7 +114,14 @@ impl Stage for LayerDamping {
         let gain = 1.0 - (-self.alpha * dt).exp();
         let arrays = DiskArrays { vx: &mut d.vx, vy: &mut d.vy, x: &mut d.x, y: &mut d.y };
         let field = self.free_field.as_ref().map(|f| f.lock().expect("the layer's free field"));
-        let v_ff = field.as_ref().map_or(&[][..], |f| f.velocity.as_slice());
+        let picked: Vec<[f64; 2]>;
+        let v_ff = match (field.as_ref(), &self.places) {
+            (Some(f), Some(at)) => {
+                picked = at.iter().map(|&n| f.velocity[n]).collect();
+                picked.as_slice()
+            }
+            (f, _) => f.map_or(&[][..], |f| f.velocity.as_slice()),
+        };
         let layer = LayerSpan { disks: &self.disks, sigma: &self.sigma, v_ff };
         let (last, w) = (&mut self.last, &mut self.w);
         let fastest2 = match (field.is_some(), self.alpha > 0.0) {

@@ -44,6 +44,9 @@ pub struct LayerRelaxation {
     /// change, which the relaxation leaves alone (bonds no column bond
     /// repeats are not relaxed).
     free_field: Option<SharedFreeField>,
+    /// On a rank: its bonds' places in the whole layer's list (the free
+    /// field's repeats come in that list's order).
+    places: Option<Vec<usize>>,
 }
 
 /// A bond with a layer disk: the bond, its disks, the sum of their radii
@@ -79,7 +82,7 @@ impl LayerRelaxation {
                 LayerBond { bond, i, j, reach: r[i as usize] + r[j as usize], rates: [0.0; 3] }
             })
             .collect();
-        LayerRelaxation { side, bonds, sigma, shift, start: Vec::new(), rates_for: 0, free_field }
+        LayerRelaxation { side, bonds, sigma, shift, start: Vec::new(), rates_for: 0, free_field, places: None }
     }
 
     fn slots(&self) -> usize {
@@ -124,23 +127,22 @@ impl Stage for LayerRelaxation {
     /// Its bonds that have a disk the rank owns (their values as the whole
     /// model's, once made).
     fn localized(&self, loc: &crate::stage::Localization) -> Result<Box<dyn Stage>, String> {
-        if self.free_field.is_some() {
-            return Err(format!("`{}` closed by a free field does not run on more than one rank yet", self.name()));
-        }
         let Some(local_bonds) = loc.bonds else { return Err("no bond map".into()) };
-        let (mut bonds, mut sigma, mut start) = (Vec::new(), Vec::new(), Vec::new());
+        let (mut bonds, mut sigma, mut start, mut places) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         let width = self.slots();
         for (n, b) in self.bonds.iter().enumerate() {
             if let Ok(lb) = local_bonds.binary_search(&b.bond) {
                 let c = &loc.world.contacts;
                 bonds.push(LayerBond { bond: lb as u32, i: c.i[lb], j: c.j[lb], ..*b });
                 sigma.push(self.sigma[n]);
+                places.push(n);
                 if !self.start.is_empty() {
                     start.extend_from_slice(&self.start[n * width..(n + 1) * width]);
                 }
             }
         }
-        Ok(Box::new(LayerRelaxation { side: self.side, bonds, sigma, shift: self.shift, start, rates_for: 0, free_field: None }))
+        let free_field = self.free_field.clone();
+        Ok(Box::new(LayerRelaxation { side: self.side, bonds, sigma, shift: self.shift, start, rates_for: 0, free_field, places: Some(places) }))
     }
     fn reads_others(&self) -> bool {
         true
@@ -198,7 +200,15 @@ impl Stage for LayerRelaxation {
             (None, false) => relax_span::<PLAIN, _>(bonds, start.as_chunks_mut().0, Whole, model, &overlap),
             (None, true) => relax_span::<SHIFTED, _>(bonds, start.as_chunks_mut().0, Whole, model, &overlap),
             (Some(f), shifted) => {
-                let part = Scattered { change: &f.bond_change, repeats: &f.column_bond };
+                let picked: Vec<(u32, f64)>;
+                let repeats = match &self.places {
+                    Some(at) => {
+                        picked = at.iter().map(|&n| f.column_bond[n]).collect();
+                        &picked[..]
+                    }
+                    None => &f.column_bond[..],
+                };
+                let part = Scattered { change: &f.bond_change, repeats };
                 if shifted {
                     relax_span::<SHIFTED, _>(bonds, start.as_chunks_mut().0, part, model, &overlap)
                 } else {

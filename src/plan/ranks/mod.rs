@@ -26,9 +26,7 @@ use share::Share;
 
 /// Why a compiled scene cannot run on more than one rank yet (None: it can).
 pub fn refused(scene: &Scene, c: &Compiled, opts: &RunOptions) -> Option<String> {
-    let why = if c.statics.is_some() {
-        "a static stage"
-    } else if c.snapshot.is_some() {
+    let why = if c.snapshot.is_some() {
         "snapshots"
     } else if scene.checkpoint_every.is_some() || opts.checkpoint_wall.is_some() {
         "checkpoints"
@@ -69,6 +67,9 @@ pub fn run(scene: &Scene, c: &mut Compiled, opts: &RunOptions, comm: &'static dy
         return Err(RunError::Input(Diag::bare(why)));
     }
     let root = comm.rank() == 0;
+    // The static stage on every rank, each on the whole model (the same
+    // bits everywhere): its reactions go in the plan the ranks share out.
+    let (static_steps, static_ratio) = super::run::start(c).map_err(failed)?;
     let mut recorder = root.then(|| new_recorder(c));
     if let (Some(r), Some(dir)) = (recorder.as_mut(), &opts.out) {
         std::fs::create_dir_all(dir).map_err(|e| RunError::Failed(format!("cannot create {}: {e}", dir.display())))?;
@@ -151,8 +152,8 @@ pub fn run(scene: &Scene, c: &mut Compiled, opts: &RunOptions, comm: &'static dy
         t_end: world.t,
         stage_seconds: share.plan.stage_seconds(),
         neighbour_rebuilds: share.rebuilds,
-        static_steps: 0,
-        static_ratio: f64::NAN,
+        static_steps,
+        static_ratio,
         wall,
         total_wall: start_time.elapsed().as_secs_f64(),
     };
