@@ -415,7 +415,7 @@ impl ColumnRun {
         }
         self.plan
             .step(&mut self.column, &mut self.ctx)
-            .map_err(|e| StepError { message: format!("in the free-field column: {}", e.message), bad_input: e.bad_input })?;
+            .map_err(|e| StepError { message: format!("in the free-field column: {}", e.message), ..e })?;
         // The column's contact forces are those of the step just taken (at t).
         self.gather_seam_forces();
         if let Some(m) = &mut self.motion {

@@ -17,6 +17,11 @@ pub trait Comm: Send + Sync {
     fn size(&self) -> usize;
     /// `sends[r]` to rank `r` (the rank's own too); returns what each rank sent this one.
     fn exchange(&self, sends: &[Vec<f64>]) -> Vec<Vec<f64>>;
+    /// As [`Comm::exchange`] when each rank knows how many numbers each
+    /// other sends it (`counts[r]`): one collective, no counts to trade.
+    fn exchange_known(&self, sends: &[Vec<f64>], _counts: &[usize]) -> Vec<Vec<f64>> {
+        self.exchange(sends)
+    }
     /// The largest of every rank's `v`, element by element.
     fn max(&self, v: &[f64]) -> Vec<f64>;
     /// Every rank's `v`, in rank order, on every rank.

@@ -74,6 +74,26 @@ impl Comm for Mpi {
         }
         out
     }
+    fn exchange_known(&self, sends: &[Vec<f64>], counts: &[usize]) -> Vec<Vec<f64>> {
+        let send_counts: Vec<Count> = sends.iter().map(|s| s.len() as Count).collect();
+        let recv_counts: Vec<Count> = counts.iter().map(|&c| c as Count).collect();
+        let flat: Vec<f64> = sends.concat();
+        let mut got = vec![0.0f64; counts.iter().sum()];
+        {
+            let send_at = offsets(&send_counts);
+            let recv_at = offsets(&recv_counts);
+            let s = Partition::new(&flat[..], &send_counts[..], &send_at[..]);
+            let mut r = PartitionMut::new(&mut got[..], &recv_counts[..], &recv_at[..]);
+            self.world.all_to_all_varcount_into(&s, &mut r);
+        }
+        let mut out = Vec::with_capacity(counts.len());
+        let mut at = 0;
+        for &c in counts {
+            out.push(got[at..at + c].to_vec());
+            at += c;
+        }
+        out
+    }
     fn max(&self, v: &[f64]) -> Vec<f64> {
         let mut out = vec![0.0f64; v.len()];
         self.world.all_reduce_into(v, &mut out[..], mpi::collective::SystemOperation::max());

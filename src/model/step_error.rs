@@ -10,14 +10,18 @@ use super::World;
 pub struct StepError {
     pub message: String,
     pub bad_input: bool,
+    /// A blow-up's worst disk: its speed (infinite: not finite) and global
+    /// index, by which ranks that all blew up pick the one message one
+    /// process gives (the first non-finite disk, else the fastest).
+    pub worst: Option<(f64, usize)>,
 }
 
 impl StepError {
     pub fn new(message: impl Into<String>) -> Self {
-        StepError { message: message.into(), bad_input: false }
+        StepError { message: message.into(), bad_input: false, worst: None }
     }
     pub fn input(message: impl Into<String>) -> Self {
-        StepError { message: message.into(), bad_input: true }
+        StepError { message: message.into(), bad_input: true, worst: None }
     }
 }
 
@@ -71,7 +75,9 @@ pub fn unstable_as(w: &World, k: usize, shown: usize, why: &str) -> StepError {
     let d = &w.disks;
     // Blown-up coordinates have dozens of digits: exponent form past 1e6.
     let num = |x: f64| if x.abs() < 1e6 { format!("{x:.4}") } else { format!("{x:.4e}") };
-    StepError::new(format!(
+    let speed = (d.vx[k] * d.vx[k] + d.vy[k] * d.vy[k]).sqrt();
+    let finite = speed.is_finite() && d.x[k].is_finite() && d.y[k].is_finite() && d.spin[k].is_finite();
+    let mut e = StepError::new(format!(
         "the run went unstable at step {} (t = {:.6e} s): disk {} at ({}, {}) has velocity ({:.4e}, {:.4e}) m/s, {why}. \
          The time step ({:.4e} s) is probably too large for the stiffest contact; use `dt = auto` or a smaller safety factor.",
         w.step + 1,
@@ -82,5 +88,7 @@ pub fn unstable_as(w: &World, k: usize, shown: usize, why: &str) -> StepError {
         d.vx[k],
         d.vy[k],
         w.dt
-    ))
+    ));
+    e.worst = Some((if finite { speed } else { f64::INFINITY }, shown));
+    e
 }

@@ -87,7 +87,7 @@ pub fn run(scene: &Scene, c: &mut Compiled, opts: &RunOptions, comm: &'static dy
     let skin = skin(c);
     let template = std::mem::take(&mut c.plan);
     let store = std::mem::take(&mut c.world);
-    let mut share = Share::new(comm, store, template, skin).map_err(|m| RunError::Input(Diag::bare(m)))?;
+    let mut share = Share::new(comm, store, template, skin, watched).map_err(|m| RunError::Input(Diag::bare(m)))?;
 
     let steps = c.steps;
     let first = share.world.step;
@@ -96,26 +96,25 @@ pub fn run(scene: &Scene, c: &mut Compiled, opts: &RunOptions, comm: &'static dy
     let dyn_start = Instant::now();
     let mut done = steps;
     let mut rebuild = false;
+    let mut unrecorded = None;
     for s in first..steps {
         if rebuild {
             share.rebuild().map_err(|m| RunError::Failed(format!("rank {}: {m}", comm.rank())))?;
         }
         ctx.keep_records = s + 1 == steps;
         let t_before = share.world.t;
-        let stepped = share.step(&mut ctx);
-        share.refresh_ghosts();
-        share.gather_disks(&watched);
-        let mut recorded = Ok(());
+        // Rank 0's failure to record the last step ends every rank here.
+        let own_error = share.step(&mut ctx).err().or(unrecorded.take());
+        let stop = interrupt::requested();
+        let status = share.end_step(&[own_error.is_some() as u8 as f64, stop as u8 as f64, share.moved2()], true);
+        if status[0] > 0.0 {
+            return Err(first_error(comm, own_error));
+        }
+        // Rank 0 records what the exchange brought.
         if let Some(r) = recorder.as_mut() {
             share.store.t = t_before;
             share.store.step = s;
-            recorded = r.record(&share.store);
-        }
-        let own_error = stepped.err().or(recorded.err());
-        let stop = interrupt::requested();
-        let status = comm.max(&[own_error.is_some() as u8 as f64, stop as u8 as f64, share.moved2()]);
-        if status[0] > 0.0 {
-            return Err(first_error(comm, own_error));
+            unrecorded = r.record(&share.store).err();
         }
         rebuild = share.rebuild_due(status[2]);
         progress.tick(s + 1, share.world.t);
@@ -123,6 +122,9 @@ pub fn run(scene: &Scene, c: &mut Compiled, opts: &RunOptions, comm: &'static dy
             done = s + 1;
             break;
         }
+    }
+    if comm.max(&[unrecorded.is_some() as u8 as f64])[0] > 0.0 {
+        return Err(first_error(comm, unrecorded));
     }
     let complete = done == steps;
     progress.done();
@@ -187,14 +189,30 @@ fn finish_forces(share: &mut Share) {
     }
 }
 
-/// The first failing rank's message, on every rank (rank 0 prints it).
+/// The message one process would give, on every rank (rank 0 prints
+/// it): of blow-ups, the first non-finite disk's, else the fastest's (by
+/// global index among equals); else the first failing rank's.
 fn first_error(comm: &dyn Comm, own: Option<crate::model::StepError>) -> RunError {
-    let text: Vec<f64> = own.as_ref().map(|e| e.message.bytes().map(f64::from).collect()).unwrap_or_default();
-    let all = comm.all_gather(&text);
-    let (rank, bytes) = all.iter().enumerate().find(|(_, m)| !m.is_empty()).map(|(r, m)| (r, m.clone())).unwrap_or((0, Vec::new()));
-    let message = String::from_utf8_lossy(&bytes.iter().map(|&b| b as u8).collect::<Vec<u8>>()).into_owned();
-    let bad_input = own.is_some_and(|e| e.bad_input);
-    failed(crate::model::StepError { message: format!("{message} (rank {rank})"), bad_input })
+    // [failed, blow-up, non-finite, speed, index], then the message's bytes.
+    let mut mine = vec![0.0; 5];
+    if let Some(e) = &own {
+        mine[0] = 1.0;
+        if let Some((speed, k)) = e.worst {
+            mine[1..5].copy_from_slice(&[1.0, (!speed.is_finite()) as u8 as f64, if speed.is_finite() { speed } else { 0.0 }, k as f64]);
+        }
+        mine.extend(e.message.bytes().map(f64::from));
+    }
+    let all = comm.all_gather(&mine);
+    let failing = all.iter().enumerate().filter(|(_, m)| m[0] > 0.0);
+    // One process names the first non-finite disk, else the fastest.
+    let rank_of = |(r, m): (usize, &Vec<f64>)| (m[1] == 0.0, m[2] == 0.0, -m[3], m[4], r);
+    let pick = failing.min_by(|a, b| rank_of(*a).partial_cmp(&rank_of(*b)).unwrap_or(std::cmp::Ordering::Equal));
+    let (message, bad_input) = match pick {
+        Some((_, m)) => (String::from_utf8_lossy(&m[5..].iter().map(|&b| b as u8).collect::<Vec<u8>>()).into_owned(), false),
+        None => (String::from("a rank failed"), false),
+    };
+    let bad_input = bad_input || own.is_some_and(|e| e.bad_input);
+    failed(crate::model::StepError { message, bad_input, worst: None })
 }
 
 /// Per rank: disks owned and ghosts, bytes sent and time exchanging per step.

@@ -47,6 +47,11 @@ pub struct Share {
     pub owned: Vec<bool>,
     owned_local: Vec<u32>,
     bond_gid: Vec<u32>,
+    /// The disks the monitors read (global, ascending); of them, those
+    /// this rank owns (global, local), and how many each rank owns.
+    watched: Vec<u32>,
+    watched_owned: Vec<(u32, u32)>,
+    watched_by: Vec<usize>,
     send: Vec<Vec<u32>>,
     recv: Vec<Vec<u32>>,
     /// Owned disks' positions at the last rebuild.
@@ -60,7 +65,7 @@ pub struct Share {
 impl Share {
     /// Deals the model `store` out (its plan `template`) and makes this
     /// rank's share. `skin`: the neighbour grid's (0 without one).
-    pub fn new(comm: &'static dyn Comm, store: World, template: Plan, skin: f64) -> Result<Share, String> {
+    pub fn new(comm: &'static dyn Comm, store: World, template: Plan, skin: f64, watched: Vec<u32>) -> Result<Share, String> {
         let split = Split::new(&store.disks, store.period.as_ref(), comm.size());
         let margin = 2.0 * store.disks.r_max() + skin;
         let mut s = Share {
@@ -77,6 +82,9 @@ impl Share {
             owned: Vec::new(),
             owned_local: Vec::new(),
             bond_gid: Vec::new(),
+            watched,
+            watched_owned: Vec::new(),
+            watched_by: Vec::new(),
             send: Vec::new(),
             recv: Vec::new(),
             reference: Vec::new(),
@@ -179,6 +187,11 @@ impl Share {
         let asked = self.comm.exchange(&asks);
         self.send = asked.iter().map(|l| l.iter().map(|&g| local_of(g as u32).expect("an owned disk")).collect()).collect();
         self.recv = recv;
+        self.watched_by = vec![0; size];
+        for &g in &self.watched {
+            self.watched_by[owner[g as usize]] += 1;
+        }
+        self.watched_owned = self.watched.iter().filter(|&&g| owner[g as usize] == me).map(|&g| (g, local_of(g).unwrap())).collect();
         self.reference = self.owned_local.iter().map(|&k| [w.disks.x[k as usize], w.disks.y[k as usize]]).collect();
 
         let mut loc = Localization::new(&w, &self.gid, &self.owned);
@@ -362,57 +375,68 @@ impl Share {
         result
     }
 
-    /// Sends the neighbours their ghosts' positions, velocities and spins.
+    /// Sends the neighbours their ghosts' positions, velocities and spins
+    /// (mid-step, before a stage that reads them).
     pub fn refresh_ghosts(&mut self) {
+        self.end_step(&[], false);
+    }
+
+    /// The step's one exchange: every rank's `status` to every rank (the
+    /// largest of each comes back), the ghosts to their holders, and the
+    /// motion of the owned disks the monitors read to rank 0 (with
+    /// `watched`), which writes them into its store. Each rank knows what
+    /// each sends it (the lists are fixed between rebuilds): one
+    /// collective, no counts to trade.
+    pub fn end_step(&mut self, status: &[f64], with_monitors: bool) -> Vec<f64> {
         let began = Instant::now();
+        let size = self.comm.size();
         let d = &self.world.disks;
-        let sends: Vec<Vec<f64>> = self
-            .send
-            .iter()
-            .map(|l| {
-                let mut v = Vec::with_capacity(GHOST * l.len());
-                for &k in l {
-                    let k = k as usize;
-                    v.extend([d.x[k], d.y[k], d.vx[k], d.vy[k], d.spin[k]]);
+        let mut sends: Vec<Vec<f64>> = Vec::with_capacity(size);
+        for (r, l) in self.send.iter().enumerate() {
+            let mut v = Vec::with_capacity(status.len() + GHOST * l.len());
+            v.extend_from_slice(status);
+            for &k in l {
+                let k = k as usize;
+                v.extend([d.x[k], d.y[k], d.vx[k], d.vy[k], d.spin[k]]);
+            }
+            if r == 0 && with_monitors {
+                for &(g, k) in &self.watched_owned {
+                    v.push(g as f64);
+                    v.extend(d.motion(k as usize));
                 }
-                v
+            }
+            sends.push(v);
+        }
+        let me = self.comm.rank();
+        let counts: Vec<usize> = (0..size)
+            .map(|r| {
+                let monitors = if me == 0 && with_monitors { MOTION * self.watched_by[r] } else { 0 };
+                status.len() + GHOST * self.recv[r].len() + monitors
             })
             .collect();
-        self.bytes_sent += 8 * sends.iter().map(|s| s.len() as u64).sum::<u64>();
-        let got = self.comm.exchange(&sends);
+        self.bytes_sent += 8 * sends.iter().enumerate().filter(|(r, _)| *r != me).map(|(_, s)| s.len() as u64).sum::<u64>();
+        let got = self.comm.exchange_known(&sends, &counts);
+        let mut top = status.to_vec();
         let d = &mut self.world.disks;
-        for (l, m) in self.recv.iter().zip(&got) {
-            for (n, &k) in l.iter().enumerate() {
+        for (r, m) in got.iter().enumerate() {
+            for (t, v) in top.iter_mut().zip(&m[..status.len()]) {
+                *t = t.max(*v);
+            }
+            let m = &m[status.len()..];
+            for (n, &k) in self.recv[r].iter().enumerate() {
                 let k = k as usize;
                 let v = &m[GHOST * n..GHOST * n + GHOST];
                 [d.x[k], d.y[k], d.vx[k], d.vy[k], d.spin[k]] = [v[0], v[1], v[2], v[3], v[4]];
             }
-        }
-        self.steps_exchanged += 1;
-        self.wait += began.elapsed();
-    }
-
-    /// Sends rank 0 the motion of the owned disks of `disks` (global,
-    /// ascending); rank 0 writes them into its store.
-    pub fn gather_disks(&mut self, disks: &[u32]) {
-        let mut out = Vec::new();
-        for &g in disks {
-            if let Ok(k) = self.gid.binary_search(&g) {
-                if self.owned[k] {
-                    out.push(g as f64);
-                    out.extend(self.world.disks.motion(k));
+            if me == 0 && with_monitors {
+                for e in m[GHOST * self.recv[r].len()..].chunks_exact(MOTION) {
+                    self.store.disks.set_motion(from_f64(e[0]), &e[1..]);
                 }
             }
         }
-        if self.comm.rank() != 0 {
-            self.bytes_sent += 8 * out.len() as u64;
-        }
-        let all = self.comm.gather(&out);
-        for m in &all {
-            for e in m.chunks_exact(MOTION) {
-                self.store.disks.set_motion(from_f64(e[0]), &e[1..]);
-            }
-        }
+        self.steps_exchanged += 1;
+        self.wait += began.elapsed();
+        top
     }
 
     /// Disks owned and held as ghosts on this rank.
