@@ -788,9 +788,11 @@ fn main() -> ExitCode {
     #[cfg(feature = "mpi")]
     let _mpi = demwave::comm::mpi::start();
     let ranks = demwave::comm::world().size();
-    let outcome = if ranks > 1 && !matches!(cli.command, Command::Run { .. } | Command::Check { .. } | Command::Plan { .. }) {
+    let outcome = if ranks > 1
+        && !matches!(cli.command, Command::Run { .. } | Command::Resume { .. } | Command::Check { .. } | Command::Plan { .. })
+    {
         Err(Failure::Input(format!(
-            "error: only `run`, `check` and `plan` run on more than one rank ({ranks} here); run this command as one process (docs/parallel.md)\n"
+            "error: only `run`, `resume`, `check` and `plan` run on more than one rank ({ranks} here); run this command as one process (docs/parallel.md)\n"
         )))
     } else {
         main_inner(cli)

@@ -113,15 +113,17 @@ pub fn start(c: &mut Compiled) -> Result<(u64, f64), StepError> {
 
 /// Runs a compiled scene; the outcome takes the final world (`c.world` is left empty).
 pub fn run_compiled(scene: &Scene, c: &mut Compiled, opts: &RunOptions) -> Result<Outcome, RunError> {
-    let comm = crate::comm::world();
-    if comm.size() > 1 {
-        return super::ranks::run(scene, c, opts, comm);
-    }
     let start_time = Instant::now();
+    // On ranks: every rank builds and settles the model; rank 0 alone
+    // writes (`ranks`).
+    let root = crate::comm::is_root();
+    if let Some(why) = super::ranks::refused(scene, c, opts) {
+        return Err(RunError::Input(Diag::bare(why)));
+    }
     let fingerprint = checkpoint::fingerprint(c);
     let (static_steps, static_ratio) = start(c).map_err(failed)?;
     let mut recorder = new_recorder(c);
-    if let Some(dir) = &opts.out {
+    if let Some(dir) = opts.out.as_ref().filter(|_| root) {
         std::fs::create_dir_all(dir).map_err(|e| RunError::Failed(format!("cannot create {}: {e}", dir.display())))?;
         for stale in ["histories.csv", "result.h5", "summary.json", "snapshots.pvd", checkpoint::FILE] {
             let _ = std::fs::remove_file(dir.join(stale));
@@ -130,7 +132,7 @@ pub fn run_compiled(scene: &Scene, c: &mut Compiled, opts: &RunOptions) -> Resul
         let _ = std::fs::remove_dir_all(dir.join("snapshots"));
         recorder.open_files(dir, &attrs(scene, c, c.steps, scene.run.duration), &param_attrs(scene)).map_err(RunError::Failed)?;
     }
-    if !c.monitors.is_empty() {
+    if !c.monitors.is_empty() && root {
         recorder.record_initial(&c.world).map_err(failed)?;
     }
     recorder.snapshot(&c.world, c.world.t).map_err(failed)?;
@@ -158,8 +160,13 @@ pub fn resume(dir: &Path, opts: &RunOptions, compile: &dyn Fn(&Scene) -> Result<
     let mut c = compile(&scene)
         .map_err(|d| refused(format!("the checkpoint's scene no longer builds: {}", crate::lang::provenance::render(&scene, d))))?;
     let mut recorder = new_recorder(&c);
-    cp.restore(&mut c, &mut recorder, Some(dir)).map_err(refused)?;
-    if !opts.quiet {
+    if let Some(why) = super::ranks::refused(&scene, &c, opts) {
+        return Err(RunError::Input(Diag::bare(why)));
+    }
+    // On ranks, rank 0 alone puts the partial files back.
+    let root = crate::comm::is_root();
+    cp.restore(&mut c, &mut recorder, root.then_some(dir)).map_err(refused)?;
+    if !opts.quiet && root {
         eprintln!("resuming {} at step {} of {} (t = {:.6e} s)", dir.display(), c.world.step, c.steps, c.world.t);
     }
     let mut begun = cp.start.clone();
@@ -181,7 +188,7 @@ pub(super) fn failed(e: StepError) -> RunError {
 
 /// When the next checkpoint is due: every `sim` of simulated time (the
 /// scene's block) and every `wall` of wall time (`--checkpoint-every`).
-struct CheckpointClock {
+pub(super) struct CheckpointClock {
     sim: Option<f64>,
     next_sim: f64,
     wall: Option<std::time::Duration>,
@@ -189,7 +196,7 @@ struct CheckpointClock {
 }
 
 impl CheckpointClock {
-    fn new(scene: &Scene, begun: &checkpoint::RunStart, t: f64, dt: f64) -> Self {
+    pub(super) fn new(scene: &Scene, begun: &checkpoint::RunStart, t: f64, dt: f64) -> Self {
         let sim = scene.checkpoint_every;
         // The first multiple of the interval after `t` (a resumed run's
         // times are the uninterrupted run's).
@@ -197,10 +204,10 @@ impl CheckpointClock {
         let wall = (begun.wall_every > 0.0).then(|| std::time::Duration::from_secs_f64(begun.wall_every));
         CheckpointClock { sim, next_sim, wall, last: Instant::now() }
     }
-    fn enabled(&self) -> bool {
+    pub(super) fn enabled(&self) -> bool {
         self.sim.is_some() || self.wall.is_some()
     }
-    fn due(&mut self, t: f64, dt: f64) -> bool {
+    pub(super) fn due(&mut self, t: f64, dt: f64) -> bool {
         let mut due = false;
         if let Some(e) = self.sim {
             if t >= self.next_sim - 0.5 * dt {
@@ -234,6 +241,10 @@ fn go(
     begun: checkpoint::RunStart,
     start_time: Instant,
 ) -> Result<Outcome, RunError> {
+    let comm = crate::comm::world();
+    if comm.size() > 1 {
+        return super::ranks::go(scene, c, recorder, opts, begun, start_time, comm);
+    }
     let steps = c.steps;
     let first = c.world.step;
     let mut ctx = Context::new(Some(recorder));

@@ -13,9 +13,10 @@ pub mod split;
 use std::io::IsTerminal;
 use std::time::Instant;
 
+use super::checkpoint::RunStart;
 use super::compile::Compiled;
 use super::engines::NeighbourUpdate;
-use super::run::{attrs, failed, interrupted, new_recorder, param_attrs, Outcome, Progress, RunError, RunOptions};
+use super::run::{attrs, failed, interrupted, CheckpointClock, Outcome, Progress, RunError, RunOptions};
 use super::Context;
 use crate::comm::Comm;
 use crate::diag::Diag;
@@ -24,20 +25,23 @@ use crate::io::{commit, interrupt, summary};
 use crate::scene::Scene;
 use share::Share;
 
-/// Why a compiled scene cannot run on more than one rank yet (None: it can).
-pub fn refused(scene: &Scene, c: &Compiled, opts: &RunOptions) -> Option<String> {
-    let why = if c.snapshot.is_some() {
+/// Why a compiled scene cannot run on the ranks it was started on (None:
+/// it can, or there is one).
+pub fn refused(scene: &Scene, c: &Compiled, _opts: &RunOptions) -> Option<String> {
+    if crate::comm::world().size() < 2 {
+        return None;
+    }
+    let why = if scene.snapshot.is_some() {
         "snapshots"
-    } else if scene.checkpoint_every.is_some() || opts.checkpoint_wall.is_some() {
-        "checkpoints"
     } else if !c.plan.at_start.is_empty() || !c.plan.at_end.is_empty() {
         "script callbacks at the start or end"
     } else if c.monitors.iter().any(|m| matches!(m.target, Target::Global)) {
         "a monitor of the whole model's energy"
     } else {
+        // A stage without a twin says so when the model is shared out.
         return None;
     };
-    Some(format!("this scene has {why}, which does not run on more than one rank yet: run it on one (docs/parallel.md)"))
+    Some(format!("this scene has {why}, which does not run on more than one rank yet: run it as one process (docs/parallel.md)"))
 }
 
 fn skin(c: &Compiled) -> f64 {
@@ -60,29 +64,20 @@ fn monitor_disks(c: &Compiled) -> Vec<u32> {
     v
 }
 
-/// Runs a compiled scene on the ranks of `comm` (more than one).
-pub fn run(scene: &Scene, c: &mut Compiled, opts: &RunOptions, comm: &'static dyn Comm) -> Result<Outcome, RunError> {
-    let start_time = Instant::now();
-    if let Some(why) = refused(scene, c, opts) {
-        return Err(RunError::Input(Diag::bare(why)));
-    }
+/// The dynamic stage on the ranks of `comm` (more than one) from the
+/// world's step to the end, then the outputs (rank 0's): as
+/// `run::go` in one process, `recorder` rank 0's.
+pub fn go(
+    scene: &Scene,
+    c: &mut Compiled,
+    recorder: Recorder,
+    opts: &RunOptions,
+    begun: RunStart,
+    start_time: Instant,
+    comm: &'static dyn Comm,
+) -> Result<Outcome, RunError> {
     let root = comm.rank() == 0;
-    // The static stage on every rank, each on the whole model (the same
-    // bits everywhere): its reactions go in the plan the ranks share out.
-    let (static_steps, static_ratio) = super::run::start(c).map_err(failed)?;
-    let mut recorder = root.then(|| new_recorder(c));
-    if let (Some(r), Some(dir)) = (recorder.as_mut(), &opts.out) {
-        std::fs::create_dir_all(dir).map_err(|e| RunError::Failed(format!("cannot create {}: {e}", dir.display())))?;
-        for stale in ["histories.csv", "result.h5", "summary.json", "snapshots.pvd", super::checkpoint::FILE] {
-            let _ = std::fs::remove_file(dir.join(stale));
-        }
-        r.open_files(dir, &attrs(scene, c, c.steps, scene.run.duration), &param_attrs(scene)).map_err(RunError::Failed)?;
-    }
-    if let Some(r) = recorder.as_mut() {
-        if !c.monitors.is_empty() {
-            r.record_initial(&c.world).map_err(failed)?;
-        }
-    }
+    let mut recorder = root.then_some(recorder);
     let watched = monitor_disks(c);
     let skin = skin(c);
     let template = std::mem::take(&mut c.plan);
@@ -91,13 +86,21 @@ pub fn run(scene: &Scene, c: &mut Compiled, opts: &RunOptions, comm: &'static dy
 
     let steps = c.steps;
     let first = share.world.step;
+    let mut clock = CheckpointClock::new(scene, &begun, share.world.t, c.dt);
+    let checkpoints = opts.out.as_ref().filter(|_| clock.enabled());
+    let (mut checkpoint_time, mut checkpoints_written) = (std::time::Duration::ZERO, 0u64);
     let mut progress = Progress::new(root && !opts.quiet, std::io::stderr().is_terminal(), steps, first);
     let mut ctx = Context::new(None);
     let dyn_start = Instant::now();
     let mut done = steps;
     let mut rebuild = false;
     let mut unrecorded = None;
+    let mut stop = interrupt::requested();
     for s in first..steps {
+        if stop {
+            done = s;
+            break;
+        }
         if rebuild {
             share.rebuild().map_err(|m| RunError::Failed(format!("rank {}: {m}", comm.rank())))?;
         }
@@ -105,8 +108,10 @@ pub fn run(scene: &Scene, c: &mut Compiled, opts: &RunOptions, comm: &'static dy
         let t_before = share.world.t;
         // Rank 0's failure to record the last step ends every rank here.
         let own_error = share.step(&mut ctx).err().or(unrecorded.take());
-        let stop = interrupt::requested();
-        let status = share.end_step(&[own_error.is_some() as u8 as f64, stop as u8 as f64, share.moved2()], true);
+        // Rank 0's clock says when a checkpoint is due (the ranks' wall clocks differ).
+        let due = root && checkpoints.is_some() && clock.due(share.world.t, c.dt);
+        let status = share
+            .end_step(&[own_error.is_some() as u8 as f64, interrupt::requested() as u8 as f64, share.moved2(), due as u8 as f64], true);
         if status[0] > 0.0 {
             return Err(first_error(comm, own_error));
         }
@@ -117,8 +122,21 @@ pub fn run(scene: &Scene, c: &mut Compiled, opts: &RunOptions, comm: &'static dy
             unrecorded = r.record(&share.store).err();
         }
         rebuild = share.rebuild_due(status[2]);
+        stop = status[1] > 0.0;
         progress.tick(s + 1, share.world.t);
-        if status[1] > 0.0 {
+        if let Some(dir) = checkpoints {
+            // At a stop too: `demwave resume` then goes on from here.
+            if (status[3] > 0.0 || stop) && s + 1 < steps {
+                let began = Instant::now();
+                let written = share.write_checkpoint(dir, scene, c, recorder.as_mut(), &begun);
+                if comm.max(&[written.is_err() as u8 as f64])[0] > 0.0 {
+                    return Err(RunError::Failed(written.err().unwrap_or_else(|| "rank 0 could not write a checkpoint".into())));
+                }
+                checkpoint_time += began.elapsed();
+                checkpoints_written += 1;
+            }
+        }
+        if stop && s + 1 < steps {
             done = s + 1;
             break;
         }
@@ -131,8 +149,11 @@ pub fn run(scene: &Scene, c: &mut Compiled, opts: &RunOptions, comm: &'static dy
     finish_forces(&mut share);
     share.gather_store();
     let wall = dyn_start.elapsed().as_secs_f64();
-    let per_rank = rank_facts(&share, steps - first);
+    let per_rank = rank_facts(&share, done - first);
     let Some(mut recorder) = recorder else {
+        if !complete {
+            return Err(interrupted(share.world.t, done, steps, checkpoints, opts));
+        }
         return Ok(Outcome {
             recorder: Recorder::new(Vec::new(), 0),
             world: Default::default(),
@@ -142,6 +163,10 @@ pub fn run(scene: &Scene, c: &mut Compiled, opts: &RunOptions, comm: &'static dy
     };
     let world = std::mem::take(&mut share.store);
     let mut outputs = recorder.finish(&world, &attrs(scene, c, done, world.t), complete).map_err(failed)?;
+    let mut stage_seconds = share.plan.stage_seconds();
+    if checkpoints_written > 0 {
+        stage_seconds.push((format!("checkpoints ({checkpoints_written})"), checkpoint_time.as_secs_f64()));
+    }
     let facts = summary::RunFacts {
         world: &world,
         packs: &c.packs,
@@ -152,10 +177,10 @@ pub fn run(scene: &Scene, c: &mut Compiled, opts: &RunOptions, comm: &'static dy
         first_step: first,
         complete,
         t_end: world.t,
-        stage_seconds: share.plan.stage_seconds(),
+        stage_seconds,
         neighbour_rebuilds: share.rebuilds,
-        static_steps,
-        static_ratio,
+        static_steps: begun.static_steps,
+        static_ratio: begun.static_ratio,
         wall,
         total_wall: start_time.elapsed().as_secs_f64(),
     };
@@ -166,9 +191,12 @@ pub fn run(scene: &Scene, c: &mut Compiled, opts: &RunOptions, comm: &'static dy
         let partial = commit::write_partial(&target, &serde_json::to_string_pretty(&summary).unwrap()).map_err(RunError::Failed)?;
         outputs.push((partial, target));
         commit::commit_outputs(&outputs).map_err(RunError::Failed)?;
+        if complete {
+            let _ = std::fs::remove_file(dir.join(super::checkpoint::FILE));
+        }
     }
     if !complete {
-        return Err(interrupted(world.t, done, steps, None, opts));
+        return Err(interrupted(world.t, done, steps, checkpoints, opts));
     }
     Ok(Outcome { recorder, world, summary, out: opts.out.clone() })
 }

@@ -161,17 +161,7 @@ impl Share {
         }
         // The carried shear of the pairs it holds both disks of: the
         // neighbour rebuild at the next step keeps it for the pairs that persist.
-        for &(i, j, s) in &self.shear {
-            if let (Some(li), Some(lj)) = (local_of(i), local_of(j)) {
-                c.i.push(li);
-                c.j.push(lj);
-                c.shear.push(s);
-                c.kn.push(0.0);
-                c.ks.push(0.0);
-                c.friction.push(0.0);
-                c.free_out.push([0.0; 3]);
-            }
-        }
+        carry_pairs(c, self.shear.iter().filter_map(|&(i, j, s)| Some((local_of(i)?, local_of(j)?, s))));
         c.rebuild_adjacency(self.gid.len());
         self.bond_gid = bonds;
 
@@ -467,5 +457,52 @@ fn visit_mut(stages: &mut [Box<dyn Stage>], f: &mut dyn FnMut(&mut dyn Stage)) {
     }
     for s in stages {
         one(s.as_mut(), f);
+    }
+}
+
+/// Unbonded pairs with their carried shear, for a neighbour rebuild to
+/// take up (`NeighbourGrid::rebuild` keeps the shear of the pairs it finds).
+fn carry_pairs(c: &mut Contacts, pairs: impl Iterator<Item = (u32, u32, f64)>) {
+    c.set_law(crate::model::contacts::UnbondedLaw::PerContact);
+    for (i, j, s) in pairs {
+        c.i.push(i);
+        c.j.push(j);
+        c.shear.push(s);
+        c.kn.push(0.0);
+        c.ks.push(0.0);
+        c.friction.push(0.0);
+        c.free_out.push([0.0; 3]);
+    }
+}
+
+impl Share {
+    /// Writes `dir/checkpoint.bin` as one process writes it, at rank 0:
+    /// the whole model made current (its contact list as a rebuild now
+    /// makes it, with the pairs' carried shear) and the whole model's
+    /// stages. Every rank calls it.
+    pub fn write_checkpoint(
+        &mut self,
+        dir: &std::path::Path,
+        scene: &crate::scene::Scene,
+        c: &mut crate::plan::compile::Compiled,
+        recorder: Option<&mut crate::io::record::Recorder>,
+        begun: &crate::plan::checkpoint::RunStart,
+    ) -> Result<(), String> {
+        self.gather_store();
+        self.gather_stages();
+        let Some(recorder) = recorder else { return Ok(()) };
+        carry_pairs(&mut self.store.contacts, self.shear.iter().copied());
+        for s in self.template.stages.iter_mut() {
+            if let Some(n) = (s.as_mut() as &mut dyn std::any::Any).downcast_mut::<crate::plan::engines::NeighbourUpdate>() {
+                n.grid.rebuild(&self.store.disks, self.store.period.as_ref(), &mut self.store.contacts, n.first, &n.pairs);
+            }
+        }
+        std::mem::swap(&mut c.world, &mut self.store);
+        std::mem::swap(&mut c.plan, &mut self.template);
+        let written = crate::plan::checkpoint::write(dir, scene, c, recorder, begun);
+        std::mem::swap(&mut c.world, &mut self.store);
+        std::mem::swap(&mut c.plan, &mut self.template);
+        self.drop_store_pairs();
+        written.map(|_| ())
     }
 }
