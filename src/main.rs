@@ -78,6 +78,10 @@ enum Command {
     Plan {
         #[command(flatten)]
         scene: SceneArgs,
+        /// Also say how the model splits over this many ranks (under
+        /// `mpirun` the job's own count is shown).
+        #[arg(long, value_name = "N")]
+        ranks: Option<usize>,
     },
     /// Measure each pack's density and P and S wave speeds on the pack
     /// itself, and each side's impedance.
@@ -306,7 +310,7 @@ fn parse_sets(sets: &[String]) -> Result<Vec<(String, String)>, Failure> {
 
 fn main_inner(cli: Cli) -> Result<(), Failure> {
     let threads = match &cli.command {
-        Command::Run { scene, .. } | Command::Check { scene } | Command::Plan { scene } | Command::Measure { scene, .. } => scene.threads,
+        Command::Run { scene, .. } | Command::Check { scene } | Command::Plan { scene, .. } | Command::Measure { scene, .. } => scene.threads,
         Command::Calibrate(a) => a.scene.threads,
         Command::Script { threads, .. } | Command::Repl { threads, .. } => *threads,
         Command::Resume { threads, .. } => *threads,
@@ -366,6 +370,9 @@ fn command(command: Command) -> Result<(), Failure> {
             // Nothing is run: `measured` speeds keep eq. 11's stand-ins
             // (they change no count and no time step).
             let c = demwave::compile_unmeasured(&s).map_err(|d| input_error(&s, d))?;
+            if !demwave::comm::is_root() {
+                return Ok(());
+            }
             println!(
                 "{}: ok ({} disks, {} bonds, dt = {:.4e} s, {} steps)",
                 s.path,
@@ -376,9 +383,13 @@ fn command(command: Command) -> Result<(), Failure> {
             );
             Ok(())
         }
-        Command::Plan { scene } => {
+        Command::Plan { scene, ranks } => {
             let s = load(&scene)?;
             let c = compile(&s).map_err(|d| input_error(&s, d))?;
+            // Under `mpirun` every rank built it; rank 0 says so.
+            if !demwave::comm::is_root() {
+                return Ok(());
+            }
             println!("scene {}", s.path);
             println!(
                 "  {} disks, {} bonds, dt = {:.4e} s (limit {:.4e} s), {} steps to t = {} s",
@@ -409,6 +420,10 @@ fn command(command: Command) -> Result<(), Failure> {
             }
             println!("dynamic stage, each step:");
             print!("{}", c.plan.describe());
+            let ranks = ranks.unwrap_or(demwave::comm::world().size());
+            if ranks > 1 {
+                print!("{}", demwave::plan::ranks::split_report(&c, ranks));
+            }
             Ok(())
         }
         Command::Run { scene, out, quiet, checkpoint_every } => {

@@ -81,7 +81,7 @@ impl Stage for NeighbourUpdate {
             grid: NeighbourGrid::new(self.grid.skin, w.disks.len(), &w.contacts),
             first: w.bonds.len(),
             pairs: MaterialPairs { materials: self.pairs.materials.clone() },
-            period: self.period.clone(),
+            period: self.period,
         }))
     }
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {

@@ -44,6 +44,35 @@ pub fn refused(scene: &Scene, c: &Compiled, _opts: &RunOptions) -> Option<String
     Some(format!("this scene has {why}, which does not run on more than one rank yet: run it as one process (docs/parallel.md)"))
 }
 
+/// For `demwave plan`: how the model splits over `ranks` (the disks each
+/// owns, the ghosts it holds, and the numbers its neighbours send it each
+/// step).
+pub fn split_report(c: &Compiled, ranks: usize) -> String {
+    let d = &c.world.disks;
+    let split = split::Split::new(d, c.world.period.as_ref(), ranks);
+    let margin = 2.0 * d.r_max() + skin(c);
+    let at: Vec<f64> = (0..d.len()).map(|k| split.coordinate(d, k)).collect();
+    let owner: Vec<usize> = at.iter().map(|&v| split.owner(v)).collect();
+    let nb = c.world.bonds.len();
+    let mut out = format!("on {ranks} ranks: {}; a ghost is a disk within {margin:.4} m of the slab (2 r_max + skin) or bonded to one it owns\n", split.describe());
+    for r in 0..ranks {
+        let mut held: Vec<bool> = (0..d.len()).map(|k| owner[k] == r || split.near(r, at[k], margin)).collect();
+        let mut bonds = 0;
+        for b in 0..nb {
+            let (i, j) = (c.world.contacts.i[b] as usize, c.world.contacts.j[b] as usize);
+            if owner[i] == r || owner[j] == r {
+                held[i] = true;
+                held[j] = true;
+                bonds += 1;
+            }
+        }
+        let own = owner.iter().filter(|&&o| o == r).count();
+        let ghosts = held.iter().filter(|&&h| h).count() - own;
+        out += &format!("  rank {r}: {own} disks, {ghosts} ghosts ({} numbers in each step), {bonds} bonds\n", 5 * ghosts);
+    }
+    out
+}
+
 fn skin(c: &Compiled) -> f64 {
     c.plan.stages.iter().find_map(|s| (s.as_ref() as &dyn std::any::Any).downcast_ref::<NeighbourUpdate>()).map_or(0.0, |n| n.grid.skin)
 }
@@ -247,7 +276,7 @@ fn first_error(comm: &dyn Comm, own: Option<crate::model::StepError>) -> RunErro
 fn rank_facts(share: &Share, steps: u64) -> serde_json::Value {
     let (own, ghosts) = share.counts();
     let per_step = steps.max(1) as f64;
-    let mine = [own as f64, ghosts as f64, share.bytes_sent as f64 / per_step, share.wait.as_secs_f64() / per_step];
+    let mine = [own as f64, ghosts as f64, share.bytes_sent as f64 / per_step, share.wait.as_secs_f64() / per_step, share.received as f64];
     let all = share.comm.all_gather(&mine);
     let col = |k: usize| all.iter().map(|m| m[k]).collect::<Vec<f64>>();
     serde_json::json!({
@@ -257,5 +286,6 @@ fn rank_facts(share: &Share, steps: u64) -> serde_json::Value {
         "ghost_disks": col(1),
         "bytes_sent_per_step": col(2),
         "exchange_seconds_per_step": col(3),
+        "disks_received": col(4),
     })
 }

@@ -57,6 +57,8 @@ pub struct Share {
     /// Owned disks' positions at the last rebuild.
     reference: Vec<[f64; 2]>,
     pub rebuilds: u64,
+    /// Disks this rank took over from another at its rebuilds (migrations).
+    pub received: u64,
     pub bytes_sent: u64,
     pub wait: Duration,
     pub steps_exchanged: u64,
@@ -89,6 +91,7 @@ impl Share {
             recv: Vec::new(),
             reference: Vec::new(),
             rebuilds: 0,
+            received: 0,
             bytes_sent: 0,
             wait: Duration::ZERO,
             steps_exchanged: 0,
@@ -138,6 +141,10 @@ impl Share {
                 bonds.push(b as u32);
             }
         }
+        if self.rebuilds > 1 {
+            let was: Vec<u32> = self.owned_local.iter().map(|&k| self.gid[k as usize]).collect();
+            self.received += (0..n as u32).filter(|&g| owner[g as usize] == me && was.binary_search(&g).is_err()).count() as u64;
+        }
         self.gid = (0..n as u32).filter(|&k| local[k as usize]).collect();
         self.owned = self.gid.iter().map(|&g| owner[g as usize] == me).collect();
         self.owned_local = (0..self.gid.len() as u32).filter(|&k| self.owned[k as usize]).collect();
@@ -147,7 +154,7 @@ impl Share {
             disks: st.disks.subset(&self.gid),
             contacts: Contacts::default(),
             bonds: st.bonds.subset(&bonds),
-            period: st.period.clone(),
+            period: st.period,
             t: st.t,
             dt: st.dt,
             step: st.step,
