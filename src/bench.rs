@@ -1,6 +1,7 @@
 //! `demwave bench`: throughput (particle-steps per second) and memory for
 //! standard cases, on 1 and 2 threads. Timings live here, never in tests.
 
+pub mod scaling;
 pub mod targets;
 
 use std::time::Instant;
@@ -414,17 +415,8 @@ pub fn layer_cost(pairs: usize) -> Ratios {
     Ok(out)
 }
 
-/// Peak resident memory of this process, bytes (Linux).
-pub fn peak_rss() -> Option<u64> {
-    rss_field("VmHWM:")
-}
-
-fn rss_field(key: &str) -> Option<u64> {
-    let s = std::fs::read_to_string("/proc/self/status").ok()?;
-    let line = s.lines().find(|l| l.starts_with(key))?;
-    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kb * 1024)
-}
+pub use crate::io::memory::peak_rss;
+use crate::io::memory::rss_field;
 
 /// The standard cases. Every lattice and pack size runs the same steps
 /// from its scene's start (as many as the largest size's budget allows),

@@ -174,6 +174,14 @@ enum Command {
         /// between runs). Default 3, 1 with --quick.
         #[arg(long)]
         repeat: Option<usize>,
+        /// The full bar on 1 rank of 1 thread, 2 ranks of 1 thread and 1
+        /// rank of 2 threads, side by side (the `mpi` build, `mpirun` on
+        /// the PATH; docs/parallel.md); `--set` passes params to the bar.
+        #[arg(long)]
+        mpi: bool,
+        /// With --mpi: a param of the bar (repeatable).
+        #[arg(long = "set", value_name = "NAME=VALUE", requires = "mpi")]
+        sets: Vec<String>,
         /// Internal: measure this one case and print it as JSON (each case
         /// runs in a process of its own, so its memory is its own).
         #[arg(long, hide = true)]
@@ -353,6 +361,16 @@ fn command(command: Command) -> Result<(), Failure> {
             Ok(())
         }
         Command::Bench { quick, child: Some(name), threads, .. } => bench_child(quick, &name, threads),
+        Command::Bench { mpi: true, sets, out, repeat, .. } => {
+            let out = out.unwrap_or_else(|| PathBuf::from("out/bench-mpi"));
+            let bar = std::path::Path::new("scripts/paper/bar_lf_rv.dem");
+            let runs = demwave::bench::scaling::compare(bar, &sets, repeat.unwrap_or(3).max(1), &out).map_err(Failure::Run)?;
+            print!("{}", demwave::bench::scaling::report(&runs));
+            let json = serde_json::json!({ "mpi": runs.iter().map(|r| r.to_json()).collect::<Vec<_>>() });
+            demwave::io::commit::write_fresh(&out.join("bench-mpi.json"), serde_json::to_string_pretty(&json).unwrap().as_bytes())
+                .map_err(|e| Failure::Run(format!("cannot write bench-mpi.json: {e}")))?;
+            Ok(())
+        }
         Command::Bench { quick, only, out, repeat, .. } => bench(quick, only, out, repeat.unwrap_or(if quick { 1 } else { 3 }).max(1)),
         Command::Study { what, quick, out, doc } => study(&what, quick, out, doc),
         Command::Measure { scene, json } => {

@@ -100,6 +100,13 @@ fn every_example_in_the_scripting_reference_runs() {
     run_doc_examples("docs/scripting.md", 6);
 }
 
+/// docs/parallel.md: its one-process examples (its `mpi` blocks run in
+/// tests/ranks.rs, under the MPI build).
+#[test]
+fn every_one_process_example_in_the_parallel_guide_runs() {
+    run_doc_examples("docs/parallel.md", 0);
+}
+
 /// docs/site_response.md walks from a record to spectra and the
 /// amplification function: its commands run as written (scaled by the
 /// `--set`s it shows), and its scenes check.
@@ -132,7 +139,8 @@ fn run_doc_examples(doc_name: &str, min_rhai: usize) {
     let mut ran = 0;
     for b in &blocks {
         let l = lang(b);
-        if l == "text" || (l == "sh" && !cfg!(unix)) {
+        // `mpi` blocks need the MPI build and `mpirun`: tests/ranks.rs runs them.
+        if l == "text" || l == "mpi" || (l == "sh" && !cfg!(unix)) {
             continue;
         }
         let dir = root.join(format!("line{}", b.line));

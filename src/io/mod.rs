@@ -5,6 +5,7 @@ pub mod csv_text;
 pub mod files;
 pub mod h5;
 pub mod interrupt;
+pub mod memory;
 pub mod plot;
 pub mod record;
 pub mod snapshot;

@@ -84,6 +84,7 @@ pub fn summary(scene: &Scene, c: &RunFacts, rec: &Peaks) -> Value {
         "static_unbalanced_ratio": if static_ratio.is_finite() { json!(static_ratio) } else { json!(null) },
         "threads": rayon::current_num_threads(),
         "wall_seconds": wall,
+        "peak_rss_bytes": crate::io::memory::peak_rss(),
         "wall_seconds_total": total_wall,
         "particle_steps_per_second": (n as f64 * (c.steps - c.first_step) as f64) / wall.max(1e-12),
         "resumed_from_step": if c.first_step > 0 { json!(c.first_step) } else { json!(null) },

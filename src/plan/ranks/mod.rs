@@ -107,11 +107,13 @@ pub fn go(
 ) -> Result<Outcome, RunError> {
     let root = comm.rank() == 0;
     let mut recorder = root.then_some(recorder);
+
     let watched = monitor_disks(c);
     let skin = skin(c);
     let template = std::mem::take(&mut c.plan);
     let store = std::mem::take(&mut c.world);
     let mut share = Share::new(comm, store, template, skin, watched).map_err(|m| RunError::Input(Diag::bare(m)))?;
+
 
     let steps = c.steps;
     let first = share.world.step;
@@ -176,7 +178,8 @@ pub fn go(
     let complete = done == steps;
     progress.done();
     finish_forces(&mut share);
-    share.gather_store();
+    // Rank 0 alone writes: the others send it theirs and are done.
+    share.gather_store(false);
     let wall = dyn_start.elapsed().as_secs_f64();
     let per_rank = rank_facts(&share, done - first);
     let Some(mut recorder) = recorder else {
@@ -277,6 +280,8 @@ fn rank_facts(share: &Share, steps: u64) -> serde_json::Value {
     let (own, ghosts) = share.counts();
     let per_step = steps.max(1) as f64;
     let mine = [own as f64, ghosts as f64, share.bytes_sent as f64 / per_step, share.wait.as_secs_f64() / per_step, share.received as f64];
+    let peak = crate::io::memory::peak_rss().unwrap_or(0) as f64;
+    let mine = [&mine[..], &[peak]].concat();
     let all = share.comm.all_gather(&mine);
     let col = |k: usize| all.iter().map(|m| m[k]).collect::<Vec<f64>>();
     serde_json::json!({
@@ -287,5 +292,6 @@ fn rank_facts(share: &Share, steps: u64) -> serde_json::Value {
         "bytes_sent_per_step": col(2),
         "exchange_seconds_per_step": col(3),
         "disks_received": col(4),
+        "peak_rss_bytes": col(5),
     })
 }

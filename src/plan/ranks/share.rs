@@ -209,10 +209,11 @@ impl Share {
         Ok(())
     }
 
-    /// Makes the store current: every rank sends every rank the disks it
-    /// owns, the bonds whose first disk it owns and the carried shear of
-    /// the unbonded pairs whose first disk it owns.
-    pub fn gather_store(&mut self) {
+    /// Makes the store current: every rank sends every rank (or rank 0
+    /// only, unless `everywhere`) the disks it owns, the bonds whose first
+    /// disk it owns and the carried shear of the unbonded pairs whose first
+    /// disk it owns.
+    pub fn gather_store(&mut self, everywhere: bool) {
         let w = &self.world;
         let mut out = Vec::new();
         let (nb, c) = (w.bonds.len(), &w.contacts);
@@ -231,8 +232,16 @@ impl Share {
         for &k in &pairs {
             out.extend([self.gid[c.i[k] as usize] as f64, self.gid[c.j[k] as usize] as f64, c.shear[k]]);
         }
-        self.bytes_sent += 8 * out.len() as u64 * (self.comm.size() as u64 - 1);
-        let all = self.comm.all_gather(&out);
+        let all = if everywhere {
+            self.bytes_sent += 8 * out.len() as u64 * (self.comm.size() as u64 - 1);
+            self.comm.all_gather(&out)
+        } else {
+            if self.comm.rank() != 0 {
+                self.bytes_sent += 8 * out.len() as u64;
+            }
+            self.comm.gather(&out)
+        };
+        drop(out);
         let st = &mut self.store;
         self.shear.clear();
         for m in &all {
@@ -264,7 +273,7 @@ impl Share {
 
     /// At a neighbour rebuild: the store made current, the disks dealt again.
     pub fn rebuild(&mut self) -> Result<(), String> {
-        self.gather_store();
+        self.gather_store(true);
         self.gather_stages();
         self.deal()
     }
@@ -495,7 +504,7 @@ impl Share {
         recorder: Option<&mut crate::io::record::Recorder>,
         begun: &crate::plan::checkpoint::RunStart,
     ) -> Result<(), String> {
-        self.gather_store();
+        self.gather_store(true);
         self.gather_stages();
         let Some(recorder) = recorder else { return Ok(()) };
         carry_pairs(&mut self.store.contacts, self.shear.iter().copied());
