@@ -318,7 +318,9 @@ fn parse_sets(sets: &[String]) -> Result<Vec<(String, String)>, Failure> {
 
 fn main_inner(cli: Cli) -> Result<(), Failure> {
     let threads = match &cli.command {
-        Command::Run { scene, .. } | Command::Check { scene } | Command::Plan { scene, .. } | Command::Measure { scene, .. } => scene.threads,
+        Command::Run { scene, .. } | Command::Check { scene } | Command::Plan { scene, .. } | Command::Measure { scene, .. } => {
+            scene.threads
+        }
         Command::Calibrate(a) => a.scene.threads,
         Command::Script { threads, .. } | Command::Repl { threads, .. } => *threads,
         Command::Resume { threads, .. } => *threads,
@@ -447,14 +449,14 @@ fn command(command: Command) -> Result<(), Failure> {
         Command::Run { scene, out, quiet, checkpoint_every } => {
             let s = load(&scene)?;
             let out = out.unwrap_or_else(|| default_out_dir(&s));
-            let opts = RunOptions { out: Some(out.clone()), quiet, checkpoint_wall: checkpoint_every };
+            let opts = RunOptions { out: Some(out.clone()), quiet, checkpoint_wall: checkpoint_every, ranks: true };
             // Ctrl-C and SIGTERM end the run at the end of a step, with its files.
             demwave::io::interrupt::catch_signals().map_err(Failure::Run)?;
             let result = compile(&s).map_err(RunError::Input).and_then(|mut c| run_compiled(&s, &mut c, &opts));
             ran(&s, result, quiet)
         }
         Command::Resume { out, quiet, checkpoint_every, .. } => {
-            let opts = RunOptions { out: Some(out.clone()), quiet, checkpoint_wall: checkpoint_every };
+            let opts = RunOptions { out: Some(out.clone()), quiet, checkpoint_wall: checkpoint_every, ranks: true };
             demwave::io::interrupt::catch_signals().map_err(Failure::Run)?;
             match demwave::resume(&out, &opts) {
                 Ok((s, o)) => ran(&s, Ok(o), quiet),

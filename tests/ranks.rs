@@ -245,7 +245,10 @@ fn faults_end_every_rank_with_one_message() {
     assert_eq!(one.status.code(), Some(3));
     let said = |o: &Output| {
         let e = String::from_utf8_lossy(&o.stderr).into_owned();
-        e.lines().find(|l| l.starts_with("error: the run went unstable")).map(str::to_string).unwrap_or_else(|| panic!("no diagnosis:\n{e}"))
+        e.lines()
+            .find(|l| l.starts_with("error: the run went unstable"))
+            .map(str::to_string)
+            .unwrap_or_else(|| panic!("no diagnosis:\n{e}"))
     };
     for ranks in [2, 4] {
         let o = out_of(mpirun(ranks).arg("run").arg(&unstable).arg("--out").arg(dir.join(format!("u{ranks}"))));
@@ -259,4 +262,31 @@ fn faults_end_every_rank_with_one_message() {
     let o = out_of(mpirun(2).args(["study", "accuracy", "--quick"]));
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("more than one rank"));
+}
+
+/// The `mpi` examples of docs/parallel.md run as written (`mpirun` told by
+/// its environment to run as root and oversubscribed, as CI needs).
+#[test]
+fn the_parallel_guide_s_mpi_examples_run() {
+    let doc = std::fs::read_to_string(root().join("docs/parallel.md")).unwrap();
+    let blocks: Vec<common::docs::Block> = common::docs::fenced_blocks(&doc).into_iter().filter(|b| b.info == "mpi").collect();
+    assert!(blocks.len() >= 2, "the guide's mpi examples");
+    let bin_dir = Path::new(BIN).parent().unwrap().to_path_buf();
+    let path =
+        std::env::join_paths(std::iter::once(bin_dir).chain(std::env::split_paths(&std::env::var_os("PATH").unwrap_or_default()))).unwrap();
+    for b in blocks {
+        let dir = tmp_dir(&format!("ranks-doc-{}", b.line));
+        // The examples' paths are the repository's: run from a copy of its scripts.
+        assert!(Command::new("cp").arg("-r").arg(root().join("scripts")).arg(&dir).status().unwrap().success());
+        let o = Command::new("sh")
+            .args(["-e", "-c", &b.text])
+            .current_dir(&dir)
+            .env("PATH", &path)
+            .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+            .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+            .env("OMPI_MCA_rmaps_base_oversubscribe", "1")
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "docs/parallel.md:{}: {}", b.line, String::from_utf8_lossy(&o.stderr));
+    }
 }

@@ -11,9 +11,9 @@ pub struct Mpi {
     world: SimpleCommunicator,
 }
 
-// SAFETY: the communicator is used from the thread that made it only (the
-// run's loop: every collective is called there, never from the pool's
-// workers); MPI is initialised with at least `Funneled`.
+// SAFETY: MPI is initialised with `Serialized`: any thread may call it,
+// one at a time. Every call comes from the run's loop, one thread (a
+// worker of the pool, `main`'s `on_worker`), never from parallel passes.
 unsafe impl Send for Mpi {}
 unsafe impl Sync for Mpi {}
 
@@ -27,7 +27,7 @@ pub fn start() -> Option<mpi::environment::Universe> {
     if !launched {
         return None;
     }
-    let (universe, _threading) = mpi::initialize_with_threading(mpi::Threading::Funneled)?;
+    let (universe, _threading) = mpi::initialize_with_threading(mpi::Threading::Serialized)?;
     let world = universe.world();
     super::set_world(Box::new(Mpi { world }));
     Some(universe)

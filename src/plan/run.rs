@@ -23,6 +23,10 @@ pub struct RunOptions {
     pub quiet: bool,
     /// `--checkpoint-every`: wall time between checkpoints (with `out`).
     pub checkpoint_wall: Option<std::time::Duration>,
+    /// Share the model out over the job's ranks (`demwave run` and
+    /// `resume` under `mpirun`); the runs made inside others (a pack's
+    /// wave speeds measured, a study's) run as one process on each rank.
+    pub ranks: bool,
 }
 
 #[derive(Debug)]
@@ -116,7 +120,7 @@ pub fn run_compiled(scene: &Scene, c: &mut Compiled, opts: &RunOptions) -> Resul
     let start_time = Instant::now();
     // On ranks: every rank builds and settles the model; rank 0 alone
     // writes (`ranks`).
-    let root = crate::comm::is_root();
+    let root = !opts.ranks || crate::comm::is_root();
     if let Some(why) = super::ranks::refused(scene, c, opts) {
         return Err(RunError::Input(Diag::bare(why)));
     }
@@ -164,7 +168,7 @@ pub fn resume(dir: &Path, opts: &RunOptions, compile: &dyn Fn(&Scene) -> Result<
         return Err(RunError::Input(Diag::bare(why)));
     }
     // On ranks, rank 0 alone puts the partial files back.
-    let root = crate::comm::is_root();
+    let root = !opts.ranks || crate::comm::is_root();
     cp.restore(&mut c, &mut recorder, root.then_some(dir)).map_err(refused)?;
     if !opts.quiet && root {
         eprintln!("resuming {} at step {} of {} (t = {:.6e} s)", dir.display(), c.world.step, c.steps, c.world.t);
@@ -242,7 +246,7 @@ fn go(
     start_time: Instant,
 ) -> Result<Outcome, RunError> {
     let comm = crate::comm::world();
-    if comm.size() > 1 {
+    if opts.ranks && comm.size() > 1 {
         return super::ranks::go(scene, c, recorder, opts, begun, start_time, comm);
     }
     let steps = c.steps;

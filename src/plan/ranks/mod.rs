@@ -27,8 +27,8 @@ use share::Share;
 
 /// Why a compiled scene cannot run on the ranks it was started on (None:
 /// it can, or there is one).
-pub fn refused(scene: &Scene, c: &Compiled, _opts: &RunOptions) -> Option<String> {
-    if crate::comm::world().size() < 2 {
+pub fn refused(scene: &Scene, c: &Compiled, opts: &RunOptions) -> Option<String> {
+    if !opts.ranks || crate::comm::world().size() < 2 {
         return None;
     }
     let why = if scene.snapshot.is_some() {
@@ -54,7 +54,10 @@ pub fn split_report(c: &Compiled, ranks: usize) -> String {
     let at: Vec<f64> = (0..d.len()).map(|k| split.coordinate(d, k)).collect();
     let owner: Vec<usize> = at.iter().map(|&v| split.owner(v)).collect();
     let nb = c.world.bonds.len();
-    let mut out = format!("on {ranks} ranks: {}; a ghost is a disk within {margin:.4} m of the slab (2 r_max + skin) or bonded to one it owns\n", split.describe());
+    let mut out = format!(
+        "on {ranks} ranks: {}; a ghost is a disk within {margin:.4} m of the slab (2 r_max + skin) or bonded to one it owns\n",
+        split.describe()
+    );
     for r in 0..ranks {
         let mut held: Vec<bool> = (0..d.len()).map(|k| owner[k] == r || split.near(r, at[k], margin)).collect();
         let mut bonds = 0;
@@ -113,7 +116,6 @@ pub fn go(
     let template = std::mem::take(&mut c.plan);
     let store = std::mem::take(&mut c.world);
     let mut share = Share::new(comm, store, template, skin, watched).map_err(|m| RunError::Input(Diag::bare(m)))?;
-
 
     let steps = c.steps;
     let first = share.world.step;
