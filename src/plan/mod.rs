@@ -13,6 +13,7 @@ pub mod fusion;
 pub mod keep_warm;
 pub mod ranks;
 pub mod run;
+pub mod run_parts;
 pub mod statics;
 pub mod time_step;
 

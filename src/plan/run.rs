@@ -7,79 +7,17 @@ use std::time::Instant;
 
 use super::callbacks::CallbackBuilder;
 use super::compile::{compile, Compiled};
+use super::run_parts::{attrs, failed, interrupted, param_attrs, CheckpointClock, Progress};
+pub use super::run_parts::{Outcome, RunError, RunOptions};
 use super::{checkpoint, Context, StepError};
 use crate::diag::Diag;
-use crate::io::h5::{Attr, ParamAttr};
 use crate::io::interrupt;
 use crate::io::record::Recorder;
 use crate::io::{commit, summary};
-use crate::model::World;
 use crate::scene::Scene;
-
-#[derive(Clone, Debug, Default)]
-pub struct RunOptions {
-    /// Output folder; `None` keeps everything in memory.
-    pub out: Option<PathBuf>,
-    pub quiet: bool,
-    /// `--checkpoint-every`: wall time between checkpoints (with `out`).
-    pub checkpoint_wall: Option<std::time::Duration>,
-    /// Share the model out over the job's ranks (`demwave run` and
-    /// `resume` under `mpirun`); the runs made inside others (a pack's
-    /// wave speeds measured, a study's) run as one process on each rank.
-    pub ranks: bool,
-}
-
-#[derive(Debug)]
-pub enum RunError {
-    /// Bad input found while building (exit 2).
-    Input(Diag),
-    /// The run blew up or could not write its output (exit 3).
-    Failed(String),
-    /// A script callback failed (exit 2); the message has the script's line.
-    Script(String),
-    /// SIGINT or SIGTERM stopped the run at the end of a step (exit 130):
-    /// what was recorded is written, marked incomplete; the message says
-    /// where it stopped and where the files are.
-    Interrupted(String),
-}
-
-pub struct Outcome {
-    pub recorder: Recorder,
-    pub world: World,
-    pub summary: serde_json::Value,
-    pub out: Option<PathBuf>,
-}
 
 pub fn default_out_dir(scene: &Scene) -> PathBuf {
     Path::new("out").join(scene.stem())
-}
-
-pub(super) fn attrs(scene: &Scene, c: &Compiled, steps: u64, t_end: f64) -> Vec<(String, Attr)> {
-    vec![
-        ("scene".into(), Attr::Text(scene.text.clone())),
-        ("scene_path".into(), Attr::Text(scene.path.clone())),
-        ("dt".into(), Attr::Number(c.dt)),
-        ("steps".into(), Attr::Integer(steps as i64)),
-        ("t_end".into(), Attr::Number(t_end)),
-        ("demwave_version".into(), Attr::Text(env!("CARGO_PKG_VERSION").to_string())),
-    ]
-}
-
-/// The params as `/params` holds them: numbers in SI with their unit, text as text.
-pub(super) fn param_attrs(scene: &Scene) -> Vec<ParamAttr> {
-    scene
-        .params
-        .iter()
-        .enumerate()
-        .map(|(k, (name, v))| ParamAttr {
-            name: name.clone(),
-            value: match v {
-                crate::scene::ParamValue::Number(x) => Attr::Number(*x),
-                crate::scene::ParamValue::Text(t) => Attr::Text(t.clone()),
-            },
-            unit: scene.param_units.get(k).cloned().unwrap_or_default(),
-        })
-        .collect()
 }
 
 /// The static stage (if declared): `statics::settle` on the compiled model.
@@ -182,60 +120,6 @@ pub fn resume(dir: &Path, opts: &RunOptions, compile: &dyn Fn(&Scene) -> Result<
     Ok((scene, outcome))
 }
 
-pub(super) fn failed(e: StepError) -> RunError {
-    if e.bad_input {
-        RunError::Script(e.message)
-    } else {
-        RunError::Failed(e.message)
-    }
-}
-
-/// When the next checkpoint is due: every `sim` of simulated time (the
-/// scene's block) and every `wall` of wall time (`--checkpoint-every`).
-pub(super) struct CheckpointClock {
-    sim: Option<f64>,
-    next_sim: f64,
-    wall: Option<std::time::Duration>,
-    last: Instant,
-}
-
-impl CheckpointClock {
-    pub(super) fn new(scene: &Scene, begun: &checkpoint::RunStart, t: f64, dt: f64) -> Self {
-        let sim = scene.checkpoint_every;
-        // The first multiple of the interval after `t` (a resumed run's
-        // times are the uninterrupted run's).
-        let next_sim = sim.map(|e| ((t + 0.5 * dt) / e).floor() * e + e).unwrap_or(f64::INFINITY);
-        let wall = (begun.wall_every > 0.0).then(|| std::time::Duration::from_secs_f64(begun.wall_every));
-        CheckpointClock { sim, next_sim, wall, last: Instant::now() }
-    }
-    pub(super) fn enabled(&self) -> bool {
-        self.sim.is_some() || self.wall.is_some()
-    }
-    pub(super) fn due(&mut self, t: f64, dt: f64) -> bool {
-        let mut due = false;
-        if let Some(e) = self.sim {
-            if t >= self.next_sim - 0.5 * dt {
-                due = true;
-                self.next_sim += e;
-                // A step longer than the interval passes several at once:
-                // the next is the first multiple after `t`, found at once
-                // (counting them up would take t / e additions, for ever
-                // where `e` is lost beside `t`).
-                if t >= self.next_sim - 0.5 * dt {
-                    self.next_sim = ((t + 0.5 * dt) / e).floor() * e + e;
-                }
-            }
-        }
-        if self.wall.is_some_and(|w| self.last.elapsed() >= w) {
-            due = true;
-        }
-        if due {
-            self.last = Instant::now();
-        }
-        due
-    }
-}
-
 /// The dynamic stage from the world's step to the end, then the outputs.
 fn go(
     scene: &Scene,
@@ -333,78 +217,4 @@ fn go(
     }
     // Moved, not copied: a copy would double the model's memory at the end.
     Ok(Outcome { recorder, world: std::mem::take(&mut c.world), summary, out: opts.out.clone() })
-}
-
-/// What a run stopped by a signal at `t` (after step `done` of `steps`)
-/// says: where its outputs are, and how to go on.
-pub(super) fn interrupted(t: f64, done: u64, steps: u64, checkpoints: Option<&std::path::PathBuf>, opts: &RunOptions) -> RunError {
-    let at = format!("t = {t:.6e} s, step {done} of {steps}");
-    let resume = match checkpoints {
-        Some(dir) => format!("; `demwave resume {}` goes on from there", dir.display()),
-        None => String::new(),
-    };
-    RunError::Interrupted(match &opts.out {
-        Some(dir) => format!("interrupted at {at}: what was recorded is in {}, marked \"complete\": false{resume}", dir.display()),
-        None => format!("interrupted at {at}"),
-    })
-}
-
-/// Progress on stderr: a bar redrawn on a terminal; off one (a log, a
-/// pipe), a line 2 s in and then every `LINE_EVERY`; nothing with `--quiet`.
-pub(super) struct Progress {
-    bar: bool,
-    lines: bool,
-    steps: u64,
-    first: u64,
-    start: Instant,
-    last: Instant,
-    drawn: bool,
-}
-
-const LINE_EVERY: std::time::Duration = std::time::Duration::from_secs(10);
-
-impl Progress {
-    /// `first`: the step the run starts from (a resumed run's rate and
-    /// ETA count its own steps).
-    pub(super) fn new(show: bool, terminal: bool, steps: u64, first: u64) -> Self {
-        let start = Instant::now();
-        Progress { bar: show && terminal, lines: show && !terminal, steps, first, start, last: start, drawn: false }
-    }
-    pub(super) fn tick(&mut self, step: u64, t: f64) {
-        if !(self.bar || self.lines) || !step.is_multiple_of(64) {
-            return;
-        }
-        let el = self.start.elapsed().as_secs_f64();
-        let frac = step as f64 / self.steps as f64;
-        let own = (step - self.first) as f64 / (self.steps - self.first).max(1) as f64;
-        let eta = el / own.max(1e-9) - el;
-        if self.lines {
-            // The first line early (2 s in), then every LINE_EVERY.
-            let due = if self.drawn { LINE_EVERY } else { std::time::Duration::from_secs(2) };
-            if self.last.elapsed() >= due {
-                self.drawn = true;
-                self.last = Instant::now();
-                eprintln!(
-                    "progress: {:5.1} %, t = {t:.4e} s, step {step} of {}, {:.0} steps/s, eta {eta:.0} s",
-                    100.0 * frac,
-                    self.steps,
-                    (step - self.first) as f64 / el
-                );
-            }
-            return;
-        }
-        // Only runs longer than a second get a bar.
-        if el < 1.0 || self.last.elapsed().as_millis() < 200 {
-            return;
-        }
-        self.last = Instant::now();
-        let n = (frac * 30.0) as usize;
-        eprint!("\r[{}{}] {:5.1}%  t = {:.4e} s  eta {:.0} s ", "#".repeat(n), " ".repeat(30 - n), 100.0 * frac, t, eta);
-        self.drawn = true;
-    }
-    pub(super) fn done(&self) {
-        if self.drawn && self.bar {
-            eprintln!();
-        }
-    }
 }

@@ -16,7 +16,7 @@ use std::time::Instant;
 use super::checkpoint::RunStart;
 use super::compile::Compiled;
 use super::engines::NeighbourUpdate;
-use super::run::{attrs, failed, interrupted, CheckpointClock, Outcome, Progress, RunError, RunOptions};
+use super::run_parts::{attrs, failed, interrupted, CheckpointClock, Outcome, Progress, RunError, RunOptions};
 use super::Context;
 use crate::comm::Comm;
 use crate::diag::Diag;
