@@ -127,6 +127,18 @@ fn long_collapse(dir: &Path) -> PathBuf {
 
 const LONG: [&str; 3] = ["width=8", "height=16", "duration=4"];
 
+/// The long collapse run through in one process: the reference.
+fn uninterrupted(scene: &Path, dir: &Path) -> PathBuf {
+    let reference = dir.join("reference");
+    let mut c = one_process(BIN);
+    c.args(["run"]).arg(scene).args(["--quiet", "--out"]).arg(&reference);
+    for s in LONG {
+        c.args(["--set", s]);
+    }
+    ran(&out_of(&mut c), "the uninterrupted run");
+    reference
+}
+
 fn start_run(ranks: usize, scene: &Path, out: &Path) -> std::process::Child {
     let mut c = if ranks == 1 { one_process(BIN) } else { mpirun(ranks) };
     c.args(["run"]).arg(scene).args(["--quiet", "--out"]).arg(out);
@@ -161,13 +173,7 @@ fn signal(pid: u32, sig: &str) {
 fn a_stopped_run_resumes_on_another_rank_count_to_the_same_bytes() {
     let dir = tmp_dir("ranks-resume");
     let scene = long_collapse(&dir);
-    let reference = dir.join("reference");
-    let mut c = one_process(BIN);
-    c.args(["run"]).arg(&scene).args(["--quiet", "--out"]).arg(&reference);
-    for s in LONG {
-        c.args(["--set", s]);
-    }
-    ran(&out_of(&mut c), "the uninterrupted run");
+    let reference = uninterrupted(&scene, &dir);
     let (csv, h5) = (bytes(&reference, "histories.csv"), bytes(&reference, "result.h5"));
     for (from, to) in [(2, 3), (1, 2), (3, 1)] {
         let out = dir.join(format!("stopped-{from}-{to}"));
@@ -192,13 +198,7 @@ fn a_stopped_run_resumes_on_another_rank_count_to_the_same_bytes() {
 fn a_rank_killed_leaves_no_final_output_and_its_last_checkpoint_resumes() {
     let dir = tmp_dir("ranks-kill");
     let scene = long_collapse(&dir);
-    let reference = dir.join("reference");
-    let mut c = one_process(BIN);
-    c.args(["run"]).arg(&scene).args(["--quiet", "--out"]).arg(&reference);
-    for s in LONG {
-        c.args(["--set", s]);
-    }
-    ran(&out_of(&mut c), "the uninterrupted run");
+    let reference = uninterrupted(&scene, &dir);
     let out = dir.join("killed");
     let child = start_run(2, &scene, &out);
     wait_for_checkpoint(&out);

@@ -43,15 +43,21 @@ impl Compiled {
     /// unwritten (the same bits the step would have stored), for whatever
     /// reads them between or after steps (the REPL, the final world).
     pub fn refresh_forces(&mut self) {
-        if self.plan.forces_on_demand {
-            let d = &self.world.disks;
-            let kept: Vec<[f64; 3]> =
-                self.plan.final_forces.iter().map(|&k| [d.fx[k as usize], d.fy[k as usize], d.torque[k as usize]]).collect();
-            crate::physics::forces::gather(&mut self.world);
-            let d = &mut self.world.disks;
-            for (&k, f) in self.plan.final_forces.iter().zip(kept) {
-                [d.fx[k as usize], d.fy[k as usize], d.torque[k as usize]] = f;
-            }
+        refresh_forces(&self.plan, &mut self.world);
+    }
+}
+
+/// Makes `w`'s disk force arrays current where `plan`'s step leaves them
+/// unwritten (the loaded disks, whose forces the step leaves final, keep
+/// theirs): [`Compiled::refresh_forces`], and each rank's on ranks.
+pub fn refresh_forces(plan: &Plan, w: &mut World) {
+    if plan.forces_on_demand {
+        let d = &w.disks;
+        let kept: Vec<[f64; 3]> = plan.final_forces.iter().map(|&k| [d.fx[k as usize], d.fy[k as usize], d.torque[k as usize]]).collect();
+        crate::physics::forces::gather(w);
+        let d = &mut w.disks;
+        for (&k, f) in plan.final_forces.iter().zip(kept) {
+            [d.fx[k as usize], d.fy[k as usize], d.torque[k as usize]] = f;
         }
     }
 }

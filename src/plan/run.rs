@@ -7,13 +7,12 @@ use std::time::Instant;
 
 use super::callbacks::CallbackBuilder;
 use super::compile::{compile, Compiled};
-use super::run_parts::{attrs, failed, interrupted, param_attrs, CheckpointClock, Progress};
+use super::run_parts::{attrs, failed, interrupted, param_attrs, write_outputs, CheckpointClock, Ending, Progress};
 pub use super::run_parts::{Outcome, RunError, RunOptions};
 use super::{checkpoint, Context, StepError};
 use crate::diag::Diag;
 use crate::io::interrupt;
 use crate::io::record::Recorder;
-use crate::io::{commit, summary};
 use crate::scene::Scene;
 
 pub fn default_out_dir(scene: &Scene) -> PathBuf {
@@ -175,42 +174,16 @@ fn go(
     }
     let wall = dyn_start.elapsed().as_secs_f64();
     let mut recorder = ctx.recorder.take().unwrap();
-    let mut outputs = recorder.finish(&c.world, &attrs(scene, c, done, c.world.t), complete).map_err(failed)?;
-    let facts = summary::RunFacts {
-        world: &c.world,
-        packs: &c.packs,
-        dt: c.dt,
-        dt_limit: c.dt_limit,
-        dt_bound: c.step.bound,
-        steps: done,
-        first_step: first,
+    let ending = Ending {
+        done,
+        first,
         complete,
-        t_end: c.world.t,
-        stage_seconds: {
-            // Checkpoints are no stage of the step, but they cost its time.
-            let mut st = c.plan.stage_seconds();
-            if checkpoints_written > 0 {
-                st.push((format!("checkpoints ({checkpoints_written})"), checkpoint_time.as_secs_f64()));
-            }
-            st
-        },
+        stage_seconds: c.plan.stage_seconds(),
+        checkpoints: (checkpoints_written, checkpoint_time),
         neighbour_rebuilds: c.plan.counter("rebuilds"),
-        static_steps: begun.static_steps,
-        static_ratio: begun.static_ratio,
         wall,
-        total_wall: start_time.elapsed().as_secs_f64(),
     };
-    let summary = summary::summary(scene, &facts, &recorder.peaks());
-    if let Some(dir) = &opts.out {
-        let target = dir.join("summary.json");
-        let partial = commit::write_partial(&target, &serde_json::to_string_pretty(&summary).unwrap()).map_err(RunError::Failed)?;
-        outputs.push((partial, target));
-        commit::commit_outputs(&outputs).map_err(RunError::Failed)?;
-        if complete {
-            // Its outputs are whole: nothing is left to resume.
-            let _ = std::fs::remove_file(dir.join(checkpoint::FILE));
-        }
-    }
+    let summary = write_outputs(scene, c, &c.world, &mut recorder, ending, &begun, start_time, opts, None)?;
     c.refresh_forces();
     if !complete {
         return Err(interrupted(c.world.t, done, steps, checkpoints, opts));

@@ -11,6 +11,7 @@ use super::StepError;
 use crate::diag::Diag;
 use crate::io::h5::{Attr, ParamAttr};
 use crate::io::record::Recorder;
+use crate::io::{commit, summary};
 use crate::model::World;
 use crate::scene::Scene;
 
@@ -202,4 +203,74 @@ impl Progress {
             eprintln!();
         }
     }
+}
+
+/// How a run's dynamic stage ended, for its outputs.
+pub struct Ending {
+    /// Steps done (the last), the first of this process's, whether all.
+    pub done: u64,
+    pub first: u64,
+    pub complete: bool,
+    pub stage_seconds: Vec<(String, f64)>,
+    /// Checkpoints written, and their time (no stage of the step, but they cost its time).
+    pub checkpoints: (u64, std::time::Duration),
+    pub neighbour_rebuilds: u64,
+    /// Wall seconds of the dynamic stage.
+    pub wall: f64,
+}
+
+/// Completes the run's outputs from `world` (the whole model's, as it
+/// ends): the recorder's files, the summary (`extra`: a field it adds),
+/// all committed together; a complete run's checkpoint removed. Returns
+/// the summary.
+#[allow(clippy::too_many_arguments)] // the run's parts, each its own
+pub fn write_outputs(
+    scene: &Scene,
+    c: &Compiled,
+    world: &World,
+    recorder: &mut Recorder,
+    e: Ending,
+    begun: &checkpoint::RunStart,
+    start_time: Instant,
+    opts: &RunOptions,
+    extra: Option<(&str, serde_json::Value)>,
+) -> Result<serde_json::Value, RunError> {
+    let mut outputs = recorder.finish(world, &attrs(scene, c, e.done, world.t), e.complete).map_err(failed)?;
+    let mut stage_seconds = e.stage_seconds;
+    let (written, time) = e.checkpoints;
+    if written > 0 {
+        stage_seconds.push((format!("checkpoints ({written})"), time.as_secs_f64()));
+    }
+    let facts = summary::RunFacts {
+        world,
+        packs: &c.packs,
+        dt: c.dt,
+        dt_limit: c.dt_limit,
+        dt_bound: c.step.bound,
+        steps: e.done,
+        first_step: e.first,
+        complete: e.complete,
+        t_end: world.t,
+        stage_seconds,
+        neighbour_rebuilds: e.neighbour_rebuilds,
+        static_steps: begun.static_steps,
+        static_ratio: begun.static_ratio,
+        wall: e.wall,
+        total_wall: start_time.elapsed().as_secs_f64(),
+    };
+    let mut summary = summary::summary(scene, &facts, &recorder.peaks());
+    if let Some((key, value)) = extra {
+        summary[key] = value;
+    }
+    if let Some(dir) = &opts.out {
+        let target = dir.join("summary.json");
+        let partial = commit::write_partial(&target, &serde_json::to_string_pretty(&summary).unwrap()).map_err(RunError::Failed)?;
+        outputs.push((partial, target));
+        commit::commit_outputs(&outputs).map_err(RunError::Failed)?;
+        if e.complete {
+            // Its outputs are whole: nothing is left to resume.
+            let _ = std::fs::remove_file(dir.join(checkpoint::FILE));
+        }
+    }
+    Ok(summary)
 }

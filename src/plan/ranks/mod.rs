@@ -16,12 +16,12 @@ use std::time::Instant;
 use super::checkpoint::RunStart;
 use super::compile::Compiled;
 use super::engines::NeighbourUpdate;
-use super::run_parts::{attrs, failed, interrupted, CheckpointClock, Outcome, Progress, RunError, RunOptions};
+use super::run_parts::{failed, interrupted, write_outputs, CheckpointClock, Ending, Outcome, Progress, RunError, RunOptions};
 use super::Context;
 use crate::comm::Comm;
 use crate::diag::Diag;
+use crate::io::interrupt;
 use crate::io::record::{Recorder, Target};
-use crate::io::{commit, interrupt, summary};
 use crate::scene::Scene;
 use share::Share;
 
@@ -179,7 +179,8 @@ pub fn go(
     }
     let complete = done == steps;
     progress.done();
-    finish_forces(&mut share);
+    // Each rank's own disks' forces, where the step leaves them unwritten.
+    super::compile::refresh_forces(&share.plan, &mut share.world);
     // Rank 0 alone writes: the others send it theirs and are done.
     share.gather_store(false);
     let wall = dyn_start.elapsed().as_secs_f64();
@@ -196,59 +197,20 @@ pub fn go(
         });
     };
     let world = std::mem::take(&mut share.store);
-    let mut outputs = recorder.finish(&world, &attrs(scene, c, done, world.t), complete).map_err(failed)?;
-    let mut stage_seconds = share.plan.stage_seconds();
-    if checkpoints_written > 0 {
-        stage_seconds.push((format!("checkpoints ({checkpoints_written})"), checkpoint_time.as_secs_f64()));
-    }
-    let facts = summary::RunFacts {
-        world: &world,
-        packs: &c.packs,
-        dt: c.dt,
-        dt_limit: c.dt_limit,
-        dt_bound: c.step.bound,
-        steps: done,
-        first_step: first,
+    let ending = Ending {
+        done,
+        first,
         complete,
-        t_end: world.t,
-        stage_seconds,
+        stage_seconds: share.plan.stage_seconds(),
+        checkpoints: (checkpoints_written, checkpoint_time),
         neighbour_rebuilds: share.rebuilds,
-        static_steps: begun.static_steps,
-        static_ratio: begun.static_ratio,
         wall,
-        total_wall: start_time.elapsed().as_secs_f64(),
     };
-    let mut summary = summary::summary(scene, &facts, &recorder.peaks());
-    summary["ranks"] = per_rank;
-    if let Some(dir) = &opts.out {
-        let target = dir.join("summary.json");
-        let partial = commit::write_partial(&target, &serde_json::to_string_pretty(&summary).unwrap()).map_err(RunError::Failed)?;
-        outputs.push((partial, target));
-        commit::commit_outputs(&outputs).map_err(RunError::Failed)?;
-        if complete {
-            let _ = std::fs::remove_file(dir.join(super::checkpoint::FILE));
-        }
-    }
+    let summary = write_outputs(scene, c, &world, &mut recorder, ending, &begun, start_time, opts, Some(("ranks", per_rank)))?;
     if !complete {
         return Err(interrupted(world.t, done, steps, checkpoints, opts));
     }
     Ok(Outcome { recorder, world, summary, out: opts.out.clone() })
-}
-
-/// Where the step leaves the disk forces unwritten, each rank makes its
-/// own disks' from its contact list (the loaded disks keep theirs), as
-/// `Compiled::refresh_forces` does in one process.
-fn finish_forces(share: &mut Share) {
-    if !share.plan.forces_on_demand {
-        return;
-    }
-    let w = &mut share.world;
-    let kept: Vec<[f64; 3]> =
-        share.plan.final_forces.iter().map(|&k| [w.disks.fx[k as usize], w.disks.fy[k as usize], w.disks.torque[k as usize]]).collect();
-    crate::physics::forces::gather(w);
-    for (&k, f) in share.plan.final_forces.iter().zip(kept) {
-        [w.disks.fx[k as usize], w.disks.fy[k as usize], w.disks.torque[k as usize]] = f;
-    }
 }
 
 /// The message one process would give, on every rank (rank 0 prints
