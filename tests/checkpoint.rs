@@ -102,7 +102,15 @@ fn assert_same_outputs(a: &Path, b: &Path) -> usize {
     let summary = |d: &Path| {
         let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap();
         let m = v.as_object_mut().unwrap();
-        for k in ["wall_seconds", "wall_seconds_total", "particle_steps_per_second", "stage_seconds", "threads", "resumed_from_step"] {
+        for k in [
+            "wall_seconds",
+            "wall_seconds_total",
+            "particle_steps_per_second",
+            "stage_seconds",
+            "threads",
+            "resumed_from_step",
+            "peak_rss_bytes",
+        ] {
             m.remove(k);
         }
         v

@@ -116,6 +116,36 @@ fn every_scene_gives_one_process_s_bytes_on_one_to_four_ranks() {
     }
 }
 
+#[test]
+fn snapshots_are_one_process_s_on_ranks() {
+    let dir = tmp_dir("ranks-snapshots");
+    let text = std::fs::read_to_string(root().join("scripts/verify/collapse.dem")).unwrap();
+    let text = text.replace("run { duration", "snapshot { every = 0.25 s  fields = vx, vy, ux, fy }\nrun { duration");
+    let scene = dir.join("collapse.dem");
+    std::fs::write(&scene, text).unwrap();
+    let files = |out: &Path| {
+        let mut names: Vec<String> =
+            std::fs::read_dir(out.join("snapshots")).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+        names.sort();
+        names.push("../snapshots.pvd".into());
+        names.push("../result.h5".into());
+        names.iter().map(|n| (n.clone(), bytes(&out.join("snapshots"), n))).collect::<Vec<_>>()
+    };
+    let one = dir.join("one");
+    ran(&out_of(one_process(BIN).arg("run").arg(&scene).arg("--quiet").arg("--out").arg(&one)), "one process");
+    let reference = files(&one);
+    assert!(reference.len() >= 6, "snapshots written: {}", reference.len());
+    for ranks in [2, 3] {
+        let out = dir.join(format!("r{ranks}"));
+        ran(&out_of(mpirun(ranks).arg("run").arg(&scene).arg("--quiet").arg("--out").arg(&out)), "ranks");
+        let got = files(&out);
+        assert_eq!(got.len(), reference.len(), "{ranks} ranks: the same files");
+        for ((name, a), (_, b)) in reference.iter().zip(&got) {
+            assert!(a == b, "{ranks} ranks: {name} differs from one process's");
+        }
+    }
+}
+
 /// The collapse, longer, with checkpoints every 0.05 s.
 fn long_collapse(dir: &Path) -> PathBuf {
     let text = std::fs::read_to_string(root().join("scripts/verify/collapse.dem")).unwrap();

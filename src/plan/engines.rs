@@ -354,6 +354,10 @@ impl Stage for Snapshots {
     fn detail(&self) -> String {
         self.detail.clone()
     }
+    /// On ranks rank 0 writes them from the whole model's disks (`plan::ranks`).
+    fn localized(&self, _: &Localization) -> Result<Box<dyn Stage>, String> {
+        Ok(Box::new(Snapshots { detail: self.detail.clone() }))
+    }
     fn apply(&mut self, w: &mut World, ctx: &mut Context) -> Result<(), StepError> {
         match &mut ctx.recorder {
             Some(r) => r.snapshot(w, w.t + w.dt),

@@ -31,8 +31,8 @@ pub fn refused(scene: &Scene, c: &Compiled, opts: &RunOptions) -> Option<String>
     if !opts.ranks || crate::comm::world().size() < 2 {
         return None;
     }
-    let why = if scene.snapshot.is_some() {
-        "snapshots"
+    let why = if scene.snapshot.as_ref().is_some_and(|s| s.bonds) {
+        "snapshots of the bonds"
     } else if !c.plan.at_start.is_empty() || !c.plan.at_end.is_empty() {
         "script callbacks at the start or end"
     } else if c.monitors.iter().any(|m| matches!(m.target, Target::Global)) {
@@ -109,6 +109,9 @@ pub fn go(
     comm: &'static dyn Comm,
 ) -> Result<Outcome, RunError> {
     let root = comm.rank() == 0;
+    // The other ranks follow the snapshots' times (to send rank 0 their disks then).
+    let mut recorder = recorder;
+    let mut snapshot_times = if root { None } else { recorder.snapshots.take() };
     let mut recorder = root.then_some(recorder);
 
     let watched = monitor_disks(c);
@@ -153,6 +156,22 @@ pub fn go(
             share.store.t = t_before;
             share.store.step = s;
             unrecorded = r.record(&share.store).err();
+        }
+        // A snapshot due at the step's end: every rank's disks to rank 0, which writes it.
+        let t = share.world.t;
+        let due_snapshot = match (&recorder, &snapshot_times) {
+            (Some(r), _) => r.snapshots.as_ref().is_some_and(|w| w.due(t, c.dt)),
+            (None, Some(w)) => w.due(t, c.dt),
+            _ => false,
+        };
+        if due_snapshot {
+            share.gather_store(false);
+            match (recorder.as_mut(), snapshot_times.as_mut()) {
+                (Some(r), _) if unrecorded.is_none() => unrecorded = r.snapshot(&share.store, t).err(),
+                // Counted only: it has no folder to write to.
+                (None, Some(w)) => w.write(&share.store, t, &[]).map(|_| ()).unwrap_or(()),
+                _ => {}
+            }
         }
         rebuild = share.rebuild_due(status[2]);
         stop = status[1] > 0.0;
