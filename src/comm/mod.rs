@@ -39,10 +39,6 @@ pub trait Comm: Send + Sync {
             Vec::new()
         }
     }
-    /// Ends every rank at once (after a message was printed): MPI's abort.
-    fn abort(&self, code: i32) -> ! {
-        std::process::exit(code)
-    }
 }
 
 /// One process: rank 0 of 1.

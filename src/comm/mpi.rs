@@ -52,27 +52,12 @@ impl Comm for Mpi {
         self.world.size() as usize
     }
     fn exchange(&self, sends: &[Vec<f64>]) -> Vec<Vec<f64>> {
-        let n = self.size();
+        // The counts first, then the numbers.
         let send_counts: Vec<Count> = sends.iter().map(|s| s.len() as Count).collect();
-        let mut recv_counts = vec![0 as Count; n];
+        let mut recv_counts = vec![0 as Count; self.size()];
         self.world.all_to_all_into(&send_counts[..], &mut recv_counts[..]);
-        let flat: Vec<f64> = sends.concat();
-        let total: usize = recv_counts.iter().map(|&c| c as usize).sum();
-        let mut got = vec![0.0f64; total];
-        {
-            let send_at = offsets(&send_counts);
-            let recv_at = offsets(&recv_counts);
-            let s = Partition::new(&flat[..], &send_counts[..], &send_at[..]);
-            let mut r = PartitionMut::new(&mut got[..], &recv_counts[..], &recv_at[..]);
-            self.world.all_to_all_varcount_into(&s, &mut r);
-        }
-        let mut out = Vec::with_capacity(n);
-        let mut at = 0;
-        for &c in &recv_counts {
-            out.push(got[at..at + c as usize].to_vec());
-            at += c as usize;
-        }
-        out
+        let counts: Vec<usize> = recv_counts.iter().map(|&c| c as usize).collect();
+        self.exchange_known(sends, &counts)
     }
     fn exchange_known(&self, sends: &[Vec<f64>], counts: &[usize]) -> Vec<Vec<f64>> {
         let send_counts: Vec<Count> = sends.iter().map(|s| s.len() as Count).collect();
@@ -98,8 +83,5 @@ impl Comm for Mpi {
         let mut out = vec![0.0f64; v.len()];
         self.world.all_reduce_into(v, &mut out[..], mpi::collective::SystemOperation::max());
         out
-    }
-    fn abort(&self, code: i32) -> ! {
-        self.world.abort(code)
     }
 }

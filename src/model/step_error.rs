@@ -28,32 +28,22 @@ impl StepError {
 /// The first disk with a non-finite state (speed infinite), else the
 /// fastest one and its speed.
 pub fn fastest_disk(w: &World) -> Option<(usize, f64)> {
-    let d = &w.disks;
-    let mut worst = None;
-    let mut worst_v = 0.0;
-    for k in 0..d.len() {
-        let v2 = d.vx[k] * d.vx[k] + d.vy[k] * d.vy[k];
-        let bad = !v2.is_finite() || !d.x[k].is_finite() || !d.y[k].is_finite() || !d.spin[k].is_finite();
-        if bad {
-            return Some((k, f64::INFINITY));
-        }
-        if v2 > worst_v || worst.is_none() {
-            worst_v = v2;
-            worst = Some(k);
-        }
-    }
-    worst.map(|k| (k, worst_v.sqrt()))
+    fastest_among(w, 0..w.disks.len())
 }
 
 /// [`fastest_disk`] of the disks `of` only (a rank's own).
 pub fn fastest_of(w: &World, of: &[u32]) -> Option<(usize, f64)> {
+    fastest_among(w, of.iter().map(|&k| k as usize))
+}
+
+fn fastest_among(w: &World, disks: impl Iterator<Item = usize>) -> Option<(usize, f64)> {
     let d = &w.disks;
     let mut worst = None;
     let mut worst_v = 0.0;
-    for &k in of {
-        let k = k as usize;
+    for k in disks {
         let v2 = d.vx[k] * d.vx[k] + d.vy[k] * d.vy[k];
-        if !v2.is_finite() || !d.x[k].is_finite() || !d.y[k].is_finite() || !d.spin[k].is_finite() {
+        let bad = !v2.is_finite() || !d.x[k].is_finite() || !d.y[k].is_finite() || !d.spin[k].is_finite();
+        if bad {
             return Some((k, f64::INFINITY));
         }
         if v2 > worst_v || worst.is_none() {

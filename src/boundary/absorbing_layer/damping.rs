@@ -57,15 +57,17 @@ pub struct LayerDamping {
     /// the dashpot leaves alone (it damps `v - v_ff`).
     free_field: Option<SharedFreeField>,
     /// On a rank: its disks' places in the whole layer's list (the free
-    /// field's velocities come in that list's order).
+    /// field's velocities come in that list's order), and room for their
+    /// velocities picked from it each step.
     places: Option<Vec<usize>>,
+    v_ff_here: Vec<[f64; 2]>,
 }
 
 impl LayerDamping {
     pub(super) fn new(side: Side, layer: &AbsorbingLayer, sigma: Vec<f64>, disks: Vec<u32>, free_field: Option<SharedFreeField>) -> Self {
         let detail = describe(side, layer, disks.len());
         let n = disks.len();
-        LayerDamping { side, detail, disks, sigma, alpha: layer.shift, last: vec![[0.0; 2]; n], w: vec![[0.0; 2]; n], free_field, places: None }
+        LayerDamping { side, detail, disks, sigma, alpha: layer.shift, last: vec![[0.0; 2]; n], w: vec![[0.0; 2]; n], free_field, places: None, v_ff_here: Vec::new() }
     }
 }
 
@@ -91,6 +93,7 @@ impl Stage for LayerDamping {
             last: pick(&self.last, &at),
             w: pick(&self.w, &at),
             free_field: self.free_field.clone(),
+            v_ff_here: Vec::with_capacity(at.len()),
             places: Some(at),
         }))
     }
@@ -114,11 +117,11 @@ impl Stage for LayerDamping {
         let gain = 1.0 - (-self.alpha * dt).exp();
         let arrays = DiskArrays { vx: &mut d.vx, vy: &mut d.vy, x: &mut d.x, y: &mut d.y };
         let field = self.free_field.as_ref().map(|f| f.lock().expect("the layer's free field"));
-        let picked: Vec<[f64; 2]>;
         let v_ff = match (field.as_ref(), &self.places) {
             (Some(f), Some(at)) => {
-                picked = at.iter().map(|&n| f.velocity[n]).collect();
-                picked.as_slice()
+                self.v_ff_here.clear();
+                self.v_ff_here.extend(at.iter().map(|&n| f.velocity[n]));
+                self.v_ff_here.as_slice()
             }
             (f, _) => f.map_or(&[][..], |f| f.velocity.as_slice()),
         };

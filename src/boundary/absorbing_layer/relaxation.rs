@@ -44,9 +44,9 @@ pub struct LayerRelaxation {
     /// change, which the relaxation leaves alone (bonds no column bond
     /// repeats are not relaxed).
     free_field: Option<SharedFreeField>,
-    /// On a rank: its bonds' places in the whole layer's list (the free
-    /// field's repeats come in that list's order).
-    places: Option<Vec<usize>>,
+    /// On a rank: the column bond repeating each of its bonds, picked once
+    /// from the free field's list (which is in the whole layer's order).
+    repeats: Option<Vec<(u32, f64)>>,
 }
 
 /// A bond with a layer disk: the bond, its disks, the sum of their radii
@@ -82,7 +82,7 @@ impl LayerRelaxation {
                 LayerBond { bond, i, j, reach: r[i as usize] + r[j as usize], rates: [0.0; 3] }
             })
             .collect();
-        LayerRelaxation { side, bonds, sigma, shift, start: Vec::new(), rates_for: 0, free_field, places: None }
+        LayerRelaxation { side, bonds, sigma, shift, start: Vec::new(), rates_for: 0, free_field, repeats: None }
     }
 
     fn slots(&self) -> usize {
@@ -129,6 +129,7 @@ impl Stage for LayerRelaxation {
     fn localized(&self, loc: &crate::stage::Localization) -> Result<Box<dyn Stage>, String> {
         let Some(local_bonds) = loc.bonds else { return Err("no bond map".into()) };
         let (mut bonds, mut sigma, mut start, mut places) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let field = self.free_field.as_ref().map(|f| f.lock().expect("the layer's free field"));
         let width = self.slots();
         for (n, b) in self.bonds.iter().enumerate() {
             if let Ok(lb) = local_bonds.binary_search(&b.bond) {
@@ -141,8 +142,9 @@ impl Stage for LayerRelaxation {
                 }
             }
         }
+        let repeats = field.map(|f| places.iter().map(|&n| f.column_bond[n]).collect());
         let free_field = self.free_field.clone();
-        Ok(Box::new(LayerRelaxation { side: self.side, bonds, sigma, shift: self.shift, start, rates_for: 0, free_field, places: Some(places) }))
+        Ok(Box::new(LayerRelaxation { side: self.side, bonds, sigma, shift: self.shift, start, rates_for: 0, free_field, repeats }))
     }
     fn reads_others(&self) -> bool {
         true
@@ -200,14 +202,7 @@ impl Stage for LayerRelaxation {
             (None, false) => relax_span::<PLAIN, _>(bonds, start.as_chunks_mut().0, Whole, model, &overlap),
             (None, true) => relax_span::<SHIFTED, _>(bonds, start.as_chunks_mut().0, Whole, model, &overlap),
             (Some(f), shifted) => {
-                let picked: Vec<(u32, f64)>;
-                let repeats = match &self.places {
-                    Some(at) => {
-                        picked = at.iter().map(|&n| f.column_bond[n]).collect();
-                        &picked[..]
-                    }
-                    None => &f.column_bond[..],
-                };
+                let repeats = self.repeats.as_deref().unwrap_or(&f.column_bond);
                 let part = Scattered { change: &f.bond_change, repeats };
                 if shifted {
                     relax_span::<SHIFTED, _>(bonds, start.as_chunks_mut().0, part, model, &overlap)

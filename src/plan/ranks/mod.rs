@@ -48,30 +48,18 @@ pub fn refused(scene: &Scene, c: &Compiled, opts: &RunOptions) -> Option<String>
 /// owns, the ghosts it holds, and the numbers its neighbours send it each
 /// step).
 pub fn split_report(c: &Compiled, ranks: usize) -> String {
-    let d = &c.world.disks;
-    let split = split::Split::new(d, c.world.period.as_ref(), ranks);
-    let margin = 2.0 * d.r_max() + skin(c);
-    let at: Vec<f64> = (0..d.len()).map(|k| split.coordinate(d, k)).collect();
-    let owner: Vec<usize> = at.iter().map(|&v| split.owner(v)).collect();
-    let nb = c.world.bonds.len();
+    let split = split::Split::new(&c.world.disks, c.world.period.as_ref(), ranks);
+    let margin = share::ghost_margin(&c.world, skin(c));
+    let (at, owner) = split.deal(&c.world.disks);
     let mut out = format!(
         "on {ranks} ranks: {}; a ghost is a disk within {margin:.4} m of the slab (2 r_max + skin) or bonded to one it owns\n",
         split.describe()
     );
     for r in 0..ranks {
-        let mut held: Vec<bool> = (0..d.len()).map(|k| owner[k] == r || split.near(r, at[k], margin)).collect();
-        let mut bonds = 0;
-        for b in 0..nb {
-            let (i, j) = (c.world.contacts.i[b] as usize, c.world.contacts.j[b] as usize);
-            if owner[i] == r || owner[j] == r {
-                held[i] = true;
-                held[j] = true;
-                bonds += 1;
-            }
-        }
+        let (held, bonds) = share::holds(&split, &c.world, margin, &at, &owner, r);
         let own = owner.iter().filter(|&&o| o == r).count();
         let ghosts = held.iter().filter(|&&h| h).count() - own;
-        out += &format!("  rank {r}: {own} disks, {ghosts} ghosts ({} numbers in each step), {bonds} bonds\n", 5 * ghosts);
+        out += &format!("  rank {r}: {own} disks, {ghosts} ghosts ({} numbers in each step), {} bonds\n", 5 * ghosts, bonds.len());
     }
     out
 }
@@ -250,11 +238,11 @@ fn first_error(comm: &dyn Comm, own: Option<crate::model::StepError>) -> RunErro
     // One process names the first non-finite disk, else the fastest.
     let rank_of = |(r, m): (usize, &Vec<f64>)| (m[1] == 0.0, m[2] == 0.0, -m[3], m[4], r);
     let pick = failing.min_by(|a, b| rank_of(*a).partial_cmp(&rank_of(*b)).unwrap_or(std::cmp::Ordering::Equal));
-    let (message, bad_input) = match pick {
-        Some((_, m)) => (String::from_utf8_lossy(&m[5..].iter().map(|&b| b as u8).collect::<Vec<u8>>()).into_owned(), false),
-        None => (String::from("a rank failed"), false),
+    let message = match pick {
+        Some((_, m)) => String::from_utf8_lossy(&m[5..].iter().map(|&b| b as u8).collect::<Vec<u8>>()).into_owned(),
+        None => String::from("a rank failed"),
     };
-    let bad_input = bad_input || own.is_some_and(|e| e.bad_input);
+    let bad_input = own.is_some_and(|e| e.bad_input);
     failed(crate::model::StepError { message, bad_input, worst: None })
 }
 

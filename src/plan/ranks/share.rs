@@ -61,7 +61,6 @@ pub struct Share {
     pub received: u64,
     pub bytes_sent: u64,
     pub wait: Duration,
-    pub steps_exchanged: u64,
 }
 
 impl Share {
@@ -69,7 +68,7 @@ impl Share {
     /// rank's share. `skin`: the neighbour grid's (0 without one).
     pub fn new(comm: &'static dyn Comm, store: World, template: Plan, skin: f64, watched: Vec<u32>) -> Result<Share, String> {
         let split = Split::new(&store.disks, store.period.as_ref(), comm.size());
-        let margin = 2.0 * store.disks.r_max() + skin;
+        let margin = ghost_margin(&store, skin);
         let mut s = Share {
             comm,
             split,
@@ -94,7 +93,6 @@ impl Share {
             received: 0,
             bytes_sent: 0,
             wait: Duration::ZERO,
-            steps_exchanged: 0,
         };
         s.deal()?;
         Ok(s)
@@ -124,23 +122,10 @@ impl Share {
         let me = self.comm.rank();
         let st = &self.store;
         let n = st.disks.len();
-        let at: Vec<f64> = (0..n).map(|k| self.split.coordinate(&st.disks, k)).collect();
-        let owner: Vec<usize> = at.iter().map(|&v| self.split.owner(v)).collect();
-        let mut local = vec![false; n];
-        for k in 0..n {
-            local[k] = owner[k] == me || self.split.near(me, at[k], self.margin);
-        }
+        let (at, owner) = self.split.deal(&st.disks);
+        let (local, bonds) = holds(&self.split, st, self.margin, &at, &owner, me);
         let nb = st.bonds.len();
         let (bi, bj) = (&st.contacts.i[..nb], &st.contacts.j[..nb]);
-        let mut bonds = Vec::new();
-        for b in 0..nb {
-            let (i, j) = (bi[b] as usize, bj[b] as usize);
-            if owner[i] == me || owner[j] == me {
-                local[i] = true;
-                local[j] = true;
-                bonds.push(b as u32);
-            }
-        }
         if self.rebuilds > 1 {
             let was: Vec<u32> = self.owned_local.iter().map(|&k| self.gid[k as usize]).collect();
             self.received += (0..n as u32).filter(|&g| owner[g as usize] == me && was.binary_search(&g).is_err()).count() as u64;
@@ -284,10 +269,14 @@ impl Share {
     pub fn gather_stages(&mut self) {
         let mut out = Vec::new();
         let mut scalars = Vec::new();
+        // Each stage's numbers per entry (a twin's are its whole-model stage's).
+        let mut widths = Vec::new();
         let (gid, owned, bond_gid, first) = (&self.gid, &self.owned, &self.bond_gid, &self.world.contacts.i);
         let mut n = 0usize;
         visit(&self.plan.stages, &mut |s| {
-            if let Some(c) = s.carried() {
+            let carried = s.carried();
+            widths.push(carried.as_ref().map_or(0, |c| c.width));
+            if let Some(c) = carried {
                 if !c.values.is_empty() {
                     let entries: Vec<(u32, bool)> = match &c.keys {
                         Keys::Disks(k) => k.iter().map(|&k| (gid[k as usize], owned[k as usize])).collect(),
@@ -309,8 +298,6 @@ impl Share {
         }
         self.bytes_sent += 8 * out.len() as u64 * (self.comm.size() as u64 - 1);
         let all = self.comm.all_gather(&out);
-        let mut widths = Vec::new();
-        visit(&self.template.stages, &mut |s| widths.push(s.carried().map_or(0, |c| c.width)));
         let mut n = 0usize;
         visit_mut(&mut self.template.stages, &mut |s| {
             if let Some(c) = s.carried() {
@@ -318,7 +305,7 @@ impl Share {
                     Keys::Disks(k) | Keys::Bonds(k) => k,
                 };
                 let place: std::collections::HashMap<u32, usize> = keys.iter().enumerate().map(|(e, &k)| (k, e)).collect();
-                let mut values = if c.values.len() == keys.len() * c.width { c.values.clone() } else { Vec::new() };
+                let mut values = if c.values.len() == keys.len() * c.width { c.values } else { Vec::new() };
                 for m in &all {
                     let mut at = 0;
                     while at < m.len() {
@@ -440,7 +427,6 @@ impl Share {
                 }
             }
         }
-        self.steps_exchanged += 1;
         self.wait += began.elapsed();
         top
     }
@@ -449,6 +435,31 @@ impl Share {
     pub fn counts(&self) -> (usize, usize) {
         (self.owned_local.len(), self.gid.len() - self.owned_local.len())
     }
+}
+
+/// How far beyond its slab a rank holds ghosts: a pair is listed when
+/// closer than r_i + r_j + skin.
+pub fn ghost_margin(w: &World, skin: f64) -> f64 {
+    2.0 * w.disks.r_max() + skin
+}
+
+/// What rank `r` holds of `w` when its disks are at `at` along the split
+/// axis and dealt to `owner`: which disks (its own, and the ghosts within
+/// `margin` of its slab or bonded to one of its own) and which bonds
+/// (those with a disk of its own).
+pub fn holds(split: &Split, w: &World, margin: f64, at: &[f64], owner: &[usize], r: usize) -> (Vec<bool>, Vec<u32>) {
+    let mut local: Vec<bool> = (0..at.len()).map(|k| owner[k] == r || split.near(r, at[k], margin)).collect();
+    let nb = w.bonds.len();
+    let mut bonds = Vec::new();
+    for b in 0..nb {
+        let (i, j) = (w.contacts.i[b] as usize, w.contacts.j[b] as usize);
+        if owner[i] == r || owner[j] == r {
+            local[i] = true;
+            local[j] = true;
+            bonds.push(b as u32);
+        }
+    }
+    (local, bonds)
 }
 
 /// Every stage of `stages` and the stages inside them, in order.

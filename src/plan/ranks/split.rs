@@ -56,6 +56,13 @@ impl Split {
         }
     }
 
+    /// Each disk's place along the axis and the rank whose slab holds it.
+    pub fn deal(&self, d: &Disks) -> (Vec<f64>, Vec<usize>) {
+        let at: Vec<f64> = (0..d.len()).map(|k| self.coordinate(d, k)).collect();
+        let owner = at.iter().map(|&v| self.owner(v)).collect();
+        (at, owner)
+    }
+
     /// The rank whose slab holds `v` (a non-finite place goes to the last).
     pub fn owner(&self, v: f64) -> usize {
         if !v.is_finite() {
