@@ -11,6 +11,7 @@ use crate::plan::compile::Compiled;
 use crate::plan::Context;
 use crate::scene::Scene;
 
+#[derive(Clone)]
 pub struct Case {
     pub name: String,
     pub disks_target: usize,
@@ -411,6 +412,37 @@ pub fn layer_cost(pairs: usize) -> Ratios {
             })?;
             out.push((name.to_string(), threads, r));
         }
+    }
+    Ok(out)
+}
+
+/// The damping forms [`damping_cost`] measures, with the block each
+/// puts in the lattice's material.
+pub const DAMPING_FORMS: [(&str, &str); 2] = [
+    ("Rayleigh", "damping { rayleigh = (0.05, 1 Hz, 10 Hz) }"),
+    ("frequency-independent", "damping { ratio = 0.03  band = (0.3 Hz, 30 Hz) }"),
+];
+
+/// What material damping costs: the bonded lattice at 40k and 160k disks
+/// with its material damped in each of [`DAMPING_FORMS`] over the same
+/// lattice elastic, time per step interleaved, on 1 and 2 threads (both
+/// take the same steps: the step is fixed). Cases are named `FORM, CASE`.
+pub fn damping_cost(pairs: usize) -> Ratios {
+    let fixed = |c: &Case| Case { text: c.text.replace("run { duration = 1 s }", "run { duration = 1 s  dt = 1e-5 s }"), ..c.clone() };
+    let mut out = Vec::new();
+    for (form, block) in DAMPING_FORMS {
+        let with = |case: &Case| Case {
+            name: format!("{form}, {}", case.name),
+            text: case.text.replace("bond { E_b = 1.25e9 Pa } }", &format!("bond {{ E_b = 1.25e9 Pa }}  {block} }}")),
+            ..case.clone()
+        };
+        out.extend(on_1_and_2_threads([bonded_lattice(40_000, 1), bonded_lattice(160_000, 1)].map(|c| with(&fixed(&c))), |damped| {
+            let elastic = fixed(&bonded_lattice(damped.disks_target, 1));
+            if damped.text == elastic.text {
+                return Err("the lattice's material block is not the one the damping case rewrites".into());
+            }
+            interleaved([&mut build(damped)?, &mut build(&elastic)?], [Side::default(); 2], pairs)
+        })?);
     }
     Ok(out)
 }

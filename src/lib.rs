@@ -5,6 +5,7 @@ pub mod assembly;
 pub mod bench;
 pub mod boundary;
 pub mod comm;
+pub mod damping;
 pub mod diag;
 pub mod io;
 pub mod lang;

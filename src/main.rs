@@ -158,11 +158,12 @@ enum Command {
         #[arg(long)]
         quick: bool,
         /// Only cases whose name contains this text; `callback`,
-        /// `keep-warm`, `blocked`, `in-cache` and `layer` measure instead
-        /// what script callbacks cost, what keeping the workers polling
-        /// buys, the blocked step against separate passes, its force
-        /// records kept in cache against written out, and absorbing layers
-        /// against dashpots on the point-source box.
+        /// `keep-warm`, `blocked`, `in-cache`, `layer` and `damping`
+        /// measure instead what script callbacks cost, what keeping the
+        /// workers polling buys, the blocked step against separate passes,
+        /// its force records kept in cache against written out, absorbing
+        /// layers against dashpots on the point-source box, and a
+        /// Rayleigh-damped lattice against the elastic one.
         #[arg(long)]
         only: Option<String>,
         /// Where to write bench.json (default out/bench).
@@ -378,10 +379,11 @@ fn command(command: Command) -> Result<(), Failure> {
         Command::Measure { scene, json } => {
             let s = load(&scene)?;
             let (packs, sides) = demwave::measure::report(&s).map_err(|d| input_error(&s, d))?;
+            let damping = demwave::measure::damping_report(&s, &packs).map_err(|d| input_error(&s, d))?;
             if json {
-                println!("{}", demwave::measure::json(&packs, &sides));
+                println!("{}", demwave::measure::json(&packs, &sides, &damping));
             } else {
-                print!("{}", demwave::measure::text(&packs, &sides));
+                print!("{}", demwave::measure::text(&packs, &sides, &damping));
             }
             Ok(())
         }
@@ -732,6 +734,16 @@ fn bench(quick: bool, only: Option<String>, out: Option<PathBuf>, repeat: usize)
             println!("{case:<28} {threads} thread(s)  {median:.3} ({q1:.3}-{q3:.3})");
         }
         println!("  {}", bench::targets::layer(&ratios).line());
+        return Ok(());
+    }
+    if only.as_deref() == Some("damping") {
+        println!("time per step, damped / elastic (interleaved, 30 pairs): median (quartiles)");
+        let ratios = bench::damping_cost(30).map_err(Failure::Run)?;
+        for (case, threads, [median, q1, q3]) in &ratios {
+            println!("{case:<44} {threads} thread(s)  {median:.3} ({q1:.3}-{q3:.3})");
+        }
+        println!("  {}", bench::targets::damping(&ratios, "Rayleigh", "Rayleigh-damped <= 1.3x the elastic run", 1.3).line());
+        println!("  {}", bench::targets::damping(&ratios, "frequency", "frequency-independent <= 2x the elastic run", 2.0).line());
         return Ok(());
     }
     let comparison = match only.as_deref() {

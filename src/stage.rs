@@ -84,6 +84,12 @@ pub trait Stage: Any {
     fn reads_others(&self) -> bool {
         false
     }
+    /// Forces it adds to each contact beside the contact law's (material
+    /// damping's dashpots and mechanisms), as records by contact index, for
+    /// what reads a contact's whole force (the free-field column's seam).
+    fn contact_forces(&self) -> Option<&dyn crate::physics::forces::Records> {
+        None
+    }
     /// Stages it runs inside it, in order (the loads past a fused update).
     fn inner(&self) -> Vec<&dyn Stage> {
         Vec::new()

@@ -149,9 +149,10 @@ fn a_killed_bar_resumes_to_the_same_bytes_with_its_snapshots() {
 }
 
 /// A layered site under gravity: the static stage's reactions, the
-/// free-field column (its own model and static stage), an outcrop record;
-/// and a callback whose state (`sim.put`, a script dashpot) changes the
-/// histories. Checkpoints by wall time.
+/// free-field column (its own model and static stage), an outcrop record,
+/// frequency-independent damping (its bonds' memory, in the model and the
+/// column); and a callback whose state (`sim.put`, a script dashpot)
+/// changes the histories. Checkpoints by wall time.
 #[test]
 fn a_killed_site_with_statics_free_field_and_callbacks_resumes_to_the_same_bytes() {
     let dir = tmp_dir("checkpoint-site");
@@ -178,7 +179,7 @@ fn a_killed_site_with_statics_free_field_and_callbacks_resumes_to_the_same_bytes
          sim.set_dashpot(\"top_middle\", c, c);\n}\n",
     )
     .unwrap();
-    let sets = ["width=10", "H=10", "depth=20", "duration=1.5"];
+    let sets = ["width=10", "H=10", "depth=20", "duration=1.5", "damping_form=constant", "f_xi1=0.3Hz", "f_xi2=30Hz"];
     run_through(&scene, &sets, &dir.join("ref"));
     // Killed at four places (wall-clock checkpoints fall on other steps
     // each time): each resumed run is the uninterrupted one, to the byte.

@@ -62,6 +62,11 @@ fn scenes() -> Vec<(&'static str, &'static str, Vec<&'static str>)> {
             vec!["width=60", "height=60", "tunnel_r=5", "T=0.05", "duration=0.15", "sides=free_field", "tiled_rows=false"],
         ),
         ("site", "scripts/site/layer_on_rock.dem", vec!["width=10", "H=10", "depth=20", "duration=1"]),
+        (
+            "site_constant_q",
+            "scripts/site/layer_on_rock.dem",
+            vec!["width=10", "H=10", "depth=20", "duration=1", "damping_form=constant", "f_xi1=0.3Hz", "f_xi2=30Hz"],
+        ),
         ("box", "scripts/verify/point_source_box.dem", vec!["half=15", "sides=viscous_spring"]),
         ("collapse", "scripts/verify/collapse.dem", vec![]),
     ]

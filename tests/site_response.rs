@@ -16,8 +16,9 @@ fn scene() -> PathBuf {
 }
 
 /// The scaled site: 30 m wide, a 20 m soil layer over 10 m of rock (the
-/// third resonance has 32 mean disk diameters a wavelength).
-const SCALED: &[&str] = &["width=30", "H=20", "depth=30"];
+/// third resonance has 32 mean disk diameters a wavelength), elastic (the
+/// damped site is `tests/material_damping.rs`'s).
+const SCALED: &[&str] = &["width=30", "H=20", "depth=30", "xi_soil=0"];
 
 fn demwave(args: &[&str]) -> (String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_demwave")).args(args).output().unwrap();

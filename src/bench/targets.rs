@@ -104,6 +104,19 @@ pub fn layer(ratios: &[(String, usize, [f64; 3])]) -> Target {
     }
 }
 
+/// Material damping's cost against [`super::damping_cost`]'s ratios: the
+/// worst case of `form` within `limit`.
+pub fn damping(ratios: &[(String, usize, [f64; 3])], form: &str, asks: &'static str, limit: f64) -> Target {
+    let worst = ratios.iter().filter(|(case, _, _)| case.starts_with(form)).max_by(|a, b| a.2[0].total_cmp(&b.2[0]));
+    Target {
+        asks,
+        measured: worst
+            .map(|(case, t, [m, q1, q3])| format!("at most {m:.2}x ({q1:.2}-{q3:.2}), {case} on {t} thread(s)"))
+            .unwrap_or_default(),
+        met: worst.map(|(_, _, [m, _, _])| *m <= limit),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

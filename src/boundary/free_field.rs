@@ -26,6 +26,7 @@ use crate::diag::{Diag, Span};
 use crate::lang::fields::Fields;
 use crate::lang::kinds::{KindReader, SideFacts};
 use crate::model::contacts::J_BIT;
+use crate::physics::forces::{record_of, Records};
 use crate::model::state::{StateReader, StateResult, StateWriter};
 use crate::model::World;
 use std::cell::RefCell;
@@ -335,6 +336,18 @@ impl ColumnRun {
             s.force.iter_mut().for_each(|f| *f = [0.0; 3]);
         }
         let (con, d) = (&self.column.contacts, &self.column.disks);
+        // The contacts' whole forces: the law's, and what stages add to them
+        // (material damping).
+        let mut added = Vec::new();
+        fn collect<'a>(s: &'a dyn Stage, out: &mut Vec<&'a dyn Records>) {
+            out.extend(s.contact_forces());
+            for c in s.inner() {
+                collect(c, out);
+            }
+        }
+        for s in &self.plan.stages {
+            collect(s.as_ref(), &mut added);
+        }
         for &k in &self.seam_disks {
             let k = k as usize;
             for &e in &con.adj[con.adj_start[k] as usize..con.adj_start[k + 1] as usize] {
@@ -346,7 +359,13 @@ impl ColumnRun {
                 if (d.x[j] - d.x[i]).abs() <= self.half_width {
                     continue;
                 }
-                let o = con.record(c, &d.r);
+                let mut o = con.record(c, &d.r);
+                for a in &added {
+                    let extra = record_of(*a, c, d.r[i], d.r[j]);
+                    for (sum, part) in o.iter_mut().zip(extra) {
+                        *sum += part;
+                    }
+                }
                 // Force and torque on j are (o0, o1, o3); on i (-o0, -o1, o2).
                 let (on_i, on_j) = ([-o[0], -o[1], o[2]], [o[0], o[1], o[3]]);
                 let (low, high) = if d.x[i] < d.x[j] { (on_i, on_j) } else { (on_j, on_i) };

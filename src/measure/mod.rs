@@ -7,12 +7,17 @@
 //! velocities (the cross-correlation's peak). Eq. 11 estimates both from
 //! the moduli; on a random pack the P speed is lower (865 m/s against
 //! 1000 for the lambda 2 bar), and on the lattice the shear speed is.
+//! The speeds are the elastic ones (the strip leaves damping out); a
+//! damped pack or layer has its damping ratio measured besides
+//! (`damping`), on a strip that keeps it.
 
 mod cache;
+mod damping;
 pub mod reflection;
 mod strip;
 
 pub use cache::key as cache_key;
+pub use damping::MeasuredDamping;
 pub use strip::Polarisation;
 
 use crate::diag::{num, Diag};
@@ -200,8 +205,28 @@ pub fn report(scene: &Scene) -> Result<(Vec<PackSpeeds>, Vec<SideImpedance>), Di
     Ok((packs, sides))
 }
 
-/// The report as text (one line a pack, one a side).
-pub fn text(packs: &[PackSpeeds], sides: &[SideImpedance]) -> String {
+/// The damping ratio of every damped pack and layer of `scene`, measured
+/// (`damping::layer_damping`), in `packs`' order (their elastic shear
+/// speeds unwrap the phase).
+pub fn damping_report(scene: &Scene, packs: &[PackSpeeds]) -> Result<Vec<MeasuredDamping>, Diag> {
+    let mut out = Vec::new();
+    let mut at = 0;
+    for k in 0..scene.packs.len() {
+        let name = &scene.packs[k].name;
+        for m in materials_of_pack(scene, k) {
+            let p = &packs[at];
+            at += 1;
+            let measured = damping::layer_damping(scene, k, m, &p.name, p.cs)
+                .map_err(|e| Diag::at(scene.packs[k].span, format!("cannot measure the damping of pack `{name}`: {e}")))?;
+            out.extend(measured);
+        }
+    }
+    Ok(out)
+}
+
+/// The report as text (one line a pack, one a side, one a damped pack or
+/// layer).
+pub fn text(packs: &[PackSpeeds], sides: &[SideImpedance], damping: &[MeasuredDamping]) -> String {
     let mut s = String::new();
     for p in packs {
         s += &format!(
@@ -215,19 +240,28 @@ pub fn text(packs: &[PackSpeeds], sides: &[SideImpedance]) -> String {
             d.side, d.disks, d.diameters_over_length, d.rho_cp, d.rho_cs
         );
     }
+    for d in damping {
+        let at: Vec<String> = d.points.iter().map(|(f, xi, declared)| format!("{xi:.4} at {f:.2} Hz (declared {declared:.4})")).collect();
+        s += &format!("pack {}: damping ratio {} (from a shear pulse's spectra at two slabs)\n", d.name, at.join(", "));
+    }
     s
 }
 
 /// The report as one JSON object: `packs` (name, rho, cp, cs, cp_eq11,
-/// cs_eq11, strip_disks) and `sides` (side, disks, diameters_over_length,
-/// rho_cp, rho_cs).
-pub fn json(packs: &[PackSpeeds], sides: &[SideImpedance]) -> serde_json::Value {
+/// cs_eq11, strip_disks), `sides` (side, disks, diameters_over_length,
+/// rho_cp, rho_cs) and `damping` (name, and `points`: frequency,
+/// measured, declared).
+pub fn json(packs: &[PackSpeeds], sides: &[SideImpedance], damping: &[MeasuredDamping]) -> serde_json::Value {
     serde_json::json!({
         "packs": packs.iter().map(|p| serde_json::json!({
             "name": p.name, "rho": p.rho, "cp": p.cp, "cs": p.cs, "cp_eq11": p.cp_eq11, "cs_eq11": p.cs_eq11, "strip_disks": p.strip_disks,
         })).collect::<Vec<_>>(),
         "sides": sides.iter().map(|d| serde_json::json!({
             "side": d.side, "disks": d.disks, "diameters_over_length": d.diameters_over_length, "rho_cp": d.rho_cp, "rho_cs": d.rho_cs,
+        })).collect::<Vec<_>>(),
+        "damping": damping.iter().map(|d| serde_json::json!({
+            "name": d.name,
+            "points": d.points.iter().map(|(f, xi, declared)| serde_json::json!({"frequency": f, "measured": xi, "declared": declared})).collect::<Vec<_>>(),
         })).collect::<Vec<_>>(),
     })
 }

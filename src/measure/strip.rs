@@ -42,15 +42,15 @@ const STRIP_DIAMETERS: f64 = 80.0;
 const PULSE_DIAMETERS: f64 = 20.0;
 
 /// The strip scene: pack `pack` alone (a Pattern C pack's random interior,
-/// without rows or holes), `STRIP_DIAMETERS` long from its tiling origin,
+/// without rows or holes), `how.strip_diameters` long from its tiling origin,
 /// one brick (Pattern A: 8 spacings) across and periodic across, driven at
 /// its left end, absorbing at its right, two monitor slabs at 0.2 and 0.6
 /// of its length.
-fn strip_scene(scene: &Scene, pack: usize, pol: Polarisation) -> (Scene, [f64; 2], f64) {
+fn strip_scene(scene: &Scene, pack: usize, pol: Polarisation, how: Strip) -> (Scene, [f64; 2], f64) {
     let mut s = scene.clone();
     let mut p = s.packs[pack].clone();
     let d = mean_diameter(&p);
-    let len = STRIP_DIAMETERS * d;
+    let len = how.strip_diameters * d;
     let height = if p.pattern == Pattern::A { 8.0 * p.spacing } else { p.brick[1] };
     let [x0, y0] = if p.pattern == Pattern::A { [p.region[0], p.region[1]] } else { p.origin };
     p.region = [x0, y0, x0 + len, y0 + height];
@@ -67,7 +67,7 @@ fn strip_scene(scene: &Scene, pack: usize, pol: Polarisation) -> (Scene, [f64; 2
     s.packs = vec![p];
     let rho = s.materials[s.packs[0].material].nominal_density();
     let cp_est = s.materials[s.packs[0].material].eq11_speeds(rho).0;
-    let period = PULSE_DIAMETERS * d / cp_est;
+    let period = how.pulse_diameters * d / cp_est;
     let span = Span::default();
     s.waves = vec![Wave { name: "pulse".into(), shape: WaveShape::RaisedCosine { peak: 1e-3, period }, delay: 0.0, span }];
     s.groups.truncate(1 + Side::ALL.len());
@@ -124,17 +124,52 @@ fn strip_scene(scene: &Scene, pack: usize, pol: Polarisation) -> (Scene, [f64; 2
     // Long enough for a shear wave at a quarter of eq. 11's P speed.
     s.run.duration = (probes[1] - x0) / (0.25 * cp_est) + 2.0 * period;
     s.run.damping = 0.0;
+    // The elastic speeds (the cache's key leaves damping out): damping
+    // would slow and spread the pulse by its own dispersion.
+    if !how.damped {
+        for m in &mut s.materials {
+            m.damping = None;
+        }
+    }
     (s, probes, period)
 }
 
-/// Runs the strip and measures the speed of `pol`.
-pub fn run(scene: &Scene, pack: usize, pol: Polarisation) -> Result<Measured, String> {
-    let (strip, probes, period) = strip_scene(scene, pack, pol);
-    let o =
+/// How a strip is made: its length and its drive's in mean diameters, and
+/// whether the materials keep their damping.
+#[derive(Clone, Copy, Debug)]
+pub struct Strip {
+    pub strip_diameters: f64,
+    pub pulse_diameters: f64,
+    pub damped: bool,
+}
+
+/// The strip of the speeds: a short pulse, elastic.
+const SPEEDS: Strip = Strip { strip_diameters: STRIP_DIAMETERS, pulse_diameters: PULSE_DIAMETERS, damped: false };
+
+/// A strip's run: the two slabs' records, the slabs' positions along the
+/// strip (from its start), the drive's period.
+pub struct StripRun {
+    pub outcome: crate::plan::run::Outcome,
+    pub scene: Scene,
+    pub probes: [f64; 2],
+    pub period: f64,
+}
+
+/// Runs the strip of pack `pack` made `how`, driven with `pol`.
+pub fn run_strip(scene: &Scene, pack: usize, pol: Polarisation, how: Strip) -> Result<StripRun, String> {
+    let (strip, probes, period) = strip_scene(scene, pack, pol, how);
+    let outcome =
         crate::plan::run::run(&strip, &RunOptions { out: None, quiet: true, ..Default::default() }, &NoCallbacks).map_err(|e| match e {
             crate::plan::run::RunError::Input(d) => d.message,
             crate::plan::run::RunError::Failed(m) | crate::plan::run::RunError::Script(m) | crate::plan::run::RunError::Interrupted(m) => m,
         })?;
+    let x0 = strip.packs[0].region[0];
+    Ok(StripRun { outcome, scene: strip, probes: [probes[0] - x0, probes[1] - x0], period })
+}
+
+/// Runs the strip and measures the speed of `pol`.
+pub fn run(scene: &Scene, pack: usize, pol: Polarisation) -> Result<Measured, String> {
+    let StripRun { outcome: o, scene: strip, probes, period } = run_strip(scene, pack, pol, SPEEDS)?;
     let r = &o.recorder;
     let (a, b) = (&r.cols[0], &r.cols[1]);
     let dt = r.t[1] - r.t[0];

@@ -195,6 +195,10 @@ pub struct Bonds {
     /// Only when some bond has a finite strength: otherwise no strength
     /// arrays are held and the strength test is skipped.
     pub strength: Option<BondStrengths>,
+    /// Rayleigh damping's `beta` of each bond (its dashpots `beta k` beside
+    /// its springs, in the bonded kernel), when a material declares one:
+    /// otherwise none is held and the kernel has no dashpot to add.
+    pub beta: Option<BondValues<f64>>,
 }
 
 /// What the strength test needs, per bond.
@@ -259,6 +263,7 @@ impl Bonds {
                 tensile: pick(&s.tensile, of),
                 shear: pick(&s.shear, of),
             }),
+            beta: self.beta.as_ref().map(|b| values(b, of)),
         }
     }
     pub fn broken_count(&self) -> usize {

@@ -63,6 +63,8 @@ pub struct ContactReads<'a> {
     ref_overlap: &'a BondValues<f64>,
     strength: Option<&'a BondStrengths>,
     stiffness: &'a BondStiffness,
+    /// The bonds' Rayleigh `beta` (none: elastic).
+    beta: Option<&'a BondValues<f64>>,
 }
 
 /// The contact list and bonds of `w`, split into what the kernels read and
@@ -89,6 +91,7 @@ pub fn split_contacts<'a>(c: &'a mut Contacts, b: &'a mut crate::model::Bonds) -
         ref_overlap: &b.ref_overlap,
         strength: b.strength.as_ref(),
         stiffness: &b.stiffness,
+        beta: b.beta.as_ref(),
     };
     let state =
         SpanOutput { out: &mut c.bonded_out, free: &mut c.free_out, shear: &mut c.shear, state: &mut b.state, broken: &mut b.broken };
@@ -230,13 +233,25 @@ impl OverlapOf for [f64] {
 }
 
 /// Bonded contacts: linear contact plus parallel bond, compiled for the
-/// image, the stiffness storage and whether a bond can break at all.
-pub struct BondedKernel<'a, I: Image, S: SetOf + ?Sized, O: OverlapOf + ?Sized, const BREAKABLE: bool> {
+/// image, the stiffness storage, whether a bond can break at all and
+/// whether it has Rayleigh dashpots (`beta k` beside each spring, on the
+/// relative velocities the step reads).
+pub struct BondedKernel<
+    'a,
+    I: Image,
+    S: SetOf + ?Sized,
+    O: OverlapOf + ?Sized,
+    B: OverlapOf + ?Sized,
+    const BREAKABLE: bool,
+    const DAMPED: bool,
+> {
     img: I,
     dt: f64,
     reads: ContactReads<'a>,
     stiffness: &'a S,
     ref_overlap: &'a O,
+    /// The dashpots' `beta`: one for every bond, or one per bond.
+    beta: &'a B,
 }
 
 /// Runs `f` with the bonded kernel for this model: stiffnesses and
@@ -272,11 +287,27 @@ fn by_image<'a, S: SetOf + ?Sized, O: OverlapOf + ?Sized, R>(
     ref_overlap: &'a O,
     f: impl FnOnce(&dyn ContactSpan) -> R,
 ) -> R {
+    let parts = (period, dt, reads, stiffness, ref_overlap);
+    match reads.beta {
+        None => by_breakability::<S, O, f64, false, R>(parts, &0.0, f),
+        Some(BondValues::Uniform(b)) => by_breakability::<S, O, f64, true, R>(parts, b, f),
+        Some(BondValues::PerBond(v)) => by_breakability::<S, O, [f64], true, R>(parts, v.as_slice(), f),
+    }
+}
+
+/// What a bonded kernel is made of besides its dashpots' `beta`.
+type KernelParts<'a, S, O> = (Option<Period>, f64, ContactReads<'a>, &'a S, &'a O);
+
+fn by_breakability<'a, S: SetOf + ?Sized, O: OverlapOf + ?Sized, B: OverlapOf + ?Sized, const DAMPED: bool, R>(
+    (period, dt, reads, stiffness, ref_overlap): KernelParts<'a, S, O>,
+    beta: &'a B,
+    f: impl FnOnce(&dyn ContactSpan) -> R,
+) -> R {
     match (period, reads.strength.is_some()) {
-        (None, true) => f(&BondedKernel::<_, S, O, true> { img: Open, dt, reads, stiffness, ref_overlap }),
-        (None, false) => f(&BondedKernel::<_, S, O, false> { img: Open, dt, reads, stiffness, ref_overlap }),
-        (Some(p), true) => f(&BondedKernel::<_, S, O, true> { img: p, dt, reads, stiffness, ref_overlap }),
-        (Some(p), false) => f(&BondedKernel::<_, S, O, false> { img: p, dt, reads, stiffness, ref_overlap }),
+        (None, true) => f(&BondedKernel::<_, S, O, B, true, DAMPED> { img: Open, dt, reads, stiffness, ref_overlap, beta }),
+        (None, false) => f(&BondedKernel::<_, S, O, B, false, DAMPED> { img: Open, dt, reads, stiffness, ref_overlap, beta }),
+        (Some(p), true) => f(&BondedKernel::<_, S, O, B, true, DAMPED> { img: p, dt, reads, stiffness, ref_overlap, beta }),
+        (Some(p), false) => f(&BondedKernel::<_, S, O, B, false, DAMPED> { img: p, dt, reads, stiffness, ref_overlap, beta }),
     }
 }
 
@@ -304,12 +335,15 @@ fn par_bonded(view: &DiskView, kernel: &dyn ContactSpan, span: SpanOutput) {
         });
 }
 
-impl<I: Image, S: SetOf + ?Sized, O: OverlapOf + ?Sized, const BREAKABLE: bool> ContactSpan for BondedKernel<'_, I, S, O, BREAKABLE> {
+impl<I: Image, S: SetOf + ?Sized, O: OverlapOf + ?Sized, B: OverlapOf + ?Sized, const BREAKABLE: bool, const DAMPED: bool> ContactSpan
+    for BondedKernel<'_, I, S, O, B, BREAKABLE, DAMPED>
+{
     fn run(&self, view: &DiskView, d0: usize, k0: usize, span: SpanOutput) {
         let SpanOutput { out, shear, state, broken, .. } = span;
         let (dt, c) = (self.dt, &self.reads);
         let end = k0 + out.len();
         let (ci, cj, ref_overlap) = (&c.ci[k0..end], &c.cj[k0..end], self.ref_overlap.cut(k0..end));
+        let beta = self.beta.cut(k0..end);
         let (shear, state) = (&mut shear[..out.len()], &mut state[..out.len()]);
         let broken = if BREAKABLE { &mut broken[..out.len()] } else { broken };
         let view = &even(view);
@@ -318,7 +352,7 @@ impl<I: Image, S: SetOf + ?Sized, O: OverlapOf + ?Sized, const BREAKABLE: bool> 
             let (i, j) = (ci[l] as usize - d0, cj[l] as usize - d0);
             assert!(i < view.x.len() && j < view.x.len());
             let [kn, ks, mu, kna, ksa, kni] = self.stiffness.at(k);
-            let (n, overlap, _vn, vt) = kinematics(view, &self.img, i, j);
+            let (n, overlap, vn, vt) = kinematics(view, &self.img, i, j);
             let (mut fnormal, mut fs, mut moment) = (0.0, 0.0, 0.0);
             if !BREAKABLE || !broken[l] {
                 // Intact: the linear spring is two-sided about the bonding
@@ -343,11 +377,23 @@ impl<I: Image, S: SetOf + ?Sized, O: OverlapOf + ?Sized, const BREAKABLE: bool> 
                     fnormal = (kn + kna) * stretch;
                     fs = st[0];
                     moment = st[1];
+                    if DAMPED {
+                        // The dashpots beside the springs (not in the bond's
+                        // state, nor in its strength test).
+                        let b = beta.at(l);
+                        fnormal -= b * (kn + kna) * vn;
+                        fs -= b * (ks + ksa) * vt;
+                        moment -= b * kni * (view.spin[j] - view.spin[i]);
+                    }
                 }
             }
             if BREAKABLE && broken[l] {
                 fnormal = linear_force(overlap, vt, dt, kn, ks, mu, &mut shear[l]);
                 fs = shear[l];
+                if DAMPED && overlap > 0.0 {
+                    fnormal -= beta.at(l) * kn * vn;
+                    fs -= beta.at(l) * ks * vt;
+                }
             }
             out[l] = [fnormal * n[0] - fs * n[1], fnormal * n[1] + fs * n[0], -view.radius(i) * fs - moment, -view.radius(j) * fs + moment];
         }
@@ -386,6 +432,21 @@ pub trait Records {
         } else {
             BOTH_KINDS
         }
+    }
+}
+
+/// Contact `k`'s record in `out` as a bonded one's `[fx, fy, torque on i,
+/// torque on j]` (an unbonded one's torques `-r fs`; zero for a contact
+/// `out` does not hold). `r_i`, `r_j`: its disks' radii.
+pub fn record_of(out: &dyn Records, k: usize, r_i: f64, r_j: f64) -> [f64; 4] {
+    let nb = out.bonded();
+    if k < nb {
+        *out.bonded_at(k)
+    } else if k - nb < out.free() {
+        let [fx, fy, fs] = *out.free_at(k - nb);
+        [fx, fy, -r_i * fs, -r_j * fs]
+    } else {
+        [0.0; 4]
     }
 }
 

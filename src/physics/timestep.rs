@@ -10,6 +10,11 @@ pub const DEFAULT_SAFETY: f64 = 0.8;
 /// Dashpots are integrated semi-implicitly and do not limit it; boundary
 /// springs (`extra`: disk, stiffness) are explicit and do.
 pub fn stability_limit(disks: &Disks, contacts: &Contacts, bonds: &Bonds, extra: &[(u32, f64, f64)]) -> f64 {
+    stability_limit_of(disks, contacts, bonds, extra, |_| true)
+}
+
+/// [`stability_limit`] over the disks `of` keeps.
+pub fn stability_limit_of(disks: &Disks, contacts: &Contacts, bonds: &Bonds, extra: &[(u32, f64, f64)], of: impl Fn(usize) -> bool) -> f64 {
     // Per disk over its adjacency (contacts in ascending order, as a pass
     // over the contact list would add them), so no per-disk sums are held:
     // this runs at the memory peak of compiling.
@@ -31,6 +36,9 @@ pub fn stability_limit(disks: &Disks, contacts: &Contacts, bonds: &Bonds, extra:
         while next_extra < extra.len() && extra[next_extra].0 as usize == d {
             k_t += extra[next_extra].1;
             next_extra += 1;
+        }
+        if !of(d) {
+            continue;
         }
         for &e in &contacts.adj[contacts.adj_start[d] as usize..contacts.adj_start[d + 1] as usize] {
             let (kt, ks, kr) = springs((e & !crate::model::contacts::J_BIT) as usize);

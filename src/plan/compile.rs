@@ -121,12 +121,17 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
     plan.at_start.extend(callback_stages.at_start);
     plan.at_end.extend(callback_stages.at_end);
     let mut force_slot: Vec<Box<dyn Stage>> = drive_forces.into_iter().chain(forces).chain(callback_stages.step).collect();
+    let (dashpots_of_contacts, drag) = crate::damping::rayleigh_stages(scene, &mut world);
+    force_slot.extend(dashpots_of_contacts.map(|s| Box::new(s) as Box<dyn Stage>));
+    force_slot.extend(crate::damping::ConstantQDamping::of(scene, &mut world).map(|s| Box::new(s) as Box<dyn Stage>));
     if scene.run.damping > 0.0 {
         force_slot.push(Box::new(LocalDamping(scene.run.damping)));
     }
     merge_shared_disks(&mut dashpots);
     let dashpots = dashpots.into_iter().map(|vb| Box::new(ViscousDashpots(vb)) as Box<dyn Stage>);
     let between = callback_stages.dashpots.into_iter().chain(dashpots).chain(velocities).chain(drive_velocities).collect();
+    let mut after_positions = after_positions;
+    after_positions.extend(drag.map(|s| Box::new(s) as Box<dyn Stage>));
     let slots = Slots { core, forces: force_slot, between, after_positions };
     fusion::place(&mut plan, slots, &Needs { store_forces: records_forces(scene), static_stage: scene.static_stage.is_some() }, &world);
 

@@ -6,7 +6,7 @@ use crate::diag::Diag;
 use crate::model::World;
 use crate::physics::contact_law::linear_params;
 use crate::physics::critical_step::{critical_step, CriticalStep, Model, Vector};
-use crate::physics::timestep::stability_limit;
+use crate::physics::timestep::{stability_limit, stability_limit_of};
 use crate::scene::{Scene, TimeStep};
 
 /// The step chosen and the estimates behind it.
@@ -21,6 +21,10 @@ pub struct StepChoice {
     /// The critical step's estimate (none with `dt = bound`, or for a
     /// model without stiffness).
     pub critical: Option<CriticalStep>,
+    /// The damped material that sets the limit, if one does: its damping
+    /// ratio `xi` at its highest frequency `w` makes its stable step
+    /// `(2 / w) (sqrt(1 + xi^2) - xi)`.
+    pub damped: Option<DampedStep>,
 }
 
 impl StepChoice {
@@ -31,11 +35,21 @@ impl StepChoice {
             TimeStep::Bound { safety } => format!("{safety} x the per-disk bound (`dt = bound`)"),
             TimeStep::Fixed { .. } => "fixed".to_string(),
         };
+        let damped = match &self.damped {
+            None => String::new(),
+            Some(d) => format!(
+                " of the damped material {} (2 / omega (sqrt(1 + xi^2) - xi), damping ratio xi = {:.4} at its highest frequency omega = {:.4e} rad/s: {:.4} x its undamped step)",
+                scene.materials[d.material].name,
+                d.ratio,
+                d.omega,
+                crate::damping::step_factor(d.ratio)
+            ),
+        };
         let Some(c) = self.critical else {
-            return format!("dt = {:.4e} s: {how}; per-disk bound min sqrt(m / sum k) = {:.4e} s", self.dt, self.bound);
+            return format!("dt = {:.4e} s: {how}; per-disk bound min sqrt(m / sum k){damped} = {:.4e} s", self.dt, self.bound);
         };
         format!(
-            "dt = {:.4e} s: {how}; critical step 2 / omega_max = {:.4e} s ({} stiffness evaluations, residual {:.1e}), {:.2} x the per-disk bound {:.4e} s",
+            "dt = {:.4e} s: {how}; critical step 2 / omega_max{damped} = {:.4e} s ({} stiffness evaluations, residual {:.1e}), {:.2} x the per-disk bound {:.4e} s",
             self.dt,
             self.limit,
             c.evaluations,
@@ -50,15 +64,26 @@ impl StepChoice {
 /// (disk, k along x, k along y); `column` is the free-field column's own
 /// limit, by the same kind of estimate (infinite without one).
 pub fn choose(scene: &Scene, world: &mut World, springs: &[(u32, f64, f64)], column: f64) -> Result<StepChoice, Diag> {
-    let bound = or_no_contact(scene, world, stability_limit(&world.disks, &world.contacts, &world.bonds, springs).min(column));
+    let (bound_damped, bound_by) =
+        damped_limit(scene, world, |w, free| 2.0 / stability_limit_of(&w.disks, &w.contacts, &w.bonds, springs, free));
+    let bound =
+        or_no_contact(scene, world, stability_limit(&world.disks, &world.contacts, &world.bonds, springs).min(column).min(bound_damped));
     if let TimeStep::Bound { safety } = scene.run.dt {
-        return Ok(StepChoice { dt: safety * bound, limit: bound, bound, critical: None });
+        return Ok(StepChoice {
+            dt: safety * bound,
+            limit: bound,
+            bound,
+            critical: None,
+            damped: bound_by.filter(|_| bound == bound_damped),
+        });
     }
     let critical = with_scratch(world, |world, scratch| {
         let model = Model { disks: &world.disks, contacts: &world.contacts, bonds: &world.bonds, period: world.period.as_ref(), springs };
         critical_step(&model, scratch)
     });
-    let limit = or_no_contact(scene, world, critical.map(|c| c.dt).unwrap_or(f64::INFINITY).min(column));
+    let (limit_damped, by) = damped_limit(scene, world, |w, free| omega_with_free(w, springs, free));
+    let limit = or_no_contact(scene, world, critical.map(|c| c.dt).unwrap_or(f64::INFINITY).min(column).min(limit_damped));
+    let damped = by.filter(|_| limit == limit_damped);
     let dt = match scene.run.dt {
         TimeStep::Auto { safety } => three_figures_down(safety * limit),
         TimeStep::Bound { .. } => unreachable!("returned above"),
@@ -72,7 +97,68 @@ pub fn choose(scene: &Scene, world: &mut World, springs: &[(u32, f64, f64)], col
             dt
         }
     };
-    Ok(StepChoice { dt, limit, bound, critical })
+    Ok(StepChoice { dt, limit, bound, critical, damped })
+}
+
+/// The stable step of the damped materials: for each, `(2 / w) (sqrt(1 +
+/// xi^2) - xi)` at its own highest frequency `w`, `xi = beta w / 2` its
+/// dashpots' ratio there (the central difference with the dashpot forces
+/// from `v(t - dt/2)`; the drag is an exact decay), `w` estimated with the
+/// other materials' disks held (`omega_of`: the highest frequency with
+/// only the disks it is given free). Returns the smallest such step
+/// (infinite for an elastic model) and what set it.
+fn damped_limit(
+    scene: &Scene,
+    world: &mut World,
+    mut omega_of: impl FnMut(&mut World, &dyn Fn(usize) -> bool) -> f64,
+) -> (f64, Option<DampedStep>) {
+    let mut best: (f64, Option<DampedStep>) = (f64::INFINITY, None);
+    for (m, mat) in scene.materials.iter().enumerate() {
+        let Some(d) = mat.damping.and_then(|d| d.rayleigh()) else { continue };
+        let material = world.disks.material.clone();
+        let w = omega_of(world, &|k| material[k] as usize == m);
+        if !(w.is_finite() && w > 0.0) {
+            continue;
+        }
+        // The dashpots' part: the drag is an exact decay, no limit.
+        let xi = 0.5 * d.beta * w;
+        let dt = 2.0 / w * crate::damping::step_factor(xi);
+        if dt < best.0 {
+            best = (dt, Some(DampedStep { material: m, omega: w, ratio: xi }));
+        }
+    }
+    best
+}
+
+/// The damped material that sets the stable step, at its highest frequency.
+#[derive(Clone, Copy, Debug)]
+pub struct DampedStep {
+    /// Its index in the scene's materials.
+    pub material: usize,
+    pub omega: f64,
+    pub ratio: f64,
+}
+
+/// The highest frequency with only the disks `free` keeps free, the others
+/// held: by the critical-step estimate.
+fn omega_with_free(world: &mut World, springs: &[(u32, f64, f64)], free: &dyn Fn(usize) -> bool) -> f64 {
+    let d = &mut world.disks;
+    let kept: Vec<(u32, [f64; 3])> =
+        (0..d.len()).filter(|&k| !free(k)).map(|k| (k as u32, [d.inv_mx[k], d.inv_my[k], d.inv_i[k]])).collect();
+    for &(k, _) in &kept {
+        let k = k as usize;
+        (d.inv_mx[k], d.inv_my[k], d.inv_i[k]) = (0.0, 0.0, 0.0);
+    }
+    let critical = with_scratch(world, |world, scratch| {
+        let model = Model { disks: &world.disks, contacts: &world.contacts, bonds: &world.bonds, period: world.period.as_ref(), springs };
+        critical_step(&model, scratch)
+    });
+    let d = &mut world.disks;
+    for (k, [x, y, i]) in kept {
+        let k = k as usize;
+        (d.inv_mx[k], d.inv_my[k], d.inv_i[k]) = (x, y, i);
+    }
+    critical.map_or(f64::INFINITY, |c| 2.0 / c.dt)
 }
 
 /// `limit` if finite; for a model with no contact yet (no stiffness at

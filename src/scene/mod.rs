@@ -5,8 +5,10 @@ use crate::diag::Span;
 use crate::model::DiskField;
 
 mod boundary;
+mod damping;
 mod motion;
 pub use boundary::{Boundary, InputMotion, KindSpec};
+pub use damping::{ConstantQ, Damping, Rayleigh, MECHANISMS};
 pub use motion::Motion;
 
 #[derive(Clone, Debug, PartialEq)]
@@ -49,6 +51,8 @@ pub struct Material {
     pub kappa: f64,
     pub friction: f64,
     pub bond: Option<BondSpec>,
+    /// Declared material damping (none: the material is elastic).
+    pub damping: Option<Damping>,
     pub span: Span,
 }
 

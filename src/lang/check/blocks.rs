@@ -53,12 +53,20 @@ impl Checker {
         let kappa = f.positive("kappa", Dim::NONE, Some(1.0), false)?;
         let friction = f.positive("friction", Dim::NONE, Some(0.0), true)?;
         f.finish(BLOCK_FIELDS_MATERIAL)?;
-        let mut bond = None;
+        let (mut bond, mut damping) = (None, None);
+        let mut seen: Vec<&str> = Vec::new();
         for nb in &b.nested {
+            if seen.contains(&nb.kind.name.as_str()) {
+                return Err(Diag::at(nb.kind.span, format!("a second `{}` block in material `{name}`", nb.kind.name)));
+            }
+            seen.push(&nb.kind.name);
+            if nb.kind.name == "damping" {
+                damping = super::damping::material_damping(nb, &self.env, &name)?;
+                continue;
+            }
             if nb.kind.name != "bond" {
-                return Err(
-                    Diag::at(nb.kind.span, format!("unknown block `{}` in a material", nb.kind.name)).suggest(&nb.kind.name, ["bond"])
-                );
+                return Err(Diag::at(nb.kind.span, format!("unknown block `{}` in a material", nb.kind.name))
+                    .suggest(&nb.kind.name, ["bond", "damping"]));
             }
             let mut g = Fields::new(nb, &self.env, "the bond block")?;
             bond = Some(BondSpec {
@@ -70,7 +78,7 @@ impl Checker {
             });
             g.finish(BLOCK_FIELDS_BOND)?;
         }
-        Ok(Material { name, density, e_c, kappa, friction, bond, span: b.span })
+        Ok(Material { name, density, e_c, kappa, friction, bond, damping, span: b.span })
     }
 
     pub(super) fn selector(&self, v: &Value) -> Result<Selector, Diag> {

@@ -14,6 +14,7 @@ use crate::scene::*;
 
 mod blocks;
 mod checkpoint;
+mod damping;
 mod pack;
 mod region;
 mod rest;
