@@ -362,6 +362,12 @@ fn a_bad_damping_block_is_refused_at_its_place() {
         ("damping { rayleigh = (0.05, 2.5 Hz, 12.5 Hz)  form = rayleigh }", "`form` goes with `ratio` and `band`"),
         ("damping { beta = 1e-4 s }\n  damping { beta = 1e-4 s }", "5:3: a second `damping` block in material `rock`"),
         ("dampin { beta = 1e-4 s }", "unknown block `dampin` in a material"),
+        // Numbers at the ends of the floating-point range: refused, not a
+        // hang (an unbounded decomposition) nor a run with a NaN step.
+        ("damping { ratio = 0.03  band = (1e-300 Hz, 1e-298 Hz) }", "4:34: no relaxation mechanisms fit this ratio over this band"),
+        ("damping { ratio = 0.03  band = (1e300 Hz, 1e302 Hz) }", "no relaxation mechanisms fit this ratio over this band"),
+        ("damping { beta = 1e300 s }", "bad.dem:1:1: material `rock`'s damping sets the step"),
+        ("damping { rayleigh = (0.05, 1e-300 Hz, 1e-299 Hz) }", "material `rock`'s damping sets the step"),
     ] {
         let path = common::write_scene(&dir, "bad.dem", &base.replace("BLOCK", block));
         let out = std::process::Command::new(env!("CARGO_BIN_EXE_demwave")).args(["check", path.to_str().unwrap()]).output().unwrap();

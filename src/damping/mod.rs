@@ -26,9 +26,11 @@ use crate::physics::forces::{disk_force_of, entry_lists, Records, BOTH_KINDS};
 
 /// The stable step of the central difference with the damping ratio
 /// `xi` at the highest frequency, over the undamped one's `2 / w_max`:
-/// `sqrt(1 + xi^2) - xi`.
+/// `sqrt(1 + xi^2) - xi`, taken as `1 / (sqrt(1 + xi^2) + xi)` (no
+/// cancellation, and no overflow for a huge `xi`: the step then comes out
+/// tiny, and the run's step count refuses it).
 pub fn step_factor(xi: f64) -> f64 {
-    (1.0 + xi * xi).sqrt() - xi
+    1.0 / (xi.hypot(1.0) + xi)
 }
 
 /// Adds each disk's damping forces `records` (summed in its adjacency

@@ -141,7 +141,7 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
     world.shrink_to_fit();
     let step = super::time_step::choose(scene, &mut world, &stiffness, column_dt_limit)?;
     let (dt, dt_limit) = (step.dt, step.limit);
-    let steps = step_count(scene, dt, dt_limit)?;
+    let steps = step_count(scene, dt, dt_limit).map_err(|e| damping_sets_the_step(e, scene, &step))?;
     check_history_size(scene, &monitors, steps)?;
     world.dt = dt;
     let v_limit = velocity_limit(scene);
@@ -399,6 +399,25 @@ impl super::Stage for Hold {
 /// The dynamic stage's step count, after refusing a time step that is
 /// zero, subnormal or not finite (a degenerate model: a stiffness that
 /// overflows, a mass that underflows) and a count past [`MAX_STEPS`].
+/// A step-size error names the damped material that set the step, when one did.
+fn damping_sets_the_step(e: Diag, scene: &Scene, step: &super::time_step::StepChoice) -> Diag {
+    match step.damped {
+        Some(d) => {
+            let m = &scene.materials[d.material];
+            e.with_cause(
+                m.span,
+                format!(
+                    "material `{}`'s damping sets the step: its dashpots' ratio {:.3e} at its highest frequency leaves {:.3e} of its undamped step",
+                    m.name,
+                    d.ratio,
+                    crate::damping::step_factor(d.ratio)
+                ),
+            )
+        }
+        None => e,
+    }
+}
+
 fn step_count(scene: &Scene, dt: f64, dt_limit: f64) -> Result<u64, Diag> {
     if !dt.is_normal() || dt < 0.0 {
         return Err(Diag::at(

@@ -84,7 +84,12 @@ impl ConstantQ {
             (wl * w + 2.0 * ratio * wl * wl) / (wl * wl + w * w)
         });
         let b = nalgebra::DVector::from_element(fits, 2.0 * ratio);
-        let y = a.svd(true, true).solve(&b, 1e-14).ok()?;
+        // (Bands at the ends of the floating-point range make no numbers;
+        // the decomposition is bounded in its iterations either way.)
+        if !(a.iter().all(|x| x.is_finite()) && omega.iter().all(|w| w.is_finite() && *w > 0.0)) {
+            return None;
+        }
+        let y = nalgebra::SVD::try_new(a, true, true, f64::EPSILON, 1000)?.solve(&b, 1e-14).ok()?;
         let weight: [f64; MECHANISMS] = std::array::from_fn(|l| y[l]);
         let mut q = ConstantQ { ratio, band, omega, weight, unrelaxed: 1.0 };
         let middle = (band.0 * band.1).sqrt();

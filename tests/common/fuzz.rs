@@ -143,7 +143,8 @@ pub fn dictionary() -> Vec<Vec<u8>> {
                  0 -1 1e300 1e-300 1e308 2^64 18446744073709551616 9007199254740993 0.0 5e-324 -0 nan inf \
                  m s kg Pa Hz g m/s kg/m3 \
                  viscous viscous_spring free_field fixed A B C auto bound \
-                 radius r_min row_radius box pattern";
+                 radius r_min row_radius box pattern \
+                 damping rayleigh ratio band form alpha beta constant";
     d.extend(words.split_whitespace().map(|w| w.as_bytes().to_vec()));
     for t in [r#"table("/dev/zero")"#, r#"table("../../../etc/passwd")"#, r#""\r""#, r#""\r\n""#, r#""\t""#] {
         d.push(t.as_bytes().to_vec());

@@ -199,8 +199,8 @@ run { duration = 0.02 s }
     (
         "layers",
         "material rock { density = 2400 kg/m3  E_c = 8.64e8 Pa  kappa = 1  bond { E_b = 8.64e8 Pa } }
-material soil { density = 1800 kg/m3  E_c = 7.2e7 Pa  kappa = 1  bond { E_b = 7.2e7 Pa } }
-material fill { density = 1700 kg/m3  E_c = 4e7 Pa  kappa = 1  bond { E_b = 4e7 Pa } }
+material soil { density = 1800 kg/m3  E_c = 7.2e7 Pa  kappa = 1  bond { E_b = 7.2e7 Pa }  damping { ratio = 0.03  band = (1 Hz, 100 Hz) } }
+material fill { density = 1700 kg/m3  E_c = 4e7 Pa  kappa = 1  bond { E_b = 4e7 Pa }  damping { rayleigh = (0.05, 10 Hz, 50 Hz) } }
 pack ground { material = rock  box = (0, 0, 10, 6)  radius = 0.25 m }
 region soil_layer { material = soil  above = ((0, 4 m), (5 m, 3.5 m), (10 m, 4 m)) }
 region lens { material = fill  box = (4 m, 4.5 m, 6 m, 5.5 m)  pack = ground }
