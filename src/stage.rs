@@ -250,6 +250,31 @@ impl Plan {
     }
 }
 
+/// Every stage of `stages` and the stages inside them, in order.
+pub fn visit(stages: &[Box<dyn Stage>], f: &mut dyn FnMut(&dyn Stage)) {
+    fn one(s: &dyn Stage, f: &mut dyn FnMut(&dyn Stage)) {
+        f(s);
+        for c in s.inner() {
+            one(c, f);
+        }
+    }
+    for s in stages {
+        one(s.as_ref(), f);
+    }
+}
+
+pub fn visit_mut(stages: &mut [Box<dyn Stage>], f: &mut dyn FnMut(&mut dyn Stage)) {
+    fn one(s: &mut dyn Stage, f: &mut dyn FnMut(&mut dyn Stage)) {
+        f(s);
+        for c in s.inner_mut() {
+            one(c, f);
+        }
+    }
+    for s in stages {
+        one(s.as_mut(), f);
+    }
+}
+
 /// Each stage's state under its name, in order (a plan's, or the stages
 /// one stage runs inside it).
 pub(crate) fn save_stages<'a>(w: &mut StateWriter, stages: impl Iterator<Item = &'a Box<dyn Stage>>) {

@@ -26,13 +26,13 @@ use crate::diag::{Diag, Span};
 use crate::lang::fields::Fields;
 use crate::lang::kinds::{KindReader, SideFacts};
 use crate::model::contacts::J_BIT;
-use crate::physics::forces::{record_of, Records};
+use crate::physics::forces::record_of;
 use crate::model::state::{StateReader, StateResult, StateWriter};
 use crate::model::World;
 use std::cell::RefCell;
 use std::rc::Rc;
 
-use crate::stage::{Context, Fusion, Localization, Plan, Stage, StepError};
+use crate::stage::{visit, Context, Fusion, Localization, Plan, Stage, StepError};
 use crate::scene::{Boundary, KindSpec, Pack, Pattern, Scene, Side, TimeStep};
 
 use super::column_coupling::{Bands, ColumnMotion, LayerCoupling, LayerRequest};
@@ -337,17 +337,9 @@ impl ColumnRun {
         }
         let (con, d) = (&self.column.contacts, &self.column.disks);
         // The contacts' whole forces: the law's, and what stages add to them
-        // (material damping).
-        let mut added = Vec::new();
-        fn collect<'a>(s: &'a dyn Stage, out: &mut Vec<&'a dyn Records>) {
-            out.extend(s.contact_forces());
-            for c in s.inner() {
-                collect(c, out);
-            }
-        }
-        for s in &self.plan.stages {
-            collect(s.as_ref(), &mut added);
-        }
+        // (material damping), in the stages' order.
+        let mut added = false;
+        visit(&self.plan.stages, &mut |s| added |= s.contact_forces().is_some());
         for &k in &self.seam_disks {
             let k = k as usize;
             for &e in &con.adj[con.adj_start[k] as usize..con.adj_start[k + 1] as usize] {
@@ -360,11 +352,14 @@ impl ColumnRun {
                     continue;
                 }
                 let mut o = con.record(c, &d.r);
-                for a in &added {
-                    let extra = record_of(*a, c, d.r[i], d.r[j]);
-                    for (sum, part) in o.iter_mut().zip(extra) {
-                        *sum += part;
-                    }
+                if added {
+                    visit(&self.plan.stages, &mut |s| {
+                        if let Some(a) = s.contact_forces() {
+                            for (sum, part) in o.iter_mut().zip(record_of(a, c, d.r[i], d.r[j])) {
+                                *sum += part;
+                            }
+                        }
+                    });
                 }
                 // Force and torque on j are (o0, o1, o3); on i (-o0, -o1, o2).
                 let (on_i, on_j) = ([-o[0], -o[1], o[2]], [o[0], o[1], o[3]]);

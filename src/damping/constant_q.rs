@@ -51,9 +51,9 @@ pub struct ConstantQDamping {
 }
 
 impl ConstantQDamping {
-    /// The stage for `scene`'s frequency-independent materials (none if it
-    /// has none): each damped bond's stiffness is made its unrelaxed one
-    /// in `w`, so that the declared modulus holds at the band's middle.
+    /// The stage for `scene`'s frequency-independent materials (none if no
+    /// bond is of one): each damped bond's stiffness is made its unrelaxed
+    /// one in `w`, so that the declared modulus holds at the band's middle.
     pub fn of(scene: &Scene, w: &mut World) -> Option<ConstantQDamping> {
         let fit_of: Vec<Option<ConstantQ>> = scene.materials.iter().map(|m| m.damping.and_then(|d| d.constant())).collect();
         if fit_of.iter().all(Option::is_none) {
@@ -73,6 +73,10 @@ impl ConstantQDamping {
                 bonds.push(b as u32);
                 fit.push(f);
             }
+        }
+        if bonds.is_empty() {
+            // No bond of these materials: their contacts are elastic.
+            return None;
         }
         unrelax(w, &bonds, &fit, &fits);
         let lines: Vec<String> = scene
@@ -101,7 +105,7 @@ impl ConstantQDamping {
 }
 
 /// Scales the damped bonds' stiffness (contact and bond springs, not the
-/// friction) to the unrelaxed one.
+/// friction) to the unrelaxed one (`bonds` not empty).
 fn unrelax(w: &mut World, bonds: &[u32], fit: &[u8], fits: &[ConstantQ]) {
     let scale = |set: &mut [f64; 6], s: f64| {
         for k in [0, 1, 3, 4, 5] {
@@ -111,7 +115,7 @@ fn unrelax(w: &mut World, bonds: &[u32], fit: &[u8], fits: &[ConstantQ]) {
     let nb = w.bonds.len();
     let all_one_fit = bonds.len() == nb && fit.iter().all(|&f| f == fit[0]);
     match &mut w.bonds.stiffness {
-        BondValues::Uniform(set) if all_one_fit && !bonds.is_empty() => scale(set, fits[fit[0] as usize].unrelaxed),
+        BondValues::Uniform(set) if all_one_fit => scale(set, fits[fit[0] as usize].unrelaxed),
         stiffness => {
             let mut sets: Vec<[f64; 6]> = (0..nb).map(|b| stiffness.at(b)).collect();
             for (&b, &f) in bonds.iter().zip(fit) {
@@ -205,7 +209,7 @@ impl Stage for ConstantQDamping {
         }
         // Every bond damped: the records are in the list's order.
         let slot = (self.bonds.len() != nb).then_some(&self.slot[..]);
-        add_to_disks(w, Some(&BondRecords { slot, records: &self.records, free: w.contacts.len() - nb }), None);
+        add_to_disks(w, &BondRecords { slot, records: &self.records, free: w.contacts.len() - nb });
         Ok(())
     }
 }

@@ -34,44 +34,19 @@ pub fn step_factor(xi: f64) -> f64 {
 }
 
 /// Adds each disk's damping forces `records` (summed in its adjacency
-/// order, as the contact forces are) and, with `drag` (each material's
-/// `alpha`), the drag `alpha m v` to its force and torque. The drag's mass
-/// is the one the update divides by (`1 / inv_m`: a held degree of
-/// freedom takes none).
-pub(crate) fn add_to_disks<R: Records + Sync>(w: &mut World, records: Option<&R>, drag: Option<&[f64]>) {
-    if records.is_none() && drag.is_none() {
-        return;
-    }
+/// order, as the contact forces are) to its force and torque.
+pub(crate) fn add_to_disks<R: Records + Sync>(w: &mut World, records: &R) {
     let (c, d) = (&w.contacts, &mut w.disks);
     let size = chunk_len(d.len());
-    let (start, adj) = (&c.adj_start, &c.adj);
-    let (r, material) = (&d.r, &d.material);
-    let (v, inv_m) = ([&d.vx, &d.vy, &d.spin], [&d.inv_mx, &d.inv_my, &d.inv_i]);
-    let drag = |k: usize, dof: usize| match drag {
-        Some(alpha) if inv_m[dof][k] > 0.0 => alpha[material[k] as usize] * v[dof][k] / inv_m[dof][k],
-        _ => 0.0,
-    };
+    let (start, adj, r) = (&c.adj_start, &c.adj, &d.r);
     d.fx.par_chunks_mut(size).zip(d.fy.par_chunks_mut(size)).zip(d.torque.par_chunks_mut(size)).enumerate().for_each(
         |(chunk, ((fx, fy), tq))| {
             let base = chunk * size;
-            match records {
-                Some(rec) => {
-                    for (l, list) in entry_lists(&start[base..base + fx.len() + 1], adj).enumerate() {
-                        let k = base + l;
-                        let [sx, sy, st] = disk_force_of::<BOTH_KINDS>(list, rec, r, k);
-                        fx[l] += sx - drag(k, 0);
-                        fy[l] += sy - drag(k, 1);
-                        tq[l] += st - drag(k, 2);
-                    }
-                }
-                None => {
-                    for l in 0..fx.len() {
-                        let k = base + l;
-                        fx[l] -= drag(k, 0);
-                        fy[l] -= drag(k, 1);
-                        tq[l] -= drag(k, 2);
-                    }
-                }
+            for (l, list) in entry_lists(&start[base..base + fx.len() + 1], adj).enumerate() {
+                let [sx, sy, st] = disk_force_of::<BOTH_KINDS>(list, records, r, base + l);
+                fx[l] += sx;
+                fy[l] += sy;
+                tq[l] += st;
             }
         },
     );

@@ -35,11 +35,13 @@ pub fn rayleigh_stages(scene: &Scene, w: &mut World) -> (Option<UnbondedDashpots
     if stiff && !w.bonds.is_empty() {
         let (c, m) = (&w.contacts, &w.disks.material);
         let per_bond: Vec<f64> = (0..w.bonds.len()).map(|b| beta[m[c.i[b] as usize] as usize * n + m[c.j[b] as usize] as usize]).collect();
-        // One `beta` for every bond is held once (read from a register).
-        w.bonds.beta = Some(match crate::physics::same_value(&per_bond) {
-            Some(b) => BondValues::Uniform(b),
-            None => BondValues::PerBond(per_bond),
-        });
+        // One `beta` for every bond is held once (read from a register);
+        // none at all when it is zero (the bonds' materials are elastic).
+        w.bonds.beta = match crate::physics::same_value(&per_bond) {
+            Some(0.0) => None,
+            Some(b) => Some(BondValues::Uniform(b)),
+            None => Some(BondValues::PerBond(per_bond)),
+        };
     }
     let dashpots = (stiff && scene.packs.iter().any(|p| !p.bonds)).then(|| UnbondedDashpots {
         detail: describe("dashpots beta k beside each unbonded contact's springs while its disks touch (across an interface the mean beta), from v(t - dt/2); the bonds' are the bonded kernel's"),
@@ -95,7 +97,7 @@ impl Stage for UnbondedDashpots {
             None => dashpot_records(&Open, &view, c, &table, &mut self.free),
             Some(p) => dashpot_records(p, &view, c, &table, &mut self.free),
         }
-        add_to_disks(w, Some(&*self), None);
+        add_to_disks(w, &*self);
         Ok(())
     }
 }

@@ -105,8 +105,9 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
     apply_fixes(scene, &groups, &mut world, &mut plan.folded)?;
     let (drive_forces, drive_velocities) = drive_stages(scene, &groups)?;
     let sides = boundary_stages(scene, &groups, &mut world, callbacks)?;
-    let BoundaryStages { mut held, mut dashpots, forces, velocities, after_positions, stiffness, notes, dt_limit: column_dt_limit, .. } =
-        sides;
+    let BoundaryStages {
+        mut held, mut dashpots, forces, velocities, mut after_positions, stiffness, notes, dt_limit: column_dt_limit, ..
+    } = sides;
     plan.folded.extend(notes);
     for w in &scene.waves {
         if let WaveShape::Motion(m) = &w.shape {
@@ -130,7 +131,6 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
     merge_shared_disks(&mut dashpots);
     let dashpots = dashpots.into_iter().map(|vb| Box::new(ViscousDashpots(vb)) as Box<dyn Stage>);
     let between = callback_stages.dashpots.into_iter().chain(dashpots).chain(velocities).chain(drive_velocities).collect();
-    let mut after_positions = after_positions;
     after_positions.extend(drag.map(|s| Box::new(s) as Box<dyn Stage>));
     let slots = Slots { core, forces: force_slot, between, after_positions };
     fusion::place(&mut plan, slots, &Needs { store_forces: records_forces(scene), static_stage: scene.static_stage.is_some() }, &world);

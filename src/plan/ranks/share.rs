@@ -16,7 +16,7 @@ use super::split::Split;
 use crate::comm::{from_f64, to_f64, Comm};
 use crate::model::contacts::BondValues;
 use crate::model::{Contacts, World};
-use crate::stage::{Keys, Localization, Plan, Stage};
+use crate::stage::{visit, visit_mut, Keys, Localization, Plan};
 
 /// Numbers sent for each disk that changes hands (its index and motion).
 const MOTION: usize = 9;
@@ -460,31 +460,6 @@ pub fn holds(split: &Split, w: &World, margin: f64, at: &[f64], owner: &[usize],
         }
     }
     (local, bonds)
-}
-
-/// Every stage of `stages` and the stages inside them, in order.
-fn visit(stages: &[Box<dyn Stage>], f: &mut dyn FnMut(&dyn Stage)) {
-    fn one(s: &dyn Stage, f: &mut dyn FnMut(&dyn Stage)) {
-        f(s);
-        for c in s.inner() {
-            one(c, f);
-        }
-    }
-    for s in stages {
-        one(s.as_ref(), f);
-    }
-}
-
-fn visit_mut(stages: &mut [Box<dyn Stage>], f: &mut dyn FnMut(&mut dyn Stage)) {
-    fn one(s: &mut dyn Stage, f: &mut dyn FnMut(&mut dyn Stage)) {
-        f(s);
-        for c in s.inner_mut() {
-            one(c, f);
-        }
-    }
-    for s in stages {
-        one(s.as_mut(), f);
-    }
 }
 
 /// Unbonded pairs with their carried shear, for a neighbour rebuild to
