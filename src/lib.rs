@@ -9,6 +9,7 @@ pub mod damping;
 pub mod diag;
 pub mod io;
 pub mod lang;
+pub mod ledger;
 pub mod localize;
 pub mod measure;
 pub mod model;

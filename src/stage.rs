@@ -11,6 +11,8 @@ pub use crate::localize::{Carried, Keys, Localization};
 use crate::model::state::{StateReader, StateResult, StateWriter};
 use crate::model::World;
 
+pub use crate::ledger::{EnergyRole, Ledger};
+pub use crate::model::energy::Term;
 pub use crate::model::StepError;
 
 /// What stages may use besides the world.
@@ -90,6 +92,13 @@ pub trait Stage: Any {
     fn contact_forces(&self) -> Option<&dyn crate::physics::forces::Records> {
         None
     }
+    /// What it does to the model's energy, for the energy budget's ledger
+    /// (`plan::ledger`). A stage that says nothing is one the books cannot
+    /// account for: a scene that records a budget quantity with it in its
+    /// plan is refused, naming it.
+    fn energy(&self) -> EnergyRole {
+        EnergyRole::Unaccounted
+    }
     /// Stages it runs inside it, in order (the loads past a fused update).
     fn inner(&self) -> Vec<&dyn Stage> {
         Vec::new()
@@ -151,6 +160,11 @@ pub struct Plan {
     /// Disks whose forces the step's own stages leave final (the loaded
     /// disks, which `LoadRedo` adds to): `refresh_forces` keeps theirs.
     pub final_forces: Vec<u32>,
+    /// The energy budget's ledger, when the scene records a budget
+    /// quantity (then the stages run apart, each booked by its role).
+    pub ledger: Option<Ledger>,
+    /// The ledger's own time.
+    pub ledger_time: Duration,
 }
 
 impl Plan {
@@ -163,6 +177,8 @@ impl Plan {
             folded: Vec::new(),
             forces_on_demand: false,
             final_forces: Vec::new(),
+            ledger: None,
+            ledger_time: Duration::ZERO,
         }
     }
     pub fn push(&mut self, s: impl Stage + 'static) {
@@ -184,6 +200,29 @@ impl Plan {
         self.timers.insert(at, Duration::ZERO);
     }
     pub fn step(&mut self, w: &mut World, ctx: &mut Context) -> Result<(), StepError> {
+        if let Some(ledger) = self.ledger.as_mut() {
+            let booking = Instant::now();
+            ledger.begin_step(w);
+            self.ledger_time += booking.elapsed();
+            for (s, t) in self.stages.iter_mut().zip(self.timers.iter_mut()) {
+                let role = s.energy();
+                let booking = Instant::now();
+                ledger.before(role, w);
+                self.ledger_time += booking.elapsed();
+                let start = Instant::now();
+                s.apply(w, ctx)?;
+                *t += start.elapsed();
+                let booking = Instant::now();
+                ledger.after(role, w);
+                self.ledger_time += booking.elapsed();
+            }
+            let booking = Instant::now();
+            ledger.end_step(w);
+            self.ledger_time += booking.elapsed();
+            w.t += w.dt;
+            w.step += 1;
+            return Ok(());
+        }
         for (s, t) in self.stages.iter_mut().zip(self.timers.iter_mut()) {
             let start = Instant::now();
             s.apply(w, ctx)?;
@@ -204,6 +243,12 @@ impl Plan {
         for s in &self.at_end {
             out.push_str(&format!("  at end:   {:<24} {}\n", s.name(), s.detail()));
         }
+        if self.ledger.is_some() {
+            out.push_str(
+                "      (each step) energy ledger: each stage's work booked by its role (forces and velocity changes as impulses times \
+                 the step's mean velocity, bond stages as the strain energy they add), the stages apart (no fused passes)\n",
+            );
+        }
         for f in &self.folded {
             out.push_str(&format!("      (set-up) {f}\n"));
         }
@@ -222,6 +267,9 @@ impl Plan {
             if parts_left(*t, in_parts) || in_parts.is_zero() {
                 out.push((s.name(), t.saturating_sub(in_parts).as_secs_f64()));
             }
+        }
+        if self.ledger.is_some() {
+            out.push(("energy ledger".into(), self.ledger_time.as_secs_f64()));
         }
         out
     }
@@ -246,6 +294,7 @@ impl Plan {
     /// Zeroes every stage timer (and stages' part timers).
     pub fn reset_timers(&mut self) {
         self.timers.iter_mut().for_each(|t| *t = Duration::ZERO);
+        self.ledger_time = Duration::ZERO;
         self.stages.iter_mut().for_each(|s| s.reset_parts());
     }
 }

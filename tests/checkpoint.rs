@@ -205,6 +205,13 @@ fn killed_runs_with_springs_and_absorbing_layers_resume_to_the_same_bytes() {
     run_and_kill(&lamb, &sets, &[], &dir.join("lamb-cut"));
     resume(&dir.join("lamb-cut"), "1");
     assert_same_outputs(&dir.join("lamb-ref"), &dir.join("lamb-cut"));
+    // With the energy budget's books (kept in the world's state).
+    let books = |t: String| every(t) + "monitor E { record = input, layers, springs, absorbed, balance }\n";
+    let lamb = scene_copy(&dir, "scripts/paper/lamb.dem", books, &[]);
+    run_through(&lamb, &sets, &dir.join("books-ref"));
+    run_and_kill(&lamb, &sets, &[], &dir.join("books-cut"));
+    resume(&dir.join("books-cut"), "2");
+    assert_same_outputs(&dir.join("books-ref"), &dir.join("books-cut"));
 
     let boxed = scene_copy(&dir, "scripts/verify/point_source_box.dem", |t| t + "\ncheckpoint { every = 0.01 s }\n", &[]);
     let sets = ["half=15", "sides=absorbing_layer", "layer=1"];

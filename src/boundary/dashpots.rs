@@ -106,6 +106,9 @@ pub fn merge_shared_disks(boundaries: &mut [ViscousBoundary]) {
 pub struct ViscousDashpots(pub ViscousBoundary);
 
 impl Stage for ViscousDashpots {
+    fn energy(&self) -> crate::stage::EnergyRole {
+        crate::stage::EnergyRole::Velocities(crate::stage::Term::Absorbed)
+    }
     fn name(&self) -> String {
         format!("viscous boundary {}", self.0.side.name())
     }

@@ -460,6 +460,9 @@ impl ColumnRun {
 }
 
 impl Stage for FreeFieldColumn {
+    fn energy(&self) -> crate::stage::EnergyRole {
+        crate::stage::EnergyRole::Forces(crate::stage::Term::Inputs)
+    }
     fn name(&self) -> String {
         "free-field column".into()
     }

@@ -91,6 +91,9 @@ impl BoundarySprings {
 }
 
 impl Stage for BoundarySprings {
+    fn energy(&self) -> crate::stage::EnergyRole {
+        crate::stage::EnergyRole::Forces(crate::stage::Term::Springs)
+    }
     fn name(&self) -> String {
         format!("boundary springs {}", self.side.name())
     }

@@ -21,6 +21,9 @@ impl StaticReactions {
 }
 
 impl Stage for StaticReactions {
+    fn energy(&self) -> crate::stage::EnergyRole {
+        crate::stage::EnergyRole::Forces(crate::stage::Term::Loads)
+    }
     fn name(&self) -> String {
         "static reactions".into()
     }

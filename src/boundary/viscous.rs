@@ -95,6 +95,9 @@ pub struct ViscousInput {
 }
 
 impl Stage for ViscousInput {
+    fn energy(&self) -> crate::stage::EnergyRole {
+        crate::stage::EnergyRole::Forces(crate::stage::Term::Inputs)
+    }
     fn name(&self) -> String {
         format!("input {}", self.boundary.side.name())
     }
@@ -139,6 +142,9 @@ pub struct RigidBase {
 }
 
 impl Stage for RigidBase {
+    fn energy(&self) -> crate::stage::EnergyRole {
+        crate::stage::EnergyRole::Velocities(crate::stage::Term::Inputs)
+    }
     fn name(&self) -> String {
         format!("rigid base {}", self.side.name())
     }

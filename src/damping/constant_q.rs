@@ -127,6 +127,9 @@ fn unrelax(w: &mut World, bonds: &[u32], fit: &[u8], fits: &[ConstantQ]) {
 }
 
 impl Stage for ConstantQDamping {
+    fn energy(&self) -> crate::stage::EnergyRole {
+        crate::stage::EnergyRole::Forces(crate::stage::Term::Damped)
+    }
     fn name(&self) -> String {
         "material damping (frequency-independent)".into()
     }

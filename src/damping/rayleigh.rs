@@ -74,6 +74,9 @@ pub struct UnbondedDashpots {
 }
 
 impl Stage for UnbondedDashpots {
+    fn energy(&self) -> crate::stage::EnergyRole {
+        crate::stage::EnergyRole::Forces(crate::stage::Term::Damped)
+    }
     fn name(&self) -> String {
         "material damping".into()
     }
@@ -115,6 +118,9 @@ pub struct MassDrag {
 }
 
 impl Stage for MassDrag {
+    fn energy(&self) -> crate::stage::EnergyRole {
+        crate::stage::EnergyRole::Velocities(crate::stage::Term::Damped)
+    }
     fn name(&self) -> String {
         "material damping drag".into()
     }

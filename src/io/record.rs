@@ -480,9 +480,13 @@ fn value(w: &World, target: &Target, q: Quantity, t: f64, energy: &mut Option<(f
         }
         Target::Global => {
             let (ke, se) = *energy.get_or_insert_with(|| (w.disks.kinetic_energy(), w.strain_energy_half_step()));
+            let books = || w.books.as_ref();
             match q {
                 Quantity::Kinetic => ke,
                 Quantity::Strain => se,
+                Quantity::Book(term) => books().map_or(f64::NAN, |b| b.total(term)),
+                Quantity::Input => books().map_or(f64::NAN, |b| b.input()),
+                Quantity::Balance => books().map_or(f64::NAN, |b| b.balance(ke, se)),
                 _ => ke + se,
             }
         }

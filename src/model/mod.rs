@@ -2,6 +2,7 @@
 
 pub mod contacts;
 pub mod disks;
+pub mod energy;
 pub mod field;
 pub mod period;
 pub mod state;

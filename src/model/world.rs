@@ -17,6 +17,8 @@ pub struct World {
     /// far any disk has gone between two of its values, so the neighbour
     /// grid need not measure every disk every step.
     pub travel: f64,
+    /// The energy budget's books, when the scene records a budget quantity.
+    pub books: Option<super::energy::Books>,
 }
 
 impl World {

@@ -46,6 +46,9 @@ impl World {
         }
         w.values(&b.state);
         w.values(&b.broken);
+        if let Some(books) = &self.books {
+            books.save(w);
+        }
     }
 
     /// Reads a state saved by `save_state` into a world built from the
@@ -118,6 +121,9 @@ impl World {
         };
         b.state = r.values_of(bonds, "bond states")?;
         b.broken = r.values_of(bonds, "broken bonds")?;
+        if let Some(books) = &mut self.books {
+            books.restore(r)?;
+        }
         Ok(())
     }
 

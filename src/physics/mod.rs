@@ -5,6 +5,7 @@ pub mod blocked;
 pub mod cell_grid;
 pub mod contact_law;
 pub mod critical_step;
+pub mod dashpot_work;
 pub mod forces;
 pub mod integrator;
 pub mod neighbours;

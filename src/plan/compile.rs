@@ -133,7 +133,12 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
     let between = callback_stages.dashpots.into_iter().chain(dashpots).chain(velocities).chain(drive_velocities).collect();
     after_positions.extend(drag.map(|s| Box::new(s) as Box<dyn Stage>));
     let slots = Slots { core, forces: force_slot, between, after_positions };
-    fusion::place(&mut plan, slots, &Needs { store_forces: records_forces(scene), static_stage: scene.static_stage.is_some() }, &world);
+    let budget = super::budget::declared(scene);
+    let needs = Needs { store_forces: records_forces(scene), static_stage: scene.static_stage.is_some(), apart: budget.is_some() };
+    fusion::place(&mut plan, slots, &needs, &world);
+    if let Some(monitor) = budget {
+        super::budget::keep_books(scene, monitor, &mut plan, &mut world)?;
+    }
 
     let monitors = monitor_plans(scene, &world, &groups)?;
     // Time step (the estimate works in the disks' own velocity and force

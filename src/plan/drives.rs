@@ -13,6 +13,9 @@ pub struct PrescribedVelocity {
 }
 
 impl Stage for PrescribedVelocity {
+    fn energy(&self) -> crate::stage::EnergyRole {
+        crate::stage::EnergyRole::Velocities(crate::stage::Term::Drives)
+    }
     fn name(&self) -> String {
         format!("drive {}", self.group)
     }
@@ -55,6 +58,9 @@ pub struct AppliedForce {
 }
 
 impl Stage for AppliedForce {
+    fn energy(&self) -> crate::stage::EnergyRole {
+        crate::stage::EnergyRole::Forces(crate::stage::Term::Loads)
+    }
     fn name(&self) -> String {
         format!("load {}", self.group)
     }

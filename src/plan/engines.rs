@@ -46,6 +46,9 @@ pub struct NeighbourUpdate {
 }
 
 impl Stage for NeighbourUpdate {
+    fn energy(&self) -> crate::stage::EnergyRole {
+        crate::stage::EnergyRole::Neutral
+    }
     fn name(&self) -> String {
         "neighbour grid".into()
     }
@@ -94,6 +97,9 @@ impl Stage for NeighbourUpdate {
 
 pub struct BondedForces;
 impl Stage for BondedForces {
+    fn energy(&self) -> crate::stage::EnergyRole {
+        crate::stage::EnergyRole::BondedKernel
+    }
     fn localized(&self, _: &Localization) -> Result<Box<dyn Stage>, String> {
         Ok(Box::new(BondedForces))
     }
@@ -115,6 +121,9 @@ pub struct UnbondedForces {
     pub law: UnbondedLaw,
 }
 impl Stage for UnbondedForces {
+    fn energy(&self) -> crate::stage::EnergyRole {
+        crate::stage::EnergyRole::Neutral
+    }
     fn localized(&self, _: &Localization) -> Result<Box<dyn Stage>, String> {
         Ok(Box::new(UnbondedForces { law: self.law }))
     }
@@ -133,6 +142,9 @@ impl Stage for UnbondedForces {
 
 pub struct Gather;
 impl Stage for Gather {
+    fn energy(&self) -> crate::stage::EnergyRole {
+        crate::stage::EnergyRole::Neutral
+    }
     fn localized(&self, _: &Localization) -> Result<Box<dyn Stage>, String> {
         Ok(Box::new(Gather))
     }
@@ -150,6 +162,9 @@ impl Stage for Gather {
 
 pub struct Gravity(pub [f64; 2]);
 impl Stage for Gravity {
+    fn energy(&self) -> crate::stage::EnergyRole {
+        crate::stage::EnergyRole::Forces(crate::stage::Term::Gravity)
+    }
     fn localized(&self, _: &Localization) -> Result<Box<dyn Stage>, String> {
         Ok(Box::new(Gravity(self.0)))
     }
@@ -171,6 +186,9 @@ impl Stage for Gravity {
 
 pub struct LocalDamping(pub f64);
 impl Stage for LocalDamping {
+    fn energy(&self) -> crate::stage::EnergyRole {
+        crate::stage::EnergyRole::Forces(crate::stage::Term::Local)
+    }
     fn localized(&self, _: &Localization) -> Result<Box<dyn Stage>, String> {
         Ok(Box::new(LocalDamping(self.0)))
     }
@@ -188,6 +206,9 @@ impl Stage for LocalDamping {
 
 pub struct VelocityUpdate;
 impl Stage for VelocityUpdate {
+    fn energy(&self) -> crate::stage::EnergyRole {
+        crate::stage::EnergyRole::Update
+    }
     fn localized(&self, _: &Localization) -> Result<Box<dyn Stage>, String> {
         Ok(Box::new(VelocityUpdate))
     }
@@ -282,6 +303,9 @@ impl Stage for Integrate {
 pub struct DriftCorrection(pub KeptPositions);
 
 impl Stage for DriftCorrection {
+    fn energy(&self) -> crate::stage::EnergyRole {
+        crate::stage::EnergyRole::Neutral
+    }
     fn localized(&self, loc: &Localization) -> Result<Box<dyn Stage>, String> {
         Ok(Box::new(DriftCorrection(KeptPositions::localized(&Some(self.0.clone()), loc).expect("kept disks"))))
     }
@@ -308,6 +332,9 @@ impl Stage for DriftCorrection {
 
 pub struct PositionUpdate;
 impl Stage for PositionUpdate {
+    fn energy(&self) -> crate::stage::EnergyRole {
+        crate::stage::EnergyRole::Neutral
+    }
     fn localized(&self, _: &Localization) -> Result<Box<dyn Stage>, String> {
         Ok(Box::new(PositionUpdate))
     }
@@ -325,6 +352,9 @@ impl Stage for PositionUpdate {
 
 pub struct Record;
 impl Stage for Record {
+    fn energy(&self) -> crate::stage::EnergyRole {
+        crate::stage::EnergyRole::Reads
+    }
     fn localized(&self, _: &Localization) -> Result<Box<dyn Stage>, String> {
         Ok(Box::new(Record))
     }
@@ -348,6 +378,9 @@ pub struct Snapshots {
     pub detail: String,
 }
 impl Stage for Snapshots {
+    fn energy(&self) -> crate::stage::EnergyRole {
+        crate::stage::EnergyRole::Reads
+    }
     fn name(&self) -> String {
         "snapshots".into()
     }
@@ -381,6 +414,9 @@ pub struct StabilityWatch {
 }
 
 impl Stage for StabilityWatch {
+    fn energy(&self) -> crate::stage::EnergyRole {
+        crate::stage::EnergyRole::Reads
+    }
     fn name(&self) -> String {
         "stability watch".into()
     }

@@ -36,11 +36,23 @@ pub struct Needs {
     pub store_forces: bool,
     /// A static stage will put its reactions after the core.
     pub static_stage: bool,
+    /// Every stage apart, in slot order, the updates unfused (the energy
+    /// budget's ledger books each stage by itself).
+    pub apart: bool,
 }
 
 /// Places `slots` in `plan`, fused where they allow it.
 pub fn place(plan: &mut Plan, slots: Slots, needs: &Needs, world: &World) {
     let Slots { mut core, forces, between, after_positions } = slots;
+    if needs.apart {
+        plan.push_all(core);
+        plan.push_all(forces);
+        plan.push(VelocityUpdate);
+        plan.push_all(between);
+        plan.push(PositionUpdate);
+        plan.push_all(after_positions);
+        return;
+    }
     let replaced = declared(&between, |f| f.replaced_velocities());
     let loaded = declared(&forces, |f| f.loaded_disks());
     // Where the contact stages begin, when they fuse with the gather and the update.

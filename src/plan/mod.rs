@@ -3,6 +3,7 @@
 //! fixes), and the loop that runs it. Each declared effect is one stage
 //! with its own timer; nothing the scene does not declare is in the list.
 
+pub mod budget;
 pub mod callbacks;
 pub mod checkpoint;
 pub mod compile;

@@ -49,6 +49,7 @@ pub fn start(c: &mut Compiled) -> Result<(u64, f64), StepError> {
     for s in c.plan.at_start.iter_mut() {
         s.apply(&mut c.world, &mut ctx)?;
     }
+    super::budget::open_books(&mut c.world);
     Ok(r)
 }
 

@@ -190,7 +190,8 @@ fn quantity_axis(name: &str) -> &'static str {
         "ax" | "ay" => "acceleration (m/s2)",
         "fx" | "fy" => "force (N)",
         "spin" => "angular velocity (rad/s)",
-        "kinetic" | "strain" | "energy" => "energy (J)",
+        "kinetic" | "strain" | "energy" | "input" | "balance" => "energy (J)",
+        q if crate::model::energy::Term::ALL.iter().any(|t| t.name() == q) => "energy (J)",
         _ => "value (SI)",
     }
 }

@@ -2,6 +2,7 @@
 //! Spans are kept so that errors found while building still point at the file.
 
 use crate::diag::Span;
+use crate::model::energy::Term;
 use crate::model::DiskField;
 
 mod boundary;
@@ -356,19 +357,50 @@ pub enum Quantity {
     /// integrator's own update, every force and dashpot in it).
     Ax,
     Ay,
+    /// One term of the energy budget's books (`model::energy`).
+    Book(Term),
+    /// The work every input did.
+    Input,
+    /// The books' balance: input minus the kinetic and strain energy
+    /// gained minus what every way out took.
+    Balance,
 }
 
 impl Quantity {
-    pub const ALL: [Quantity; 12] = {
+    pub const ALL: [Quantity; 23] = {
         use DiskField::*;
         use Quantity::*;
-        [Disk(Vx), Disk(Vy), Disk(Ux), Disk(Uy), Disk(Fx), Disk(Fy), Disk(Spin), Kinetic, Strain, Energy, Ax, Ay]
+        [
+            Disk(Vx),
+            Disk(Vy),
+            Disk(Ux),
+            Disk(Uy),
+            Disk(Fx),
+            Disk(Fy),
+            Disk(Spin),
+            Kinetic,
+            Strain,
+            Energy,
+            Ax,
+            Ay,
+            Book(Term::Drives),
+            Book(Term::Inputs),
+            Book(Term::Loads),
+            Book(Term::Gravity),
+            Book(Term::Absorbed),
+            Book(Term::Springs),
+            Book(Term::Layers),
+            Book(Term::Damped),
+            Book(Term::Local),
+            Input,
+            Balance,
+        ]
     };
     /// The words, in the order of [`Quantity::ALL`].
     pub const NAMES: &'static [&'static str] = &{
-        let mut names = [""; 12];
+        let mut names = [""; 23];
         let mut k = 0;
-        while k < 12 {
+        while k < 23 {
             names[k] = Self::ALL[k].name();
             k += 1;
         }
@@ -392,10 +424,18 @@ impl Quantity {
             Quantity::Energy => "energy",
             Quantity::Ax => "ax",
             Quantity::Ay => "ay",
+            Quantity::Book(t) => t.name(),
+            Quantity::Input => "input",
+            Quantity::Balance => "balance",
         }
     }
+    /// A whole-model quantity (no disk or group).
     pub fn is_energy(self) -> bool {
-        matches!(self, Quantity::Kinetic | Quantity::Strain | Quantity::Energy)
+        matches!(self, Quantity::Kinetic | Quantity::Strain | Quantity::Energy) || self.is_budget()
+    }
+    /// One the energy budget's books give: recording it makes the run keep books.
+    pub fn is_budget(self) -> bool {
+        matches!(self, Quantity::Book(_) | Quantity::Input | Quantity::Balance)
     }
 }
 

@@ -249,6 +249,9 @@ impl Stage for ScriptCallback {
 pub struct ScriptDashpots(pub Sim);
 
 impl Stage for ScriptDashpots {
+    fn energy(&self) -> crate::stage::EnergyRole {
+        crate::stage::EnergyRole::Velocities(crate::stage::Term::Absorbed)
+    }
     fn name(&self) -> String {
         "script dashpots".into()
     }

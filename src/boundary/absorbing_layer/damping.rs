@@ -72,6 +72,9 @@ impl LayerDamping {
 }
 
 impl Stage for LayerDamping {
+    fn energy(&self) -> crate::stage::EnergyRole {
+        crate::stage::EnergyRole::Velocities(crate::stage::Term::Layers)
+    }
     fn name(&self) -> String {
         format!("absorbing layer {}", self.side.name())
     }

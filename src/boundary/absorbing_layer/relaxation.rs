@@ -109,6 +109,9 @@ impl LayerRelaxation {
 }
 
 impl Stage for LayerRelaxation {
+    fn energy(&self) -> crate::stage::EnergyRole {
+        crate::stage::EnergyRole::Bonds(crate::stage::Term::Layers)
+    }
     fn name(&self) -> String {
         format!("absorbing layer relaxation {}", self.side.name())
     }

@@ -144,6 +144,7 @@ impl Share {
             dt: st.dt,
             step: st.step,
             travel: 0.0,
+            books: None,
         };
         let c = &mut w.contacts;
         c.generation = self.world.contacts.generation + 1;

@@ -1,0 +1,149 @@
+//! The energy budget (material damping issue, point 4): the books close
+//! within 0.5 % of the input work on the bar, Lamb's problem, the tunnel
+//! and the damped layered site; the bar's input is the closed form's; the
+//! books do not depend on the thread count; what they cannot count yet is
+//! refused.
+
+mod common;
+use common::*;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const BOOKS: &str = "monitor E { record = kinetic, strain, input, work_drives, work_inputs, work_loads, work_gravity, \
+                     absorbed, springs, layers, damped, local_damping, balance }\n";
+
+/// A copy of a shipped scene (and the files beside it it reads) with the
+/// budget's monitor.
+fn with_books(tag: &str, shipped: &str, beside: &[&str]) -> PathBuf {
+    let dir = tmp_dir(tag);
+    let from = root().join(shipped);
+    for b in beside {
+        std::fs::copy(from.parent().unwrap().join(b), dir.join(b)).unwrap();
+    }
+    let text = std::fs::read_to_string(&from).unwrap() + BOOKS;
+    write_scene(&dir, from.file_name().unwrap().to_str().unwrap(), &text)
+}
+
+fn last(r: &demwave::io::record::Recorder, name: &str) -> f64 {
+    *col(r, name).last().unwrap()
+}
+
+fn peak(r: &demwave::io::record::Recorder, name: &str) -> f64 {
+    col(r, name).iter().fold(0.0f64, |m, x| m.max(x.abs()))
+}
+
+/// The books' worst balance over the run, as a fraction of the largest
+/// input work; asserted within 0.5 %.
+fn closes(what: &str, r: &demwave::io::record::Recorder) -> f64 {
+    let (input, balance) = (peak(r, "E.input"), peak(r, "E.balance"));
+    assert!(input > 0.0, "{what}: no input work");
+    let worst = balance / input;
+    let terms = ["work_drives", "work_inputs", "work_loads", "absorbed", "springs", "layers", "damped"];
+    let at_end: Vec<String> = terms.iter().map(|t| format!("{t} {:.4e}", last(r, &format!("E.{t}")))).collect();
+    eprintln!(
+        "{what}: largest input {input:.4e} J, worst |balance| {balance:.3e} J = {:.3e} of it; at the end {}",
+        worst,
+        at_end.join(", ")
+    );
+    assert!(worst <= 0.005, "{what}: the books are out by {:.3} % of the input", 100.0 * worst);
+    worst
+}
+
+#[test]
+fn the_bar_books_close_and_its_input_is_the_pulse_energy() {
+    let scene = with_books("budget-bar", "scripts/paper/bar_lf_rv.dem", &[]);
+    let o = run_scene(&scene, SMALL_BAR);
+    let r = &o.recorder;
+    closes("bar", r);
+    // A velocity pulse v(t) driving a bar of impedance rho c A puts in
+    // rho c A integral v^2 dt: for the raised cosine of peak M and length
+    // T, rho c A M^2 (3/8) T (here A = 5 m x 1 m).
+    let (rho, c, area, m, t) = (2500.0, 1000.0, 5.0, 0.5, 0.1);
+    let exact = rho * c * area * m * m * 0.375 * t;
+    let input = last(r, "E.work_drives");
+    eprintln!("bar: the drive's work {input:.6e} J, closed form {exact:.6e} J ({:+.3e})", input / exact - 1.0);
+    assert!((input / exact - 1.0).abs() < 0.01, "drive work {input} against {exact}");
+    // The viscous end takes what came in, once the pulse has left.
+    let absorbed = last(r, "E.absorbed");
+    assert!((absorbed / input - 1.0).abs() < 1e-3, "absorbed {absorbed} of {input}");
+}
+
+#[test]
+fn lamb_s_books_close_with_a_load_springs_and_absorbing_layers() {
+    let scene = with_books("budget-lamb", "scripts/paper/lamb.dem", &[]);
+    let o = run_scene(&scene, &["size=25", "T=0.1", "monitor_x=5", "duration=0.45"]);
+    let r = &o.recorder;
+    closes("Lamb", r);
+    // The load's net work left the model through the layers and their closure.
+    let out = last(r, "E.layers") + last(r, "E.absorbed") + last(r, "E.springs");
+    let input = last(r, "E.input");
+    assert!(out > 0.95 * input, "the layers and the closure took {out} of {input}");
+    assert!(last(r, "E.layers") > 0.1 * input, "the layers took {}", last(r, "E.layers"));
+}
+
+#[test]
+fn the_tunnel_s_books_close_with_free_field_sides_and_layers() {
+    let scene = with_books("budget-tunnel", "scripts/paper/tunnel.dem", &[]);
+    let o = run_scene(&scene, &["width=60", "height=60", "tunnel_r=5", "T=0.05", "duration=0.3"]);
+    let r = &o.recorder;
+    closes("tunnel", r);
+    assert!(last(r, "E.work_inputs") > 0.0 && last(r, "E.layers") > 0.0);
+}
+
+#[test]
+fn the_damped_site_s_books_close_in_both_forms() {
+    let scene = with_books("budget-site", "scripts/site/layer_on_rock.dem", &["synthetic.AT2"]);
+    let base = ["width=30", "H=20", "depth=30", "duration=3"];
+    for form in [&["damping_form=rayleigh"][..], &["damping_form=constant", "f_xi1=0.3Hz", "f_xi2=30Hz", "xi_soil=0.03"]] {
+        let o = run_with(&scene, &base, form);
+        let r = &o.recorder;
+        let worst = closes(&format!("site, {}", form[0]), r);
+        // What the damping took is far beyond what the books miss: a
+        // wrong dashpot or mechanism account would show.
+        let damped = last(r, "E.damped");
+        assert!(damped > 0.0 && worst * peak(r, "E.input") < 0.01 * damped, "damped {damped}, worst {worst}");
+    }
+}
+
+fn demwave_cmd(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_demwave")).args(args).env("DEMWAVE_CACHE", own_cache_dir()).output().unwrap()
+}
+
+#[test]
+fn the_books_are_the_same_bits_on_one_and_two_threads() {
+    let scene = with_books("budget-threads", "scripts/paper/bar_lf_rv.dem", &[]);
+    let dir = scene.parent().unwrap().to_path_buf();
+    let histories = |threads: &str| {
+        let out = dir.join(format!("t{threads}"));
+        let mut args = vec!["run", scene.to_str().unwrap(), "--quiet", "--threads", threads, "--out", out.to_str().unwrap()];
+        let sets: Vec<String> = SMALL_BAR.iter().map(|s| s.to_string()).collect();
+        for s in &sets {
+            args.extend(["--set", s]);
+        }
+        let o = demwave_cmd(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        std::fs::read(Path::new(&out).join("histories.csv")).unwrap()
+    };
+    assert_eq!(histories("1"), histories("2"));
+}
+
+#[test]
+fn what_the_books_cannot_count_yet_is_refused_with_its_cause() {
+    let dir = tmp_dir("budget-refused");
+    let base = "material rock {\n  density = 2500 kg/m3  E_c = 1e9 Pa  FRICTION\n  bond { E_b = 1e9 Pa STRENGTH }\n}\n\
+                pack p { material = rock  box = (0, 0, 5, 5)  radius = 0.25 m }\n\
+                monitor E { record = kinetic, balance }\nrun { duration = 0.01 s }\n";
+    let cases = [
+        ("friction", base.replace("FRICTION", "friction = 0.5").replace("STRENGTH", ""), "friction"),
+        ("strength", base.replace("FRICTION", "").replace("STRENGTH", " tensile_strength = 1e6 Pa"), "broken bonds"),
+    ];
+    for (what, text, says) in cases {
+        let path = write_scene(&dir, &format!("{what}.dem"), &text);
+        let o = demwave_cmd(&["check", path.to_str().unwrap()]);
+        let o = if o.status.code() == Some(0) { demwave_cmd(&["run", path.to_str().unwrap(), "--quiet"]) } else { o };
+        let e = String::from_utf8_lossy(&o.stderr).to_string();
+        eprintln!("{what}: {}", e.trim());
+        assert_eq!(o.status.code(), Some(2), "{what}: {e}");
+        assert!(e.contains(says) && e.contains("monitor `E`") && e.contains(&format!("{what}.dem:")), "{what}: {e}");
+    }
+}
