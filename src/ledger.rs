@@ -91,6 +91,17 @@ impl Ledger {
         }
     }
 
+    /// Makes room for the impulses of a stage of this role added to the
+    /// plan after the ledger was made (the static stage's reactions).
+    pub fn take_in(&mut self, role: EnergyRole) {
+        if let EnergyRole::Forces(term) | EnergyRole::Velocities(term) = role {
+            if !self.impulses.iter().any(|i| i.term == term) {
+                let n = self.start[0].len();
+                self.impulses.push(Impulses { term, p: [vec![0.0; n], vec![0.0; n], vec![0.0; n]] });
+            }
+        }
+    }
+
     /// Before the step's first stage.
     pub fn begin_step(&mut self, w: &World) {
         self.open = true;

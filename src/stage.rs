@@ -185,6 +185,9 @@ impl Plan {
         self.push_boxed(Box::new(s));
     }
     pub fn push_boxed(&mut self, s: Box<dyn Stage>) {
+        if let Some(ledger) = self.ledger.as_mut() {
+            ledger.take_in(s.energy());
+        }
         self.stages.push(s);
         self.timers.push(Duration::ZERO);
     }
@@ -196,6 +199,9 @@ impl Plan {
     }
     /// Puts `s` at position `at` (the static stage's reactions, after the core).
     pub fn insert(&mut self, at: usize, s: impl Stage + 'static) {
+        if let Some(ledger) = self.ledger.as_mut() {
+            ledger.take_in(s.energy());
+        }
         self.stages.insert(at, Box::new(s));
         self.timers.insert(at, Duration::ZERO);
     }

@@ -146,4 +146,38 @@ fn what_the_books_cannot_count_yet_is_refused_with_its_cause() {
         assert_eq!(o.status.code(), Some(2), "{what}: {e}");
         assert!(e.contains(says) && e.contains("monitor `E`") && e.contains(&format!("{what}.dem:")), "{what}: {e}");
     }
+    // A callback may change anything: its stage is named.
+    std::fs::write(dir.join("c.rhai"), "fn tick(sim) { }\n").unwrap();
+    let text = base
+        .replace("FRICTION", "")
+        .replace("STRENGTH", "")
+        .replace("monitor E", "callback c { script = \"c.rhai\"  function = tick }\nmonitor E");
+    let path = write_scene(&dir, "callback.dem", &text);
+    let o = demwave_cmd(&["run", path.to_str().unwrap(), "--quiet", "--out", dir.join("out").to_str().unwrap()]);
+    let e = String::from_utf8_lossy(&o.stderr).to_string();
+    eprintln!("callback: {}", e.trim());
+    assert_eq!(o.status.code(), Some(2), "callback: {e}");
+    assert!(e.contains("stage `callback c`") && e.contains("callback.dem:7:1"), "callback: {e}");
+}
+
+/// Under gravity, after a static stage: gravity's work and the static
+/// reactions' (a stage the static stage puts in the plan after it was
+/// compiled) go into the books, and the prestress is where they start.
+#[test]
+fn the_books_close_under_gravity_after_a_static_stage() {
+    let dir = tmp_dir("budget-gravity");
+    let from = root().join("scripts/site/layer_on_rock.dem");
+    std::fs::copy(from.parent().unwrap().join("synthetic.AT2"), dir.join("synthetic.AT2")).unwrap();
+    let text = std::fs::read_to_string(&from)
+        .unwrap()
+        .replace("run {", "gravity = (0, -9.81 m/s2)\nstatic { steps = 40000  ratio = 1e-6 }\nrun {")
+        + BOOKS;
+    let scene = write_scene(&dir, "layer_on_rock.dem", &text);
+    let o = run_scene(&scene, &["width=30", "H=20", "depth=30", "duration=3"]);
+    let r = &o.recorder;
+    closes("site under gravity", r);
+    let (gravity, reactions) = (last(r, "E.work_gravity"), last(r, "E.work_loads"));
+    assert!(gravity != 0.0 && reactions != 0.0, "gravity {gravity}, reactions {reactions}");
+    // The model starts prestressed: the books count from there.
+    assert!(col(r, "E.strain")[0] > 0.0);
 }
