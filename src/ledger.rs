@@ -16,6 +16,7 @@
 
 use crate::model::energy::Term;
 use crate::model::World;
+use crate::physics::contact_losses::{bonded_losses, unbonded_shear_loss};
 use crate::physics::dashpot_work::bond_dashpot_work;
 
 /// How a stage changes the model's energy, as the ledger accounts for it.
@@ -41,9 +42,14 @@ pub enum EnergyRole {
     /// step's books are closed before the first such stage.
     Reads,
     /// The bonded contacts' forces: their dashpots' work (material
-    /// damping's, in the kernel) goes to [`Term::Damped`]; the springs'
-    /// is the strain energy's change.
+    /// damping's, in the kernel) goes to [`Term::Damped`], the strain
+    /// energy of the bonds that break to [`Term::Broken`], the broken
+    /// bonds' contacts' shear losses to [`Term::Friction`]; the springs'
+    /// work is the strain energy's change.
     BondedKernel,
+    /// The unbonded contacts' forces: their shear springs' losses (capped
+    /// by friction, or opened) go to [`Term::Friction`].
+    Contacts,
 }
 
 /// A term's impulses this step, per disk (x, y, spin).
@@ -66,6 +72,13 @@ pub struct Ledger {
     kernel_ran: bool,
     /// Whether this step's books are still open.
     open: bool,
+    /// The unbonded contacts' shear forces, and the bonds' state, broken
+    /// flags and contact shear, before the contact stages (grown with the
+    /// contact list, kept between steps).
+    free_shear: Vec<f64>,
+    bond_state: Vec<[f64; 2]>,
+    bond_broken: Vec<bool>,
+    bond_shear: Vec<f64>,
 }
 
 impl Ledger {
@@ -88,6 +101,10 @@ impl Ledger {
             strain_before: 0.0,
             kernel_ran: false,
             open: false,
+            free_shear: Vec::new(),
+            bond_state: Vec::new(),
+            bond_broken: Vec::new(),
+            bond_shear: Vec::new(),
         }
     }
 
@@ -121,7 +138,16 @@ impl Ledger {
             EnergyRole::Forces(_) => copy3(&mut self.before, [&d.fx, &d.fy, &d.torque]),
             EnergyRole::Velocities(_) => copy3(&mut self.before, [&d.vx, &d.vy, &d.spin]),
             EnergyRole::Bonds(_) => self.strain_before = w.strain_energy(),
-            EnergyRole::BondedKernel => self.kernel_ran = true,
+            EnergyRole::BondedKernel => {
+                self.kernel_ran = true;
+                let (b, c) = (&w.bonds, &w.contacts);
+                if b.strength.is_some() {
+                    refill(&mut self.bond_state, &b.state);
+                    refill(&mut self.bond_broken, &b.broken);
+                    refill(&mut self.bond_shear, &c.shear[..b.len()]);
+                }
+            }
+            EnergyRole::Contacts => refill(&mut self.free_shear, &w.contacts.shear[w.contacts.bonded..]),
             EnergyRole::Neutral | EnergyRole::Unaccounted | EnergyRole::Update | EnergyRole::Reads => {}
         }
     }
@@ -151,6 +177,15 @@ impl Ledger {
             EnergyRole::Bonds(term) => {
                 let gained = w.strain_energy() - self.strain_before;
                 book(w, term, gained);
+            }
+            EnergyRole::Contacts => {
+                let lost = unbonded_shear_loss(w, &self.free_shear);
+                book(w, Term::Friction, -lost);
+            }
+            EnergyRole::BondedKernel if w.bonds.strength.is_some() => {
+                let (friction, broken) = bonded_losses(w, &self.bond_state, &self.bond_broken, &self.bond_shear);
+                book(w, Term::Friction, -friction);
+                book(w, Term::Broken, -broken);
             }
             _ => {}
         }
@@ -200,6 +235,12 @@ fn book(w: &mut World, term: Term, work: f64) {
     if let Some(books) = w.books.as_mut() {
         books.add_work(term, work);
     }
+}
+
+/// `to` made a copy of `from` (its room kept from step to step).
+fn refill<T: Copy>(to: &mut Vec<T>, from: &[T]) {
+    to.clear();
+    to.extend_from_slice(from);
 }
 
 fn copy3(to: &mut [Vec<f64>; 3], from: [&Vec<f64>; 3]) {

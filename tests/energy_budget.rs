@@ -1,7 +1,8 @@
 //! The energy budget (material damping issue, point 4): the books close
 //! within 0.5 % of the input work on the bar, Lamb's problem, the tunnel
-//! and the damped layered site; the bar's input is the closed form's; the
-//! books do not depend on the thread count; what they cannot count yet is
+//! and the damped layered site, on a column collapsing with friction and
+//! on a bar whose bonds break; the bar's input is the closed form's; the
+//! books do not depend on the thread count; a stage they cannot count is
 //! refused.
 
 mod common;
@@ -10,7 +11,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 const BOOKS: &str = "monitor E { record = kinetic, strain, input, work_drives, work_inputs, work_loads, work_gravity, \
-                     absorbed, springs, layers, damped, local_damping, balance }\n";
+                     absorbed, springs, layers, damped, local_damping, friction, broken, balance }\n";
 
 /// A copy of a shipped scene (and the files beside it it reads) with the
 /// budget's monitor.
@@ -38,7 +39,8 @@ fn closes(what: &str, r: &demwave::io::record::Recorder) -> f64 {
     let (input, balance) = (peak(r, "E.input"), peak(r, "E.balance"));
     assert!(input > 0.0, "{what}: no input work");
     let worst = balance / input;
-    let terms = ["work_drives", "work_inputs", "work_loads", "absorbed", "springs", "layers", "damped"];
+    let terms =
+        ["work_drives", "work_inputs", "work_loads", "work_gravity", "absorbed", "springs", "layers", "damped", "friction", "broken"];
     let at_end: Vec<String> = terms.iter().map(|t| format!("{t} {:.4e}", last(r, &format!("E.{t}")))).collect();
     eprintln!(
         "{what}: largest input {input:.4e} J, worst |balance| {balance:.3e} J = {:.3e} of it; at the end {}",
@@ -128,36 +130,75 @@ fn the_books_are_the_same_bits_on_one_and_two_threads() {
 }
 
 #[test]
-fn what_the_books_cannot_count_yet_is_refused_with_its_cause() {
+fn a_stage_the_books_cannot_count_is_refused_by_name() {
     let dir = tmp_dir("budget-refused");
-    let base = "material rock {\n  density = 2500 kg/m3  E_c = 1e9 Pa  FRICTION\n  bond { E_b = 1e9 Pa STRENGTH }\n}\n\
-                pack p { material = rock  box = (0, 0, 5, 5)  radius = 0.25 m }\n\
-                monitor E { record = kinetic, balance }\nrun { duration = 0.01 s }\n";
-    let cases = [
-        ("friction", base.replace("FRICTION", "friction = 0.5").replace("STRENGTH", ""), "friction"),
-        ("strength", base.replace("FRICTION", "").replace("STRENGTH", " tensile_strength = 1e6 Pa"), "broken bonds"),
-    ];
-    for (what, text, says) in cases {
-        let path = write_scene(&dir, &format!("{what}.dem"), &text);
-        let o = demwave_cmd(&["check", path.to_str().unwrap()]);
-        let o = if o.status.code() == Some(0) { demwave_cmd(&["run", path.to_str().unwrap(), "--quiet"]) } else { o };
-        let e = String::from_utf8_lossy(&o.stderr).to_string();
-        eprintln!("{what}: {}", e.trim());
-        assert_eq!(o.status.code(), Some(2), "{what}: {e}");
-        assert!(e.contains(says) && e.contains("monitor `E`") && e.contains(&format!("{what}.dem:")), "{what}: {e}");
-    }
     // A callback may change anything: its stage is named.
     std::fs::write(dir.join("c.rhai"), "fn tick(sim) { }\n").unwrap();
-    let text = base
-        .replace("FRICTION", "")
-        .replace("STRENGTH", "")
-        .replace("monitor E", "callback c { script = \"c.rhai\"  function = tick }\nmonitor E");
-    let path = write_scene(&dir, "callback.dem", &text);
+    let text = "material rock {\n  density = 2500 kg/m3  E_c = 1e9 Pa\n  bond { E_b = 1e9 Pa }\n}\n\
+                pack p { material = rock  box = (0, 0, 5, 5)  radius = 0.25 m }\n\
+                callback c { script = \"c.rhai\"  function = tick }\n\
+                monitor E { record = kinetic, balance }\nrun { duration = 0.01 s }\n";
+    let path = write_scene(&dir, "callback.dem", text);
     let o = demwave_cmd(&["run", path.to_str().unwrap(), "--quiet", "--out", dir.join("out").to_str().unwrap()]);
     let e = String::from_utf8_lossy(&o.stderr).to_string();
     eprintln!("callback: {}", e.trim());
     assert_eq!(o.status.code(), Some(2), "callback: {e}");
     assert!(e.contains("stage `callback c`") && e.contains("callback.dem:7:1"), "callback: {e}");
+}
+
+/// A granular column collapsing under gravity with friction 0.5: gravity's
+/// work goes into motion and friction. Friction's account (the friction
+/// force times the slip, per contact and step) is first order in dt where
+/// the scheme's is second: the books close within 0.5 % at half the
+/// shipped step's safety, and halving the step more than halves the gap.
+#[test]
+fn a_collapsing_column_s_books_close_with_friction() {
+    let scene = with_books("budget-collapse", "scripts/verify/collapse.dem", &[]);
+    let text = std::fs::read_to_string(&scene).unwrap();
+    let worst_at = |safety: &str| {
+        let path = write_scene(
+            scene.parent().unwrap(),
+            &format!("collapse_{safety}.dem"),
+            &text.replace("safety = 0.5", &format!("safety = {safety}")),
+        );
+        let o = run_scene(&path, &[]);
+        let r = &o.recorder;
+        let (input, balance) = (peak(r, "E.input"), peak(r, "E.balance"));
+        let friction = last(r, "E.friction");
+        eprintln!(
+            "collapse, safety {safety}: gravity's work {input:.4e} J, friction took {friction:.4e} J, worst |balance| {:.3e} of the input",
+            balance / input
+        );
+        assert!(friction > 0.1 * input, "friction took {friction} of {input}");
+        (balance / input, r.t.len())
+    };
+    let (coarse, _) = worst_at("0.5");
+    let fine = closes_at(worst_at("0.25").0);
+    assert!(fine < coarse / 2.0, "halving the step took the gap from {coarse:.3e} to {fine:.3e}");
+}
+
+fn closes_at(worst: f64) -> f64 {
+    assert!(worst <= 0.005, "the books are out by {:.3} % of the input", 100.0 * worst);
+    worst
+}
+
+/// The bar with a tensile strength and a free far end: the pulse comes
+/// back as tension and breaks bonds; the strain energy they held goes to
+/// `broken`.
+#[test]
+fn the_bar_s_books_close_as_its_bonds_break() {
+    let dir = tmp_dir("budget-breaks");
+    let text =
+        std::fs::read_to_string(bar()).unwrap().replace("    radius_mult = 1", "    radius_mult = 1\n    tensile_strength = 0.8e6 Pa")
+            + BOOKS;
+    let scene = write_scene(&dir, "bar.dem", &text);
+    let o = run_with(&scene, SMALL_BAR, &["right=free", "duration=0.7"]);
+    let r = &o.recorder;
+    closes("breaking bar", r);
+    let broken = last(r, "E.broken");
+    let count = o.world.bonds.broken_count();
+    eprintln!("breaking bar: {count} bonds broke, holding {broken:.4e} J");
+    assert!(count > 50 && broken > 0.1 * last(r, "E.input"), "{count} bonds broke, holding {broken}");
 }
 
 /// Under gravity, after a static stage: gravity's work and the static

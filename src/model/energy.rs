@@ -33,11 +33,27 @@ pub enum Term {
     Damped,
     /// Energy the run's local damping took.
     Local,
+    /// Energy the contacts' shear springs lost: capped by friction, or
+    /// letting go as their contact opened.
+    Friction,
+    /// Strain energy the bonds that broke held.
+    Broken,
 }
 
 impl Term {
-    pub const ALL: [Term; 9] =
-        [Term::Drives, Term::Inputs, Term::Loads, Term::Gravity, Term::Absorbed, Term::Springs, Term::Layers, Term::Damped, Term::Local];
+    pub const ALL: [Term; 11] = [
+        Term::Drives,
+        Term::Inputs,
+        Term::Loads,
+        Term::Gravity,
+        Term::Absorbed,
+        Term::Springs,
+        Term::Layers,
+        Term::Damped,
+        Term::Local,
+        Term::Friction,
+        Term::Broken,
+    ];
 
     /// The monitor quantity's word.
     pub const fn name(self) -> &'static str {
@@ -51,6 +67,8 @@ impl Term {
             Term::Layers => "layers",
             Term::Damped => "damped",
             Term::Local => "local_damping",
+            Term::Friction => "friction",
+            Term::Broken => "broken",
         }
     }
 

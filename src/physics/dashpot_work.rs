@@ -7,8 +7,8 @@ use super::contact_law::{kinematics, DiskView};
 use crate::model::period::{Image, Open};
 use crate::model::World;
 
-/// The dashpots' work over the step just updated: each intact bond's
-/// dashpot forces, from the velocities the kernel read (`old`: vx, vy and
+/// The dashpots' work over the step: each bond's dashpot forces (a
+/// broken one's contact's while it presses), from the velocities the kernel read (`old`: vx, vy and
 /// spin before the update), times its relative motion at the step's mean
 /// velocity (`mean`, the old and the updated one's mean) and dt, at the
 /// positions the kernel read (`at`: x and y). Negative: the dashpots take
@@ -29,13 +29,20 @@ fn work(w: &World, [x, y]: [&[f64]; 2], old: [&[f64]; 3], [mx, my, ms]: [&[f64];
     let mut total = 0.0;
     for b in 0..w.bonds.len() {
         let bb = beta.at(b);
-        if bb == 0.0 || w.bonds.broken[b] {
+        if bb == 0.0 {
             continue;
         }
         let (i, j) = (c.i[b] as usize, c.j[b] as usize);
         let [kn, ks, _, kna, ksa, kni] = w.bonds.stiffness.at(b);
-        let (_, _, vn, vt) = kinematics(&then, img, i, j);
+        let (_, overlap, vn, vt) = kinematics(&then, img, i, j);
         let (_, _, vn_mean, vt_mean) = kinematics(&across, img, i, j);
+        if w.bonds.broken[b] {
+            // A broken bond's contact keeps its dashpots while it presses.
+            if overlap > 0.0 {
+                total -= bb * (kn * vn * vn_mean + ks * vt * vt_mean);
+            }
+            continue;
+        }
         let turn = old[2][j] - old[2][i];
         let turn_mean = ms[j] - ms[i];
         total -= bb * ((kn + kna) * vn * vn_mean + (ks + ksa) * vt * vt_mean + kni * turn * turn_mean);

@@ -4,6 +4,7 @@ pub mod block_layout;
 pub mod blocked;
 pub mod cell_grid;
 pub mod contact_law;
+pub mod contact_losses;
 pub mod critical_step;
 pub mod dashpot_work;
 pub mod forces;

@@ -1,8 +1,8 @@
 //! The energy budget at compile time: a scene whose monitors record a
 //! budget quantity (`input`, `balance`, a term's work) keeps books. Its
 //! stages then run apart (no fused passes), the plan's ledger books each
-//! one by the role it declares, and what the books cannot account for yet
-//! is refused, naming the cause.
+//! one by the role it declares, and a stage the books cannot account for
+//! is refused, naming it.
 
 use crate::diag::Diag;
 use crate::ledger::{EnergyRole, Ledger};
@@ -18,21 +18,8 @@ pub fn declared(scene: &Scene) -> Option<&Monitor> {
 
 /// Gives the plan its ledger and the world its books, or says why the
 /// books cannot close on this scene.
-pub fn keep_books(scene: &Scene, monitor: &Monitor, plan: &mut Plan, world: &mut World) -> Result<(), Diag> {
+pub fn keep_books(monitor: &Monitor, plan: &mut Plan, world: &mut World) -> Result<(), Diag> {
     let refuse = |why: String| Diag::at(monitor.span, format!("monitor `{}` records the energy budget, but {why}", monitor.name));
-    if let Some(m) = scene.materials.iter().find(|m| m.friction > 0.0) {
-        return Err(refuse(format!("the books do not count friction's loss yet (material `{}` has friction {})", m.name, m.friction))
-            .with_cause(m.span, "the friction is declared here"));
-    }
-    let breakable =
-        |m: &&crate::scene::Material| m.bond.as_ref().is_some_and(|b| b.tensile_strength.is_finite() || b.shear_strength.is_finite());
-    if let Some(m) = scene.materials.iter().find(breakable) {
-        return Err(refuse(format!(
-            "the books do not count the strain energy broken bonds release yet (material `{}` gives its bonds a strength)",
-            m.name
-        ))
-        .with_cause(m.span, "the strength is declared here"));
-    }
     let mut terms = Vec::new();
     for s in &plan.stages {
         match s.energy() {

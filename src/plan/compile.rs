@@ -137,7 +137,7 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
     let needs = Needs { store_forces: records_forces(scene), static_stage: scene.static_stage.is_some(), apart: budget.is_some() };
     fusion::place(&mut plan, slots, &needs, &world);
     if let Some(monitor) = budget {
-        super::budget::keep_books(scene, monitor, &mut plan, &mut world)?;
+        super::budget::keep_books(monitor, &mut plan, &mut world)?;
     }
 
     let monitors = monitor_plans(scene, &world, &groups)?;

@@ -122,7 +122,7 @@ pub struct UnbondedForces {
 }
 impl Stage for UnbondedForces {
     fn energy(&self) -> crate::stage::EnergyRole {
-        crate::stage::EnergyRole::Neutral
+        crate::stage::EnergyRole::Contacts
     }
     fn localized(&self, _: &Localization) -> Result<Box<dyn Stage>, String> {
         Ok(Box::new(UnbondedForces { law: self.law }))

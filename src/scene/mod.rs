@@ -367,7 +367,7 @@ pub enum Quantity {
 }
 
 impl Quantity {
-    pub const ALL: [Quantity; 23] = {
+    pub const ALL: [Quantity; 25] = {
         use DiskField::*;
         use Quantity::*;
         [
@@ -392,15 +392,17 @@ impl Quantity {
             Book(Term::Layers),
             Book(Term::Damped),
             Book(Term::Local),
+            Book(Term::Friction),
+            Book(Term::Broken),
             Input,
             Balance,
         ]
     };
     /// The words, in the order of [`Quantity::ALL`].
     pub const NAMES: &'static [&'static str] = &{
-        let mut names = [""; 23];
+        let mut names = [""; 25];
         let mut k = 0;
-        while k < 23 {
+        while k < 25 {
             names[k] = Self::ALL[k].name();
             k += 1;
         }
