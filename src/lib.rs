@@ -7,6 +7,7 @@ pub mod boundary;
 pub mod comm;
 pub mod damping;
 pub mod diag;
+pub mod fracture;
 pub mod io;
 pub mod lang;
 pub mod ledger;

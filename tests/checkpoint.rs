@@ -89,6 +89,9 @@ fn resume(out: &Path, threads: &str) -> String {
 /// `summary.json` all but the wall times and rates.
 fn assert_same_outputs(a: &Path, b: &Path) -> usize {
     let mut files = vec![PathBuf::from("histories.csv"), PathBuf::from("result.h5")];
+    if a.join("cracks.csv").exists() {
+        files.push("cracks.csv".into());
+    }
     if a.join("snapshots.pvd").exists() {
         files.push("snapshots.pvd".into());
         for e in std::fs::read_dir(a.join("snapshots")).unwrap() {
@@ -228,6 +231,27 @@ fn killed_runs_with_springs_and_absorbing_layers_resume_to_the_same_bytes() {
     run_and_kill(&tunnel, &sets, &[], &dir.join("tunnel-cut"));
     resume(&dir.join("tunnel-cut"), "1");
     assert_same_outputs(&dir.join("tunnel-ref"), &dir.join("tunnel-cut"));
+}
+
+/// Bonds breaking on both sides of the checkpoint: the cracks before it
+/// go with the model's state, and the rows after it follow them.
+#[test]
+fn a_killed_spall_resumes_to_the_same_cracks() {
+    let dir = tmp_dir("checkpoint-cracks");
+    let spall = scene_copy(&dir, "scripts/verify/spall.dem", |t| t + "\ncheckpoint { every = 0.3 s }\n", &[]);
+    run_through(&spall, &[], &dir.join("ref"));
+    run_and_kill(&spall, &[], &[], &dir.join("cut"));
+    resume(&dir.join("cut"), "2");
+    let n = assert_same_outputs(&dir.join("ref"), &dir.join("cut"));
+    let rows = std::fs::read_to_string(dir.join("ref").join("cracks.csv")).unwrap().lines().count() - 1;
+    let before = std::fs::read_to_string(dir.join("ref").join("cracks.csv"))
+        .unwrap()
+        .lines()
+        .skip(1)
+        .filter(|l| l.split(',').nth(1).and_then(|t| t.parse::<f64>().ok()).is_some_and(|t| t < 0.3))
+        .count();
+    eprintln!("spall: {n} files byte-identical, {rows} cracks ({before} before the checkpoint)");
+    assert!(before > 0 && before < rows, "the cracks are not on both sides of the checkpoint");
 }
 
 /// What cannot be resumed says why and exits 2.

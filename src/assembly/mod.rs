@@ -8,6 +8,7 @@ pub mod lattice;
 pub mod pairs;
 pub mod rows;
 pub mod size;
+mod strength;
 
 use crate::diag::Diag;
 use crate::model::contacts::{BondSet, BondStrengths, BondValues};
@@ -296,18 +297,19 @@ pub fn build(scene: &Scene) -> Result<Built, Diag> {
     // Strengths are kept only where a bond can break (a bonded material
     // with a finite strength); exact sizes, since the arrays are most of
     // the model's memory.
-    let breakable =
-        |m: usize| scene.materials[m].bond.as_ref().is_some_and(|b| b.tensile_strength.is_finite() || b.shear_strength.is_finite());
+    let breakable = |m: usize| scene.materials[m].bond.as_ref().is_some_and(|b| b.breakable());
     let can_break =
         scene.packs.iter().filter(|p| p.bonds).any(|p| breakable(p.material)) || scene.regions.iter().any(|r| breakable(r.material));
     // A pair's stiffness set, and what its strength test needs: area,
-    // inertia, radius, tensile and shear strength.
-    let set_of = |i: usize, j: usize| -> (BondSet, [f64; 5]) {
+    // inertia, radius, tensile and shear strength (or cohesion), tan phi;
+    // the strengths drawn for the pair where they scatter.
+    let set_of = |i: usize, j: usize| -> (BondSet, [f64; 6]) {
         let (mi, mj) = (&scene.materials[d.material[i] as usize], &scene.materials[d.material[j] as usize]);
         let (kn, ks, mu) = linear_params(d.r[i], d.r[j], mi, mj);
         let spec = interface_bond(mi, mj, scene.packs[pack_of[i]].interface);
         let [kna, ksa, kni, area, inertia, radius] = bond_params(d.r[i], d.r[j], spec);
-        ([kn, ks, mu, kna, ksa, kni], [area, inertia, radius, spec.tensile_strength, spec.shear_strength])
+        let [tensile, shear] = strength::drawn(spec, scene.packs[pack_of[i]].seed, i as u32, j as u32);
+        ([kn, ks, mu, kna, ksa, kni], [area, inertia, radius, tensile, shear, spec.tan_phi])
     };
     // One set stored once when every bond has it (equal disks of one
     // material): the per-bond sets would be a quarter of the model. The
@@ -332,12 +334,13 @@ pub fn build(scene: &Scene) -> Result<Built, Diag> {
         world.contacts.push_bonded(i as u32, j as u32);
         let b = &mut world.bonds;
         if can_break {
-            let (_, [area, inertia, radius, tensile, shear]) = set_of(i, j);
+            let (_, [area, inertia, radius, tensile, shear, tan_phi]) = set_of(i, j);
             strengths.area.push(area);
             strengths.inertia.push(inertia);
             strengths.radius.push(radius);
             strengths.tensile.push(tensile);
             strengths.shear.push(shear);
+            strengths.tan_phi.push(tan_phi);
         }
         b.state.push([0.0; 2]);
         b.broken.push(false);

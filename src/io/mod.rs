@@ -1,6 +1,7 @@
 //! Output: histories (CSV and HDF5), final particles, summary.
 
 pub mod commit;
+pub mod cracks;
 pub mod csv_text;
 pub mod files;
 pub mod h5;

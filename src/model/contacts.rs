@@ -208,22 +208,66 @@ pub struct BondStrengths {
     pub inertia: Vec<f64>,
     pub radius: Vec<f64>,
     pub tensile: Vec<f64>,
+    /// The shear strength, or the cohesion where `tan_phi` is not zero.
     pub shear: Vec<f64>,
+    /// `tan phi` of the bond's friction angle.
+    pub tan_phi: Vec<f64>,
+}
+
+/// How a bond broke.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BreakMode {
+    Tension,
+    Shear,
+}
+
+impl BreakMode {
+    pub fn name(self) -> &'static str {
+        match self {
+            BreakMode::Tension => "tension",
+            BreakMode::Shear => "shear",
+        }
+    }
+    /// The mark a broken bond keeps in its state's first slot (its state
+    /// is not read once it is broken).
+    pub fn mark(self) -> f64 {
+        match self {
+            BreakMode::Tension => 1.0,
+            BreakMode::Shear => 2.0,
+        }
+    }
+    pub fn of_mark(mark: f64) -> Option<BreakMode> {
+        if mark == 1.0 {
+            Some(BreakMode::Tension)
+        } else if mark == 2.0 {
+            Some(BreakMode::Shear)
+        } else {
+            None
+        }
+    }
 }
 
 impl BondStrengths {
     pub fn reserve_exact(&mut self, n: usize) {
-        for v in [&mut self.area, &mut self.inertia, &mut self.radius, &mut self.tensile, &mut self.shear] {
+        for v in [&mut self.area, &mut self.inertia, &mut self.radius, &mut self.tensile, &mut self.shear, &mut self.tan_phi] {
             v.reserve_exact(n);
         }
     }
-    /// Whether bond `b` fails with normal force `fn_` (positive =
-    /// compression), shear force `fs` and moment `m`.
+    /// How bond `b` fails, if it does, with normal force `fn_` (positive =
+    /// compression), shear force `fs` and moment `m`: in tension where its
+    /// largest tensile stress (normal force and bending) passes the tensile
+    /// strength, else in shear where its shear stress passes the shear
+    /// strength, `c + sigma_n tan phi` (`sigma_n` the normal stress,
+    /// compression positive).
     #[inline(always)]
-    pub fn fails(&self, b: usize, fn_: f64, fs: f64, m: f64) -> bool {
-        let sigma = -fn_ / self.area[b] + m.abs() * self.radius[b] / self.inertia[b];
-        let tau = fs.abs() / self.area[b];
-        sigma > self.tensile[b] || tau > self.shear[b]
+    pub fn fails(&self, b: usize, fn_: f64, fs: f64, m: f64) -> Option<BreakMode> {
+        let a = self.area[b];
+        let sigma = -fn_ / a + m.abs() * self.radius[b] / self.inertia[b];
+        if sigma > self.tensile[b] {
+            return Some(BreakMode::Tension);
+        }
+        let tau = fs.abs() / a;
+        (tau > self.shear[b] + self.tan_phi[b] * (fn_ / a)).then_some(BreakMode::Shear)
     }
 }
 
@@ -262,6 +306,7 @@ impl Bonds {
                 radius: pick(&s.radius, of),
                 tensile: pick(&s.tensile, of),
                 shear: pick(&s.shear, of),
+                tan_phi: pick(&s.tan_phi, of),
             }),
             beta: self.beta.as_ref().map(|b| values(b, of)),
         }
@@ -459,7 +504,35 @@ impl Contacts {
 
 #[cfg(test)]
 mod tests {
-    use super::BondValues;
+    use super::{BondStrengths, BondValues, BreakMode};
+
+    /// Mohr-Coulomb in the bond's own numbers: area 2, no bending (radius
+    /// 0), tensile strength 3, cohesion 4, tan phi 0.5.
+    #[test]
+    fn a_bond_fails_in_tension_past_its_strength_and_in_shear_past_c_plus_sigma_tan_phi() {
+        let s = BondStrengths {
+            area: vec![2.0],
+            inertia: vec![1.0],
+            radius: vec![0.0],
+            tensile: vec![3.0],
+            shear: vec![4.0],
+            tan_phi: vec![0.5],
+        };
+        // Tension: -fn / A against 3.
+        assert_eq!(s.fails(0, -5.9, 0.0, 0.0), None);
+        assert_eq!(s.fails(0, -6.1, 0.0, 0.0), Some(BreakMode::Tension));
+        // Shear without normal stress: |fs| / A against c = 4.
+        assert_eq!(s.fails(0, 0.0, 7.9, 0.0), None);
+        assert_eq!(s.fails(0, 0.0, -8.1, 0.0), Some(BreakMode::Shear));
+        // Compression 4 (fn = 8) adds 4 x 0.5 = 2: 6, so |fs| = 11.9 holds, 12.1 breaks.
+        assert_eq!(s.fails(0, 8.0, 11.9, 0.0), None);
+        assert_eq!(s.fails(0, 8.0, 12.1, 0.0), Some(BreakMode::Shear));
+        // Tension 2 (fn = -4) takes 1 off: 3, so |fs| = 6.1 breaks.
+        assert_eq!(s.fails(0, -4.0, 6.1, 0.0), Some(BreakMode::Shear));
+        assert_eq!(s.fails(0, -4.0, 5.9, 0.0), None);
+        // Past both, tension is how it broke.
+        assert_eq!(s.fails(0, -7.0, 100.0, 0.0), Some(BreakMode::Tension));
+    }
 
     #[test]
     fn bond_values_are_held_once_only_when_all_are_the_same() {

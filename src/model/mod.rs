@@ -1,6 +1,7 @@
 //! Solver data: disks, contacts, bonds.
 
 pub mod contacts;
+pub mod cracks;
 pub mod disks;
 pub mod energy;
 pub mod field;

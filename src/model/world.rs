@@ -19,6 +19,8 @@ pub struct World {
     pub travel: f64,
     /// The energy budget's books, when the scene records a budget quantity.
     pub books: Option<super::energy::Books>,
+    /// The bonds that broke in the dynamic stage (kept only where bonds can break).
+    pub cracks: Vec<super::cracks::Crack>,
 }
 
 impl World {
@@ -56,7 +58,7 @@ impl World {
         }
         n += b.stiffness.held_bytes();
         if let Some(st) = &b.strength {
-            for v in [&st.area, &st.inertia, &st.radius, &st.tensile, &st.shear] {
+            for v in [&st.area, &st.inertia, &st.radius, &st.tensile, &st.shear, &st.tan_phi] {
                 n += held(v);
             }
         }

@@ -49,6 +49,9 @@ impl World {
         if let Some(books) = &self.books {
             books.save(w);
         }
+        if self.bonds.strength.is_some() {
+            super::cracks::save(&self.cracks, w);
+        }
     }
 
     /// Reads a state saved by `save_state` into a world built from the
@@ -123,6 +126,9 @@ impl World {
         b.broken = r.values_of(bonds, "broken bonds")?;
         if let Some(books) = &mut self.books {
             books.restore(r)?;
+        }
+        if self.bonds.strength.is_some() {
+            self.cracks = super::cracks::restore(r, bonds)?;
         }
         Ok(())
     }

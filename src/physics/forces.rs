@@ -369,9 +369,12 @@ impl<I: Image, S: SetOf + ?Sized, O: OverlapOf + ?Sized, B: OverlapOf + ?Sized, 
                 let st = &mut state[l];
                 st[0] -= (ks + ksa) * vt * dt;
                 st[1] -= kni * (view.spin[j] - view.spin[i]) * dt;
-                if BREAKABLE && c.strength.is_some_and(|s| s.fails(k, kna * stretch, bond_share(st[0], ks, ksa), st[1])) {
+                let failed =
+                    if BREAKABLE { c.strength.and_then(|s| s.fails(k, kna * stretch, bond_share(st[0], ks, ksa), st[1])) } else { None };
+                if let Some(mode) = failed {
                     broken[l] = true;
-                    *st = [0.0; 2];
+                    // A broken bond's state is not read again: it keeps how it broke.
+                    *st = [mode.mark(), 0.0];
                     shear[l] = 0.0;
                 } else {
                     fnormal = (kn + kna) * stretch;

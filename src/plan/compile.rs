@@ -132,6 +132,11 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
     let dashpots = dashpots.into_iter().map(|vb| Box::new(ViscousDashpots(vb)) as Box<dyn Stage>);
     let between = callback_stages.dashpots.into_iter().chain(dashpots).chain(velocities).chain(drive_velocities).collect();
     after_positions.extend(drag.map(|s| Box::new(s) as Box<dyn Stage>));
+    // First after the positions: before a layer's relaxation rewrites a
+    // broken bond's state, where the kernel marked how it broke.
+    if let Some(watch) = crate::fracture::CrackWatch::of(&world) {
+        after_positions.insert(0, Box::new(watch));
+    }
     let slots = Slots { core, forces: force_slot, between, after_positions };
     let budget = super::budget::declared(scene);
     let needs = Needs { store_forces: records_forces(scene), static_stage: scene.static_stage.is_some(), apart: budget.is_some() };

@@ -262,7 +262,16 @@ pub fn write_outputs(
     if let Some((key, value)) = extra {
         summary[key] = value;
     }
+    let breakable = world.bonds.strength.is_some();
+    if breakable {
+        summary["cracks"] = crate::io::cracks::summary(&world.cracks);
+    }
     if let Some(dir) = &opts.out {
+        if breakable {
+            let target = dir.join(crate::io::cracks::FILE);
+            let text = crate::io::cracks::table(&world.cracks).map_err(RunError::Failed)?;
+            outputs.push((commit::write_partial(&target, &text).map_err(RunError::Failed)?, target));
+        }
         let target = dir.join("summary.json");
         let partial = commit::write_partial(&target, &serde_json::to_string_pretty(&summary).unwrap()).map_err(RunError::Failed)?;
         outputs.push((partial, target));

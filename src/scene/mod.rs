@@ -32,8 +32,26 @@ pub struct BondSpec {
     pub e_b: f64,
     pub kappa: f64,
     pub radius_mult: f64,
+    /// The bonds' mean tensile strength (infinite: none).
     pub tensile_strength: f64,
+    /// The bonds' mean shear strength, or their cohesion `c` where
+    /// `tan_phi` is not zero (Mohr-Coulomb: `c + sigma tan phi` on the
+    /// bond's normal stress, compression positive); infinite: none.
     pub shear_strength: f64,
+    /// The standard deviations of each bond's tensile and shear strength
+    /// (or cohesion) about the means, drawn per bond from its pack's seed
+    /// (zero: every bond the mean).
+    pub tensile_sd: f64,
+    pub shear_sd: f64,
+    /// `tan phi` of the bonds' friction angle (zero: none).
+    pub tan_phi: f64,
+}
+
+impl BondSpec {
+    /// Whether a bond of it can break.
+    pub fn breakable(&self) -> bool {
+        self.tensile_strength.is_finite() || self.shear_strength.is_finite()
+    }
 }
 
 #[derive(Clone, Debug)]

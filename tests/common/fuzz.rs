@@ -144,7 +144,9 @@ pub fn dictionary() -> Vec<Vec<u8>> {
                  m s kg Pa Hz g m/s kg/m3 \
                  viscous viscous_spring free_field fixed A B C auto bound \
                  radius r_min row_radius box pattern \
-                 damping rayleigh ratio band form alpha beta constant";
+                 damping rayleigh ratio band form alpha beta constant \
+                 tensile_strength shear_strength cohesion friction_angle MPa \
+                 input balance absorbed layers damped friction broken";
     d.extend(words.split_whitespace().map(|w| w.as_bytes().to_vec()));
     for t in [r#"table("/dev/zero")"#, r#"table("../../../etc/passwd")"#, r#""\r""#, r#""\r\n""#, r#""\t""#] {
         d.push(t.as_bytes().to_vec());

@@ -190,7 +190,7 @@ drive left { x = pulse }
 boundary right { kind = viscous }
 monitor P1  { at = (5 m, 1 m)  record = vx, ux, ax }
 monitor end { group = right  record = vx, fx  every = 10  per_disk_peaks = true }
-monitor E   { record = kinetic, strain, energy }
+monitor E   { record = kinetic, strain, energy, input, absorbed, balance }
 snapshot { every = 5 ms  fields = vx, ux, omega }
 checkpoint { every = 5 ms }
 run { duration = 0.02 s }
@@ -200,7 +200,7 @@ run { duration = 0.02 s }
         "layers",
         "material rock { density = 2400 kg/m3  E_c = 8.64e8 Pa  kappa = 1  bond { E_b = 8.64e8 Pa } }
 material soil { density = 1800 kg/m3  E_c = 7.2e7 Pa  kappa = 1  bond { E_b = 7.2e7 Pa }  damping { ratio = 0.03  band = (1 Hz, 100 Hz) } }
-material fill { density = 1700 kg/m3  E_c = 4e7 Pa  kappa = 1  bond { E_b = 4e7 Pa }  damping { rayleigh = (0.05, 10 Hz, 50 Hz) } }
+material fill { density = 1700 kg/m3  E_c = 4e7 Pa  kappa = 1  bond { E_b = 4e7 Pa  tensile_strength = (1 MPa, 0.2 MPa)  cohesion = 2 MPa  friction_angle = 30 }  damping { rayleigh = (0.05, 10 Hz, 50 Hz) } }
 pack ground { material = rock  box = (0, 0, 10, 6)  radius = 0.25 m }
 region soil_layer { material = soil  above = ((0, 4 m), (5 m, 3.5 m), (10 m, 4 m)) }
 region lens { material = fill  box = (4 m, 4.5 m, 6 m, 5.5 m)  pack = ground }

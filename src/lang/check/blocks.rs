@@ -12,7 +12,7 @@ use crate::model::DiskField;
 use crate::scene::*;
 
 const BLOCK_FIELDS_MATERIAL: &[&str] = &["density", "disk_density", "E_c", "kappa", "friction"];
-const BLOCK_FIELDS_BOND: &[&str] = &["E_b", "kappa", "radius_mult", "tensile_strength", "shear_strength"];
+const BLOCK_FIELDS_BOND: &[&str] = &["E_b", "kappa", "radius_mult", "tensile_strength", "shear_strength", "cohesion", "friction_angle"];
 /// The fields every boundary block has; each kind adds its own (`KindReader::fields`).
 const BOUNDARY_FIELDS_COMMON: &[&str] = &["kind", "beta_p", "beta_s", "cp", "cs", "rho", "input", "input_s", "consistent_mass", "motion"];
 const BLOCK_FIELDS_MONITOR: &[&str] = &["at", "group", "outcrop", "record", "every", "per_disk_peaks"];
@@ -69,13 +69,13 @@ impl Checker {
                     .suggest(&nb.kind.name, ["bond", "damping"]));
             }
             let mut g = Fields::new(nb, &self.env, "the bond block")?;
-            bond = Some(BondSpec {
-                e_b: g.positive("E_b", Dim::PRESSURE, None, false)?,
-                kappa: g.positive("kappa", Dim::NONE, Some(1.0), false)?,
-                radius_mult: g.positive("radius_mult", Dim::NONE, Some(1.0), false)?,
-                tensile_strength: g.positive("tensile_strength", Dim::PRESSURE, Some(f64::INFINITY), false)?,
-                shear_strength: g.positive("shear_strength", Dim::PRESSURE, Some(f64::INFINITY), false)?,
-            });
+            let (e_b, kappa, radius_mult) = (
+                g.positive("E_b", Dim::PRESSURE, None, false)?,
+                g.positive("kappa", Dim::NONE, Some(1.0), false)?,
+                g.positive("radius_mult", Dim::NONE, Some(1.0), false)?,
+            );
+            let strengths = super::strength::bond_strengths(&mut g)?;
+            bond = Some(BondSpec { e_b, kappa, radius_mult, ..strengths });
             g.finish(BLOCK_FIELDS_BOND)?;
         }
         Ok(Material { name, density, e_c, kappa, friction, bond, damping, span: b.span })

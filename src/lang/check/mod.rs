@@ -19,6 +19,7 @@ mod pack;
 mod region;
 mod rest;
 mod snapshot;
+mod strength;
 mod wave;
 
 /// `--set NAME=VALUE` overrides, in command-line order.

@@ -145,8 +145,12 @@ fn sizes(f: &mut Fields, b: &Block, pattern: Pattern) -> Result<Sizes, Diag> {
         }
         r_min = radius;
         lambda = 1.0;
-        seed = 0;
-        for k in ["r_min", "lambda", "seed", "brick", "origin", "rows", "row_radius", "tiled_rows"] {
+        // A lattice's disks take no seed; its bonds' scattered strengths do.
+        seed = match f.num("seed", Dim::NONE)? {
+            Some((s, span)) => whole_seed(s, span)?,
+            None => 0,
+        };
+        for k in ["r_min", "lambda", "brick", "origin", "rows", "row_radius", "tiled_rows"] {
             if f.has(k) {
                 // Let a scene keep its Pattern B/C params when switched to A.
                 let _ = f.value(k)?;
@@ -160,16 +164,20 @@ fn sizes(f: &mut Fields, b: &Block, pattern: Pattern) -> Result<Sizes, Diag> {
         }
         lambda = l;
         let (s, sspan) = f.req_num("seed", Dim::NONE)?;
-        // Seeds are read as numbers: past 2^53 two seeds could be the
-        // same number, so two packs meant to differ would not.
-        if s < 0.0 || s.fract() != 0.0 || s >= MAX_SEED {
-            return Err(Diag::at(sspan, format!("`seed` must be a whole number from 0 to 2^53 - 1 ({}), got {}", MAX_SEED - 1.0, num(s)))
-                .with_help("larger numbers cannot all be told apart, so two different seeds could give the same pack"));
-        }
-        seed = s as u64;
+        seed = whole_seed(s, sspan)?;
         radius = f.positive("radius", Dim::LENGTH, Some(r_min * (1.0 + lambda) / 2.0), false)?;
     }
     Ok(Sizes { radius, spacing, r_min, lambda, seed })
+}
+
+/// A seed as a whole number: seeds are read as numbers, and past 2^53 two
+/// seeds could be the same number, so two packs meant to differ would not.
+fn whole_seed(s: f64, span: crate::diag::Span) -> Result<u64, Diag> {
+    if s < 0.0 || s.fract() != 0.0 || s >= MAX_SEED {
+        return Err(Diag::at(span, format!("`seed` must be a whole number from 0 to 2^53 - 1 ({}), got {}", MAX_SEED - 1.0, num(s)))
+            .with_help("larger numbers cannot all be told apart, so two different seeds could give the same pack"));
+    }
+    Ok(s as u64)
 }
 
 /// A pbrick's tile (`brick`) and tiling origin.

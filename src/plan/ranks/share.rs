@@ -145,6 +145,7 @@ impl Share {
             step: st.step,
             travel: 0.0,
             books: None,
+            cracks: Vec::new(),
         };
         let c = &mut w.contacts;
         c.generation = self.world.contacts.generation + 1;

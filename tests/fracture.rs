@@ -1,0 +1,212 @@
+//! Ground that breaks (fracture issue): bond strengths as rock engineers
+//! write them, cracks as data, and the spall solution.
+
+mod common;
+use common::*;
+use std::path::PathBuf;
+use std::process::Command;
+
+fn spall() -> PathBuf {
+    root().join("scripts/verify/spall.dem")
+}
+
+/// The raised-cosine velocity pulse `M (1 - cos(2 pi t / T)) / 2` on (0, T).
+fn pulse(m: f64, t_len: f64, t: f64) -> f64 {
+    if t > 0.0 && t < t_len {
+        0.5 * m * (1.0 - (2.0 * std::f64::consts::PI * t / t_len).cos())
+    } else {
+        0.0
+    }
+}
+
+/// The 1D bar: the pulse's peak velocity and length, density, wave speed,
+/// the bonds' share of the stress, where it is driven and where it ends.
+#[derive(Clone, Copy)]
+struct Bar {
+    m: f64,
+    t_len: f64,
+    rho: f64,
+    c: f64,
+    share: f64,
+    x0: f64,
+    end: f64,
+}
+
+/// The 1D prediction: driven at `x0`, free at `end`, the net tension at
+/// `x` and `t` is `rho c (v(t - (2 end - x - x0) / c) - v(t - (x - x0) / c))`
+/// (the reflected pulse less the incident one); a bond takes `share` of
+/// it. The first time its crest (over x) reaches `strength`, and where the
+/// crest is then, on grids of 1e-5 s and 1 cm.
+fn first_tension(bar: &Bar, strength: f64) -> (f64, f64) {
+    let Bar { m, t_len, rho, c, share, x0, end } = *bar;
+    let mut t = end / c;
+    while t < 3.0 * end / c {
+        let (mut x, mut crest) = (end, (f64::NEG_INFINITY, end));
+        while x > end - c * t_len {
+            let tension = share * rho * c * (pulse(m, t_len, t - (2.0 * end - x - x0) / c) - pulse(m, t_len, t - (x - x0) / c));
+            if tension > crest.0 {
+                crest = (tension, x);
+            }
+            x -= 0.01;
+        }
+        if crest.0 >= strength {
+            return (t, crest.1);
+        }
+        t += 1e-5;
+    }
+    panic!("the tension never reaches {strength}");
+}
+
+#[test]
+fn the_spall_breaks_where_and_when_the_1d_superposition_says() {
+    let o = run_scene(&spall(), &[]);
+    let cracks = &o.world.cracks;
+    assert!(!cracks.is_empty(), "no bond broke");
+    // The scene's numbers: rho 2500, c 1000 m/s, M 0.5 m/s, T 0.1 s, bonds
+    // taking E_b / (E_c + E_b) = 1/2, strength 0.4 MPa; driven at the
+    // first column (x = r = 0.25 m), free past the last (the box's end,
+    // 200 m).
+    let bar = Bar { m: 0.5, t_len: 0.1, rho: 2500.0, c: 1000.0, share: 0.5, x0: 0.25, end: 200.0 };
+    let (t_pred, x_pred) = first_tension(&bar, 0.4e6);
+    // The first step that breaks breaks a stretch of the bar at once (the
+    // tension's crest is flat there); its middle is where it broke first.
+    let first: Vec<_> = cracks.iter().filter(|c| c.step == cracks[0].step).collect();
+    let (lo, hi) = first.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), c| (a.min(c.x), b.max(c.x)));
+    let x = first.iter().map(|c| c.x).sum::<f64>() / first.len() as f64;
+    let t = cracks[0].t;
+    eprintln!(
+        "spall, Pattern A: first breaks at t = {t:.5} s, x = {x:.3} m ({} bonds over {lo:.2}-{hi:.2} m); 1D: t = {t_pred:.5} s, x = {x_pred:.3} m ({:+.3} m, {:+.3} %)",
+        first.len(),
+        x - x_pred,
+        100.0 * (t / t_pred - 1.0)
+    );
+    // Within 2 disk diameters (1 m) and 2 % of the time.
+    assert!((x - x_pred).abs() < 1.0, "broke at {x} m, the 1D solution says {x_pred} m");
+    assert!((t / t_pred - 1.0).abs() < 0.02, "broke at {t} s, the 1D solution says {t_pred} s");
+    // All in tension, and near the free end until the tension gets back
+    // to the driven end (held still once the pulse is in: doubled there).
+    assert!(cracks.iter().all(|c| c.mode == demwave::model::contacts::BreakMode::Tension));
+    assert!(cracks.iter().filter(|c| c.t < 0.39).all(|c| c.x > 150.0), "a crack far from the free end");
+}
+
+fn demwave_cmd(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_demwave")).args(args).output().unwrap()
+}
+
+/// `cracks.csv` as the csv crate reads it, and the summary's counts.
+#[test]
+fn cracks_are_the_same_rows_on_one_and_two_threads_and_the_summary_counts_them() {
+    let dir = tmp_dir("fracture-threads");
+    let run = |threads: &str| {
+        let out = dir.join(format!("t{threads}"));
+        let o = demwave_cmd(&["run", spall().to_str().unwrap(), "--quiet", "--threads", threads, "--out", out.to_str().unwrap()]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        out
+    };
+    let (one, two) = (run("1"), run("2"));
+    let bytes = |d: &PathBuf| std::fs::read(d.join("cracks.csv")).unwrap();
+    assert_eq!(bytes(&one), bytes(&two));
+    let mut reader = csv::Reader::from_path(one.join("cracks.csv")).unwrap();
+    let header = reader.headers().unwrap().clone();
+    assert_eq!(header.iter().collect::<Vec<_>>(), ["step", "t", "x", "y", "mode", "disk_i", "disk_j", "bond"]);
+    let mut rows = 0;
+    let mut last_step = 0u64;
+    for rec in reader.records() {
+        let rec = rec.unwrap();
+        assert_eq!(rec.len(), header.len());
+        let step: u64 = rec[0].parse().unwrap();
+        assert!(step >= last_step, "rows out of order");
+        last_step = step;
+        assert!(rec[4] == *"tension" || rec[4] == *"shear");
+        rows += 1;
+    }
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(one.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["cracks"]["total"], rows);
+    assert_eq!(summary["cracks"]["tension"].as_u64().unwrap() + summary["cracks"]["shear"].as_u64().unwrap(), rows as u64);
+    assert_eq!(summary["bonds_broken"], rows, "every break in the dynamic stage is a crack");
+    eprintln!("spall: {rows} cracks, the same rows on 1 and 2 threads");
+}
+
+/// Strength scatter drawn per bond from the pack's seed: one seed breaks
+/// the same bonds, another others; a weaker spread breaks sooner.
+#[test]
+fn scattered_strengths_break_the_same_bonds_for_one_seed() {
+    let dir = tmp_dir("fracture-scatter");
+    let text = std::fs::read_to_string(spall()).unwrap().replace("tensile_strength = sigma_t", "tensile_strength = (sigma_t, sd)");
+    let text = text.replace("param duration", "param sd = 0.08 MPa\nparam duration");
+    let scene = write_scene(&dir, "spall.dem", &text);
+    let bonds = |sets: &[&str]| -> Vec<u32> { run_scene(&scene, sets).world.cracks.iter().map(|c| c.bond).collect() };
+    let a = bonds(&[]);
+    assert!(!a.is_empty());
+    assert_eq!(a, bonds(&[]), "one seed, other cracks");
+    // The seed is the pack's: a lattice is the same disks for any seed.
+    let b = bonds(&["seed=2"]);
+    assert_ne!(a, b, "another seed, the same cracks");
+    let uniform = run_scene(&spall(), &[]).world.cracks;
+    let first = |c: &[demwave::model::cracks::Crack]| c[0].t;
+    let scattered = run_scene(&scene, &[]).world.cracks;
+    eprintln!(
+        "scatter sd 0.08 MPa: first crack at {:.5} s (uniform {:.5} s), {} cracks (uniform {})",
+        first(&scattered),
+        first(&uniform),
+        scattered.len(),
+        uniform.len()
+    );
+    // The weakest of many scattered bonds goes before the mean strength would.
+    assert!(first(&scattered) < first(&uniform));
+}
+
+/// A bond's shear strength as a cohesion: the bar driven across (its x
+/// held, a shear pulse) breaks its bonds in shear; a cohesion alone is
+/// the shear strength, and a friction angle changes what breaks (the
+/// criterion's own numbers are the unit test's in `model::contacts`).
+#[test]
+fn a_shear_pulse_breaks_bonds_in_shear_against_their_cohesion() {
+    let dir = tmp_dir("fracture-cohesion");
+    let text = std::fs::read_to_string(spall())
+        .unwrap()
+        .replace("fix all y", "fix all x")
+        .replace("drive left { x = pulse }", "drive left { y = pulse }");
+    let with = |n: usize, bond: &str| write_scene(&dir, &format!("s{n}.dem"), &text.replace("    tensile_strength = sigma_t", bond));
+    let cracks = |n: usize, bond: &str| run_scene(&with(n, bond), &[]).world.cracks;
+    let cohesion = cracks(1, "    cohesion = 0.15 MPa");
+    assert!(!cohesion.is_empty(), "no bond broke in shear");
+    assert!(cohesion.iter().all(|c| c.mode == demwave::model::contacts::BreakMode::Shear));
+    assert_eq!(cohesion, cracks(3, "    shear_strength = 0.15 MPa"));
+    // The vertical bonds carry the rows' swing as normal stress: a friction
+    // angle on the same cohesion changes which break.
+    assert_ne!(cohesion, cracks(2, "    cohesion = 0.15 MPa  friction_angle = 30"));
+    // A stronger cohesion holds longer.
+    let stronger = cracks(4, "    cohesion = 0.25 MPa");
+    eprintln!(
+        "shear pulse: the first bond breaks at {:.5} s at c = 0.15 MPa, at {:.5} s at 0.25 MPa",
+        cohesion[0].t,
+        stronger.first().map_or(f64::INFINITY, |c| c.t)
+    );
+    assert!(stronger.first().is_none_or(|c| c.t > cohesion[0].t));
+}
+
+#[test]
+fn inconsistent_or_bad_strengths_are_refused_where_they_are_written() {
+    let dir = tmp_dir("fracture-bad");
+    let base = "material rock {\n  density = 2500 kg/m3  E_c = 1e9 Pa\n  bond { E_b = 1e9 Pa  BOND }\n}\n\
+                pack p { material = rock  box = (0, 0, 5, 5)  radius = 0.25 m }\nrun { duration = 0.01 s }\n";
+    let cases = [
+        ("cohesion = 1 MPa  shear_strength = 1 MPa", "not both"),
+        ("shear_strength = 1 MPa  friction_angle = 30", "goes with a `cohesion`"),
+        ("friction_angle = 30", "needs a `cohesion`"),
+        ("cohesion = 1 MPa  friction_angle = 95", "from 0 to 85"),
+        ("tensile_strength = (1 MPa, -1 MPa)", "standard deviation"),
+        ("tensile_strength = (1 MPa, 1 MPa, 1 MPa)", "(mean, sd)"),
+        ("tensile_strength = 0 Pa", "positive"),
+        ("cohesion = (1 MPa, 0.1 s)", "`cohesion`"),
+    ];
+    for (bond, says) in cases {
+        let path = write_scene(&dir, "bad.dem", &base.replace("BOND", bond));
+        let o = demwave_cmd(&["check", path.to_str().unwrap()]);
+        let e = String::from_utf8_lossy(&o.stderr);
+        eprintln!("{bond}: {}", e.lines().next().unwrap_or(""));
+        assert_eq!(o.status.code(), Some(2), "{bond}: {e}");
+        assert!(e.contains(says) && e.contains("bad.dem:3:"), "{bond}: `{says}` not in {e}");
+    }
+}
