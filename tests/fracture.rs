@@ -210,3 +210,42 @@ fn inconsistent_or_bad_strengths_are_refused_where_they_are_written() {
         assert!(e.contains(says) && e.contains("bad.dem:3:"), "{bond}: `{says}` not in {e}");
     }
 }
+
+/// Monitor quantities count the cracks, of the whole model and of a group
+/// (a crack with a disk in it), by mode; a scene whose bonds cannot break
+/// is told so.
+#[test]
+fn monitors_count_the_cracks_of_the_model_and_of_a_group() {
+    let dir = tmp_dir("fracture-monitors");
+    let text = std::fs::read_to_string(spall()).unwrap()
+        + "group spall = box(170, 0, 180, 5)\n\
+           monitor all_of_it { record = cracks, cracks_tension, cracks_shear }\n\
+           monitor zone { group = spall  record = cracks }\n";
+    let scene = write_scene(&dir, "spall.dem", &text);
+    let o = run_scene(&scene, &[]);
+    let r = &o.recorder;
+    let last = |n: &str| *col(r, n).last().unwrap();
+    let n = o.world.cracks.len() as f64;
+    assert_eq!(last("all_of_it.cracks"), n);
+    assert_eq!(last("all_of_it.cracks_tension") + last("all_of_it.cracks_shear"), n);
+    let in_zone = o.world.cracks.iter().filter(|c| c.x >= 169.75 && c.x <= 180.25).count() as f64;
+    eprintln!("cracks: {n} in all, {} with a disk in 170-180 m ({in_zone} with their midpoint there)", last("zone.cracks"));
+    assert!(last("zone.cracks") >= in_zone && last("zone.cracks") > 0.0 && last("zone.cracks") < n);
+    // The count only grows, and starts at zero.
+    let all = col(r, "all_of_it.cracks");
+    assert_eq!(all[0], 0.0);
+    assert!(all.windows(2).all(|w| w[1] >= w[0]));
+
+    let unbreakable =
+        std::fs::read_to_string(spall()).unwrap().replace("    tensile_strength = sigma_t\n", "") + "monitor c { record = cracks }\n";
+    let path = write_scene(&dir, "unbreakable.dem", &unbreakable);
+    let out = demwave_cmd(&["run", path.to_str().unwrap(), "--quiet", "--out", dir.join("o").to_str().unwrap()]);
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{e}");
+    assert!(e.contains("no bond can break") && e.contains("unbreakable.dem:"), "{e}");
+    let point = std::fs::read_to_string(spall()).unwrap() + "monitor p { at = (5, 1)  record = cracks }\n";
+    let path = write_scene(&dir, "point.dem", &point);
+    let out = demwave_cmd(&["check", path.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("for a group or the whole model"));
+}

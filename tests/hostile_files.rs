@@ -324,7 +324,7 @@ fn snapshots_are_sized_before_the_run() {
     let vtu: u64 = std::fs::read_dir(dir.join("small/snapshots")).unwrap().map(|e| e.unwrap().metadata().unwrap().len()).sum();
     let h5_snapshots = 11.0 * (disks as f64) * (24.0 + 3.0 * 8.0);
     let written = vtu as f64 + h5_snapshots;
-    let estimate = 11.0 * demwave::io::snapshot::snapshot_bytes(disks, bonds, 3, true);
+    let estimate = 11.0 * demwave::io::snapshot::snapshot_bytes(disks, bonds, 3, true, false);
     assert!(estimate >= written && estimate < 1.25 * written, "estimate {estimate} against {written} written");
 }
 

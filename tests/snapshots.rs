@@ -46,6 +46,18 @@ fn f64s(v: &Vtu, name: &str) -> Vec<f64> {
     array::<8>(v, name).into_iter().map(f64::from_le_bytes).collect()
 }
 
+/// A `.pvd` collection's entries: (time, file).
+fn pvd_files(path: &std::path::Path) -> Vec<(f64, String)> {
+    let pvd = std::fs::read_to_string(path).unwrap();
+    pvd.lines()
+        .filter(|l| l.starts_with("<DataSet"))
+        .map(|l| {
+            let field = |k: &str| l.split(&format!("{k}=\"")).nth(1).unwrap().split('"').next().unwrap().to_string();
+            (field("timestep").parse().unwrap(), field("file"))
+        })
+        .collect()
+}
+
 /// `demwave run SCENE --out OUT`, which must succeed; `out`.
 fn run_into(scene: &std::path::Path, out: &std::path::Path) -> std::path::PathBuf {
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_demwave"))
@@ -62,16 +74,8 @@ fn snapshots_read_back_agree_with_the_histories_and_the_hdf5_copy() {
     let scene = write_scene(&dir, "bar.dem", SCENE);
     let out = run_into(&scene, &dir.join("out"));
     // The series: snapshots at 0, 5, 10, 15 and 20 ms.
-    let pvd = std::fs::read_to_string(out.join("snapshots.pvd")).unwrap();
-    let files: Vec<(f64, String)> = pvd
-        .lines()
-        .filter(|l| l.starts_with("<DataSet"))
-        .map(|l| {
-            let field = |k: &str| l.split(&format!("{k}=\"")).nth(1).unwrap().split('"').next().unwrap().to_string();
-            (field("timestep").parse().unwrap(), field("file"))
-        })
-        .collect();
-    assert_eq!(files.len(), 5, "{pvd}");
+    let files = pvd_files(&out.join("snapshots.pvd"));
+    assert_eq!(files.len(), 5, "{files:?}");
     let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     let dt = summary["dt"].as_f64().unwrap();
     for (k, (t, _)) in files.iter().enumerate() {
@@ -171,4 +175,36 @@ fn bond_snapshots_sum_to_the_disk_forces_and_packs_are_cell_data() {
     }
     eprintln!("bond forces summed per disk against the disk forces: largest difference {worst:.2e} of the peak");
     assert!(worst < 1e-9, "{worst}");
+}
+
+/// `cracks = true`: each snapshot's cracks so far as lines (two points a
+/// crack), with their time and mode, read back against `cracks.csv`.
+#[test]
+fn crack_snapshots_hold_the_cracks_so_far_as_lines() {
+    let dir = tmp_dir("snapshots-cracks");
+    let spall = std::fs::read_to_string(common::root().join("scripts/verify/spall.dem")).unwrap()
+        + "snapshot { at = (0.2 s, 0.3 s, 0.42 s)  fields = vx  cracks = true }\n";
+    let scene = write_scene(&dir, "spall.dem", &spall);
+    let out = run_into(&scene, &dir.join("out"));
+    let files = pvd_files(&out.join("cracks.pvd"));
+    assert_eq!(files.len(), 3, "{files:?}");
+    let mut csv = csv::Reader::from_path(out.join("cracks.csv")).unwrap();
+    let cracks: Vec<(f64, String)> = csv.records().map(|r| r.unwrap()).map(|r| (r[1].parse().unwrap(), r[4].to_string())).collect();
+    for (t, file) in &files {
+        let vtu = read_vtu(&out.join(file));
+        let so_far: Vec<&(f64, String)> = cracks.iter().filter(|c| c.0 <= t + 1e-9).collect();
+        let times = f64s(&vtu, "time");
+        let modes: Vec<i32> = array::<4>(&vtu, "mode").into_iter().map(i32::from_le_bytes).collect();
+        assert_eq!(times.len(), so_far.len(), "snapshot at {t}");
+        assert_eq!(f64s(&vtu, "points").len(), 6 * so_far.len(), "two points a crack");
+        assert_eq!(array::<1>(&vtu, "types"), vec![[3u8]; so_far.len()], "VTK_LINE");
+        for (k, c) in so_far.iter().enumerate() {
+            assert!((times[k] - c.0).abs() <= 1e-9 * c.0, "crack {k}: time {} against {}", times[k], c.0);
+            assert_eq!(modes[k], if c.1 == "tension" { 1 } else { 2 });
+        }
+        eprintln!("cracks snapshot at {t} s: {} cracks", so_far.len());
+    }
+    // Before the pulse is back from the free end: none; at the end, some.
+    assert_eq!(f64s(&read_vtu(&out.join(&files[0].1)), "time").len(), 0);
+    assert!(!f64s(&read_vtu(&out.join(&files[2].1)), "time").is_empty());
 }

@@ -441,6 +441,18 @@ impl Recorder {
     }
 }
 
+/// How many cracks (of `mode`, any: `None`) the whole model has, or a
+/// group (a crack with either disk in it; its members ascending).
+fn cracks_of(w: &World, target: &Target, mode: Option<crate::model::contacts::BreakMode>) -> f64 {
+    let of_mode = w.cracks.iter().filter(|c| mode.is_none_or(|m| c.mode == m));
+    match target {
+        Target::Group(members) => {
+            of_mode.filter(|c| members.binary_search(&c.i).is_ok() || members.binary_search(&c.j).is_ok()).count() as f64
+        }
+        _ => of_mode.count() as f64,
+    }
+}
+
 /// Rows `rows` as CSV lines (a value not recorded in a row is left empty).
 fn write_rows(out: &mut impl Write, t: &[f64], cols: &[Vec<f64>], rows: std::ops::Range<usize>) -> std::io::Result<()> {
     super::csv_text::write_histories_rows(out, t, cols, rows)
@@ -454,6 +466,9 @@ fn velocity_along(w: &World, target: &Target, q: Quantity) -> f64 {
 
 /// `q` of `target` at time `t` (the time matters to an outcrop target only).
 fn value(w: &World, target: &Target, q: Quantity, t: f64, energy: &mut Option<(f64, f64)>) -> f64 {
+    if let Quantity::Cracks(mode) = q {
+        return cracks_of(w, target, mode);
+    }
     let d = &w.disks;
     let one = |k: usize| q.disk_field().map_or(f64::NAN, |f| d.field(f, k));
     match target {

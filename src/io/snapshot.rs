@@ -3,7 +3,9 @@
 //! fields as point data and their pack and material as cell data (one
 //! vertex cell a disk), collected in a `.pvd` time series; the same fields
 //! go into `result.h5` under `/snapshots/NNNN`. With `bonds = true`, the
-//! intact bonds as lines with their force, `bonds_NNNN.vtu` in `bonds.pvd`.
+//! intact bonds as lines with their force, `bonds_NNNN.vtu` in `bonds.pvd`;
+//! with `cracks = true`, the cracks so far as lines with their time and
+//! mode, `cracks_NNNN.vtu` in `cracks.pvd`.
 //!
 //! Arrays are written as raw appended binary (`<AppendedData
 //! encoding="raw">`, a UInt64 byte count before each array), which
@@ -97,11 +99,14 @@ pub fn vtu(w: &World, fields: &[(Quantity, Vec<f64>)], t: f64, packs: &[usize]) 
 /// and fields in the `.vtu`, and its x, y, r and fields in the HDF5 copy;
 /// with `bonds = true` a second `.vtu` of the points and a line a bond
 /// (45 B). Each file's XML adds a few kB at most.
-pub fn snapshot_bytes(disks: usize, bonds: usize, fields: usize, with_bonds: bool) -> f64 {
+pub fn snapshot_bytes(disks: usize, bonds: usize, fields: usize, with_bonds: bool, with_cracks: bool) -> f64 {
     let (n, m, f) = (disks as f64, bonds as f64, fields as f64);
     let disk_files = n * (24.0 + 8.0 + 8.0 * f + 4.0 + 4.0 + 13.0) + n * (24.0 + 8.0 * f) + 4096.0;
     let bond_file = if with_bonds { 24.0 * n + 45.0 * m + 4096.0 } else { 0.0 };
-    disk_files + bond_file
+    // At most every bond a crack: two points (48 B), a line (13 B), its
+    // time and mode (12 B).
+    let crack_file = if with_cracks { 73.0 * m + 4096.0 } else { 0.0 };
+    disk_files + bond_file + crack_file
 }
 
 /// A `.vtu` in its parts: the XML, the appended data, and `TAIL` (written
@@ -195,6 +200,30 @@ pub fn bonds_vtu(w: &World, t: f64) -> VtuBytes {
     Grid { t, points: (n, points), cells: (m, [connectivity, offsets, types]) }.file(&xml, data)
 }
 
+/// The `.vtu` of the cracks so far: each a line between its two disks'
+/// centres as they are now (two points a crack), with cell data `time`
+/// (when it broke, s) and `mode` (1 tension, 2 shear).
+pub fn cracks_vtu(w: &World, t: f64) -> VtuBytes {
+    let (d, cracks) = (&w.disks, &w.cracks);
+    let m = cracks.len();
+    let mut data = Appended::default();
+    let ends = |c: &crate::model::cracks::Crack| {
+        let (i, j) = (c.i as usize, c.j as usize);
+        [d.x[i], d.y[i], 0.0, d.x[j], d.y[j], 0.0]
+    };
+    let points = data.add(ExactLen(cracks.iter().flat_map(ends), 6 * m), f64::to_le_bytes);
+    let time = data.add(cracks.iter().map(|c| c.t), f64::to_le_bytes);
+    let mode = data.add(cracks.iter().map(|c| c.mode.mark() as i32), i32::to_le_bytes);
+    let connectivity = data.add(0..2 * m as i32, i32::to_le_bytes);
+    let offsets = data.add((0..m).map(|k| 2 * k as i32 + 2), i32::to_le_bytes);
+    let types = data.add(std::iter::repeat_n(3u8, m), |x: u8| [x]); // VTK_LINE
+    let mut xml = String::from("<CellData Scalars=\"mode\">\n");
+    let _ = writeln!(xml, r#"<DataArray type="Float64" Name="time" format="appended" offset="{time}"/>"#);
+    let _ = writeln!(xml, r#"<DataArray type="Int32" Name="mode" format="appended" offset="{mode}"/>"#);
+    xml.push_str("</CellData>\n");
+    Grid { t, points: (2 * m, points), cells: (m, [connectivity, offsets, types]) }.file(&xml, data)
+}
+
 /// The `.pvd` collection of snapshots `(time, file name)`.
 pub fn pvd(entries: &[(f64, String)]) -> String {
     let mut s =
@@ -283,6 +312,9 @@ impl SnapshotWriter {
         if self.plan.bonds {
             self.hand_over(dir.join("snapshots").join(bonds_name(&name)), bonds_vtu(w, t))?;
         }
+        if self.plan.cracks {
+            self.hand_over(dir.join("snapshots").join(cracks_name(&name)), cracks_vtu(w, t))?;
+        }
         // The collections (`.pvd`) are written at the end and with each
         // checkpoint, not here: rewritten whole and synced a snapshot, they
         // made a run of n snapshots cost n^2 (600 snapshots of 80 disks took
@@ -354,6 +386,9 @@ impl SnapshotWriter {
         if self.plan.bonds {
             out.push(("bonds.pvd", self.entries.iter().map(|(t, f)| (*t, bonds_name(f))).collect()));
         }
+        if self.plan.cracks {
+            out.push(("cracks.pvd", self.entries.iter().map(|(t, f)| (*t, cracks_name(f))).collect()));
+        }
         out
     }
 
@@ -376,6 +411,10 @@ impl SnapshotWriter {
 /// `snapshot_0003.vtu` -> `bonds_0003.vtu` (in a path too).
 fn bonds_name(snapshot: &str) -> String {
     snapshot.replace("snapshot_", "bonds_")
+}
+
+fn cracks_name(snapshot: &str) -> String {
+    snapshot.replace("snapshot_", "cracks_")
 }
 
 /// Written under a temporary name and renamed, not synced: a snapshot is

@@ -295,6 +295,12 @@ fn monitor_plans(scene: &Scene, world: &World, groups: &[Vec<u32>]) -> Result<Ve
     let ext = world.disks.extent();
     let pad = world.disks.r_max();
     for m in &scene.monitors {
+        if let Some(q) = m.record.iter().find(|q| matches!(q, Quantity::Cracks(_))).filter(|_| world.bonds.strength.is_none()) {
+            return Err(Diag::at(
+                m.span,
+                format!("monitor `{}` records `{}`, but no bond can break: give a bonded material a strength", m.name, q.name()),
+            ));
+        }
         let target = match &m.target {
             MonitorTarget::Point(p) => {
                 if p[0] < ext[0] - 2.0 * pad || p[0] > ext[2] + 2.0 * pad || p[1] < ext[1] - 2.0 * pad || p[1] > ext[3] + 2.0 * pad {
@@ -488,7 +494,10 @@ fn snapshot_size(s: &Snapshot, world: &World, steps: u64, limit: u64) -> Result<
         SnapshotTimes::At(ts) => ts.len() as f64,
     };
     let count = scheduled.min(steps as f64 + 1.0);
-    let each = crate::io::snapshot::snapshot_bytes(world.disks.len(), world.bonds.len(), s.fields.len(), s.bonds);
+    if s.cracks && world.bonds.strength.is_none() {
+        return Err(Diag::at(s.span, "`cracks = true`, but no bond can break: give a bonded material a strength"));
+    }
+    let each = crate::io::snapshot::snapshot_bytes(world.disks.len(), world.bonds.len(), s.fields.len(), s.bonds, s.cracks);
     let total = count * each;
     if total > limit as f64 {
         return Err(Diag::at(

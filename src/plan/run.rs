@@ -67,7 +67,16 @@ pub fn run_compiled(scene: &Scene, c: &mut Compiled, opts: &RunOptions) -> Resul
     let mut recorder = new_recorder(c);
     if let Some(dir) = opts.out.as_ref().filter(|_| root) {
         std::fs::create_dir_all(dir).map_err(|e| RunError::Failed(format!("cannot create {}: {e}", dir.display())))?;
-        for stale in ["histories.csv", "result.h5", "summary.json", "snapshots.pvd", crate::io::cracks::FILE, checkpoint::FILE] {
+        for stale in [
+            "histories.csv",
+            "result.h5",
+            "summary.json",
+            "snapshots.pvd",
+            "bonds.pvd",
+            "cracks.pvd",
+            crate::io::cracks::FILE,
+            checkpoint::FILE,
+        ] {
             let _ = std::fs::remove_file(dir.join(stale));
         }
         // An earlier run's snapshots would mix with this one's.

@@ -191,6 +191,7 @@ fn quantity_axis(name: &str) -> &'static str {
         "fx" | "fy" => "force (N)",
         "spin" => "angular velocity (rad/s)",
         "kinetic" | "strain" | "energy" | "input" | "balance" => "energy (J)",
+        "cracks" | "cracks_tension" | "cracks_shear" => "broken bonds (count)",
         q if crate::model::energy::Term::ALL.iter().any(|t| t.name() == q) => "energy (J)",
         _ => "value (SI)",
     }

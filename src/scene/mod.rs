@@ -2,6 +2,7 @@
 //! Spans are kept so that errors found while building still point at the file.
 
 use crate::diag::Span;
+use crate::model::contacts::BreakMode;
 use crate::model::energy::Term;
 use crate::model::DiskField;
 
@@ -382,10 +383,13 @@ pub enum Quantity {
     /// The books' balance: input minus the kinetic and strain energy
     /// gained minus what every way out took.
     Balance,
+    /// How many bonds have broken in the dynamic stage (in this mode; any
+    /// mode: `None`), of the whole model or with a disk in a group.
+    Cracks(Option<BreakMode>),
 }
 
 impl Quantity {
-    pub const ALL: [Quantity; 25] = {
+    pub const ALL: [Quantity; 28] = {
         use DiskField::*;
         use Quantity::*;
         [
@@ -414,13 +418,16 @@ impl Quantity {
             Book(Term::Broken),
             Input,
             Balance,
+            Cracks(None),
+            Cracks(Some(BreakMode::Tension)),
+            Cracks(Some(BreakMode::Shear)),
         ]
     };
     /// The words, in the order of [`Quantity::ALL`].
     pub const NAMES: &'static [&'static str] = &{
-        let mut names = [""; 25];
+        let mut names = [""; 28];
         let mut k = 0;
-        while k < 25 {
+        while k < 28 {
             names[k] = Self::ALL[k].name();
             k += 1;
         }
@@ -447,6 +454,9 @@ impl Quantity {
             Quantity::Book(t) => t.name(),
             Quantity::Input => "input",
             Quantity::Balance => "balance",
+            Quantity::Cracks(None) => "cracks",
+            Quantity::Cracks(Some(BreakMode::Tension)) => "cracks_tension",
+            Quantity::Cracks(Some(BreakMode::Shear)) => "cracks_shear",
         }
     }
     /// A whole-model quantity (no disk or group).
@@ -507,6 +517,8 @@ pub struct Snapshot {
     pub fields: Vec<Quantity>,
     /// Also the intact bonds as lines with their force (`bonds = true`).
     pub bonds: bool,
+    /// Also the cracks so far as lines, with their time and mode (`cracks = true`).
+    pub cracks: bool,
     pub span: Span,
 }
 

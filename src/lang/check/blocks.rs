@@ -324,7 +324,11 @@ impl Checker {
                     format!("an outcrop monitor records the input's motion (vx, vy, ux, uy, ax, ay), not `{}`", q.name()),
                 ));
             }
-            if q.is_energy() != global {
+            let counts_cracks = matches!(q, Quantity::Cracks(_));
+            if counts_cracks && !matches!(target, MonitorTarget::Global | MonitorTarget::Group(_)) {
+                return Err(Diag::at(v.span, format!("`{}` counts broken bonds: record it for a group or the whole model", q.name())));
+            }
+            if !counts_cracks && q.is_energy() != global {
                 let m = if global {
                     format!("`{}` needs a disk: give `at = (x, y)` or `group = NAME`", q.name())
                 } else {

@@ -1,4 +1,4 @@
-//! `snapshot { every = T | at = (t1, t2, ...)  fields = vx, vy, ...  bonds = true }`:
+//! `snapshot { every = T | at = (t1, t2, ...)  fields = vx, vy, ...  bonds = true  cracks = true }`:
 //! the disks' fields for ParaView (`.vtu` files and a `.pvd` series in
 //! the run's folder) and under `/snapshots` in `result.h5`.
 
@@ -77,7 +77,8 @@ impl Checker {
             }
         };
         let bonds = f.boolean("bonds", false)?;
-        f.finish(&["every", "at", "fields", "bonds"])?;
-        Ok(Snapshot { times, fields, bonds, span: b.span })
+        let cracks = f.boolean("cracks", false)?;
+        f.finish(&["every", "at", "fields", "bonds", "cracks"])?;
+        Ok(Snapshot { times, fields, bonds, cracks, span: b.span })
     }
 }
