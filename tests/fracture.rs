@@ -154,6 +154,13 @@ fn scattered_strengths_break_the_same_bonds_for_one_seed() {
     );
     // The weakest of many scattered bonds goes before the mean strength would.
     assert!(first(&scattered) < first(&uniform));
+    // Weibull of the same scale: the same seed, the same cracks; its
+    // weakest bonds go first too.
+    let weibull = write_scene(&dir, "weibull.dem", &text.replace("(sigma_t, sd)", "weibull(sigma_t, 8)"));
+    let w1 = run_scene(&weibull, &[]).world.cracks;
+    assert_eq!(w1, run_scene(&weibull, &[]).world.cracks);
+    eprintln!("Weibull m = 8: first crack at {:.5} s, {} cracks", first(&w1), w1.len());
+    assert!(first(&w1) < first(&uniform));
 }
 
 /// A bond's shear strength as a cohesion: the bar driven across (its x
@@ -200,6 +207,9 @@ fn inconsistent_or_bad_strengths_are_refused_where_they_are_written() {
         ("tensile_strength = (1 MPa, 1 MPa, 1 MPa)", "(mean, sd)"),
         ("tensile_strength = 0 Pa", "positive"),
         ("cohesion = (1 MPa, 0.1 s)", "`cohesion`"),
+        ("tensile_strength = weibull(1 MPa, 0.5)", "Weibull modulus"),
+        ("tensile_strength = weibull(1 MPa)", "weibull(scale, m)"),
+        ("tensile_strength = normal(1 MPa, 2)", "weibull(scale, m)"),
     ];
     for (bond, says) in cases {
         let path = write_scene(&dir, "bad.dem", &base.replace("BOND", bond));

@@ -39,13 +39,24 @@ pub struct BondSpec {
     /// `tan_phi` is not zero (Mohr-Coulomb: `c + sigma tan phi` on the
     /// bond's normal stress, compression positive); infinite: none.
     pub shear_strength: f64,
-    /// The standard deviations of each bond's tensile and shear strength
-    /// (or cohesion) about the means, drawn per bond from its pack's seed
-    /// (zero: every bond the mean).
-    pub tensile_sd: f64,
-    pub shear_sd: f64,
+    /// How each bond's tensile and shear strength (or cohesion) scatter
+    /// about the values above, drawn per bond from its pack's seed.
+    pub tensile_scatter: Scatter,
+    pub shear_scatter: Scatter,
     /// `tan phi` of the bonds' friction angle (zero: none).
     pub tan_phi: f64,
+}
+
+/// How a strength scatters from bond to bond.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Scatter {
+    /// Every bond the value.
+    None,
+    /// Normal about the value (its mean), of this standard deviation.
+    Normal(f64),
+    /// Weibull of this modulus, the value its scale (the strength 63 % of
+    /// the bonds fall below).
+    Weibull(f64),
 }
 
 impl BondSpec {
