@@ -87,17 +87,11 @@ impl Ledger {
     pub fn new(disks: usize, terms: &[Term]) -> Self {
         let zeros = || vec![0.0; disks];
         let three = || [zeros(), zeros(), zeros()];
-        let mut distinct: Vec<Term> = Vec::new();
-        for &t in terms {
-            if !distinct.contains(&t) {
-                distinct.push(t);
-            }
-        }
-        Ledger {
+        let mut ledger = Ledger {
             start: [zeros(), zeros(), zeros(), zeros(), zeros()],
             mean: three(),
             before: three(),
-            impulses: distinct.into_iter().map(|term| Impulses { term, p: three() }).collect(),
+            impulses: Vec::new(),
             strain_before: 0.0,
             kernel_ran: false,
             open: false,
@@ -105,11 +99,16 @@ impl Ledger {
             bond_state: Vec::new(),
             bond_broken: Vec::new(),
             bond_shear: Vec::new(),
+        };
+        for &term in terms {
+            ledger.take_in(EnergyRole::Forces(term));
         }
+        ledger
     }
 
-    /// Makes room for the impulses of a stage of this role added to the
-    /// plan after the ledger was made (the static stage's reactions).
+    /// Makes room for the impulses of a stage of this role (once a term;
+    /// also for a stage added to the plan after the ledger was made, the
+    /// static stage's reactions).
     pub fn take_in(&mut self, role: EnergyRole) {
         if let EnergyRole::Forces(term) | EnergyRole::Velocities(term) = role {
             if !self.impulses.iter().any(|i| i.term == term) {

@@ -47,8 +47,7 @@ fn closes(what: &str, r: &demwave::io::record::Recorder) -> f64 {
         worst,
         at_end.join(", ")
     );
-    assert!(worst <= 0.005, "{what}: the books are out by {:.3} % of the input", 100.0 * worst);
-    worst
+    closes_at(what, worst)
 }
 
 #[test]
@@ -173,12 +172,13 @@ fn a_collapsing_column_s_books_close_with_friction() {
         (balance / input, r.t.len())
     };
     let (coarse, _) = worst_at("0.5");
-    let fine = closes_at(worst_at("0.25").0);
+    let fine = closes_at("collapse, safety 0.25", worst_at("0.25").0);
     assert!(fine < coarse / 2.0, "halving the step took the gap from {coarse:.3e} to {fine:.3e}");
 }
 
-fn closes_at(worst: f64) -> f64 {
-    assert!(worst <= 0.005, "the books are out by {:.3} % of the input", 100.0 * worst);
+/// `worst` (a balance over the input), asserted within 0.5 %.
+fn closes_at(what: &str, worst: f64) -> f64 {
+    assert!(worst <= 0.005, "{what}: the books are out by {:.3} % of the input", 100.0 * worst);
     worst
 }
 
