@@ -212,7 +212,7 @@ impl Ledger {
             works[imp.term as usize] += work;
             imp.p.iter_mut().for_each(|a| a.fill(0.0));
         }
-        if std::mem::take(&mut self.kernel_ran) && w.bonds.beta.is_some() {
+        if std::mem::take(&mut self.kernel_ran) && (w.bonds.beta.is_some() || w.bonds.relaxation.is_some()) {
             let [x, y, vx, vy, spin] = &self.start;
             let [mx, my, ms] = &self.mean;
             works[Term::Damped as usize] += bond_dashpot_work(w, [x, y], [vx, vy, spin], [mx, my, ms]);

@@ -199,14 +199,15 @@ const CONSTANT_Q: &[&str] = &["damping_form=constant", "xi_soil=0.03", "f_xi1=0.
 #[test]
 fn frequency_independent_damping_holds_its_ratio_and_the_complex_modulus_closed_form() {
     let path = site();
-    // Against the mechanisms' own (causal, dispersive) modulus within 3 %
-    // on both packs; against the constant G (1 + 2 i xi) within 3 % on the
-    // lattice, 5 % on the random pack, whose third resonance (11.6 Hz, 17
-    // m waves) also loses to scattering (-4.6 % there; -2.1 % against its
-    // own modulus).
-    for (pattern, tolerance, shake_tolerance) in [("A", 0.03, 0.03), ("B", 0.03, 0.05)] {
+    // Against the mechanisms' own (causal, dispersive) modulus and against
+    // the constant G (1 + 2 i xi), within 3 % on both packs. The random
+    // pack's disks are half the site's default (radii 0.1 to 0.15 m): at
+    // 0.2 to 0.3 m its third resonance (11.6 Hz, 17 m waves, 34 mean
+    // diameters) lost 2.1 % of its amplification to scattering, -4.6 %
+    // against G (1 + 2 i xi) with what the causal modulus takes.
+    for (pattern, pack) in [("A", "r=0.25m"), ("B", "r_min=0.1m")] {
         let p = format!("pattern={pattern}");
-        let sets: Vec<&str> = SCALED.iter().chain(CONSTANT_Q).copied().chain([p.as_str()]).collect();
+        let sets: Vec<&str> = SCALED.iter().chain(CONSTANT_Q).copied().chain([p.as_str(), pack]).collect();
         let scene = demwave::load_scene(&path, &sets).unwrap();
         let q = scene.materials.iter().find(|m| m.name == "soil").unwrap().damping.and_then(|d| d.constant()).expect("constant Q");
         // Measured on the strip: within 10 % of 0.03 (0.027-0.033).
@@ -233,9 +234,7 @@ fn frequency_independent_damping_holds_its_ratio_and_the_complex_modulus_closed_
             };
             let (fm, am) = peak(lo, hi, 801, |f| spectrum(r, "surface.ax", f) / spectrum(r, "rock.ax", f));
             let mut failed = Vec::new();
-            for (what, closed, tolerance) in
-                [("G (1 + 2 i xi)", &shake as &dyn Fn(f64) -> f64, shake_tolerance), ("the mechanisms' own modulus", &exact, tolerance)]
-            {
+            for (what, closed) in [("G (1 + 2 i xi)", &shake as &dyn Fn(f64) -> f64), ("the mechanisms' own modulus", &exact)] {
                 let (fc, ac) = peak(lo, hi, 801, closed);
                 let (df, da) = (fm / fc - 1.0, am / ac - 1.0);
                 eprintln!(
@@ -243,7 +242,7 @@ fn frequency_independent_damping_holds_its_ratio_and_the_complex_modulus_closed_
                     100.0 * df,
                     100.0 * da
                 );
-                if df.abs() >= tolerance || da.abs() >= tolerance {
+                if df.abs() >= 0.03 || da.abs() >= 0.03 {
                     failed.push(format!("Pattern {pattern}, resonance {n} against {what}"));
                 }
             }

@@ -10,12 +10,13 @@
 //! Kelvin-Voigt continuum with mass drag apply.
 //!
 //! Frequency-independent damping (`ratio` over a `band`): a generalized
-//! Maxwell body on each bond spring (`ConstantQDamping`).
+//! Maxwell body on each bond spring (`constant_q`), stepped in the bonded
+//! kernel.
 
 mod constant_q;
 mod rayleigh;
 
-pub use constant_q::ConstantQDamping;
+pub use constant_q::{begin_dynamic, constant_q};
 pub use rayleigh::{rayleigh_stages, MassDrag, UnbondedDashpots};
 
 use rayon::prelude::*;

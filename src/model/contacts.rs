@@ -199,6 +199,9 @@ pub struct Bonds {
     /// its springs, in the bonded kernel), when a material declares one:
     /// otherwise none is held and the kernel has no dashpot to add.
     pub beta: Option<BondValues<f64>>,
+    /// Frequency-independent damping's mechanisms and their memory, when
+    /// a material declares it (stepped in the bonded kernel).
+    pub relaxation: Option<super::relaxation::Relaxation>,
 }
 
 /// What the strength test needs, per bond.
@@ -309,6 +312,7 @@ impl Bonds {
                 tan_phi: pick(&s.tan_phi, of),
             }),
             beta: self.beta.as_ref().map(|b| values(b, of)),
+            relaxation: self.relaxation.as_ref().map(|r| r.subset(of)),
         }
     }
     pub fn broken_count(&self) -> usize {

@@ -6,6 +6,7 @@ pub mod disks;
 pub mod energy;
 pub mod field;
 pub mod period;
+pub mod relaxation;
 pub mod state;
 pub mod step_error;
 pub mod world;

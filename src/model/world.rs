@@ -62,6 +62,9 @@ impl World {
                 n += held(v);
             }
         }
+        if let Some(r) = &b.relaxation {
+            n += held(&r.memory) + held(&r.fit);
+        }
         n
     }
 

@@ -46,6 +46,10 @@ impl World {
         }
         w.values(&b.state);
         w.values(&b.broken);
+        if let Some(r) = &b.relaxation {
+            w.value(r.active as u8);
+            w.values(&r.memory);
+        }
         if let Some(books) = &self.books {
             books.save(w);
         }
@@ -124,6 +128,10 @@ impl World {
         };
         b.state = r.values_of(bonds, "bond states")?;
         b.broken = r.values_of(bonds, "broken bonds")?;
+        if let Some(relaxation) = &mut b.relaxation {
+            relaxation.active = r.value::<u8>()? != 0;
+            relaxation.memory = r.values_of(relaxation.width() * bonds, "damping memory values")?;
+        }
         if let Some(books) = &mut self.books {
             books.restore(r)?;
         }

@@ -100,6 +100,9 @@ struct SharedState {
     shear: Shared<f64>,
     state: Shared<[f64; 2]>,
     broken: Shared<bool>,
+    /// The bonds' relaxation memory, `width` numbers a bond (0: none).
+    memory: Shared<f64>,
+    width: usize,
 }
 
 impl SharedState {
@@ -119,6 +122,7 @@ impl SharedState {
                 shear: self.shear.span(r.clone()),
                 state: if bonded { self.state.span(r.clone()) } else { &mut [] },
                 broken: if bonded { self.broken.span(r.clone()) } else { &mut [] },
+                memory: if bonded { self.memory.span(r.start * self.width..r.end * self.width) } else { &mut [] },
             }
         };
         kernel.run(view, d0, r.start, span);
@@ -144,6 +148,7 @@ impl SharedState {
                     shear: self.shear.span(k..e),
                     state: if bonded { self.state.span(k..e) } else { &mut [] },
                     broken: if bonded { self.broken.span(k..e) } else { &mut [] },
+                    memory: if bonded { self.memory.span(k * self.width..e * self.width) } else { &mut [] },
                 }
             };
             kernel.run(view, d0, k, span);
@@ -250,13 +255,19 @@ pub fn blocked_step<const STORE: bool>(
     assert!(layout.fits(&w.contacts), "the blocked layout is stale");
     let (period, dt, n) = (w.period, w.dt, w.disks.len());
     let (nb, nf) = (w.contacts.bonded, w.contacts.len() - w.contacts.bonded);
+    if let Some(r) = w.bonds.relaxation.as_mut() {
+        r.prepare(dt);
+    }
     let (reads, state) = split_contacts(&mut w.contacts, &mut w.bonds);
+    let width = state.memory.len() / nb.max(1);
     let shared = SharedState {
         out: Shared::new(state.out),
         free: Shared::new(state.free),
         shear: Shared::new(state.shear),
         state: Shared::new(state.state),
         broken: Shared::new(state.broken),
+        memory: Shared::new(state.memory),
+        width,
     };
     let (adj_start, adj) = (reads.adj_start, reads.adj);
     let (gather, disks) = GatherReads::split(dt, adj_start, adj, &mut w.disks, masses);

@@ -1,5 +1,6 @@
-//! The work the bonds' dashpots (Rayleigh damping's `beta k`, in the
-//! bonded kernel) did over a step, computed from the step's two
+//! The work the bonds' dashpots (Rayleigh damping's `beta k`) and
+//! relaxation mechanisms (frequency-independent damping), both in the
+//! bonded kernel, did over a step, computed from the step's two
 //! velocities apart from the kernel: the energy budget's account of what
 //! the kernel's forces dissipate.
 
@@ -21,12 +22,23 @@ pub fn bond_dashpot_work(w: &World, at: [&[f64]; 2], old: [&[f64]; 3], mean: [&[
 }
 
 fn work(w: &World, [x, y]: [&[f64]; 2], old: [&[f64]; 3], [mx, my, ms]: [&[f64]; 3], img: &impl Image) -> f64 {
-    let Some(beta) = &w.bonds.beta else { return 0.0 };
     let d = &w.disks;
     let then = DiskView { x, y, vx: old[0], vy: old[1], spin: old[2], r: &d.r, one_r: None };
     let across = DiskView { x, y, vx: mx, vy: my, spin: ms, r: &d.r, one_r: None };
     let c = &w.contacts;
     let mut total = 0.0;
+    if let Some(r) = w.bonds.relaxation.as_ref().filter(|r| r.active) {
+        // The mechanisms' forces of the step (zero on a broken bond).
+        for b in 0..w.bonds.len() {
+            let [fnormal, fs, moment] = r.forces_of(b);
+            if fnormal == 0.0 && fs == 0.0 && moment == 0.0 {
+                continue;
+            }
+            let (_, _, vn_mean, vt_mean) = kinematics(&across, img, c.i[b] as usize, c.j[b] as usize);
+            total += fnormal * vn_mean + fs * vt_mean + moment * (ms[c.j[b] as usize] - ms[c.i[b] as usize]);
+        }
+    }
+    let Some(beta) = &w.bonds.beta else { return total * w.dt };
     for b in 0..w.bonds.len() {
         let bb = beta.at(b);
         if bb == 0.0 {

@@ -12,6 +12,7 @@ use crate::model::contacts::{BondSet, BondStiffness, BondStrengths, BondValues, 
 use crate::model::period::{Image, Open};
 use crate::model::{Period, World};
 
+use super::bond_relaxation::{NoRelax, Relax, RelaxationReads};
 use super::chunk_len;
 
 /// The writable state of a span of contacts: force records and shear
@@ -24,6 +25,8 @@ pub struct SpanOutput<'a> {
     pub shear: &'a mut [f64],
     pub state: &'a mut [[f64; 2]],
     pub broken: &'a mut [bool],
+    /// The bonds' relaxation memory (empty without active mechanisms).
+    pub memory: &'a mut [f64],
 }
 
 /// A contact kernel compiled for one image, stiffness storage and
@@ -65,6 +68,8 @@ pub struct ContactReads<'a> {
     stiffness: &'a BondStiffness,
     /// The bonds' Rayleigh `beta` (none: elastic).
     beta: Option<&'a BondValues<f64>>,
+    /// The bonds' relaxation mechanisms (none: elastic, or not yet acting).
+    relaxation: Option<RelaxationReads<'a>>,
 }
 
 /// The contact list and bonds of `w`, split into what the kernels read and
@@ -78,6 +83,7 @@ pub fn split(w: &mut World) -> (DiskView<'_>, ContactReads<'_>, SpanOutput<'_>) 
 /// they write (the whole list as one span: `state` and `broken` are by
 /// bond, which is the same index for the bonded contacts).
 pub fn split_contacts<'a>(c: &'a mut Contacts, b: &'a mut crate::model::Bonds) -> (ContactReads<'a>, SpanOutput<'a>) {
+    let (relaxation, memory) = RelaxationReads::split(b.relaxation.as_mut());
     let reads = ContactReads {
         bonded: c.bonded,
         ci: &c.i,
@@ -92,9 +98,16 @@ pub fn split_contacts<'a>(c: &'a mut Contacts, b: &'a mut crate::model::Bonds) -
         strength: b.strength.as_ref(),
         stiffness: &b.stiffness,
         beta: b.beta.as_ref(),
+        relaxation,
     };
-    let state =
-        SpanOutput { out: &mut c.bonded_out, free: &mut c.free_out, shear: &mut c.shear, state: &mut b.state, broken: &mut b.broken };
+    let state = SpanOutput {
+        out: &mut c.bonded_out,
+        free: &mut c.free_out,
+        shear: &mut c.shear,
+        state: &mut b.state,
+        broken: &mut b.broken,
+        memory,
+    };
     (reads, state)
 }
 
@@ -156,7 +169,7 @@ impl<I: Image> UnbondedKernel<'_, I> {
 fn par_unbonded(view: &DiskView, kernel: &dyn ContactSpan, k0: usize, free: &mut [[f64; 3]], shear: &mut [f64]) {
     let size = chunk_len(free.len());
     free.par_chunks_mut(size).zip(shear.par_chunks_mut(size)).enumerate().for_each(|(chunk, (free, shear))| {
-        kernel.run(view, 0, k0 + chunk * size, SpanOutput { out: &mut [], free, shear, state: &mut [], broken: &mut [] })
+        kernel.run(view, 0, k0 + chunk * size, SpanOutput { out: &mut [], free, shear, state: &mut [], broken: &mut [], memory: &mut [] })
     });
 }
 
@@ -242,6 +255,7 @@ pub struct BondedKernel<
     S: SetOf + ?Sized,
     O: OverlapOf + ?Sized,
     B: OverlapOf + ?Sized,
+    X: Relax,
     const BREAKABLE: bool,
     const DAMPED: bool,
 > {
@@ -252,6 +266,8 @@ pub struct BondedKernel<
     ref_overlap: &'a O,
     /// The dashpots' `beta`: one for every bond, or one per bond.
     beta: &'a B,
+    /// The bonds' relaxation mechanisms, if any.
+    relax: X,
 }
 
 /// Runs `f` with the bonded kernel for this model: stiffnesses and
@@ -303,43 +319,76 @@ fn by_breakability<'a, S: SetOf + ?Sized, O: OverlapOf + ?Sized, B: OverlapOf + 
     beta: &'a B,
     f: impl FnOnce(&dyn ContactSpan) -> R,
 ) -> R {
+    match reads.relaxation {
+        None => by_relaxation::<S, O, B, NoRelax, DAMPED, R>((period, dt, reads, stiffness, ref_overlap), beta, NoRelax, f),
+        Some(r) => by_relaxation::<S, O, B, RelaxationReads, DAMPED, R>((period, dt, reads, stiffness, ref_overlap), beta, r, f),
+    }
+}
+
+fn by_relaxation<'a, S: SetOf + ?Sized, O: OverlapOf + ?Sized, B: OverlapOf + ?Sized, X: Relax, const DAMPED: bool, R>(
+    (period, dt, reads, stiffness, ref_overlap): KernelParts<'a, S, O>,
+    beta: &'a B,
+    relax: X,
+    f: impl FnOnce(&dyn ContactSpan) -> R,
+) -> R {
     match (period, reads.strength.is_some()) {
-        (None, true) => f(&BondedKernel::<_, S, O, B, true, DAMPED> { img: Open, dt, reads, stiffness, ref_overlap, beta }),
-        (None, false) => f(&BondedKernel::<_, S, O, B, false, DAMPED> { img: Open, dt, reads, stiffness, ref_overlap, beta }),
-        (Some(p), true) => f(&BondedKernel::<_, S, O, B, true, DAMPED> { img: p, dt, reads, stiffness, ref_overlap, beta }),
-        (Some(p), false) => f(&BondedKernel::<_, S, O, B, false, DAMPED> { img: p, dt, reads, stiffness, ref_overlap, beta }),
+        (None, true) => f(&BondedKernel::<_, S, O, B, X, true, DAMPED> { img: Open, dt, reads, stiffness, ref_overlap, beta, relax }),
+        (None, false) => f(&BondedKernel::<_, S, O, B, X, false, DAMPED> { img: Open, dt, reads, stiffness, ref_overlap, beta, relax }),
+        (Some(p), true) => f(&BondedKernel::<_, S, O, B, X, true, DAMPED> { img: p, dt, reads, stiffness, ref_overlap, beta, relax }),
+        (Some(p), false) => f(&BondedKernel::<_, S, O, B, X, false, DAMPED> { img: p, dt, reads, stiffness, ref_overlap, beta, relax }),
     }
 }
 
 /// Linear plus parallel-bond forces for the bonded contacts `0..bonds.len()`.
 pub fn bonded_forces(w: &mut World) {
+    if let Some(r) = w.bonds.relaxation.as_mut() {
+        r.prepare(w.dt);
+    }
     let nb = w.bonds.len();
     let (period, dt) = (w.period, w.dt);
     let (view, reads, st) = split(w);
-    let span = SpanOutput { out: &mut st.out[..nb], free: &mut [], shear: &mut st.shear[..nb], state: st.state, broken: st.broken };
+    let span = SpanOutput {
+        out: &mut st.out[..nb],
+        free: &mut [],
+        shear: &mut st.shear[..nb],
+        state: st.state,
+        broken: st.broken,
+        memory: st.memory,
+    };
     with_bonded_kernel(period, dt, reads, |kernel| par_bonded(&view, kernel, span));
 }
 
 /// Runs a bonded kernel over the bonded contacts (`0..out.len()`) in
 /// parallel chunks.
 fn par_bonded(view: &DiskView, kernel: &dyn ContactSpan, span: SpanOutput) {
-    let SpanOutput { out, shear, state, broken, .. } = span;
+    let SpanOutput { out, shear, state, broken, memory, .. } = span;
     let size = chunk_len(out.len());
+    // Each chunk's bonds' memory: `width` numbers a bond (none without
+    // mechanisms, when each chunk's is empty).
+    let width = memory.len() / out.len().max(1);
+    let memory = if width == 0 {
+        rayon::iter::Either::Left((0..out.len().div_ceil(size)).into_par_iter().map(|_| -> &mut [f64] { &mut [] }))
+    } else {
+        rayon::iter::Either::Right(memory.par_chunks_mut(size * width))
+    };
     out.par_chunks_mut(size)
         .zip(shear.par_chunks_mut(size))
         .zip(state.par_chunks_mut(size))
         .zip(broken.par_chunks_mut(size))
+        .zip(memory)
         .enumerate()
-        .for_each(|(chunk, (((out, shear), state), broken))| {
-            kernel.run(view, 0, chunk * size, SpanOutput { out, free: &mut [], shear, state, broken })
+        .for_each(|(chunk, ((((out, shear), state), broken), memory))| {
+            kernel.run(view, 0, chunk * size, SpanOutput { out, free: &mut [], shear, state, broken, memory })
         });
 }
 
-impl<I: Image, S: SetOf + ?Sized, O: OverlapOf + ?Sized, B: OverlapOf + ?Sized, const BREAKABLE: bool, const DAMPED: bool> ContactSpan
-    for BondedKernel<'_, I, S, O, B, BREAKABLE, DAMPED>
+impl<I: Image, S: SetOf + ?Sized, O: OverlapOf + ?Sized, B: OverlapOf + ?Sized, X: Relax, const BREAKABLE: bool, const DAMPED: bool>
+    ContactSpan for BondedKernel<'_, I, S, O, B, X, BREAKABLE, DAMPED>
 {
     fn run(&self, view: &DiskView, d0: usize, k0: usize, span: SpanOutput) {
-        let SpanOutput { out, shear, state, broken, .. } = span;
+        let SpanOutput { out, shear, state, broken, memory, .. } = span;
+        let width = self.relax.width();
+        let memory = if X::ON { &mut memory[..width * out.len()] } else { memory };
         let (dt, c) = (self.dt, &self.reads);
         let end = k0 + out.len();
         let (ci, cj, ref_overlap) = (&c.ci[k0..end], &c.cj[k0..end], self.ref_overlap.cut(k0..end));
@@ -376,10 +425,20 @@ impl<I: Image, S: SetOf + ?Sized, O: OverlapOf + ?Sized, B: OverlapOf + ?Sized, 
                     // A broken bond's state is not read again: it keeps how it broke.
                     *st = [mode.mark(), 0.0];
                     shear[l] = 0.0;
+                    if X::ON {
+                        memory[l * width..(l + 1) * width].fill(0.0);
+                    }
                 } else {
                     fnormal = (kn + kna) * stretch;
                     fs = st[0];
                     moment = st[1];
+                    if X::ON {
+                        // The springs give back their mechanisms' `sum z`.
+                        let back = self.relax.relax(k, &mut memory[l * width..(l + 1) * width], [fnormal, fs, moment]);
+                        fnormal += back[0];
+                        fs += back[1];
+                        moment += back[2];
+                    }
                     if DAMPED {
                         // The dashpots beside the springs (not in the bond's
                         // state, nor in its strength test).

@@ -124,7 +124,7 @@ pub fn compile(scene: &Scene, callbacks: &dyn CallbackBuilder) -> Result<Compile
     let mut force_slot: Vec<Box<dyn Stage>> = drive_forces.into_iter().chain(forces).chain(callback_stages.step).collect();
     let (dashpots_of_contacts, drag) = crate::damping::rayleigh_stages(scene, &mut world);
     force_slot.extend(dashpots_of_contacts.map(|s| Box::new(s) as Box<dyn Stage>));
-    force_slot.extend(crate::damping::ConstantQDamping::of(scene, &mut world).map(|s| Box::new(s) as Box<dyn Stage>));
+    plan.folded.extend(crate::damping::constant_q(scene, &mut world));
     if scene.run.damping > 0.0 {
         force_slot.push(Box::new(LocalDamping(scene.run.damping)));
     }

@@ -54,6 +54,7 @@ pub fn settle(w: &mut World, st: &mut StaticSetup, dynamic: &mut Plan, reaction_
     w.t = 0.0;
     w.step = 0;
     w.dt = dynamic_dt;
+    crate::damping::begin_dynamic(w);
     if !reactions.disks.is_empty() {
         dynamic.insert(reaction_slot, reactions);
     }

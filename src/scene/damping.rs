@@ -44,8 +44,7 @@ impl Rayleigh {
     }
 }
 
-/// Relaxation mechanisms of a frequency-independent damping.
-pub const MECHANISMS: usize = 4;
+pub use crate::model::relaxation::MECHANISMS;
 
 /// Frequency-independent damping (the same ratio at every frequency of a
 /// band, as SHAKE's complex modulus `G (1 + 2 i xi)`), held by a

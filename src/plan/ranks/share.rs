@@ -212,9 +212,15 @@ impl Share {
             out.extend(w.disks.motion(k as usize));
         }
         let reference = |b: usize| w.bonds.ref_overlap.at(b);
+        // Frequency-independent damping's memory rides with its bond.
+        let relaxation = w.bonds.relaxation.as_ref();
+        let (width, acting) = relaxation.map_or((0, false), |r| (r.width(), r.active));
         for &b in &bonds {
             let [s, m] = w.bonds.state[b];
             out.extend([self.bond_gid[b] as f64, s, m, w.bonds.broken[b] as u8 as f64, reference(b)]);
+            if let Some(r) = relaxation {
+                out.extend_from_slice(&r.memory[b * width..(b + 1) * width]);
+            }
         }
         for &k in &pairs {
             out.extend([self.gid[c.i[k] as usize] as f64, self.gid[c.j[k] as usize] as f64, c.shear[k]]);
@@ -230,6 +236,10 @@ impl Share {
         };
         drop(out);
         let st = &mut self.store;
+        if let Some(r) = st.bonds.relaxation.as_mut() {
+            // (A static stage's end starts the mechanisms on every rank alike.)
+            r.active = acting;
+        }
         self.shear.clear();
         for m in &all {
             let (nd, nbonds, np) = (from_f64(m[0]), from_f64(m[1]), from_f64(m[2]));
@@ -247,6 +257,10 @@ impl Share {
                     r[b] = m[at + 4];
                 }
                 at += BOND;
+                if let Some(r) = st.bonds.relaxation.as_mut() {
+                    r.memory[b * width..(b + 1) * width].copy_from_slice(&m[at..at + width]);
+                    at += width;
+                }
             }
             for _ in 0..np {
                 self.shear.push((m[at] as u32, m[at + 1] as u32, m[at + 2]));
