@@ -32,18 +32,33 @@ struct Bar {
     end: f64,
 }
 
-/// The 1D prediction: driven at `x0`, free at `end`, the net tension at
-/// `x` and `t` is `rho c (v(t - (2 end - x - x0) / c) - v(t - (x - x0) / c))`
-/// (the reflected pulse less the incident one); a bond takes `share` of
-/// it. The first time its crest (over x) reaches `strength`, and where the
+/// How the bar's far end reflects the pulse's stress.
+#[derive(Clone, Copy, PartialEq)]
+enum FarEnd {
+    /// Free: the stress comes back with its sign turned (compression as tension).
+    Free,
+    /// Held: it comes back as it went (doubled at the end).
+    Held,
+}
+
+/// The 1D prediction: driven at `x0`, its far end at `end`, the net
+/// stress at `x` and `t` is `rho c (v(t - (2 end - x - x0) / c) -+ v(t -
+/// (x - x0) / c))` (the reflected pulse less the incident one at a free
+/// end: the tension; with it at a held end); a bond takes `share` of it.
+/// The first time its crest (over x) reaches `strength`, and where the
 /// crest is then, on grids of 1e-5 s and 1 cm.
 fn first_tension(bar: &Bar, strength: f64) -> (f64, f64) {
+    first_crest(bar, strength, FarEnd::Free)
+}
+
+fn first_crest(bar: &Bar, strength: f64, far: FarEnd) -> (f64, f64) {
     let Bar { m, t_len, rho, c, share, x0, end } = *bar;
+    let incident = if far == FarEnd::Free { -1.0 } else { 1.0 };
     let mut t = end / c;
     while t < 3.0 * end / c {
         let (mut x, mut crest) = (end, (f64::NEG_INFINITY, end));
         while x > end - c * t_len {
-            let tension = share * rho * c * (pulse(m, t_len, t - (2.0 * end - x - x0) / c) - pulse(m, t_len, t - (x - x0) / c));
+            let tension = share * rho * c * (pulse(m, t_len, t - (2.0 * end - x - x0) / c) + incident * pulse(m, t_len, t - (x - x0) / c));
             if tension > crest.0 {
                 crest = (tension, x);
             }
@@ -191,6 +206,58 @@ fn a_shear_pulse_breaks_bonds_in_shear_against_their_cohesion() {
         stronger.first().map_or(f64::INFINITY, |c| c.t)
     );
     assert!(stronger.first().is_none_or(|c| c.t > cohesion[0].t));
+}
+
+#[test]
+fn a_shear_pulse_breaks_at_a_held_end_where_and_when_the_1d_superposition_says() {
+    // The spall bar moving sideways: a shear pulse down it, its far column
+    // held, where the pulse comes back as it went: the shear stress
+    // doubles there. A shear strength between one and two times the
+    // bonds' share of the peak breaks the bar near the held end only,
+    // when the crest of the incident and reflected pulses reaches it.
+    let dir = tmp_dir("fracture-shear-1d");
+    let text = std::fs::read_to_string(spall())
+        .unwrap()
+        .replace("fix all y", "fix all x\nfix right y rotation")
+        .replace("drive left { x = pulse }", "drive left { y = pulse }")
+        .replace("param duration = 0.42 s", "param duration = 0.36 s")
+        // Periodic across: free top and bottom rows (no shear traction
+        // there) would make it a beam's wave, 4 % slower than the pack's
+        // shear wave.
+        .replace("  brick    = (height, height)", "  brick    = (height, height)\n  periodic = y");
+    let elastic = write_scene(&dir, "measured.dem", &text);
+    let scene = demwave::load_scene(&elastic, &[]).unwrap();
+    let (packs, _) = demwave::measure::report(&scene).unwrap();
+    let (rho, cs) = (packs[0].rho, packs[0].cs);
+    // The scene's numbers: M 0.5 m/s, T 0.1 s, the bonds' share of the
+    // shear force kbs Ab / (ks + kbs Ab) = 1/2 (kappa 1 for both); driven
+    // at the first column (x = r = 0.25 m), held at the last (x = 199.75 m).
+    let bar = Bar { m: 0.5, t_len: 0.1, rho, c: cs, share: 0.5, x0: 0.25, end: 199.75 };
+    let strength = 1.5 * bar.share * rho * cs * bar.m;
+    let (t_pred, x_pred) = first_crest(&bar, strength, FarEnd::Held);
+    let scene = write_scene(&dir, "shear.dem", &text.replace("    tensile_strength = sigma_t", &format!("    shear_strength = {strength} Pa")));
+    let cracks = run_scene(&scene, &[]).world.cracks;
+    assert!(!cracks.is_empty(), "no bond broke");
+    let first: Vec<_> = cracks.iter().filter(|c| c.step == cracks[0].step).collect();
+    let (lo, hi) = first.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), c| (a.min(c.x), b.max(c.x)));
+    let t = cracks[0].t;
+    eprintln!(
+        "shear pulse at a held end, Pattern A (cs = {cs:.1} m/s, strength {:.4} MPa): first breaks at t = {t:.5} s, {} bonds over {lo:.2}-{hi:.2} m; 1D: t = {t_pred:.5} s ({:+.3} %), crest at x = {x_pred:.3} m",
+        strength / 1e6,
+        first.len(),
+        100.0 * (t / t_pred - 1.0)
+    );
+    // The crest is at the held end (where the held column's own bonds
+    // cannot shear): the first step's breaks reach from the bond nearest
+    // it (the stress is flat within a step's rise for a few metres).
+    let nearest = first.iter().map(|c| (c.x - x_pred).abs()).fold(f64::INFINITY, f64::min);
+    assert!(nearest < 1.0, "the first breaks ({lo}-{hi} m) end {nearest} m from where the 1D solution has its crest ({x_pred} m)");
+    assert!((t / t_pred - 1.0).abs() < 0.02, "broke at {t} s, the 1D solution says {t_pred} s");
+    assert!(cracks.iter().all(|c| c.mode == demwave::model::contacts::BreakMode::Shear));
+    // The incident pulse alone (its share of the peak below the strength)
+    // breaks nothing on its way: every crack is within a pulse length of
+    // the held end.
+    assert!(cracks.iter().all(|c| c.x > 199.75 - cs * bar.t_len), "a crack far from the held end");
 }
 
 #[test]
