@@ -141,14 +141,14 @@ enum Command {
         #[command(subcommand)]
         what: PostCommand,
     },
-    /// Plot histories of a run against time as a PNG.
+    /// Plot histories of a run against time as a PNG, or its crack map (`cracks`).
     Plot {
         /// The run's output folder (or its histories.csv).
         run: PathBuf,
-        /// Histories to plot, e.g. P5.vx P4.vx.
+        /// Histories to plot, e.g. P5.vx P4.vx; or `cracks`: where the run's bonds broke (cracks.csv), by mode.
         #[arg(required = true)]
         names: Vec<String>,
-        /// The PNG to write (default: RUN/plot.png).
+        /// The PNG to write (default: RUN/plot.png, RUN/cracks.png for the crack map).
         #[arg(long)]
         out: Option<PathBuf>,
     },

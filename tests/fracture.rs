@@ -140,6 +140,19 @@ fn cracks_are_the_same_rows_on_one_and_two_threads_and_the_summary_counts_them()
     assert_eq!(summary["cracks"]["tension"].as_u64().unwrap() + summary["cracks"]["shear"].as_u64().unwrap(), rows as u64);
     assert_eq!(summary["bonds_broken"], rows, "every break in the dynamic stage is a crack");
     eprintln!("spall: {rows} cracks, the same rows on 1 and 2 threads");
+    // The crack map, a PNG as an image viewer reads it.
+    let o = demwave_cmd(&["plot", one.to_str().unwrap(), "cracks"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains(&format!("({rows} cracks)")));
+    let map = image::open(one.join("cracks.png")).unwrap().to_rgb8();
+    assert_eq!(map.dimensions(), (800, 500));
+    // Red markers (tension) are drawn.
+    assert!(map.pixels().any(|p| p.0 == [200, 30, 30]), "no tension marker on the map");
+    // A run that broke nothing has no map.
+    let quiet = dir.join("quiet");
+    let o = demwave_cmd(&["run", spall().to_str().unwrap(), "--quiet", "--set", "sigma_t=none", "--out", quiet.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!quiet.join("cracks.csv").exists(), "an unbreakable bar wrote cracks");
 }
 
 /// Strength scatter drawn per bond from the pack's seed: one seed breaks
@@ -235,7 +248,8 @@ fn a_shear_pulse_breaks_at_a_held_end_where_and_when_the_1d_superposition_says()
     let bar = Bar { m: 0.5, t_len: 0.1, rho, c: cs, share: 0.5, x0: 0.25, end: 199.75 };
     let strength = 1.5 * bar.share * rho * cs * bar.m;
     let (t_pred, x_pred) = first_crest(&bar, strength, FarEnd::Held);
-    let scene = write_scene(&dir, "shear.dem", &text.replace("    tensile_strength = sigma_t", &format!("    shear_strength = {strength} Pa")));
+    let scene =
+        write_scene(&dir, "shear.dem", &text.replace("    tensile_strength = sigma_t", &format!("    shear_strength = {strength} Pa")));
     let cracks = run_scene(&scene, &[]).world.cracks;
     assert!(!cracks.is_empty(), "no bond broke");
     let first: Vec<_> = cracks.iter().filter(|c| c.step == cracks[0].step).collect();
@@ -325,4 +339,44 @@ fn monitors_count_the_cracks_of_the_model_and_of_a_group() {
     let out = demwave_cmd(&["check", path.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("for a group or the whole model"));
+}
+
+#[test]
+fn the_damaged_tunnel_cracks_at_its_wall_first_and_more_under_a_stronger_input() {
+    // The paper's tunnel, scaled (60 m square, r 5 m, T 0.05 s), its bonds
+    // given strengths: the SV pulse's shear stress rho cs M is 0.65 MPa at
+    // M = 0.4 m/s, under the bonds' share of their tensile strength; the
+    // hole concentrates it at its wall, 45 degrees off the vertical, where
+    // the first crack opens once the pulse is strong enough.
+    let tunnel = root().join("scripts/paper/tunnel.dem");
+    let scaled = ["width=60", "height=60", "tunnel_r=5", "T=0.05", "duration=0.15", "sigma_t=2MPa", "tau_c=4MPa"];
+    let cracks_at = |m: &str| {
+        let set = format!("M={m}m/s");
+        let sets: Vec<&str> = scaled.iter().copied().chain([set.as_str()]).collect();
+        run_scene(&tunnel, &sets).world.cracks
+    };
+    let (centre, r) = ((30.0, 30.0), 5.0);
+    let mut counts = Vec::new();
+    for m in ["0.4", "0.45", "0.5"] {
+        let cracks = cracks_at(m);
+        let from_centre = |c: &demwave::model::cracks::Crack| (c.x - centre.0).hypot(c.y - centre.1);
+        eprintln!(
+            "damaged tunnel, M = {m} m/s: {} cracks, the first {:.2} m from the tunnel's centre",
+            cracks.len(),
+            cracks.first().map_or(f64::NAN, from_centre)
+        );
+        if let Some(first) = cracks.first() {
+            assert!(
+                from_centre(first) < r + 1.0,
+                "M = {m}: the first crack at {:.2} m from the centre, the wall at {r} m",
+                from_centre(first)
+            );
+            // Off the vertical and horizontal axes: where SV's hoop stress peaks.
+            let angle = (first.y - centre.1).atan2(first.x - centre.0).to_degrees().rem_euclid(90.0);
+            assert!((20.0..70.0).contains(&angle), "M = {m}: the first crack at {angle:.0} degrees");
+        }
+        counts.push(cracks.len());
+    }
+    assert_eq!(counts[0], 0, "the weaker pulse broke bonds");
+    assert!(counts[1] > 0 && counts[2] > counts[1], "the crack count does not grow with the input: {counts:?}");
 }

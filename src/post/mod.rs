@@ -4,6 +4,7 @@
 //! labelled PNG. The same calculations serve the Rhai `run` value
 //! (`r.spectra(...)`, `r.transfer(...)`).
 
+mod crack_map;
 pub mod histories;
 
 use std::path::Path;
@@ -73,7 +74,7 @@ pub fn write_spectra(dir: &Path, spectra: &[Spectrum], damping: f64) -> Result<(
         .map(|(k, (p, s))| Series { points: p, color: color(k), markers: false, label: &s.name })
         .collect();
     let title = format!("Pseudo-spectral acceleration, {} % damping", damping * 100.0);
-    let axes = Axes { title: &title, x_label: "period (s)", y_label: "PSA (m/s2)", x_log: true, y_log: false };
+    let axes = Axes { title: &title, x_label: "period (s)", y_label: "PSA (m/s2)", x_log: true, y_log: false, equal_aspect: false };
     write_table_and_plot(dir, ("spectra.csv", &csv), ("spectra.png", &axes, &series))
 }
 
@@ -112,7 +113,8 @@ pub fn write_transfer(dir: &Path, t: &transfer::Transfer, from: &str, to: &str, 
         Some(b) => format!("Fourier amplification, Konno-Ohmachi b = {b}"),
         None => "Fourier amplification (unsmoothed)".to_string(),
     };
-    let axes = Axes { title: &title, x_label: "frequency (Hz)", y_label: "amplification (-)", x_log: true, y_log: false };
+    let axes =
+        Axes { title: &title, x_label: "frequency (Hz)", y_label: "amplification (-)", x_log: true, y_log: false, equal_aspect: false };
     let series = [Series { points: &points, color: color(0), markers: false, label: &label }];
     write_table_and_plot(dir, ("transfer.csv", &csv), ("transfer.png", &axes, &series))
 }
@@ -198,8 +200,15 @@ fn quantity_axis(name: &str) -> &'static str {
 }
 
 /// `demwave plot RUN NAME...`: the histories against time, as a PNG
-/// (default `RUN/plot.png`).
+/// (default `RUN/plot.png`); `demwave plot RUN cracks`: where its bonds
+/// broke (default `RUN/cracks.png`).
 pub fn plot_command(run: &Path, names: &[String], out: Option<&Path>) -> Result<String, PostError> {
+    if names == ["cracks"] {
+        // (A history is MONITOR.QUANTITY: none is called `cracks`.)
+        let target = out.map(Path::to_path_buf).unwrap_or_else(|| run_folder(run).join("cracks.png"));
+        plot_target_is_new(&target, run)?;
+        return crack_map::crack_map(&run_folder(run), &target);
+    }
     let h = Histories::read(run)?;
     let mut points = Vec::new();
     for n in names {
@@ -218,6 +227,6 @@ pub fn plot_command(run: &Path, names: &[String], out: Option<&Path>) -> Result<
     );
     let series: Vec<Series> =
         points.iter().zip(names).enumerate().map(|(k, (p, n))| Series { points: p, color: color(k), markers: false, label: n }).collect();
-    line_plot(&target, &Axes { title: &title, x_label: "time (s)", y_label, x_log: false, y_log: false }, &series)?;
+    line_plot(&target, &Axes { title: &title, x_label: "time (s)", y_label, x_log: false, y_log: false, equal_aspect: false }, &series)?;
     Ok(format!("{} written\n", target.display()))
 }

@@ -125,6 +125,14 @@ fn add_layer_side(spec: &Boundary, outer: Vec<u32>, w: &mut World, out: &mut Bou
         )
         .with_help("bond the pack (`bond { E_b = ... }` in its material), or take `kind = viscous` on an unbonded pack"));
     }
+    // The layer is not ground: its bonds (and those across its edge) hold
+    // whatever their material's strength, so the damage is the region's.
+    if let Some(st) = w.bonds.strength.as_mut() {
+        for &b in &bonds {
+            st.tensile[b as usize] = f64::INFINITY;
+            st.shear[b as usize] = f64::INFINITY;
+        }
+    }
     if !bonds.is_empty() {
         // The layer's bonds creep: their reference overlaps become their own.
         if let BondValues::Uniform(r) = w.bonds.ref_overlap {

@@ -46,12 +46,15 @@ pub struct Axes<'a> {
     pub y_label: &'a str,
     pub x_log: bool,
     pub y_log: bool,
+    /// A metre is as long across as up (a map of the model): the narrower
+    /// scale is widened about its middle (linear axes only).
+    pub equal_aspect: bool,
 }
 
 impl<'a> Axes<'a> {
     /// Linear axes with these titles.
     pub fn new(title: &'a str, x_label: &'a str, y_label: &'a str) -> Self {
-        Axes { title, x_label, y_label, x_log: false, y_log: false }
+        Axes { title, x_label, y_label, x_log: false, y_log: false, equal_aspect: false }
     }
 }
 
@@ -144,8 +147,25 @@ pub fn line_plot_partial(path: &Path, axes: &Axes, series: &[Series]) -> Result<
     if all.is_empty() {
         return Err("nothing to plot".into());
     }
-    let xs = Scale::fit(all.iter().map(|p| p.0), axes.x_log);
-    let ys = Scale::fit(all.iter().map(|p| p.1), axes.y_log);
+    let mut xs = Scale::fit(all.iter().map(|p| p.0), axes.x_log);
+    let mut ys = Scale::fit(all.iter().map(|p| p.1), axes.y_log);
+    if axes.equal_aspect && !axes.x_log && !axes.y_log {
+        // Twice: the frame moves a little with the tick labels' widths.
+        for _ in 0..2 {
+            let (f, _, _) = layout(axes, &xs, &ys);
+            let per_x = (xs.hi - xs.lo) / (f.r - f.l) as f64;
+            let per_y = (ys.hi - ys.lo) / (f.b - f.t) as f64;
+            let widen = |s: &mut Scale, per: f64, pixels: i32| {
+                let (mid, half) = (0.5 * (s.lo + s.hi), 0.5 * per * pixels as f64);
+                (s.lo, s.hi) = (mid - half, mid + half);
+            };
+            if per_x > per_y {
+                widen(&mut ys, per_x, f.b - f.t);
+            } else {
+                widen(&mut xs, per_y, f.r - f.l);
+            }
+        }
+    }
     let tmp = partial_path(path);
     let mut pixels = vec![0u8; (WIDTH * HEIGHT * 3) as usize];
     if let Err(e) = render(&mut pixels, axes, series, &xs, &ys).and_then(|()| write_png(&tmp, &pixels)) {

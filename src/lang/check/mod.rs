@@ -212,7 +212,13 @@ impl Checker {
             }
             (ValueKind::Str(_), ValueKind::Word(w)) => v.kind = ValueKind::Str(w.clone()),
             (ValueKind::Str(_), ValueKind::Str(_)) => {}
+            // A param that is `none` until set (an optional strength) takes
+            // a number as a number, its unit kept.
+            (ValueKind::Str(s), ValueKind::Num(_)) if s == "none" => {}
             (ValueKind::Str(_), ValueKind::Num(q)) => v.kind = ValueKind::Str(format!("{}", q.v)),
+            // `none` in place of a number: a strength switched off (it
+            // is refused, at the use, where a number is needed).
+            (ValueKind::Num(_), ValueKind::Word(w)) if w == "none" => v.kind = ValueKind::Str(w.clone()),
             (ValueKind::Num(_), _) => return Err(err("this param takes a number".into())),
             _ => {}
         }

@@ -63,11 +63,16 @@ pub(super) fn bond_strengths(g: &mut Fields) -> Result<BondSpec, Diag> {
     })
 }
 
-/// A strength field: a positive pressure; `(mean, sd)` (a positive mean
+/// A strength field: `none`; a positive pressure; `(mean, sd)` (a positive mean
 /// and a standard deviation of zero or more); or `weibull(scale, m)` (a
 /// positive scale and a modulus of at least 1); with where it is.
 fn strength(g: &mut Fields, key: &str) -> Result<Option<(f64, Scatter, crate::diag::Span)>, Diag> {
     let Some(v) = g.value(key)? else { return Ok(None) };
+    // `none`: unbreakable, as if not written (a param that switches a
+    // strength on, `param sigma_t = none`, set with `--set sigma_t=2MPa`).
+    if matches!(&v.kind, ValueKind::Word(w) | ValueKind::Str(w) if w == "none") {
+        return Ok(None);
+    }
     let what = format!("`{key}`");
     let (value, scatter) = match &v.kind {
         ValueKind::Tuple(items) if items.len() == 2 => {
