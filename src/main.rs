@@ -210,6 +210,22 @@ enum PostCommand {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// A uniaxial compression test's stress-strain curve (the monitors of
+    /// scripts/lab/ucs.dem), its peak, Young's modulus and Poisson's ratio:
+    /// uniaxial.csv and uniaxial.png.
+    Uniaxial {
+        /// The run's output folder (or its histories.csv).
+        run: PathBuf,
+        /// The sample's width, m.
+        #[arg(long)]
+        width: f64,
+        /// The sample's height, m.
+        #[arg(long)]
+        height: f64,
+        /// Output folder (default: the run's).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Fourier amplification from one history to another, Konno-Ohmachi
     /// smoothed: transfer.csv and transfer.png.
     Transfer {
@@ -354,6 +370,9 @@ fn command(command: Command) -> Result<(), Failure> {
             let text = match what {
                 PostCommand::Spectra { run, monitor, damping, out } => {
                     demwave::post::spectra_command(&run, &monitor, damping, out.as_deref())
+                }
+                PostCommand::Uniaxial { run, width, height, out } => {
+                    demwave::post::uniaxial::uniaxial_command(&run, width, height, out.as_deref())
                 }
                 PostCommand::Transfer { run, from, to, smoothing, out } => {
                     demwave::post::transfer_command(&run, &from, &to, (smoothing != 0.0).then_some(smoothing), out.as_deref())

@@ -18,6 +18,11 @@ pub struct Histories {
 const MAX_BYTES: u64 = 16 << 30;
 
 impl Histories {
+    /// A run's histories as its recorder holds them (every column).
+    pub fn recorded(rec: &crate::io::record::Recorder) -> Histories {
+        Histories { t: rec.t.clone(), names: rec.names.clone(), cols: rec.cols.clone() }
+    }
+
     /// Reads `histories.csv` in a run's output folder (or the file itself):
     /// a regular file only (a FIFO would block, a device never end), at
     /// most [`MAX_BYTES`].

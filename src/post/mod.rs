@@ -6,6 +6,7 @@
 
 mod crack_map;
 pub mod histories;
+pub mod uniaxial;
 
 use std::path::Path;
 

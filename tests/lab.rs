@@ -1,0 +1,89 @@
+//! The uniaxial compression test (`scripts/lab/ucs.dem`, `demwave post
+//! uniaxial`): its strength and modulus converge as the sample's disks
+//! halve in area, and the command's files read back.
+
+mod common;
+use common::*;
+
+fn ucs() -> std::path::PathBuf {
+    root().join("scripts/lab/ucs.dem")
+}
+
+/// Strength (Pa), Young's modulus (Pa) and Poisson's ratio of the sample
+/// at `r_min` and `seed`.
+fn test_at(r_min: &str, seed: &str) -> (f64, f64, f64, usize) {
+    let (r, s) = (format!("r_min={r_min}"), format!("seed={seed}"));
+    let o = run_scene(&ucs(), &[r.as_str(), s.as_str()]);
+    let u = demwave::post::uniaxial::uniaxial(&demwave::post::Histories::recorded(&o.recorder), 2.0, 4.0).unwrap();
+    (u.strength, u.modulus, u.poisson, o.world.disks.len())
+}
+
+#[test]
+fn uniaxial_strength_and_modulus_converge_as_the_disk_count_doubles() {
+    // Three seeds at each size (a sample of 800 disks scatters by some
+    // 10 % in strength from seed to seed: weakest links), the means
+    // compared. The pack is one pbrick (tiled 2 x 2, the tiles' repeats
+    // made it 14 % stronger at the coarser size than at the finer). The
+    // seeds run side by side: generating a pack is one thread's work.
+    let sizes = ["0.04m", "0.0283m"];
+    let runs: Vec<Vec<(f64, f64, f64, usize)>> = std::thread::scope(|s| {
+        let handles: Vec<Vec<_>> =
+            sizes.iter().map(|r_min| ["1", "2", "3"].iter().map(|seed| s.spawn(move || test_at(r_min, seed))).collect()).collect();
+        handles.into_iter().map(|h| h.into_iter().map(|h| h.join().unwrap()).collect()).collect()
+    });
+    let mut means = Vec::new();
+    for (r_min, runs) in sizes.iter().zip(&runs) {
+        let mean = |k: usize| runs.iter().map(|r| [r.0, r.1, r.2][k]).sum::<f64>() / runs.len() as f64;
+        let (strength, modulus, poisson) = (mean(0), mean(1), mean(2));
+        eprintln!(
+            "uniaxial, r_min {r_min} ({}-{} disks): strength {:.3} MPa (seeds {:?}), E {:.3} GPa, Poisson's ratio {poisson:.4}",
+            runs.iter().map(|r| r.3).min().unwrap(),
+            runs.iter().map(|r| r.3).max().unwrap(),
+            strength / 1e6,
+            runs.iter().map(|r| format!("{:.3}", r.0 / 1e6)).collect::<Vec<_>>(),
+            modulus / 1e9
+        );
+        // A bonded pack of these moduli: E near rho cp^2 (2.5 GPa), up to twice it.
+        assert!((2.5e9..5e9).contains(&modulus), "E {modulus}");
+        assert!((0.0..0.5).contains(&poisson), "Poisson's ratio {poisson}");
+        means.push((strength, modulus));
+    }
+    let (coarse, fine) = (means[0], means[1]);
+    let (ds, de) = (fine.0 / coarse.0 - 1.0, fine.1 / coarse.1 - 1.0);
+    eprintln!("uniaxial, twice the disks: strength {:+.2} %, E {:+.2} %", 100.0 * ds, 100.0 * de);
+    // The modulus within 5 %; the strength within 10 % (5.4 % at these
+    // sizes; 1.5 % from 1 650 to 3 300 disks, a run too long for here).
+    assert!(de.abs() < 0.05, "E {:.3} GPa at twice the disks, {:.3} GPa", fine.1 / 1e9, coarse.1 / 1e9);
+    assert!(ds.abs() < 0.10, "strength {:.3} MPa at twice the disks, {:.3} MPa", fine.0 / 1e6, coarse.0 / 1e6);
+}
+
+#[test]
+fn the_uniaxial_command_writes_its_curve_and_refuses_what_it_cannot_read() {
+    let dir = tmp_dir("lab-uniaxial");
+    let run = dir.join("run");
+    let demwave = |args: &[&str]| std::process::Command::new(env!("CARGO_BIN_EXE_demwave")).args(args).output().unwrap();
+    let o = demwave(&["run", ucs().to_str().unwrap(), "--quiet", "--out", run.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = demwave(&["post", "uniaxial", run.to_str().unwrap(), "--width", "2", "--height", "4"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("uniaxial strength"));
+    let mut reader = csv::Reader::from_path(run.join("uniaxial.csv")).unwrap();
+    assert_eq!(reader.headers().unwrap().iter().collect::<Vec<_>>(), ["axial_strain", "lateral_strain", "stress"]);
+    let rows: Vec<Vec<f64>> = reader.records().map(|r| r.unwrap().iter().map(|v| v.parse().unwrap()).collect()).collect();
+    assert!(rows.len() > 100 && rows.iter().all(|r| r.len() == 3));
+    assert!(rows.windows(2).all(|w| w[1][0] >= w[0][0]), "the axial strain goes back");
+    assert_eq!(image::open(run.join("uniaxial.png")).unwrap().to_rgb8().dimensions(), (800, 500));
+    // A run without the test's monitors, and a sample of no size.
+    let bar = dir.join("bar");
+    let o = demwave(&["run", root().join("scripts/verify/spall.dem").to_str().unwrap(), "--quiet", "--out", bar.to_str().unwrap()]);
+    assert!(o.status.success());
+    for (args, message) in [
+        (vec!["post", "uniaxial", bar.to_str().unwrap(), "--width", "2", "--height", "4"], "no history `top_platen.fy`"),
+        (vec!["post", "uniaxial", run.to_str().unwrap(), "--width", "0", "--height", "4"], "must be positive lengths"),
+    ] {
+        let o = demwave(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains(message), "expected `{message}` in {err}");
+    }
+}
