@@ -87,3 +87,27 @@ fn the_uniaxial_command_writes_its_curve_and_refuses_what_it_cannot_read() {
         assert!(err.contains(message), "expected `{message}` in {err}");
     }
 }
+
+#[test]
+fn the_calibration_script_finds_the_bond_strength_for_a_target_uniaxial_strength() {
+    // scripts/lab/calibrate_ucs.rhai: the tensile strength scaled by the
+    // target over the strength measured, run after run, to within 1 %.
+    let dir = tmp_dir("lab-calibrate");
+    let script = root().join("scripts/lab/calibrate_ucs.rhai");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_demwave"))
+        .args(["script", script.to_str().unwrap(), "--", "target=5e6"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    let (out, err) = (String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    assert!(o.status.success(), "{out}\n{err}");
+    eprintln!("{out}");
+    let mut reader = csv::Reader::from_path(dir.join("out/calibrate_ucs/runs.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = reader.records().map(|r| r.unwrap().iter().map(|v| v.parse().unwrap()).collect()).collect();
+    let last = rows.last().unwrap();
+    assert!((last[3] / 5e6 - 1.0).abs() < 0.01, "the last run's strength {} Pa", last[3]);
+    // From 2 MPa (7.2 MPa of strength) in a few runs: the strength goes
+    // nearly as the bonds' strengths.
+    assert!(rows.len() <= 4, "{} runs", rows.len());
+    assert!(rows.iter().all(|r| (r[2] / r[1] - 2.0).abs() < 1e-12), "the shear strength is twice the tensile");
+}

@@ -148,6 +148,16 @@ pub fn register_run_api(engine: &mut Engine, sandbox: Sandbox, guard: Rc<Guard>,
             ("amplification".into(), Dynamic::from_array(to_array(t.amplification))),
         ]))
     });
+    // A uniaxial compression test's figures (docs/fracture.md), as `demwave post uniaxial`.
+    engine.register_fn("uniaxial", |r: &mut RunHandle, width: f64, height: f64| -> Fallible<Map> {
+        let u = crate::post::uniaxial::uniaxial(&crate::post::Histories::recorded(&r.0.recorder), width, height)?;
+        Ok(Map::from_iter([
+            ("strength".into(), Dynamic::from(u.strength)),
+            ("strain_at_peak".into(), Dynamic::from(u.strain_at_peak)),
+            ("modulus".into(), Dynamic::from(u.modulus)),
+            ("poisson".into(), Dynamic::from(u.poisson)),
+        ]))
+    });
     engine.register_get("t", |r: &mut RunHandle| to_array(r.0.recorder.t.iter().copied()));
     engine.register_get("names", |r: &mut RunHandle| -> Array { r.0.recorder.names.iter().map(|n| Dynamic::from(n.clone())).collect() });
     engine.register_fn("disk_peaks", |r: &mut RunHandle, name: &str| -> Fallible<Dynamic> {
