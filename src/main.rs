@@ -226,6 +226,15 @@ enum PostCommand {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// A Brazilian test's peak load and tensile strength 2 P / (pi D) (the
+    /// monitors of scripts/lab/brazilian.dem).
+    Brazilian {
+        /// The run's output folder (or its histories.csv).
+        run: PathBuf,
+        /// The disk's diameter, m.
+        #[arg(long)]
+        diameter: f64,
+    },
     /// Fourier amplification from one history to another, Konno-Ohmachi
     /// smoothed: transfer.csv and transfer.png.
     Transfer {
@@ -372,8 +381,9 @@ fn command(command: Command) -> Result<(), Failure> {
                     demwave::post::spectra_command(&run, &monitor, damping, out.as_deref())
                 }
                 PostCommand::Uniaxial { run, width, height, out } => {
-                    demwave::post::uniaxial::uniaxial_command(&run, width, height, out.as_deref())
+                    demwave::post::lab::uniaxial_command(&run, width, height, out.as_deref())
                 }
+                PostCommand::Brazilian { run, diameter } => demwave::post::lab::brazilian_command(&run, diameter),
                 PostCommand::Transfer { run, from, to, smoothing, out } => {
                     demwave::post::transfer_command(&run, &from, &to, (smoothing != 0.0).then_some(smoothing), out.as_deref())
                 }

@@ -1,6 +1,8 @@
-//! The uniaxial compression test (`scripts/lab/ucs.dem`, `demwave post
-//! uniaxial`): its strength and modulus converge as the sample's disks
-//! halve in area, and the command's files read back.
+//! The lab tests (`scripts/lab/ucs.dem`, `scripts/lab/brazilian.dem`,
+//! `demwave post uniaxial` and `brazilian`): the uniaxial strength and
+//! modulus converge as the sample's disks halve in area, the Brazilian
+//! strength over the uniaxial is a bonded-particle model's, the commands'
+//! files read back, and the calibration script finds its strength.
 
 mod common;
 use common::*;
@@ -9,13 +11,22 @@ fn ucs() -> std::path::PathBuf {
     root().join("scripts/lab/ucs.dem")
 }
 
-/// Strength (Pa), Young's modulus (Pa) and Poisson's ratio of the sample
-/// at `r_min` and `seed`.
-fn test_at(r_min: &str, seed: &str) -> (f64, f64, f64, usize) {
+/// Strength (Pa), Young's modulus (Pa), Poisson's ratio and disk count.
+type Figures = (f64, f64, f64, usize);
+
+/// The figures of the sample at `r_min` and `seed`.
+fn test_at(r_min: &str, seed: &str) -> Figures {
     let (r, s) = (format!("r_min={r_min}"), format!("seed={seed}"));
     let o = run_scene(&ucs(), &[r.as_str(), s.as_str()]);
-    let u = demwave::post::uniaxial::uniaxial(&demwave::post::Histories::recorded(&o.recorder), 2.0, 4.0).unwrap();
+    let u = demwave::post::lab::uniaxial(&demwave::post::Histories::recorded(&o.recorder), 2.0, 4.0).unwrap();
     (u.strength, u.modulus, u.poisson, o.world.disks.len())
+}
+
+/// The Brazilian tensile strength (Pa) of the disk at `r_min` and `seed`.
+fn brazilian_at(r_min: &str, seed: &str) -> f64 {
+    let (r, s) = (format!("r_min={r_min}"), format!("seed={seed}"));
+    let o = run_scene(&root().join("scripts/lab/brazilian.dem"), &[r.as_str(), s.as_str()]);
+    demwave::post::lab::brazilian(&demwave::post::Histories::recorded(&o.recorder), 4.0).unwrap().strength
 }
 
 #[test]
@@ -26,10 +37,14 @@ fn uniaxial_strength_and_modulus_converge_as_the_disk_count_doubles() {
     // made it 14 % stronger at the coarser size than at the finer). The
     // seeds run side by side: generating a pack is one thread's work.
     let sizes = ["0.04m", "0.0283m"];
-    let runs: Vec<Vec<(f64, f64, f64, usize)>> = std::thread::scope(|s| {
+    let (runs, brazilian): (Vec<Vec<Figures>>, Vec<f64>) = std::thread::scope(|s| {
         let handles: Vec<Vec<_>> =
             sizes.iter().map(|r_min| ["1", "2", "3"].iter().map(|seed| s.spawn(move || test_at(r_min, seed))).collect()).collect();
-        handles.into_iter().map(|h| h.into_iter().map(|h| h.join().unwrap()).collect()).collect()
+        let disks: Vec<_> = ["1", "2", "3"].iter().map(|seed| s.spawn(move || brazilian_at("0.04m", seed))).collect();
+        (
+            handles.into_iter().map(|h| h.into_iter().map(|h| h.join().unwrap()).collect()).collect(),
+            disks.into_iter().map(|h| h.join().unwrap()).collect(),
+        )
     });
     let mut means = Vec::new();
     for (r_min, runs) in sizes.iter().zip(&runs) {
@@ -48,6 +63,19 @@ fn uniaxial_strength_and_modulus_converge_as_the_disk_count_doubles() {
         assert!((0.0..0.5).contains(&poisson), "Poisson's ratio {poisson}");
         means.push((strength, modulus));
     }
+    // The Brazilian test of the same material at the coarser size: its
+    // strength in tension over the uniaxial strength. Bonded disks and
+    // spheres give a ratio several times a rock's (about 1/20 to 1/10),
+    // which is what clumped and flat-jointed particles were made to lower
+    // (Potyondy & Cundall 2004; Cho, Martin & Sego 2007).
+    let tension = brazilian.iter().sum::<f64>() / brazilian.len() as f64;
+    let ratio = tension / means[0].0;
+    eprintln!(
+        "Brazilian, r_min 0.04m: {:.3} MPa (seeds {:?}), over the uniaxial strength {ratio:.3}",
+        tension / 1e6,
+        brazilian.iter().map(|b| format!("{:.3}", b / 1e6)).collect::<Vec<_>>()
+    );
+    assert!((0.1..0.4).contains(&ratio), "Brazilian over uniaxial strength {ratio}");
     let (coarse, fine) = (means[0], means[1]);
     let (ds, de) = (fine.0 / coarse.0 - 1.0, fine.1 / coarse.1 - 1.0);
     eprintln!("uniaxial, twice the disks: strength {:+.2} %, E {:+.2} %", 100.0 * ds, 100.0 * de);
@@ -110,4 +138,27 @@ fn the_calibration_script_finds_the_bond_strength_for_a_target_uniaxial_strength
     // nearly as the bonds' strengths.
     assert!(rows.len() <= 4, "{} runs", rows.len());
     assert!(rows.iter().all(|r| (r[2] / r[1] - 2.0).abs() < 1e-12), "the shear strength is twice the tensile");
+}
+
+#[test]
+fn a_disk_shaped_pack_keeps_the_disks_in_its_circle_and_a_bad_circle_is_refused_at_its_place() {
+    let scene = demwave::load_scene(&root().join("scripts/lab/brazilian.dem"), &["r_min=0.08m"]).unwrap();
+    let c = demwave::compile_unmeasured(&scene).unwrap();
+    let d = &c.world.disks;
+    assert!(d.len() > 100);
+    assert!((0..d.len()).all(|k| (d.x[k] - 2.0).hypot(d.y[k] - 2.0) <= 2.0), "a disk outside the circle");
+    let dir = tmp_dir("lab-within");
+    let text = std::fs::read_to_string(root().join("scripts/lab/brazilian.dem")).unwrap();
+    for (within, message) in [
+        ("circle(R, R, 3 m)", "the circle must lie within the pack's box"),
+        ("circle(R, R, -1 m)", "the circle's radius must be positive"),
+        ("box(0, 0, 1, 1)", "expected `within = circle(x, y, radius)`"),
+        ("circle(R, R, 1 s)", "unit mismatch"),
+    ] {
+        let bad = write_scene(&dir, "bad.dem", &text.replace("circle(R, R, R)", within));
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_demwave")).args(["check", bad.to_str().unwrap()]).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{within}: {err}");
+        assert!(err.contains("bad.dem:") && err.contains(message), "{within}: expected `{message}` in {err}");
+    }
 }

@@ -56,8 +56,11 @@ struct PackDisks {
     region: [f64; 4],
 }
 
+/// Whether a disk centred at `(x, y)` is left out: in a hole, or outside
+/// the pack's `within` circle.
 fn in_hole(pack: &Pack, x: f64, y: f64) -> bool {
     pack.holes.iter().any(|h| (x - h.x).powi(2) + (y - h.y).powi(2) < h.radius * h.radius)
+        || pack.within.as_ref().is_some_and(|c| (x - c.x).powi(2) + (y - c.y).powi(2) > c.radius * c.radius)
 }
 
 fn layout(pack: &Pack) -> PackDisks {

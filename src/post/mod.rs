@@ -6,7 +6,7 @@
 
 mod crack_map;
 pub mod histories;
-pub mod uniaxial;
+pub mod lab;
 
 use std::path::Path;
 

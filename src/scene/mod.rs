@@ -200,6 +200,8 @@ pub struct Pack {
     /// row disks in every pack of the same tiling, however wide.
     pub tiled_rows: bool,
     pub holes: Vec<Hole>,
+    /// A disk-shaped pack: only the box's disks whose centres lie in it.
+    pub within: Option<Hole>,
     /// Periodic along x, y: the model repeats with the pack's period.
     pub periodic: [bool; 2],
     pub bonds: bool,

@@ -150,12 +150,20 @@ pub fn register_run_api(engine: &mut Engine, sandbox: Sandbox, guard: Rc<Guard>,
     });
     // A uniaxial compression test's figures (docs/fracture.md), as `demwave post uniaxial`.
     engine.register_fn("uniaxial", |r: &mut RunHandle, width: f64, height: f64| -> Fallible<Map> {
-        let u = crate::post::uniaxial::uniaxial(&crate::post::Histories::recorded(&r.0.recorder), width, height)?;
+        let u = crate::post::lab::uniaxial(&crate::post::Histories::recorded(&r.0.recorder), width, height)?;
         Ok(Map::from_iter([
             ("strength".into(), Dynamic::from(u.strength)),
             ("strain_at_peak".into(), Dynamic::from(u.strain_at_peak)),
             ("modulus".into(), Dynamic::from(u.modulus)),
             ("poisson".into(), Dynamic::from(u.poisson)),
+        ]))
+    });
+    engine.register_fn("brazilian", |r: &mut RunHandle, diameter: f64| -> Fallible<Map> {
+        let b = crate::post::lab::brazilian(&crate::post::Histories::recorded(&r.0.recorder), diameter)?;
+        Ok(Map::from_iter([
+            ("strength".into(), Dynamic::from(b.strength)),
+            ("peak_load".into(), Dynamic::from(b.peak_load)),
+            ("time_of_peak".into(), Dynamic::from(b.time_of_peak)),
         ]))
     });
     engine.register_get("t", |r: &mut RunHandle| to_array(r.0.recorder.t.iter().copied()));

@@ -28,6 +28,7 @@ const BLOCK_FIELDS_PACK: &[&str] = &[
     "row_radius",
     "tiled_rows",
     "holes",
+    "within",
     "periodic",
     "bonds",
     "bond_gap",
@@ -73,6 +74,7 @@ impl Checker {
         let (brick, origin) = tiling(&mut f, pattern, region, r_min, lambda, mean_r)?;
         let (rows, row_radius, tiled_rows) = rows(&mut f, b, pattern, r_min, lambda, mean_r)?;
         let holes = holes(&mut f)?;
+        let within = within(&mut f, region)?;
         let periodic = self.periodic(&mut f, pattern, region, radius, spacing, brick, &rows, mean_r)?;
         let brick = periodic.1;
         let periodic = periodic.0;
@@ -99,6 +101,7 @@ impl Checker {
                 row_radius,
                 tiled_rows,
                 holes,
+                within,
                 periodic,
                 bonds,
                 bond_gap,
@@ -249,6 +252,26 @@ fn rows(f: &mut Fields, b: &Block, pattern: Pattern, r_min: f64, lambda: f64, me
     }
     let tiled_rows = f.boolean("tiled_rows", false)?;
     Ok((rows, row_radius, tiled_rows))
+}
+
+/// `within = circle(x, y, radius)`: the pack is the box's disks whose
+/// centres lie in the circle (a disk-shaped sample), which must lie in the box.
+fn within(f: &mut Fields, region: [f64; 4]) -> Result<Option<Hole>, Diag> {
+    let Some(v) = f.value("within")? else { return Ok(None) };
+    let ValueKind::Call(n, args) = &v.kind else { return Err(Diag::at(v.span, "expected `within = circle(x, y, radius)`")) };
+    if n != "circle" || args.len() != 3 {
+        return Err(Diag::at(v.span, "expected `within = circle(x, y, radius)`"));
+    }
+    let x = number(&args[0], Dim::LENGTH, "the circle's x")?;
+    let y = number(&args[1], Dim::LENGTH, "the circle's y")?;
+    let r = number(&args[2], Dim::LENGTH, "the circle's radius")?;
+    if !(r > 0.0 && r.is_finite()) {
+        return Err(Diag::at(args[2].span, "the circle's radius must be positive"));
+    }
+    if x - r < region[0] || x + r > region[2] || y - r < region[1] || y + r > region[3] {
+        return Err(Diag::at(v.span, "the circle must lie within the pack's box"));
+    }
+    Ok(Some(Hole { x, y, radius: r }))
 }
 
 fn holes(f: &mut Fields) -> Result<Vec<Hole>, Diag> {

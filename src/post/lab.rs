@@ -1,7 +1,10 @@
-//! `demwave post uniaxial RUN --width W --height H`: a uniaxial
-//! compression test's stress-strain curve from the platens' forces and
-//! the sides' spread (the monitors of `scripts/lab/ucs.dem`), its peak
-//! (the uniaxial strength), Young's modulus and Poisson's ratio.
+//! The lab tests' figures from a run's histories. `demwave post uniaxial
+//! RUN --width W --height H`: a uniaxial compression test's stress-strain
+//! curve from the platens' forces and the sides' spread (the monitors of
+//! `scripts/lab/ucs.dem`), its peak (the uniaxial strength), Young's
+//! modulus and Poisson's ratio. `demwave post brazilian RUN --diameter D`:
+//! a Brazilian test's peak load and tensile strength `2 P / (pi D)` (the
+//! monitors of `scripts/lab/brazilian.dem`).
 
 use std::path::Path;
 
@@ -97,5 +100,51 @@ pub fn uniaxial_command(run: &Path, width: f64, height: f64, out: Option<&Path>)
         u.modulus / 1e9,
         u.poisson,
         dir.display()
+    ))
+}
+
+/// The Brazilian test's jaws (their summed force).
+pub const TOP_JAW: &str = "top_jaw";
+pub const BOTTOM_JAW: &str = "bottom_jaw";
+
+/// A Brazilian test's peak load `P` (N per metre of thickness, the mean of
+/// the two jaws'), its time, and the disk's strength in tension `2 P / (pi D)`.
+#[derive(Clone, Copy, Debug)]
+pub struct Brazilian {
+    pub peak_load: f64,
+    pub time_of_peak: f64,
+    pub strength: f64,
+}
+
+/// The test's figures from the histories `h` of a disk of `diameter`.
+pub fn brazilian(h: &Histories, diameter: f64) -> Result<Brazilian, String> {
+    if !(diameter.is_finite() && diameter > 0.0) {
+        return Err(format!("the disk's diameter must be a positive length (m); got {diameter}"));
+    }
+    let column = |name: &str| {
+        h.column(name).map_err(|_| format!("no history `{name}`: the test needs the monitors {TOP_JAW} and {BOTTOM_JAW} (fy), as scripts/lab/brazilian.dem records them"))
+    };
+    let (top, bottom) = (column(&format!("{TOP_JAW}.fy"))?, column(&format!("{BOTTOM_JAW}.fy"))?);
+    let (mut peak_load, mut time_of_peak) = (f64::NEG_INFINITY, 0.0);
+    for (k, &t) in h.t.iter().enumerate() {
+        let load = 0.5 * (top[k] - bottom[k]);
+        if load > peak_load {
+            (peak_load, time_of_peak) = (load, t);
+        }
+    }
+    if peak_load.is_nan() || peak_load <= 0.0 {
+        return Err("the jaws never pressed the disk (no compressive load)".into());
+    }
+    Ok(Brazilian { peak_load, time_of_peak, strength: 2.0 * peak_load / (std::f64::consts::PI * diameter) })
+}
+
+/// The command: what to print.
+pub fn brazilian_command(run: &Path, diameter: f64) -> Result<String, PostError> {
+    let b = brazilian(&Histories::read(run)?, diameter)?;
+    Ok(format!(
+        "peak load {:.4e} N/m at {:.4} s; Brazilian tensile strength 2 P / (pi D) = {:.4} MPa\n",
+        b.peak_load,
+        b.time_of_peak,
+        b.strength / 1e6
     ))
 }
