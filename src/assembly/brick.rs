@@ -126,18 +126,67 @@ impl Relaxer {
         (wrap(dx, self.width), wrap(dy, self.height))
     }
 
+    /// The pairs within `scale (r_i + r_j) + margin` of each other, in
+    /// the order of the all-pairs loop (i, then j > i, ascending), which
+    /// the Gauss-Seidel sweeps depend on to the bit. Found through a
+    /// periodic cell grid (the all-pairs loop made a brick of 3 000 disks
+    /// take 45 s); a brick too small for three cells a side takes all pairs.
     fn refresh(&mut self, x: &[f64], y: &[f64], r: &[f64], scale: f64, margin: f64) {
         self.pairs.clear();
         let n = x.len();
-        for i in 0..n {
-            for j in i + 1..n {
-                let (dx, dy) = self.min_image(x[j] - x[i], y[j] - y[i]);
-                let reach = scale * (r[i] + r[j]) + margin;
-                if dx * dx + dy * dy < reach * reach {
-                    self.pairs.push((i, j));
+        let r_max = r.iter().cloned().fold(0.0, f64::max);
+        let cell = 2.0 * scale * r_max + margin;
+        let (nx, ny) = ((self.width / cell).floor() as usize, (self.height / cell).floor() as usize);
+        let mut pairs = std::mem::take(&mut self.pairs);
+        let (width, height) = (self.width, self.height);
+        let near = |i: usize, j: usize, pairs: &mut Vec<(usize, usize)>| {
+            let (dx, dy) = (wrap(x[j] - x[i], width), wrap(y[j] - y[i], height));
+            let reach = scale * (r[i] + r[j]) + margin;
+            if dx * dx + dy * dy < reach * reach {
+                pairs.push((i, j));
+            }
+        };
+        if nx < 3 || ny < 3 {
+            for i in 0..n {
+                for j in i + 1..n {
+                    near(i, j, &mut pairs);
+                }
+            }
+        } else {
+            let cell_of = |v: f64, len: f64, cells: usize| ((v.rem_euclid(len) / len * cells as f64) as usize).min(cells - 1);
+            let (cx, cy): (Vec<usize>, Vec<usize>) =
+                (0..n).map(|k| (cell_of(x[k], self.width, nx), cell_of(y[k], self.height, ny))).unzip();
+            // Disks by cell (a counting sort: ascending within each cell).
+            let mut start = vec![0usize; nx * ny + 1];
+            for k in 0..n {
+                start[cy[k] * nx + cx[k] + 1] += 1;
+            }
+            for c in 0..nx * ny {
+                start[c + 1] += start[c];
+            }
+            let mut fill = start.clone();
+            let mut by_cell = vec![0usize; n];
+            for k in 0..n {
+                let c = cy[k] * nx + cx[k];
+                by_cell[fill[c]] = k;
+                fill[c] += 1;
+            }
+            let mut candidates = Vec::new();
+            for i in 0..n {
+                candidates.clear();
+                for oy in [ny - 1, 0, 1] {
+                    for ox in [nx - 1, 0, 1] {
+                        let c = ((cy[i] + oy) % ny) * nx + (cx[i] + ox) % nx;
+                        candidates.extend(by_cell[start[c]..start[c + 1]].iter().copied().filter(|&j| j > i));
+                    }
+                }
+                candidates.sort_unstable();
+                for &j in &candidates {
+                    near(i, j, &mut pairs);
                 }
             }
         }
+        self.pairs = pairs;
         self.xr = x.to_vec();
         self.yr = y.to_vec();
     }
@@ -207,6 +256,24 @@ mod tests {
         }
         assert!(worst <= 1e-12, "overlap {worst}");
         assert!(b.coordination(0.01) > 3.0, "coordination {}", b.coordination(0.01));
+        // Through the cell grid, the pairs of the all-pairs loop, in its order.
+        let mut relax = Relaxer { width: 5.0, height: 5.0, pairs: Vec::new(), xr: Vec::new(), yr: Vec::new() };
+        let (mut x, mut y) = (b.x.clone(), b.y.clone());
+        x.iter_mut().for_each(|v| *v = *v * 5.0 / b.width + 7.0);
+        y.iter_mut().for_each(|v| *v = *v * 5.0 / b.height - 3.0);
+        relax.refresh(&x, &y, &b.r, 1.0, 0.1);
+        let mut all = Vec::new();
+        for i in 0..x.len() {
+            for j in i + 1..x.len() {
+                let (dx, dy) = relax.min_image(x[j] - x[i], y[j] - y[i]);
+                let reach = 1.0 * (b.r[i] + b.r[j]) + 0.1;
+                if dx * dx + dy * dy < reach * reach {
+                    all.push((i, j));
+                }
+            }
+        }
+        assert!(all.len() > b.r.len());
+        assert_eq!(relax.pairs, all);
         let again = periodic_brick(5.0, 5.0, 0.2, 1.5, 7);
         assert_eq!(b.x, again.x);
         assert_ne!(b.x, periodic_brick(5.0, 5.0, 0.2, 1.5, 8).x);
