@@ -31,12 +31,12 @@ fn brazilian_at(r_min: &str, seed: &str) -> f64 {
 
 #[test]
 fn uniaxial_strength_and_modulus_converge_as_the_disk_count_doubles() {
-    // Three seeds at each size (a sample of 800 disks scatters by some
-    // 10 % in strength from seed to seed: weakest links), the means
-    // compared. The pack is one pbrick (tiled 2 x 2, the tiles' repeats
-    // made it 14 % stronger at the coarser size than at the finer). The
-    // seeds run side by side: generating a pack is one thread's work.
-    let sizes = ["0.04m", "0.0283m"];
+    // Three seeds at each size, 1 650 and 3 300 disks (a sample scatters
+    // by some 12 % in strength from seed to seed: weakest links), the
+    // means compared. The pack is one pbrick (tiled 2 x 2, the tiles'
+    // repeats made it 14 % stronger at the coarser size than at the
+    // finer). The runs go side by side: making a pack is one thread's work.
+    let sizes = ["0.0283m", "0.02m"];
     let (runs, brazilian): (Vec<Vec<Figures>>, Vec<f64>) = std::thread::scope(|s| {
         let handles: Vec<Vec<_>> =
             sizes.iter().map(|r_min| ["1", "2", "3"].iter().map(|seed| s.spawn(move || test_at(r_min, seed))).collect()).collect();
@@ -63,8 +63,9 @@ fn uniaxial_strength_and_modulus_converge_as_the_disk_count_doubles() {
         assert!((0.0..0.5).contains(&poisson), "Poisson's ratio {poisson}");
         means.push((strength, modulus));
     }
-    // The Brazilian test of the same material at the coarser size: its
-    // strength in tension over the uniaxial strength. Bonded disks and
+    // The Brazilian test of the same material (at 0.04 m, where the
+    // uniaxial strength is within 6 % of these): its strength in tension
+    // over the uniaxial strength. Bonded disks and
     // spheres give a ratio several times a rock's (about 1/20 to 1/10),
     // which is what clumped and flat-jointed particles were made to lower
     // (Potyondy & Cundall 2004; Cho, Martin & Sego 2007).
@@ -79,10 +80,9 @@ fn uniaxial_strength_and_modulus_converge_as_the_disk_count_doubles() {
     let (coarse, fine) = (means[0], means[1]);
     let (ds, de) = (fine.0 / coarse.0 - 1.0, fine.1 / coarse.1 - 1.0);
     eprintln!("uniaxial, twice the disks: strength {:+.2} %, E {:+.2} %", 100.0 * ds, 100.0 * de);
-    // The modulus within 5 %; the strength within 10 % (5.4 % at these
-    // sizes; 1.5 % from 1 650 to 3 300 disks, a run too long for here).
+    // Both within 5 % (from 830 to 1 650 disks the strength moved 5.4 %).
     assert!(de.abs() < 0.05, "E {:.3} GPa at twice the disks, {:.3} GPa", fine.1 / 1e9, coarse.1 / 1e9);
-    assert!(ds.abs() < 0.10, "strength {:.3} MPa at twice the disks, {:.3} MPa", fine.0 / 1e6, coarse.0 / 1e6);
+    assert!(ds.abs() < 0.05, "strength {:.3} MPa at twice the disks, {:.3} MPa", fine.0 / 1e6, coarse.0 / 1e6);
 }
 
 #[test]
