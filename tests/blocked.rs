@@ -48,7 +48,7 @@ fn sand_pack(name: &str, width: f64, height: f64, amp: f64) -> World {
 
 fn separate_passes(w: &mut World) {
     if !w.bonds.is_empty() {
-        forces::bonded_forces(w);
+        demwave::physics::bonded_kernel::bonded_forces(w);
     }
     forces::unbonded_forces(w, w.bonds.len());
     integrator::gather_and_integrate(w, true, InverseMasses::PerDisk);

@@ -23,8 +23,9 @@ use std::ops::Range;
 use rayon::prelude::*;
 
 pub use super::block_layout::{min_disks, BlockLayout, Blocking, MAX_BLOCK, MIN_BLOCK, MIN_DISKS, MIN_DISKS_PERIODIC};
+use super::bonded_kernel::with_bonded_kernel;
 use super::contact_law::DiskView;
-use super::forces::{disk_force, split_contacts, with_bonded_kernel, ContactSpan, Records, SpanOutput, UnbondedKernel};
+use super::forces::{disk_force, split_contacts, ContactSpan, Records, SpanOutput, UnbondedKernel};
 use super::integrator::{DiskSpan, GatherReads, InverseMasses};
 use super::record_ring::{slot_runs, RecordRings, TaskRing};
 use crate::model::period::Open;

@@ -3,6 +3,7 @@
 pub mod block_layout;
 pub mod blocked;
 pub mod bond_relaxation;
+pub mod bonded_kernel;
 pub mod cell_grid;
 pub mod contact_law;
 pub mod contact_losses;

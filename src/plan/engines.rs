@@ -110,7 +110,7 @@ impl Stage for BondedForces {
         "linear contact + parallel bond, per contact in parallel".into()
     }
     fn apply(&mut self, w: &mut World, _: &mut Context) -> Result<(), StepError> {
-        forces::bonded_forces(w);
+        crate::physics::bonded_kernel::bonded_forces(w);
         Ok(())
     }
 }

@@ -212,7 +212,7 @@ impl Stage for BlockedStep {
                     clock = now;
                 };
                 if self.bonded {
-                    forces::bonded_forces(w);
+                    crate::physics::bonded_kernel::bonded_forces(w);
                     lap(0);
                 }
                 forces::unbonded_forces(w, w.bonds.len());

@@ -22,6 +22,10 @@ pub const SCALED: &[(&str, &[&str])] = &[
     ("lamb.dem", &["size=25", "T=0.1", "monitor_x=5", "duration=0.45"]),
     ("tunnel.dem", &["width=60", "height=60", "tunnel_r=5", "T=0.05", "duration=0.15"]),
     ("viscous_in_rhai.dem", &["length=200", "height=5", "T=0.1", "duration=0.45"]),
+    // The lab samples are one pbrick each, which takes seconds to make at
+    // their shipped sizes: coarser here.
+    ("ucs.dem", &["r_min=0.1m"]),
+    ("brazilian.dem", &["r_min=0.1m", "jaw=0.3m"]),
 ];
 
 /// The documents whose ```dem blocks join the corpus.
